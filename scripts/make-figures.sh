@@ -31,8 +31,8 @@ for model in terrain relief-sphere; do
   # The tables: SPEC defaults, every method.
   "$aer" eval "$model.aer" --distances "$distances" > "$out/$model-eval.txt"
   "$aer" eval "$model.aer" --distances "$distances" --json > "$out/$model-eval.json"
-  # Each baked level alone, and aer under the options beyond the paper (SPEC §5) and under a key
-  # light from above in the models' z-up frame (SPEC §3.1's default is "up" in a y-up frame).
+  # Each baked level alone, and aer under the options beyond the paper (SPEC §5) and under the
+  # key light that is "up" only for y-up models (SPEC §3.1 says why the default is not that).
   {
     echo "# aer with each baked level alone (flat per face, as drawn)"
     "$aer" eval "$model.aer" --distances "$distances" --methods aer --levels-alone
@@ -46,9 +46,9 @@ for model in terrain relief-sphere; do
     echo "# --weight log --view-floor 0.25"
     "$aer" eval "$model.aer" --distances "$distances" --methods aer --weight log --view-floor 0.25
     echo
-    echo "# baked with --key-light -1,-1,2 (up-left-front for z-up models and the default orbit)"
-    "$aer" bake "$model.ply" -o "$model-zup.aer" --key-light=-1,-1,2 > /dev/null
-    "$aer" eval "$model-zup.aer" --distances "$distances" --methods aer
+    echo "# baked with --key-light -1,2,1 (SPEC §3.1's former default: up-left-front for y-up models)"
+    "$aer" bake "$model.ply" -o "$model-yup.aer" --key-light=-1,2,1 > /dev/null
+    "$aer" eval "$model-yup.aer" --distances "$distances" --methods aer
   } > "$out/$model-eval-options.txt"
 done
 

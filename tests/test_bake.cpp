@@ -255,7 +255,7 @@ TEST(Lights, DescendantsShareTheirTopAncestorsMainDirection) {
 
 TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
   for (glm::vec3 key :
-       {glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0), glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
+       {BakeParams{}.key_light, glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0), glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
     BakeParams params;
     params.key_light = key;
     const Built b = build(test::uvSphere(8, 12));
@@ -280,7 +280,7 @@ TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
   EXPECT_THROW(computeLights(b.mesh, b.hierarchy, zero), Error);
 }
 
-// D(u) = normalise(sum_i |u_i| D_{p_i}). With the default g = normalise(-1, 2, 1) every D_p has
+// D(u) = normalise(sum_i |u_i| D_{p_i}). With the default g = normalise(-1, -1, 2) every D_p has
 // D_p . g = |g - (g.p) p| >= sqrt(1 - 4/6) = 0.577, and the weights sum to |u|_1 >= 1, so the sum
 // has length >= 0.577; the weights move by at most |du|_1 <= sqrt(3) |du|. Hence
 // angle(D(u), D(u')) <= sqrt(3) / 0.577 |u - u'| = 3 |u - u'| (to first order): the bound asserted,

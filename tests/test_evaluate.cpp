@@ -320,7 +320,7 @@ TEST(EvaluateLayout, GreyAndSilhouetteOfAnImage) {
 // ------------------------------------------------------------------------------------------------
 // EvaluateClaims: the paper's claims (§4, Figs. 8, 9) on the generated models at their default
 // sizes (161k and 140k faces, as the paper's), SPEC defaults throughout (eq. 2 linear, no view
-// floor, key light (-1, 2, 1), smooth-region rule as written), the orbit of `aer eval` (azimuth
+// floor, key light (-1, -1, 2), smooth-region rule as written), the orbit of `aer eval` (azimuth
 // 30, elevation 30, fov 40) at 512 x 512. These are the numbers of `aer eval` (docs/evaluation.md
 // has the tables and the reasons where a claim does not hold).
 
@@ -426,31 +426,37 @@ TEST(EvaluateClaims, Fig8SmallFeaturesFadeAndFarAwayLargeOnesStandOut) {
                               large = e.enhancement(Method::kAer, 2);
     std::printf("[ claims   ] %s aer enhancement at %s radii: small %s, mid %s, large %s\n", name, "1.5 2.5 4 6.5",
                 list(small).c_str(), list(mid).c_str(), list(large).c_str());
-    // Small-scale features: enhancement falls as the camera recedes. On the relief sphere at every
-    // step (13.5 7.7 7.5 7.4); on the terrain overall and over 1.5 -> 2.5 -> 6.5, but not at
-    // every step (7.55 7.28 7.43 6.69: 2.5 -> 4 rises by 2%), because with eq. 2 linear the blend
-    // is the same at all four distances (93% level 3, 7% level 2, no view light: w(s) ~ 4 s / S_c,
-    // so the ratios of the weights do not change until a level leaves [1, S_c]), and what changes
-    // is only how the same shading samples the shrinking features. These ratios are large mostly
-    // because aer's images are dark (mean 0.10-0.16 against Lambert's 0.64-0.88; the default key
-    // light comes from behind these z-up models): without the normalisation by the mean (rms
-    // ratio), aer's small features on the terrain have 0.98-1.11 times Lambert's variation.
+    // Small-scale features: enhancement falls as the camera recedes, over at least three
+    // distances. On the relief sphere at every step (6.46 4.39 4.37 4.29); on the terrain over
+    // 1.5 -> 2.5 -> 4 and overall, but not at the last step (3.23 2.80 2.62 2.76: 4 -> 6.5 rises
+    // by 6%), because with eq. 2 linear the blend is the same at all four distances (93% level 3,
+    // 7% level 2, no view light: w(s) ~ 4 s / S_c, so the ratios of the weights do not change
+    // until a level leaves [1, S_c]), and what changes is only how the same shading samples the
+    // shrinking features.
     if (std::string(name) == "relief-sphere") {
       for (size_t d = 0; d + 1 < small.size(); ++d) EXPECT_GT(small[d], small[d + 1]) << d;
     } else {
       EXPECT_GT(small[0], small[1]);
-      EXPECT_GT(small[1], small[3]);
+      EXPECT_GT(small[1], small[2]);
       EXPECT_GT(small[0], small[3]);
     }
-    // Far away, large-scale features are enhanced (> 1: more contrast than Lambert's).
-    EXPECT_GT(large.back(), 1.0);
+    // Far away, large-scale features are enhanced (> 1: more contrast than Lambert's): on the
+    // terrain (2.23 at 6.5 radii), whose large features are ridges and valleys that the grazing
+    // lights put half in shadow. NOT on the relief sphere (0.40): its large features are smooth
+    // low blobs inside the one smooth region that covers 98% of the sphere, where the rule of
+    // SPEC §4 replaces each lit face's light by the average of all the region's patch lights, so
+    // they are lit almost evenly, while Lambert's headlight darkens them toward the silhouette.
+    if (std::string(name) == "terrain") {
+      EXPECT_GT(large.back(), 1.0);
+    }
     // The paper's mid-scale claim (rises, then falls) does NOT hold on the relief sphere:
-    // 8.0 2.6 3.2 3.8. The 8.0 at 1.5 radii is level 2 taking 99% of the blend there (level 3's
-    // patches outgrow the window, w = 0) over a groove seen at the image's lower edge, where
+    // 3.34 1.71 2.07 2.39. The 3.34 at 1.5 radii is level 2 taking 99% of the blend there (level
+    // 3's patches outgrow the window, w = 0) over a groove seen at the image's lower edge, where
     // Lambert's contrast is small (0.017); from 2.5 radii on the blend is constant (74-79% level
     // 3) and the rise comes from the groove's shrinking image (hard shadow edges and per-face
-    // steps gain weight in a smaller window), not from the weights. Nearer views where level 1
-    // dominates see only the inside of the groove. docs/evaluation.md has the numbers.
+    // steps gain weight in a smaller window): every level alone rises the same way. Nearer views
+    // where level 1 dominates see only the inside of the groove. docs/evaluation.md has the
+    // numbers.
     // The silhouette is Lambert's at every distance (no vertex moves): both equal the ID pass.
     for (size_t d = 0; d < kDistances.size(); ++d) {
       EXPECT_EQ(e.series.at(Method::kAer).silhouette_mismatch[d], 0u) << kDistances[d];
@@ -473,12 +479,13 @@ TEST(EvaluateClaims, Fig9AgainstExaggeratedShadingAndRadianceScaling) {
               list(small_aer).c_str(), list(small_es).c_str(), list(noise_aer).c_str(), list(noise_rs).c_str());
   EXPECT_GT(small_aer.front(), small_es.front());
   EXPECT_GT(small_aer.front(), 2.0 * small_es.front());
-  EXPECT_LT(noise_aer.back(), noise_rs.back());
-  // Not claimed, and not so: closer than 6.5 radii aer's noise is above Radiance Scaling's
-  // (0.105 against 0.026 at 1.5): flat per-face shading (faceting, which the paper admits, §3.2)
-  // and the hard edges of per-patch attached shadows are high-frequency energy where the surface
-  // is smooth. On the relief sphere, a smooth sphere between its features, aer's noise is 10-20
-  // times Radiance Scaling's at every distance for the same reason (docs/evaluation.md).
+  EXPECT_LT(noise_aer[2], noise_rs[2]);  // 0.034 against 0.041 at 4 radii
+  EXPECT_LT(noise_aer[3], noise_rs[3]);  // 0.035 against 0.063 at 6.5
+  // Not claimed, and not so: nearer, aer's noise is above Radiance Scaling's (0.062 against
+  // 0.026 at 1.5): flat per-face shading (faceting, which the paper admits, §3.2) and the hard
+  // edges of per-patch attached shadows are high-frequency energy where the surface is smooth.
+  // On the relief sphere, a smooth sphere between its features, aer's noise is 2-16 times
+  // Radiance Scaling's at every distance for the same reason (docs/evaluation.md).
   for (Method m : {Method::kExaggerated, Method::kRadianceScaling}) {
     for (size_t d = 0; d < kDistances.size(); ++d) EXPECT_EQ(e.series.at(m).silhouette_mismatch[d], 0u);
   }

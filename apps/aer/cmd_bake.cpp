@@ -24,7 +24,7 @@ struct BakeOptions {
   std::string input;
   std::string output;
   BakeParams params;
-  std::string key_light = "-1,2,1";
+  std::string key_light = "-1,-1,2";
   bool json = false;
 };
 

@@ -16,7 +16,9 @@ namespace aer {
 struct BakeParams {
   HierarchyParams hierarchy;
   float zenith_deg = 75.0f;                     // SPEC §3.3 theta_z from each patch's pn
-  glm::vec3 key_light{-1.0f, 2.0f, 1.0f};       // SPEC §3.1 key direction g (normalised on use)
+  // SPEC §3.1 key direction g (normalised on use), world coordinates: up-left-front in aer's z-up
+  // frame (up +z, the orbit's front view from -y), i.e. light from above. y-up models: -1,2,1.
+  glm::vec3 key_light{-1.0f, -1.0f, 2.0f};
   bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree)
 };
 
