@@ -484,7 +484,7 @@ TEST(EvaluateClaims, Fig9AgainstExaggeratedShadingAndRadianceScaling) {
   // Not claimed, and not so: nearer, aer's noise is above Radiance Scaling's (0.062 against
   // 0.026 at 1.5): flat per-face shading (faceting, which the paper admits, §3.2) and the hard
   // edges of per-patch attached shadows are high-frequency energy where the surface is smooth.
-  // On the relief sphere, a smooth sphere between its features, aer's noise is 2-16 times
+  // On the relief sphere, a smooth sphere between its features, aer's noise is 2-17 times
   // Radiance Scaling's at every distance for the same reason (docs/evaluation.md).
   for (Method m : {Method::kExaggerated, Method::kRadianceScaling}) {
     for (size_t d = 0; d < kDistances.size(); ++d) EXPECT_EQ(e.series.at(m).silhouette_mismatch[d], 0u);
