@@ -230,6 +230,28 @@ expect_error "compare repeated method" "aer is listed twice" "$aer" compare "$tm
 expect_error "compare bad size" "--size" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --size 0x5
 expect_error "compare unwritable" "nodir" "$aer" compare "$tmp/t1.aer" -o "$tmp/nodir/x.png" --size 32x32 --distances 3
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
+# compare --camera: saved cameras as columns, labelled by file name. A camera saved from the orbit
+# at distance 2, in a file named "distance 2.json", gives the very grid of --distances 2.
+expect_ok "render save camera" "$aer" render "$tmp/t1.aer" -o "$tmp/c.png" --size 32x32 --distance 2 \
+  --save-camera "$tmp/distance 2.json"
+expect_ok "compare camera" "$aer" compare "$tmp/t1.aer" -o "$tmp/gc.png" --size 64x48 --methods lambert,aer \
+  --camera "$tmp/distance 2.json"
+expect_ok "compare orbit" "$aer" compare "$tmp/t1.aer" -o "$tmp/go.png" --size 64x48 --methods lambert,aer --distances 2
+cmp -s "$tmp/gc.png" "$tmp/go.png" && ok || bad "compare --camera differs from the orbit it was saved from"
+expect_ok "compare two cameras" "$aer" compare "$tmp/t1.aer" -o "$tmp/g2.png" --size 64x48 --methods aer \
+  --camera "$tmp/distance 2.json,$tmp/distance 2.json" --json
+[ "$(png_size "$tmp/g2.png")" = "140x98" ] && ok || bad "compare two cameras: $(png_size "$tmp/g2.png"), not 140x98"
+grep -q '"cameras"' "$tmp/out" && ok || bad "compare --camera --json lacks cameras"
+expect_error "compare camera and distances" "excludes" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" \
+  --camera "$tmp/distance 2.json" --distances 1,2
+expect_error "compare missing camera" "nothere.json" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --camera "$tmp/nothere.json"
+# compare --weight / --view-floor reach aer's blend: log differs from linear, floor 0 is the default.
+expect_ok "compare log" "$aer" compare "$tmp/t1.aer" -o "$tmp/gl.png" --size 64x48 --methods lambert,aer --distances 2 --weight log
+cmp -s "$tmp/gl.png" "$tmp/go.png" && bad "compare --weight log drew the linear blend" || ok
+expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size 64x48 --methods lambert,aer --distances 2 --view-floor 0
+cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
+expect_error "compare bad weight" "not linear or log" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
+[ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
 
 # eval (issue 9): per-class contrast, enhancement over Lambert, noise, silhouettes; JSON keys.
 expect_ok "eval" "$aer" eval "$tmp/t1.aer" --methods lambert,aer --size 128x128 --distances 2,4

@@ -1,6 +1,8 @@
 // aer compare MESH|FILE.aer -o grid.png: the methods side by side at several distances, one
 // labelled PNG (the paper's Figs. 8 and 9): rows are methods, columns distances, every cell from
 // the same camera path (the orbit of `aer render` at each distance), drawn by the same renderer.
+// With --camera A.json,B.json the columns are those saved cameras instead (aer render
+// --save-camera, the viewer's F12 camera), labelled by file name.
 //
 // Layout, in pixels, for R methods, C distances and cells of W x H:
 //   width  = G + C (W + G)            G = 4, the gap around and between cells
@@ -50,12 +52,14 @@ struct CompareOptions {
   std::string output;
   std::string methods = "lambert,aer,exaggerated,radiance-scaling";
   std::vector<float> distances{1.5f, 3.0f, 6.0f};
+  std::vector<std::string> cameras;  // camera JSON files, instead of the orbit's distances
   std::string size = "384x384";
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
   std::string albedo = "1,1,1";
   std::string background = "0.08,0.08,0.08";
   uint32_t ssaa = 1;
   bool json = false;
+  WeightOptions weights;
   MethodOptions method_options;
 };
 
@@ -124,8 +128,9 @@ void blit(Image& grid, const Image& cell, uint32_t x, uint32_t y) {
 
 void run(const CompareOptions& o) {
   const std::vector<Method> methods = parseMethodList(o.methods);
-  if (o.distances.empty()) throw Error("--distances: no distance given");
+  if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
+  params.weights = weightParams(o.weights);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
   params.albedo = parseColourList(o.albedo, "--albedo");
@@ -135,7 +140,19 @@ void run(const CompareOptions& o) {
     throw Error("--ssaa " + std::to_string(o.ssaa) +
                 " makes a cell larger than 16384 pixels per side");
   }
-  const uint64_t cols = o.distances.size(), rows = methods.size();
+  // Columns: the saved cameras, read before any work so that a bad file fails at once, or the orbit.
+  struct Column {
+    std::string label;
+    CameraPose pose;
+    bool orbit = true;
+    float distance = 0.0f;
+    std::string camera_file;
+  };
+  std::vector<Column> columns;
+  for (const std::string& path : o.cameras) {
+    columns.push_back({std::filesystem::path(path).stem().string(), loadCameraPose(path), false, 0.0f, path});
+  }
+  const uint64_t cols = o.cameras.empty() ? o.distances.size() : columns.size(), rows = methods.size();
   const uint64_t grid_w = kGap + cols * (params.width + kGap);
   const uint64_t grid_h = kHeader + rows * (kRowLabel + params.height) + kGap;
   if (grid_w > 32768 || grid_h > 32768) {
@@ -167,15 +184,21 @@ void run(const CompareOptions& o) {
   const uint8_t* ink = luminance < 0.5f ? ink_light : ink_dark;
   const int text_h = 7 * int(kTextScale);  // stb_easy_font's capitals are 7 units tall
 
+  if (o.cameras.empty()) {
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov};
+    for (float d : o.distances) {
+      orbit.distance = d;
+      columns.push_back({"distance " + formatNumber(d), orbitPose(bake.sphere, orbit), true, d, ""});
+    }
+  }
   for (uint64_t c = 0; c < cols; ++c) {
-    const std::string label = "distance " + formatNumber(o.distances[c]);
+    const std::string& label = columns[c].label;
     const int x =
         int(kGap + c * (params.width + kGap)) + (int(params.width) - textWidth(label)) / 2;
     drawText(grid, x, (int(kHeader) - text_h) / 2, label, ink);
   }
 
   nlohmann::json cells = nlohmann::json::array(), precomputes = nlohmann::json::object();
-  OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov};
   for (uint64_t r = 0; r < rows; ++r) {
     params.method = methods[r];
     const MethodPrecompute pre = prepareMethod(renderer, bake, params.method, params.exaggerated);
@@ -185,12 +208,13 @@ void run(const CompareOptions& o) {
     drawText(grid, int(kGap), int(row_y) + (int(kRowLabel) - text_h) / 2, methodName(params.method),
              ink);
     for (uint64_t c = 0; c < cols; ++c) {
-      orbit.distance = o.distances[c];
-      const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
+      const Camera camera = makeCamera(columns[c].pose, bake.sphere);
       Stopwatch clock;
       const Image cell = renderer.render(camera, params);
+      nlohmann::json view = columns[c].orbit ? nlohmann::json(columns[c].distance)
+                                             : nlohmann::json(columns[c].camera_file);
       cells.push_back({{"method", methodName(params.method)},
-                       {"distance", o.distances[c]},
+                       {columns[c].orbit ? "distance" : "camera", view},
                        {"row", r},
                        {"column", c},
                        {"x", kGap + c * (params.width + kGap)},
@@ -213,8 +237,14 @@ void run(const CompareOptions& o) {
     j["layout"] = {{"gap", kGap}, {"header", kHeader}, {"row_label", kRowLabel}};
     j["methods"] = nlohmann::json::array();
     for (Method m : methods) j["methods"].push_back(methodName(m));
-    j["distances"] = o.distances;
-    j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
+    if (o.cameras.empty()) {
+      j["distances"] = o.distances;
+      j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
+    } else {
+      j["cameras"] = o.cameras;
+    }
+    j["weight_scale"] = o.weights.scale;
+    j["view_floor"] = o.weights.view_floor;
     j["method_params"] = methodParamsJson(o.method_options);
     j["precompute"] = precomputes;
     j["cells"] = cells;
@@ -222,8 +252,9 @@ void run(const CompareOptions& o) {
     j["renderer"] = renderer.description();
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("%s: %ux%u, %zu methods x %zu distances, cells %ux%u\n", o.output.c_str(),
-                grid.width, grid.height, size_t(rows), size_t(cols), params.width, params.height);
+    std::printf("%s: %ux%u, %zu methods x %zu %s, cells %ux%u\n", o.output.c_str(), grid.width,
+                grid.height, size_t(rows), size_t(cols), o.cameras.empty() ? "distances" : "cameras",
+                params.width, params.height);
   }
 }
 
@@ -239,11 +270,15 @@ void registerCompare(CLI::App& app) {
   sub->add_option("--methods", o.methods,
                   "rows, comma separated: lambert, aer, exaggerated, radiance-scaling")
       ->capture_default_str();
-  sub->add_option("--distances", o.distances,
-                  "columns: eye to sphere centre, in bounding-sphere radii")
+  auto* distances = sub->add_option("--distances", o.distances,
+                                    "columns: eye to sphere centre, in bounding-sphere radii")
+                        ->delimiter(',')
+                        ->check(CLI::PositiveNumber)
+                        ->capture_default_str();
+  sub->add_option("--camera", o.cameras,
+                  "columns: camera JSON files {eye, target, up, fov_deg}, comma separated, instead of the orbit")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+      ->excludes(distances);
   sub->add_option("--size", o.size, "WIDTHxHEIGHT of each cell in pixels")->capture_default_str();
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")
       ->capture_default_str();
@@ -258,6 +293,7 @@ void registerCompare(CLI::App& app) {
   sub->add_option("--ssaa", o.ssaa, "supersampling factor of each cell")
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
+  addWeightOptions(sub, o.weights);
   addMethodOptions(sub, o.method_options);
   sub->add_flag("--json", o.json, "print the layout, cells, precompute and timings as JSON");
   sub->callback([] { run(o); });

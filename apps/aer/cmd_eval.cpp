@@ -42,8 +42,7 @@ struct EvalOptions {
   std::vector<std::string> methods{"all"};
   std::string size = "512x512";
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
-  std::string weight = "linear";
-  float view_floor = 0.0f;
+  WeightOptions weights;
   BakeParams bake;
   MethodOptions method_options;
   std::string save_images;
@@ -75,10 +74,7 @@ void run(const EvalOptions& o) {
   parseSizeText(o.size, "--size", width, height);
   if (width < 8 || height < 8) throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
   if (o.distances.empty()) throw Error("--distances: give at least one distance");
-  WeightParams weight_params;
-  if (o.weight == "log") weight_params.scale = WeightScale::kLog;
-  else if (o.weight != "linear") throw Error("--weight: \"" + o.weight + "\" is not linear or log");
-  weight_params.view_floor = o.view_floor;
+  const WeightParams weight_params = weightParams(o.weights);
 
   // Methods: lambert always (the reference of every enhancement), first.
   std::vector<Method> methods{Method::kLambert};
@@ -203,8 +199,8 @@ void run(const EvalOptions& o) {
     j["size"] = {width, height};
     j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
     j["distances"] = o.distances;
-    j["weight_scale"] = o.weight;
-    j["view_floor"] = o.view_floor;
+    j["weight_scale"] = o.weights.scale;
+    j["view_floor"] = o.weights.view_floor;
     j["methods"] = nlohmann::json::array();
     for (const MethodResult& r : results) j["methods"].push_back(r.name);
     j["unavailable"] = unavailable;
@@ -264,7 +260,7 @@ void run(const EvalOptions& o) {
 
   std::printf("%s: %u faces, %u levels, %ux%u, azimuth %g, elevation %g, fov %g, weight %s, view floor %g\n",
               o.input.c_str(), bake.mesh.faceCount(), bake.levelCount(), width, height, double(o.azimuth),
-              double(o.elevation), double(o.fov), o.weight.c_str(), double(o.view_floor));
+              double(o.elevation), double(o.fov), o.weights.scale.c_str(), double(o.weights.view_floor));
   for (const std::string& u : unavailable) std::printf("  unavailable: %s\n", u.c_str());
   // One row per quantity, one column per distance, with `decimals` decimals (0 for counts).
   auto row = [&](const std::string& label, int decimals, auto value) {
@@ -324,10 +320,7 @@ void registerEval(CLI::App& app) {
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
-  sub->add_option("--weight", o.weight, "linear (SPEC eq. 2) | log (the parabola over log s)")->capture_default_str();
-  sub->add_option("--view-floor", o.view_floor, "the view light's share never below this")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+  addWeightOptions(sub, o.weights);
   addMethodOptions(sub, o.method_options);
   addHierarchyOptions(sub, o.bake.hierarchy);
   sub->add_option("--zenith", o.bake.zenith_deg, "enhancement light zenith from each patch normal, degrees (mesh input)")

@@ -43,8 +43,7 @@ struct RenderOptions {
   std::string check_source;  // mesh the .aer must have been baked from (report.hpp checkSource)
   std::string albedo = "1,1,1";
   std::string background = "0.08,0.08,0.08";
-  std::string weight = "linear";
-  float view_floor = 0.0f;
+  WeightOptions weights;
   uint32_t ssaa = 1;
   uint32_t frames = 5;
   bool json = false;
@@ -73,9 +72,7 @@ void run(const RenderOptions& o) {
   params.ssaa = o.ssaa;
   params.albedo = parseColourList(o.albedo, "--albedo");
   params.background = parseColourList(o.background, "--background");
-  if (o.weight == "log") params.weights.scale = WeightScale::kLog;
-  else if (o.weight != "linear") throw Error("--weight: \"" + o.weight + "\" is not linear or log");
-  params.weights.view_floor = o.view_floor;
+  params.weights = weightParams(o.weights);
   applyMethodOptions(o.methods, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
     throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
@@ -190,8 +187,8 @@ void run(const RenderOptions& o) {
     j["ssaa"] = params.ssaa;
     j["albedo"] = vec(params.albedo);
     j["background"] = vec(params.background);
-    j["weight_scale"] = o.weight;
-    j["view_floor"] = o.view_floor;
+    j["weight_scale"] = o.weights.scale;
+    j["view_floor"] = o.weights.view_floor;
     j["renderer"] = renderer.description();
     j["context"] = context->description();
     j["seconds"] = {{"load", load_s}, {"bake", bake_s}};
@@ -230,10 +227,7 @@ void registerRender(CLI::App& app) {
   sub->add_option("--ssaa", o.ssaa, "supersampling factor (render N times larger, box filter)")
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
-  sub->add_option("--weight", o.weight, "linear (SPEC eq. 2) | log (the parabola over log s)")->capture_default_str();
-  sub->add_option("--view-floor", o.view_floor, "the view light's share never below this")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+  addWeightOptions(sub, o.weights);
   sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(CLI::Range(1u, 1000u));
   addMethodOptions(sub, o.methods);
   sub->add_flag("--json", o.json, "print weights, projected areas, timings and the camera as JSON");

@@ -42,6 +42,25 @@ void addHierarchyOptions(CLI::App* sub, HierarchyParams& params) {
   sub->add_option("--seed", params.seed, "seed order of the region growing")->capture_default_str();
 }
 
+void addWeightOptions(CLI::App* sub, WeightOptions& options) {
+  sub->add_option("--weight", options.scale, "linear (SPEC eq. 2) | log (the parabola over log s)")
+      ->capture_default_str();
+  sub->add_option("--view-floor", options.view_floor, "the view light's share never below this")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0f, 1.0f));
+}
+
+WeightParams weightParams(const WeightOptions& options) {
+  WeightParams params;
+  if (options.scale == "log") {
+    params.scale = WeightScale::kLog;
+  } else if (options.scale != "linear") {
+    throw Error("--weight: \"" + options.scale + "\" is not linear or log");
+  }
+  params.view_floor = options.view_floor;
+  return params;
+}
+
 Bake loadOrBake(const std::string& input, const BakeParams& params) {
   if (isAerFile(input)) return readAer(input);
   const Mesh mesh = loadMesh(input);

@@ -8,6 +8,7 @@
 #include "aer/bake.hpp"
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
+#include "aer/weights.hpp"
 
 namespace aer::cli {
 
@@ -18,6 +19,15 @@ nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count);
 // --base-angle, --level-angle, --smooth-angle, --levels, --seed (SPEC §2), shared by every
 // subcommand that builds a hierarchy; ranges are checked by validateBakeParams.
 void addHierarchyOptions(CLI::App* sub, HierarchyParams& params);
+
+// --weight linear|log and --view-floor F (SPEC §5, options beyond the paper), shared by the
+// commands that draw aer's blend. weightParams throws aer::Error on a --weight that is neither.
+struct WeightOptions {
+  std::string scale = "linear";
+  float view_floor = 0.0f;
+};
+void addWeightOptions(CLI::App* sub, WeightOptions& options);
+WeightParams weightParams(const WeightOptions& options);
 
 // The input of the drawing commands: a .aer file as it is (by its magic), a mesh baked now with
 // params after requireSurface.
