@@ -124,6 +124,7 @@ add_executable(aer
   apps/aer/cmd_compare.cpp
   apps/aer/method_options.cpp
   apps/aer/cmd_debug_export.cpp
+  apps/aer/cmd_export.cpp
   apps/aer/cmd_eval.cpp
   apps/aer/cmd_bench.cpp
   apps/aer/report.cpp

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Bad input, end to end (issue 10): nothing crashes, nothing is half-written.
 #   bad_input_test.sh AER_BINARY SOURCE_DIR
-# For every file of tests/data/bad (made by scripts/make-bad-corpus.sh), `aer info`, `aer bake`
-# and `aer render` either give a valid result or exit 1 with "aer: <file>: <problem>"; never a
+# For every file of tests/data/bad (made by scripts/make-bad-corpus.sh), `aer info`, `aer bake`,
+# `aer render` and `aer export` either give a valid result or exit 1 with "aer: <file>: <problem>"; never a
 # signal, a hang or a sanitizer report, and a failed command leaves its output folder empty. Then
 # damaged and stale .aer files, outputs that cannot be written (missing, read-only and full
 # folders, a FIFO) and a missing or failing EGL.
@@ -120,7 +120,7 @@ check() {
       case $output in
         *.png) [ "$(head -c 4 "$output" | od -An -tx1 | tr -d ' ')" = 89504e47 ] ||
                  { bad "$name: $output is not a PNG"; return; } ;;
-        *.aer) "$aer" info "$output" >/dev/null 2>&1 || { bad "$name: $output does not read back"; return; } ;;
+        *.aer|*.ply) "$aer" info "$output" >/dev/null 2>&1 || { bad "$name: $output does not read back"; return; } ;;
       esac
       # Nothing but the output itself: no temporary left beside it.
       local others
@@ -167,16 +167,19 @@ while IFS='|' read -r file info_expect build_expect; do
   new_out; check "bake $file" "$build_expect" "$path" "$out/x.aer" "$aer" bake "$path" -o "$out/x.aer"
   new_out; check "render $file" "$(render_expect "$build_expect")" "$path" "$out/x.png" \
     "$aer" render "$path" -o "$out/x.png" --size 64x64 --frames 1
+  # export bakes and weighs on the CPU: the bake's outcome, with or without OpenGL.
+  new_out; check "export $file" "$build_expect" "$path" "$out/x.ply" "$aer" export "$path" -o "$out/x.ply"
 done <<<"$expectations"
 
 # --- inputs that are not files -----------------------------------------------------------------
 mkdir "$tmp/dir.ply"
-for cmd in info bake render; do
+for cmd in info bake render export; do
   new_out
   case $cmd in
     info) check "info directory" "is a directory" "$tmp/dir.ply" "" "$aer" info "$tmp/dir.ply" ;;
     bake) check "bake directory" "is a directory" "$tmp/dir.ply" "$out/x.aer" "$aer" bake "$tmp/dir.ply" -o "$out/x.aer" ;;
     render) check "render directory" "is a directory" "$tmp/dir.ply" "$out/x.png" "$aer" render "$tmp/dir.ply" -o "$out/x.png" --size 64x64 ;;
+    export) check "export directory" "is a directory" "$tmp/dir.ply" "$out/x.ply" "$aer" export "$tmp/dir.ply" -o "$out/x.ply" ;;
   esac
 done
 new_out; check "info missing" "no such file" "$tmp/missing.ply" "" "$aer" info "$tmp/missing.ply"
@@ -222,6 +225,7 @@ for case in "half.aer|truncated" "header.aer|truncated" "short.aer|truncated" \
   file=${case%%|*} expect=${case#*|}
   new_out; check "info $file" "$expect" "$tmp/$file" "" "$aer" info "$tmp/$file"
   new_out; check "render $file" "$expect" "$tmp/$file" "$out/x.png" "$aer" render "$tmp/$file" -o "$out/x.png" --size 64x64
+  new_out; check "export $file" "$expect" "$tmp/$file" "$out/x.ply" "$aer" export "$tmp/$file" -o "$out/x.ply"
 done
 # Stale: the bake records its source mesh's hash; --check-source compares it with a mesh now.
 new_out; check "info --check-source same" ok "" "" "$aer" info "$tmp/t.aer" --check-source "$tmp/t.ply"
@@ -244,6 +248,7 @@ outputs_fail() {  # outputs_fail LABEL REGEX DIR: every writer into DIR fails cl
   check "bake into $label" "$expect" "$dir/x.aer" "" "$aer" bake "$one" -o "$dir/x.aer"
   check "gen into $label" "$expect" "$dir/t.ply" "" "$aer" gen terrain --faces 4000 -o "$dir/t.ply"
   check "debug-export into $label" "$expect" "$dir/p.ply" "" "$aer" debug-export "$one" -o "$dir/p.ply"
+  check "export into $label" "$expect" "$dir/e.ply" "" "$aer" export "$one" -o "$dir/e.ply"
   if [ $gl -eq 1 ]; then
     check "render into $label" "$expect" "$dir/x.png" "" "$aer" render "$one" -o "$dir/x.png" --size 64x64 --frames 1
     check "render --save-camera into $label" "$expect" "$dir/c.json" "" \

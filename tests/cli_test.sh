@@ -252,6 +252,28 @@ expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size
 cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
 expect_error "compare bad weight" "not linear or log" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
+# export: one frame of aer baked into PLY colours. A mesh and its .aer give the same bytes, a saved
+# camera the same as the orbit it came from; vertex colours sit on the vertices; the file loads.
+expect_ok "export aer" "$aer" export "$tmp/t1.aer" -o "$tmp/e1.ply" --distance 2 --size 256x256
+grep -q "face colours; blend level1" "$tmp/out" && ok || bad "export: $(cat "$tmp/out")"
+expect_ok "export mesh" "$aer" export "$tmp/t1.ply" -o "$tmp/e2.ply" --distance 2 --size 256x256
+cmp -s "$tmp/e1.ply" "$tmp/e2.ply" && ok || bad "export of a mesh and of its .aer differ"
+head -c 400 "$tmp/e1.ply" | grep -qa "property uchar red" && ok || bad "export PLY has no colours"
+expect_ok "export camera" "$aer" export "$tmp/t1.aer" -o "$tmp/e3.ply" --camera "$tmp/distance 2.json" --size 256x256
+cmp -s "$tmp/e1.ply" "$tmp/e3.ply" && ok || bad "export --camera differs from the orbit it was saved from"
+expect_ok "export far" "$aer" export "$tmp/t1.aer" -o "$tmp/e4.ply" --distance 6 --size 256x256 --view-floor 0.5
+cmp -s "$tmp/e1.ply" "$tmp/e4.ply" && bad "export at another distance and floor wrote the same colours" || ok
+expect_ok "export vertex json" "$aer" export "$tmp/t1.aer" -o "$tmp/ev.ply" --colours vertex --json
+grep -q '"blend"' "$tmp/out" && grep -q '"colours": "vertex"' "$tmp/out" && ok || bad "export --json: $(head -c 300 "$tmp/out")"
+[ "$(head -c 300 "$tmp/ev.ply" | grep -a -A1 '^property float z$' | tail -1)" = "property uchar red" ] && ok ||
+  bad "export --colours vertex: no vertex colours"
+expect_ok "export reload" "$aer" info "$tmp/ev.ply"
+expect_error "export bad colours" "not face or vertex" "$aer" export "$tmp/t1.aer" -o "$tmp/x.ply" --colours edge
+expect_error "export missing camera" "nothere.json" "$aer" export "$tmp/t1.aer" -o "$tmp/x.ply" --camera "$tmp/nothere.json"
+expect_error "export unwritable" "nodir" "$aer" export "$tmp/t1.aer" -o "$tmp/nodir/x.ply"
+expect_error "export camera and distance" "excludes" "$aer" export "$tmp/t1.aer" -o "$tmp/x.ply" --camera "$tmp/distance 2.json" --distance 3
+[ ! -e "$tmp/x.ply" ] && ok || bad "a failed export left $tmp/x.ply"
+
 
 # eval (issue 9): per-class contrast, enhancement over Lambert, noise, silhouettes; JSON keys.
 expect_ok "eval" "$aer" eval "$tmp/t1.aer" --methods lambert,aer --size 128x128 --distances 2,4

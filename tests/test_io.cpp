@@ -479,6 +479,33 @@ TEST_F(IoPly, OutputIsDeterministicWithTheDocumentedHeader) {
   EXPECT_EQ(listing(), (std::vector<std::string>{"a.ply", "b.ply", "plain.ply"}));
 }
 
+TEST_F(IoPly, VertexColoursAreWrittenAndSkippedOnReading) {
+  // Per-vertex colours sit after x y z on each vertex; the reader keeps the geometry exact and the
+  // byte layout is the documented one (12 + 3 bytes per vertex, 13 + 3 per face with both).
+  const Mesh mesh = test::tetrahedron();
+  const std::vector<uint8_t> vrgb{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}, frgb(12, 99);
+  writePly(path("v.ply"), mesh, frgb, vrgb);
+  const std::string bytes = readBytes(path("v.ply"));
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment aer\nelement vertex 4\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 4\n"
+      "property list uchar uint vertex_indices\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  ASSERT_EQ(bytes.substr(0, header.size()), header);
+  ASSERT_EQ(bytes.size(), header.size() + 4 * (12 + 3) + 4 * (13 + 3));
+  for (int v = 0; v < 4; ++v) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(uint8_t(bytes[header.size() + 15 * v + 12 + c]), vrgb[3 * v + c]) << v << " " << c;
+  }
+  const Mesh loaded = loadMesh(path("v.ply"));
+  EXPECT_EQ(loaded.positions, mesh.positions);
+  EXPECT_EQ(loaded.indices, mesh.indices);
+  // A colour array of the wrong size is a caller bug: nothing is written.
+  EXPECT_THROW(writePly(path("bad.ply"), mesh, {}, std::vector<uint8_t>(5, 0)), Error);
+  EXPECT_EQ(listing(), (std::vector<std::string>{"v.ply"}));
+}
+
 TEST_F(IoPly, WriterRejectsMismatchedFeatureSize) {
   Mesh mesh = test::tetrahedron();
   mesh.face_feature = {1, 2};

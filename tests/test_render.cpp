@@ -393,19 +393,13 @@ TEST(RenderMethod, NamesRoundTrip) {
   EXPECT_THROW(parseMethod("phong"), Error);
 }
 
-struct PixelCheck {
-  int compared = 0;
-  int max_diff = 0;
-};
-
-// For faces whose projected centroid falls on a pixel whose 3x3 neighbourhood shows only that face
-// (in the ID pass), compares the rendered pixel against the CPU formula at that pixel centre.
-PixelCheck comparePixels(const Bake& bake, const Camera& camera, const RenderParams& params,
-                         const Image& image, const std::vector<uint32_t>& ids, const FrameWeights& weights) {
-  const Mesh& mesh = bake.mesh;
-  const uint32_t w = params.width, h = params.height;
+// Pixels (x, y) inside face f whose 3x3 neighbourhood in the ID pass is f alone, one per face
+// (the pixel of its projected centroid); faces gets the face of each pixel.
+std::vector<std::pair<uint32_t, uint32_t>> centrePixels(const Mesh& mesh, const Camera& camera,
+                                                        const std::vector<uint32_t>& ids, uint32_t w,
+                                                        uint32_t h, std::vector<uint32_t>& faces) {
   const glm::dmat4 vp = glm::dmat4(camera.projection(float(w) / float(h)) * camera.view());
-  PixelCheck check;
+  std::vector<std::pair<uint32_t, uint32_t>> pixels;
   for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
     const glm::vec3 c = (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
                          mesh.position(mesh.indices[3 * f + 2])) / 3.0f;
@@ -417,6 +411,28 @@ PixelCheck comparePixels(const Bake& bake, const Camera& camera, const RenderPar
       for (int dx = -1; dx <= 1; ++dx)
         if (ids[size_t(y + dy) * w + (x + dx)] != f + 1) inside = false;
     if (!inside) continue;
+    pixels.emplace_back(x, y);
+    faces.push_back(f);
+  }
+  return pixels;
+}
+
+struct PixelCheck {
+  int compared = 0;
+  int max_diff = 0;
+};
+
+// At the pixels of centrePixels, compares the rendered pixel against the CPU formula at that pixel
+// centre.
+PixelCheck comparePixels(const Bake& bake, const Camera& camera, const RenderParams& params,
+                         const Image& image, const std::vector<uint32_t>& ids, const FrameWeights& weights) {
+  const Mesh& mesh = bake.mesh;
+  const uint32_t w = params.width, h = params.height;
+  PixelCheck check;
+  std::vector<uint32_t> faces;
+  const auto pixels = centrePixels(mesh, camera, ids, w, h, faces);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const uint32_t f = faces[i], x = pixels[i].first, y = pixels[i].second;
     const Hit hit = hitFace(mesh, f, camera, w, h, x, y);
     if (!hit.ok) continue;
     const uint32_t* tri = &mesh.indices[3 * f];
@@ -485,6 +501,100 @@ TEST(RenderPixels, AllZeroWeightsRenderTheViewLight) {
   ASSERT_TRUE(weights.all_zero);
   const Image lambert = renderer.render(camera, {.method = Method::kLambert, .width = 128, .height = 128});
   EXPECT_EQ(aer_image.rgba, lambert.rgba);
+}
+
+TEST(ExportColours, FaceColoursAreTheRenderersFlatTermWhereTheViewLightIsDark) {
+  // With every vertex normal turned away from the camera the view light is 0 at every pixel, so
+  // the renderer draws each face flat at albedo * e(f): the exported face colour must be the very
+  // pixel, whatever the blend (levels 3 and 5, near and far, a view floor).
+  Renderer renderer(sharedContext());
+  for (uint32_t levels : {3u, 5u}) {
+    Bake bake = handBake(bumpyGrid(12), levels, levels + 7);
+    for (float& n : bake.vertex_normals) n = -n;
+    renderer.upload(bake);
+    for (float distance : {1.6f, 3.0f}) {
+      const Camera camera = makeCamera(
+          orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 50, .distance = distance}), bake.sphere);
+      for (float floor : {0.0f, 0.3f}) {
+        RenderParams params{.method = Method::kAer, .width = 256, .height = 256, .albedo = {1.0f, 0.8f, 0.5f}};
+        params.weights.view_floor = floor;
+        FrameWeights weights;
+        const Image image = renderer.render(camera, params, &weights);
+        const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
+        const std::vector<uint8_t> rgb = frameColours(bake, weights, camera.pose.eye, params.albedo, ColourAt::kFace);
+        ASSERT_EQ(rgb.size(), 3 * size_t(bake.mesh.faceCount()));
+        std::vector<uint32_t> faces;
+        const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
+        ASSERT_GT(pixels.size(), 40u);
+        int worst = 0;
+        for (size_t i = 0; i < pixels.size(); ++i) {
+          const uint8_t* px = image.pixel(pixels[i].first, pixels[i].second);
+          for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(int(px[k]) - int(rgb[3 * faces[i] + k])));
+        }
+        EXPECT_LE(worst, 1) << "levels " << levels << " distance " << distance << " floor " << floor;
+      }
+    }
+  }
+}
+
+TEST(ExportColours, TheViewLightIsTheMeanOfItsVertexValues) {
+  // With real normals the exported face colour differs from the pixel at the face's centre by the
+  // view light's variation over the face only: |export - pixel| <= view_blend * (max - min of
+  // V over the face's vertices, widened by 20% for the normalised interpolation) + 2/255.
+  Renderer renderer(sharedContext());
+  const Bake bake = handBake(bumpyGrid(16), 3, 5);
+  renderer.upload(bake);
+  const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 35, .elevation_deg = 40, .distance = 2.0f}), bake.sphere);
+  RenderParams params{.method = Method::kAer, .width = 256, .height = 256, .albedo = glm::vec3(1.0f)};
+  params.weights.view_floor = 0.6f;  // make the view light matter
+  FrameWeights weights;
+  const Image image = renderer.render(camera, params, &weights);
+  ASSERT_NEAR(weights.view_blend, 0.6f, 1e-6f);
+  const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
+  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera.pose.eye, params.albedo, ColourAt::kFace);
+  std::vector<uint32_t> faces;
+  const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
+  ASSERT_GT(pixels.size(), 60u);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const uint32_t f = faces[i];
+    float lo = 1.0f, hi = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = bake.mesh.indices[3 * f + k];
+      const float vv = std::max(0.0f, glm::dot(at3(bake.vertex_normals, v),
+                                               glm::normalize(camera.pose.eye - bake.mesh.position(v))));
+      lo = std::min(lo, vv);
+      hi = std::max(hi, vv);
+    }
+    const float bound = 255.0f * weights.view_blend * 1.2f * (hi - lo) + 2.0f;
+    const int diff = std::abs(int(image.pixel(pixels[i].first, pixels[i].second)[0]) - int(rgb[3 * f]));
+    EXPECT_LE(diff, bound) << "face " << f;
+  }
+}
+
+TEST(ExportColours, VertexColoursAreTheAreaWeightedFaceTermsPlusTheirOwnViewLight) {
+  // A mesh of two triangles of areas 1 and 3 sharing an edge, shading bytes 0 and 255 at one
+  // level and all weight on that level (view blend 0): the shared vertices get (0 * 1 + 1 * 3) /
+  // 4 = 0.75 -> 191, the lone vertices 0 and 255. With the weight on the view light instead, a
+  // vertex whose normal points at the eye gets exactly 255.
+  Bake bake;
+  bake.mesh.positions = {0, 0, 0, 1, 0, 0, 0, 2, 0, 3, 2, 0};  // faces (0,1,2) area 1, (1,3,2) area 3
+  bake.mesh.indices = {0, 1, 2, 1, 3, 2};
+  bake.vertex_normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  bake.shading.push_back({.face_value = {0, 255}});
+  FrameWeights weights;
+  weights.level_blend = {1.0f};
+  weights.view_blend = 0.0f;
+  const glm::vec3 eye(0.0f, 0.0f, 5.0f);  // above vertex 0
+  EXPECT_EQ(frameColours(bake, weights, eye, glm::vec3(1.0f), ColourAt::kVertex),
+            (std::vector<uint8_t>{0, 0, 0, 191, 191, 191, 191, 191, 191, 255, 255, 255}));
+  EXPECT_EQ(frameColours(bake, weights, eye, glm::vec3(1.0f, 0.5f, 0.0f), ColourAt::kFace),
+            (std::vector<uint8_t>{0, 0, 0, 255, 128, 0}));
+  weights.level_blend = {0.0f};
+  weights.view_blend = 1.0f;
+  const std::vector<uint8_t> view = frameColours(bake, weights, eye, glm::vec3(1.0f), ColourAt::kVertex);
+  EXPECT_EQ(view[0], 255);  // n . v = 1 straight below the eye
+  const float v3 = 5.0f / std::sqrt(9.0f + 4.0f + 25.0f);
+  EXPECT_EQ(view[9], uint8_t(std::lround(255.0f * v3)));
 }
 
 TEST(RenderImage, SilhouetteEqualsLambertsAndBackgroundIsTheOption) {

@@ -228,9 +228,7 @@ void run(const CompareOptions& o) {
   if (o.json) {
     nlohmann::json j;
     j["output"] = o.output;
-    j["input"] = o.input;
-    j["input_kind"] = from_aer ? "aer" : "mesh";
-    j["faces"] = bake.mesh.faceCount();
+    addInputJson(j, o.input, from_aer, bake);
     j["size"] = {grid.width, grid.height};
     j["cell_size"] = {params.width, params.height};
     j["ssaa"] = params.ssaa;

@@ -192,9 +192,7 @@ void run(const EvalOptions& o) {
 
   if (o.json) {
     nlohmann::json j;
-    j["input"] = o.input;
-    j["input_kind"] = from_aer ? "aer" : "mesh";
-    j["faces"] = bake.mesh.faceCount();
+    addInputJson(j, o.input, from_aer, bake);
     j["levels"] = bake.levelCount();
     j["size"] = {width, height};
     j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};

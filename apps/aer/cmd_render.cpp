@@ -157,9 +157,7 @@ void run(const RenderOptions& o) {
       j["camera"]["elevation_deg"] = o.elevation;
       j["camera"]["distance"] = frame.distance;
     }
-    j["weights"] = {{"levels", weights.level_weight}, {"view", weights.view_weight}};
-    j["blend"] = {{"levels", weights.level_blend}, {"view", weights.view_blend}, {"all_zero", weights.all_zero}};
-    j["projected_area"] = {{"levels", weights.level_area}, {"view", weights.view_area}};
+    addFrameWeightsJson(j, weights);
     j["visible_dominant_patches"] = weights.level_visible;
     j["frame_ms"] = frame_ms;
     out_frames.push_back(j);
@@ -178,9 +176,7 @@ void run(const RenderOptions& o) {
 
   if (o.json) {
     nlohmann::json j = out_frames.front();  // the top level repeats frames[0]
-    j["input"] = o.input;
-    j["input_kind"] = from_aer ? "aer" : "mesh";
-    j["faces"] = bake.mesh.faceCount();
+    addInputJson(j, o.input, from_aer, bake);
     j["levels"] = bake.levelCount();
     j["method"] = methodName(params.method);
     j["size"] = {params.width, params.height};

@@ -14,6 +14,7 @@ void registerBake(CLI::App& app);
 void registerRender(CLI::App& app);
 void registerCompare(CLI::App& app);
 void registerDebugExport(CLI::App& app);
+void registerExport(CLI::App& app);
 void registerEval(CLI::App& app);
 void registerBench(CLI::App& app);
 

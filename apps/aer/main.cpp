@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   aer::cli::registerBake(app);
   aer::cli::registerRender(app);
   aer::cli::registerCompare(app);
+  aer::cli::registerExport(app);
   aer::cli::registerDebugExport(app);
   aer::cli::registerEval(app);
   aer::cli::registerBench(app);

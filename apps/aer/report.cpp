@@ -61,6 +61,18 @@ WeightParams weightParams(const WeightOptions& options) {
   return params;
 }
 
+void addInputJson(nlohmann::json& j, const std::string& input, bool from_aer, const Bake& bake) {
+  j["input"] = input;
+  j["input_kind"] = from_aer ? "aer" : "mesh";
+  j["faces"] = bake.mesh.faceCount();
+}
+
+void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights) {
+  j["weights"] = {{"levels", weights.level_weight}, {"view", weights.view_weight}};
+  j["blend"] = {{"levels", weights.level_blend}, {"view", weights.view_blend}, {"all_zero", weights.all_zero}};
+  j["projected_area"] = {{"levels", weights.level_area}, {"view", weights.view_area}};
+}
+
 Bake loadOrBake(const std::string& input, const BakeParams& params) {
   if (isAerFile(input)) return readAer(input);
   const Mesh mesh = loadMesh(input);

@@ -29,6 +29,11 @@ struct WeightOptions {
 void addWeightOptions(CLI::App* sub, WeightOptions& options);
 WeightParams weightParams(const WeightOptions& options);
 
+// JSON of the drawing commands: {input, input_kind ("aer" or "mesh"), faces} of their input, and
+// {weights, blend, projected_area} of one frame (SPEC §5), as `aer render --json` prints them.
+void addInputJson(nlohmann::json& j, const std::string& input, bool from_aer, const Bake& bake);
+void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights);
+
 // The input of the drawing commands: a .aer file as it is (by its magic), a mesh baked now with
 // params after requireSurface.
 Bake loadOrBake(const std::string& input, const BakeParams& params);

@@ -24,10 +24,12 @@ struct LoadStats {
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr);
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
-// property `feature` when mesh.face_feature is set, and per-face colours when face_rgb has
-// 3 * faces bytes.
+// property `feature` when mesh.face_feature is set, per-face colours when face_rgb has
+// 3 * faces bytes and per-vertex colours when vertex_rgb has 3 * vertices bytes (uchar red,
+// green, blue on each element). Any other non-empty size throws aer::Error and writes nothing.
 void writePly(const std::string& path, const Mesh& mesh,
-              const std::vector<uint8_t>& face_rgb = {});
+              const std::vector<uint8_t>& face_rgb = {},
+              const std::vector<uint8_t>& vertex_rgb = {});
 
 // Writes bytes to path atomically: a temporary file beside it, fsync, rename. On any failure
 // nothing is left behind and aer::Error names the path.

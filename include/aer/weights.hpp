@@ -78,4 +78,17 @@ FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_
 glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level_value,
                      float n_dot_v, glm::vec3 albedo);
 
+// One frame of aer (SPEC §5) baked into colours, for viewers that know nothing of aer (`aer
+// export`). The view light is evaluated per vertex, V_v = max(0, n_v . normalise(eye - p_v)) (the
+// renderer evaluates it per pixel from the interpolated normal); everything else is the frame.
+// Face colours (3 * faces bytes): round(255 clamp(blendPixel(weights, E(f), mean of f's three
+// V_v, albedo))), i.e. the image's values at the face's vertices, averaged as the bake averages
+// its vertex brightness (SPEC §4). Vertex colours (3 * vertices bytes): the area-weighted mean of
+// the enhancement term over the incident faces, plus the vertex's own view term (a smooth
+// approximation for viewers that interpolate colours; a vertex of no valid face gets the view
+// term alone). weights: computeFrameWeights for the same bake and camera. albedo in [0, 1].
+enum class ColourAt { kFace, kVertex };
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, glm::vec3 eye,
+                                  glm::vec3 albedo, ColourAt at);
+
 }  // namespace aer

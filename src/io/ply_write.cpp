@@ -39,11 +39,13 @@ class LittleEndianBuffer {
 
 }  // namespace
 
-void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8_t>& face_rgb) {
+void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8_t>& face_rgb,
+              const std::vector<uint8_t>& vertex_rgb) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   const bool with_feature = !mesh.face_feature.empty();
   const bool with_rgb = !face_rgb.empty() && face_rgb.size() == 3 * static_cast<size_t>(face_count);
+  const bool with_vertex_rgb = !vertex_rgb.empty() && vertex_rgb.size() == 3 * static_cast<size_t>(vertex_count);
   // A size mismatch is a caller bug; writing a file whose faces and tags disagree would hide it.
   if (with_feature && mesh.face_feature.size() != face_count) {
     throw Error(path + ": cannot write: face_feature has " +
@@ -54,10 +56,15 @@ void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8
     throw Error(path + ": cannot write: face colours have " + std::to_string(face_rgb.size()) +
                 " bytes for " + std::to_string(face_count) + " faces");
   }
+  if (!vertex_rgb.empty() && !with_vertex_rgb) {
+    throw Error(path + ": cannot write: vertex colours have " + std::to_string(vertex_rgb.size()) +
+                " bytes for " + std::to_string(vertex_count) + " vertices");
+  }
 
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment aer\n";
   header += "element vertex " + std::to_string(vertex_count) + "\n";
   header += "property float x\nproperty float y\nproperty float z\n";
+  if (with_vertex_rgb) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   header += "element face " + std::to_string(face_count) + "\n";
   header += "property list uchar uint vertex_indices\n";
   if (with_feature) header += "property uchar feature\n";
@@ -65,10 +72,19 @@ void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8
   header += "end_header\n";
 
   const size_t face_bytes = 13 + (with_feature ? 1 : 0) + (with_rgb ? 3 : 0);
-  LittleEndianBuffer out(header.size() + 12 * static_cast<size_t>(vertex_count) +
-                         face_bytes * face_count);
+  const size_t vertex_bytes = 12 + (with_vertex_rgb ? 3 : 0);
+  LittleEndianBuffer out(header.size() + vertex_bytes * vertex_count + face_bytes * face_count);
   out.text(header);
-  for (float coordinate : mesh.positions) out.f32(coordinate);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    out.f32(mesh.positions[3 * size_t(v)]);
+    out.f32(mesh.positions[3 * size_t(v) + 1]);
+    out.f32(mesh.positions[3 * size_t(v) + 2]);
+    if (with_vertex_rgb) {
+      out.u8(vertex_rgb[3 * size_t(v)]);
+      out.u8(vertex_rgb[3 * size_t(v) + 1]);
+      out.u8(vertex_rgb[3 * size_t(v) + 2]);
+    }
+  }
   for (uint32_t f = 0; f < face_count; ++f) {
     out.u8(3);
     out.u32(mesh.indices[3 * f]);

@@ -184,6 +184,65 @@ FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_
                              height, params);
 }
 
+namespace {
+uint8_t toByte(float v) {
+  return static_cast<uint8_t>(std::lround(255.0f * std::clamp(v, 0.0f, 1.0f)));
+}
+}  // namespace
+
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, glm::vec3 eye,
+                                  glm::vec3 albedo, ColourAt at) {
+  const Mesh& mesh = bake.mesh;
+  const uint32_t vertices = mesh.vertexCount(), faces = mesh.faceCount();
+  const uint32_t levels = std::min<uint32_t>(bake.levelCount(), uint32_t(weights.level_blend.size()));
+  std::vector<float> view(vertices);
+  for (uint32_t v = 0; v < vertices; ++v) {
+    const glm::vec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+    const glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1], bake.vertex_normals[3 * v + 2]);
+    const glm::vec3 to_eye = eye - p;
+    const float len = glm::length(to_eye);
+    view[v] = len > 0.0f ? std::max(0.0f, glm::dot(n, to_eye / len)) : 0.0f;
+  }
+  // The enhancement term e(f) = sum_l blend_l E_l(f) / 255, as aer.vert.glsl forms it.
+  auto enhancement = [&](uint32_t f) {
+    float e = 0.0f;
+    for (uint32_t l = 0; l < levels; ++l)
+      e += weights.level_blend[l] * (float(bake.shading[l].face_value[f]) / 255.0f);
+    return e;
+  };
+  if (at == ColourAt::kFace) {
+    std::vector<uint8_t> rgb(3 * size_t(faces));
+    for (uint32_t f = 0; f < faces; ++f) {
+      const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
+      const float v = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
+      const float value = enhancement(f) + weights.view_blend * v;
+      for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * value);
+    }
+    return rgb;
+  }
+  std::vector<double> sum(vertices, 0.0), area(vertices, 0.0);
+  for (uint32_t f = 0; f < faces; ++f) {
+    const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
+    const glm::dvec3 a(mesh.positions[3 * idx[0]], mesh.positions[3 * idx[0] + 1], mesh.positions[3 * idx[0] + 2]);
+    const glm::dvec3 b(mesh.positions[3 * idx[1]], mesh.positions[3 * idx[1] + 1], mesh.positions[3 * idx[1] + 2]);
+    const glm::dvec3 c(mesh.positions[3 * idx[2]], mesh.positions[3 * idx[2] + 1], mesh.positions[3 * idx[2] + 2]);
+    const double w = 0.5 * glm::length(glm::cross(b - a, c - a));
+    if (!(w > 0.0) || !std::isfinite(w)) continue;  // degenerate: no area to weigh by
+    const double e = enhancement(f);
+    for (int k = 0; k < 3; ++k) {
+      sum[idx[k]] += w * e;
+      area[idx[k]] += w;
+    }
+  }
+  std::vector<uint8_t> rgb(3 * size_t(vertices));
+  for (uint32_t v = 0; v < vertices; ++v) {
+    const float e = area[v] > 0.0 ? float(sum[v] / area[v]) : 0.0f;
+    const float value = e + weights.view_blend * view[v];
+    for (int c = 0; c < 3; ++c) rgb[3 * size_t(v) + c] = toByte(albedo[c] * value);
+  }
+  return rgb;
+}
+
 glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level_value,
                      float n_dot_v, glm::vec3 albedo) {
   float e = 0.0f;

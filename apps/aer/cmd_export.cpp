@@ -1,0 +1,119 @@
+// aer export MESH|FILE.aer -o shaded.ply: one frame of aer (SPEC §5) baked into the colours of a
+// PLY, so that the enhanced shading can be looked at in any mesh viewer (MeshLab, Blender, ...).
+//
+// The frame is the one `aer render` draws for the same camera and --size: the weights come from
+// the on-screen sizes at that camera and window, so the colours hold for that viewpoint's scale
+// (the baked levels themselves do not depend on the view; only the blend and the view light do).
+// Face colours by default (the paper's per-face shading, faithful to its shadows); --colours
+// vertex for viewers that only read vertex colours (smoother, shadows blur over one ring).
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aer/bake.hpp"
+#include "aer/camera.hpp"
+#include "aer/error.hpp"
+#include "aer/io.hpp"
+#include "aer/weights.hpp"
+#include "commands.hpp"
+#include "method_options.hpp"
+#include "report.hpp"
+
+namespace aer::cli {
+
+namespace {
+
+struct ExportOptions {
+  std::string input;
+  std::string output;
+  float azimuth = 30.0f, elevation = 30.0f, distance = 2.5f, fov = 40.0f;
+  std::string camera;
+  std::string size = "1024x1024";
+  std::string albedo = "1,1,1";
+  std::string colours = "face";
+  WeightOptions weights;
+  bool json = false;
+};
+
+void run(const ExportOptions& o) {
+  ColourAt at = ColourAt::kFace;
+  if (o.colours == "vertex") {
+    at = ColourAt::kVertex;
+  } else if (o.colours != "face") {
+    throw Error("--colours: \"" + o.colours + "\" is not face or vertex");
+  }
+  uint32_t width = 0, height = 0;
+  parseSizeText(o.size, "--size", width, height);
+  const glm::vec3 albedo = parseColourList(o.albedo, "--albedo");
+  const WeightParams weight_params = weightParams(o.weights);
+  // The camera file first: a bad one fails before any baking.
+  CameraPose pose;
+  if (!o.camera.empty()) pose = loadCameraPose(o.camera);
+
+  Stopwatch clock;
+  const bool from_aer = isAerFile(o.input);
+  const Bake bake = loadOrBake(o.input, BakeParams{});
+  const double load_s = clock.seconds();
+  if (o.camera.empty()) {
+    pose = orbitPose(bake.sphere, {.azimuth_deg = o.azimuth, .elevation_deg = o.elevation,
+                                   .distance = o.distance, .fov_deg = o.fov});
+  }
+  const Camera camera = makeCamera(pose, bake.sphere);
+  const FrameWeights weights = computeFrameWeights(bake, camera, width, height, weight_params);
+  const std::vector<uint8_t> rgb = frameColours(bake, weights, pose.eye, albedo, at);
+  if (at == ColourAt::kFace) {
+    writePly(o.output, bake.mesh, rgb);
+  } else {
+    writePly(o.output, bake.mesh, {}, rgb);
+  }
+
+  if (o.json) {
+    nlohmann::json j;
+    j["output"] = o.output;
+    addInputJson(j, o.input, from_aer, bake);
+    j["vertices"] = bake.mesh.vertexCount();
+    j["colours"] = o.colours;
+    j["size"] = {width, height};
+    j["camera"] = nlohmann::json::parse(cameraPoseToJson(pose));
+    j["weight_scale"] = o.weights.scale;
+    j["view_floor"] = o.weights.view_floor;
+    addFrameWeightsJson(j, weights);
+    j["seconds"] = {{"load", load_s}, {"total", clock.seconds()}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("%s: %u faces, %s colours; blend", o.output.c_str(), bake.mesh.faceCount(), o.colours.c_str());
+  for (size_t l = 0; l < weights.level_blend.size(); ++l)
+    std::printf(" level%zu %.2f", l + 1, double(weights.level_blend[l]));
+  std::printf(" view %.2f\n", double(weights.view_blend));
+}
+
+}  // namespace
+
+void registerExport(CLI::App& app) {
+  static ExportOptions o;
+  CLI::App* sub = app.add_subcommand(
+      "export", "write the mesh with one frame of aer's shading baked into PLY colours, for other viewers");
+  sub->add_option("input", o.input, "mesh file (baked on the fly) or .aer file")->required();
+  sub->add_option("-o,--output", o.output, "output PLY (binary, with red/green/blue per face or vertex)")->required();
+  sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
+  sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
+  auto* distance = sub->add_option("--distance", o.distance, "eye to sphere centre, in bounding-sphere radii")
+                       ->capture_default_str()
+                       ->check(CLI::PositiveNumber);
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+  auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");
+  sub->add_option("--size", o.size, "WIDTHxHEIGHT of the window the weights are measured in (eq. 2's S_c)")
+      ->capture_default_str();
+  sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
+  sub->add_option("--colours", o.colours, "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
+      ->capture_default_str();
+  addWeightOptions(sub, o.weights);
+  sub->add_flag("--json", o.json, "print weights, blend, projected areas and the camera as JSON");
+  camera->excludes(distance);
+  sub->callback([] { run(o); });
+}
+
+}  // namespace aer::cli
