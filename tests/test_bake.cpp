@@ -696,6 +696,37 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
   EXPECT_GE(t.total, t.adjacency + t.geometry + t.hierarchy + t.lights + t.shading);
 }
 
+TEST(Bake, ProgressNamesEveryStageInOrderAndChangesNothing) {
+  const Mesh mesh = generateTerrain({.faces = 8000});
+  std::vector<std::pair<std::string, float>> calls;
+  const Bake with = bakeMesh(mesh, BakeParams{}, nullptr, nullptr,
+                             [&](const std::string& stage, float done) { calls.emplace_back(stage, done); });
+  const std::vector<std::string> stages{"adjacency", "geometry", "hierarchy", "lights",
+                                        "shading level 1 of 3", "shading level 2 of 3",
+                                        "shading level 3 of 3", "summaries", "done"};
+  ASSERT_EQ(with.levelCount(), 3u);
+  ASSERT_EQ(calls.size(), stages.size());
+  for (size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].first, stages[i]);
+    if (i > 0) {
+      EXPECT_GT(calls[i].second, calls[i - 1].second) << calls[i].first;
+    }
+    if (i + 1 < calls.size()) {
+      EXPECT_GE(calls[i].second, 0.0f);
+      EXPECT_LT(calls[i].second, 1.0f);
+    }
+  }
+  EXPECT_EQ(calls.back().second, 1.0f);
+  // Reporting progress does not change the bake.
+  EXPECT_EQ(serializeAer(with), serializeAer(bakeMesh(mesh, BakeParams{})));
+  // A callback that throws (a cancelled job) ends the bake with its exception.
+  EXPECT_THROW(bakeMesh(mesh, BakeParams{}, nullptr, nullptr,
+                        [](const std::string& stage, float) {
+                          if (stage == "hierarchy") throw Error("cancelled");
+                        }),
+               Error);
+}
+
 TEST(Bake, RejectsParametersOutOfRange) {
   const Mesh mesh = test::cube();
   auto expectError = [&](BakeParams p, const std::string& words) {

@@ -31,6 +31,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <optional>
 #include <string>
@@ -119,6 +120,10 @@ struct BakeJob {
   BakeParams params;
   Clock::time_point start = Clock::now();
   std::atomic<bool> done{false};
+  // Progress (bakeMesh's BakeProgress), written by the worker, read by the main thread any time.
+  std::atomic<float> fraction{0.0f};
+  std::mutex stage_mutex;
+  std::string stage = "starting";
   // Written by the worker before `done`, read by the main thread after it.
   Bake bake;
   Hierarchy hierarchy;
@@ -128,7 +133,15 @@ struct BakeJob {
 
 void runBakeJob(const std::shared_ptr<BakeJob>& job) {
   try {
-    job->bake = bakeMesh(job->mesh, job->params, &job->timings, &job->hierarchy);
+    job->bake = bakeMesh(job->mesh, job->params, &job->timings, &job->hierarchy,
+                         [&job](const std::string& stage, float done) {
+                           {
+                             std::lock_guard<std::mutex> lock(job->stage_mutex);
+                             job->stage = stage;
+                           }
+                           job->fraction.store(done, std::memory_order_relaxed);
+                           glfwPostEmptyEvent();  // redraw the bar
+                         });
   } catch (const std::bad_alloc&) {
     job->error = "out of memory while baking";
   } catch (const std::exception& e) {
@@ -938,14 +951,21 @@ void Viewer::drawBakeProgress() {
     ImGui::Text("Baking %s: %u faces, %u levels ... %.1f s",
                 std::filesystem::path(options_.input).filename().string().c_str(),
                 job_->mesh.faceCount(), job_->params.hierarchy.levels, t);
-    ImGui::TextDisabled(
-        "adjacency, hierarchy, lights, shading (SPEC 2-4); the window stays usable");
+    std::string stage;
+    {
+      std::lock_guard<std::mutex> lock(job_->stage_mutex);
+      stage = job_->stage;
+    }
+    ImGui::TextDisabled("%s (SPEC 2-4); the window stays usable", stage.c_str());
+    ImGui::ProgressBar(job_->fraction.load(std::memory_order_relaxed),
+                       ImVec2(ImGui::GetFontSize() * 28.0f, 0));
   } else {
+    // The smoothing has no progress to report: a bar that says "busy".
     ImGui::Text("Exaggerated Shading: smoothing normals at %u scales ... %.1f s",
                 smooth_job_->params.scales, t);
     ImGui::TextDisabled("its precompute (SPEC 6); Lambert until it is done");
+    indeterminateBar(t, ImGui::GetFontSize() * 28.0f);
   }
-  indeterminateBar(t, ImGui::GetFontSize() * 28.0f);
   ImGui::End();
 }
 

@@ -131,7 +131,11 @@ void runBake(const BakeOptions& options) {
   requireSurface(mesh, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;
-  const Bake bake = bakeMesh(mesh, params, &t);
+  Progress progress;
+  const Bake bake = bakeMesh(mesh, params, &t, nullptr, [&](const std::string& stage, float done) {
+    progress.show("bake: " + stage + " (" + std::to_string(int(100.0f * done)) + "%)");
+  });
+  progress.clear();
   Stopwatch write_clock;
   const std::vector<uint8_t> bytes = serializeAer(bake);
   writeFileAtomic(options.output, bytes.data(), bytes.size());

@@ -110,23 +110,6 @@ std::string cpuModel() {
   return "unknown";
 }
 
-// Progress on stderr, overwritten in place, only on a terminal.
-class Progress {
- public:
-  Progress() : enabled_(isatty(fileno(stderr)) == 1) {}
-  void show(const std::string& text) {
-    if (!enabled_) return;
-    std::fprintf(stderr, "\r\033[K%s", text.c_str());
-    std::fflush(stderr);
-  }
-  void clear() {
-    if (enabled_) std::fprintf(stderr, "\r\033[K");
-  }
-
- private:
-  bool enabled_;
-};
-
 // Bytes of the stored enhancement data of a bake (what the renderer needs beyond the mesh and its
 // vertex normals), as they are laid out in the .aer file's SHAD, SUMM and PART payloads.
 struct AerBytes {

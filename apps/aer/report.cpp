@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include <unistd.h>
+
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +42,18 @@ void addHierarchyOptions(CLI::App* sub, HierarchyParams& params) {
       ->capture_default_str();
   sub->add_option("--levels", params.levels, "hierarchy levels, 1..8")->capture_default_str();
   sub->add_option("--seed", params.seed, "seed order of the region growing")->capture_default_str();
+}
+
+Progress::Progress() : enabled_(isatty(fileno(stderr)) == 1) {}
+
+void Progress::show(const std::string& text) {
+  if (!enabled_) return;
+  std::fprintf(stderr, "\r\033[K%s", text.c_str());
+  std::fflush(stderr);
+}
+
+void Progress::clear() {
+  if (enabled_) std::fprintf(stderr, "\r\033[K");
 }
 
 void addWeightOptions(CLI::App* sub, WeightOptions& options) {

@@ -20,6 +20,18 @@ nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count);
 // subcommand that builds a hierarchy; ranges are checked by validateBakeParams.
 void addHierarchyOptions(CLI::App* sub, HierarchyParams& params);
 
+// One line of progress on stderr, overwritten in place, only when stderr is a terminal (so logs
+// and pipes stay clean).
+class Progress {
+ public:
+  Progress();
+  void show(const std::string& text);
+  void clear();
+
+ private:
+  bool enabled_;
+};
+
 // --weight linear|log and --view-floor F (SPEC §5, options beyond the paper), shared by the
 // commands that draw aer's blend. weightParams throws aer::Error on a --weight that is neither.
 struct WeightOptions {

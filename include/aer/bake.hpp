@@ -2,6 +2,7 @@
 // Enhancement lights (SPEC §3) and baked per-face shading (SPEC §4): everything the renderer
 // needs to draw a mesh without its source file, as flat arrays. Stored in the .aer file.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -113,11 +114,18 @@ struct BakeTimings {
   double adjacency = 0, geometry = 0, hierarchy = 0, lights = 0, shading = 0, total = 0;
 };
 
+// Progress of a bake, called on the baking thread as each stage starts: the stage's name
+// ("adjacency", "geometry", "hierarchy", "lights", "shading level 2 of 3", "summaries") and the
+// share of the bake done before it, in [0, 1), from the stages' typical shares of the time
+// (measured on the generated models: shading ~60%, hierarchy ~15%); then ("done", 1).
+using BakeProgress = std::function<void(const std::string& stage, float done)>;
+
 // The whole precompute after loading: adjacency, geometry, hierarchy, lights, shading (smooth rule
 // on, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters (validateBakeParams).
 // Deterministic: the same mesh and params give the same Bake, whatever the thread count.
+// progress may be empty; an exception it throws ends the bake (and propagates).
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
-              Hierarchy* hierarchy_out = nullptr);
+              Hierarchy* hierarchy_out = nullptr, const BakeProgress& progress = {});
 
 // SPEC §4 alone, for tests and tools that already have the stages before it. With
 // smooth_rule false, the smooth-region averaging is skipped (each face lit by its own patch).
@@ -139,6 +147,7 @@ struct ShadingOptions {
   bool cast_shadows = false;      // also ray-cast shadows (needs castShadowsBuiltIn())
   SmoothSum sum = SmoothSum::kAuto;
   uint32_t table_resolution = 0;  // cells per cube-face edge of the table; 0: the default (32)
+  std::function<void(uint32_t level)> on_level;  // called as each level (0-based) starts; may be empty
 };
 
 // SPEC §4 before exposure: per level, E_l(f) for every face (0 where shadowed) and the shadow

@@ -142,26 +142,45 @@ void validateBakeParams(const BakeParams& params) {
 }
 
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
-              Hierarchy* hierarchy_out) {
+              Hierarchy* hierarchy_out, const BakeProgress& progress) {
   validateBakeParams(params);
   mesh.validate();
   Clock clock;
   BakeTimings t;
+  // Shares of bakeMesh's time before each stage, from BakeTimings of the generated models at
+  // their default sizes (terrain / relief sphere: adjacency 10 / 8%, geometry 4 / 1%, hierarchy
+  // 17 / 13%, lights 1 / 2%, shading 55 / 70%, the rest 13 / 6%).
+  constexpr float kBefore[] = {0.0f, 0.09f, 0.12f, 0.27f, 0.28f, 0.90f};
+  auto report = [&](const std::string& stage, float done) {
+    if (progress) progress(stage, done);
+  };
 
+  report("adjacency", kBefore[0]);
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   t.adjacency = clock.lap();
+  report("geometry", kBefore[1]);
   const Geometry geometry = computeGeometry(mesh, adjacency);
   t.geometry = clock.lap();
+  report("hierarchy", kBefore[2]);
   Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
   t.hierarchy = clock.lap();
+  report("lights", kBefore[3]);
   const Lights lights = computeLights(mesh, hierarchy, params);
   t.lights = clock.lap();
 
   Bake bake;
   ShadingOptions shading_options;
   shading_options.cast_shadows = params.cast_shadows;
+  const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
+  if (progress) {
+    shading_options.on_level = [&](uint32_t l) {
+      report("shading level " + std::to_string(l + 1) + " of " + std::to_string(levels),
+             kBefore[4] + (kBefore[5] - kBefore[4]) * float(l) / float(levels));
+    };
+  }
   bake.shading = bakeShading(mesh, geometry, hierarchy, lights, shading_options);
   t.shading = clock.lap();
+  report("summaries", kBefore[5]);
 
   bake.params = params;
   bake.source_hash = hashMesh(mesh);
@@ -177,6 +196,7 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
   t.total = clock.since_start();
   if (timings != nullptr) *timings = t;
   if (hierarchy_out != nullptr) *hierarchy_out = std::move(hierarchy);
+  report("done", 1.0f);
   return bake;
 }
 

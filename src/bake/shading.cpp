@@ -405,9 +405,11 @@ std::vector<LevelEnergy> shadingEnergy(const Mesh& mesh, const Geometry& geometr
   if (options.cast_shadows) caster = std::make_unique<ShadowCaster>(mesh, geometry);
   std::vector<LevelEnergy> out;
   out.reserve(hierarchy.levels.size());
-  for (size_t l = 0; l < hierarchy.levels.size(); ++l)
+  for (size_t l = 0; l < hierarchy.levels.size(); ++l) {
+    if (options.on_level) options.on_level(static_cast<uint32_t>(l));
     out.push_back(shader.shade(hierarchy.levels[l], lights.levels[l],
                                options.smooth_rule ? &regions : nullptr, caster.get()));
+  }
   return out;
 }
 
