@@ -252,6 +252,24 @@ expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size
 cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
 expect_error "compare bad weight" "not linear or log" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
+# --up: the orbit's up axis and, for a bake, the default key light (SPEC §3.1 up-left-front).
+expect_ok "bake up y" "$aer" bake "$tmp/t1.ply" -o "$tmp/up.aer" --up y --json
+tr -d ' \n' <"$tmp/out" | grep -q '"key_light":\[-1.0,2.0,1.0\]' && ok || bad "bake --up y: key light not -1,2,1"
+expect_ok "bake up y key" "$aer" bake "$tmp/t1.ply" -o "$tmp/upk.aer" --up y --key-light 1,0,0 --json
+tr -d ' \n' <"$tmp/out" | grep -q '"key_light":\[1.0,0.0,0.0\]' && ok || bad "bake --key-light does not win over --up"
+expect_ok "render up y mesh" "$aer" render "$tmp/t1.ply" -o "$tmp/up-m.png" --size 96x64 --up y
+expect_ok "render up y aer" "$aer" render "$tmp/up.aer" -o "$tmp/up-a.png" --size 96x64 --up y
+cmp -s "$tmp/up-m.png" "$tmp/up-a.png" && ok || bad "render --up y of a mesh differs from bake --up y then render"
+expect_ok "render up z" "$aer" render "$tmp/t1.ply" -o "$tmp/up-z.png" --size 96x64
+cmp -s "$tmp/up-m.png" "$tmp/up-z.png" && bad "render --up y drew the z-up view" || ok
+for cmd in render compare export; do
+  expect_error "$cmd bad up" "--up: \"w\" is not one of" "$aer" $cmd "$tmp/t1.aer" -o "$tmp/x.out" --up w
+done
+expect_error "eval bad up" "--up: \"w\" is not one of" "$aer" eval "$tmp/t1.aer" --up w
+expect_error "bake bad up" "--up: \"-q\"" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --up=-q
+expect_ok "export up y" "$aer" export "$tmp/up.aer" -o "$tmp/up.ply" --up y
+expect_ok "compare up y" "$aer" compare "$tmp/up.aer" -o "$tmp/up-grid.png" --size 32x32 --distances 3 --methods aer --up y
+
 # export: one frame of aer baked into PLY colours. A mesh and its .aer give the same bytes, a saved
 # camera the same as the orbit it came from; vertex colours sit on the vertices; the file loads.
 expect_ok "export aer" "$aer" export "$tmp/t1.aer" -o "$tmp/e1.ply" --distance 2 --size 256x256

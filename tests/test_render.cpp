@@ -302,9 +302,29 @@ TEST(CameraOrbit, AzimuthAndElevationFollowTheDocumentedConvention) {
   const CameraPose p = orbitPose(sphere, {});
   EXPECT_EQ(p.target, sphere.center);
   EXPECT_EQ(p.fov_deg, 40.0f);
-  // y up: front is -z.
+  // y up: front is +z (glTF's), and azimuth 90 is screen right, +x.
   const CameraPose y_up = orbitPose(sphere, {.azimuth_deg = 0, .elevation_deg = 0, .up = {0, 1, 0}});
-  EXPECT_TRUE(near(y_up.eye - sphere.center, {0, 0, -d}));
+  EXPECT_TRUE(near(y_up.eye - sphere.center, {0, 0, d}));
+  const CameraPose y_right = orbitPose(sphere, {.azimuth_deg = 90, .elevation_deg = 0, .up = {0, 1, 0}});
+  EXPECT_TRUE(near(y_right.eye - sphere.center, {d, 0, 0}));
+  // Every axis as up: an orthonormal frame with side = up x front, and the key light of SPEC §3.1
+  // up-left-front in it: (-1, -1, 2) for +z, (-1, 2, 1) for +y.
+  for (glm::vec3 up : {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 1, 0), glm::vec3(0, -1, 0),
+                       glm::vec3(1, 0, 0), glm::vec3(-1, 0, 0), glm::vec3(0.3f, -0.2f, 2.0f)}) {
+    const OrbitFrame f = orbitFrame(up);
+    EXPECT_TRUE(near(f.up, glm::normalize(up)));
+    EXPECT_NEAR(glm::length(f.front), 1.0f, 1e-5f);
+    EXPECT_NEAR(glm::dot(f.front, f.up), 0.0f, 1e-5f);
+    EXPECT_TRUE(near(f.side, glm::cross(f.up, f.front)));
+    const glm::vec3 key = keyLightForUp(up);
+    EXPECT_NEAR(glm::dot(key, f.up), 2.0f, 1e-5f);
+    EXPECT_NEAR(glm::dot(key, f.front), 1.0f, 1e-5f);
+    EXPECT_NEAR(glm::dot(key, f.side), -1.0f, 1e-5f);
+  }
+  EXPECT_EQ(keyLightForUp({0, 0, 1}), glm::vec3(-1, -1, 2));
+  EXPECT_EQ(keyLightForUp({0, 1, 0}), glm::vec3(-1, 2, 1));
+  EXPECT_EQ(BakeParams{}.key_light, keyLightForUp({0, 0, 1}));
+  EXPECT_THROW(orbitFrame(glm::vec3(0.0f)), Error);
   EXPECT_THROW(orbitPose(sphere, {.distance = 0.0f}), Error);
   EXPECT_THROW(orbitPose(sphere, {.fov_deg = 180.0f}), Error);
   EXPECT_THROW(orbitPose(sphere, {.up = {0, 0, 0}}), Error);
@@ -595,6 +615,50 @@ TEST(ExportColours, VertexColoursAreTheAreaWeightedFaceTermsPlusTheirOwnViewLigh
   EXPECT_EQ(view[0], 255);  // n . v = 1 straight below the eye
   const float v3 = 5.0f / std::sqrt(9.0f + 4.0f + 25.0f);
   EXPECT_EQ(view[9], uint8_t(std::lround(255.0f * v3)));
+}
+
+TEST(UpAxis, AYUpCopyOfAModelBakesAndRendersAsTheModel) {
+  // The terrain turned into a y-up model, (x, y, z) -> (x, z, -y), which maps aer's z-up orbit
+  // frame (front -y) onto the y-up one (front +z). Baked with the key light for its up and seen
+  // from the orbit about it, it must look as the z-up original does: --up is a change of frame,
+  // not of the method. (Floats permute exactly; sums over the same faces in the same order, so
+  // only the cube-map table of the smooth rule, whose cells follow the axes, may move a value.)
+  const Mesh zup = generateTerrain({.faces = 12000});
+  Mesh yup = zup;
+  for (uint32_t v = 0; v < yup.vertexCount(); ++v) {
+    const float y = zup.positions[3 * v + 1], z = zup.positions[3 * v + 2];
+    yup.positions[3 * v + 1] = z;
+    yup.positions[3 * v + 2] = -y;
+  }
+  BakeParams pz, py;
+  pz.key_light = keyLightForUp({0, 0, 1});
+  py.key_light = keyLightForUp({0, 1, 0});
+  const Bake bz = bakeMesh(zup, pz), by = bakeMesh(yup, py);
+  ASSERT_EQ(bz.levelCount(), by.levelCount());
+  int worst = 0;
+  for (uint32_t l = 0; l < bz.levelCount(); ++l) {
+    for (uint32_t f = 0; f < zup.faceCount(); ++f)
+      worst = std::max(worst, std::abs(int(bz.shading[l].face_value[f]) - int(by.shading[l].face_value[f])));
+  }
+  EXPECT_LE(worst, 1) << "largest difference of a baked byte";
+  const OrbitParams orbit_z{.azimuth_deg = 25, .elevation_deg = 35, .distance = 2.2f};
+  OrbitParams orbit_y = orbit_z;
+  orbit_y.up = {0, 1, 0};
+  const CameraPose cz = orbitPose(bz.sphere, orbit_z), cy = orbitPose(by.sphere, orbit_y);
+  const auto turn = [](glm::vec3 p) { return glm::vec3(p.x, p.z, -p.y); };
+  EXPECT_LT(glm::length(turn(cz.eye) - cy.eye), 1e-4f);
+  EXPECT_LT(glm::length(turn(cz.up) - cy.up), 1e-6f);
+  Renderer renderer(sharedContext());
+  const RenderParams params{.method = Method::kAer, .width = 160, .height = 120};
+  renderer.upload(bz);
+  const Image iz = renderer.render(makeCamera(cz, bz.sphere), params);
+  renderer.upload(by);
+  const Image iy = renderer.render(makeCamera(cy, by.sphere), params);
+  size_t differ = 0;
+  for (size_t i = 0; i < iz.rgba.size(); ++i) differ += std::abs(int(iz.rgba[i]) - int(iy.rgba[i])) > 2;
+  std::printf("[ up axis  ] largest baked byte difference %d; image values off by > 2/255: %zu of %zu\n", worst,
+              differ, iz.rgba.size());
+  EXPECT_LT(differ, iz.rgba.size() / 200) << "values differing by more than 2/255";
 }
 
 TEST(RenderImage, SilhouetteEqualsLambertsAndBackgroundIsTheOption) {

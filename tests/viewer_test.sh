@@ -147,6 +147,11 @@ run "screenshot default" "$view" "$tmp/t.ply" --screenshot "$tmp/v-default.png" 
 png check "$tmp/v-default.png" 320 240 && ok || bad "default screenshot"
 run "render default" "$aer" render "$tmp/t.ply" -o "$tmp/r-default.png" --size 320x240
 png compare "$tmp/v-default.png" "$tmp/r-default.png" >"$tmp/cmp" && ok || bad "default view differs from aer render: $(cat "$tmp/cmp")"
+# --up y: the viewer orbits about y and bakes the key light for it, as aer render --up y does.
+run "screenshot up y" "$view" "$tmp/t.ply" --screenshot "$tmp/v-up.png" --size 320x240 --up y
+run "render up y" "$aer" render "$tmp/t.ply" -o "$tmp/r-up.png" --size 320x240 --up y
+png compare "$tmp/v-up.png" "$tmp/r-up.png" >"$tmp/cmp" && ok || bad "--up y: aer-view and aer render differ: $(cat "$tmp/cmp")"
+if png compare "$tmp/v-default.png" "$tmp/v-up.png" >/dev/null 2>&1; then bad "--up y did not change the view"; else ok; fi
 
 for method in aer lambert exaggerated radiance-scaling; do
   for input in t.ply t.aer; do

@@ -6,6 +6,7 @@
 #include <new>
 #include <string>
 
+#include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "viewer.hpp"
 
@@ -54,6 +55,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 16u));
   app.add_flag("--with-panel", o.with_panel,
                "with --screenshot: show the panel and capture the whole window");
+  std::string up = "z";
+  app.add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
+      ->capture_default_str();
   app.set_version_flag("--version", "aer-view 0.1.0");
   try {
     app.parse(argc, argv);
@@ -62,6 +66,7 @@ int main(int argc, char** argv) {
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
+    o.up = aer::parseUpAxis(up);
     return aer::view::runViewer(o);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

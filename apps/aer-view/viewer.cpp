@@ -318,7 +318,8 @@ Viewer::Viewer(const ViewerOptions& options, GLFWwindow* window)
       scripted_(!options.screenshot.empty()),
       window_(window),
       context_(window),
-      controller_(BoundingSphere{glm::vec3(0.0f), 1.0f}) {
+      controller_(BoundingSphere{glm::vec3(0.0f), 1.0f}, OrbitParams{.up = options.up}) {
+  edit_params_.key_light = keyLightForUp(options.up);  // as `aer bake --up`
   show_panel_ = !scripted_ || options.with_panel;
   renderer_ = std::make_unique<Renderer>(context_);
   glCreateQueries(GL_TIME_ELAPSED, 2, queries_.data());
@@ -896,7 +897,10 @@ void Viewer::drawBakeSection() {
   }
   ImGui::EndDisabled();
   ImGui::SameLine();
-  if (ImGui::Button("Defaults")) p = BakeParams{};
+  if (ImGui::Button("Defaults")) {
+    p = BakeParams{};
+    p.key_light = keyLightForUp(options_.up);
+  }
   if (bake_) {
     ImGui::SameLine();
     if (ImGui::Button("Current")) p = bake_->params;

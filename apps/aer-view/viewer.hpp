@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <glm/vec3.hpp>
+
 namespace aer::view {
 
 struct ViewerOptions {
@@ -19,6 +21,7 @@ struct ViewerOptions {
   std::string display = "final";  // final | level | patches | smooth (display_modes.hpp)
   uint32_t level = 1;             // for display level and patches, 1-based
   bool with_panel = false;        // scripted mode: show the panel and capture the whole window
+  glm::vec3 up{0.0f, 0.0f, 1.0f};  // the model's up axis (aer render --up): orbit, bake key light
 };
 
 // The window system failed (no display, no OpenGL 4.5 core): main prints "aer-view: <what>".

@@ -24,7 +24,8 @@ struct BakeOptions {
   std::string input;
   std::string output;
   BakeParams params;
-  std::string key_light = "-1,-1,2";
+  std::string key_light;  // empty: keyLightForUp(up)
+  std::string up = "z";
   bool json = false;
 };
 
@@ -121,7 +122,8 @@ void printSizes(const Bake& bake, uint64_t file_bytes) {
 
 void runBake(const BakeOptions& options) {
   BakeParams params = options.params;
-  params.key_light = parseKeyLight(options.key_light);
+  const glm::vec3 up = parseUpAxis(options.up);
+  params.key_light = options.key_light.empty() ? keyLightForUp(up) : parseKeyLight(options.key_light);
   validateBakeParams(params);
   if (isAerFile(options.input))
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
@@ -226,8 +228,9 @@ void registerBake(CLI::App& app) {
                   "light zenith angle from each patch's normal, degrees, in (0, 90)")
       ->capture_default_str();
   addHierarchyOptions(sub, o.params.hierarchy);
-  sub->add_option("--key-light", o.key_light, "key direction g that orients the lights, x,y,z")
-      ->capture_default_str();
+  sub->add_option("--key-light", o.key_light,
+                  "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)");
+  addUpOption(sub, o.up);
   sub->add_flag("--cast-shadows", o.params.cast_shadows,
                 "also shadow faces whose ray toward their light hits the mesh (Embree)");
   sub->add_flag("--json", o.json, "print machine-readable JSON instead of the table");

@@ -60,6 +60,7 @@ struct CompareOptions {
   uint32_t ssaa = 1;
   bool json = false;
   WeightOptions weights;
+  std::string up = "z";
   MethodOptions method_options;
 };
 
@@ -131,6 +132,7 @@ void run(const CompareOptions& o) {
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);
+  const glm::vec3 up = parseUpAxis(o.up);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
   params.albedo = parseColourList(o.albedo, "--albedo");
@@ -163,7 +165,9 @@ void run(const CompareOptions& o) {
 
   Stopwatch load_clock;
   const bool from_aer = isAerFile(o.input);
-  Bake bake = loadOrBake(o.input, BakeParams{});
+  BakeParams bake_params;
+  bake_params.key_light = keyLightForUp(up);
+  Bake bake = loadOrBake(o.input, bake_params);
   const double load_s = load_clock.seconds();
 
   auto context = createHeadlessContext();
@@ -185,7 +189,7 @@ void run(const CompareOptions& o) {
   const int text_h = 7 * int(kTextScale);  // stb_easy_font's capitals are 7 units tall
 
   if (o.cameras.empty()) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov, .up = up};
     for (float d : o.distances) {
       orbit.distance = d;
       columns.push_back({"distance " + formatNumber(d), orbitPose(bake.sphere, orbit), true, d, ""});
@@ -292,6 +296,7 @@ void registerCompare(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
   addWeightOptions(sub, o.weights);
+  addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);
   sub->add_flag("--json", o.json, "print the layout, cells, precompute and timings as JSON");
   sub->callback([] { run(o); });

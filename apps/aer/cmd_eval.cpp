@@ -43,6 +43,7 @@ struct EvalOptions {
   std::string size = "512x512";
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
   WeightOptions weights;
+  std::string up = "z";
   BakeParams bake;
   MethodOptions method_options;
   std::string save_images;
@@ -75,6 +76,7 @@ void run(const EvalOptions& o) {
   if (width < 8 || height < 8) throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
   if (o.distances.empty()) throw Error("--distances: give at least one distance");
   const WeightParams weight_params = weightParams(o.weights);
+  const glm::vec3 up = parseUpAxis(o.up);
 
   // Methods: lambert always (the reference of every enhancement), first.
   std::vector<Method> methods{Method::kLambert};
@@ -91,7 +93,9 @@ void run(const EvalOptions& o) {
   if (o.methods.size() > 1 && !explicit_methods) throw Error("--methods: \"all\" goes alone");
 
   const bool from_aer = isAerFile(o.input);
-  Bake bake = loadOrBake(o.input, o.bake);
+  BakeParams bake_params = o.bake;
+  bake_params.key_light = keyLightForUp(up);
+  Bake bake = loadOrBake(o.input, bake_params);
   if (bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
     throw Error(o.input + ": no per-face feature tags (the `feature` face property `aer gen` writes); "
                 "eval needs them to know which pixels show which feature scale");
@@ -124,7 +128,7 @@ void run(const EvalOptions& o) {
     }
   }
   for (float d : o.distances) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d, .fov_deg = o.fov};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d, .fov_deg = o.fov, .up = up};
     const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, width, height);
     layouts.push_back(evalLayout(ids, width, height, bake.mesh.face_feature, components));
@@ -319,6 +323,7 @@ void registerEval(CLI::App& app) {
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
   addWeightOptions(sub, o.weights);
+  addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);
   addHierarchyOptions(sub, o.bake.hierarchy);
   sub->add_option("--zenith", o.bake.zenith_deg, "enhancement light zenith from each patch normal, degrees (mesh input)")

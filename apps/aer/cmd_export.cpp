@@ -34,6 +34,7 @@ struct ExportOptions {
   std::string albedo = "1,1,1";
   std::string colours = "face";
   WeightOptions weights;
+  std::string up = "z";
   bool json = false;
 };
 
@@ -48,17 +49,20 @@ void run(const ExportOptions& o) {
   parseSizeText(o.size, "--size", width, height);
   const glm::vec3 albedo = parseColourList(o.albedo, "--albedo");
   const WeightParams weight_params = weightParams(o.weights);
+  const glm::vec3 up = parseUpAxis(o.up);
   // The camera file first: a bad one fails before any baking.
   CameraPose pose;
   if (!o.camera.empty()) pose = loadCameraPose(o.camera);
 
   Stopwatch clock;
   const bool from_aer = isAerFile(o.input);
-  const Bake bake = loadOrBake(o.input, BakeParams{});
+  BakeParams bake_params;
+  bake_params.key_light = keyLightForUp(up);
+  const Bake bake = loadOrBake(o.input, bake_params);
   const double load_s = clock.seconds();
   if (o.camera.empty()) {
     pose = orbitPose(bake.sphere, {.azimuth_deg = o.azimuth, .elevation_deg = o.elevation,
-                                   .distance = o.distance, .fov_deg = o.fov});
+                                   .distance = o.distance, .fov_deg = o.fov, .up = up});
   }
   const Camera camera = makeCamera(pose, bake.sphere);
   const FrameWeights weights = computeFrameWeights(bake, camera, width, height, weight_params);
@@ -111,6 +115,7 @@ void registerExport(CLI::App& app) {
   sub->add_option("--colours", o.colours, "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
       ->capture_default_str();
   addWeightOptions(sub, o.weights);
+  addUpOption(sub, o.up);
   sub->add_flag("--json", o.json, "print weights, blend, projected areas and the camera as JSON");
   camera->excludes(distance);
   sub->callback([] { run(o); });

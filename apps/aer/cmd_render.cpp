@@ -1,7 +1,7 @@
 // aer render MESH|FILE.aer -o out.png: one image (or one per --distances entry) of a method.
 //
-// A mesh path is baked on the fly with the default BakeParams, giving the same image as
-// `aer bake` (defaults) then `aer render` of the .aer; a .aer file (recognised by its magic bytes,
+// A mesh path is baked on the fly with the default BakeParams (the key light of --up), giving
+// the same image as `aer bake` (same --up) then `aer render` of the .aer; a .aer file (recognised by its magic bytes,
 // not its extension) is read as it is. With --distances D1,D2,... the output name gets
 // "-d<D>" before its extension (out.png -> out-d1.5.png, out-d3.png). frame_ms is the median over
 // a few frames of draw + glFinish (after one warm-up frame), without the read-back.
@@ -44,6 +44,7 @@ struct RenderOptions {
   std::string albedo = "1,1,1";
   std::string background = "0.08,0.08,0.08";
   WeightOptions weights;
+  std::string up = "z";
   uint32_t ssaa = 1;
   uint32_t frames = 5;
   bool json = false;
@@ -73,6 +74,7 @@ void run(const RenderOptions& o) {
   params.albedo = parseColourList(o.albedo, "--albedo");
   params.background = parseColourList(o.background, "--background");
   params.weights = weightParams(o.weights);
+  const glm::vec3 up = parseUpAxis(o.up);
   applyMethodOptions(o.methods, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
     throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
@@ -93,7 +95,9 @@ void run(const RenderOptions& o) {
     const Mesh mesh = loadMesh(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
-    bake = bakeMesh(mesh, BakeParams{});  // the same Bake as `aer bake` writes: same images
+    BakeParams bake_params;
+    bake_params.key_light = keyLightForUp(up);
+    bake = bakeMesh(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images
     bake_s = bake_clock.seconds();
   }
   const double load_s = load_clock.seconds();
@@ -108,7 +112,7 @@ void run(const RenderOptions& o) {
   if (!o.camera.empty()) {
     frames.push_back({o.output, loadCameraPose(o.camera), 0.0f});
   } else {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance, .fov_deg = o.fov};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance, .fov_deg = o.fov, .up = up};
     if (o.distances.empty()) {
       frames.push_back({o.output, orbitPose(bake.sphere, orbit), o.distance});
     } else {
@@ -224,6 +228,7 @@ void registerRender(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
   addWeightOptions(sub, o.weights);
+  addUpOption(sub, o.up);
   sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(CLI::Range(1u, 1000u));
   addMethodOptions(sub, o.methods);
   sub->add_flag("--json", o.json, "print weights, projected areas, timings and the camera as JSON");

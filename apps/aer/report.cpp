@@ -56,6 +56,11 @@ void Progress::clear() {
   if (enabled_) std::fprintf(stderr, "\r\033[K");
 }
 
+void addUpOption(CLI::App* sub, std::string& up) {
+  sub->add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
+      ->capture_default_str();
+}
+
 void addWeightOptions(CLI::App* sub, WeightOptions& options) {
   sub->add_option("--weight", options.scale, "linear (SPEC eq. 2) | log (the parabola over log s)")
       ->capture_default_str();

@@ -32,6 +32,11 @@ class Progress {
   bool enabled_;
 };
 
+// --up x|y|z|-x|-y|-z: the model's up axis (default z, aer's own frame; y for glTF and most
+// scans). Cameras orbit about it (camera.hpp orbitFrame) and a mesh baked on the fly gets the
+// key light of SPEC §3.1 for it (keyLightForUp); camera.hpp parseUpAxis reads the value.
+void addUpOption(CLI::App* sub, std::string& up);
+
 // --weight linear|log and --view-floor F (SPEC §5, options beyond the paper), shared by the
 // commands that draw aer's blend. weightParams throws aer::Error on a --weight that is neither.
 struct WeightOptions {

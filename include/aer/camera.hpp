@@ -21,11 +21,29 @@ struct CameraPose {
   float fov_deg = 40.0f;
 };
 
-// An orbit around the bounding-sphere centre. With up = +z: azimuth 0 puts the camera on the -y
-// side looking toward +y (front view, +x to the right), azimuth 90 on the +x side (counter-
-// clockwise about up, seen from above); elevation 90 looks straight down. For another up the same
-// construction uses the component of -y (or, when up is parallel to y, of -z) perpendicular to it
-// as the front. distance is in bounding-sphere radii, measured from the centre to the eye.
+// The frame an orbit turns in, for a model whose up is `up`: `front` points from the model toward
+// the camera at azimuth 0 and `side` toward screen right there (side = up x front); unit,
+// orthogonal. Up +z (aer's own frame, the generators'): front -y, side +x. Up +y (glTF, most
+// scans): front +z, side +x, glTF's "the front of an asset faces +Z". Otherwise front is -y made
+// perpendicular to up, or +z where up is along y. Throws aer::Error on a zero or non-finite up.
+struct OrbitFrame {
+  glm::vec3 up, front, side;
+};
+OrbitFrame orbitFrame(glm::vec3 up);
+
+// SPEC §3.1's default key direction for a model whose up is `up`: up-left-front in its orbit
+// frame, 2 up + front - side with the frame's unit vectors, not normalised (BakeParams::key_light
+// is normalised on use): exactly (-1, -1, 2) for +z (BakeParams' default) and (-1, 2, 1) for +y.
+glm::vec3 keyLightForUp(glm::vec3 up);
+
+// The value of the apps' --up option: "x", "y", "z", "-x", "-y" or "-z" as a unit axis; anything
+// else throws aer::Error "--up: ...".
+glm::vec3 parseUpAxis(const std::string& text);
+
+// An orbit around the bounding-sphere centre, in orbitFrame(up). With up = +z: azimuth 0 puts the
+// camera on the -y side looking toward +y (front view, +x to the right), azimuth 90 on the +x
+// side (counter-clockwise about up, seen from above); elevation 90 looks straight down. distance
+// is in bounding-sphere radii, measured from the centre to the eye.
 struct OrbitParams {
   float azimuth_deg = 30.0f;
   float elevation_deg = 30.0f;

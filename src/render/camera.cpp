@@ -40,21 +40,49 @@ float Camera::focalPixels(float viewport_height) const {
   return 0.5f * viewport_height / std::tan(0.5f * radians(pose.fov_deg));
 }
 
+OrbitFrame orbitFrame(glm::vec3 up_in) {
+  if (!finite(up_in) || glm::length(up_in) == 0.0f) throw Error("camera: up must be a non-zero vector");
+  OrbitFrame f;
+  f.up = glm::normalize(up_in);
+  // -y made perpendicular to up; where up is (nearly) along y, +z (glTF's front).
+  glm::vec3 front = glm::vec3(0.0f, -1.0f, 0.0f) - glm::dot(glm::vec3(0.0f, -1.0f, 0.0f), f.up) * f.up;
+  if (glm::length(front) < 1e-3f) front = glm::vec3(0.0f, 0.0f, 1.0f) - glm::dot(glm::vec3(0.0f, 0.0f, 1.0f), f.up) * f.up;
+  f.front = glm::normalize(front);
+  f.side = glm::cross(f.up, f.front);  // +x for up = +z, front = -y
+  return f;
+}
+
+glm::vec3 keyLightForUp(glm::vec3 up) {
+  const OrbitFrame f = orbitFrame(up);
+  return 2.0f * f.up + f.front - f.side;
+}
+
+glm::vec3 parseUpAxis(const std::string& text) {
+  const bool negative = !text.empty() && text[0] == '-';
+  const std::string axis = negative ? text.substr(1) : text;
+  glm::vec3 up(0.0f);
+  if (axis == "x") {
+    up.x = 1.0f;
+  } else if (axis == "y") {
+    up.y = 1.0f;
+  } else if (axis == "z") {
+    up.z = 1.0f;
+  } else {
+    throw Error("--up: \"" + text + "\" is not one of x, y, z, -x, -y, -z");
+  }
+  return negative ? -up : up;
+}
+
 CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params) {
   if (!(params.distance > 0.0f) || !std::isfinite(params.distance)) {
     throw Error("camera: distance must be positive (got " + std::to_string(params.distance) + ")");
   }
   checkFov(params.fov_deg);
-  if (!finite(params.up) || glm::length(params.up) == 0.0f) throw Error("camera: up must be a non-zero vector");
   if (!std::isfinite(params.azimuth_deg) || !std::isfinite(params.elevation_deg)) {
     throw Error("camera: azimuth and elevation must be finite");
   }
-  const glm::vec3 up = glm::normalize(params.up);
-  // Front: the camera side at azimuth 0, -y made perpendicular to up (or -z when up is along y).
-  glm::vec3 front = glm::vec3(0.0f, -1.0f, 0.0f) - glm::dot(glm::vec3(0.0f, -1.0f, 0.0f), up) * up;
-  if (glm::length(front) < 1e-3f) front = glm::vec3(0.0f, 0.0f, -1.0f) - glm::dot(glm::vec3(0.0f, 0.0f, -1.0f), up) * up;
-  front = glm::normalize(front);
-  const glm::vec3 side = glm::cross(up, front);  // +x for up = +z, front = -y
+  const OrbitFrame frame = orbitFrame(params.up);
+  const glm::vec3 up = frame.up, front = frame.front, side = frame.side;
   const float az = radians(params.azimuth_deg);
   const float el = radians(std::clamp(params.elevation_deg, -89.9f, 89.9f));
   const glm::vec3 dir = std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
