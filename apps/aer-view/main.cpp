@@ -1,11 +1,9 @@
 // aer-view MESH|FILE.aer: the interactive viewer (viewer.hpp). Scripted use:
 //   aer-view MESH --screenshot out.png [--frames N] [--camera cam.json] [--size WxH]
-#include <CLI/CLI.hpp>
 #include <cstdio>
-#include <exception>
-#include <new>
 #include <string>
 
+#include "../common/app_main.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "viewer.hpp"
@@ -59,35 +57,18 @@ int main(int argc, char** argv) {
   app.add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
       ->capture_default_str();
   app.set_version_flag("--version", "aer-view 0.1.0");
-  try {
-    app.parse(argc, argv);
+  return aer::app::runMain(app, argc, argv, "aer-view", [&] {
     if (!size.empty()) {
       parseSize(size, o.width, o.height);
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
     o.up = aer::parseUpAxis(up);
-    return aer::view::runViewer(o);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "aer-view: %s\n", e.what());
-    return 1;
-  } catch (const aer::view::WindowError& e) {
-    std::fprintf(stderr, "aer-view: %s\n", e.what());
-    return 1;
-  } catch (const aer::Error& e) {
-    std::fprintf(stderr, "aer: %s\n", e.what());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "aer: out of memory\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "aer: %s\n", e.what());
-    return 1;
-  }
+    try {
+      return aer::view::runViewer(o);
+    } catch (const aer::view::WindowError& e) {
+      std::fprintf(stderr, "aer-view: %s\n", e.what());  // the window system, not the input
+      return 1;
+    }
+  });
 }

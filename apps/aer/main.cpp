@@ -1,9 +1,5 @@
 // aer: adaptive enhancement rendering, command line.
-#include <cstdio>
-#include <exception>
-#include <new>
-
-#include "aer/error.hpp"
+#include "../common/app_main.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -19,26 +15,6 @@ int main(int argc, char** argv) {
   aer::cli::registerDebugExport(app);
   aer::cli::registerEval(app);
   aer::cli::registerBench(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "aer: %s\n", e.what());
-    return 1;
-  } catch (const aer::Error& e) {
-    std::fprintf(stderr, "aer: %s\n", e.what());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "aer: out of memory\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "aer: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  // The subcommands' callbacks run inside parse; nothing is left to do after it.
+  return aer::app::runMain(app, argc, argv, "aer", [] { return 0; });
 }

@@ -1,0 +1,43 @@
+#pragma once
+// What both apps (aer, aer-view) do around their work: CLI11's help and version requests exit as
+// CLI11 says; a bad command line prints "<name>: <what>"; every other failure prints
+// "aer: <message>" (DESIGN "Conventions": aer::Error carries a message a user can act on) and
+// exits with status 1. Header-only: the apps share no library of their own.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <new>
+
+#include "aer/error.hpp"
+
+namespace aer::app {
+
+// Parses argv into app, then returns body()'s exit status; name prefixes command-line errors.
+template <class Body>
+int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body) {
+  try {
+    app.parse(argc, argv);
+    return body();
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 1;
+  } catch (const aer::Error& e) {
+    std::fprintf(stderr, "aer: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "aer: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aer: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace aer::app
