@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a generated default model: generate the terrain, describe it, bake it, and render
-# it near, mid and far (aer render --distances, in bounding-sphere radii) into out/.
+# it near, mid and far (aer render --distances, in bounding-sphere radii), compare the methods and
+# export aer's shading as PLY colours, into out/.
 set -euo pipefail
 build=${1:-build}
 aer="$build/aer"
@@ -11,9 +12,12 @@ mkdir -p out
 "$aer" info out/terrain.aer
 # Writes out/terrain-d1.5.png (near), out/terrain-d2.5.png (mid), out/terrain-d5.png (far).
 "$aer" render out/terrain.aer -o out/terrain.png --distances 1.5,2.5,5 --size 1024x1024
-echo "demo: images"
-for d in 1.5 2.5 5; do
-  png="out/terrain-d$d.png"
-  [ -s "$png" ] || { echo "demo: $png was not written" >&2; exit 1; }
-  echo "  $png"
+# The paper's Figs. 8 and 9: lambert, aer, exaggerated, radiance-scaling x near, mid, far.
+"$aer" compare out/terrain.aer -o out/terrain-compare.png --distances 1.5,2.5,5
+# aer's mid view in the colours of a PLY, for MeshLab, Blender and the like.
+"$aer" export out/terrain.aer -o out/terrain-shaded.ply --distance 2.5
+echo "demo: outputs"
+for f in out/terrain-d1.5.png out/terrain-d2.5.png out/terrain-d5.png out/terrain-compare.png out/terrain-shaded.ply; do
+  [ -s "$f" ] || { echo "demo: $f was not written" >&2; exit 1; }
+  echo "  $f"
 done
