@@ -108,6 +108,7 @@ add_library(aer_gl STATIC
   src/gl/context_egl.cpp
   src/gl/gl_program.cpp
   src/gl/renderer.cpp
+  src/gl/render_target.cpp
   src/gl/baseline_passes.cpp
   src/gl/prepare_method.cpp
   ${AER_SHADERS_CPP}
@@ -165,6 +166,7 @@ if(AER_BUILD_VIEWER)
   )
   target_link_libraries(aer-view PRIVATE aer_core aer_gl aer_imgui_backends PkgConfig::EPOXY glfw CLI11::CLI11
                         Threads::Threads)
+  target_include_directories(aer-view PRIVATE src/gl)  # render_target.hpp, shared with the renderer
 endif()
 
 if(AER_BUILD_TESTS)

@@ -18,6 +18,8 @@ add_executable(aer_tests
 )
 target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtest_main
                       PkgConfig::EPOXY)  # test_render_face_colors.cpp draws into its own framebuffer
+# src/gl for render_target.hpp, the offscreen target the renderer and the viewer share.
+target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>")
 add_dependencies(aer_tests aer)
 gtest_discover_tests(aer_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

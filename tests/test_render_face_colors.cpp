@@ -15,6 +15,7 @@
 #include "aer/error.hpp"
 #include "aer/image.hpp"
 #include "aer/render.hpp"
+#include "render_target.hpp"
 #include "test_meshes.hpp"
 
 namespace aer {
@@ -27,22 +28,14 @@ GlContext& context() {
 
 // A colour + depth framebuffer of its own, read back rows top first.
 struct Fbo {
-  GLuint fb = 0, color = 0, depth = 0;
+  gl::RenderTarget target;  // the renderer's own kind of target
+  GLuint fb = 0;
   uint32_t w, h;
   Fbo(uint32_t width, uint32_t height) : w(width), h(height) {
-    glCreateRenderbuffers(1, &color);
-    glNamedRenderbufferStorage(color, GL_RGBA8, GLsizei(w), GLsizei(h));
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, GLsizei(w), GLsizei(h));
-    glCreateFramebuffers(1, &fb);
-    glNamedFramebufferRenderbuffer(fb, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glNamedFramebufferRenderbuffer(fb, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    target.ensure(width, height);
+    fb = target.framebuffer;
   }
-  ~Fbo() {
-    glDeleteFramebuffers(1, &fb);
-    glDeleteRenderbuffers(1, &color);
-    glDeleteRenderbuffers(1, &depth);
-  }
+  ~Fbo() { target.release(); }
   std::vector<uint8_t> read() const {
     std::vector<uint8_t> rows(size_t(4) * w * h), out(rows.size());
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fb);

@@ -52,6 +52,7 @@
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
 #include "display_modes.hpp"
+#include "render_target.hpp"
 
 namespace aer::view {
 
@@ -288,8 +289,7 @@ class Viewer {
   FrameWeights weights_;
   bool have_weights_ = false;
   uint32_t view_width_ = 0, view_height_ = 0;
-  GLuint target_ = 0, target_color_ = 0, target_depth_ = 0;
-  uint32_t target_width_ = 0, target_height_ = 0;
+  gl::RenderTarget target_;  // the 3D view, drawn offscreen and blitted into the window
 
   // Timing: GPU time of the 3D draw (two timer queries in flight), CPU time of a frame.
   std::array<GLuint, 2> queries_{};
@@ -353,9 +353,7 @@ Viewer::~Viewer() {
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
   glDeleteQueries(2, queries_.data());
-  if (target_ != 0) glDeleteFramebuffers(1, &target_);
-  if (target_color_ != 0) glDeleteRenderbuffers(1, &target_color_);
-  if (target_depth_ != 0) glDeleteRenderbuffers(1, &target_depth_);
+  target_.release();
   renderer_.reset();
 }
 
@@ -561,23 +559,7 @@ void Viewer::handleInput() {
 }
 
 void Viewer::ensureTarget(uint32_t width, uint32_t height) {
-  if (target_ != 0 && width == target_width_ && height == target_height_) return;
-  if (target_ != 0) glDeleteFramebuffers(1, &target_);
-  if (target_color_ != 0) glDeleteRenderbuffers(1, &target_color_);
-  if (target_depth_ != 0) glDeleteRenderbuffers(1, &target_depth_);
-  glCreateRenderbuffers(1, &target_color_);
-  glNamedRenderbufferStorage(target_color_, GL_RGBA8, GLsizei(width), GLsizei(height));
-  glCreateRenderbuffers(1, &target_depth_);
-  glNamedRenderbufferStorage(target_depth_, GL_DEPTH_COMPONENT24, GLsizei(width), GLsizei(height));
-  glCreateFramebuffers(1, &target_);
-  glNamedFramebufferRenderbuffer(target_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, target_color_);
-  glNamedFramebufferRenderbuffer(target_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, target_depth_);
-  if (glCheckNamedFramebufferStatus(target_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw Error("the OpenGL driver cannot render to a " + std::to_string(width) + "x" +
-                std::to_string(height) + " view");
-  }
-  target_width_ = width;
-  target_height_ = height;
+  target_.ensure(width, height);
 }
 
 void Viewer::updateFaceColors() {
@@ -620,11 +602,11 @@ void Viewer::renderView() {
     try {
       const Camera camera = makeCamera(controller_.pose(), bake_->sphere);
       if (mode_ == DisplayMode::kFinal) {
-        weights_ = renderer_->drawTo(target_, camera, p);
+        weights_ = renderer_->drawTo(target_.framebuffer, camera, p);
       } else {
         updateFaceColors();
         const float shade_mix = mode_ == DisplayMode::kLevelShading ? 0.0f : 0.75f;
-        weights_ = renderer_->drawFaceColorsTo(target_, camera, p, shade_mix);
+        weights_ = renderer_->drawFaceColorsTo(target_.framebuffer, camera, p, shade_mix);
       }
       have_weights_ = true;
       drawn = true;
@@ -636,7 +618,7 @@ void Viewer::renderView() {
   }
   if (!drawn) {
     const float clear[4] = {params_.background.r, params_.background.g, params_.background.b, 1.0f};
-    glClearNamedFramebufferfv(target_, GL_COLOR, 0, clear);
+    glClearNamedFramebufferfv(target_.framebuffer, GL_COLOR, 0, clear);
   }
   glEndQuery(GL_TIME_ELAPSED);
   query_issued_[slot] = true;
@@ -653,7 +635,7 @@ void Viewer::renderView() {
             dst_h = int(std::lround(view_height_ * scale));
   const int x0 = (fb_w - dst_w) / 2, y0 = (fb_h - dst_h) / 2;
   glBlitNamedFramebuffer(
-      target_, 0, 0, 0, GLint(view_width_), GLint(view_height_), x0, y0, x0 + dst_w, y0 + dst_h,
+      target_.framebuffer, 0, 0, 0, GLint(view_width_), GLint(view_height_), x0, y0, x0 + dst_w, y0 + dst_h,
       GL_COLOR_BUFFER_BIT,
       (dst_w == int(view_width_) && dst_h == int(view_height_)) ? GL_NEAREST : GL_LINEAR);
 }
@@ -662,7 +644,7 @@ void Viewer::saveScreenshot() {
   screenshot_requested_ = false;
   try {
     const Image image =
-        readFramebuffer(target_, GL_COLOR_ATTACHMENT0, target_width_, target_height_);
+        readFramebuffer(target_.framebuffer, GL_COLOR_ATTACHMENT0, target_.width, target_.height);
     const std::string path = nextScreenshotPath(".", &screenshot_counter_);
     writePng(path, image);
     status_ = "saved " + path + " (" + std::to_string(image.width) + "x" +
@@ -1027,7 +1009,7 @@ bool Viewer::frame() {
           options_.with_panel
               ? readFramebuffer(0, GL_BACK, uint32_t(std::max(1, fb_w)),
                                 uint32_t(std::max(1, fb_h)))
-              : readFramebuffer(target_, GL_COLOR_ATTACHMENT0, target_width_, target_height_);
+              : readFramebuffer(target_.framebuffer, GL_COLOR_ATTACHMENT0, target_.width, target_.height);
       writePng(options_.screenshot, image);
       screenshot_written_ = true;
       std::printf("%s: %ux%u %s\n", options_.screenshot.c_str(), image.width, image.height,

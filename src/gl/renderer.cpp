@@ -28,6 +28,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "aer/error.hpp"
+#include "render_target.hpp"
 #include "aer/render.hpp"
 #include "baseline_passes.hpp"
 #include "gl_program.hpp"
@@ -57,52 +58,6 @@ Method parseMethod(std::string_view name) {
 namespace {
 
 constexpr uint32_t kMaxLevels = 16;  // u_level_blend[4] in aer.frag.glsl
-
-// ------------------------------------------------------------------------------------------------
-// [Targets]
-struct Target {
-  GLuint framebuffer = 0, color = 0, depth = 0;
-  uint32_t width = 0, height = 0;
-  GLenum color_format = GL_RGBA8;
-
-  void release() {
-    if (framebuffer != 0) glDeleteFramebuffers(1, &framebuffer);
-    if (color != 0) glDeleteRenderbuffers(1, &color);
-    if (depth != 0) glDeleteRenderbuffers(1, &depth);
-    framebuffer = color = depth = 0;
-    width = height = 0;
-  }
-  void ensure(uint32_t w, uint32_t h) {
-    if (framebuffer != 0 && w == width && h == height) return;
-    GLint max_size = 0;
-    glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
-    if (w == 0 || h == 0 || w > uint32_t(max_size) || h > uint32_t(max_size)) {
-      throw Error("render size " + std::to_string(w) + "x" + std::to_string(h) +
-                  " is outside what the OpenGL driver supports (1.." + std::to_string(max_size) +
-                  " per side, supersampling included)");
-    }
-    release();
-    glCreateRenderbuffers(1, &color);
-    glNamedRenderbufferStorage(color, color_format, GLsizei(w), GLsizei(h));
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, GLsizei(w), GLsizei(h));
-    glCreateFramebuffers(1, &framebuffer);
-    glNamedFramebufferRenderbuffer(framebuffer, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glNamedFramebufferRenderbuffer(framebuffer, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    const GLenum status = glCheckNamedFramebufferStatus(framebuffer, GL_FRAMEBUFFER);
-    if (glGetError() == GL_OUT_OF_MEMORY) {
-      release();
-      throw Error("out of GPU memory for a " + std::to_string(w) + "x" + std::to_string(h) + " render target");
-    }
-    if (status != GL_FRAMEBUFFER_COMPLETE) {
-      release();
-      throw Error("the OpenGL driver cannot render to a " + std::to_string(w) + "x" +
-                  std::to_string(h) + " offscreen target (framebuffer status " + std::to_string(status) + ")");
-    }
-    width = w;
-    height = h;
-  }
-};
 
 }  // namespace
 
@@ -135,7 +90,7 @@ struct Renderer::Impl {
   uint32_t vertex_count = 0;
   gl::BaselinePasses baselines;  // SPEC §6 exaggerated and radiance-scaling (baseline_passes.cpp)
 
-  Target color_target, id_target;
+  gl::RenderTarget color_target, id_target;
   uint32_t last_width = 0, last_height = 0, last_ssaa = 1;
 
   explicit Impl(GlContext& c) : context(c) { color_target.color_format = GL_RGBA8; id_target.color_format = GL_R32UI; }
