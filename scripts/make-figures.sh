@@ -49,6 +49,15 @@ for model in terrain relief-sphere; do
     echo "# baked with --key-light -1,2,1 (SPEC §3.1's former default: up-left-front for y-up models)"
     "$aer" bake "$model.ply" -o "$model-yup.aer" --key-light=-1,2,1 > /dev/null
     "$aer" eval "$model-yup.aer" --distances "$distances" --methods aer
+    if [[ $model == relief-sphere ]]; then
+      # The mid-scale curve seen more head-on (the groove is at the equator): docs/evaluation.md,
+      # "Why the others do not hold", point 3.
+      for elevation in 0 10 20; do
+        echo
+        echo "# --elevation $elevation, each level alone"
+        "$aer" eval "$model.aer" --distances "$distances" --methods aer --levels-alone --elevation "$elevation"
+      done
+    fi
   } > "$out/$model-eval-options.txt"
 done
 
