@@ -49,6 +49,12 @@ for model in terrain relief-sphere; do
     echo "# baked with --key-light -1,2,1 (SPEC §3.1's former default: up-left-front for y-up models)"
     "$aer" bake "$model.ply" -o "$model-yup.aer" --key-light=-1,2,1 > /dev/null
     "$aer" eval "$model-yup.aer" --distances "$distances" --methods aer
+    for rule in off local; do
+      echo
+      echo "# baked with --smooth-rule $rule (SPEC §4: off = own patch light, local = own and adjacent patches)"
+      "$aer" bake "$model.ply" -o "$model-$rule.aer" --smooth-rule "$rule" > /dev/null
+      "$aer" eval "$model-$rule.aer" --distances "$distances" --methods aer
+    done
     if [[ $model == relief-sphere ]]; then
       # The mid-scale curve seen more head-on (the groove is at the equator): docs/evaluation.md,
       # "Why the others do not hold", point 3.

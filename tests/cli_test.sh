@@ -91,12 +91,12 @@ cmp -s "$tmp/t1.aer" "$tmp/t3.aer" && ok || bad "bake --json wrote other bytes"
 expect_ok "bake options" "$aer" bake "$tmp/r.ply" -o "$tmp/r.aer" --zenith 60 --levels 2 --seed 3 \
   --key-light 0,1,0 --base-angle 12 --level-angle 20 --smooth-angle 8
 expect_ok "info aer" "$aer" info "$tmp/t1.aer"
-grep -q "format version 2" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
+grep -q "format version 3" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
 grep -q "3 bytes per face" "$tmp/out" && ok || bad "info on .aer lacks the sizes"
 cp "$tmp/r.aer" "$tmp/r.bin"
 expect_ok "info aer json, by magic" "$aer" info "$tmp/r.bin" --json
 grep -q '"zenith_deg": 60' "$tmp/out" && ok || bad "info --json on .aer lacks the zenith: $(cat "$tmp/out")"
-grep -q '"format_version": 2' "$tmp/out" && ok || bad "info --json on .aer lacks format_version"
+grep -q '"format_version": 3' "$tmp/out" && ok || bad "info --json on .aer lacks format_version"
 head -c 1000 "$tmp/t1.aer" >"$tmp/cut.aer"
 expect_error "truncated aer" "cut.aer: truncated" "$aer" info "$tmp/cut.aer"
 cp "$tmp/t1.aer" "$tmp/flip.aer"
@@ -252,6 +252,18 @@ expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size
 cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
 expect_error "compare bad weight" "not linear or log" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
+# --smooth-rule: stored in the .aer, reported, and it changes the shading (not the mesh).
+expect_ok "bake smooth off" "$aer" bake "$tmp/t1.ply" -o "$tmp/off.aer" --smooth-rule off --json
+grep -q '"smooth_rule": "off"' "$tmp/out" && ok || bad "bake --smooth-rule off: not in the JSON params"
+expect_ok "info smooth off" "$aer" info "$tmp/off.aer"
+grep -q "smooth rule off" "$tmp/out" && ok || bad "info does not report the smooth rule: $(cat "$tmp/out")"
+expect_ok "render smooth off" "$aer" render "$tmp/off.aer" -o "$tmp/off.png" --size 96x64
+expect_ok "render smooth region" "$aer" render "$tmp/t1.aer" -o "$tmp/region.png" --size 96x64
+cmp -s "$tmp/off.png" "$tmp/region.png" && bad "--smooth-rule off drew the region rule" || ok
+expect_error "bake bad smooth rule" "--smooth-rule: \"global\" is not region, local or off" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --smooth-rule global
+[ ! -e "$tmp/x.aer" ] && ok || bad "a failed bake left $tmp/x.aer"
+
 # --up: the orbit's up axis and, for a bake, the default key light (SPEC §3.1 up-left-front).
 expect_ok "bake up y" "$aer" bake "$tmp/t1.ply" -o "$tmp/up.aer" --up y --json
 tr -d ' \n' <"$tmp/out" | grep -q '"key_light":\[-1.0,2.0,1.0\]' && ok || bad "bake --up y: key light not -1,2,1"

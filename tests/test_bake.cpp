@@ -12,6 +12,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <map>
 #include <vector>
 
 #include "aer/adjacency.hpp"
@@ -139,7 +140,8 @@ struct BruteLevel {
   std::vector<uint8_t> value;
 };
 
-std::vector<BruteLevel> bruteShading(const Built& b, bool smooth_rule) {
+std::vector<BruteLevel> bruteShading(const Built& b, SmoothRule rule) {
+  const bool smooth_rule = rule != SmoothRule::kOff;
   const Mesh& m = b.mesh;
   const uint32_t face_count = m.faceCount();
   std::vector<BruteLevel> out;
@@ -172,9 +174,16 @@ std::vector<BruteLevel> bruteShading(const Built& b, bool smooth_rule) {
       std::vector<uint32_t> count(level.patchCount(), 0);
       for (uint32_t g = 0; g < face_count; ++g)
         if (b.hierarchy.smooth.face_region[g] == region) ++count[level.face_patch[g]];
+      // The local variant: only q and its neighbours count (those with faces in the region), and
+      // only where the region spans two or more patches (else it is q's light alone either way).
+      std::vector<bool> counted(level.patchCount(), rule == SmoothRule::kRegion);
+      if (rule == SmoothRule::kLocal) {
+        counted[q] = true;
+        for (uint32_t p : level.neighbours(q)) counted[p] = true;
+      }
       double num = 0.0, den = 0.0;
       for (uint32_t p = 0; p < level.patchCount(); ++p) {
-        if (count[p] == 0) continue;
+        if (count[p] == 0 || !counted[p]) continue;
         num += count[p] * e(f, p);
         den += count[p];
       }
@@ -397,18 +406,18 @@ std::vector<std::pair<std::string, Built>> shadingCases() {
 
 TEST(BakeShading, MatchesBruteForceEvaluation) {
   for (auto& [name, b] : shadingCases()) {
-    for (bool smooth : {false, true})
+    for (SmoothRule rule : {SmoothRule::kOff, SmoothRule::kRegion, SmoothRule::kLocal})
       for (SmoothSum sum : {SmoothSum::kExact, SmoothSum::kAuto, SmoothSum::kTabulated}) {
         // The tabulation is an approximation (tested below), not compared byte for byte.
         if (sum == SmoothSum::kTabulated) continue;
-        SCOPED_TRACE(name + (smooth ? ", smooth rule" : ", own patch light") +
-                     (sum == SmoothSum::kExact ? ", exact" : ", auto"));
+        SCOPED_TRACE(name + ", smooth rule " + smoothRuleName(rule) + (sum == SmoothSum::kExact ? ", exact" : ", auto"));
         ShadingOptions options;
-        options.smooth_rule = smooth;
+        options.smooth_rule = rule != SmoothRule::kOff;
+        options.local_rule = rule == SmoothRule::kLocal;
         options.sum = sum;
         const auto energy = shadingEnergy(b.mesh, b.geometry, b.hierarchy, b.lights, options);
         const auto shading = bakeShading(b.mesh, b.geometry, b.hierarchy, b.lights, options);
-        const auto brute = bruteShading(b, smooth);
+        const auto brute = bruteShading(b, rule);
         ASSERT_EQ(shading.size(), brute.size());
         for (size_t l = 0; l < brute.size(); ++l) {
           SCOPED_TRACE("level " + std::to_string(l + 1));
@@ -727,6 +736,44 @@ TEST(Bake, ProgressNamesEveryStageInOrderAndChangesNothing) {
                Error);
 }
 
+TEST(Bake, SmoothRuleChoosesTheShadingOfSpecSection4) {
+  // bakeMesh follows params.smooth_rule: off is each face's own patch light (bakeShading with the
+  // rule off), region is the default, local differs from both on the terrain, and the shadows
+  // (n_f . L_Q <= 0) do not depend on the rule.
+  const Mesh mesh = generateTerrain({.faces = 8000});
+  std::map<SmoothRule, Bake> bakes;
+  for (SmoothRule rule : {SmoothRule::kRegion, SmoothRule::kLocal, SmoothRule::kOff}) {
+    BakeParams params;
+    params.smooth_rule = rule;
+    bakes[rule] = bakeMesh(mesh, params);
+  }
+  const Built b = build(mesh);
+  const auto own = bakeShading(b.mesh, b.geometry, b.hierarchy, b.lights, false);
+  const Bake& off = bakes[SmoothRule::kOff];
+  ASSERT_EQ(own.size(), off.levelCount());
+  for (size_t l = 0; l < own.size(); ++l) EXPECT_EQ(own[l].face_value, off.shading[l].face_value);
+  EXPECT_EQ(serializeAer(bakes[SmoothRule::kRegion]), serializeAer(bakeMesh(mesh, BakeParams{})));
+  for (size_t l = 0; l < off.levelCount(); ++l) {
+    uint32_t local_vs_region = 0, local_vs_off = 0;
+    for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
+      const uint8_t r = bakes[SmoothRule::kRegion].shading[l].face_value[f],
+                    c = bakes[SmoothRule::kLocal].shading[l].face_value[f], o = off.shading[l].face_value[f];
+      local_vs_region += c != r;
+      local_vs_off += c != o;
+    }
+    // The shadows are the same faces (a lit face may still round to byte 0, so compare shares).
+    EXPECT_EQ(bakes[SmoothRule::kRegion].shading[l].shadow_fraction, off.shading[l].shadow_fraction);
+    EXPECT_EQ(bakes[SmoothRule::kLocal].shading[l].shadow_fraction, off.shading[l].shadow_fraction);
+    EXPECT_GT(local_vs_region, mesh.faceCount() / 10) << "level " << l + 1;
+    EXPECT_GT(local_vs_off, mesh.faceCount() / 10) << "level " << l + 1;
+  }
+  EXPECT_EQ(parseSmoothRule("local"), SmoothRule::kLocal);
+  EXPECT_THROW(parseSmoothRule("global"), Error);
+  BakeParams bad;
+  bad.smooth_rule = static_cast<SmoothRule>(7);
+  EXPECT_THROW(validateBakeParams(bad), Error);
+}
+
 TEST(Bake, RejectsParametersOutOfRange) {
   const Mesh mesh = test::cube();
   auto expectError = [&](BakeParams p, const std::string& words) {
@@ -804,6 +851,7 @@ void expectSameBake(const Bake& a, const Bake& b) {
   EXPECT_EQ(a.params.zenith_deg, b.params.zenith_deg);
   EXPECT_EQ(a.params.key_light, b.params.key_light);
   EXPECT_EQ(a.params.cast_shadows, b.params.cast_shadows);
+  EXPECT_EQ(a.params.smooth_rule, b.params.smooth_rule);
   EXPECT_EQ(a.source_hash, b.source_hash);
   EXPECT_EQ(a.mesh.positions, b.mesh.positions);
   EXPECT_EQ(a.mesh.indices, b.mesh.indices);
@@ -852,6 +900,7 @@ Bake smallBake() {
   BakeParams params;
   params.hierarchy.seed = 123456789012345ull;
   params.key_light = glm::vec3(0.5f, 1.0f, -0.25f);
+  params.smooth_rule = SmoothRule::kLocal;
   return bakeMesh(mesh, params);
 }
 
@@ -924,18 +973,21 @@ void reseal(std::vector<uint8_t>& bytes) {
 
 TEST(AerFile, OtherVersionIsNamed) {
   std::vector<uint8_t> bytes = serializeAer(smallBake());
-  ASSERT_EQ(kAerFormatVersion, 2u);
-  // Version 1 files (no weight parts) are refused: re-bake.
-  bytes[8] = 1;
+  ASSERT_EQ(kAerFormatVersion, 3u);
+  // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
+  for (uint8_t old : {1, 2}) {
+    bytes[8] = old;
+    reseal(bytes);
+    EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
+                                  ", this aer reads 3 (bake the mesh again)");
+  }
+  bytes[8] = 4;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 1, this aer reads 2 (bake the mesh again)");
-  bytes[8] = 3;
-  reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 3, this aer reads 2");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 4, this aer reads 3");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 2");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3");
 }
 
 TEST(AerFile, CraftedCountsAreBoundsChecked) {

@@ -862,6 +862,10 @@ void Viewer::drawBakeSection() {
   if (ImGui::SliderInt("levels", &levels, 1, 8)) p.hierarchy.levels = uint32_t(levels);
   ImGui::SetNextItemWidth(w * 1.6f);
   ImGui::InputFloat3("key light", &p.key_light.x, "%.2f");
+  int rule = int(p.smooth_rule);
+  ImGui::SetNextItemWidth(w);
+  // SPEC §4: region as written, its local variant, or off (the seams of the paper's Fig. 7b).
+  if (ImGui::Combo("smooth rule", &rule, "region\0local\0off\0")) p.smooth_rule = SmoothRule(rule);
   ImGui::BeginDisabled(!castShadowsBuiltIn());
   ImGui::Checkbox("cast shadows", &p.cast_shadows);
   ImGui::EndDisabled();

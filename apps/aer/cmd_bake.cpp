@@ -26,6 +26,7 @@ struct BakeOptions {
   BakeParams params;
   std::string key_light;  // empty: keyLightForUp(up)
   std::string up = "z";
+  std::string smooth_rule = "region";
   bool json = false;
 };
 
@@ -65,6 +66,7 @@ nlohmann::json paramsJson(const BakeParams& p) {
       {"seed", p.hierarchy.seed},
       {"key_light", vec(p.key_light)},
       {"cast_shadows", p.cast_shadows},
+      {"smooth_rule", smoothRuleName(p.smooth_rule)},
   };
 }
 
@@ -108,9 +110,9 @@ void printParams(const BakeParams& p) {
       p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
       p.hierarchy.smooth_angle_deg);
   std::printf("                      levels %u, dominant fraction %g, seed %" PRIu64
-              ", key light (%g, %g, %g), cast shadows %s\n",
+              ", key light (%g, %g, %g), cast shadows %s, smooth rule %s\n",
               p.hierarchy.levels, p.hierarchy.dominant_fraction, p.hierarchy.seed, p.key_light.x,
-              p.key_light.y, p.key_light.z, p.cast_shadows ? "on" : "off");
+              p.key_light.y, p.key_light.z, p.cast_shadows ? "on" : "off", smoothRuleName(p.smooth_rule));
 }
 
 void printSizes(const Bake& bake, uint64_t file_bytes) {
@@ -123,6 +125,7 @@ void printSizes(const Bake& bake, uint64_t file_bytes) {
 void runBake(const BakeOptions& options) {
   BakeParams params = options.params;
   const glm::vec3 up = parseUpAxis(options.up);
+  params.smooth_rule = parseSmoothRule(options.smooth_rule);
   params.key_light = options.key_light.empty() ? keyLightForUp(up) : parseKeyLight(options.key_light);
   validateBakeParams(params);
   if (isAerFile(options.input))
@@ -231,6 +234,9 @@ void registerBake(CLI::App& app) {
   sub->add_option("--key-light", o.key_light,
                   "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)");
   addUpOption(sub, o.up);
+  sub->add_option("--smooth-rule", o.smooth_rule,
+                  "lit faces in a smooth region: region (SPEC §4 as written) | local (own and adjacent patches) | off")
+      ->capture_default_str();
   sub->add_flag("--cast-shadows", o.params.cast_shadows,
                 "also shadow faces whose ray toward their light hits the mesh (Embree)");
   sub->add_flag("--json", o.json, "print machine-readable JSON instead of the table");

@@ -44,6 +44,7 @@ struct EvalOptions {
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
   WeightOptions weights;
   std::string up = "z";
+  std::string smooth_rule = "region";
   BakeParams bake;
   MethodOptions method_options;
   std::string save_images;
@@ -95,6 +96,7 @@ void run(const EvalOptions& o) {
   const bool from_aer = isAerFile(o.input);
   BakeParams bake_params = o.bake;
   bake_params.key_light = keyLightForUp(up);
+  bake_params.smooth_rule = parseSmoothRule(o.smooth_rule);
   Bake bake = loadOrBake(o.input, bake_params);
   if (bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
     throw Error(o.input + ": no per-face feature tags (the `feature` face property `aer gen` writes); "
@@ -326,6 +328,8 @@ void registerEval(CLI::App& app) {
   addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);
   addHierarchyOptions(sub, o.bake.hierarchy);
+  sub->add_option("--smooth-rule", o.smooth_rule, "region | local | off (SPEC §4; mesh input)")
+      ->capture_default_str();
   sub->add_option("--zenith", o.bake.zenith_deg, "enhancement light zenith from each patch normal, degrees (mesh input)")
       ->capture_default_str();
   sub->add_option("--save-images", o.save_images, "also write every image as DIR/<method>-d<D>.png");

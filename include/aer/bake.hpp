@@ -13,6 +13,18 @@
 
 namespace aer {
 
+// How a lit face is shaded inside its smooth region (SPEC §4, paper §3.3).
+enum class SmoothRule : uint8_t {
+  kRegion = 0,  // as written (the reference): the lights of every level-l patch in the region,
+                // weighted by their faces there
+  kLocal = 1,   // SPEC §4's local variant: only the face's own patch and the patches adjacent to
+                // it, inside the region, weighted the same way
+  kOff = 2,     // the face's own patch light alone: the seams of the paper's Fig. 7b
+};
+const char* smoothRuleName(SmoothRule rule);  // "region", "local", "off"
+// Throws aer::Error "--smooth-rule: ..." for anything but those names.
+SmoothRule parseSmoothRule(const std::string& name);
+
 // Parameters of the whole bake, with the paper's defaults. Angles in degrees at this interface.
 struct BakeParams {
   HierarchyParams hierarchy;
@@ -21,11 +33,12 @@ struct BakeParams {
   // frame (up +z, the orbit's front view from -y), i.e. light from above. y-up models: -1,2,1.
   glm::vec3 key_light{-1.0f, -1.0f, 2.0f};
   bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree)
+  SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions (option beyond the paper)
 };
 
 // Throws aer::Error naming the first parameter out of range: zenith and the three angles in
 // (0, 90) degrees, dominant_fraction in (0, 1], levels 1..8, key light finite and non-zero,
-// cast_shadows only where castShadowsBuiltIn(). bakeMesh calls it.
+// smooth_rule one of SmoothRule's, cast_shadows only where castShadowsBuiltIn(). bakeMesh calls it.
 void validateBakeParams(const BakeParams& params);
 
 // Whether this build has the optional cast shadows of SPEC §4 (Embree 3 found at build time).
@@ -120,8 +133,8 @@ struct BakeTimings {
 // (measured on the generated models: shading ~60%, hierarchy ~15%); then ("done", 1).
 using BakeProgress = std::function<void(const std::string& stage, float done)>;
 
-// The whole precompute after loading: adjacency, geometry, hierarchy, lights, shading (smooth rule
-// on, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters (validateBakeParams).
+// The whole precompute after loading: adjacency, geometry, hierarchy, lights, shading
+// (params.smooth_rule, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters (validateBakeParams).
 // Deterministic: the same mesh and params give the same Bake, whatever the thread count.
 // progress may be empty; an exception it throws ends the bake (and propagates).
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
@@ -144,6 +157,7 @@ enum class SmoothSum : uint8_t {
 };
 struct ShadingOptions {
   bool smooth_rule = true;
+  bool local_rule = false;        // with smooth_rule: SmoothRule::kLocal instead of kRegion
   bool cast_shadows = false;      // also ray-cast shadows (needs castShadowsBuiltIn())
   SmoothSum sum = SmoothSum::kAuto;
   uint32_t table_resolution = 0;  // cells per cube-face edge of the table; 0: the default (32)
@@ -176,7 +190,7 @@ uint64_t hashMesh(const Mesh& mesh);
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222325ull);
 
 // Version of the .aer layout this build writes and reads (docs/file-format.md).
-inline constexpr uint32_t kAerFormatVersion = 2;
+inline constexpr uint32_t kAerFormatVersion = 3;
 // True when the file exists and starts with the .aer magic "AERBAKE\0" (the extension is not
 // looked at). Never throws.
 bool isAerFile(const std::string& path);

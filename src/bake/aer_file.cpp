@@ -178,6 +178,7 @@ void writeParams(Writer& w, const BakeParams& p) {
   w.f32(p.zenith_deg);
   w.vec3(p.key_light);
   w.u8(p.cast_shadows ? 1 : 0);
+  w.u8(static_cast<uint8_t>(p.smooth_rule));
 }
 
 BakeParams readParams(Reader& r) {
@@ -193,6 +194,9 @@ BakeParams readParams(Reader& r) {
   const uint8_t cast = r.u8("cast shadows");
   if (cast > 1) r.corrupt("cast shadows flag is " + std::to_string(cast));
   p.cast_shadows = cast == 1;
+  const uint8_t rule = r.u8("smooth rule");
+  if (rule > static_cast<uint8_t>(SmoothRule::kOff)) r.corrupt("smooth rule is " + std::to_string(rule));
+  p.smooth_rule = static_cast<SmoothRule>(rule);
   // The same ranges as a bake accepts (cast shadows aside: a build with them may write the flag).
   BakeParams check = p;
   check.cast_shadows = false;

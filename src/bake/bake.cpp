@@ -123,6 +123,22 @@ uint64_t hashMesh(const Mesh& mesh) {
   return h;
 }
 
+const char* smoothRuleName(SmoothRule rule) {
+  switch (rule) {
+    case SmoothRule::kRegion: return "region";
+    case SmoothRule::kLocal: return "local";
+    case SmoothRule::kOff: return "off";
+  }
+  return "unknown";
+}
+
+SmoothRule parseSmoothRule(const std::string& name) {
+  for (SmoothRule r : {SmoothRule::kRegion, SmoothRule::kLocal, SmoothRule::kOff}) {
+    if (name == smoothRuleName(r)) return r;
+  }
+  throw Error("--smooth-rule: \"" + name + "\" is not region, local or off");
+}
+
 void validateBakeParams(const BakeParams& params) {
   checkAngle(params.zenith_deg, "zenith angle", "--zenith");
   checkAngle(params.hierarchy.base_angle_deg, "base patch angle", "--base-angle");
@@ -137,6 +153,9 @@ void validateBakeParams(const BakeParams& params) {
   if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z) ||
       !(k.x != 0.0f || k.y != 0.0f || k.z != 0.0f))
     throw Error("key light (--key-light) must be a finite non-zero vector x,y,z");
+  if (static_cast<uint8_t>(params.smooth_rule) > static_cast<uint8_t>(SmoothRule::kOff))
+    throw Error("smooth rule (--smooth-rule) must be region, local or off, got " +
+                std::to_string(static_cast<unsigned>(params.smooth_rule)));
   if (params.cast_shadows && !castShadowsBuiltIn())
     throw Error("cast shadows are not built in (this aer was built without Embree 3)");
 }
@@ -171,6 +190,8 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
   Bake bake;
   ShadingOptions shading_options;
   shading_options.cast_shadows = params.cast_shadows;
+  shading_options.smooth_rule = params.smooth_rule != SmoothRule::kOff;  // SPEC §4
+  shading_options.local_rule = params.smooth_rule == SmoothRule::kLocal;
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
   if (progress) {
     shading_options.on_level = [&](uint32_t l) {

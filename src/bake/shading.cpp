@@ -254,8 +254,9 @@ class LevelShader {
         }
         ++s_.patch_count[s_.patch_slot[p]];
       }
+      if (options_.local_rule && s_.patch_list.size() >= 2) shadeLocal(level, lights, faces, region_faces, out);
       for (uint32_t p : s_.patch_list) s_.patch_slot[p] = kInvalid;
-      if (s_.patch_list.size() < 2) continue;  // one patch: its own light, done above
+      if (s_.patch_list.size() < 2 || options_.local_rule) continue;  // one patch: its own light
 
       // Unique vertices of the region's lit faces.
       ++s_.pass;
@@ -301,6 +302,34 @@ class LevelShader {
  private:
   glm::vec3 normalOf(uint32_t v) const {
     return geometry_.vertexNormal(v);
+  }
+
+  // SPEC §4's local variant for the lit faces of one region: sum_P m_P e_P(f) / sum m_P over P in
+  // {f's patch Q} and Q's neighbours, those with faces in the region (m_P: their faces there, as
+  // s_.patch_slot / s_.patch_count hold them). Exact; a few lights per face.
+  void shadeLocal(const Level& level, const LevelLights& lights, const uint32_t* faces,
+                  uint32_t region_faces, LevelEnergy& out) const {
+    const uint32_t* idx = mesh_.indices.data();
+    for (uint32_t i = 0; i < region_faces; ++i) {
+      const uint32_t f = faces[i];
+      if (out.shadow[f]) continue;
+      const uint32_t q = level.face_patch[f];
+      const glm::vec3 n[3] = {normalOf(idx[3 * f]), normalOf(idx[3 * f + 1]), normalOf(idx[3 * f + 2])};
+      float num = 0.0f, den = 0.0f;
+      auto add = [&](uint32_t p) {
+        const uint32_t slot = s_.patch_slot[p];
+        if (slot == kInvalid) return;  // no face of p in this region
+        const float m = static_cast<float>(s_.patch_count[slot]);
+        const glm::vec3 l = load3(lights.patch_light, p);
+        float e = 0.0f;
+        for (int k = 0; k < 3; ++k) e += std::max(0.0f, glm::dot(n[k], l));
+        num += m * e / 3.0f;
+        den += m;
+      };
+      add(q);
+      for (uint32_t p : level.neighbours(q)) add(p);
+      out.energy[f] = num / den;  // den >= m_Q >= 1: f itself is in the region
+    }
   }
 
   void exact() {
