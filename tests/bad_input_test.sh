@@ -5,7 +5,7 @@
 # `aer render` and `aer export` either give a valid result or exit 1 with "aer: <file>: <problem>"; never a
 # signal, a hang or a sanitizer report, and a failed command leaves its output folder empty. Then
 # damaged and stale .aer files, outputs that cannot be written (missing, read-only and full
-# folders, a FIFO) and a missing or failing EGL.
+# folders, a FIFO, a file-size limit) and a missing or failing EGL.
 set -u
 aer=$1
 src=$2
@@ -266,6 +266,13 @@ if [ $gl -eq 1 ]; then
 fi
 check "bake onto a FIFO" "not a regular file" "$tmp/fifo.png" "" "$aer" bake "$one" -o "$tmp/fifo.png"
 [ -p "$tmp/fifo.png" ] && ok || bad "the FIFO was replaced"
+# A file-size limit (ulimit -f, 8 KiB here) stops a write half way: an error, not a SIGXFSZ death
+# that leaves the temporary file behind.
+for cmd in bake export; do
+  new_out
+  check "$cmd under a file-size limit" "File too large" "$out/x.out" "$out/x.out" \
+    bash -c 'ulimit -f 8 && exec "$0" "$1" "$2" -o "$3"' "$aer" "$cmd" "$tmp/t.ply" "$out/x.out"
+done
 
 # Read-only and full folders: tiny tmpfs mounts where permitted (root in CI; chmod does not stop
 # root), a chmod 555 folder otherwise.

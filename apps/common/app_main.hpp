@@ -5,6 +5,7 @@
 // exits with status 1. Header-only: the apps share no library of their own.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <new>
@@ -16,6 +17,10 @@ namespace aer::app {
 // Parses argv into app, then returns body()'s exit status; name prefixes command-line errors.
 template <class Body>
 int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body) {
+  // A file-size limit (ulimit -f) would kill the process in the middle of a write, leaving the
+  // temporary file behind and no message; ignored, the write fails with EFBIG instead and
+  // writeFileAtomic removes the temporary and reports "<path>: cannot write: File too large".
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     app.parse(argc, argv);
     return body();
