@@ -17,7 +17,8 @@ add_executable(aer_tests
   test_evaluate.cpp
 )
 target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtest_main
-                      PkgConfig::EPOXY)  # test_render_face_colors.cpp draws into its own framebuffer
+                      PkgConfig::EPOXY  # test_render_face_colors.cpp draws into its own framebuffer
+                      ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
 # src/gl for render_target.hpp, the offscreen target the renderer and the viewer share.
 target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>")

@@ -1,8 +1,11 @@
 // Mesh input and PLY output (SPEC §1): every format reads back to the same welded triangle mesh,
 // and every kind of bad file fails with an aer::Error naming the file and the reason.
+#include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -21,6 +24,19 @@
 #include "aer/error.hpp"
 #include "aer/io.hpp"
 #include "test_meshes.hpp"
+
+// fsync, interposed for this test binary: passes through, except that in a child process of the
+// signal test it first sends the process SIGTERM, so the signal arrives at a known moment of
+// writeFileAtomic (the temporary is written, not yet renamed).
+namespace {
+volatile std::sig_atomic_t g_term_at_fsync = 0;
+}
+extern "C" int fsync(int fd) {
+  if (g_term_at_fsync) ::kill(::getpid(), SIGTERM);
+  using Fsync = int (*)(int);
+  static const Fsync real = reinterpret_cast<Fsync>(::dlsym(RTLD_NEXT, "fsync"));
+  return real != nullptr ? real(fd) : 0;
+}
 
 namespace aer {
 namespace {
@@ -792,6 +808,42 @@ TEST_F(IoAtomic, ReplacesTheTargetAndLeavesNoTemporary) {
   EXPECT_EQ(listing(), std::vector<std::string>{"out.bin"});
   writeFileAtomic(path("empty.bin"), nullptr, 0);
   EXPECT_EQ(fs::file_size(path("empty.bin")), 0u);
+}
+
+// In a child process: optionally the cleanup handlers, then a write that SIGTERM interrupts at its
+// fsync. Returns the child's wait status.
+int writeUnderSigterm(const std::string& target, bool handlers) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (handlers) installWriteCleanupHandlers();
+    g_term_at_fsync = 1;
+    try {
+      writeFileAtomic(target, "interrupted", 11);
+    } catch (...) {
+    }
+    ::_exit(0);  // not reached when the signal ends the process
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return status;
+}
+
+TEST_F(IoAtomic, ASignalInTheMiddleOfAWriteLeavesNothingWithTheHandlers) {
+  // Without the handlers SIGTERM ends the process with the temporary file left: the case.
+  int status = writeUnderSigterm(path("plain.bin"), false);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
+  const std::vector<std::string> left = listing();
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].rfind("plain.bin.tmp-", 0), 0u) << left[0];
+  fs::remove(dir_ / left[0]);
+  // With them the process still dies of SIGTERM, and the temporary is gone.
+  status = writeUnderSigterm(path("clean.bin"), true);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
+  EXPECT_TRUE(listing().empty());
+  // Nothing pending outside a write: removing is a no-op, and later writes work as before.
+  removePendingTempFile();
+  writeFileAtomic(path("after.bin"), "ok", 2);
+  EXPECT_EQ(listing(), std::vector<std::string>{"after.bin"});
 }
 
 TEST_F(IoAtomic, MissingDirectoryThrowsAndLeavesNothing) {

@@ -11,6 +11,7 @@
 #include <new>
 
 #include "aer/error.hpp"
+#include "aer/io.hpp"
 
 namespace aer::app {
 
@@ -21,6 +22,8 @@ int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body)
   // temporary file behind and no message; ignored, the write fails with EFBIG instead and
   // writeFileAtomic removes the temporary and reports "<path>: cannot write: File too large".
   std::signal(SIGXFSZ, SIG_IGN);
+  // Ctrl+C or a kill in the middle of writing an output removes its temporary file (io.hpp).
+  aer::installWriteCleanupHandlers();
   try {
     app.parse(argc, argv);
     return body();

@@ -35,4 +35,13 @@ void writePly(const std::string& path, const Mesh& mesh,
 // nothing is left behind and aer::Error names the path.
 void writeFileAtomic(const std::string& path, const void* data, size_t size);
 
+// A signal that ends the process in the middle of writeFileAtomic would leave its temporary file.
+// While a write is in progress its name is kept where removePendingTempFile() finds it (one write
+// at a time is tracked: a second, concurrent one is not). removePendingTempFile is async-signal-
+// safe (one unlink). installWriteCleanupHandlers() makes SIGINT, SIGTERM and SIGHUP, where their
+// action is still the default, remove it and then end the process as they would have (the apps
+// call it first thing; a signal that is ignored, e.g. under nohup, stays ignored).
+void removePendingTempFile() noexcept;
+void installWriteCleanupHandlers();
+
 }  // namespace aer

@@ -5,7 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -37,7 +39,46 @@ mode_t processUmask() {
   return static_cast<mode_t>(mask & 0777);
 }
 
+// The temporary file of the write in progress. g_pending is 1 while g_pending_name holds it;
+// written by the writer that claimed it (0 -> 2 -> 1), read by signal handlers.
+char g_pending_name[4096];
+std::atomic<int> g_pending{0};
+static_assert(std::atomic<int>::is_always_lock_free, "read from a signal handler");
+
+// Claims the slot for `name` (false when another write holds it or the name does not fit).
+bool trackPending(const std::string& name) {
+  if (name.size() >= sizeof g_pending_name) return false;
+  int expected = 0;
+  if (!g_pending.compare_exchange_strong(expected, 2)) return false;
+  std::memcpy(g_pending_name, name.c_str(), name.size() + 1);
+  g_pending.store(1);
+  return true;
+}
+
+extern "C" void removeAndDie(int signal_number) {
+  removePendingTempFile();
+  // SA_RESETHAND restored the default action; the signal is blocked until we return, and then
+  // ends the process as it would have without this handler.
+  std::raise(signal_number);
+}
+
 }  // namespace
+
+void removePendingTempFile() noexcept {
+  if (g_pending.load() == 1) ::unlink(g_pending_name);
+}
+
+void installWriteCleanupHandlers() {
+  for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    if (::sigaction(signal_number, nullptr, &current) != 0 || current.sa_handler != SIG_DFL) continue;
+    struct sigaction action {};
+    action.sa_handler = removeAndDie;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    ::sigaction(signal_number, &action, nullptr);
+  }
+}
 
 void writeFileAtomic(const std::string& path, const void* data, size_t size) {
   if (path.empty()) throw Error("cannot write: empty output path");
@@ -64,11 +105,16 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
   const int fd = mkstemp(temp.data());
   if (fd < 0) fail(path, errno);
   temp_name.assign(temp.data());
+  const bool tracked = trackPending(temp_name);
+  auto untrack = [&] {
+    if (tracked) g_pending.store(0);
+  };
 
   // Every exit below this line either renames the temporary over the target or removes it.
   auto abandon = [&](int error_number) {
     ::close(fd);
     ::unlink(temp_name.c_str());
+    untrack();
     fail(path, error_number);
   };
 
@@ -89,13 +135,16 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
   if (::close(fd) != 0) {
     const int error_number = errno;
     ::unlink(temp_name.c_str());
+    untrack();
     fail(path, error_number);
   }
   if (std::rename(temp_name.c_str(), path.c_str()) != 0) {
     const int error_number = errno;
     ::unlink(temp_name.c_str());
+    untrack();
     fail(path, error_number);
   }
+  untrack();  // a signal between the rename and here unlinks a name that no longer exists
 }
 
 }  // namespace aer
