@@ -4,24 +4,10 @@
 #include <string>
 
 #include "../common/app_main.hpp"
+#include "../common/size_text.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "viewer.hpp"
-
-namespace {
-
-void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
-  unsigned w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w == 0 || h == 0 || w > 16384 || h > 16384) {
-    throw aer::Error("--size: \"" + text + "\" is not WIDTHxHEIGHT with sides in 1..16384");
-  }
-  width = w;
-  height = h;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -59,7 +45,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "aer-view 0.1.0");
   return aer::app::runMain(app, argc, argv, "aer-view", [&] {
     if (!size.empty()) {
-      parseSize(size, o.width, o.height);
+      aer::app::parseSizeText(size, "--size", o.width, o.height);
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");

@@ -1,7 +1,6 @@
 #include "method_options.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <sstream>
 
 #include "aer/error.hpp"
@@ -94,18 +93,6 @@ glm::vec3 parseColourList(const std::string& text, const char* option) {
     throw Error(message);
   }
   return {v[0], v[1], v[2]};
-}
-
-void parseSizeText(const std::string& text, const char* option, uint32_t& width, uint32_t& height) {
-  unsigned w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w == 0 || h == 0 || w > 16384 || h > 16384) {
-    throw Error(std::string(option) + ": \"" + text +
-                "\" is not WIDTHxHEIGHT with sides in 1..16384");
-  }
-  width = w;
-  height = h;
 }
 
 }  // namespace aer::cli

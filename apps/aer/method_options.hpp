@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/size_text.hpp"
 #include "aer/baselines.hpp"
 #include "aer/render.hpp"
 
@@ -33,7 +34,7 @@ std::vector<Method> parseMethodList(const std::string& text);
 
 // "r,g,b" or one grey level, each in [0, 1]; throws aer::Error naming `option`.
 glm::vec3 parseColourList(const std::string& text, const char* option);
-// "WIDTHxHEIGHT", sides in 1..16384; throws aer::Error naming `option`.
-void parseSizeText(const std::string& text, const char* option, uint32_t& width, uint32_t& height);
+// "WIDTHxHEIGHT", sides in 1..16384; throws aer::Error naming `option` (shared with aer-view).
+using app::parseSizeText;
 
 }  // namespace aer::cli
