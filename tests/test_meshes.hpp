@@ -17,6 +17,20 @@ Mesh withDegenerate();              // two triangles plus one of zero area shari
 Mesh uvSphere(uint32_t rings, uint32_t segments, float radius = 1.0f);  // closed
 Mesh concat(const Mesh& a, const Mesh& b);  // disjoint union
 
+// A height field z = height(x, y) over [-1, 1]^2 with n x n cells (grid() recentred).
+template <typename Height>
+Mesh heightGrid(uint32_t n, Height height) {
+  Mesh m = grid(n, n, 2.0f);
+  for (uint32_t v = 0; v < m.vertexCount(); ++v) {
+    float& x = m.positions[3 * v];
+    float& y = m.positions[3 * v + 1];
+    x -= 1.0f;
+    y -= 1.0f;
+    m.positions[3 * v + 2] = height(x, y);
+  }
+  return m;
+}
+
 struct NamedMesh {
   std::string name;
   Mesh mesh;

@@ -38,19 +38,7 @@ GlContext& methodsContext() {
   return *context;
 }
 
-// A height field over [-1, 1]^2 with n x n cells.
-template <typename Height>
-Mesh heightGrid(uint32_t n, Height height) {
-  Mesh m = test::grid(n, n, 2.0f);
-  for (uint32_t v = 0; v < m.vertexCount(); ++v) {
-    float& x = m.positions[3 * v];
-    float& y = m.positions[3 * v + 1];
-    x -= 1.0f;
-    y -= 1.0f;
-    m.positions[3 * v + 2] = height(x, y);
-  }
-  return m;
-}
+using test::heightGrid;
 
 // Curved at two scales, so that the smoothed normals differ from each other.
 Mesh wavyGrid(uint32_t n) {

@@ -93,15 +93,7 @@ Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
 
 // A bumpy height field: curved enough that vertex normals vary inside faces.
 Mesh bumpyGrid(uint32_t n) {
-  Mesh m = test::grid(n, n, 2.0f);
-  for (uint32_t v = 0; v < m.vertexCount(); ++v) {
-    float& x = m.positions[3 * v];
-    float& y = m.positions[3 * v + 1];
-    x -= 1.0f;
-    y -= 1.0f;
-    m.positions[3 * v + 2] = 0.25f * std::sin(3.0f * x) * std::cos(2.0f * y);
-  }
-  return m;
+  return test::heightGrid(n, [](float x, float y) { return 0.25f * std::sin(3.0f * x) * std::cos(2.0f * y); });
 }
 
 GlContext& sharedContext() {

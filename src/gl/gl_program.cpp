@@ -10,6 +10,17 @@ namespace aer::gl {
 
 namespace {
 
+// The driver's log of a shader or program: get_iv/get_log are glGetShaderiv/glGetShaderInfoLog or
+// glGetProgramiv/glGetProgramInfoLog.
+template <typename GetIv, typename GetLog>
+std::string infoLog(GLuint object, GetIv get_iv, GetLog get_log) {
+  GLint log_length = 0;
+  get_iv(object, GL_INFO_LOG_LENGTH, &log_length);
+  std::vector<char> log(static_cast<size_t>(log_length > 1 ? log_length : 1), '\0');
+  get_log(object, log_length, nullptr, log.data());
+  return log.data();
+}
+
 GLuint compile(GLenum stage, std::string_view file, std::string_view defines) {
   const std::string_view embedded = shaderSource(file);
   if (embedded.empty()) throw Error("internal: shader " + std::string(file) + " is not embedded");
@@ -26,12 +37,9 @@ GLuint compile(GLenum stage, std::string_view file, std::string_view defines) {
   GLint ok = GL_FALSE;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (ok != GL_TRUE) {
-    GLint log_length = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &log_length);
-    std::vector<char> log(static_cast<size_t>(log_length > 1 ? log_length : 1), '\0');
-    glGetShaderInfoLog(shader, log_length, nullptr, log.data());
+    const std::string log = infoLog(shader, glGetShaderiv, glGetShaderInfoLog);
     glDeleteShader(shader);
-    throw Error("OpenGL driver rejected shader " + std::string(file) + ": " + log.data());
+    throw Error("OpenGL driver rejected shader " + std::string(file) + ": " + log);
   }
   return shader;
 }
@@ -58,14 +66,11 @@ Program::Program(std::string_view vertex_file, std::string_view fragment_file, s
   GLint ok = GL_FALSE;
   glGetProgramiv(id_, GL_LINK_STATUS, &ok);
   if (ok != GL_TRUE) {
-    GLint log_length = 0;
-    glGetProgramiv(id_, GL_INFO_LOG_LENGTH, &log_length);
-    std::vector<char> log(static_cast<size_t>(log_length > 1 ? log_length : 1), '\0');
-    glGetProgramInfoLog(id_, log_length, nullptr, log.data());
+    const std::string log = infoLog(id_, glGetProgramiv, glGetProgramInfoLog);
     glDeleteProgram(id_);
     id_ = 0;
     throw Error("OpenGL driver cannot link " + std::string(vertex_file) + " + " +
-                std::string(fragment_file) + ": " + log.data());
+                std::string(fragment_file) + ": " + log);
   }
 }
 
