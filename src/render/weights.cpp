@@ -197,7 +197,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   const uint32_t levels = std::min<uint32_t>(bake.levelCount(), uint32_t(weights.level_blend.size()));
   std::vector<float> view(vertices);
   for (uint32_t v = 0; v < vertices; ++v) {
-    const glm::vec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+    const glm::vec3 p = mesh.position(v);
     const glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1], bake.vertex_normals[3 * v + 2]);
     const glm::vec3 to_eye = eye - p;
     const float len = glm::length(to_eye);
@@ -223,9 +223,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   std::vector<double> sum(vertices, 0.0), area(vertices, 0.0);
   for (uint32_t f = 0; f < faces; ++f) {
     const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
-    const glm::dvec3 a(mesh.positions[3 * idx[0]], mesh.positions[3 * idx[0] + 1], mesh.positions[3 * idx[0] + 2]);
-    const glm::dvec3 b(mesh.positions[3 * idx[1]], mesh.positions[3 * idx[1] + 1], mesh.positions[3 * idx[1] + 2]);
-    const glm::dvec3 c(mesh.positions[3 * idx[2]], mesh.positions[3 * idx[2] + 1], mesh.positions[3 * idx[2] + 2]);
+    const glm::dvec3 a(mesh.position(idx[0])), b(mesh.position(idx[1])), c(mesh.position(idx[2]));
     const double w = 0.5 * glm::length(glm::cross(b - a, c - a));
     if (!(w > 0.0) || !std::isfinite(w)) continue;  // degenerate: no area to weigh by
     const double e = enhancement(f);
