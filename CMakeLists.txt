@@ -55,6 +55,7 @@ add_library(aer_core STATIC
   src/baselines/radiance_scaling.cpp
   src/bake/lights.cpp
   src/bake/shading.cpp
+  src/bake/adaptive.cpp
   src/bake/bake.cpp
   src/bake/aer_file.cpp
   src/bake/cast_shadows.cpp
@@ -66,6 +67,10 @@ add_library(aer_core STATIC
   src/render/evaluate.cpp
 )
 target_include_directories(aer_core PUBLIC include PRIVATE src)
+# The kernel sums of the adaptive style's normal fields vectorise only when the compiler may
+# evaluate both sides of a comparison without caring for floating-point traps (aer enables none):
+# 3.4x faster there, and the results do not depend on it.
+set_source_files_properties(src/bake/adaptive.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 # Optional cast shadows (SPEC §4, `aer bake --cast-shadows`) when Embree 3 is installed.
 find_package(embree 3 QUIET)
 if(embree_FOUND)

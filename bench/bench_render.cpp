@@ -71,20 +71,20 @@ BENCHMARK_CAPTURE(BM_Frame, radiance_scaling, aer::Method::kRadianceScaling)->Un
 // other processes hits all alike); counters give each method's median frame time in ms.
 void BM_AllMethods(benchmark::State& state) {
   Scene& s = scene();
-  std::vector<double> ms[std::size(aer::kAllMethods)];
-  for (aer::Method m : aer::kAllMethods) frame(s, params(m));  // warm-up
+  std::vector<double> ms[aer::kMethodCount];
+  for (const aer::MethodInfo& m : aer::kMethods) frame(s, params(m.method));  // warm-up
   using clock = std::chrono::steady_clock;
   for (auto _ : state) {
-    for (size_t i = 0; i < std::size(aer::kAllMethods); ++i) {
+    for (size_t i = 0; i < aer::kMethodCount; ++i) {
       const auto t0 = clock::now();
-      frame(s, params(aer::kAllMethods[i]));
+      frame(s, params(aer::kMethods[i].method));
       ms[i].push_back(1e3 * std::chrono::duration<double>(clock::now() - t0).count());
     }
   }
-  for (size_t i = 0; i < std::size(aer::kAllMethods); ++i) {
+  for (size_t i = 0; i < aer::kMethodCount; ++i) {
     std::sort(ms[i].begin(), ms[i].end());
     const double median = ms[i].empty() ? 0.0 : ms[i][ms[i].size() / 2];
-    state.counters[std::string(aer::methodName(aer::kAllMethods[i])) + "_ms"] = median;
+    state.counters[std::string(aer::kMethods[i].name) + "_ms"] = median;
   }
   state.SetLabel(s.renderer->description());
 }

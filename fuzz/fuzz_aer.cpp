@@ -4,7 +4,7 @@
 // to reach the section parsers, every input is read twice: once as it is (magic, version, size
 // and checksum checks), once "repaired" with the size field and checksum recomputed, so that the
 // bytes in between are what gets parsed. Whatever the reader accepts must survive what
-// `aer render` does with it on the CPU (camera, per-frame weights) and serialise back to the
+// `aer render` and `aer export` do with it on the CPU (camera, per-frame weights, colours) and serialise back to the
 // same bytes (DESIGN: .aer files are deterministic). Anything but aer::Error is a finding.
 #include <cstdint>
 #include <cstring>
@@ -32,7 +32,9 @@ void readAndUse(const uint8_t* data, size_t size) {
   try {
     const aer::CameraPose pose = aer::orbitPose(bake.sphere, aer::OrbitParams{});
     const aer::Camera camera = aer::makeCamera(pose, bake.sphere);
-    (void)aer::computeFrameWeights(bake, camera, 64, 64);
+    const aer::FrameWeights weights = aer::computeFrameWeights(bake, camera, 64, 64);
+    // `aer export`'s CPU frame: per face (paper) or per vertex with the view-light mix (adaptive).
+    (void)aer::frameColours(bake, weights, camera, 64, glm::vec3(1.0f), aer::ColourAt::kVertex);
   } catch (const aer::Error&) {
   }
 }

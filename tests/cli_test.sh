@@ -48,7 +48,10 @@ for key in '"levels"' '"dominant_min"' '"dominant_max"' '"dominant_fraction"' '"
   grep -q "$key" "$tmp/out" && ok || bad "info --json lacks $key"
 done
 levels=$(grep -c '"level":' "$tmp/out")
-[ "$levels" -eq 3 ] && ok || bad "info --json lists $levels levels, expected 3"
+[ "$levels" -ge 4 ] && ok || bad "info --json lists $levels levels, expected at least 4 (the adaptive style)"
+expect_ok "info paper levels json" "$aer" info "$tmp/t1.ply" --json --style paper
+levels=$(grep -c '"level":' "$tmp/out")
+[ "$levels" -eq 3 ] && ok || bad "info --json --style paper lists $levels levels, expected 3"
 expect_ok "info levels table" "$aer" info "$tmp/t1.ply" --levels 2
 grep -qE '^  2 +[0-9]+ +[0-9]+-[0-9]+' "$tmp/out" && ok || bad "info table lacks level 2: $(cat "$tmp/out")"
 expect_ok "debug-export level" "$aer" debug-export "$tmp/t1.ply" --level 2 -o "$tmp/p2.ply"
@@ -83,16 +86,33 @@ expect_ok "bake terrain again" "$aer" bake "$tmp/t1.ply" -o "$tmp/t2.aer"
 cmp -s "$tmp/t1.aer" "$tmp/t2.aer" && ok || bad "bake is not deterministic"
 expect_ok "bake json" "$aer" bake "$tmp/t1.ply" -o "$tmp/t3.aer" --json
 for key in '"bake"' '"seconds"' '"total"' '"load"' '"write"' '"hierarchy"' '"lights"' '"shading"' \
-           '"bytes_per_face": 3' '"shading_bytes"' '"file_bytes"' '"levels"' '"dominant_min"' \
+           '"bytes_per_face"' '"shading_bytes"' '"file_bytes"' '"levels"' '"dominant_min"' \
            '"exposure"' '"shadow_fraction"'; do
   grep -q "$key" "$tmp/out" && ok || bad "bake --json lacks $key"
 done
 cmp -s "$tmp/t1.aer" "$tmp/t3.aer" && ok || bad "bake --json wrote other bytes"
-expect_ok "bake options" "$aer" bake "$tmp/r.ply" -o "$tmp/r.aer" --zenith 60 --levels 2 --seed 3 \
+expect_ok "bake options" "$aer" bake "$tmp/r.ply" -o "$tmp/r.aer" --style paper --zenith 60 --levels 2 --seed 3 \
   --key-light 0,1,0 --base-angle 12 --level-angle 20 --smooth-angle 8
 expect_ok "info aer" "$aer" info "$tmp/t1.aer"
-grep -q "format version 3" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
-grep -q "3 bytes per face" "$tmp/out" && ok || bad "info on .aer lacks the sizes"
+grep -q "format version 4" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
+grep -q "style adaptive" "$tmp/out" && ok || bad "info on .aer lacks the style: $(cat "$tmp/out")"
+grep -qE "levels per vertex, [0-9.]+ bytes per face" "$tmp/out" && ok || bad "info on .aer lacks the sizes"
+expect_ok "info paper aer" "$aer" info "$tmp/r.aer"
+grep -q "levels per face, 2.00 bytes per face" "$tmp/out" && ok || bad "info on a paper .aer lacks the sizes: $(cat "$tmp/out")"
+# Each style refuses the options of the other, naming the style that has them.
+expect_error "adaptive --level-angle" "--level-angle: not used by the adaptive style [(]--style paper uses it[)]" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --level-angle 20
+expect_error "paper --tone-floor" "--tone-floor: not used by the paper style [(]--style adaptive uses it[)]" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --style paper --tone-floor 0.1
+expect_error "bad style" "--style: \"cubist\" is not" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --style cubist
+expect_error "bad tone" "--tone-floor/--tone-mid: the adaptive tone needs 0 <= floor < mid < 1" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --tone-floor 0.8
+expect_error "bad top patches" "--top-patches: must be 4..64, got 2" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --top-patches 2
+expect_ok "bake adaptive options" "$aer" bake "$tmp/t1.ply" -o "$tmp/ta.aer" --tone-floor 0.1 --tone-mid 0.6 \
+  --contrast 3 --contrast-top 5 --base-faces 16 --top-patches 8 --json
+tr -d ' \n' <"$tmp/out" | grep -q '"tone_floor":0.1,' && ok || bad "bake --tone-floor: not in the JSON params: $(cat "$tmp/out")"
+cmp -s "$tmp/ta.aer" "$tmp/t1.aer" && bad "the adaptive options changed nothing" || ok
 cp "$tmp/r.aer" "$tmp/r.bin"
 expect_ok "info aer json, by magic" "$aer" info "$tmp/r.bin" --json
 grep -q '"zenith_deg": 60' "$tmp/out" && ok || bad "info --json on .aer lacks the zenith: $(cat "$tmp/out")"
@@ -103,19 +123,24 @@ cp "$tmp/t1.aer" "$tmp/flip.aer"
 printf '\xff' | dd of="$tmp/flip.aer" bs=1 seek=5000 conv=notrunc 2>/dev/null
 expect_error "corrupted aer" "flip.aer: corrupted \(checksum mismatch\)" "$aer" info "$tmp/flip.aer"
 expect_error "bake an aer" "t1.aer.*already" "$aer" bake "$tmp/t1.aer" -o "$tmp/x.aer"
-expect_error "bad zenith" "[(]--zenith[)].*[(]0, 90[)]" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --zenith 90
-expect_error "bad levels" "[(]--levels[)] must be 1..8" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --levels 9
-expect_error "bad base angle" "[(]--base-angle[)]" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --base-angle 0
+expect_error "bad zenith" "--zenith: must be in [(]0, 90[)]" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --zenith 90
+expect_error "bad levels" "--levels: must be 1..8" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --levels 9
+expect_error "bad base angle" "--base-angle: must be in" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --base-angle 0
 expect_error "bad key light" "[-]-key-light: expected three" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --key-light 1,2
-expect_error "zero key light" "[(]--key-light[)]" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --key-light 0,0,0
+expect_error "zero key light" "--key-light: must be a finite non-zero" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --key-light 0,0,0
 expect_error "bake missing mesh" "nope.ply" "$aer" bake "$tmp/nope.ply" -o "$tmp/x.aer"
 expect_error "bake unwritable" "nodir" "$aer" bake "$tmp/t1.ply" -o "$tmp/nodir/x.aer"
 [ ! -e "$tmp/x.aer" ] && ok || bad "a failed bake left $tmp/x.aer"
 # Optional cast shadows: deterministic where built in (Embree), a clear message where not.
-if "$aer" bake "$tmp/t1.ply" -o "$tmp/c1.aer" --cast-shadows >"$tmp/out" 2>"$tmp/err"; then
-  expect_ok "bake cast shadows again" "$aer" bake "$tmp/t1.ply" -o "$tmp/c2.aer" --cast-shadows
+# The paper style's only.
+expect_error "adaptive cast shadows" "--cast-shadows: not used by the adaptive style" \
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --cast-shadows
+expect_ok "bake paper" "$aer" bake "$tmp/t1.ply" -o "$tmp/tp.aer" --style paper --json
+grep -q '"bytes_per_face": 3' "$tmp/out" && ok || bad "bake --style paper --json: not 3 bytes per face"
+if "$aer" bake "$tmp/t1.ply" -o "$tmp/c1.aer" --style paper --cast-shadows >"$tmp/out" 2>"$tmp/err"; then
+  expect_ok "bake cast shadows again" "$aer" bake "$tmp/t1.ply" -o "$tmp/c2.aer" --style paper --cast-shadows
   cmp -s "$tmp/c1.aer" "$tmp/c2.aer" && ok || bad "bake --cast-shadows is not deterministic"
-  cmp -s "$tmp/c1.aer" "$tmp/t1.aer" && bad "--cast-shadows changed nothing" || ok
+  cmp -s "$tmp/c1.aer" "$tmp/tp.aer" && bad "--cast-shadows changed nothing" || ok
 else
   grep -q "cast shadows are not built in" "$tmp/err" && ok || bad "bake --cast-shadows: $(cat "$tmp/err")"
 fi
@@ -250,18 +275,18 @@ expect_ok "compare log" "$aer" compare "$tmp/t1.aer" -o "$tmp/gl.png" --size 64x
 cmp -s "$tmp/gl.png" "$tmp/go.png" && bad "compare --weight log drew the linear blend" || ok
 expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size 64x48 --methods lambert,aer --distances 2 --view-floor 0
 cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
-expect_error "compare bad weight" "not linear or log" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
+expect_error "compare bad weight" "not default, linear, log or band" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
 # --smooth-rule: stored in the .aer, reported, and it changes the shading (not the mesh).
-expect_ok "bake smooth off" "$aer" bake "$tmp/t1.ply" -o "$tmp/off.aer" --smooth-rule off --json
+expect_ok "bake smooth off" "$aer" bake "$tmp/t1.ply" -o "$tmp/off.aer" --style paper --smooth-rule off --json
 grep -q '"smooth_rule": "off"' "$tmp/out" && ok || bad "bake --smooth-rule off: not in the JSON params"
 expect_ok "info smooth off" "$aer" info "$tmp/off.aer"
 grep -q "smooth rule off" "$tmp/out" && ok || bad "info does not report the smooth rule: $(cat "$tmp/out")"
 expect_ok "render smooth off" "$aer" render "$tmp/off.aer" -o "$tmp/off.png" --size 96x64
-expect_ok "render smooth region" "$aer" render "$tmp/t1.aer" -o "$tmp/region.png" --size 96x64
+expect_ok "render smooth region" "$aer" render "$tmp/tp.aer" -o "$tmp/region.png" --size 96x64
 cmp -s "$tmp/off.png" "$tmp/region.png" && bad "--smooth-rule off drew the region rule" || ok
 expect_error "bake bad smooth rule" "--smooth-rule: \"global\" is not region, local or off" \
-  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --smooth-rule global
+  "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --style paper --smooth-rule global
 [ ! -e "$tmp/x.aer" ] && ok || bad "a failed bake left $tmp/x.aer"
 
 # --up: the orbit's up axis and, for a bake, the default key light (SPEC §3.1 up-left-front).
@@ -275,10 +300,10 @@ cmp -s "$tmp/up-m.png" "$tmp/up-a.png" && ok || bad "render --up y of a mesh dif
 expect_ok "render up z" "$aer" render "$tmp/t1.ply" -o "$tmp/up-z.png" --size 96x64
 cmp -s "$tmp/up-m.png" "$tmp/up-z.png" && bad "render --up y drew the z-up view" || ok
 for cmd in render compare export; do
-  expect_error "$cmd bad up" "--up: \"w\" is not one of" "$aer" $cmd "$tmp/t1.aer" -o "$tmp/x.out" --up w
+  expect_error "$cmd bad up" "--up: up axis \"w\" is not one of" "$aer" $cmd "$tmp/t1.aer" -o "$tmp/x.out" --up w
 done
-expect_error "eval bad up" "--up: \"w\" is not one of" "$aer" eval "$tmp/t1.aer" --up w
-expect_error "bake bad up" "--up: \"-q\"" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --up=-q
+expect_error "eval bad up" "--up: up axis \"w\" is not one of" "$aer" eval "$tmp/t1.aer" --up w
+expect_error "bake bad up" "--up: up axis \"-q\"" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --up=-q
 expect_ok "export up y" "$aer" export "$tmp/up.aer" -o "$tmp/up.ply" --up y
 expect_ok "compare up y" "$aer" compare "$tmp/up.aer" -o "$tmp/up-grid.png" --size 32x32 --distances 3 --methods aer --up y
 

@@ -29,6 +29,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// This file tests SPEC §2-§4, the paper's style; test_adaptive.cpp tests SPEC §8.
+BakeParams paperParams() { return defaultBakeParams(Style::kPaper); }
+
 struct Built {
   Mesh mesh;
   FaceAdjacency adjacency;
@@ -37,7 +40,7 @@ struct Built {
   Lights lights;
 };
 
-Built build(Mesh mesh, const BakeParams& params = {}) {
+Built build(Mesh mesh, const BakeParams& params = paperParams()) {
   Built b;
   b.mesh = std::move(mesh);
   b.adjacency = buildFaceAdjacency(b.mesh);
@@ -101,7 +104,7 @@ Level handLevel(const Mesh& mesh, const Geometry& geometry, const std::vector<ui
 
 // The cube with one patch per side (level 1), the three - sides and the three + sides (level 2),
 // one patch (level 3, centred on the sphere centre, facing +z).
-Built handCube(const BakeParams& params = {}) {
+Built handCube(const BakeParams& params = paperParams()) {
   Built b;
   b.mesh = test::cube();
   b.adjacency = buildFaceAdjacency(b.mesh);
@@ -223,7 +226,7 @@ std::vector<std::pair<std::string, Built>> lightCases() {
 
 TEST(Lights, EveryLightIsExactlyZenithFromItsPatchNormal) {
   for (float zenith : {75.0f, 30.0f, 89.0f, 1.0f}) {
-    BakeParams params;
+    BakeParams params = paperParams();
     params.zenith_deg = zenith;
     for (auto& [name, built] : lightCases()) {
       SCOPED_TRACE(name + " zenith " + std::to_string(zenith));
@@ -264,8 +267,8 @@ TEST(Lights, DescendantsShareTheirTopAncestorsMainDirection) {
 
 TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
   for (glm::vec3 key :
-       {BakeParams{}.key_light, glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0), glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
-    BakeParams params;
+       {paperParams().key_light, glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0), glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
+    BakeParams params = paperParams();
     params.key_light = key;
     const Built b = build(test::uvSphere(8, 12));
     const Lights lights = computeLights(b.mesh, b.hierarchy, params);
@@ -283,7 +286,7 @@ TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
       }
     }
   }
-  BakeParams zero;
+  BakeParams zero = paperParams();
   zero.key_light = glm::vec3(0.0f);
   const Built b = build(test::cube());
   EXPECT_THROW(computeLights(b.mesh, b.hierarchy, zero), Error);
@@ -297,8 +300,8 @@ TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
 // With g = +y (the fixed perpendicular +x at the y poles, g itself elsewhere) the sum is
 // w_y x + (w_x + w_z) y, of length >= |u|_1 / sqrt(2) >= 0.707: ratio <= sqrt(3) / 0.707 < 3 too.
 TEST(Lights, PoleInterpolationIsContinuous) {
-  for (glm::vec3 key : {BakeParams{}.key_light, glm::vec3(0.0f, 1.0f, 0.0f)}) {
-    BakeParams params;
+  for (glm::vec3 key : {paperParams().key_light, glm::vec3(0.0f, 1.0f, 0.0f)}) {
+    BakeParams params = paperParams();
     params.key_light = key;
     const Built b = build(test::uvSphere(8, 12), params);
     const Lights& lights = b.lights;
@@ -397,7 +400,7 @@ std::vector<std::pair<std::string, Built>> shadingCases() {
   cases.emplace_back("sphere", build(test::uvSphere(12, 24)));
   cases.emplace_back("bumped grid", build(bumpedGrid(24)));
   cases.emplace_back("disconnected", build(test::concat(test::uvSphere(8, 16), bumpedGrid(10))));
-  BakeParams grazing;
+  BakeParams grazing = paperParams();
   grazing.zenith_deg = 85.0f;
   grazing.key_light = glm::vec3(0.3f, -1.0f, 0.2f);
   cases.emplace_back("bumped grid, zenith 85", build(bumpedGrid(20), grazing));
@@ -431,7 +434,7 @@ TEST(BakeShading, MatchesBruteForceEvaluation) {
             shadowed += brute[l].shadow[f];
             EXPECT_NEAR(energy[l].energy[f], brute[l].energy[f], tolerance) << "face " << f;
             // Float against double can differ only where a value sits on a rounding boundary.
-            EXPECT_LE(std::abs(int(shading[l].face_value[f]) - int(brute[l].value[f])),
+            EXPECT_LE(std::abs(int(shading[l].value[f]) - int(brute[l].value[f])),
                       table ? 2 : 1)
                 << "face " << f;
           }
@@ -454,7 +457,7 @@ TEST(BakeShading, AttachedShadowExactlyWhereTheFaceLooksAwayFromItsLight) {
         EXPECT_EQ(energy[l].shadow[f] == 1, d <= 0.0f) << "level " << l << " face " << f;
         if (d <= 0.0f) {
           EXPECT_EQ(energy[l].energy[f], 0.0f);
-          EXPECT_EQ(shading[l].face_value[f], 0);
+          EXPECT_EQ(shading[l].value[f], 0);
         }
       }
     }
@@ -476,7 +479,7 @@ TEST(BakeShading, CastShadowsDarkenOccludedFacesOnly) {
     box.positions[i + 1] *= 0.4f;
     box.positions[i + 2] = 0.4f * box.positions[i + 2] + 0.6f;
   }
-  BakeParams params;
+  BakeParams params = paperParams();
   params.zenith_deg = 60.0f;
   struct Case {
     std::string name;
@@ -505,7 +508,7 @@ TEST(BakeShading, CastShadowsDarkenOccludedFacesOnly) {
         EXPECT_EQ(with[l].shadow[f] == 1, without[l].shadow[f] == 1);
         if (with[l].shadow[f] == 2) {
           EXPECT_EQ(without[l].shadow[f], 0);
-          EXPECT_EQ(s.face_value[f], 0);
+          EXPECT_EQ(s.value[f], 0);
           ++cast_faces;
         }
       }
@@ -529,7 +532,7 @@ double seamJump(const Built& b, const LevelShading& s, const LevelEnergy& e, con
       if (g < f || level.face_patch[f] == level.face_patch[g]) continue;
       if (b.hierarchy.smooth.face_region[f] != b.hierarchy.smooth.face_region[g]) continue;
       if (e.shadow[f] || e.shadow[g]) continue;
-      sum += std::abs(int(s.face_value[f]) - int(s.face_value[g]));
+      sum += std::abs(int(s.value[f]) - int(s.value[g]));
       ++count;
     }
   return count == 0 ? 0.0 : sum / static_cast<double>(count);
@@ -548,7 +551,7 @@ TEST(BakeShading, SmoothRuleLowersSeamsAndKeepsShadows) {
     EXPECT_EQ(e_with[l].shadow, e_without[l].shadow);
     for (uint32_t f = 0; f < b.mesh.faceCount(); ++f)
       if (e_with[l].shadow[f]) {
-        EXPECT_EQ(s_with.face_value[f], 0);
+        EXPECT_EQ(s_with.value[f], 0);
       }
     const double jump_with = seamJump(b, s_with, e_with[l], b.hierarchy.levels[l]);
     const double jump_without = seamJump(b, s_without, e_without[l], b.hierarchy.levels[l]);
@@ -598,7 +601,7 @@ TEST(BakeShading, TabulatedSmoothSumWithinTwoOf255OfExact) {
           const double va = std::min(1.0, double(approx[l].energy[f]) / sa.exposure);
           worst = std::max(worst, std::abs(va - ve));
           worst_byte =
-              std::max(worst_byte, std::abs(int(sa.face_value[f]) - int(se.face_value[f])));
+              std::max(worst_byte, std::abs(int(sa.value[f]) - int(se.value[f])));
         }
         std::printf(
             "[ info ] %s, %s, level %zu: %u regions tabulated, %u exact; largest error "
@@ -624,10 +627,10 @@ TEST(BakeShading, ExposureIsTheNearestRankPercentileOfLitFaces) {
   e.shadow.push_back(1);
   const LevelShading s = exposeLevel(e);
   EXPECT_FLOAT_EQ(s.exposure, 0.995f);  // rank ceil(0.995 * 1000) = 995
-  EXPECT_EQ(s.face_value[994], 255);
-  EXPECT_EQ(s.face_value[999], 255);  // above the exposure: clamped
-  EXPECT_EQ(s.face_value[497], std::lround(255.0 * 0.498 / 0.995));
-  EXPECT_EQ(s.face_value[1000], 0);
+  EXPECT_EQ(s.value[994], 255);
+  EXPECT_EQ(s.value[999], 255);  // above the exposure: clamped
+  EXPECT_EQ(s.value[497], std::lround(255.0 * 0.498 / 0.995));
+  EXPECT_EQ(s.value[1000], 0);
   EXPECT_FLOAT_EQ(s.shadow_fraction, 1.0f / 1001.0f);
   // No lit faces, or all of them black: exposure 1.
   LevelEnergy dark;
@@ -646,7 +649,7 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
   const Mesh mesh = generateTerrain({.faces = 20000});
   BakeTimings t;
   Hierarchy h;
-  const Bake bake = bakeMesh(mesh, BakeParams{}, &t, &h);
+  const Bake bake = bakeMesh(mesh, paperParams(), &t, &h);
   EXPECT_EQ(bake.source_hash, hashMesh(mesh));
   EXPECT_EQ(bake.mesh.positions, mesh.positions);
   EXPECT_EQ(bake.mesh.indices, mesh.indices);
@@ -657,7 +660,7 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
   for (size_t l = 0; l < h.levels.size(); ++l) {
     const Level& level = h.levels[l];
     const LevelSummary& s = bake.summary[l];
-    EXPECT_EQ(bake.shading[l].face_value.size(), mesh.faceCount());
+    EXPECT_EQ(bake.shading[l].value.size(), mesh.faceCount());
     EXPECT_EQ(s.patch_count, level.patchCount());
     EXPECT_EQ(s.dominant_min, level.dominant_min);
     EXPECT_EQ(s.dominant_max, level.dominant_max);
@@ -708,7 +711,7 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
 TEST(Bake, ProgressNamesEveryStageInOrderAndChangesNothing) {
   const Mesh mesh = generateTerrain({.faces = 8000});
   std::vector<std::pair<std::string, float>> calls;
-  const Bake with = bakeMesh(mesh, BakeParams{}, nullptr, nullptr,
+  const Bake with = bakeMesh(mesh, paperParams(), nullptr, nullptr,
                              [&](const std::string& stage, float done) { calls.emplace_back(stage, done); });
   const std::vector<std::string> stages{"adjacency", "geometry", "hierarchy", "lights",
                                         "shading level 1 of 3", "shading level 2 of 3",
@@ -727,9 +730,9 @@ TEST(Bake, ProgressNamesEveryStageInOrderAndChangesNothing) {
   }
   EXPECT_EQ(calls.back().second, 1.0f);
   // Reporting progress does not change the bake.
-  EXPECT_EQ(serializeAer(with), serializeAer(bakeMesh(mesh, BakeParams{})));
+  EXPECT_EQ(serializeAer(with), serializeAer(bakeMesh(mesh, paperParams())));
   // A callback that throws (a cancelled job) ends the bake with its exception.
-  EXPECT_THROW(bakeMesh(mesh, BakeParams{}, nullptr, nullptr,
+  EXPECT_THROW(bakeMesh(mesh, paperParams(), nullptr, nullptr,
                         [](const std::string& stage, float) {
                           if (stage == "hierarchy") throw Error("cancelled");
                         }),
@@ -743,7 +746,7 @@ TEST(Bake, SmoothRuleChoosesTheShadingOfSpecSection4) {
   const Mesh mesh = generateTerrain({.faces = 8000});
   std::map<SmoothRule, Bake> bakes;
   for (SmoothRule rule : {SmoothRule::kRegion, SmoothRule::kLocal, SmoothRule::kOff}) {
-    BakeParams params;
+    BakeParams params = paperParams();
     params.smooth_rule = rule;
     bakes[rule] = bakeMesh(mesh, params);
   }
@@ -751,13 +754,13 @@ TEST(Bake, SmoothRuleChoosesTheShadingOfSpecSection4) {
   const auto own = bakeShading(b.mesh, b.geometry, b.hierarchy, b.lights, false);
   const Bake& off = bakes[SmoothRule::kOff];
   ASSERT_EQ(own.size(), off.levelCount());
-  for (size_t l = 0; l < own.size(); ++l) EXPECT_EQ(own[l].face_value, off.shading[l].face_value);
-  EXPECT_EQ(serializeAer(bakes[SmoothRule::kRegion]), serializeAer(bakeMesh(mesh, BakeParams{})));
+  for (size_t l = 0; l < own.size(); ++l) EXPECT_EQ(own[l].value, off.shading[l].value);
+  EXPECT_EQ(serializeAer(bakes[SmoothRule::kRegion]), serializeAer(bakeMesh(mesh, paperParams())));
   for (size_t l = 0; l < off.levelCount(); ++l) {
     uint32_t local_vs_region = 0, local_vs_off = 0;
     for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
-      const uint8_t r = bakes[SmoothRule::kRegion].shading[l].face_value[f],
-                    c = bakes[SmoothRule::kLocal].shading[l].face_value[f], o = off.shading[l].face_value[f];
+      const uint8_t r = bakes[SmoothRule::kRegion].shading[l].value[f],
+                    c = bakes[SmoothRule::kLocal].shading[l].value[f], o = off.shading[l].value[f];
       local_vs_region += c != r;
       local_vs_off += c != o;
     }
@@ -769,7 +772,7 @@ TEST(Bake, SmoothRuleChoosesTheShadingOfSpecSection4) {
   }
   EXPECT_EQ(parseSmoothRule("local"), SmoothRule::kLocal);
   EXPECT_THROW(parseSmoothRule("global"), Error);
-  BakeParams bad;
+  BakeParams bad = paperParams();
   bad.smooth_rule = static_cast<SmoothRule>(7);
   EXPECT_THROW(validateBakeParams(bad), Error);
 }
@@ -784,40 +787,40 @@ TEST(Bake, RejectsParametersOutOfRange) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
     }
   };
-  BakeParams p;
+  BakeParams p = paperParams();
   p.zenith_deg = 90.0f;
-  expectError(p, "--zenith");
-  p = {};
+  expectError(p, "zenith_deg");
+  p = paperParams();
   p.zenith_deg = 0.0f;
-  expectError(p, "--zenith");
-  p = {};
+  expectError(p, "zenith_deg");
+  p = paperParams();
   p.zenith_deg = std::nanf("");
-  expectError(p, "--zenith");
-  p = {};
+  expectError(p, "zenith_deg");
+  p = paperParams();
   p.hierarchy.base_angle_deg = -1.0f;
-  expectError(p, "--base-angle");
-  p = {};
+  expectError(p, "base_angle_deg");
+  p = paperParams();
   p.hierarchy.level_angle_deg = 90.0f;
-  expectError(p, "--level-angle");
-  p = {};
+  expectError(p, "level_angle_deg");
+  p = paperParams();
   p.hierarchy.smooth_angle_deg = 120.0f;
-  expectError(p, "--smooth-angle");
-  p = {};
+  expectError(p, "smooth_angle_deg");
+  p = paperParams();
   p.hierarchy.levels = 0;
-  expectError(p, "--levels");
+  expectError(p, "levels must be");
   p.hierarchy.levels = 9;
-  expectError(p, "--levels");
-  p = {};
+  expectError(p, "levels must be");
+  p = paperParams();
   p.key_light = glm::vec3(0.0f);
-  expectError(p, "--key-light");
-  p = {};
+  expectError(p, "key_light");
+  p = paperParams();
   p.cast_shadows = true;
   if (castShadowsBuiltIn()) {
     EXPECT_NO_THROW(validateBakeParams(p));
   } else {
     expectError(p, "cast shadows are not built in");
   }
-  EXPECT_THROW(bakeMesh(Mesh{}, BakeParams{}), Error);
+  EXPECT_THROW(bakeMesh(Mesh{}, paperParams()), Error);
 }
 
 TEST(Bake, HashFollowsPositionsAndIndices) {
@@ -859,7 +862,7 @@ void expectSameBake(const Bake& a, const Bake& b) {
   EXPECT_EQ(a.vertex_normals, b.vertex_normals);
   ASSERT_EQ(a.levelCount(), b.levelCount());
   for (size_t l = 0; l < a.levelCount(); ++l) {
-    EXPECT_EQ(a.shading[l].face_value, b.shading[l].face_value);
+    EXPECT_EQ(a.shading[l].value, b.shading[l].value);
     EXPECT_EQ(a.shading[l].exposure, b.shading[l].exposure);
     EXPECT_EQ(a.shading[l].shadow_fraction, b.shading[l].shadow_fraction);
     EXPECT_EQ(a.summary[l].patch_count, b.summary[l].patch_count);
@@ -897,7 +900,7 @@ Bake smallBake() {
   mesh.face_feature.assign(mesh.faceCount(), 0);
   for (uint32_t f = 0; f < mesh.faceCount(); ++f)
     mesh.face_feature[f] = static_cast<uint8_t>(f % 4);
-  BakeParams params;
+  BakeParams params = paperParams();
   params.hierarchy.seed = 123456789012345ull;
   params.key_light = glm::vec3(0.5f, 1.0f, -0.25f);
   params.smooth_rule = SmoothRule::kLocal;
@@ -906,16 +909,16 @@ Bake smallBake() {
 
 TEST(AerFile, SameInputGivesIdenticalBytes) {
   const Mesh mesh = generateReliefSphere({.faces = 20000});
-  const std::vector<uint8_t> a = serializeAer(bakeMesh(mesh, BakeParams{}));
-  const std::vector<uint8_t> b = serializeAer(bakeMesh(mesh, BakeParams{}));
+  const std::vector<uint8_t> a = serializeAer(bakeMesh(mesh, paperParams()));
+  const std::vector<uint8_t> b = serializeAer(bakeMesh(mesh, paperParams()));
   EXPECT_EQ(a, b);
-  BakeParams other;
+  BakeParams other = paperParams();
   other.hierarchy.seed = 1;
   EXPECT_NE(a, serializeAer(bakeMesh(mesh, other)));
 }
 
 TEST(AerFile, WriteReadRoundTrip) {
-  for (const Bake& bake : {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), BakeParams{})}) {
+  for (const Bake& bake : {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), paperParams())}) {
     const std::string path = (std::filesystem::temp_directory_path() /
                               ("aer-test-" + std::to_string(::getpid()) + ".aer"))
                                  .string();
@@ -972,22 +975,36 @@ void reseal(std::vector<uint8_t>& bytes) {
 }
 
 TEST(AerFile, OtherVersionIsNamed) {
+  // The paper style writes version 3 (its bytes unchanged since), the adaptive style 4; this aer
+  // reads both.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
-  ASSERT_EQ(kAerFormatVersion, 3u);
+  ASSERT_EQ(kAerFormatVersionPaper, 3u);
+  ASSERT_EQ(kAerFormatVersion, 4u);
+  EXPECT_EQ(bytes[8], 3);
+  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 4);
   // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
   for (uint8_t old : {1, 2}) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 (bake the mesh again)");
+                                  ", this aer reads 3 and 4 (bake the mesh again)");
   }
-  bytes[8] = 4;
+  bytes[8] = 5;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 4, this aer reads 3");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 5, this aer reads 3 and 4");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 and 4");
+  // A paper file labelled 4 (and the reverse) does not parse as the other layout.
+  bytes = serializeAer(smallBake());
+  bytes[8] = 4;
+  reseal(bytes);
+  EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
+  bytes = serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)));
+  bytes[8] = 3;
+  reseal(bytes);
+  EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
 }
 
 TEST(AerFile, CraftedCountsAreBoundsChecked) {

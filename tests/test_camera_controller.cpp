@@ -2,7 +2,7 @@
 // machine, and camera files written from its pose read back bit for bit. No GL, no window.
 //
 // Suites: CameraControllerHome, CameraControllerOrbit, CameraControllerPan, CameraControllerZoom,
-// CameraControllerDrag, CameraControllerJson.
+// CameraControllerDrag, CameraControllerOrtho, CameraControllerJson.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -32,7 +32,8 @@ BoundingSphere testSphere() {
 bool samePose(const CameraPose& a, const CameraPose& b) {
   return std::memcmp(&a.eye, &b.eye, sizeof a.eye) == 0 &&
          std::memcmp(&a.target, &b.target, sizeof a.target) == 0 &&
-         std::memcmp(&a.up, &b.up, sizeof a.up) == 0 && a.fov_deg == b.fov_deg;
+         std::memcmp(&a.up, &b.up, sizeof a.up) == 0 && a.fov_deg == b.fov_deg &&
+         a.projection == b.projection && std::memcmp(&a.ortho_height, &b.ortho_height, sizeof(float)) == 0;
 }
 
 void expectNear(glm::vec3 a, glm::vec3 b, float tolerance) {
@@ -178,6 +179,49 @@ TEST(CameraControllerZoom, ScalesTheDistanceAndClamps) {
   controller.zoom(-1000.0f);
   EXPECT_NEAR(controller.distance(), params.max_distance * sphere.radius, 1e-2f);
   EXPECT_NO_THROW(makeCamera(controller.pose(), sphere));
+}
+
+TEST(CameraControllerOrtho, SwitchingKeepsTheFramingAndZoomAndPanWork) {
+  const BoundingSphere sphere = testSphere();
+  CameraController controller(sphere);
+  const float width = 800.0f, height = 600.0f;
+  // A point beside the target, in the plane through the target facing the camera: perspective
+  // and orthographic put it at the same pixel once switched.
+  const CameraPose start = controller.pose();
+  const Camera perspective = makeCamera(start, sphere);
+  const glm::vec3 right = glm::normalize(glm::cross(perspective.forward(), start.up));
+  const glm::vec3 camera_up = glm::cross(right, perspective.forward());
+  const glm::vec3 beside = start.target + 0.7f * right + 0.4f * camera_up;
+  const glm::vec2 before = project(perspective, beside, width, height);
+  controller.setProjection(Projection::kOrthographic);
+  ASSERT_EQ(controller.pose().projection, Projection::kOrthographic);
+  EXPECT_NEAR(controller.pose().ortho_height,
+              2.0f * controller.distance() * std::tan(0.5f * start.fov_deg * 3.14159265f / 180.0f), 1e-5f);
+  const glm::vec2 after = project(makeCamera(controller.pose(), sphere), beside, width, height);
+  EXPECT_NEAR(after.x, before.x, 0.01f);
+  EXPECT_NEAR(after.y, before.y, 0.01f);
+  // Zoom scales the view's height (moving the eye alone would change nothing on screen).
+  const float h0 = controller.pose().ortho_height;
+  controller.zoom(2.0f);
+  EXPECT_NEAR(controller.pose().ortho_height, h0 * 0.81f, 1e-5f);
+  controller.zoom(-2.0f);
+  EXPECT_NEAR(controller.pose().ortho_height, h0, 1e-5f);
+  // Pan: the target follows the cursor in orthographic too.
+  const glm::vec3 anchor = controller.pose().target;
+  controller.pan(40.0f, -25.0f, height);
+  const glm::vec2 px = project(makeCamera(controller.pose(), sphere), anchor, width, height);
+  EXPECT_NEAR(px.x, width / 2 + 40.0f, 0.05f);
+  EXPECT_NEAR(px.y, height / 2 - 25.0f, 0.05f);
+  // And back to perspective: a valid pose again.
+  controller.setProjection(Projection::kPerspective);
+  EXPECT_EQ(controller.pose().projection, Projection::kPerspective);
+  EXPECT_NO_THROW(makeCamera(controller.pose(), sphere));
+  // A home orbit may be orthographic (aer-view --projection ortho); reset returns to it.
+  CameraController ortho(sphere, OrbitParams{.projection = Projection::kOrthographic});
+  ortho.zoom(3.0f);
+  ortho.reset();
+  EXPECT_EQ(ortho.pose().projection, Projection::kOrthographic);
+  EXPECT_TRUE(samePose(ortho.pose(), ortho.homePose()));
 }
 
 TEST(CameraControllerDrag, ButtonsSelectTheModeAndOnlyTheirReleaseEndsIt) {

@@ -342,7 +342,7 @@ const Model& model(const std::string& name) {
   Model m;
   m.name = name;
   const Mesh mesh = name == "terrain" ? generateTerrain({}) : generateReliefSphere({});
-  m.bake = bakeMesh(mesh, BakeParams{});
+  m.bake = bakeMesh(mesh, defaultBakeParams(Style::kPaper));  // the paper's claims
   m.components = featureComponents(m.bake.mesh, buildFaceAdjacency(m.bake.mesh));
   return cache.emplace(name, std::move(m)).first->second;
 }
@@ -416,7 +416,7 @@ std::string list(const std::vector<double>& v) {
   return s;
 }
 
-const std::vector<float> kDistances{1.5f, 2.5f, 4.0f, 6.5f};  // `aer eval`'s default
+const std::vector<float> kDistances{1.5f, 2.5f, 4.0f, 6.5f};  // docs/evaluation.md, the paper style
 
 TEST(EvaluateClaims, Fig8SmallFeaturesFadeAndFarAwayLargeOnesStandOut) {
   for (const char* name : {"terrain", "relief-sphere"}) {

@@ -341,7 +341,8 @@ TEST(MethodsAll, RenderHeadlessDifferFromEachOtherAndShareTheSilhouette) {
   const uint32_t w = 160, h = 120;
   const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, w, h);
   std::vector<Image> images;
-  for (Method method : kAllMethods) {
+  for (const MethodInfo& info : kMethods) {
+    const Method method = info.method;
     SCOPED_TRACE(methodName(method));
     const RenderParams params{.method = method, .width = w, .height = h, .background = magenta};
     images.push_back(renderer.render(camera, params));
@@ -363,7 +364,7 @@ TEST(MethodsAll, RenderHeadlessDifferFromEachOtherAndShareTheSilhouette) {
       for (size_t i = 0; i < ids.size(); ++i)
         differing += images[a].rgba[4 * i] != images[b].rgba[4 * i];
       EXPECT_GT(differing, ids.size() / 20)
-          << methodName(kAllMethods[a]) << " vs " << methodName(kAllMethods[b]);
+          << kMethods[a].name << " vs " << kMethods[b].name;
     }
 }
 

@@ -53,6 +53,7 @@ uint64_t splitmix(uint64_t& state) {
 // parts that are single faces, runs of 4^l consecutive faces making one (dominant) patch of level l.
 Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
   Bake bake;
+  bake.params = defaultBakeParams(Style::kPaper);  // per-face shading, SPEC §5's weight parts
   bake.mesh = mesh;
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   const Geometry geometry = computeGeometry(mesh, adjacency);
@@ -77,8 +78,8 @@ Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
   uint64_t state = seed;
   for (uint32_t l = 0; l < levels; ++l) {
     LevelShading s;
-    s.face_value.resize(faces);
-    for (uint8_t& v : s.face_value) v = static_cast<uint8_t>(splitmix(state) >> 56);
+    s.value.resize(faces);
+    for (uint8_t& v : s.value) v = static_cast<uint8_t>(splitmix(state) >> 56);
     bake.shading.push_back(std::move(s));
     const uint32_t run = 1u << (2 * l);
     for (uint32_t f = 0; f < faces; ++f) parts.level_patch.push_back(f / run);
@@ -457,7 +458,7 @@ PixelCheck comparePixels(const Bake& bake, const Camera& camera, const RenderPar
       expected = params.albedo * std::max(0.0f, n_dot_v);
     } else {
       std::vector<uint8_t> values;
-      for (const LevelShading& level : bake.shading) values.push_back(level.face_value[f]);
+      for (const LevelShading& level : bake.shading) values.push_back(level.value[f]);
       expected = blendPixel(weights, values, n_dot_v, params.albedo);
     }
     const uint8_t* px = image.pixel(x, y);
@@ -533,7 +534,7 @@ TEST(ExportColours, FaceColoursAreTheRenderersFlatTermWhereTheViewLightIsDark) {
         FrameWeights weights;
         const Image image = renderer.render(camera, params, &weights);
         const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
-        const std::vector<uint8_t> rgb = frameColours(bake, weights, camera.pose.eye, params.albedo, ColourAt::kFace);
+        const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
         ASSERT_EQ(rgb.size(), 3 * size_t(bake.mesh.faceCount()));
         std::vector<uint32_t> faces;
         const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
@@ -563,7 +564,7 @@ TEST(ExportColours, TheViewLightIsTheMeanOfItsVertexValues) {
   const Image image = renderer.render(camera, params, &weights);
   ASSERT_NEAR(weights.view_blend, 0.6f, 1e-6f);
   const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
-  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera.pose.eye, params.albedo, ColourAt::kFace);
+  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
   std::vector<uint32_t> faces;
   const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
   ASSERT_GT(pixels.size(), 60u);
@@ -589,21 +590,24 @@ TEST(ExportColours, VertexColoursAreTheAreaWeightedFaceTermsPlusTheirOwnViewLigh
   // 4 = 0.75 -> 191, the lone vertices 0 and 255. With the weight on the view light instead, a
   // vertex whose normal points at the eye gets exactly 255.
   Bake bake;
+  bake.params = defaultBakeParams(Style::kPaper);
   bake.mesh.positions = {0, 0, 0, 1, 0, 0, 0, 2, 0, 3, 2, 0};  // faces (0,1,2) area 1, (1,3,2) area 3
   bake.mesh.indices = {0, 1, 2, 1, 3, 2};
   bake.vertex_normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-  bake.shading.push_back({.face_value = {0, 255}});
+  bake.shading.push_back({.value = {0, 255}});
   FrameWeights weights;
   weights.level_blend = {1.0f};
   weights.view_blend = 0.0f;
   const glm::vec3 eye(0.0f, 0.0f, 5.0f);  // above vertex 0
-  EXPECT_EQ(frameColours(bake, weights, eye, glm::vec3(1.0f), ColourAt::kVertex),
+  const Camera camera = makeCamera({.eye = eye, .target = glm::vec3(0.0f), .up = {0.0f, 1.0f, 0.0f}},
+                                   BoundingSphere{glm::vec3(1.5f, 1.0f, 0.0f), 2.0f});
+  EXPECT_EQ(frameColours(bake, weights, camera, 256, glm::vec3(1.0f), ColourAt::kVertex),
             (std::vector<uint8_t>{0, 0, 0, 191, 191, 191, 191, 191, 191, 255, 255, 255}));
-  EXPECT_EQ(frameColours(bake, weights, eye, glm::vec3(1.0f, 0.5f, 0.0f), ColourAt::kFace),
+  EXPECT_EQ(frameColours(bake, weights, camera, 256, glm::vec3(1.0f, 0.5f, 0.0f), ColourAt::kFace),
             (std::vector<uint8_t>{0, 0, 0, 255, 128, 0}));
   weights.level_blend = {0.0f};
   weights.view_blend = 1.0f;
-  const std::vector<uint8_t> view = frameColours(bake, weights, eye, glm::vec3(1.0f), ColourAt::kVertex);
+  const std::vector<uint8_t> view = frameColours(bake, weights, camera, 256, glm::vec3(1.0f), ColourAt::kVertex);
   EXPECT_EQ(view[0], 255);  // n . v = 1 straight below the eye
   const float v3 = 5.0f / std::sqrt(9.0f + 4.0f + 25.0f);
   EXPECT_EQ(view[9], uint8_t(std::lround(255.0f * v3)));
@@ -615,6 +619,7 @@ TEST(UpAxis, AYUpCopyOfAModelBakesAndRendersAsTheModel) {
   // from the orbit about it, it must look as the z-up original does: --up is a change of frame,
   // not of the method. (Floats permute exactly; sums over the same faces in the same order, so
   // only the cube-map table of the smooth rule, whose cells follow the axes, may move a value.)
+  // Both styles.
   const Mesh zup = generateTerrain({.faces = 12000});
   Mesh yup = zup;
   for (uint32_t v = 0; v < yup.vertexCount(); ++v) {
@@ -622,35 +627,39 @@ TEST(UpAxis, AYUpCopyOfAModelBakesAndRendersAsTheModel) {
     yup.positions[3 * v + 1] = z;
     yup.positions[3 * v + 2] = -y;
   }
-  BakeParams pz, py;
-  pz.key_light = keyLightForUp({0, 0, 1});
-  py.key_light = keyLightForUp({0, 1, 0});
-  const Bake bz = bakeMesh(zup, pz), by = bakeMesh(yup, py);
-  ASSERT_EQ(bz.levelCount(), by.levelCount());
-  int worst = 0;
-  for (uint32_t l = 0; l < bz.levelCount(); ++l) {
-    for (uint32_t f = 0; f < zup.faceCount(); ++f)
-      worst = std::max(worst, std::abs(int(bz.shading[l].face_value[f]) - int(by.shading[l].face_value[f])));
+  for (Style style : {Style::kPaper, Style::kAdaptive}) {
+    SCOPED_TRACE(styleName(style));
+    BakeParams pz = defaultBakeParams(style), py = pz;
+    pz.key_light = keyLightForUp({0, 0, 1});
+    py.key_light = keyLightForUp({0, 1, 0});
+    const Bake bz = bakeMesh(zup, pz), by = bakeMesh(yup, py);
+    ASSERT_EQ(bz.levelCount(), by.levelCount());
+    int worst = 0;
+    for (uint32_t l = 0; l < bz.levelCount(); ++l) {
+      ASSERT_EQ(bz.shading[l].value.size(), by.shading[l].value.size());
+      for (size_t i = 0; i < bz.shading[l].value.size(); ++i)
+        worst = std::max(worst, std::abs(int(bz.shading[l].value[i]) - int(by.shading[l].value[i])));
+    }
+    EXPECT_LE(worst, 1) << "largest difference of a baked byte";
+    const OrbitParams orbit_z{.azimuth_deg = 25, .elevation_deg = 35, .distance = 2.2f};
+    OrbitParams orbit_y = orbit_z;
+    orbit_y.up = {0, 1, 0};
+    const CameraPose cz = orbitPose(bz.sphere, orbit_z), cy = orbitPose(by.sphere, orbit_y);
+    const auto turn = [](glm::vec3 p) { return glm::vec3(p.x, p.z, -p.y); };
+    EXPECT_LT(glm::length(turn(cz.eye) - cy.eye), 1e-4f);
+    EXPECT_LT(glm::length(turn(cz.up) - cy.up), 1e-6f);
+    Renderer renderer(sharedContext());
+    const RenderParams params{.method = Method::kAer, .width = 160, .height = 120};
+    renderer.upload(bz);
+    const Image iz = renderer.render(makeCamera(cz, bz.sphere), params);
+    renderer.upload(by);
+    const Image iy = renderer.render(makeCamera(cy, by.sphere), params);
+    size_t differ = 0;
+    for (size_t i = 0; i < iz.rgba.size(); ++i) differ += std::abs(int(iz.rgba[i]) - int(iy.rgba[i])) > 2;
+    std::printf("[ up axis  ] %s: largest baked byte difference %d; image values off by > 2/255: %zu of %zu\n",
+                styleName(style), worst, differ, iz.rgba.size());
+    EXPECT_LT(differ, iz.rgba.size() / 200) << "values differing by more than 2/255";
   }
-  EXPECT_LE(worst, 1) << "largest difference of a baked byte";
-  const OrbitParams orbit_z{.azimuth_deg = 25, .elevation_deg = 35, .distance = 2.2f};
-  OrbitParams orbit_y = orbit_z;
-  orbit_y.up = {0, 1, 0};
-  const CameraPose cz = orbitPose(bz.sphere, orbit_z), cy = orbitPose(by.sphere, orbit_y);
-  const auto turn = [](glm::vec3 p) { return glm::vec3(p.x, p.z, -p.y); };
-  EXPECT_LT(glm::length(turn(cz.eye) - cy.eye), 1e-4f);
-  EXPECT_LT(glm::length(turn(cz.up) - cy.up), 1e-6f);
-  Renderer renderer(sharedContext());
-  const RenderParams params{.method = Method::kAer, .width = 160, .height = 120};
-  renderer.upload(bz);
-  const Image iz = renderer.render(makeCamera(cz, bz.sphere), params);
-  renderer.upload(by);
-  const Image iy = renderer.render(makeCamera(cy, by.sphere), params);
-  size_t differ = 0;
-  for (size_t i = 0; i < iz.rgba.size(); ++i) differ += std::abs(int(iz.rgba[i]) - int(iy.rgba[i])) > 2;
-  std::printf("[ up axis  ] largest baked byte difference %d; image values off by > 2/255: %zu of %zu\n", worst,
-              differ, iz.rgba.size());
-  EXPECT_LT(differ, iz.rgba.size() / 200) << "values differing by more than 2/255";
 }
 
 TEST(RenderImage, SilhouetteEqualsLambertsAndBackgroundIsTheOption) {
@@ -713,7 +722,7 @@ TEST(RenderErrors, BadBakesAndMethodsAreErrors) {
   bad.vertex_normals.pop_back();
   EXPECT_THROW(renderer.upload(bad), Error);
   bad = bake;
-  bad.shading[1].face_value.pop_back();
+  bad.shading[1].value.pop_back();
   EXPECT_THROW(renderer.upload(bad), Error);
   EXPECT_THROW(renderer.upload(Bake{}), Error);
   bad = bake;
@@ -745,7 +754,7 @@ const std::vector<BakedModel>& bakedModels() {
       BakedModel m;
       m.name = k == 0 ? "terrain" : "relief-sphere";
       const Mesh mesh = k == 0 ? generateTerrain({.faces = 30000}) : generateReliefSphere({.faces = 30000});
-      m.bake = bakeMesh(mesh, BakeParams{}, nullptr, &m.hierarchy);
+      m.bake = bakeMesh(mesh, defaultBakeParams(Style::kPaper), nullptr, &m.hierarchy);
       out.push_back(std::move(m));
     }
     return out;

@@ -152,6 +152,11 @@ run "screenshot up y" "$view" "$tmp/t.ply" --screenshot "$tmp/v-up.png" --size 3
 run "render up y" "$aer" render "$tmp/t.ply" -o "$tmp/r-up.png" --size 320x240 --up y
 png compare "$tmp/v-up.png" "$tmp/r-up.png" >"$tmp/cmp" && ok || bad "--up y: aer-view and aer render differ: $(cat "$tmp/cmp")"
 if png compare "$tmp/v-default.png" "$tmp/v-up.png" >/dev/null 2>&1; then bad "--up y did not change the view"; else ok; fi
+# --projection ortho: the home orbit, orthographic, as aer render --projection ortho draws it.
+run "screenshot ortho" "$view" "$tmp/t.aer" --screenshot "$tmp/v-ortho.png" --size 320x240 --projection ortho
+run "render ortho" "$aer" render "$tmp/t.aer" -o "$tmp/r-ortho.png" --size 320x240 --projection ortho
+png compare "$tmp/v-ortho.png" "$tmp/r-ortho.png" >"$tmp/cmp" && ok || bad "--projection ortho: aer-view and aer render differ: $(cat "$tmp/cmp")"
+if png compare "$tmp/v-default.png" "$tmp/v-ortho.png" >/dev/null 2>&1; then bad "--projection ortho did not change the view"; else ok; fi
 
 for method in aer lambert exaggerated radiance-scaling; do
   for input in t.ply t.aer; do
@@ -175,6 +180,18 @@ run "display patches" "$view" "$tmp/t.ply" --screenshot "$tmp/v-patches.png" --s
 png check "$tmp/v-patches.png" 320 240 && ok || bad "patches screenshot"
 run "display level" "$view" "$tmp/t.aer" --screenshot "$tmp/v-level.png" --size 320x240 --display level --level 3
 png check "$tmp/v-level.png" 320 240 && ok || bad "level screenshot"
+run "display level 1" "$view" "$tmp/t.aer" --screenshot "$tmp/v-level1.png" --size 320x240 --display level --level 1
+if png compare "$tmp/v-level.png" "$tmp/v-level1.png" >/dev/null 2>&1; then
+  bad "levels 1 and 3 look the same"
+else ok; fi
+# Smooth regions are the paper style's (SPEC §2.5): shown for --style paper, refused by name otherwise.
+run "display smooth paper" "$view" "$tmp/t.ply" --style paper --screenshot "$tmp/v-smooth.png" --size 320x240 \
+  --display smooth
+png check "$tmp/v-smooth.png" 320 240 && ok || bad "smooth regions screenshot"
+timeout 300 "$view" "$tmp/t.ply" --screenshot "$tmp/v-nope.png" --size 320x240 --display smooth >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[ $rc -eq 1 ] && grep -q "^aer: --display smooth: the adaptive style has no smooth regions" "$tmp/err" &&
+  [ ! -e "$tmp/v-nope.png" ] && ok || bad "--display smooth, adaptive: exit $rc, $(cat "$tmp/err")"
 timeout 300 "$view" "$tmp/t.aer" --screenshot "$tmp/v-nope.png" --size 320x240 --display smooth >"$tmp/out" 2>"$tmp/err"
 rc=$?
 [ $rc -eq 1 ] && grep -q "^aer: .*hierarchy" "$tmp/err" && [ ! -e "$tmp/v-nope.png" ] && ok ||

@@ -95,13 +95,6 @@ uint32_t idColor(uint32_t id) {
   }
 }
 
-std::vector<uint32_t> levelShadingColors(const Bake& bake, uint32_t level) {
-  const std::vector<uint8_t>& values = bake.shading.at(level).face_value;
-  std::vector<uint32_t> colors(values.size());
-  std::transform(values.begin(), values.end(), colors.begin(), grey);
-  return colors;
-}
-
 std::vector<uint32_t> patchColors(const Hierarchy& hierarchy, uint32_t level) {
   const Level& l = hierarchy.levels.at(level);
   std::vector<uint32_t> patch_color(l.patchCount());

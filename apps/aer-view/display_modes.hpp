@@ -1,6 +1,7 @@
 #pragma once
-// The viewer's debug views as one colour per face (Renderer::setFaceColors): one level's baked
-// shading alone, patches of a level, smooth regions. Colours are RGBA8 words, R in the low byte.
+// The viewer's debug views: one level's baked shading alone (drawn by the renderer,
+// RenderParams::solo_level), and as one colour per face (Renderer::setFaceColors) the patches of
+// a level and the smooth regions. Colours are RGBA8 words, R in the low byte.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,7 +13,7 @@ namespace aer::view {
 
 enum class DisplayMode {
   kFinal,          // the method's image
-  kLevelShading,   // SPEC §4: E_l(f) of one level, grey, no view light
+  kLevelShading,   // SPEC §4 / §8.3: one level's shading alone (RenderParams::solo_level)
   kPatches,        // SPEC §2: the patches of one level, each its own colour (dominant ones bright)
   kSmoothRegions,  // SPEC §2.5: regions of more than one face in colours, single faces grey
 };
@@ -26,8 +27,6 @@ bool needsHierarchy(DisplayMode mode);
 // A stable colour for an id (hashed hue; saturation and value kept readable on dark and light).
 uint32_t idColor(uint32_t id);
 
-// bake.shading[level].face_value as grey.
-std::vector<uint32_t> levelShadingColors(const Bake& bake, uint32_t level);
 // hierarchy.levels[level]: dominant patches in their id colour, the others dimmed to a third.
 std::vector<uint32_t> patchColors(const Hierarchy& hierarchy, uint32_t level);
 // hierarchy.smooth: regions of two or more faces in their id colour, single faces mid grey.

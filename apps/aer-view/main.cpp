@@ -4,7 +4,9 @@
 #include <string>
 
 #include "../common/app_main.hpp"
+#include "../common/option_text.hpp"
 #include "../common/size_text.hpp"
+#include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "viewer.hpp"
@@ -13,8 +15,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "aer-view: look at a mesh with adaptive enhancement rendering (Wang et al. 2013).\n"
       "A mesh is baked on a background thread; a .aer file is shown as it is.\n"
-      "Left drag orbits, middle or shift+left drag pans, the wheel zooms, R resets, 1-4 switch\n"
-      "methods, S or F12 save aer-view-NNNN.png, H hides the panel, Ctrl+Q quits."};
+      "Left drag orbits, middle or shift+left drag pans, the wheel zooms, R resets, O toggles the\n"
+      "orthographic projection, 1-4 switch methods, S or F12 save aer-view-NNNN.png, H hides the\n"
+      "panel, Ctrl+Q quits."};
   aer::view::ViewerOptions o;
   std::string size;
   app.add_option("input", o.input, "mesh file (PLY, OBJ, OFF, STL, glTF, ...) or .aer file")
@@ -31,15 +34,19 @@ int main(int argc, char** argv) {
                  "WIDTHxHEIGHT of the window; with --screenshot, of the image (default 1280x800)");
   app.add_option("--method", o.method, "lambert | aer | exaggerated | radiance-scaling")
       ->capture_default_str();
+  app.add_option("--style", o.style, "adaptive | paper: the style a mesh is baked in (aer bake --style)")
+      ->capture_default_str();
   app.add_option("--display", o.display,
                  "final | level (one level's baked shading) | patches | smooth (regions)")
       ->capture_default_str();
   app.add_option("--level", o.level, "level shown by --display level and patches (1 = finest)")
       ->capture_default_str()
-      ->check(CLI::Range(1u, 16u));
+      ->check(CLI::Range(1u, aer::kMaxLevels));
   app.add_flag("--with-panel", o.with_panel,
                "with --screenshot: show the panel and capture the whole window");
-  std::string up = "z";
+  std::string up = "z", projection = "perspective";
+  app.add_option("--projection", projection, "perspective | ortho: the home view's projection (O toggles it)")
+      ->capture_default_str();
   app.add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
       ->capture_default_str();
   app.set_version_flag("--version", "aer-view 0.1.0");
@@ -49,7 +56,13 @@ int main(int argc, char** argv) {
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
-    o.up = aer::parseUpAxis(up);
+    o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);
+    o.projection = aer::app::parseOption("--projection", projection, aer::parseProjection);
+    try {
+      aer::parseStyle(o.style);
+    } catch (const aer::Error&) {
+      throw aer::Error("--style: \"" + o.style + "\" is not adaptive or paper");
+    }
     try {
       return aer::view::runViewer(o);
     } catch (const aer::view::WindowError& e) {

@@ -188,8 +188,6 @@ void runSmoothJob(const std::shared_ptr<SmoothJob>& job) {
 
 // ------------------------------------------------------------------------------------------------
 // [Viewer]
-constexpr std::array<Method, 4> kMethods = {Method::kLambert, Method::kAer, Method::kExaggerated,
-                                            Method::kRadianceScaling};
 
 Image readFramebuffer(GLuint framebuffer, GLenum buffer, uint32_t width, uint32_t height) {
   Image image;
@@ -242,6 +240,8 @@ class Viewer {
   // Selects a method; Exaggerated Shading first needs its smoothed normals (a background job).
   void selectMethod(Method method);
   bool ready() const;  // the bake is in and the current method can draw
+  // The hierarchy has SPEC §2.5's smooth regions (the paper style; the adaptive one has none).
+  bool hasSmoothRegions() const { return hierarchy_ && !hierarchy_->smooth.face_region.empty(); }
   void takeBake(Bake bake, std::optional<Hierarchy> hierarchy);
   void probeMethods();
   void handleInput();
@@ -280,7 +280,8 @@ class Viewer {
   // The view.
   CameraController controller_;
   RenderParams params_;
-  std::array<std::string, 4> method_note_;  // why a method is unavailable; empty: available
+  // Why each method (by methodIndex) is unavailable; empty: available.
+  std::array<std::string, kMethodCount> method_note_;
   DisplayMode mode_ = DisplayMode::kFinal;
   std::optional<DisplayMode> wanted_mode_;
   uint32_t wanted_level_ = 1;
@@ -318,7 +319,9 @@ Viewer::Viewer(const ViewerOptions& options, GLFWwindow* window)
       scripted_(!options.screenshot.empty()),
       window_(window),
       context_(window),
-      controller_(BoundingSphere{glm::vec3(0.0f), 1.0f}, OrbitParams{.up = options.up}) {
+      controller_(BoundingSphere{glm::vec3(0.0f), 1.0f},
+                  OrbitParams{.up = options.up, .projection = options.projection}) {
+  edit_params_ = defaultBakeParams(parseStyle(options.style));
   edit_params_.key_light = keyLightForUp(options.up);  // as `aer bake --up`
   show_panel_ = !scripted_ || options.with_panel;
   renderer_ = std::make_unique<Renderer>(context_);
@@ -407,7 +410,7 @@ void Viewer::pollSmoothJob() {
     }
   }
   if (!job->error.empty()) {
-    method_note_[2] = job->error;
+    method_note_[methodIndex(Method::kExaggerated)] = job->error;
     if (params_.method == Method::kExaggerated) params_.method = Method::kAer;
     fail("exaggerated: " + job->error);
     return;
@@ -475,6 +478,9 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
     if (needsHierarchy(wanted) && !hierarchy_) {
       fail(std::string("--display ") + displayModeOption(wanted) +
            ": needs the hierarchy, which a .aer file does not store (give the mesh instead)");
+    } else if (wanted == DisplayMode::kSmoothRegions && !hasSmoothRegions()) {
+      fail("--display smooth: the adaptive style has no smooth regions (SPEC §2.5 is the paper "
+           "style's: --style paper)");
     } else if (wanted != DisplayMode::kFinal && wanted != DisplayMode::kSmoothRegions &&
                wanted_level_ > max_level) {
       fail("--level " + std::to_string(wanted_level_) + ": the model has " +
@@ -490,13 +496,13 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
 // implemented yet" until they land; the note says so in the panel).
 void Viewer::probeMethods() {
   const Camera camera = makeCamera(controller_.homePose(), bake_->sphere);
-  for (size_t i = 0; i < kMethods.size(); ++i) {
-    if (kMethods[i] == Method::kExaggerated && !renderer_->hasSmoothedNormals()) {
+  for (size_t i = 0; i < kMethodCount; ++i) {
+    if (kMethods[i].method == Method::kExaggerated && !renderer_->hasSmoothedNormals()) {
       method_note_[i].clear();  // drawable once its normals are smoothed (selectMethod)
       continue;
     }
     RenderParams probe;
-    probe.method = kMethods[i];
+    probe.method = kMethods[i].method;
     probe.width = probe.height = 8;
     try {
       renderer_->draw(camera, probe);
@@ -505,12 +511,11 @@ void Viewer::probeMethods() {
       method_note_[i] = e.what();
     }
   }
-  const size_t current =
-      size_t(std::find(kMethods.begin(), kMethods.end(), params_.method) - kMethods.begin());
-  if (current < kMethods.size() && !method_note_[current].empty()) {
+  const size_t current = methodIndex(params_.method);
+  if (!method_note_[current].empty()) {
     const std::string why = method_note_[current];
     params_.method = Method::kAer;
-    fail(std::string("method ") + methodName(kMethods[current]) + ": " + why);
+    fail(std::string("method ") + methodName(kMethods[current].method) + ": " + why);
   }
 }
 
@@ -543,17 +548,23 @@ void Viewer::handleInput() {
       continue;  // other shortcuts are plain keys
     }
     if (key == GLFW_KEY_R) controller_.reset();
+    if (key == GLFW_KEY_O)
+      controller_.setProjection(controller_.pose().projection == Projection::kOrthographic
+                                    ? Projection::kPerspective
+                                    : Projection::kOrthographic);
     if (key == GLFW_KEY_S || key == GLFW_KEY_F12) screenshot_requested_ = true;
     if (key == GLFW_KEY_H) show_panel_ = !show_panel_;
     int method = -1;
-    if (key >= GLFW_KEY_1 && key <= GLFW_KEY_4) method = key - GLFW_KEY_1;
-    if (key >= GLFW_KEY_KP_1 && key <= GLFW_KEY_KP_4) method = key - GLFW_KEY_KP_1;
+    // Keys 1.. pick the methods in kMethods' order (at most nine).
+    const int methods = int(std::min<size_t>(kMethodCount, 9));
+    if (key >= GLFW_KEY_1 && key < GLFW_KEY_1 + methods) method = key - GLFW_KEY_1;
+    if (key >= GLFW_KEY_KP_1 && key < GLFW_KEY_KP_1 + methods) method = key - GLFW_KEY_KP_1;
     if (method >= 0 && bake_) {
       if (method_note_[size_t(method)].empty())
-        selectMethod(kMethods[size_t(method)]);
+        selectMethod(kMethods[size_t(method)].method);
       else
         status_ =
-            std::string(methodName(kMethods[size_t(method)])) + ": " + method_note_[size_t(method)];
+            std::string(methodName(kMethods[size_t(method)].method)) + ": " + method_note_[size_t(method)];
     }
   }
 }
@@ -566,9 +577,7 @@ void Viewer::updateFaceColors() {
   const std::array<uint32_t, 3> key{uint32_t(mode_), uint32_t(mode_level_), bake_generation_};
   if (key == colors_key_) return;
   std::vector<uint32_t> colors;
-  if (mode_ == DisplayMode::kLevelShading)
-    colors = levelShadingColors(*bake_, uint32_t(mode_level_));
-  else if (mode_ == DisplayMode::kPatches)
+  if (mode_ == DisplayMode::kPatches)
     colors = patchColors(*hierarchy_, uint32_t(mode_level_));
   else
     colors = smoothRegionColors(*hierarchy_);
@@ -603,10 +612,15 @@ void Viewer::renderView() {
       const Camera camera = makeCamera(controller_.pose(), bake_->sphere);
       if (mode_ == DisplayMode::kFinal) {
         weights_ = renderer_->drawTo(target_.framebuffer, camera, p);
+      } else if (mode_ == DisplayMode::kLevelShading) {
+        // The level alone through the aer shader, as `aer eval --levels-alone` draws it: per
+        // face (paper) or per vertex, modulating the view light (adaptive).
+        p.method = Method::kAer;
+        p.solo_level = mode_level_;
+        weights_ = renderer_->drawTo(target_.framebuffer, camera, p);
       } else {
         updateFaceColors();
-        const float shade_mix = mode_ == DisplayMode::kLevelShading ? 0.0f : 0.75f;
-        weights_ = renderer_->drawFaceColorsTo(target_.framebuffer, camera, p, shade_mix);
+        weights_ = renderer_->drawFaceColorsTo(target_.framebuffer, camera, p, 0.75f);
       }
       have_weights_ = true;
       drawn = true;
@@ -724,21 +738,21 @@ void Viewer::drawPanel() {
 }
 
 void Viewer::drawMethodSection() {
-  for (size_t i = 0; i < kMethods.size(); ++i) {
+  for (size_t i = 0; i < kMethodCount; ++i) {
     const bool available = bake_ && method_note_[i].empty();
     ImGui::BeginDisabled(!available);
-    const std::string label = std::to_string(i + 1) + " " + methodName(kMethods[i]);
+    const std::string label = std::to_string(i + 1) + " " + methodName(kMethods[i].method);
     if (ImGui::RadioButton(label.c_str(),
-                           params_.method == kMethods[i] && mode_ == DisplayMode::kFinal)) {
-      selectMethod(kMethods[i]);
+                           params_.method == kMethods[i].method && mode_ == DisplayMode::kFinal)) {
+      selectMethod(kMethods[i].method);
     }
     ImGui::EndDisabled();
     tooltip(method_note_[i]);
     if (i % 2 == 0) ImGui::SameLine(ImGui::GetFontSize() * 10.5f);
   }
-  for (size_t i = 0; i < kMethods.size(); ++i) {
+  for (size_t i = 0; i < kMethodCount; ++i) {
     if (!method_note_[i].empty())
-      ImGui::TextDisabled("%s: not available (%s)", methodName(kMethods[i]),
+      ImGui::TextDisabled("%s: not available (%s)", methodName(kMethods[i].method),
                           method_note_[i].c_str());
   }
   const float w = ImGui::GetFontSize() * 9.0f;
@@ -811,13 +825,15 @@ void Viewer::drawDisplaySection() {
       "build it from the mesh in the file";
   for (DisplayMode m : {DisplayMode::kFinal, DisplayMode::kLevelShading, DisplayMode::kPatches,
                         DisplayMode::kSmoothRegions}) {
+    const bool no_regions = m == DisplayMode::kSmoothRegions && hierarchy_ && !hasSmoothRegions();
     const bool disabled =
-        !bake_ || (needsHierarchy(m) && !hierarchy_) ||
+        !bake_ || (needsHierarchy(m) && !hierarchy_) || no_regions ||
         (m != DisplayMode::kFinal && m != DisplayMode::kSmoothRegions && bake_->levelCount() == 0);
     ImGui::BeginDisabled(disabled);
     if (ImGui::RadioButton(displayModeName(m), mode_ == m)) mode_ = m;
     ImGui::EndDisabled();
     if (disabled && bake_ && needsHierarchy(m) && !hierarchy_) tooltip(no_hierarchy);
+    if (no_regions) tooltip("the adaptive style has no smooth regions (the paper style's, SPEC §2.5)");
   }
   if (bake_ && (mode_ == DisplayMode::kLevelShading || mode_ == DisplayMode::kPatches)) {
     const int levels = int(mode_ == DisplayMode::kPatches && hierarchy_ ? hierarchy_->levels.size()
@@ -833,8 +849,9 @@ void Viewer::drawDisplaySection() {
                           l.dominant_min, l.dominant_max);
     }
     if (mode_ == DisplayMode::kLevelShading && size_t(mode_level_) < bake_->shading.size()) {
-      ImGui::TextDisabled("%.1f%% of faces in shadow",
-                          100.0 * bake_->shading[size_t(mode_level_)].shadow_fraction);
+      ImGui::TextDisabled("%.1f%% of %s facing away from the level's light",
+                          100.0 * bake_->shading[size_t(mode_level_)].shadow_fraction,
+                          bake_->perVertex() ? "vertices" : "faces");
     }
   }
   if (mode_ == DisplayMode::kSmoothRegions && hierarchy_) {
@@ -850,26 +867,58 @@ void Viewer::drawBakeSection() {
   BakeParams& p = edit_params_;
   const float w = ImGui::GetFontSize() * 9.0f;
   ImGui::SetNextItemWidth(w);
+  if (ImGui::BeginCombo("style", styleName(p.style))) {
+    for (const StyleInfo& info : kStyles) {
+      if (ImGui::Selectable(info.name, p.style == info.style) && p.style != info.style) {
+        const glm::vec3 key = p.key_light;  // the model's up stays
+        p = defaultBakeParams(info.style);
+        p.key_light = key;
+      }
+      tooltip(info.summary);
+    }
+    ImGui::EndCombo();
+  }
+  const bool paper = p.style == Style::kPaper;
+  ImGui::SetNextItemWidth(w);
   ImGui::DragFloat("zenith (deg)", &p.zenith_deg, 0.25f, 1.0f, 89.0f, "%.1f");
   ImGui::SetNextItemWidth(w);
   ImGui::DragFloat("base angle (deg)", &p.hierarchy.base_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
-  ImGui::SetNextItemWidth(w);
-  ImGui::DragFloat("level angle (deg)", &p.hierarchy.level_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
-  ImGui::SetNextItemWidth(w);
-  ImGui::DragFloat("smooth angle (deg)", &p.hierarchy.smooth_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
   int levels = int(p.hierarchy.levels);
   ImGui::SetNextItemWidth(w);
-  if (ImGui::SliderInt("levels", &levels, 1, 8)) p.hierarchy.levels = uint32_t(levels);
+  if (ImGui::SliderInt(paper ? "levels" : "levels (at most)", &levels, 1, int(kMaxLevels)))
+    p.hierarchy.levels = uint32_t(levels);
   ImGui::SetNextItemWidth(w * 1.6f);
   ImGui::InputFloat3("key light", &p.key_light.x, "%.2f");
-  int rule = int(p.smooth_rule);
-  ImGui::SetNextItemWidth(w);
-  // SPEC §4: region as written, its local variant, or off (the seams of the paper's Fig. 7b).
-  if (ImGui::Combo("smooth rule", &rule, "region\0local\0off\0")) p.smooth_rule = SmoothRule(rule);
-  ImGui::BeginDisabled(!castShadowsBuiltIn());
-  ImGui::Checkbox("cast shadows", &p.cast_shadows);
-  ImGui::EndDisabled();
-  if (!castShadowsBuiltIn()) tooltip("this build has no Embree 3 (aer bake --cast-shadows)");
+  if (paper) {
+    ImGui::SetNextItemWidth(w);
+    ImGui::DragFloat("level angle (deg)", &p.hierarchy.level_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
+    ImGui::SetNextItemWidth(w);
+    ImGui::DragFloat("smooth angle (deg)", &p.hierarchy.smooth_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
+    int rule = int(p.smooth_rule);
+    ImGui::SetNextItemWidth(w);
+    // SPEC §4: region as written, its local variant, or off (the seams of the paper's Fig. 7b).
+    if (ImGui::Combo("smooth rule", &rule, "region\0local\0off\0")) p.smooth_rule = SmoothRule(rule);
+    ImGui::BeginDisabled(!castShadowsBuiltIn());
+    ImGui::Checkbox("cast shadows", &p.cast_shadows);
+    ImGui::EndDisabled();
+    if (!castShadowsBuiltIn()) tooltip("this build has no Embree 3 (aer bake --cast-shadows)");
+  } else {
+    // SPEC §8.1 and §8.3; the ranges are validateBakeParams'.
+    int base_faces = int(p.hierarchy.span_base_faces), top = int(p.hierarchy.span_top_patches);
+    ImGui::SetNextItemWidth(w);
+    if (ImGui::SliderInt("base faces", &base_faces, 1, 512)) p.hierarchy.span_base_faces = uint32_t(base_faces);
+    ImGui::SetNextItemWidth(w);
+    if (ImGui::SliderInt("top patches", &top, 4, 64)) p.hierarchy.span_top_patches = uint32_t(top);
+    AdaptiveParams& a = p.adaptive;
+    ImGui::SetNextItemWidth(w);
+    ImGui::SliderFloat("tone floor", &a.floor, 0.0f, 0.95f, "%.2f");
+    ImGui::SetNextItemWidth(w);
+    ImGui::SliderFloat("tone mid", &a.mid, 0.05f, 0.99f, "%.2f");
+    ImGui::SetNextItemWidth(w);
+    ImGui::SliderFloat("contrast", &a.contrast, 0.25f, 20.0f, "%.2f");
+    ImGui::SetNextItemWidth(w);
+    ImGui::SliderFloat("contrast (top)", &a.contrast_top, 0.25f, 20.0f, "%.2f");
+  }
 
   ImGui::BeginDisabled(job_ != nullptr || !bake_);
   if (ImGui::Button("Re-bake")) {
@@ -884,7 +933,7 @@ void Viewer::drawBakeSection() {
   ImGui::EndDisabled();
   ImGui::SameLine();
   if (ImGui::Button("Defaults")) {
-    p = BakeParams{};
+    p = defaultBakeParams(p.style);
     p.key_light = keyLightForUp(options_.up);
   }
   if (bake_) {
@@ -899,7 +948,15 @@ void Viewer::drawCameraSection() {
   const CameraPose& pose = controller_.pose();
   ImGui::Text("eye    %.3f %.3f %.3f", pose.eye.x, pose.eye.y, pose.eye.z);
   ImGui::Text("target %.3f %.3f %.3f", pose.target.x, pose.target.y, pose.target.z);
-  ImGui::Text("fov %.1f deg, distance %.3f", pose.fov_deg, controller_.distance());
+  if (pose.projection == Projection::kOrthographic)
+    ImGui::Text("orthographic, %.3f high, distance %.3f", pose.ortho_height, controller_.distance());
+  else
+    ImGui::Text("fov %.1f deg, distance %.3f", pose.fov_deg, controller_.distance());
+  // SPEC §8.4: the weights follow the projection (an orthographic view's sizes do not depend on
+  // depth); switching keeps the framing at the target.
+  bool ortho = pose.projection == Projection::kOrthographic;
+  if (ImGui::Checkbox("orthographic (O)", &ortho))
+    controller_.setProjection(ortho ? Projection::kOrthographic : Projection::kPerspective);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 16.0f);
   ImGui::InputText("file", camera_path_, sizeof camera_path_);
   if (ImGui::Button("Save camera")) {

@@ -8,6 +8,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "aer/camera.hpp"
+
 namespace aer::view {
 
 struct ViewerOptions {
@@ -22,6 +24,8 @@ struct ViewerOptions {
   uint32_t level = 1;             // for display level and patches, 1-based
   bool with_panel = false;        // scripted mode: show the panel and capture the whole window
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the model's up axis (aer render --up): orbit, bake key light
+  std::string style = "adaptive";  // the style a mesh is baked in (aer bake --style)
+  Projection projection = Projection::kPerspective;  // of the home orbit (aer render --projection)
 };
 
 // The window system failed (no display, no OpenGL 4.5 core): main prints "aer-view: <what>".

@@ -1,6 +1,7 @@
 // aer bake MESH -o FILE.aer: the whole precompute (SPEC §2-4) into a .aer file; and what
 // `aer info` prints for a .aer file.
 #include <cerrno>
+#include <charconv>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -23,45 +24,52 @@ namespace {
 struct BakeOptions {
   std::string input;
   std::string output;
-  BakeParams params;
-  std::string key_light;  // empty: keyLightForUp(up)
+  BakeCliOptions bake;
   std::string up = "z";
-  std::string smooth_rule = "region";
   bool json = false;
 };
 
-// "x,y,z" -> three finite floats.
-glm::vec3 parseKeyLight(const std::string& text) {
-  glm::vec3 v(0.0f);
-  const char* p = text.c_str();
-  for (int i = 0; i < 3; ++i) {
-    char* end = nullptr;
-    errno = 0;
-    const float x = std::strtof(p, &end);
-    if (end == p || errno != 0 || !std::isfinite(x)) break;
-    v[i] = x;
-    p = end;
-    if (i < 2) {
-      if (*p != ',') break;
-      ++p;
-    } else if (*p == '\0') {
-      return v;
-    }
-  }
-  throw Error("--key-light: expected three numbers x,y,z, got '" + text + "'");
+// A float parameter as the double that prints as the float's shortest decimal (0.1, not
+// 0.10000000149011612), so that the JSON shows the value the user typed.
+double num(float value) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+  *end = '\0';
+  return std::strtod(text, nullptr);
 }
 
 nlohmann::json vec(glm::vec3 v) {
-  return {v.x, v.y, v.z};
+  return {num(v.x), num(v.y), num(v.z)};
 }
 
 nlohmann::json paramsJson(const BakeParams& p) {
+  if (p.style == Style::kAdaptive) {
+    const AdaptiveParams& a = p.adaptive;
+    return {
+        {"style", styleName(p.style)},
+        {"zenith_deg", num(p.zenith_deg)},
+        {"base_angle_deg", num(p.hierarchy.base_angle_deg)},
+        {"dominant_fraction", num(p.hierarchy.dominant_fraction)},
+        {"levels", p.hierarchy.levels},
+        {"seed", p.hierarchy.seed},
+        {"base_faces", p.hierarchy.span_base_faces},
+        {"top_patches", p.hierarchy.span_top_patches},
+        {"key_light", vec(p.key_light)},
+        {"tone_floor", num(a.floor)},
+        {"tone_mid", num(a.mid)},
+        {"contrast", num(a.contrast)},
+        {"contrast_top", num(a.contrast_top)},
+        {"gain_max", num(a.gain_max)},
+        {"detail_lag", a.detail_lag},
+    };
+  }
   return {
-      {"zenith_deg", p.zenith_deg},
-      {"base_angle_deg", p.hierarchy.base_angle_deg},
-      {"level_angle_deg", p.hierarchy.level_angle_deg},
-      {"smooth_angle_deg", p.hierarchy.smooth_angle_deg},
-      {"dominant_fraction", p.hierarchy.dominant_fraction},
+      {"style", styleName(p.style)},
+      {"zenith_deg", num(p.zenith_deg)},
+      {"base_angle_deg", num(p.hierarchy.base_angle_deg)},
+      {"level_angle_deg", num(p.hierarchy.level_angle_deg)},
+      {"smooth_angle_deg", num(p.hierarchy.smooth_angle_deg)},
+      {"dominant_fraction", num(p.hierarchy.dominant_fraction)},
       {"levels", p.hierarchy.levels},
       {"seed", p.hierarchy.seed},
       {"key_light", vec(p.key_light)},
@@ -93,22 +101,38 @@ nlohmann::json levelsJson(const Bake& bake) {
   return levels;
 }
 
-// Sizes: the shading is levels bytes per face (SPEC §4); the file holds the mesh too.
+// Sizes: the shading is one byte per level per face (paper, SPEC §4) or per vertex (adaptive,
+// §8.3); the summaries are the weight parts and the level summaries; the file holds the mesh too.
 nlohmann::json sizesJson(const Bake& bake, uint64_t file_bytes) {
-  const uint64_t faces = bake.mesh.faceCount();
+  const double faces = bake.mesh.faceCount();
+  const EnhancementBytes b = enhancementBytes(bake);
   return {
-      {"bytes_per_face", bake.levelCount()},
-      {"shading_bytes", faces * bake.levelCount()},
+      {"values_per", bake.perVertex() ? "vertex" : "face"},
+      {"bytes_per_face", double(b.shading) / faces},
+      {"shading_bytes", b.shading},
+      {"summary_bytes", b.summaries},
+      {"enhancement_bytes_per_face", double(b.shading + b.summaries) / faces},
       {"file_bytes", file_bytes},
   };
 }
 
 void printParams(const BakeParams& p) {
-  std::printf(
-      "  parameters          zenith %g deg, base angle %g deg, level angle %g deg, smooth angle %g "
-      "deg\n",
-      p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
-      p.hierarchy.smooth_angle_deg);
+  if (p.style == Style::kAdaptive) {
+    const AdaptiveParams& a = p.adaptive;
+    std::printf("  parameters          style adaptive, zenith %g deg, base angle %g deg, levels at most %u, seed %" PRIu64 "\n",
+                p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.levels, p.hierarchy.seed);
+    std::printf("                      base faces %u, top patches %u, key light (%g, %g, %g)\n",
+                p.hierarchy.span_base_faces, p.hierarchy.span_top_patches, p.key_light.x, p.key_light.y,
+                p.key_light.z);
+    std::printf("                      tone floor %g, mid %g, contrast %g (top level %g), gain at most %g, "
+                "detail lag %u\n",
+                a.floor, a.mid, a.contrast, a.contrast_top, a.gain_max, a.detail_lag);
+    return;
+  }
+  std::printf("  parameters          style paper, zenith %g deg, base angle %g deg, level angle %g deg, "
+              "smooth angle %g deg\n",
+              p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
+              p.hierarchy.smooth_angle_deg);
   std::printf("                      levels %u, dominant fraction %g, seed %" PRIu64
               ", key light (%g, %g, %g), cast shadows %s, smooth rule %s\n",
               p.hierarchy.levels, p.hierarchy.dominant_fraction, p.hierarchy.seed, p.key_light.x,
@@ -116,18 +140,18 @@ void printParams(const BakeParams& p) {
 }
 
 void printSizes(const Bake& bake, uint64_t file_bytes) {
-  const uint64_t shading = uint64_t{bake.mesh.faceCount()} * bake.levelCount();
+  const EnhancementBytes b = enhancementBytes(bake);
+  const double faces = bake.mesh.faceCount();
   std::printf("  file                %" PRIu64 " bytes (%.2f MB)\n", file_bytes, file_bytes / 1e6);
-  std::printf("  shading             %" PRIu64 " bytes (%.2f MB), %u bytes per face\n", shading,
-              shading / 1e6, bake.levelCount());
+  std::printf("  shading             %" PRIu64 " bytes (%.2f MB), %u levels per %s, %.2f bytes per face\n",
+              b.shading, b.shading / 1e6, bake.levelCount(), bake.perVertex() ? "vertex" : "face",
+              double(b.shading) / faces);
+  std::printf("  summaries           %" PRIu64 " bytes; shading and summaries %.2f bytes per face\n",
+              b.summaries, double(b.shading + b.summaries) / faces);
 }
 
 void runBake(const BakeOptions& options) {
-  BakeParams params = options.params;
-  const glm::vec3 up = parseUpAxis(options.up);
-  params.smooth_rule = parseSmoothRule(options.smooth_rule);
-  params.key_light = options.key_light.empty() ? keyLightForUp(up) : parseKeyLight(options.key_light);
-  validateBakeParams(params);
+  const BakeParams params = bakeParams(options.bake, app::parseOption("--up", options.up, parseUpAxis));
   if (isAerFile(options.input))
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
 
@@ -179,6 +203,12 @@ void runBake(const BakeOptions& options) {
 
 }  // namespace
 
+namespace {
+uint32_t formatVersion(const Bake& bake) {
+  return bake.params.style == Style::kPaper ? kAerFormatVersionPaper : kAerFormatVersion;
+}
+}  // namespace
+
 void printAerInfo(const std::string& path, bool json) {
   Stopwatch clock;
   const Bake bake = readAer(path);
@@ -190,7 +220,7 @@ void printAerInfo(const std::string& path, bool json) {
 
   nlohmann::json j;
   j["file"] = path;
-  j["format_version"] = kAerFormatVersion;
+  j["format_version"] = formatVersion(bake);
   j["source_hash"] = hash;
   j["mesh"] = {
       {"vertices", bake.mesh.vertexCount()},
@@ -207,7 +237,7 @@ void printAerInfo(const std::string& path, bool json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("%s: aer bake, format version %u\n", path.c_str(), kAerFormatVersion);
+  std::printf("%s: aer bake, format version %u\n", path.c_str(), formatVersion(bake));
   std::printf("  vertices            %u\n", bake.mesh.vertexCount());
   std::printf("  faces               %u\n", bake.mesh.faceCount());
   std::printf("  source hash         %s\n", hash);
@@ -224,21 +254,11 @@ void printAerInfo(const std::string& path, bool json) {
 void registerBake(CLI::App& app) {
   static BakeOptions o;
   CLI::App* sub = app.add_subcommand(
-      "bake", "precompute hierarchy, lights and per-face shading of a mesh into a .aer file");
+      "bake", "precompute hierarchy, lights and shading of a mesh into a .aer file");
   sub->add_option("mesh", o.input, "mesh file (PLY, OBJ, OFF, STL, glTF, ...)")->required();
   sub->add_option("-o,--output", o.output, "output .aer file")->required();
-  sub->add_option("--zenith", o.params.zenith_deg,
-                  "light zenith angle from each patch's normal, degrees, in (0, 90)")
-      ->capture_default_str();
-  addHierarchyOptions(sub, o.params.hierarchy);
-  sub->add_option("--key-light", o.key_light,
-                  "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)");
+  addBakeOptions(sub, o.bake, BakeOptionSet::kAll);
   addUpOption(sub, o.up);
-  sub->add_option("--smooth-rule", o.smooth_rule,
-                  "lit faces in a smooth region: region (SPEC §4 as written) | local (own and adjacent patches) | off")
-      ->capture_default_str();
-  sub->add_flag("--cast-shadows", o.params.cast_shadows,
-                "also shadow faces whose ray toward their light hits the mesh (Embree)");
   sub->add_flag("--json", o.json, "print machine-readable JSON instead of the table");
   sub->callback([] { runBake(o); });
 }

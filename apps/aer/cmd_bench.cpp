@@ -61,6 +61,8 @@ struct BenchOptions {
   std::string json;
   bool markdown = false;
   MethodOptions method_options;  // --es-*, --rs-*: the baselines' parameters (method_options.hpp)
+  BakeCliOptions bake;           // mesh inputs: --style and the shading's options
+  std::string up = "z";
 };
 
 // SPEC §7 Table 1 (paper machine: Intel Core i7-2600 3.4 GHz, 4 GB). Space in MiB: the paper's
@@ -110,23 +112,6 @@ std::string cpuModel() {
   return "unknown";
 }
 
-// Bytes of the stored enhancement data of a bake (what the renderer needs beyond the mesh and its
-// vertex normals), as they are laid out in the .aer file's SHAD, SUMM and PART payloads.
-struct AerBytes {
-  uint64_t shading = 0;    // K bytes per face
-  uint64_t summaries = 0;  // per level exposure, shadow share, summary; the weight parts
-};
-AerBytes aerBytes(const Bake& bake) {
-  AerBytes b;
-  for (const LevelShading& s : bake.shading) b.shading += s.face_value.size();
-  const WeightParts& p = bake.weight_parts;
-  b.summaries = 4 + 8ull * bake.levelCount()        // SHAD: level count, exposure, shadow share
-                + 4 + 16ull * bake.summary.size()   // SUMM
-                + 8 + 4ull * (p.centroid.size() + p.vector_area.size() + p.face_count.size() +
-                              p.dominant_count.size() + p.level_patch.size());  // PART
-  return b;
-}
-
 struct MethodResult {
   Method method = Method::kLambert;
   bool available = true;
@@ -146,7 +131,7 @@ struct ModelResult {
   std::string path, name;
   uint32_t faces = 0, vertices = 0, levels = 0;
   double load_s = 0.0;
-  AerBytes aer_bytes;
+  EnhancementBytes aer_bytes;  // bake.hpp enhancementBytes
   uint64_t aer_file_bytes = 0;
   BakeTimings aer_stages;  // of the median run
   std::vector<MethodResult> methods;
@@ -197,10 +182,12 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   Mesh mesh;
   BakeParams params;
   if (isAerFile(path)) {
+    refuseBakeOptions(o.bake, path);
     Bake stored = readAer(path);
     mesh = std::move(stored.mesh);
     params = stored.params;
   } else {
+    params = bakeParams(o.bake, app::parseOption("--up", o.up, parseUpAxis));
     mesh = loadMesh(path);
   }
   requireSurface(mesh, path);
@@ -209,8 +196,8 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   m.vertices = mesh.vertexCount();
 
   auto want = [&](Method x) { return std::find(methods.begin(), methods.end(), x) != methods.end(); };
-  for (Method x : kAllMethods)
-    if (want(x)) m.methods.push_back(MethodResult{.method = x});
+  for (const MethodInfo& x : kMethods)
+    if (want(x.method)) m.methods.push_back(MethodResult{.method = x.method});
   auto result = [&](Method x) -> MethodResult* {
     for (MethodResult& r : m.methods)
       if (r.method == x) return &r;
@@ -234,7 +221,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
     m.aer_stages = stage_runs[order[order.size() / 2].second];
   }
   m.levels = bake.levelCount();
-  m.aer_bytes = aerBytes(bake);
+  m.aer_bytes = enhancementBytes(bake);
   aer.precompute_bytes = m.aer_bytes.shading + m.aer_bytes.summaries;
   m.aer_file_bytes = serializeAer(bake).size();
 
@@ -259,7 +246,8 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   progress.show(tag + " uploading");
   Renderer renderer(*context);
   renderer.upload(bake);
-  OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance, .fov_deg = o.fov};
+  OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance,
+                    .fov_deg = o.fov, .up = app::parseOption("--up", o.up, parseUpAxis)};
   const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
   std::vector<RenderParams> render_params;
   std::vector<MethodResult*> drawn;
@@ -585,6 +573,8 @@ void registerBench(CLI::App& app) {
   sub->add_option("--elevation", o.elevation, "camera orbit, degrees")->capture_default_str();
   sub->add_option("--distance", o.distance, "eye to sphere centre, radii")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
+  addUpOption(sub, o.up);
   sub->add_option("--json", o.json, "write the results as JSON to this file");
   sub->add_flag("--markdown", o.markdown, "print the table with the paper's figures and the ratios (Markdown)");
   addMethodOptions(sub, o.method_options);

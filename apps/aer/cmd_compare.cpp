@@ -58,6 +58,8 @@ struct CompareOptions {
   std::string albedo = "1,1,1";
   std::string background = "0.08,0.08,0.08";
   uint32_t ssaa = 1;
+  BakeCliOptions bake;  // mesh input: --style and the shading's options
+  std::string projection = "perspective";
   bool json = false;
   WeightOptions weights;
   std::string up = "z";
@@ -132,7 +134,7 @@ void run(const CompareOptions& o) {
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);
-  const glm::vec3 up = parseUpAxis(o.up);
+  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
   params.albedo = parseColourList(o.albedo, "--albedo");
@@ -165,9 +167,7 @@ void run(const CompareOptions& o) {
 
   Stopwatch load_clock;
   const bool from_aer = isAerFile(o.input);
-  BakeParams bake_params;
-  bake_params.key_light = keyLightForUp(up);
-  Bake bake = loadOrBake(o.input, bake_params);
+  Bake bake = loadOrBake(o.input, o.bake, up);
   const double load_s = load_clock.seconds();
 
   auto context = createHeadlessContext();
@@ -189,7 +189,8 @@ void run(const CompareOptions& o) {
   const int text_h = 7 * int(kTextScale);  // stb_easy_font's capitals are 7 units tall
 
   if (o.cameras.empty()) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov, .up = up};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov, .up = up,
+                      .projection = app::parseOption("--projection", o.projection, parseProjection)};
     for (float d : o.distances) {
       orbit.distance = d;
       columns.push_back({"distance " + formatNumber(d), orbitPose(bake.sphere, orbit), true, d, ""});
@@ -296,7 +297,9 @@ void registerCompare(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
   addWeightOptions(sub, o.weights);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
+  addProjectionOption(sub, o.projection);
   addMethodOptions(sub, o.method_options);
   sub->add_flag("--json", o.json, "print the layout, cells, precompute and timings as JSON");
   sub->callback([] { run(o); });

@@ -19,7 +19,7 @@ struct DebugExportOptions {
   std::string input, output = "patches.ply";
   uint32_t level = 1;
   bool smooth_regions = false;
-  HierarchyParams params;
+  BakeCliOptions bake;  // --style and the hierarchy's options
 };
 
 // A well-spread colour per id (golden-ratio hue walk), bright enough to tell neighbours apart.
@@ -44,13 +44,17 @@ void idColour(uint32_t id, uint8_t* rgb) {
 }
 
 void run(const DebugExportOptions& o) {
-  validateBakeParams({.hierarchy = o.params});
+  const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
   const Mesh mesh = loadMesh(o.input);
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   const Geometry geometry = computeGeometry(mesh, adjacency);
-  const Hierarchy h = buildHierarchy(mesh, geometry, adjacency, o.params);
-  const std::vector<uint32_t>* ids = &h.smooth.face_region;
-  uint32_t count = h.smooth.count();
+  const Hierarchy h = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
+  // Smooth regions (SPEC §2.5) are a property of the mesh; the adaptive style builds none.
+  const SmoothRegions smooth = o.smooth_regions && h.smooth.count() == 0
+                                   ? buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg)
+                                   : h.smooth;
+  const std::vector<uint32_t>* ids = &smooth.face_region;
+  uint32_t count = smooth.count();
   if (!o.smooth_regions) {
     if (o.level < 1 || o.level > h.levels.size())
       throw Error(o.input + ": level " + std::to_string(o.level) + " does not exist (the hierarchy has " +
@@ -73,7 +77,7 @@ void registerDebugExport(CLI::App& app) {
   sub->add_option("-o,--output", o.output, "output PLY with per-face red/green/blue")->capture_default_str();
   sub->add_option("--level", o.level, "hierarchy level to colour, 1 = base patches")->capture_default_str();
   sub->add_flag("--smooth-regions", o.smooth_regions, "colour smooth regions instead of patches");
-  addHierarchyOptions(sub, o.params);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kHierarchy);
   sub->callback([] { run(o); });
 }
 

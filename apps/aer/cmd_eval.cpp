@@ -36,16 +36,20 @@ namespace aer::cli {
 
 namespace {
 
+// SPEC §8.5 / issue 14: a pixel is pure black below 3/255.
+constexpr float kBlack = 3.0f / 255.0f;
+
 struct EvalOptions {
   std::string input;
-  std::vector<float> distances{1.5f, 2.5f, 4.0f, 6.5f};
+  std::vector<float> distances{1.2f, 2.0f, 3.5f, 6.0f, 9.0f, 12.0f};
   std::vector<std::string> methods{"all"};
   std::string size = "512x512";
+  uint32_t ssaa = 4;
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
   WeightOptions weights;
   std::string up = "z";
-  std::string smooth_rule = "region";
-  BakeParams bake;
+  std::string projection = "perspective";
+  BakeCliOptions bake;
   MethodOptions method_options;
   std::string save_images;
   bool levels_alone = false;
@@ -67,6 +71,7 @@ struct MethodResult {
   int level = -1;                             // >= 0: one baked level alone, flat per face
   std::vector<ImageMetrics> metrics;          // per distance
   std::vector<double> mean_brightness;        // over covered pixels, per distance
+  std::vector<double> black_fraction;         // covered pixels darker than 3/255, per distance
   std::vector<uint32_t> silhouette_mismatch;  // pixels whose coverage differs from the ID pass
   std::vector<FrameWeights> weights;
 };
@@ -77,7 +82,7 @@ void run(const EvalOptions& o) {
   if (width < 8 || height < 8) throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
   if (o.distances.empty()) throw Error("--distances: give at least one distance");
   const WeightParams weight_params = weightParams(o.weights);
-  const glm::vec3 up = parseUpAxis(o.up);
+  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
 
   // Methods: lambert always (the reference of every enhancement), first.
   std::vector<Method> methods{Method::kLambert};
@@ -94,10 +99,7 @@ void run(const EvalOptions& o) {
   if (o.methods.size() > 1 && !explicit_methods) throw Error("--methods: \"all\" goes alone");
 
   const bool from_aer = isAerFile(o.input);
-  BakeParams bake_params = o.bake;
-  bake_params.key_light = keyLightForUp(up);
-  bake_params.smooth_rule = parseSmoothRule(o.smooth_rule);
-  Bake bake = loadOrBake(o.input, bake_params);
+  Bake bake = loadOrBake(o.input, o.bake, up);
   if (bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
     throw Error(o.input + ": no per-face feature tags (the `feature` face property `aer gen` writes); "
                 "eval needs them to know which pixels show which feature scale");
@@ -130,34 +132,38 @@ void run(const EvalOptions& o) {
     }
   }
   for (float d : o.distances) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d, .fov_deg = o.fov, .up = up};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d,
+                      .fov_deg = o.fov, .up = up, .projection = app::parseOption("--projection", o.projection, parseProjection)};
     const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, width, height);
     layouts.push_back(evalLayout(ids, width, height, bake.mesh.face_feature, components));
     const EvalLayout& layout = layouts.back();
+    if (!o.save_images.empty()) {
+      // The feature classes each pixel shows: small red, mid green, large blue, none grey.
+      Image classes{width, height, std::vector<uint8_t>(size_t(4) * width * height, 0)};
+      constexpr uint8_t kColour[4][3] = {{96, 96, 96}, {230, 60, 40}, {60, 200, 60}, {60, 90, 230}};
+      for (size_t i = 0; i < ids.size(); ++i) {
+        const uint8_t c = layout.pixel_class[i];
+        uint8_t* px = classes.rgba.data() + 4 * i;
+        for (int k = 0; k < 3; ++k) px[k] = c < 4 ? kColour[c][k] : 0;
+        px[3] = 255;
+      }
+      writePng((std::filesystem::path(o.save_images) / ("classes-d" + formatNumber(d) + ".png")).string(), classes);
+    }
+    std::vector<uint8_t> lambert_silhouette;  // results[0] is Lambert's
     for (size_t k = 0; k < results.size(); ++k) {
       MethodResult& r = results[k];
       if (r.metrics.size() + 1 < layouts.size()) continue;  // dropped as unavailable
-      RenderParams params{.method = r.method, .width = width, .height = height, .ssaa = 1,
+      RenderParams params{.method = r.method, .width = width, .height = height, .ssaa = o.ssaa,
                           .albedo = glm::vec3(1.0f), .background = glm::vec3(1.0f, 0.0f, 0.0f),
                           .weights = weight_params};
       applyMethodOptions(o.method_options, params);
       Image image;
       FrameWeights weights;
       if (r.level >= 0) {
-        // The level's baked shading alone, as the renderer draws it (flat per face), over red.
-        image.width = width;
-        image.height = height;
-        image.rgba.assign(size_t(4) * width * height, 255);
-        const std::vector<uint8_t>& value = bake.shading[size_t(r.level)].face_value;
-        for (size_t i = 0; i < ids.size(); ++i) {
-          uint8_t* px = image.rgba.data() + 4 * i;
-          if (ids[i] == 0) {
-            px[1] = px[2] = 0;
-          } else {
-            px[0] = px[1] = px[2] = value[ids[i] - 1];
-          }
-        }
+        // The level's baked shading alone, as the renderer draws it, over red.
+        params.solo_level = r.level;
+        image = renderer.render(camera, params, &weights);
       } else {
         try {
           image = renderer.render(camera, params, &weights);
@@ -167,15 +173,24 @@ void run(const EvalOptions& o) {
           continue;
         }
       }
+      // The silhouette against the ID pass at ssaa 1; supersampled, against Lambert's image of
+      // the same camera (edge pixels mix with the background in both).
       const std::vector<uint8_t> silhouette = silhouetteMask(image, red);
+      if (r.method == Method::kLambert && r.level < 0) lambert_silhouette = silhouette;
       uint32_t mismatch = 0;
-      for (size_t i = 0; i < ids.size(); ++i) mismatch += silhouette[i] != (ids[i] != 0);
-      const GreyImage grey = greyImage(image);
-      double sum = 0.0;
       for (size_t i = 0; i < ids.size(); ++i)
-        if (ids[i] != 0) sum += grey.value[i];
+        mismatch += silhouette[i] != (o.ssaa == 1 ? uint8_t(ids[i] != 0) : lambert_silhouette[i]);
+      const GreyImage grey = greyImage(image, 1);
+      double sum = 0.0;
+      uint32_t black = 0;
+      for (size_t i = 0; i < ids.size(); ++i)
+        if (ids[i] != 0) {
+          sum += grey.value[i];
+          black += grey.value[i] < kBlack;
+        }
       r.metrics.push_back(evaluateImage(grey, layout));
       r.mean_brightness.push_back(layout.covered_pixels ? sum / layout.covered_pixels : 0.0);
+      r.black_fraction.push_back(layout.covered_pixels ? double(black) / layout.covered_pixels : 0.0);
       r.silhouette_mismatch.push_back(mismatch);
       r.weights.push_back(weights);
       if (!o.save_images.empty()) {
@@ -201,6 +216,7 @@ void run(const EvalOptions& o) {
     addInputJson(j, o.input, from_aer, bake);
     j["levels"] = bake.levelCount();
     j["size"] = {width, height};
+    j["ssaa"] = o.ssaa;
     j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
     j["distances"] = o.distances;
     j["weight_scale"] = o.weights.scale;
@@ -250,6 +266,7 @@ void run(const EvalOptions& o) {
         j["noise"][name].push_back(number(r.metrics[d].noise.noise));
         j["noise_energy"][name].push_back(number(r.metrics[d].noise.energy));
         j["mean_brightness"][name].push_back(r.mean_brightness[d]);
+        j["black_fraction"][name].push_back(r.black_fraction[d]);
         j["silhouette_mismatch"][name].push_back(r.silhouette_mismatch[d]);
       }
       if (r.method == Method::kAer && r.level < 0) {
@@ -303,6 +320,8 @@ void run(const EvalOptions& o) {
   for (const MethodResult& r : results)
     row("  mean brightness " + r.name, 3, [&](size_t d) { return r.mean_brightness[d]; });
   for (const MethodResult& r : results)
+    row("  black share (%) " + r.name, 2, [&](size_t d) { return 100.0 * r.black_fraction[d]; });
+  for (const MethodResult& r : results)
     row("  silhouette mismatch (px) " + r.name, 0, [&](size_t d) { return double(r.silhouette_mismatch[d]); });
 }
 
@@ -321,17 +340,17 @@ void registerEval(CLI::App& app) {
       ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
+  sub->add_option("--ssaa", o.ssaa, "supersampling of every image (1..8): sub-pixel features do not decide")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 8u));
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
   addWeightOptions(sub, o.weights);
   addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);
-  addHierarchyOptions(sub, o.bake.hierarchy);
-  sub->add_option("--smooth-rule", o.smooth_rule, "region | local | off (SPEC §4; mesh input)")
-      ->capture_default_str();
-  sub->add_option("--zenith", o.bake.zenith_deg, "enhancement light zenith from each patch normal, degrees (mesh input)")
-      ->capture_default_str();
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
+  addProjectionOption(sub, o.projection);
   sub->add_option("--save-images", o.save_images, "also write every image as DIR/<method>-d<D>.png");
   sub->add_flag("--levels-alone", o.levels_alone,
                 "also evaluate each baked level's shading alone (rows level1, level2, ...)");

@@ -34,7 +34,9 @@ struct ExportOptions {
   std::string albedo = "1,1,1";
   std::string colours = "face";
   WeightOptions weights;
+  BakeCliOptions bake;  // mesh input: --style and the shading's options
   std::string up = "z";
+  std::string projection = "perspective";
   bool json = false;
 };
 
@@ -49,24 +51,23 @@ void run(const ExportOptions& o) {
   parseSizeText(o.size, "--size", width, height);
   const glm::vec3 albedo = parseColourList(o.albedo, "--albedo");
   const WeightParams weight_params = weightParams(o.weights);
-  const glm::vec3 up = parseUpAxis(o.up);
+  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
   // The camera file first: a bad one fails before any baking.
   CameraPose pose;
   if (!o.camera.empty()) pose = loadCameraPose(o.camera);
 
   Stopwatch clock;
   const bool from_aer = isAerFile(o.input);
-  BakeParams bake_params;
-  bake_params.key_light = keyLightForUp(up);
-  const Bake bake = loadOrBake(o.input, bake_params);
+  const Bake bake = loadOrBake(o.input, o.bake, up);
   const double load_s = clock.seconds();
   if (o.camera.empty()) {
     pose = orbitPose(bake.sphere, {.azimuth_deg = o.azimuth, .elevation_deg = o.elevation,
-                                   .distance = o.distance, .fov_deg = o.fov, .up = up});
+                                   .distance = o.distance, .fov_deg = o.fov, .up = up,
+                                   .projection = app::parseOption("--projection", o.projection, parseProjection)});
   }
   const Camera camera = makeCamera(pose, bake.sphere);
   const FrameWeights weights = computeFrameWeights(bake, camera, width, height, weight_params);
-  const std::vector<uint8_t> rgb = frameColours(bake, weights, pose.eye, albedo, at);
+  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, height, albedo, at, weight_params);
   if (at == ColourAt::kFace) {
     writePly(o.output, bake.mesh, rgb);
   } else {
@@ -115,7 +116,9 @@ void registerExport(CLI::App& app) {
   sub->add_option("--colours", o.colours, "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
       ->capture_default_str();
   addWeightOptions(sub, o.weights);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
+  addProjectionOption(sub, o.projection);
   sub->add_flag("--json", o.json, "print weights, blend, projected areas and the camera as JSON");
   camera->excludes(distance);
   sub->callback([] { run(o); });

@@ -22,7 +22,7 @@ struct InfoOptions {
   std::string input;
   bool json = false;
   std::string check_source;  // mesh the .aer must have been baked from (report.hpp checkSource)
-  HierarchyParams params;
+  BakeCliOptions bake;       // --style and the hierarchy's options
 };
 
 nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
@@ -30,6 +30,7 @@ nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
 void run(const InfoOptions& o) {
   // A .aer file is recognised by its magic, not its extension (cmd_bake.cpp prints it).
   if (isAerFile(o.input)) {
+    refuseBakeOptions(o.bake, o.input);
     // --check-source first, so a stale file prints nothing but the error (issue 10).
     if (!o.check_source.empty()) checkSource(readAer(o.input), o.input, o.check_source);
     printAerInfo(o.input, o.json);
@@ -40,7 +41,7 @@ void run(const InfoOptions& o) {
   if (!o.check_source.empty()) {
     throw Error("--check-source: " + o.input + " is a mesh, not a .aer file");
   }
-  validateBakeParams({.hierarchy = o.params});
+  const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
   Stopwatch load_clock;
   const Mesh mesh = loadMesh(o.input);
   const double load_s = load_clock.seconds();
@@ -52,10 +53,14 @@ void run(const InfoOptions& o) {
   const BoundingBox box = boundingBox(mesh);
   const BoundingSphere sphere = boundingSphere(mesh);
   Stopwatch hierarchy_clock;
-  const Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, o.params);
+  const Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
   const double hierarchy_s = hierarchy_clock.seconds();
+  // SPEC §2.5, a property of the mesh whatever the style (the adaptive style does not use them).
+  const SmoothRegions smooth = hierarchy.smooth.count() > 0
+                                   ? hierarchy.smooth
+                                   : buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg);
   uint32_t largest_region = 0;
-  for (uint32_t size : hierarchy.smooth.region_size) largest_region = std::max(largest_region, size);
+  for (uint32_t size : smooth.region_size) largest_region = std::max(largest_region, size);
 
   nlohmann::json j;
   j["file"] = o.input;
@@ -72,7 +77,8 @@ void run(const InfoOptions& o) {
       {"bounding_sphere", {{"center", vec(sphere.center)}, {"radius", sphere.radius}}},
   };
   j["levels"] = levelsJson(hierarchy, mesh.faceCount());
-  j["smooth_regions"] = {{"count", hierarchy.smooth.count()},
+  j["style"] = styleName(params.style);
+  j["smooth_regions"] = {{"count", smooth.count()},
                          {"largest_faces", largest_region},
                          {"largest_fraction", static_cast<double>(largest_region) / mesh.faceCount()}};
   j["seconds"] = {{"load", load_s}, {"adjacency", adjacency_s}, {"hierarchy", hierarchy_s}};
@@ -92,11 +98,12 @@ void run(const InfoOptions& o) {
               box.max.x, box.max.y, box.max.z);
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", sphere.center.x,
               sphere.center.y, sphere.center.z, sphere.radius);
-  std::printf("  smooth regions      %u (largest %.1f%% of faces)\n", hierarchy.smooth.count(),
+  std::printf("  smooth regions      %u (largest %.1f%% of faces)\n", smooth.count(),
               100.0 * largest_region / mesh.faceCount());
   std::printf("  load                %.3f s (adjacency %.3f s, hierarchy %.3f s)\n", load_s,
               adjacency_s, hierarchy_s);
-  std::printf("  hierarchy (SPEC §2)\n");
+  std::printf("  hierarchy (%s style, SPEC %s)\n", styleName(params.style),
+              params.style == Style::kPaper ? "§2" : "§8.1");
   printLevelsTable(j["levels"]);
 }
 }  // namespace
@@ -108,7 +115,7 @@ void registerInfo(CLI::App& app) {
   sub->add_flag("--json", o.json, "print machine-readable JSON");
   sub->add_option("--check-source", o.check_source,
                   "with a .aer file: fail unless it was baked from this mesh (not stale)");
-  addHierarchyOptions(sub, o.params);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kHierarchy);
   sub->callback([] { run(o); });
 }
 

@@ -44,7 +44,9 @@ struct RenderOptions {
   std::string albedo = "1,1,1";
   std::string background = "0.08,0.08,0.08";
   WeightOptions weights;
+  BakeCliOptions bake;  // mesh input: --style and the shading's options
   std::string up = "z";
+  std::string projection = "perspective";
   uint32_t ssaa = 1;
   uint32_t frames = 5;
   bool json = false;
@@ -74,7 +76,7 @@ void run(const RenderOptions& o) {
   params.albedo = parseColourList(o.albedo, "--albedo");
   params.background = parseColourList(o.background, "--background");
   params.weights = weightParams(o.weights);
-  const glm::vec3 up = parseUpAxis(o.up);
+  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
   applyMethodOptions(o.methods, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
     throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
@@ -89,14 +91,14 @@ void run(const RenderOptions& o) {
     throw Error("--check-source: " + o.input + " is a mesh, not a .aer file");
   }
   if (from_aer) {
+    refuseBakeOptions(o.bake, o.input);
     bake = readAer(o.input);
     if (!o.check_source.empty()) checkSource(bake, o.input, o.check_source);
   } else {
+    const BakeParams bake_params = bakeParams(o.bake, up);
     const Mesh mesh = loadMesh(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
-    BakeParams bake_params;
-    bake_params.key_light = keyLightForUp(up);
     bake = bakeMesh(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images
     bake_s = bake_clock.seconds();
   }
@@ -112,7 +114,8 @@ void run(const RenderOptions& o) {
   if (!o.camera.empty()) {
     frames.push_back({o.output, loadCameraPose(o.camera), 0.0f});
   } else {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance, .fov_deg = o.fov, .up = up};
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance,
+                      .fov_deg = o.fov, .up = up, .projection = app::parseOption("--projection", o.projection, parseProjection)};
     if (o.distances.empty()) {
       frames.push_back({o.output, orbitPose(bake.sphere, orbit), o.distance});
     } else {
@@ -228,13 +231,16 @@ void registerRender(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 8u));
   addWeightOptions(sub, o.weights);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
+  auto* projection = addProjectionOption(sub, o.projection);
   sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(CLI::Range(1u, 1000u));
   addMethodOptions(sub, o.methods);
   sub->add_flag("--json", o.json, "print weights, projected areas, timings and the camera as JSON");
   distance->excludes(distances);
   camera->excludes(distances);
   camera->excludes(distance);
+  camera->excludes(projection);
   sub->callback([] { run(o); });
 }
 

@@ -2,9 +2,12 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <utility>
 
 #include <glm/geometric.hpp>
 
@@ -30,18 +33,177 @@ nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count) {
   return levels;
 }
 
-void addHierarchyOptions(CLI::App* sub, HierarchyParams& params) {
-  sub->add_option("--base-angle", params.base_angle_deg,
-                  "base patch growth angle against the seed normal, degrees, in (0, 90)")
-      ->capture_default_str();
-  sub->add_option("--level-angle", params.level_angle_deg,
-                  "clustering angle between patch normals, degrees, in (0, 90)")
-      ->capture_default_str();
-  sub->add_option("--smooth-angle", params.smooth_angle_deg,
-                  "smooth region angle between neighbouring faces, degrees, in (0, 90)")
-      ->capture_default_str();
-  sub->add_option("--levels", params.levels, "hierarchy levels, 1..8")->capture_default_str();
-  sub->add_option("--seed", params.seed, "seed order of the region growing")->capture_default_str();
+CLI::Option* BakeCliOptions::find(const char* name) const {
+  for (CLI::Option* o : given)
+    if (o->check_lname(name)) return o;
+  return nullptr;
+}
+
+void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
+  std::string styles;
+  for (const StyleInfo& info : kStyles) styles += std::string(styles.empty() ? "" : " | ") + info.name;
+  auto add = [&](CLI::Option* option) { o.given.push_back(option); };
+  // The defaults shown are the library's, so that help and behaviour cannot drift apart.
+  const BakeParams paper = defaultBakeParams(Style::kPaper), adaptive = defaultBakeParams(Style::kAdaptive);
+  const auto shown = [](double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "[%g]", value);
+    return std::string(text);
+  };
+  add(sub->add_option("--style", o.style, styles + " (SPEC §8; paper reproduces the article)")
+          ->capture_default_str());
+  if (set != BakeOptionSet::kHierarchy) {
+    add(sub->add_option("--zenith", o.zenith,
+                        "light zenith angle from each patch's (or level's) normal, degrees, in (0, 90) " +
+                            shown(paper.zenith_deg)));
+  }
+  add(sub->add_option("--base-angle", o.base_angle,
+                      "base patch growth angle against the seed normal, degrees, in (0, 90) " +
+                          shown(paper.hierarchy.base_angle_deg)));
+  add(sub->add_option("--level-angle", o.level_angle,
+                      "paper: clustering angle between patch normals, degrees, in (0, 90) " +
+                          shown(paper.hierarchy.level_angle_deg)));
+  add(sub->add_option("--smooth-angle", o.smooth_angle,
+                      "paper: smooth region angle between neighbouring faces, degrees, in (0, 90) " +
+                          shown(paper.hierarchy.smooth_angle_deg)));
+  add(sub->add_option("--levels", o.levels,
+                      "levels, 1.." + std::to_string(kMaxLevels) + " [paper " + std::to_string(paper.hierarchy.levels) +
+                          "; adaptive: at most " + std::to_string(adaptive.hierarchy.levels) + "]"));
+  add(sub->add_option("--seed", o.seed, "seed order of the region growing [0]"));
+  add(sub->add_option("--base-faces", o.base_faces,
+                      "adaptive: level-1 patches stop growing at this many faces " +
+                          shown(adaptive.hierarchy.span_base_faces)));
+  add(sub->add_option("--top-patches", o.top_patches,
+                      "adaptive: the top level holds at most this many patches, 4..64 " +
+                          shown(adaptive.hierarchy.span_top_patches)));
+  if (set == BakeOptionSet::kHierarchy) return;
+  add(sub->add_option("--smooth-rule", o.smooth_rule,
+                      "paper: lit faces in a smooth region: region (SPEC §4 as written) | local | off [region]"));
+  add(sub->add_option("--tone-floor", o.tone_floor,
+                      "adaptive: value of a surface facing away from its level's light, in [0, 1) " +
+                          shown(adaptive.adaptive.floor)));
+  add(sub->add_option("--tone-mid", o.tone_mid,
+                      "adaptive: value of a surface facing as its level's smoothed normal " +
+                          shown(adaptive.adaptive.mid)));
+  add(sub->add_option("--contrast", o.contrast,
+                      "adaptive: the finest level's contrast, logit units at its 90th-percentile tilt " +
+                          shown(adaptive.adaptive.contrast)));
+  add(sub->add_option("--contrast-top", o.contrast_top, "adaptive: the top level's contrast " + shown(adaptive.adaptive.contrast_top)));
+  if (set != BakeOptionSet::kAll) return;
+  add(sub->add_option("--key-light", o.key_light,
+                      "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)"));
+  add(sub->add_flag("--cast-shadows", o.cast_shadows,
+                    "paper: also shadow faces whose ray toward their light hits the mesh (Embree)"));
+}
+
+namespace {
+
+// "x,y,z" -> three finite floats.
+glm::vec3 parseKeyLight(const std::string& text) {
+  glm::vec3 v(0.0f);
+  const char* p = text.c_str();
+  for (int i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    const float x = std::strtof(p, &end);
+    if (end == p || errno != 0 || !std::isfinite(x)) break;
+    v[i] = x;
+    p = end;
+    if (i < 2) {
+      if (*p != ',') break;
+      ++p;
+    } else if (*p == '\0') {
+      return v;
+    }
+  }
+  throw Error("--key-light: expected three numbers x,y,z, got '" + text + "'");
+}
+
+// The option of each BakeParams field, to reword validateBakeParams' messages.
+constexpr std::pair<const char*, const char*> kParamOptions[] = {
+    {"zenith_deg", "--zenith"},           {"base_angle_deg", "--base-angle"},
+    {"level_angle_deg", "--level-angle"}, {"smooth_angle_deg", "--smooth-angle"},
+    {"levels", "--levels"},               {"span_base_faces", "--base-faces"},
+    {"span_top_patches", "--top-patches"}, {"the adaptive tone", "--tone-floor/--tone-mid"},
+    {"contrast", "--contrast/--contrast-top"},
+    {"key_light", "--key-light"},         {"cast shadows", "--cast-shadows"},
+};
+
+}  // namespace
+
+BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
+  Style style;
+  try {
+    style = parseStyle(o.style);
+  } catch (const Error&) {
+    std::string names;
+    for (const StyleInfo& info : kStyles) names += std::string(names.empty() ? "" : " or ") + info.name;
+    throw Error("--style: \"" + o.style + "\" is not " + names);
+  }
+  BakeParams p = defaultBakeParams(style);
+  p.key_light = keyLightForUp(up);
+  const bool paper = style == Style::kPaper;
+  auto given = [&](const char* name) { return o.find(name) != nullptr && o.find(name)->count() > 0; };
+  auto refuse = [&](const char* name) {
+    if (given(name))
+      throw Error(std::string("--") + name + ": not used by the " + styleName(style) + " style (--style " +
+                  styleName(paper ? Style::kAdaptive : Style::kPaper) + " uses it)");
+  };
+  if (given("zenith")) p.zenith_deg = o.zenith;
+  if (given("base-angle")) p.hierarchy.base_angle_deg = o.base_angle;
+  if (given("levels")) p.hierarchy.levels = o.levels;
+  if (given("seed")) p.hierarchy.seed = o.seed;
+  if (given("key-light")) p.key_light = parseKeyLight(o.key_light);
+  if (paper) {
+    for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "base-faces", "top-patches"})
+      refuse(name);
+    if (given("level-angle")) p.hierarchy.level_angle_deg = o.level_angle;
+    if (given("smooth-angle")) p.hierarchy.smooth_angle_deg = o.smooth_angle;
+    if (given("smooth-rule")) {
+      try {
+        p.smooth_rule = parseSmoothRule(o.smooth_rule);
+      } catch (const Error&) {
+        throw Error("--smooth-rule: \"" + o.smooth_rule + "\" is not region, local or off");
+      }
+    }
+    p.cast_shadows = o.cast_shadows;
+  } else {
+    for (const char* name : {"level-angle", "smooth-angle", "smooth-rule", "cast-shadows"}) refuse(name);
+    if (given("tone-floor")) p.adaptive.floor = o.tone_floor;
+    if (given("tone-mid")) p.adaptive.mid = o.tone_mid;
+    if (given("contrast")) p.adaptive.contrast = o.contrast;
+    if (given("contrast-top")) p.adaptive.contrast_top = o.contrast_top;
+    if (given("base-faces")) p.hierarchy.span_base_faces = o.base_faces;
+    if (given("top-patches")) p.hierarchy.span_top_patches = o.top_patches;
+  }
+  try {
+    validateBakeParams(p);
+  } catch (const Error& e) {
+    std::string why = e.what();
+    const std::string prefix = "bake parameters: ";
+    if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+    for (const auto& [field, option] : kParamOptions) {
+      if (why.rfind(field, 0) != 0) continue;
+      // "zenith_deg must be ..." reads "--zenith: must be ...".
+      const std::string rest = why.substr(std::strlen(field));
+      throw Error(std::string(option) + ":" + (rest.rfind(" must", 0) == 0 ? rest : " " + why));
+    }
+    throw Error(why);
+  }
+  return p;
+}
+
+bool anyBakeOptionGiven(const BakeCliOptions& o) {
+  for (const CLI::Option* option : o.given)
+    if (option->count() > 0) return true;
+  return false;
+}
+
+void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
+  for (const CLI::Option* option : o.given)
+    if (option->count() > 0)
+      throw Error(option->get_name() + ": " + input +
+                  " is baked already (the option applies to a mesh input; bake the mesh again)");
 }
 
 Progress::Progress() : enabled_(isatty(fileno(stderr)) == 1) {}
@@ -61,22 +223,41 @@ void addUpOption(CLI::App* sub, std::string& up) {
       ->capture_default_str();
 }
 
+CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection) {
+  return sub->add_option("--projection", projection,
+                         "perspective | ortho (as high as the perspective view at the model's centre)")
+      ->capture_default_str();
+}
+
 void addWeightOptions(CLI::App* sub, WeightOptions& options) {
-  sub->add_option("--weight", options.scale, "linear (SPEC eq. 2) | log (the parabola over log s)")
+  sub->add_option("--weight", options.scale,
+                  "default (the style's) | linear (SPEC eq. 2) | log (the parabola over log s) | band (SPEC §8.4)")
       ->capture_default_str();
   sub->add_option("--view-floor", options.view_floor, "the view light's share never below this")
       ->capture_default_str()
       ->check(CLI::Range(0.0f, 1.0f));
+  sub->add_option("--band-target", options.band_target,
+                  "band: the on-screen diameter a level peaks at, as a share of the image height")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-4f, 1.0f));
+  sub->add_option("--band-width", options.band_width, "band: the curve's width in octaves of diameter")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05f, 8.0f));
 }
 
 WeightParams weightParams(const WeightOptions& options) {
   WeightParams params;
-  if (options.scale == "log") {
-    params.scale = WeightScale::kLog;
-  } else if (options.scale != "linear") {
-    throw Error("--weight: \"" + options.scale + "\" is not linear or log");
+  bool known = false;
+  for (WeightScale s : {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand}) {
+    if (options.scale == weightScaleName(s)) {
+      params.scale = s;
+      known = true;
+    }
   }
+  if (!known) throw Error("--weight: \"" + options.scale + "\" is not default, linear, log or band");
   params.view_floor = options.view_floor;
+  params.band_target = options.band_target;
+  params.band_width = options.band_width;
   return params;
 }
 
@@ -92,8 +273,12 @@ void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights) {
   j["projected_area"] = {{"levels", weights.level_area}, {"view", weights.view_area}};
 }
 
-Bake loadOrBake(const std::string& input, const BakeParams& params) {
-  if (isAerFile(input)) return readAer(input);
+Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::vec3 up) {
+  if (isAerFile(input)) {
+    refuseBakeOptions(options, input);
+    return readAer(input);
+  }
+  const BakeParams params = bakeParams(options, up);
   const Mesh mesh = loadMesh(input);
   requireSurface(mesh, input);
   return bakeMesh(mesh, params);

@@ -4,7 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
+#include "../common/option_text.hpp"
 #include "aer/bake.hpp"
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
@@ -16,9 +18,39 @@ namespace aer::cli {
 // mean_faces}, as `aer info --json` prints them (SPEC §2.3).
 nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count);
 
-// --base-angle, --level-angle, --smooth-angle, --levels, --seed (SPEC §2), shared by every
-// subcommand that builds a hierarchy; ranges are checked by validateBakeParams.
-void addHierarchyOptions(CLI::App* sub, HierarchyParams& params);
+// The bake options of every subcommand that bakes or builds a hierarchy: --style and the
+// parameters of SPEC §2-§4 (--zenith, --base-angle, --level-angle, --smooth-angle, --levels,
+// --seed, --smooth-rule, --key-light, --cast-shadows) and §8 (--tone-floor, --tone-mid,
+// --base-faces, --top-patches). Each is taken only when given: bakeParams() starts from the
+// style's defaults (defaultBakeParams), applies the options given and refuses, naming it, one the
+// style does not use (--smooth-rule with --style adaptive, --tone-floor with --style paper).
+// Ranges are checked by validateBakeParams, whose messages bakeParams rewords with the options'
+// names.
+struct BakeCliOptions {
+  std::string style = "adaptive";
+  float zenith = 75.0f, base_angle = 10.0f, level_angle = 15.0f, smooth_angle = 10.0f;
+  uint32_t levels = 0;
+  uint64_t seed = 0;
+  std::string smooth_rule = "region", key_light;
+  bool cast_shadows = false;
+  float tone_floor = 0.0f, tone_mid = 0.0f, contrast = 0.0f, contrast_top = 0.0f;
+  uint32_t base_faces = 0, top_patches = 0;
+  // Which were given (set by addBakeOptions; CLI11 counts them).
+  std::vector<CLI::Option*> given;
+  CLI::Option* find(const char* name) const;
+};
+// what: kAll for `aer bake`; kHierarchy for `aer info` (--style and the hierarchy's options);
+// kShading for the drawing commands (every option but --cast-shadows and --key-light, which
+// follow --up).
+enum class BakeOptionSet { kAll, kHierarchy, kShading };
+void addBakeOptions(CLI::App* sub, BakeCliOptions& options, BakeOptionSet set);
+// The BakeParams of the options for a model whose up is `up` (the key light follows it unless
+// --key-light is given). Throws aer::Error "--smooth-rule: ..." etc.
+BakeParams bakeParams(const BakeCliOptions& options, glm::vec3 up);
+// Whether any of the bake options was given (a .aer input takes none: it is baked already).
+bool anyBakeOptionGiven(const BakeCliOptions& options);
+// Throws aer::Error "<input>: is baked already; --style applies to a mesh input" when any was.
+void refuseBakeOptions(const BakeCliOptions& options, const std::string& input);
 
 // One line of progress on stderr, overwritten in place, only when stderr is a terminal (so logs
 // and pipes stay clean).
@@ -37,11 +69,19 @@ class Progress {
 // key light of SPEC §3.1 for it (keyLightForUp); camera.hpp parseUpAxis reads the value.
 void addUpOption(CLI::App* sub, std::string& up);
 
-// --weight linear|log and --view-floor F (SPEC §5, options beyond the paper), shared by the
-// commands that draw aer's blend. weightParams throws aer::Error on a --weight that is neither.
+// --projection perspective|ortho of the orbit (camera.hpp OrbitParams): an orthographic view as
+// high as the perspective one at the model's centre. parseProjection reads the value.
+CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection);
+
+// --weight default|linear|log|band, --view-floor F, --band-target T, --band-width B (SPEC §5,
+// §8.4), shared by the commands that draw aer's blend. default is the bake's style's curve (eq. 2
+// linear for the paper style, band for the adaptive style). weightParams throws aer::Error on a
+// --weight that is none of them.
 struct WeightOptions {
-  std::string scale = "linear";
+  std::string scale = "default";
   float view_floor = 0.0f;
+  float band_target = WeightParams{}.band_target;
+  float band_width = WeightParams{}.band_width;
 };
 void addWeightOptions(CLI::App* sub, WeightOptions& options);
 WeightParams weightParams(const WeightOptions& options);
@@ -51,9 +91,9 @@ WeightParams weightParams(const WeightOptions& options);
 void addInputJson(nlohmann::json& j, const std::string& input, bool from_aer, const Bake& bake);
 void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights);
 
-// The input of the drawing commands: a .aer file as it is (by its magic), a mesh baked now with
-// params after requireSurface.
-Bake loadOrBake(const std::string& input, const BakeParams& params);
+// The input of the drawing commands: a .aer file as it is (by its magic; bake options given
+// with it are refused), a mesh baked now with bakeParams(options, up) after requireSurface.
+Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::vec3 up);
 
 // The levels as a text table; shadow_fraction and exposure columns when the entries have them.
 void printLevelsTable(const nlohmann::json& levels);

@@ -5,6 +5,8 @@
 // exits with status 1. Header-only: the apps share no library of their own.
 #include <CLI/CLI.hpp>
 
+#include <malloc.h>
+
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -24,6 +26,11 @@ int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body)
   std::signal(SIGXFSZ, SIG_IGN);
   // Ctrl+C or a kill in the middle of writing an output removes its temporary file (io.hpp).
   aer::installWriteCleanupHandlers();
+  // A bake allocates and frees arrays of a few MB stage after stage; glibc maps each from the
+  // kernel and unmaps it on free, so every stage pays its page faults again (a quarter of the
+  // terrain's bake time was spent there). Served from the heap and kept, they are reused.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, 1024 << 20);
   try {
     app.parse(argc, argv);
     return body();

@@ -4,16 +4,41 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
+#include "aer/weights.hpp"
 
 namespace aer {
 
-// How a lit face is shaded inside its smooth region (SPEC §4, paper §3.3).
+struct FaceAdjacency;
+
+// The two styles (SPEC §8). A registry: every list of styles (parsing, --help, the viewer's
+// switch, aer info) iterates kStyles, so adding one touches this table and the code that bakes it.
+enum class Style : uint8_t {
+  kPaper = 0,     // SPEC §1-§7 as the article writes them: per-face shading, eq. 2 weights
+  kAdaptive = 1,  // SPEC §8: levels that span the object, each shading its own band of scales,
+                  // per-vertex values, weights that follow the on-screen size (the default)
+};
+struct StyleInfo {
+  Style style;
+  const char* name;     // as --style takes it
+  const char* summary;  // one line for --help and the viewer
+};
+inline constexpr StyleInfo kStyles[] = {
+    {Style::kAdaptive, "adaptive",
+     "levels spanning the object, each its own band of scales, no black, blend by on-screen size"},
+    {Style::kPaper, "paper", "the article as written: per-face shading, eq. 2 weights"},
+};
+const char* styleName(Style style);
+// Throws aer::Error "unknown style \"x\" (adaptive or paper)".
+Style parseStyle(std::string_view name);
+
+// How a lit face is shaded inside its smooth region (SPEC §4, paper §3.3); the paper style only.
 enum class SmoothRule : uint8_t {
   kRegion = 0,  // as written (the reference): the lights of every level-l patch in the region,
                 // weighted by their faces there
@@ -22,23 +47,52 @@ enum class SmoothRule : uint8_t {
   kOff = 2,     // the face's own patch light alone: the seams of the paper's Fig. 7b
 };
 const char* smoothRuleName(SmoothRule rule);  // "region", "local", "off"
-// Throws aer::Error "--smooth-rule: ..." for anything but those names.
+// Throws aer::Error "smooth rule: ..." for anything but those names.
 SmoothRule parseSmoothRule(const std::string& name);
 
-// Parameters of the whole bake, with the paper's defaults. Angles in degrees at this interface.
+// SPEC §8.3: the tone of the adaptive style's levels (bakeAdaptiveShading below).
+struct AdaptiveParams {
+  float floor = 0.2f;          // value where the surface faces far away from the light, [0, 1)
+  float mid = 0.72f;           // value on the level's reference surface, in (floor, 1)
+  float contrast = 4.0f;       // c_1: logit units at the finest level's P90 tilt, > 0
+  float contrast_top = 4.0f;   // c_K at the top level, > 0
+  float gain_max = 20.0f;      // the most gain per unit tilt (smooth surfaces: no amplified noise)
+  uint32_t detail_lag = 3;     // levels between a level's reference and its detail normal, >= 1
+};
+
+// Parameters of the whole bake. Angles in degrees at this interface. The member initialisers are
+// the default style's (adaptive); defaultBakeParams(Style::kPaper) gives the paper's.
 struct BakeParams {
-  HierarchyParams hierarchy;
+  Style style = Style::kAdaptive;
+  HierarchyParams hierarchy = spanningHierarchyDefaults();
   float zenith_deg = 75.0f;                     // SPEC §3.3 theta_z from each patch's pn
   // SPEC §3.1 key direction g (normalised on use), world coordinates: up-left-front in aer's z-up
   // frame (up +z, the orbit's front view from -y), i.e. light from above. y-up models: -1,2,1.
   glm::vec3 key_light{-1.0f, -1.0f, 2.0f};
-  bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree)
-  SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions (option beyond the paper)
-};
+  bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree); paper
+  SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions; paper style only
+  AdaptiveParams adaptive;                      // SPEC §8.3; adaptive style only
 
-// Throws aer::Error naming the first parameter out of range: zenith and the three angles in
-// (0, 90) degrees, dominant_fraction in (0, 1], levels 1..8, key light finite and non-zero,
-// smooth_rule one of SmoothRule's, cast_shadows only where castShadowsBuiltIn(). bakeMesh calls it.
+  // The hierarchy's own defaults for the adaptive style: HierarchyParams{} with LevelRule::kSpan
+  // and up to kMaxLevels levels.
+  static HierarchyParams spanningHierarchyDefaults() {
+    HierarchyParams h;
+    h.rule = LevelRule::kSpan;
+    h.levels = kMaxLevels;
+    return h;
+  }
+};
+// The defaults of a style: BakeParams{} for kAdaptive; for kPaper the paper's (SPEC §2-§4:
+// LevelRule::kPaper, 3 levels).
+BakeParams defaultBakeParams(Style style);
+
+// Throws aer::Error naming the first parameter out of range (by its name in this struct, as
+// "bake parameters: zenith_deg must be in (0, 90) degrees, got 95"): zenith and the three angles
+// in (0, 90) degrees, dominant_fraction in (0, 1], levels 1..kMaxLevels, key light finite and
+// non-zero, style and smooth_rule among theirs, hierarchy.rule the style's (kSpan for adaptive),
+// span_base_faces >= 1 and span_top_patches in 4..64 (adaptive), the adaptive tone with
+// 0 <= floor < mid < 1, cast_shadows only in the paper style and where castShadowsBuiltIn().
+// bakeMesh calls it.
 void validateBakeParams(const BakeParams& params);
 
 // Whether this build has the optional cast shadows of SPEC §4 (Embree 3 found at build time).
@@ -75,34 +129,15 @@ struct LevelSummary {
   uint32_t dominant_count = 0;       // patches inside it
 };
 
-// What the per-frame size estimate of SPEC §5 reads (weights.hpp computeFrameWeights): the base
-// patches (level 1, within theta_base of their seed, so nearly planar) as *parts* of the surface,
-// each summarised by its centroid and vector area (sum of a_f n_f over its faces), and for every
-// level the dominant patch each part belongs to. A level's dominant patch is visible when one of
-// its parts faces the camera with its centroid inside the frustum; its projected area is the sum
-// over its parts of max(0, projected area of the part) (SPEC: "full (unclipped)", front-facing).
-// Built by weightPartsFromHierarchy (weights.hpp); bakeMesh stores it in the Bake and the .aer.
-struct WeightParts {
-  std::vector<float> centroid;        // 3 * parts: area-weighted centroid, model units
-  std::vector<float> vector_area;     // 3 * parts: sum of a_f n_f (model units^2)
-  std::vector<uint32_t> face_count;   // parts: >= 1 each, summing to the mesh's face count
-  uint32_t level_count = 0;
-  std::vector<uint32_t> level_patch;  // level_count * parts: [l * parts + p] = index of the
-                                      // level-l dominant patch containing part p (dominant
-                                      // patches numbered in patch id order), or kInvalid
-  std::vector<uint32_t> dominant_count;  // level_count: dominant patches of each level, <= parts
-
-  uint32_t partCount() const { return static_cast<uint32_t>(face_count.size()); }
-  // Throws aer::Error ("weight parts: <what>") on the first broken invariant above, for a mesh
-  // of face_count faces: array sizes, face counts, patch indices in range, finite values.
-  void validate(uint32_t mesh_face_count) const;
-};
-
-// SPEC §4 result for one level.
+// One level's baked shading. Style::kPaper (SPEC §4): one value per face,
+// round(255 * min(1, E_l / exposure)), 0 in shadow. Style::kAdaptive (SPEC §8.3): one value per
+// vertex, round(255 * (floor + (1 - floor) * tone(r))), interpolated across faces when drawn.
 struct LevelShading {
-  std::vector<uint8_t> face_value;   // faces: round(255 * min(1, E_l / exposure)); 0 in shadow
-  float exposure = 1.0f;             // x_l, the 99.5th percentile of E_l over lit faces
-  float shadow_fraction = 0.0f;      // share of faces in attached (or cast) shadow
+  std::vector<uint8_t> value;        // faces (paper) or vertices (adaptive)
+  float exposure = 1.0f;             // paper: x_l, the 99.5th percentile of E_l over lit faces;
+                                     // adaptive: the level's gain G_l
+  float shadow_fraction = 0.0f;      // share of faces (paper) or vertices (adaptive) in attached
+                                     // (or cast) shadow
 };
 
 // A baked mesh: the mesh, its vertex normals, per-level shading and summaries, and the parts the
@@ -119,6 +154,8 @@ struct Bake {
   BoundingSphere sphere;
 
   uint32_t levelCount() const { return static_cast<uint32_t>(shading.size()); }
+  // Whether LevelShading::value holds one value per vertex (the adaptive style) or per face.
+  bool perVertex() const { return params.style == Style::kAdaptive; }
 };
 
 // Seconds spent in each stage of bakeMesh (steady clock). total is the whole call: the stages plus
@@ -139,6 +176,51 @@ using BakeProgress = std::function<void(const std::string& stage, float done)>;
 // progress may be empty; an exception it throws ends the bake (and propagates).
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
               Hierarchy* hierarchy_out = nullptr, const BakeProgress& progress = {});
+
+// SPEC §8.2 (the adaptive style): the normal fields the levels shade with, per vertex. Field 0 is
+// the mesh's vertex normals (SPEC §1); field j (1..K) is the face normals' kernel average at the
+// scale of level j's patches: N_j(p) = normalise(sum over faces of K(|c_f - p| / S_j) a_f n_f),
+// K(t) = (1 - t^2)^3 for t < 1, S_j = 2.5 sigma_j, sigma_j = sqrt(A_j / pi) with A_j the mean area
+// of level j's dominant patches. The sum runs over level j-1's patches (faces for j = 1) with a
+// second-order correction for the kernel's variation across each (src/bake/adaptive.cpp), in
+// O(V K) kernel terms of about 70 samples each.
+struct NormalFields {
+  uint32_t vertex_count = 0;
+  uint32_t field_count = 0;    // K + 1
+  std::vector<float> normals;  // field_count * vertex_count * 3: field j of vertex v at
+                               // [(j * vertex_count + v) * 3 + xyz], unit
+  std::vector<float> sigma;    // field_count: sigma_j in model units (0 for field 0)
+  glm::vec3 normal(uint32_t field, uint32_t v) const {
+    const size_t o = (static_cast<size_t>(field) * vertex_count + v) * 3;
+    return {normals[o], normals[o + 1], normals[o + 2]};
+  }
+};
+NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
+                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy);
+
+// SPEC §8.3 for every level, from the fields above. Level l (1-based) has the reference normal
+// N = field l and the detail normal n = field max(0, l - detail_lag) at each vertex; its light is
+// SPEC §3.3's on the reference: L = normalise(cos(zenith) N + sin(zenith) t / max(|t|, 0.25)),
+// t = g - (g.N) N the key direction's tangent part (so the light comes from the same side
+// everywhere and varies smoothly). The vertex's tilt u = (n.L - N.L) / sin(zenith) (about the
+// sine of n's lean toward the light; 0 on the reference). Each level is exposed on its own: gain
+// G_l = min(gain_max, c_l / P90(|u|)), c_l running from `contrast` at level 1 to `contrast_top`
+// at the top; value = floor + (1 - floor) logistic(G_l u + logit((mid - floor) / (1 - floor))).
+// exposure = G_l; shadow_fraction = share of vertices with n.L <= 0.
+std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
+                                              const BakeParams& params);
+
+// The vertex normals smoothed by `passes` passes of: each vertex takes the face-area-weighted sum
+// over its faces of the faces' three vertex normals, normalised (vertices of no valid face keep
+// theirs). Deterministic (face order). Each pass spreads a normal over about 0.58 mean edges on a
+// regular mesh, growing with the square root of the passes; smoothingPasses(mesh, sigma) is the
+// count (1..8) for a spread of sigma model units. Field 1 of levelNormalFields, and the
+// renderer's far view light (SPEC §8.4). vertex_normals: 3 * vertices, unit.
+uint32_t smoothingPasses(const Mesh& mesh, double sigma);
+// The passes of the adaptive style's far view light normals (about 1.6 mean edges).
+inline constexpr uint32_t kViewLightSmoothingPasses = 8;
+std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float>& vertex_normals,
+                                       uint32_t passes);
 
 // SPEC §4 alone, for tests and tools that already have the stages before it. With
 // smooth_rule false, the smooth-region averaging is skipped (each face lit by its own patch).
@@ -189,11 +271,22 @@ uint64_t hashMesh(const Mesh& mesh);
 // FNV-1a 64 of bytes, continuing from state (the offset basis by default); the .aer checksum.
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222325ull);
 
-// Version of the .aer layout this build writes and reads (docs/file-format.md).
-inline constexpr uint32_t kAerFormatVersion = 3;
+// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion for the
+// adaptive style and kAerFormatVersionPaper for the paper style (the layout it has always had,
+// so a paper bake stays byte for byte what it was), and reads both.
+inline constexpr uint32_t kAerFormatVersion = 4;
+inline constexpr uint32_t kAerFormatVersionPaper = 3;
 // True when the file exists and starts with the .aer magic "AERBAKE\0" (the extension is not
 // looked at). Never throws.
 bool isAerFile(const std::string& path);
+
+// What a bake stores beyond its mesh and vertex normals (the paper's "precompute space", SPEC
+// §7), as the .aer file holds it: the shading values (SHAD's values) and the summaries (SHAD's
+// per-level header, SUMM, PART).
+struct EnhancementBytes {
+  uint64_t shading = 0, summaries = 0;
+};
+EnhancementBytes enhancementBytes(const Bake& bake);
 
 // The .aer file (docs/file-format.md). write is atomic; read throws aer::Error "<path>: <why>"
 // on a missing, truncated, corrupted (checksum) or wrong-version file.

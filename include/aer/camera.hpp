@@ -3,22 +3,35 @@
 // made by orbiting the model's bounding sphere, plus the near/far planes fitted to that sphere.
 // No OpenGL here; matrices follow OpenGL conventions (right-handed view space looking down -z,
 // clip-space depth in [-1, 1]) so that the renderer and the per-frame weights share them.
+#include <cstdint>
 #include <string>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "aer/mesh.hpp"
 
 namespace aer {
 
-// What a camera file holds ({"eye": [x,y,z], "target": [x,y,z], "up": [x,y,z], "fov_deg": 40}).
-// Units: model units; fov_deg is the vertical field of view in degrees, in (0, 180).
+enum class Projection : uint8_t { kPerspective = 0, kOrthographic = 1 };
+const char* projectionName(Projection projection);  // "perspective", "ortho"
+// "perspective" or "ortho" (also "orthographic"); throws aer::Error naming the choices.
+Projection parseProjection(const std::string& text);
+
+// What a camera file holds ({"eye": [x,y,z], "target": [x,y,z], "up": [x,y,z], "fov_deg": 40},
+// and for an orthographic camera "projection": "ortho", "ortho_height": h).
+// Units: model units; fov_deg is the vertical field of view in degrees, in (0, 180). An
+// orthographic camera looks from eye toward target too (its clip planes and its headlight's
+// direction come from them) and shows a view ortho_height model units high; fov_deg is kept but
+// not used for its projection.
 struct CameraPose {
   glm::vec3 eye{0.0f, -2.5f, 0.0f};
   glm::vec3 target{0.0f};
   glm::vec3 up{0.0f, 0.0f, 1.0f};
   float fov_deg = 40.0f;
+  Projection projection = Projection::kPerspective;
+  float ortho_height = 0.0f;  // orthographic only: > 0
 };
 
 // The frame an orbit turns in, for a model whose up is `up`: `front` points from the model toward
@@ -37,19 +50,23 @@ OrbitFrame orbitFrame(glm::vec3 up);
 glm::vec3 keyLightForUp(glm::vec3 up);
 
 // The value of the apps' --up option: "x", "y", "z", "-x", "-y" or "-z" as a unit axis; anything
-// else throws aer::Error "--up: ...".
+// else throws aer::Error "up axis ...".
 glm::vec3 parseUpAxis(const std::string& text);
 
 // An orbit around the bounding-sphere centre, in orbitFrame(up). With up = +z: azimuth 0 puts the
 // camera on the -y side looking toward +y (front view, +x to the right), azimuth 90 on the +x
 // side (counter-clockwise about up, seen from above); elevation 90 looks straight down. distance
 // is in bounding-sphere radii, measured from the centre to the eye.
+// With Projection::kOrthographic the eye is placed as for a perspective orbit and the view is
+// as high as the perspective one at the sphere centre: ortho_height = 2 distance radius
+// tan(fov / 2), so switching the projection keeps the framing of the model's centre.
 struct OrbitParams {
   float azimuth_deg = 30.0f;
   float elevation_deg = 30.0f;
   float distance = 2.5f;       // radii; > 0
   float fov_deg = 40.0f;       // vertical
   glm::vec3 up{0.0f, 0.0f, 1.0f};
+  Projection projection = Projection::kPerspective;
 };
 
 // A pose plus the clip planes. near/far enclose the bounding sphere along the view direction
@@ -61,10 +78,22 @@ struct Camera {
   float far_plane = 100.0f;
 
   glm::mat4 view() const;                       // world -> view (eye at origin, looking down -z)
-  glm::mat4 projection(float aspect) const;     // perspective, aspect = width / height
+  glm::mat4 projection(float aspect) const;     // perspective or orthographic, aspect = w / h
   glm::vec3 forward() const;                    // unit, eye -> target
-  // Focal length in pixels for a viewport height: (height / 2) / tan(fov / 2).
+  bool orthographic() const { return pose.projection == Projection::kOrthographic; }
+  // Perspective: the focal length in pixels for a viewport height, (height / 2) / tan(fov / 2).
+  // Orthographic: pixels per model unit, height / ortho_height.
   float focalPixels(float viewport_height) const;
+  // Where the camera is in homogeneous coordinates: (eye, 1) for a perspective camera, (unit
+  // direction toward the camera, 0) for an orthographic one. The shaders' view vector is
+  // normalise(eye.xyz - p * eye.w), so one formula serves both.
+  glm::vec4 eyeHomogeneous() const;
+  // The projected area in pixels of a small planar element of vector area va (area times unit
+  // normal, model units^2) at point p, for a viewport `viewport_height` pixels high: the Jacobian
+  // of the projection, f^2 (va . (eye - p)) / z^3 in perspective (z: depth of p, f: focalPixels),
+  // s^2 (va . -forward) in orthographic (s: pixels per unit). Negative when the element faces
+  // away; 0 when p is not in front of a perspective eye.
+  double projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height) const;
 };
 
 // The orbit's pose; throws aer::Error on a non-positive distance, fov outside (0, 180) or a
@@ -72,7 +101,8 @@ struct Camera {
 CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params);
 
 // A camera for a pose, with near/far fitted to the sphere. Throws aer::Error when the pose is
-// unusable (eye == target, up parallel to the view direction, fov outside (0, 180), non-finite).
+// unusable (eye == target, up parallel to the view direction, fov outside (0, 180), non-finite,
+// an orthographic pose without a positive finite ortho_height).
 Camera makeCamera(const CameraPose& pose, const BoundingSphere& sphere);
 
 // Camera files (JSON, see CameraPose). parse throws aer::Error "<name>: <why>" naming the missing

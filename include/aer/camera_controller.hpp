@@ -38,6 +38,9 @@ struct CameraControllerParams {
 //  - zoom: the eye moves toward the target, distance *= zoom_per_step^steps, clamped to
 //    [min_distance, max_distance] radii.
 //  - reset: back to the home pose, orbitPose(sphere, home).
+//  - orthographic poses: pan moves ortho_height / viewport_height units per pixel; zoom scales
+//    ortho_height with the distance; setProjection switches keeping the framing at the target
+//    (ortho_height = 2 distance tan(fov / 2), the perspective view's height there).
 // The pose is changed only by these calls, so a pose set by setPose is returned unchanged (bit
 // for bit) until the next one.
 class CameraController {
@@ -61,6 +64,7 @@ class CameraController {
   // dx_px, dy_px: cursor motion (y down) in a viewport of viewport_height pixels (the window's).
   void pan(float dx_px, float dy_px, float viewport_height);
   void zoom(float steps);  // > 0 closer, < 0 farther
+  void setProjection(Projection projection);
   float distance() const;  // eye to target, model units
 
   // Mouse state machine. A press starts a drag (left: orbit, or pan with shift; middle: pan;

@@ -60,8 +60,10 @@ struct GreyImage {
   uint32_t height = 0;
   std::vector<float> value;
 };
-// (R + G + B) / (3 * 255) per pixel; alpha ignored.
-GreyImage greyImage(const Image& image);
+// (R + G + B) / (3 * 255) per pixel, or channel / 255 for channel 0..2; alpha ignored. `aer eval`
+// reads the green channel of images drawn in grey over pure red: a supersampled edge pixel then
+// counts its covered share only, not the red of the background mixed into it.
+GreyImage greyImage(const Image& image, int channel = -1);
 
 // Per face, the id of its connected feature component (faces of the same non-zero Feature joined
 // over the adjacency's edges), numbered 0.. in order of their lowest face; kInvalid for faces of

@@ -11,14 +11,28 @@
 
 namespace aer {
 
+// The most levels a hierarchy, a bake, a .aer file and the renderer hold: the one limit.
+inline constexpr uint32_t kMaxLevels = 8;
+
+// SPEC §8.1: how the levels are built.
+enum class LevelRule : uint8_t {
+  kPaper = 0,  // §2.1 base patches, §2.4 clustering, K levels (the paper)
+  kSpan = 1,   // §2.1 base patches capped at span_base_faces, then compact merges that grow the
+               // patches by a constant factor per level until the top level holds at most
+               // span_top_patches (the adaptive style)
+};
+
 // SPEC §2 parameters with the paper's defaults. Angles in degrees at this interface.
 struct HierarchyParams {
   float base_angle_deg = 10.0f;     // §2.1 theta_base, against the seed face's normal
   float level_angle_deg = 15.0f;    // §2.4 theta_level, between representative normals pn
   float dominant_fraction = 0.9f;   // §2.3 share of a level's patches inside the dominant interval
   float smooth_angle_deg = 10.0f;   // §2.5 theta_smooth, pairwise between neighbouring faces
-  uint32_t levels = 3;              // §2.4 K; fewer are built when a level stops early
+  uint32_t levels = 3;              // §2.4 K (kSpan: the most levels); fewer when a level stops
   uint64_t seed = 0;                // §2.1 seed order of region growing
+  LevelRule rule = LevelRule::kPaper;
+  uint32_t span_base_faces = 32;    // kSpan: level-1 patches stop growing at this many faces
+  uint32_t span_top_patches = 16;   // kSpan: the top level holds at most this many patches
 };
 
 // One level of patches. Level index 0 is the paper's level 1 (base patches). Arrays:
@@ -66,8 +80,9 @@ struct SmoothRegions {
 
 struct Hierarchy {
   std::vector<Level> levels;  // 1..params.levels entries (none only for a mesh without faces)
-  SmoothRegions smooth;
+  SmoothRegions smooth;       // empty for LevelRule::kSpan (the adaptive style has no smooth rule)
   uint32_t component_count = 0;  // edge-connected components of the mesh (§2.4 early stop)
+  LevelRule rule = LevelRule::kPaper;  // how the levels were built (HierarchyParams::rule)
   // Throws aer::Error naming the first broken invariant: every face in exactly one patch per
   // level, CSR consistent, parents consistent (each level-(l+1) patch is a union of level-l
   // patches), sizes and areas match, normals unit.
@@ -88,6 +103,16 @@ struct Hierarchy {
 //    merging unless both clusters already exceed hi_l.
 //  - patch ids: level 0 in seed order; level l+1 in order of each cluster's lowest level-l id.
 //  - params.levels == 0 is taken as 1. A mesh without faces gives no level.
+// LevelRule::kSpan (SPEC §8.1), in src/hierarchy/hierarchy.cpp [SECTION] spanning levels:
+//  - level 1 is §2.1 with each patch's growth stopped at span_base_faces faces;
+//  - each next level merges the patches of the one below by rounds of heavy-edge matching
+//    (each patch pairs with the unpaired neighbour sharing the most boundary per face, weighted
+//    by how alike their mean normals are; seeded order) until its patch count is at most the
+//    previous one's divided by the growth factor g = max(4, (F / (span_base_faces *
+//    span_top_patches))^(1 / (levels - 1))), so that levels - 1 steps reach the top;
+//  - it stops at params.levels levels, once a level holds at most span_top_patches patches (or
+//    one per connected component), or when a round of matching merges nothing.
+//  No smooth regions are built.
 Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceAdjacency& adjacency,
                          const HierarchyParams& params);
 

@@ -8,6 +8,7 @@
 //   renderer.upload(bake);
 //   aer::Image image = renderer.render(camera, params, &weights);
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -43,17 +44,33 @@ std::unique_ptr<GlContext> createHeadlessContext();
 
 enum class Method {
   kLambert,          // SPEC §6: I = albedo * max(0, n . v), headlight
-  kAer,              // SPEC §5: the weighted blend of the baked levels and the view light
+  kAer,              // SPEC §5 / §8: the weighted blend of the baked levels and the view light
   kExaggerated,      // SPEC §6 Exaggerated Shading (baselines.hpp); needs prepareMethod
   kRadianceScaling,  // SPEC §6 Radiance Scaling, screen space (baselines.hpp)
 };
-// Every method, in the order of the paper's figures (`aer compare`'s default rows).
-inline constexpr Method kAllMethods[] = {Method::kLambert, Method::kAer, Method::kExaggerated,
-                                         Method::kRadianceScaling};
+// The registry of methods: every list of them (parsing, --help, aer compare's default rows, the
+// viewer's keys and notes, the benches) iterates kMethods, in the order of the paper's figures;
+// adding a method touches this table and its draw code in the renderer.
+struct MethodInfo {
+  Method method;
+  const char* name;     // as --method takes it
+  const char* summary;  // one line for --help and the viewer
+};
+inline constexpr MethodInfo kMethods[] = {
+    {Method::kLambert, "lambert", "headlight: max(0, n . v)"},
+    {Method::kAer, "aer", "the baked levels blended by on-screen size (SPEC §5, §8)"},
+    {Method::kExaggerated, "exaggerated", "Exaggerated Shading (Rusinkiewicz et al. 2006)"},
+    {Method::kRadianceScaling, "radiance-scaling", "Radiance Scaling (Vergne et al. 2010)"},
+};
+inline constexpr size_t kMethodCount = std::size(kMethods);
 // The most smoothed normal fields the renderer's Exaggerated Shading takes (ExaggeratedParams::scales).
 inline constexpr uint32_t kMaxExaggeratedScales = 32;
 const char* methodName(Method method);         // "lambert", "aer", "exaggerated", "radiance-scaling"
-Method parseMethod(std::string_view name);     // throws aer::Error naming the choices
+size_t methodIndex(Method method);             // its place in kMethods
+// Throws aer::Error "unknown method \"x\" (choose lambert, aer, ...)".
+Method parseMethod(std::string_view name);
+// "lambert, aer, exaggerated or radiance-scaling", for messages and --help.
+std::string methodChoices(const char* last_separator = " or ");
 
 // Per-render parameters, with the defaults of `aer render`.
 struct RenderParams {
@@ -62,7 +79,10 @@ struct RenderParams {
   uint32_t ssaa = 1;                     // supersampling: draw ssaa*width x ssaa*height, box-filter
   glm::vec3 albedo{1.0f};                // linear RGB in [0, 1]; white
   glm::vec3 background{0.08f};           // dark grey: the unlit (black) side stays distinguishable
-  WeightParams weights;                  // SPEC §5 options (method aer)
+  WeightParams weights;                  // SPEC §5 / §8.4 options (method aer)
+  // Method aer: >= 0 draws that level's baked shading alone (blend 1, no view light), as
+  // `aer eval --levels-alone` and the viewer's level view show it; -1 the frame's blend.
+  int solo_level = -1;
   // Method exaggerated: contrast, detail_falloff and light_angle_deg are read per frame; the
   // scales are those of the uploaded normals (prepareMethod / uploadSmoothedNormals).
   ExaggeratedParams exaggerated;

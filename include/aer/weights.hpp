@@ -8,13 +8,56 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
-#include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
 
 namespace aer {
+
+struct Bake;
+
+// What the per-frame size estimate reads: parts of the surface, each summarised by its centroid
+// and vector area (sum of a_f n_f over its faces), and per level what relates the parts to the
+// level's typical patch. Two forms, one per style:
+//  - SPEC §5 (the paper style): the parts are the base patches (level 1, within theta_base of
+//    their seed, so nearly planar), and for every level the dominant patch each part belongs to.
+//    A level's dominant patch is visible when one of its parts faces the camera with its centroid
+//    inside the frustum; its projected area is the sum over its parts of max(0, projected area of
+//    the part) (SPEC: "full (unclipped)", front-facing). level_patch and dominant_count are set.
+//  - SPEC §8.4 (the adaptive style): the parts are the patches of the finest level that has at
+//    most max(256, F / 256) of them (a few hundred bytes per thousand faces), with their world
+//    area; level_area holds each level's mean dominant patch area. A level's typical patch then
+//    covers level_area[l] * mu^2 pixels, mu^2 = sum of the visible parts' projected areas / sum of
+//    their world areas (the visible surface's mean magnification). area and level_area are set.
+// Built by weightPartsFromHierarchy; bakeMesh stores them in the Bake and the .aer.
+struct WeightParts {
+  std::vector<float> centroid;        // 3 * parts: area-weighted centroid, model units
+  std::vector<float> vector_area;     // 3 * parts: sum of a_f n_f (model units^2)
+  std::vector<uint32_t> face_count;   // parts: >= 1 each, summing to the mesh's face count
+  uint32_t level_count = 0;
+  // SPEC §5 form:
+  std::vector<uint32_t> level_patch;  // level_count * parts: [l * parts + p] = index of the
+                                      // level-l dominant patch containing part p (dominant
+                                      // patches numbered in patch id order), or kInvalid
+  std::vector<uint32_t> dominant_count;  // level_count: dominant patches of each level, <= parts
+  // SPEC §8.4 form:
+  std::vector<float> area;            // parts: world area (model units^2), > 0 unless degenerate
+  std::vector<float> level_area;      // level_count: mean world area of the dominant patches
+
+  uint32_t partCount() const { return static_cast<uint32_t>(face_count.size()); }
+  bool magnificationForm() const { return !level_area.empty(); }
+  // Throws aer::Error ("weight parts: <what>") on the first broken invariant above, for a mesh
+  // of face_count faces: array sizes, exactly one of the two forms, face counts, patch indices in
+  // range, finite values.
+  void validate(uint32_t mesh_face_count) const;
+};
+
+// SPEC §5 (the paper style, the base patches and their level membership) or SPEC §8.4 (LevelRule
+// ::kSpan hierarchies: the magnification form). geometry (computeGeometry) and hierarchy
+// (buildHierarchy) of the same mesh; bakeMesh calls it.
+WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& hierarchy);
 
 // SPEC §5 eq. 2: w(s) = 0 if s < 1 or s > S_c, else 1 - a (s - b)^2 with b = (S_c + 1) / 2 and
 // a = 4 / (S_c - 1)^2 (the paper prints 4 / (1 - S_c^2), an upward parabola; see SPEC).
@@ -23,12 +66,25 @@ float areaWeight(double s, double viewport_area);
 // The same parabola over log s (option `--weight log`): 0 outside [1, S_c], 1 at sqrt(S_c).
 float areaWeightLog(double s, double viewport_area);
 
-enum class WeightScale { kLinear, kLog };
+// SPEC §8.4: the band-pass weight of an on-screen diameter d (pixels) around the target d_star:
+// exp(-(log2(d / d_star))^2 / (2 width^2)), width in octaves (> 0). 0 for d <= 0.
+float bandWeight(double d, double d_star, double width_octaves);
 
-// Options beyond the paper, off by default.
+// The weight curve. kDefault is the bake's style's: kLinear for the paper's (SPEC §5, eq. 2),
+// kBand for the adaptive style (SPEC §8.4).
+enum class WeightScale { kDefault, kLinear, kLog, kBand };
+const char* weightScaleName(WeightScale scale);  // "default", "linear", "log", "band"
+
 struct WeightParams {
-  WeightScale scale = WeightScale::kLinear;
+  WeightScale scale = WeightScale::kDefault;
   float view_floor = 0.0f;  // the view light's blend factor is never below this, in [0, 1]
+  // kBand (SPEC §8.4): d_l is the diameter of a disc of the level's typical projected area
+  // (2 sqrt(s_l / pi)), the view light's that of a face's; the levels peak at
+  // d_star = band_target * viewport height, the view light at band_view_target * height (a face
+  // spanning about two pixels at 512: where the mesh's own finest shape starts to be resolved).
+  float band_target = 0.08f;        // in (0, 1]
+  float band_view_target = 0.004f;  // in (0, 1]
+  float band_width = 0.8f;          // beta, octaves, > 0
 };
 
 // The projected area in pixels of a small planar element (area in model units^2, unit normal n,
@@ -41,10 +97,12 @@ double projectedArea(double area, glm::vec3 n, glm::vec3 p, const Camera& camera
 // Result of one frame. Arrays have one entry per level (index 0 = the paper's level 1).
 struct FrameWeights {
   std::vector<float> level_area;       // s_l: mean projected area of visible dominant patches (px)
-  std::vector<uint32_t> level_visible; // how many dominant patches counted as visible
+  std::vector<uint32_t> level_visible; // how many dominant patches counted as visible (§8.4 form:
+                                       // visible parts, the same for every level)
   std::vector<float> level_weight;     // w_l = w(s_l); 0 when none is visible
   float view_area = 0.0f;              // s_v: mean projected area of a visible face (px)
-  float view_weight = 0.0f;            // w_v = w(s_v)
+  float object_area = 0.0f;            // band curve, magnification form: the object's (px)
+  float view_weight = 0.0f;            // w_v = w(s_v); the band curve: see computeFrameWeights
   // Normalised: level_blend[l] = w_l / W, view_blend = w_v / W with W = sum_l w_l + w_v, so the
   // frame is I = albedo * (sum_l level_blend[l] E_l + view_blend V). When W = 0 every level_blend
   // is 0 and view_blend is 1 (SPEC: I = albedo * V). view_floor is applied after normalising.
@@ -53,19 +111,22 @@ struct FrameWeights {
   bool all_zero = true;                // W == 0
 };
 
-// The per-frame estimate reads WeightParts (bake.hpp): the base patches as near-planar parts.
-// Why not per-level summaries (each dominant patch as one part of vector area area * pn): pn is
-// eq. 1's normal smoothed over two rings of neighbours, which on coarse curved patches (the relief
-// sphere's top level) is far from the patch's own orientation, and that estimate erred by up to
-// +70% there; the parts stay within 25% on every level (tests/test_render.cpp).
-// geometry (computeGeometry) and hierarchy (buildHierarchy) of the same mesh; bakeMesh calls it.
-WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& hierarchy);
+// Why parts and not per-level summaries (each dominant patch as one part of vector area
+// area * pn): pn is eq. 1's normal smoothed over two rings of neighbours, which on coarse curved
+// patches (the relief sphere's top level) is far from the patch's own orientation, and that
+// estimate erred by up to +70% there; the parts stay within 25% on every level
+// (tests/test_render.cpp).
 
-// SPEC §5 for one frame, O(parts x levels). s_v is the face-weighted mean projected area of the
-// visible parts (sum of their projected areas / sum of their face counts);
-// with none visible it falls back to mean_face_area projected at the sphere centre, facing the
-// camera. width, height: the output viewport in pixels (S_c = width * height), not the
-// supersampled one.
+// One frame's weights, O(parts x levels): first each level's typical projected area s_l (by the
+// parts' form, above) and the view light's s_v, the face-weighted mean projected area of the
+// visible parts (sum of their projected areas / sum of their face counts; with none visible,
+// mean_face_area projected at the sphere centre, facing the camera); then the curve of
+// params.scale (kDefault: kBand for parts of the magnification form, else kLinear) over them.
+// With kBand the view light's weight is that of a face (the finest "level": full once a face spans
+// band_view_target of the height, growing with it beyond) plus that of the whole object as the
+// coarsest (a disc of the bounding radius), SPEC §8.4.
+// width, height: the output viewport in pixels (S_c = width * height), not the supersampled one.
+// With an orthographic camera the projected areas do not depend on depth (Camera::projectedArea).
 FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
                                  const BoundingSphere& sphere, const Camera& camera,
                                  uint32_t width, uint32_t height, const WeightParams& params = {});
@@ -78,9 +139,22 @@ FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_
 glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level_value,
                      float n_dot_v, glm::vec3 albedo);
 
-// One frame of aer (SPEC §5) baked into colours, for viewers that know nothing of aer (`aer
-// export`). The view light is evaluated per vertex, V_v = max(0, n_v . normalise(eye - p_v)) (the
-// renderer evaluates it per pixel from the interpolated normal); everything else is the frame.
+// SPEC §8.4, the adaptive style's view light: its normal at a vertex at p is
+// mix(n_v, smoothed n_v, viewNormalMix(...)), the smoothed normals those of smoothVertexNormals
+// (kViewLightSmoothingPasses): 0 where a face spans the view light's target on screen
+// (band_view_target of the height) or more, rising to 1 as the face shrinks toward nothing, so
+// that features the pixels cannot resolve leave the image instead of aliasing. A face's size at p
+// is the diameter of a disc of mean_face_area at p's depth (perspective), or anywhere
+// (orthographic). aer.vert.glsl evaluates the same per vertex.
+float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
+                    const WeightParams& params = {});
+
+// One frame of aer baked into colours, for viewers that know nothing of aer (`aer export`). The
+// view light is evaluated per vertex, V_v = max(0, n . normalise(eye.xyz - p_v eye.w)), eye
+// homogeneous as Camera::eyeHomogeneous gives it, n the vertex normal (the adaptive style: mixed
+// as viewNormalMix says); the renderer evaluates it per pixel from the interpolated normal;
+// everything else is the frame: paper (SPEC §5) e + w_v V, adaptive (SPEC §8.4)
+// min(1, V (w_v + e / mid)).
 // Face colours (3 * faces bytes): round(255 clamp(blendPixel(weights, E(f), mean of f's three
 // V_v, albedo))), i.e. the image's values at the face's vertices, averaged as the bake averages
 // its vertex brightness (SPEC §4). Vertex colours (3 * vertices bytes): the area-weighted mean of
@@ -88,7 +162,8 @@ glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level
 // approximation for viewers that interpolate colours; a vertex of no valid face gets the view
 // term alone). weights: computeFrameWeights for the same bake and camera. albedo in [0, 1].
 enum class ColourAt { kFace, kVertex };
-std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, glm::vec3 eye,
-                                  glm::vec3 albedo, ColourAt at);
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, const Camera& camera,
+                                  uint32_t height, glm::vec3 albedo, ColourAt at,
+                                  const WeightParams& params = {});
 
 }  // namespace aer

@@ -30,7 +30,6 @@ namespace {
 constexpr char kMagic[8] = {'A', 'E', 'R', 'B', 'A', 'K', 'E', '\0'};
 constexpr size_t kHeaderBytes = 8 + 4 + 8;
 constexpr size_t kTrailerBytes = 8;
-constexpr uint32_t kMaxLevels = 8;
 
 // ---------------------------------------------------------------------------------------------
 // Writing.
@@ -168,7 +167,10 @@ class Reader {
   std::string tag_;
 };
 
-void writeParams(Writer& w, const BakeParams& p) {
+// Version 3 (the paper style's layout): the paper's parameters. Version 4 puts the style first
+// and the adaptive style's parameters after them.
+void writeParams(Writer& w, const BakeParams& p, uint32_t version) {
+  if (version >= 4) w.u8(static_cast<uint8_t>(p.style));
   w.f32(p.hierarchy.base_angle_deg);
   w.f32(p.hierarchy.level_angle_deg);
   w.f32(p.hierarchy.dominant_fraction);
@@ -179,10 +181,25 @@ void writeParams(Writer& w, const BakeParams& p) {
   w.vec3(p.key_light);
   w.u8(p.cast_shadows ? 1 : 0);
   w.u8(static_cast<uint8_t>(p.smooth_rule));
+  if (version < 4) return;
+  w.u8(static_cast<uint8_t>(p.hierarchy.rule));
+  w.u32(p.hierarchy.span_base_faces);
+  w.u32(p.hierarchy.span_top_patches);
+  w.f32(p.adaptive.floor);
+  w.f32(p.adaptive.mid);
+  w.f32(p.adaptive.contrast);
+  w.f32(p.adaptive.contrast_top);
+  w.f32(p.adaptive.gain_max);
+  w.u32(p.adaptive.detail_lag);
 }
 
-BakeParams readParams(Reader& r) {
-  BakeParams p;
+BakeParams readParams(Reader& r, uint32_t version) {
+  BakeParams p = defaultBakeParams(Style::kPaper);
+  if (version >= 4) {
+    const uint8_t style = r.u8("style");
+    if (style > static_cast<uint8_t>(Style::kAdaptive)) r.corrupt("style is " + std::to_string(style));
+    p.style = static_cast<Style>(style);
+  }
   p.hierarchy.base_angle_deg = r.f32("base angle");
   p.hierarchy.level_angle_deg = r.f32("level angle");
   p.hierarchy.dominant_fraction = r.f32("dominant fraction");
@@ -197,13 +214,27 @@ BakeParams readParams(Reader& r) {
   const uint8_t rule = r.u8("smooth rule");
   if (rule > static_cast<uint8_t>(SmoothRule::kOff)) r.corrupt("smooth rule is " + std::to_string(rule));
   p.smooth_rule = static_cast<SmoothRule>(rule);
+  if (version >= 4) {
+    const uint8_t level_rule = r.u8("level rule");
+    if (level_rule > static_cast<uint8_t>(LevelRule::kSpan))
+      r.corrupt("level rule is " + std::to_string(level_rule));
+    p.hierarchy.rule = static_cast<LevelRule>(level_rule);
+    p.hierarchy.span_base_faces = r.u32("span base faces");
+    p.hierarchy.span_top_patches = r.u32("span top patches");
+    p.adaptive.floor = r.f32("adaptive floor");
+    p.adaptive.mid = r.f32("adaptive mid");
+    p.adaptive.contrast = r.f32("adaptive contrast");
+    p.adaptive.contrast_top = r.f32("adaptive top contrast");
+    p.adaptive.gain_max = r.f32("adaptive gain limit");
+    p.adaptive.detail_lag = r.u32("adaptive detail lag");
+  }
   // The same ranges as a bake accepts (cast shadows aside: a build with them may write the flag).
   BakeParams check = p;
   check.cast_shadows = false;
   try {
     validateBakeParams(check);
   } catch (const Error& e) {
-    r.corrupt(std::string("parameters: ") + e.what());
+    r.corrupt(e.what());
   }
   return p;
 }
@@ -223,13 +254,16 @@ std::vector<uint8_t> serializeAer(const Bake& bake) {
   Writer w;
   w.data().reserve(kHeaderBytes + kTrailerBytes + 256 + 24 * static_cast<size_t>(vertex_count) +
                    (13 + bake.levelCount()) * static_cast<size_t>(face_count));
+  // The paper style keeps the layout it has always had (version 3), byte for byte.
+  const uint32_t version =
+      bake.params.style == Style::kPaper ? kAerFormatVersionPaper : kAerFormatVersion;
   w.bytes(kMagic, sizeof kMagic);
-  w.u32(kAerFormatVersion);
+  w.u32(version);
   const size_t size_at = w.data().size();
   w.u64(0);  // file size, patched below
 
   w.begin("PARM");
-  writeParams(w, bake.params);
+  writeParams(w, bake.params, version);
   w.end();
 
   w.begin("SRCH");
@@ -255,7 +289,7 @@ std::vector<uint8_t> serializeAer(const Bake& bake) {
   for (const LevelShading& s : bake.shading) {
     w.f32(s.exposure);
     w.f32(s.shadow_fraction);
-    w.bytes(s.face_value.data(), s.face_value.size());
+    w.bytes(s.value.data(), s.value.size());  // faces (paper) or vertices (adaptive)
   }
   w.end();
 
@@ -273,11 +307,17 @@ std::vector<uint8_t> serializeAer(const Bake& bake) {
   w.begin("PART");
   w.u32(parts.partCount());
   w.u32(parts.level_count);
+  if (version >= 4) w.u8(parts.magnificationForm() ? 1 : 0);
   w.array32(parts.centroid);
   w.array32(parts.vector_area);
   w.array32(parts.face_count);
-  w.array32(parts.dominant_count);
-  w.array32(parts.level_patch);
+  if (parts.magnificationForm()) {
+    w.array32(parts.area);
+    w.array32(parts.level_area);
+  } else {
+    w.array32(parts.dominant_count);
+    w.array32(parts.level_patch);
+  }
   w.end();
 
   w.begin("GEOM");
@@ -300,10 +340,10 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (size < kHeaderBytes) fail("truncated (" + std::to_string(size) + " bytes)");
   uint32_t version = 0;
   for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(data[8 + i]) << (8 * i);
-  if (version != kAerFormatVersion)
+  if (version != kAerFormatVersion && version != kAerFormatVersionPaper)
     fail("format version " + std::to_string(version) + ", this aer reads " +
-         std::to_string(kAerFormatVersion) +
-         (version > 0 && version < kAerFormatVersion ? " (bake the mesh again)" : ""));
+         std::to_string(kAerFormatVersionPaper) + " and " + std::to_string(kAerFormatVersion) +
+         (version > 0 && version < kAerFormatVersionPaper ? " (bake the mesh again)" : ""));
   uint64_t declared = 0;
   for (int i = 0; i < 8; ++i) declared |= static_cast<uint64_t>(data[12 + i]) << (8 * i);
   if (size < declared)
@@ -319,7 +359,7 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   Bake bake;
   {
     Reader s = r.section("PARM");
-    bake.params = readParams(s);
+    bake.params = readParams(s, version);
     s.finish();
   }
   {
@@ -355,6 +395,7 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
     Reader s = r.section("SHAD");
     const uint32_t levels = s.u32("level count");
     if (levels < 1 || levels > kMaxLevels) s.corrupt(std::to_string(levels) + " levels");
+    const uint32_t values = bake.perVertex() ? vertex_count : face_count;
     bake.shading.resize(levels);
     for (LevelShading& level : bake.shading) {
       level.exposure = s.f32("exposure");
@@ -362,7 +403,7 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
       if (!(level.exposure > 0.0f) || !std::isfinite(level.exposure) ||
           !(level.shadow_fraction >= 0.0f && level.shadow_fraction <= 1.0f))
         s.corrupt("exposure or shadow fraction out of range");
-      s.array8(level.face_value, face_count, "face values");
+      s.array8(level.value, values, "shading values");
     }
     s.finish();
   }
@@ -395,18 +436,30 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
     if (parts.level_count != bake.levelCount())
       s.corrupt("weight parts of " + std::to_string(parts.level_count) + " levels for " +
                 std::to_string(bake.levelCount()) + " levels");
+    bool magnification = false;
+    if (version >= 4) {
+      const uint8_t form = s.u8("part form");
+      if (form > 1) s.corrupt("part form is " + std::to_string(form));
+      magnification = form == 1;
+    }
     s.array32(parts.centroid, 3ull * count, "part centroids");
     s.array32(parts.vector_area, 3ull * count, "part vector areas");
     s.array32(parts.face_count, count, "part face counts");
-    s.array32(parts.dominant_count, parts.level_count, "part dominant counts");
-    s.array32(parts.level_patch, uint64_t(parts.level_count) * count, "part level patches");
+    if (magnification) {
+      s.array32(parts.area, count, "part areas");
+      s.array32(parts.level_area, parts.level_count, "level areas");
+    } else {
+      s.array32(parts.dominant_count, parts.level_count, "part dominant counts");
+      s.array32(parts.level_patch, uint64_t(parts.level_count) * count, "part level patches");
+    }
     s.finish();
     try {
       parts.validate(face_count);
     } catch (const Error& e) {
       s.corrupt(e.what());
     }
-    for (uint32_t l = 0; l < parts.level_count; ++l)
+    if (magnification != bake.perVertex()) s.corrupt("weight parts of the other style");
+    for (uint32_t l = 0; l < parts.level_count && !magnification; ++l)
       if (parts.dominant_count[l] != bake.summary[l].dominant_count)
         s.corrupt("level " + std::to_string(l + 1) +
                   ": weight parts and level summary disagree on dominant patches");
@@ -421,6 +474,20 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (r.remaining() != 0)
     r.corrupt(std::to_string(r.remaining()) + " bytes after the last section");
   return bake;
+}
+
+EnhancementBytes enhancementBytes(const Bake& bake) {
+  EnhancementBytes b;
+  for (const LevelShading& s : bake.shading) b.shading += s.value.size();
+  const WeightParts& p = bake.weight_parts;
+  const bool v4 = bake.params.style != Style::kPaper;
+  b.summaries = 4 + 8ull * bake.levelCount()       // SHAD: level count, exposure, shadow share
+                + 4 + 16ull * bake.summary.size()  // SUMM
+                + 8 + (v4 ? 1 : 0) +               // PART
+                4ull * (p.centroid.size() + p.vector_area.size() + p.face_count.size() +
+                        p.dominant_count.size() + p.level_patch.size() + p.area.size() +
+                        p.level_area.size());
+  return b;
 }
 
 void writeAer(const std::string& path, const Bake& bake) {

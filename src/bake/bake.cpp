@@ -40,9 +40,9 @@ std::string number(float v) {
   return buf;
 }
 
-void checkAngle(float value, const char* what, const char* option) {
+void checkAngle(float value, const char* name) {
   if (!(value > 0.0f && value < 90.0f))
-    throw Error(std::string(what) + " (" + option + ") must be in (0, 90) degrees, got " +
+    throw Error(std::string("bake parameters: ") + name + " must be in (0, 90) degrees, got " +
                 number(value));
 }
 
@@ -55,51 +55,31 @@ LevelSummary summarise(const Level& level) {
   return s;
 }
 
-bool finite3(const std::vector<float>& v) {
-  for (float x : v)
-    if (!std::isfinite(x)) return false;
-  return true;
-}
-
 void hashU32(uint64_t& h, uint32_t v) {
   uint8_t b[4] = {static_cast<uint8_t>(v), static_cast<uint8_t>(v >> 8),
                   static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 24)};
   h = fnv1a64(b, 4, h);
 }
 
-}  // namespace
-
-void WeightParts::validate(uint32_t mesh_face_count) const {
-  const auto fail = [](const std::string& what) { throw Error("weight parts: " + what); };
-  const size_t parts = face_count.size();
-  if (parts == 0) fail("none");
-  if (centroid.size() != 3 * parts || vector_area.size() != 3 * parts)
-    fail(std::to_string(centroid.size()) + " centroid and " + std::to_string(vector_area.size()) +
-         " vector area values for " + std::to_string(parts) + " parts");
-  if (dominant_count.size() != level_count || level_patch.size() != size_t(level_count) * parts)
-    fail("level tables do not match " + std::to_string(level_count) + " levels of " +
-         std::to_string(parts) + " parts");
-  uint64_t faces = 0;
-  for (uint32_t n : face_count) {
-    if (n == 0) fail("a part without faces");
-    faces += n;
-  }
-  if (faces != mesh_face_count)
-    fail("parts hold " + std::to_string(faces) + " faces, the mesh " +
-         std::to_string(mesh_face_count));
-  if (!finite3(centroid) || !finite3(vector_area)) fail("non-finite centroid or vector area");
-  for (uint32_t l = 0; l < level_count; ++l) {
-    if (dominant_count[l] > parts)
-      fail("level " + std::to_string(l + 1) + " has " + std::to_string(dominant_count[l]) +
-           " dominant patches for " + std::to_string(parts) + " parts");
-    for (size_t p = 0; p < parts; ++p) {
-      const uint32_t q = level_patch[l * parts + p];
-      if (q != kInvalid && q >= dominant_count[l])
-        fail("level " + std::to_string(l + 1) + " patch index " + std::to_string(q) +
-             " out of range (" + std::to_string(dominant_count[l]) + " dominant patches)");
-    }
-  }
+// SPEC §4 with the options of params (the paper style), reporting each level's start.
+template <typename Report>
+std::vector<LevelShading> paperShading(const Mesh& mesh, const Geometry& geometry,
+                                       const Hierarchy& hierarchy, const Lights& lights,
+                                       const BakeParams& params, const Report& report, float from,
+                                       float to) {
+  ShadingOptions shading_options;
+  shading_options.cast_shadows = params.cast_shadows;
+  shading_options.smooth_rule = params.smooth_rule != SmoothRule::kOff;  // SPEC §4
+  shading_options.local_rule = params.smooth_rule == SmoothRule::kLocal;
+  const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
+  shading_options.on_level = [&](uint32_t l) {
+    report("shading level " + std::to_string(l + 1) + " of " + std::to_string(levels),
+           from + (to - from) * float(l) / float(levels));
+  };
+  return bakeShading(mesh, geometry, hierarchy, lights, shading_options);
 }
+
+}  // namespace
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state) {
   const uint8_t* p = static_cast<const uint8_t*>(data);
@@ -123,6 +103,28 @@ uint64_t hashMesh(const Mesh& mesh) {
   return h;
 }
 
+const char* styleName(Style style) {
+  for (const StyleInfo& info : kStyles)
+    if (info.style == style) return info.name;
+  return "unknown";
+}
+
+Style parseStyle(std::string_view name) {
+  std::string choices;
+  for (const StyleInfo& info : kStyles) {
+    if (name == info.name) return info.style;
+    choices += (choices.empty() ? "" : " or ") + std::string(info.name);
+  }
+  throw Error("unknown style \"" + std::string(name) + "\" (" + choices + ")");
+}
+
+BakeParams defaultBakeParams(Style style) {
+  BakeParams params;
+  params.style = style;
+  if (style == Style::kPaper) params.hierarchy = HierarchyParams{};
+  return params;
+}
+
 const char* smoothRuleName(SmoothRule rule) {
   switch (rule) {
     case SmoothRule::kRegion: return "region";
@@ -136,28 +138,50 @@ SmoothRule parseSmoothRule(const std::string& name) {
   for (SmoothRule r : {SmoothRule::kRegion, SmoothRule::kLocal, SmoothRule::kOff}) {
     if (name == smoothRuleName(r)) return r;
   }
-  throw Error("--smooth-rule: \"" + name + "\" is not region, local or off");
+  throw Error("smooth rule \"" + name + "\" is not region, local or off");
 }
 
 void validateBakeParams(const BakeParams& params) {
-  checkAngle(params.zenith_deg, "zenith angle", "--zenith");
-  checkAngle(params.hierarchy.base_angle_deg, "base patch angle", "--base-angle");
-  checkAngle(params.hierarchy.level_angle_deg, "level clustering angle", "--level-angle");
-  checkAngle(params.hierarchy.smooth_angle_deg, "smooth region angle", "--smooth-angle");
-  if (!(params.hierarchy.dominant_fraction > 0.0f && params.hierarchy.dominant_fraction <= 1.0f))
-    throw Error("dominant fraction must be in (0, 1], got " +
-                number(params.hierarchy.dominant_fraction));
-  if (params.hierarchy.levels < 1 || params.hierarchy.levels > 8)
-    throw Error("levels (--levels) must be 1..8, got " + std::to_string(params.hierarchy.levels));
+  const auto fail = [](const std::string& why) { throw Error("bake parameters: " + why); };
+  const HierarchyParams& h = params.hierarchy;
+  if (static_cast<uint8_t>(params.style) > static_cast<uint8_t>(Style::kAdaptive))
+    fail("style " + std::to_string(unsigned(params.style)) + " is not one of aer's");
+  checkAngle(params.zenith_deg, "zenith_deg");
+  checkAngle(h.base_angle_deg, "base_angle_deg");
+  checkAngle(h.level_angle_deg, "level_angle_deg");
+  checkAngle(h.smooth_angle_deg, "smooth_angle_deg");
+  if (!(h.dominant_fraction > 0.0f && h.dominant_fraction <= 1.0f))
+    fail("dominant_fraction must be in (0, 1], got " + number(h.dominant_fraction));
+  if (h.levels < 1 || h.levels > kMaxLevels)
+    fail("levels must be 1.." + std::to_string(kMaxLevels) + ", got " + std::to_string(h.levels));
   const glm::vec3 k = params.key_light;
   if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z) ||
       !(k.x != 0.0f || k.y != 0.0f || k.z != 0.0f))
-    throw Error("key light (--key-light) must be a finite non-zero vector x,y,z");
+    fail("key_light must be a finite non-zero vector");
   if (static_cast<uint8_t>(params.smooth_rule) > static_cast<uint8_t>(SmoothRule::kOff))
-    throw Error("smooth rule (--smooth-rule) must be region, local or off, got " +
-                std::to_string(static_cast<unsigned>(params.smooth_rule)));
+    fail("smooth_rule " + std::to_string(static_cast<unsigned>(params.smooth_rule)) +
+         " is not region, local or off");
+  const LevelRule rule = params.style == Style::kAdaptive ? LevelRule::kSpan : LevelRule::kPaper;
+  if (h.rule != rule)
+    fail(std::string("the ") + styleName(params.style) + " style builds its levels by the " +
+         (rule == LevelRule::kSpan ? "spanning" : "paper's") + " rule");
+  if (params.style == Style::kAdaptive) {
+    if (h.span_base_faces < 1) fail("span_base_faces must be at least 1");
+    if (h.span_top_patches < 4 || h.span_top_patches > 64)
+      fail("span_top_patches must be 4..64, got " + std::to_string(h.span_top_patches));
+    const AdaptiveParams& a = params.adaptive;
+    if (!(a.floor >= 0.0f && a.floor < a.mid && a.mid < 1.0f))
+      fail("the adaptive tone needs 0 <= floor < mid < 1, got floor " + number(a.floor) +
+           ", mid " + number(a.mid));
+    if (!(a.contrast > 0.0f && a.contrast <= 20.0f) || !(a.contrast_top > 0.0f && a.contrast_top <= 20.0f))
+      fail("contrast must be in (0, 20], got " + number(a.contrast) + " and " + number(a.contrast_top));
+    if (!(a.gain_max > 0.0f && a.gain_max <= 1000.0f)) fail("gain_max must be in (0, 1000], got " + number(a.gain_max));
+    if (a.detail_lag < 1 || a.detail_lag > kMaxLevels)
+      fail("detail_lag must be 1.." + std::to_string(kMaxLevels) + ", got " + std::to_string(a.detail_lag));
+    if (params.cast_shadows) fail("cast shadows belong to the paper style");
+  }
   if (params.cast_shadows && !castShadowsBuiltIn())
-    throw Error("cast shadows are not built in (this aer was built without Embree 3)");
+    fail("cast shadows are not built in (this aer was built without Embree 3)");
 }
 
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
@@ -188,18 +212,14 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
   t.lights = clock.lap();
 
   Bake bake;
-  ShadingOptions shading_options;
-  shading_options.cast_shadows = params.cast_shadows;
-  shading_options.smooth_rule = params.smooth_rule != SmoothRule::kOff;  // SPEC §4
-  shading_options.local_rule = params.smooth_rule == SmoothRule::kLocal;
-  const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
-  if (progress) {
-    shading_options.on_level = [&](uint32_t l) {
-      report("shading level " + std::to_string(l + 1) + " of " + std::to_string(levels),
-             kBefore[4] + (kBefore[5] - kBefore[4]) * float(l) / float(levels));
-    };
+  if (params.style == Style::kAdaptive) {
+    // SPEC §8.2-8.3: per-vertex values from the level normal fields.
+    report("shading", kBefore[4]);
+    const NormalFields fields = levelNormalFields(mesh, geometry, adjacency, hierarchy);
+    bake.shading = bakeAdaptiveShading(mesh, fields, params);
+  } else {
+    bake.shading = paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);
   }
-  bake.shading = bakeShading(mesh, geometry, hierarchy, lights, shading_options);
   t.shading = clock.lap();
   report("summaries", kBefore[5]);
 

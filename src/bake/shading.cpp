@@ -464,15 +464,15 @@ LevelShading exposeLevel(const LevelEnergy& energy) {
     if (lit[k] > 0.0f && std::isfinite(lit[k])) exposure = lit[k];
   }
   out.exposure = exposure;
-  out.face_value.resize(face_count);
+  out.value.resize(face_count);
   const float scale = 255.0f / exposure;
   for (size_t f = 0; f < face_count; ++f) {
     if (energy.shadow[f]) {
-      out.face_value[f] = 0;
+      out.value[f] = 0;
       continue;
     }
     const float v = std::min(255.0f, energy.energy[f] * scale);
-    out.face_value[f] = static_cast<uint8_t>(std::lround(std::max(0.0f, v)));
+    out.value[f] = static_cast<uint8_t>(std::lround(std::max(0.0f, v)));
   }
   return out;
 }

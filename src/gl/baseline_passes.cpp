@@ -180,7 +180,7 @@ void BaselinePasses::drawRadianceScaling(GLuint framebuffer, uint32_t width, uin
   const float diameter = 2.0f * mesh.sphere.radius;
   glUseProgram(rs_buffers_.id());
   glUniformMatrix4fv(rsb_u_.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-  glUniform3fv(rsb_u_.eye, 1, glm::value_ptr(camera.pose.eye));
+  glUniform4fv(rsb_u_.eye, 1, glm::value_ptr(camera.eyeHomogeneous()));
   glUniformMatrix4fv(rsb_u_.view, 1, GL_FALSE, glm::value_ptr(view));
   glUniform1f(rsb_u_.inv_diameter, diameter > 0.0f ? 1.0f / diameter : 1.0f);
   glUniform1f(rsb_u_.centre_depth, -(view * glm::vec4(mesh.sphere.center, 1.0f)).z);

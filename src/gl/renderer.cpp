@@ -1,26 +1,30 @@
-// The renderer: mesh buffers, offscreen targets and one program per method (SPEC §5, §6).
+// The renderer: mesh buffers, offscreen targets and one program per method (SPEC §5, §6, §8).
 //
 // Contents:
-//   [Methods]   names
-//   [Targets]   offscreen framebuffers (colour RGBA8 + depth, face id R32UI + depth)
-//   [Impl]      GL objects of the uploaded bake
+//   [Methods]   the registry's names and parsing
+//   [Impl]      GL objects of the uploaded bake (offscreen targets: render_target.cpp)
 //   [Renderer]  upload, draw, read back, ID pass
+//   [Face colours] the viewer's debug views
 //
-// Per-face data. The baked bytes (SPEC §4, K per face) travel as a vertex attribute of each
-// face's provoking (last) vertex, four levels per 32-bit word (up to 16 levels), and aer.vert.glsl
-// blends them into one flat varying: the fragment stage of method aer is Lambert plus one
-// multiply-add. Reading them per fragment by gl_PrimitiveID from a storage buffer was measured
-// 1.5-1.7x Lambert's frame time on llvmpipe; gl_PrimitiveID alone cost 25%. Giving every face its
-// own provoking vertex needs about F - V duplicated vertices (a closed mesh has F = 2V): faces
-// keep their order, their vertices are rotated (same winding) so the chosen one is last, and a
-// face whose three vertices already provoke other faces gets a copy of one. The copies go after
-// the mesh's own vertices, so Lambert and the ID pass draw the Bake's own index buffer over the
-// first V vertices (the baseline pays nothing for aer's layout), and face ids are unchanged
-// (the ID pass's gl_PrimitiveID is the Bake's face id).
+// Baked data. The baked bytes (K per face for the paper style, SPEC §4; K per vertex for the
+// adaptive style, SPEC §8.3) travel as one integer vertex attribute, four levels per 32-bit word
+// (kMaxLevels = 8: two words at most), and aer.vert.glsl blends them with the frame's weights into
+// one varying: the fragment stage of method aer is Lambert plus one multiply-add.
+// Per vertex (adaptive), the attribute sits on the mesh's own vertices and the varying is
+// interpolated across each face. Per face (paper), it sits on each face's provoking (last)
+// vertex and the varying is flat. Reading per-face bytes per fragment by gl_PrimitiveID from a
+// storage buffer was measured 1.5-1.7x Lambert's frame time on llvmpipe; gl_PrimitiveID alone
+// cost 25%. Giving every face its own provoking vertex needs about F - V duplicated vertices (a
+// closed mesh has F = 2V): faces keep their order, their vertices are rotated (same winding) so
+// the chosen one is last, and a face whose three vertices already provoke other faces gets a
+// copy of one. The copies go after the mesh's own vertices, so Lambert and the ID pass draw the
+// Bake's own index buffer over the first V vertices (the baseline pays nothing for aer's
+// layout), and face ids are unchanged (the ID pass's gl_PrimitiveID is the Bake's face id).
 #include <epoxy/gl.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -37,29 +41,28 @@ namespace aer {
 
 // ------------------------------------------------------------------------------------------------
 // [Methods]
-const char* methodName(Method method) {
-  switch (method) {
-    case Method::kLambert: return "lambert";
-    case Method::kAer: return "aer";
-    case Method::kExaggerated: return "exaggerated";
-    case Method::kRadianceScaling: return "radiance-scaling";
+const char* methodName(Method method) { return kMethods[methodIndex(method)].name; }
+
+size_t methodIndex(Method method) {
+  for (size_t i = 0; i < kMethodCount; ++i)
+    if (kMethods[i].method == method) return i;
+  return 0;  // unreachable: every Method has an entry
+}
+
+std::string methodChoices(const char* last_separator) {
+  std::string text;
+  for (size_t i = 0; i < kMethodCount; ++i) {
+    if (i > 0) text += i + 1 == kMethodCount ? last_separator : ", ";
+    text += kMethods[i].name;
   }
-  return "?";
+  return text;
 }
 
 Method parseMethod(std::string_view name) {
-  for (Method m : {Method::kAer, Method::kLambert, Method::kExaggerated, Method::kRadianceScaling}) {
-    if (name == methodName(m)) return m;
-  }
-  throw Error("unknown method \"" + std::string(name) +
-              "\" (choose aer, lambert, exaggerated or radiance-scaling)");
+  for (const MethodInfo& info : kMethods)
+    if (name == info.name) return info.method;
+  throw Error("unknown method \"" + std::string(name) + "\" (choose " + methodChoices() + ")");
 }
-
-namespace {
-
-constexpr uint32_t kMaxLevels = 16;  // u_level_blend[4] in aer.frag.glsl
-
-}  // namespace
 
 // ------------------------------------------------------------------------------------------------
 // [Impl]
@@ -70,7 +73,7 @@ struct Renderer::Impl {
     GLint view_projection, eye, albedo;
   } lambert_u{};
   struct {
-    GLint view_projection, eye, albedo, level_blend, view_blend;
+    GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -81,9 +84,11 @@ struct Renderer::Impl {
   // vao: the Bake's own indices over the first V vertices (lambert, the ID pass); vao_aer: the
   // rotated indices with one provoking vertex per face and the shading attribute (method aer).
   GLuint vao = 0, vao_aer = 0, positions = 0, normals = 0, indices = 0, indices_aer = 0, shading = 0;
+  GLuint smooth_normals = 0;
   GLsizei index_count = 0;
   uint32_t level_count = 0;
   uint32_t duplicated_vertices = 0;
+  float modulation_mid = 1.0f;  // adaptive style: a level's value on its reference surface
   WeightParts parts;
   float mean_face_area = 0.0f;
   BoundingSphere sphere;
@@ -100,10 +105,10 @@ struct Renderer::Impl {
     face_colors = 0;
     if (vao != 0) glDeleteVertexArrays(1, &vao);
     if (vao_aer != 0) glDeleteVertexArrays(1, &vao_aer);
-    const GLuint buffers[] = {positions, normals, indices, indices_aer, shading};
+    const GLuint buffers[] = {positions, normals, indices, indices_aer, shading, smooth_normals};
     for (GLuint b : buffers)
       if (b != 0) glDeleteBuffers(1, &b);
-    vao = vao_aer = positions = normals = indices = indices_aer = shading = 0;
+    vao = vao_aer = positions = normals = indices = indices_aer = shading = smooth_normals = 0;
     index_count = 0;
     baselines.releaseMesh();
   }
@@ -118,14 +123,20 @@ struct Renderer::Impl {
     id_target.release();
   }
 
-  // aer.vert.glsl reads `words` words per face (AER_WORDS); rebuilt when a bake needs another count.
+  // aer.vert.glsl reads `words` words per face or vertex (AER_WORDS, AER_PER_VERTEX); rebuilt
+  // when a bake needs another layout.
   uint32_t aer_words = 0;
-  void buildAerProgram(uint32_t words) {
-    if (words == aer_words) return;
-    aer = gl::Program("aer.vert.glsl", "aer.frag.glsl", "#define AER_WORDS " + std::to_string(words) + "\n");
+  bool aer_per_vertex = false;
+  void buildAerProgram(uint32_t words, bool per_vertex) {
+    if (words == aer_words && per_vertex == aer_per_vertex) return;
+    aer = gl::Program("aer.vert.glsl", "aer.frag.glsl",
+                      "#define AER_WORDS " + std::to_string(words) + "\n#define AER_PER_VERTEX " +
+                          (per_vertex ? "1" : "0") + "\n");
     aer_u = {aer.uniform("u_view_projection"), aer.uniform("u_eye"), aer.uniform("u_albedo"),
-             aer.uniform("u_level_blend"), aer.uniform("u_view_blend")};
+             aer.uniform("u_level_blend"), aer.uniform("u_view_blend"),
+             per_vertex ? aer.uniform("u_depth_axis") : -1, per_vertex ? aer.uniform("u_face_depth") : -1};
     aer_words = words;
+    aer_per_vertex = per_vertex;
   }
 
   FrameWeights drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -141,7 +152,7 @@ Renderer::Renderer(GlContext& context) : impl_(std::make_unique<Impl>(context)) 
   Impl& r = *impl_;
   r.lambert = gl::Program("mesh.vert.glsl", "lambert.frag.glsl");
   r.lambert_u = {r.lambert.uniform("u_view_projection"), r.lambert.uniform("u_eye"), r.lambert.uniform("u_albedo")};
-  r.buildAerProgram(1);
+  r.buildAerProgram(1, false);
   r.face_id = gl::Program("mesh.vert.glsl", "face_id.frag.glsl");
   r.face_id_view_projection = r.face_id.uniform("u_view_projection");
 }
@@ -189,10 +200,13 @@ void Renderer::upload(const Bake& bake) {
   } catch (const Error& e) {
     throw Error(std::string("bake is inconsistent: ") + e.what());
   }
+  const bool per_vertex = bake.perVertex();
+  const size_t values = per_vertex ? vertices : faces;
   for (const LevelShading& s : bake.shading) {
-    if (s.face_value.size() != faces) {
-      throw Error("bake is inconsistent: a level has " + std::to_string(s.face_value.size()) +
-                  " shading values for " + std::to_string(faces) + " faces");
+    if (s.value.size() != values) {
+      throw Error("bake is inconsistent: a level has " + std::to_string(s.value.size()) +
+                  " shading values for " + std::to_string(values) +
+                  (per_vertex ? " vertices" : " faces"));
     }
   }
   for (uint32_t i : mesh.indices) {
@@ -204,12 +218,13 @@ void Renderer::upload(const Bake& bake) {
   const uint32_t levels = bake.levelCount();
   const uint32_t words = std::max<uint32_t>(1, (levels + 3) / 4);  // attribute components
 
-  // One provoking vertex per face (see the top of this file).
+  // Per-face values (the paper style): one provoking vertex per face (see the top of this file).
+  // Per-vertex values (the adaptive style): the mesh's own vertices carry them.
   std::vector<uint32_t> indices = mesh.indices;
   std::vector<uint32_t> source(vertices);  // output vertex -> input vertex
   for (uint32_t v = 0; v < vertices; ++v) source[v] = v;
   std::vector<uint32_t> provokes(vertices, kInvalid);  // output vertex -> face it provokes
-  for (uint32_t f = 0; f < faces; ++f) {
+  for (uint32_t f = 0; f < faces && !per_vertex; ++f) {
     uint32_t* tri = &indices[3 * size_t(f)];
     int k = -1;
     for (int j = 2; j >= 0 && k < 0; --j)
@@ -233,14 +248,14 @@ void Renderer::upload(const Bake& bake) {
       positions[3 * v + c] = mesh.positions[3 * size_t(source[v]) + c];
       normals[3 * v + c] = bake.vertex_normals[3 * size_t(source[v]) + c];
     }
-    const uint32_t f = provokes[v];
-    if (f == kInvalid) continue;
+    const uint32_t element = per_vertex ? uint32_t(v) : provokes[v];
+    if (element == kInvalid) continue;
     for (uint32_t l = 0; l < levels; ++l) {
-      shading[words * v + l / 4] |= uint32_t(bake.shading[l].face_value[f]) << (8 * (l % 4));
+      shading[words * v + l / 4] |= uint32_t(bake.shading[l].value[element]) << (8 * (l % 4));
     }
   }
 
-  r.buildAerProgram(words);
+  r.buildAerProgram(words, per_vertex);
   r.releaseMesh();
   while (glGetError() != GL_NO_ERROR) {
   }
@@ -273,6 +288,21 @@ void Renderer::upload(const Bake& bake) {
   glVertexArrayAttribBinding(r.vao_aer, 2, 2);
   glEnableVertexArrayAttrib(r.vao_aer, 2);
   glVertexArrayElementBuffer(r.vao_aer, r.indices_aer);
+  if (per_vertex) {
+    // SPEC §8.4: the adaptive style's view light far away, on normals smoothed over about 1.6
+    // mean edges (attribute 3; aer.vert.glsl mixes them in where faces shrink below a pixel).
+    const std::vector<float> smooth =
+        smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+    std::vector<float> expanded(3 * out_vertices);
+    for (size_t v = 0; v < out_vertices; ++v)
+      for (int c = 0; c < 3; ++c) expanded[3 * v + c] = smooth[3 * size_t(source[v]) + c];
+    glCreateBuffers(1, &r.smooth_normals);
+    glNamedBufferStorage(r.smooth_normals, GLsizeiptr(expanded.size() * sizeof(float)), expanded.data(), 0);
+    glVertexArrayVertexBuffer(r.vao_aer, 3, r.smooth_normals, 0, 3 * sizeof(float));
+    glVertexArrayAttribFormat(r.vao_aer, 3, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(r.vao_aer, 3, 3);
+    glEnableVertexArrayAttrib(r.vao_aer, 3);
+  }
   if (glGetError() == GL_OUT_OF_MEMORY) {
     r.releaseMesh();
     throw Error("out of GPU memory uploading a mesh of " + std::to_string(faces) + " faces");
@@ -280,6 +310,7 @@ void Renderer::upload(const Bake& bake) {
   r.duplicated_vertices = static_cast<uint32_t>(out_vertices - vertices);
   r.index_count = GLsizei(mesh.indices.size());
   r.level_count = levels;
+  r.modulation_mid = bake.params.adaptive.mid;
   r.parts = bake.weight_parts;
   r.mean_face_area = bake.mean_face_area;
   r.sphere = bake.sphere;
@@ -293,6 +324,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   FrameWeights weights = computeFrameWeights(parts, mean_face_area, sphere, camera, params.width,
                                              params.height, params.weights);
   const glm::mat4 view_projection = camera.projection(float(params.width) / float(params.height)) * camera.view();
+  const glm::vec4 eye = camera.eyeHomogeneous();
 
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, GLsizei(viewport_w), GLsizei(viewport_h));
@@ -323,17 +355,43 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   if (params.method == Method::kLambert) {
     glUseProgram(lambert.id());
     glUniformMatrix4fv(lambert_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-    glUniform3fv(lambert_u.eye, 1, glm::value_ptr(camera.pose.eye));
+    glUniform4fv(lambert_u.eye, 1, glm::value_ptr(eye));
     glUniform3fv(lambert_u.albedo, 1, glm::value_ptr(params.albedo));
   } else {
     std::array<float, kMaxLevels> blend{};
-    for (uint32_t l = 0; l < level_count && l < weights.level_blend.size(); ++l) blend[l] = weights.level_blend[l];
+    float view_blend = weights.view_blend;
+    if (params.solo_level >= 0) {
+      if (uint32_t(params.solo_level) >= level_count)
+        throw Error("level " + std::to_string(params.solo_level + 1) + " does not exist (the bake has " +
+                    std::to_string(level_count) + ")");
+      blend[size_t(params.solo_level)] = 1.0f;
+      view_blend = 0.0f;
+    } else {
+      for (uint32_t l = 0; l < level_count && l < weights.level_blend.size(); ++l) blend[l] = weights.level_blend[l];
+    }
+    // SPEC §8.4 (adaptive): the levels modulate the view light, each relative to its value on
+    // the reference surface, so their blend factors come divided by it.
+    if (aer_per_vertex) {
+      for (float& b : blend) b /= modulation_mid;
+    }
     glUseProgram(aer.id());
     glUniformMatrix4fv(aer_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-    glUniform3fv(aer_u.eye, 1, glm::value_ptr(camera.pose.eye));
+    glUniform4fv(aer_u.eye, 1, glm::value_ptr(eye));
     glUniform3fv(aer_u.albedo, 1, glm::value_ptr(params.albedo));
-    glUniform4fv(aer_u.level_blend, kMaxLevels / 4, blend.data());
-    glUniform1f(aer_u.view_blend, weights.view_blend);
+    glUniform4fv(aer_u.level_blend, kMaxLevels / 4, blend.data());  // u_level_blend[2]
+    glUniform1f(aer_u.view_blend, view_blend);
+    if (aer_per_vertex) {
+      // Where a face spans the view light's target: its depth (perspective), or for an
+      // orthographic camera, where depth does not matter, the face's size over the target.
+      const float target = params.weights.band_view_target * float(params.height);
+      const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
+      const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
+      const glm::vec3 fwd = camera.forward();
+      const glm::vec4 axis = camera.orthographic() ? glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)
+                                                   : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
+      glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
+      glUniform1f(aer_u.face_depth, face_scale);
+    }
   }
   glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
   glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
@@ -488,7 +546,7 @@ FrameWeights Renderer::drawFaceColorsTo(uint32_t framebuffer, const Camera& came
   glClearNamedFramebufferfv(framebuffer, GL_DEPTH, 0, &depth_one);
   glUseProgram(r.face_color.id());
   glUniformMatrix4fv(r.face_color_u[0], 1, GL_FALSE, glm::value_ptr(view_projection));
-  glUniform3fv(r.face_color_u[1], 1, glm::value_ptr(camera.pose.eye));
+  glUniform4fv(r.face_color_u[1], 1, glm::value_ptr(camera.eyeHomogeneous()));
   glUniform3fv(r.face_color_u[2], 1, glm::value_ptr(params.albedo));
   glUniform1f(r.face_color_u[3], std::clamp(shade_mix, 0.0f, 1.0f));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.face_colors);

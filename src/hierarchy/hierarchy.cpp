@@ -207,8 +207,10 @@ void adjacencyFromChildren(Level& next, const Level& prev, Scratch& s) {
 // to its borrowed normal (ties: the lower patch id). A group of degenerate faces with no path to
 // any assigned face (a component made only of degenerate faces) becomes a patch of its own
 // (its recorded seed is its lowest face id, though it was never drawn as a seed).
+// max_faces (LevelRule::kSpan, SPEC §8.1) stops a patch's growth once it has that many faces;
+// the paper's rule has no such limit (UINT32_MAX).
 void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
-                     const HierarchyParams& params, Level& level, Scratch& s) {
+                     const HierarchyParams& params, uint32_t max_faces, Level& level, Scratch& s) {
   const uint32_t face_count = adjacency.faceCount();
   const float cos_base = cosDeg(params.base_angle_deg);
   const float* normals = geometry.face_normals.data();
@@ -227,12 +229,13 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
     face_patch[seed] = p;
     uint32_t head = 0, tail = 0;
     s.queue[tail++] = seed;
-    while (head < tail) {
+    while (head < tail && tail < max_faces) {
       const uint32_t f = s.queue[head++];
       for (const uint32_t g : adjacency.neighbours(f))
         if (face_patch[g] == kInvalid && dot3(normals + 3 * size_t{g}, ns) >= cos_base) {
           face_patch[g] = p;
           s.queue[tail++] = g;
+          if (tail == max_faces) break;
         }
     }
   }
@@ -666,6 +669,222 @@ uint32_t countComponents(const Level& level, Scratch& s) {
   return count;
 }
 
+// ---------------------------------------------------------------------------------------------
+// [SECTION] spanning levels (SPEC §8.1, LevelRule::kSpan)
+//
+// §2.4's clustering grows patches by a factor that depends on the surface (7-10 in count on the
+// generated models) and stops when normals stop agreeing, so on a 10M-face scan its top level
+// can be two patches and on a 50k-face one a few hundred. The adaptive style needs levels that
+// run from a few faces to the object's parts by a steady factor, one scale per level (SPEC
+// §8.2, §8.4). So each next level merges the patches of the one below by heavy-edge matching, as
+// multilevel graph partitioners coarsen a graph: in a seeded order, each unpaired patch pairs with
+// the unpaired neighbour of best score = shared boundary / (faces of both) * similarity^2, with
+// similarity = (1 + cos of the angle between their mean normals) / 2. Long shared boundaries
+// keep the merged patches compact (round, not strips), dividing by the faces keeps their sizes
+// balanced, and the similarity keeps creases between patches where it can. Rounds repeat until
+// the count has fallen by the growth factor; each round at most halves it.
+
+// Patch adjacency with the number of mesh edges (face pairs) each pair of patches shares.
+struct WeightedGraph {
+  std::vector<uint32_t> offsets, nbr, weight;
+  uint32_t nodeCount() const { return static_cast<uint32_t>(offsets.size() - 1); }
+};
+
+// The weighted adjacency of a base level, from face adjacency.
+WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency, Scratch& s) {
+  const uint32_t patch_count = level.patchCount();
+  WeightedGraph g;
+  g.offsets.assign(size_t{patch_count} + 1, 0);
+  s.mark.assign(patch_count, kInvalid);
+  s.cursor.assign(patch_count, 0);  // slot of each neighbour in the row being built
+  for (uint32_t p = 0; p < patch_count; ++p) {
+    const size_t begin = g.nbr.size();
+    for (const uint32_t f : level.faces(p))
+      for (const uint32_t h : adjacency.neighbours(f)) {
+        const uint32_t q = level.face_patch[h];
+        if (q == p) continue;
+        if (s.mark[q] != p) {
+          s.mark[q] = p;
+          s.cursor[q] = static_cast<uint32_t>(g.nbr.size());
+          g.nbr.push_back(q);
+          g.weight.push_back(0);
+        }
+        ++g.weight[s.cursor[q]];
+      }
+    // Rows ascending by neighbour id, as Level::adj_data.
+    s.queue.resize(g.nbr.size() - begin);
+    for (size_t i = begin; i < g.nbr.size(); ++i) s.queue[i - begin] = static_cast<uint32_t>(i);
+    std::sort(s.queue.begin(), s.queue.end(), [&](uint32_t a, uint32_t b) { return g.nbr[a] < g.nbr[b]; });
+    s.next.resize(2 * s.queue.size());
+    for (size_t i = 0; i < s.queue.size(); ++i) {
+      s.next[2 * i] = g.nbr[s.queue[i]];
+      s.next[2 * i + 1] = g.weight[s.queue[i]];
+    }
+    for (size_t i = 0; i < s.queue.size(); ++i) {
+      g.nbr[begin + i] = s.next[2 * i];
+      g.weight[begin + i] = s.next[2 * i + 1];
+    }
+    g.offsets[p + 1] = static_cast<uint32_t>(g.nbr.size());
+  }
+  return g;
+}
+
+// The graph of the clusters `label` (node -> cluster, clusters 0..cluster_count-1): weights of
+// edges between the same two clusters add up; edges inside a cluster vanish. Rows ascending.
+WeightedGraph coarsenGraph(const WeightedGraph& g, const std::vector<uint32_t>& label,
+                           uint32_t cluster_count, Scratch& s) {
+  const uint32_t n = g.nodeCount();
+  // cluster -> members, CSR
+  std::vector<uint32_t> member_offsets(size_t{cluster_count} + 1, 0), members(n);
+  for (uint32_t p = 0; p < n; ++p) ++member_offsets[label[p] + 1];
+  for (uint32_t c = 0; c < cluster_count; ++c) member_offsets[c + 1] += member_offsets[c];
+  s.cursor.assign(member_offsets.begin(), member_offsets.end() - 1);
+  for (uint32_t p = 0; p < n; ++p) members[s.cursor[label[p]]++] = p;
+
+  WeightedGraph out;
+  out.offsets.assign(size_t{cluster_count} + 1, 0);
+  s.mark.assign(cluster_count, kInvalid);
+  std::vector<uint32_t> slot(cluster_count, 0);
+  std::vector<std::pair<uint32_t, uint32_t>> row;
+  for (uint32_t c = 0; c < cluster_count; ++c) {
+    row.clear();
+    for (uint32_t i = member_offsets[c]; i < member_offsets[c + 1]; ++i) {
+      const uint32_t p = members[i];
+      for (uint32_t e = g.offsets[p]; e < g.offsets[p + 1]; ++e) {
+        const uint32_t d = label[g.nbr[e]];
+        if (d == c) continue;
+        if (s.mark[d] != c) {
+          s.mark[d] = c;
+          slot[d] = static_cast<uint32_t>(row.size());
+          row.push_back({d, 0});
+        }
+        row[slot[d]].second += g.weight[e];
+      }
+    }
+    std::sort(row.begin(), row.end());
+    for (const auto& [d, w] : row) {
+      out.nbr.push_back(d);
+      out.weight.push_back(w);
+    }
+    out.offsets[c + 1] = static_cast<uint32_t>(out.nbr.size());
+  }
+  return out;
+}
+
+// One round of heavy-edge matching over `g` (node sizes in faces, unnormalised mean normals):
+// label[node] = its pair's (or its own) new id, numbered in order of the lowest node id.
+// Returns the new count.
+uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
+                    const std::vector<double>& normal, uint32_t max_pairs, SplitMix64& rng,
+                    std::vector<uint32_t>& label, Scratch& s) {
+  const uint32_t n = g.nodeCount();
+  std::vector<double> unit(3 * size_t{n});
+  for (uint32_t p = 0; p < n; ++p) {
+    const double* v = &normal[3 * size_t{p}];
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int k = 0; k < 3; ++k) unit[3 * size_t{p} + k] = len > 0.0 ? v[k] / len : 0.0;
+  }
+  std::vector<uint32_t> partner(n, kInvalid);
+  shuffledIds(n, rng, s.order);
+  uint32_t pairs = 0;
+  for (const uint32_t p : s.order) {
+    if (partner[p] != kInvalid) continue;
+    if (pairs == max_pairs) {  // the count has reached the level's target
+      partner[p] = p;
+      continue;
+    }
+    uint32_t best = kInvalid;
+    double best_score = 0.0;
+    for (uint32_t e = g.offsets[p]; e < g.offsets[p + 1]; ++e) {
+      const uint32_t q = g.nbr[e];
+      if (partner[q] != kInvalid) continue;
+      const double* a = &unit[3 * size_t{p}];
+      const double* b = &unit[3 * size_t{q}];
+      const double similarity = 0.5 * (1.0 + a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+      const double score = g.weight[e] * similarity * similarity / double(size[p] + size[q]);
+      if (score > best_score) best = q, best_score = score;  // ties: the lower id (rows ascend)
+    }
+    if (best != kInvalid) {
+      partner[p] = best;
+      partner[best] = p;
+      ++pairs;
+    } else {
+      partner[p] = p;
+    }
+  }
+  label.assign(n, kInvalid);
+  uint32_t count = 0;
+  for (uint32_t p = 0; p < n; ++p) {
+    if (label[p] != kInvalid) continue;
+    label[p] = count;
+    label[partner[p]] = count;
+    ++count;
+  }
+  return count;
+}
+
+// The levels above the capped base level (SPEC §8.1). hierarchy holds the base level; sums are
+// its patch sums (buildNextLevel keeps them current).
+void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
+                         const Geometry& geometry, const HierarchyParams& params, PatchSums& sums,
+                         Scratch& s) {
+  const uint32_t max_levels = std::clamp<uint32_t>(params.levels, 1, kMaxLevels);
+  const uint32_t top = std::max<uint32_t>(params.span_top_patches, 1);
+  const double faces = static_cast<double>(hierarchy.levels[0].face_patch.size());
+  const double steps = std::max(1.0, static_cast<double>(max_levels) - 1.0);
+  const double span = faces / (double(std::max<uint32_t>(params.span_base_faces, 1)) * top);
+  const double growth = std::max(4.0, std::pow(std::max(span, 1.0), 1.0 / steps));
+  WeightedGraph graph = weightedFromFaces(hierarchy.levels[0], adjacency, s);
+  std::vector<uint32_t> label, round_label, size;
+  std::vector<double> normal;
+  while (hierarchy.levels.size() < max_levels) {
+    Level& prev = hierarchy.levels.back();
+    const uint32_t n = prev.patchCount();
+    if (n <= std::max(top, hierarchy.component_count)) break;
+    // At least 4 patches (SPEC §8.1: the top level holds between 4 and 64), and one per component.
+    const uint32_t target = std::max<uint32_t>(
+        std::max(4u, hierarchy.component_count),
+        static_cast<uint32_t>(std::ceil(static_cast<double>(n) / growth)));
+    if (target >= n) break;
+    // Rounds over the current clusters; label maps prev's patches to them.
+    label.resize(n);
+    for (uint32_t p = 0; p < n; ++p) label[p] = p;
+    size = prev.patch_size;
+    normal = sums.normal;
+    WeightedGraph current = graph;
+    uint32_t count = n;
+    SplitMix64 rng = orderStream(params.seed, static_cast<uint32_t>(hierarchy.levels.size()));
+    while (count > target) {
+      const uint32_t merged = matchRound(current, size, normal, count - target, rng, round_label, s);
+      if (merged == count) break;  // nothing pairs any more (no adjacent clusters)
+      std::vector<uint32_t> next_size(merged, 0);
+      std::vector<double> next_normal(3 * size_t{merged}, 0.0);
+      for (uint32_t c = 0; c < count; ++c) {
+        const uint32_t d = round_label[c];
+        next_size[d] += size[c];
+        for (int k = 0; k < 3; ++k) next_normal[3 * size_t{d} + k] += normal[3 * size_t{c} + k];
+      }
+      current = coarsenGraph(current, round_label, merged, s);
+      for (uint32_t& l : label) l = round_label[l];
+      size = std::move(next_size);
+      normal = std::move(next_normal);
+      count = merged;
+    }
+    if (count == n) break;  // no progress: prev stays the top
+    // Cluster ids in order of each cluster's lowest patch id, as §2.4 numbers them.
+    s.choice.assign(count, kInvalid);
+    uint32_t id = 0;
+    for (uint32_t p = 0; p < n; ++p) {
+      uint32_t& c = s.choice[label[p]];
+      if (c == kInvalid) c = id++;
+      prev.patch_parent[p] = c;
+    }
+    graph = coarsenGraph(graph, prev.patch_parent, count, s);
+    Level next = buildNextLevel(prev, count, geometry, params, sums, s);
+    hierarchy.levels.push_back(std::move(next));
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -686,7 +905,9 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
   PatchSums sums;
   {
     Level base;
-    growBasePatches(geometry, adjacency, params, base, s);  // SPEC §2.1
+    const bool span = params.rule == LevelRule::kSpan;
+    const uint32_t max_faces = span ? std::max<uint32_t>(params.span_base_faces, 1) : UINT32_MAX;
+    growBasePatches(geometry, adjacency, params, max_faces, base, s);  // SPEC §2.1 (§8.1)
     buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
     faceSums(mesh, geometry, base, sums);
     patchGeometry(base, sums, geometry);
@@ -696,6 +917,11 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
     base.patch_parent.assign(base.patchCount(), kInvalid);
     hierarchy.component_count = countComponents(base, s);
     hierarchy.levels.push_back(std::move(base));
+  }
+  hierarchy.rule = params.rule;
+  if (params.rule == LevelRule::kSpan) {
+    buildSpanningLevels(hierarchy, adjacency, geometry, params, sums, s);  // SPEC §8.1
+    return hierarchy;
   }
   // SPEC §2.4: K levels, or fewer when a level has one patch per connected component.
   while (hierarchy.levels.size() < max_levels &&
@@ -868,7 +1094,9 @@ void Hierarchy::validate(const Mesh& mesh, const FaceAdjacency& adjacency) const
       fail("dominant interval");
   }
 
-  // Smooth regions: every face in exactly one region, sizes matching.
+  // Smooth regions: none (LevelRule::kSpan builds none), or every face in exactly one region,
+  // sizes matching.
+  if (smooth.face_region.empty() && smooth.region_size.empty()) return;
   if (smooth.face_region.size() != face_count) throw Error("smooth regions: face_region size");
   std::vector<uint32_t> count(smooth.count(), 0);
   for (uint32_t f = 0; f < face_count; ++f) {

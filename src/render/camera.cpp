@@ -30,14 +30,43 @@ void checkFov(float fov_deg) {
 
 glm::mat4 Camera::view() const { return glm::lookAt(pose.eye, pose.target, pose.up); }
 
+const char* projectionName(Projection projection) {
+  return projection == Projection::kOrthographic ? "ortho" : "perspective";
+}
+
+Projection parseProjection(const std::string& text) {
+  if (text == "perspective") return Projection::kPerspective;
+  if (text == "ortho" || text == "orthographic") return Projection::kOrthographic;
+  throw Error("projection \"" + text + "\" is not perspective or ortho");
+}
+
 glm::mat4 Camera::projection(float aspect) const {
+  if (orthographic()) {
+    const float h = 0.5f * pose.ortho_height, w = h * aspect;
+    return glm::ortho(-w, w, -h, h, near_plane, far_plane);
+  }
   return glm::perspective(radians(pose.fov_deg), aspect, near_plane, far_plane);
 }
 
 glm::vec3 Camera::forward() const { return glm::normalize(pose.target - pose.eye); }
 
 float Camera::focalPixels(float viewport_height) const {
+  if (orthographic()) return viewport_height / pose.ortho_height;
   return 0.5f * viewport_height / std::tan(0.5f * radians(pose.fov_deg));
+}
+
+glm::vec4 Camera::eyeHomogeneous() const {
+  if (orthographic()) return glm::vec4(-forward(), 0.0f);
+  return glm::vec4(pose.eye, 1.0f);
+}
+
+double Camera::projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height) const {
+  const double f = focalPixels(viewport_height);
+  if (orthographic()) return f * f * double(glm::dot(va, -forward()));
+  const glm::vec3 eye = pose.eye;
+  const double z = glm::dot(p - eye, forward());
+  if (!(z > 0.0)) return 0.0;
+  return f * f * double(glm::dot(va, eye - p)) / (z * z * z);
 }
 
 OrbitFrame orbitFrame(glm::vec3 up_in) {
@@ -68,7 +97,7 @@ glm::vec3 parseUpAxis(const std::string& text) {
   } else if (axis == "z") {
     up.z = 1.0f;
   } else {
-    throw Error("--up: \"" + text + "\" is not one of x, y, z, -x, -y, -z");
+    throw Error("up axis \"" + text + "\" is not one of x, y, z, -x, -y, -z");
   }
   return negative ? -up : up;
 }
@@ -92,6 +121,9 @@ CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params) {
   pose.eye = sphere.center + params.distance * radius * dir;
   pose.up = up;
   pose.fov_deg = params.fov_deg;
+  pose.projection = params.projection;
+  if (params.projection == Projection::kOrthographic)
+    pose.ortho_height = 2.0f * params.distance * radius * std::tan(0.5f * radians(params.fov_deg));
   return pose;
 }
 
@@ -106,12 +138,23 @@ Camera makeCamera(const CameraPose& pose, const BoundingSphere& sphere) {
   if (glm::length(pose.up) == 0.0f || glm::length(glm::cross(fwd, glm::normalize(pose.up))) < 1e-4f) {
     throw Error("camera: up must not be parallel to the view direction");
   }
+  if (pose.projection == Projection::kOrthographic &&
+      !(pose.ortho_height > 0.0f && std::isfinite(pose.ortho_height))) {
+    throw Error("camera: an orthographic camera needs a positive ortho_height (got " +
+                std::to_string(pose.ortho_height) + ")");
+  }
   Camera camera;
   camera.pose = pose;
   camera.pose.up = glm::normalize(pose.up);
   const float radius = sphere.radius > 0.0f ? sphere.radius : 1.0f;
   const float centre_depth = glm::dot(sphere.center - pose.eye, fwd);
   const float margin = 1.02f * radius;
+  if (camera.orthographic()) {
+    // Depth is linear: the planes may lie behind the eye, and the whole sphere fits at any eye.
+    camera.near_plane = centre_depth - margin;
+    camera.far_plane = centre_depth + margin;
+    return camera;
+  }
   camera.far_plane = std::max(centre_depth + margin, 2e-3f * radius);
   camera.near_plane = std::max(centre_depth - margin, 1e-3f * radius);
   // Keep far / near at most 1e5: 24-bit depth still resolves the model then.

@@ -89,8 +89,11 @@ void CameraController::pan(float dx_px, float dy_px, float viewport_height) {
   const glm::vec3 forward = offset / d;
   const glm::vec3 right = glm::normalize(glm::cross(forward, glm::normalize(pose_.up)));
   const glm::vec3 camera_up = glm::cross(right, forward);
-  // Model units per pixel at the target's depth.
-  const float scale = 2.0f * d * std::tan(0.5f * radians(pose_.fov_deg)) / viewport_height;
+  // Model units per pixel at the target's depth (anywhere, orthographic).
+  const float view_height = pose_.projection == Projection::kOrthographic
+                                ? pose_.ortho_height
+                                : 2.0f * d * std::tan(0.5f * radians(pose_.fov_deg));
+  const float scale = view_height / viewport_height;
   // The model follows the cursor, so the camera moves the other way (cursor y grows downward).
   const glm::vec3 delta = scale * (-dx_px * right + dy_px * camera_up);
   pose_.eye += delta;
@@ -108,6 +111,18 @@ void CameraController::zoom(float steps) {
       clampedStep(d, wanted - d, params_.min_distance * radius, params_.max_distance * radius);
   if (next == d) return;
   pose_.eye = pose_.target + offset * (next / d);
+  // Orthographic: moving the eye changes nothing on screen, the view's height does; both move
+  // together so that switching the projection keeps the framing.
+  if (pose_.projection == Projection::kOrthographic) pose_.ortho_height *= next / d;
+}
+
+void CameraController::setProjection(Projection projection) {
+  if (projection == pose_.projection) return;
+  if (projection == Projection::kOrthographic)
+    pose_.ortho_height = 2.0f * distance() * std::tan(0.5f * radians(pose_.fov_deg));
+  else
+    pose_.ortho_height = 0.0f;
+  pose_.projection = projection;
 }
 
 void CameraController::pointerDown(PointerButton button, bool shift, float x, float y) {

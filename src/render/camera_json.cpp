@@ -30,12 +30,16 @@ glm::vec3 readVec3(const nlohmann::json& j, const char* key, const std::string& 
 }  // namespace
 
 std::string cameraPoseToJson(const CameraPose& pose) {
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"eye", {pose.eye.x, pose.eye.y, pose.eye.z}},
       {"target", {pose.target.x, pose.target.y, pose.target.z}},
       {"up", {pose.up.x, pose.up.y, pose.up.z}},
       {"fov_deg", pose.fov_deg},
   };
+  if (pose.projection == Projection::kOrthographic) {
+    j["projection"] = projectionName(pose.projection);
+    j["ortho_height"] = pose.ortho_height;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -57,6 +61,23 @@ CameraPose cameraPoseFromJson(const std::string& text, const std::string& name) 
   }
   if (!(pose.fov_deg > 0.0f && pose.fov_deg < 180.0f)) {
     throw Error(name + ": camera \"fov_deg\" must be between 0 and 180");
+  }
+  if (j.contains("projection")) {
+    if (!j["projection"].is_string()) throw Error(name + ": camera \"projection\" must be a string");
+    try {
+      pose.projection = parseProjection(j["projection"].get<std::string>());
+    } catch (const Error& e) {
+      throw Error(name + ": camera " + e.what());
+    }
+  }
+  if (pose.projection == Projection::kOrthographic) {
+    if (!j.contains("ortho_height") || !j["ortho_height"].is_number())
+      throw Error(name + ": an orthographic camera needs \"ortho_height\", a number");
+    pose.ortho_height = j["ortho_height"].get<float>();
+    if (!(pose.ortho_height > 0.0f && std::isfinite(pose.ortho_height)))
+      throw Error(name + ": camera \"ortho_height\" must be positive");
+  } else if (j.contains("ortho_height")) {
+    throw Error(name + ": camera \"ortho_height\" given for a perspective camera");
   }
   return pose;
 }

@@ -118,14 +118,15 @@ const char* featureClassName(uint32_t class_index) {
   return class_index < kFeatureClassCount ? kNames[class_index] : "?";
 }
 
-GreyImage greyImage(const Image& image) {
+GreyImage greyImage(const Image& image, int channel) {
   GreyImage out;
   out.width = image.width;
   out.height = image.height;
   out.value.resize(size_t(image.width) * image.height);
   for (size_t i = 0; i < out.value.size(); ++i) {
     const uint8_t* p = image.rgba.data() + 4 * i;
-    out.value[i] = float(int(p[0]) + int(p[1]) + int(p[2])) / (3.0f * 255.0f);
+    out.value[i] = channel >= 0 ? float(p[channel]) / 255.0f
+                                : float(int(p[0]) + int(p[1]) + int(p[2])) / (3.0f * 255.0f);
   }
   return out;
 }

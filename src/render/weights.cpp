@@ -10,12 +10,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+
+#include "aer/bake.hpp"
+#include "aer/error.hpp"
 
 namespace aer {
 
@@ -25,6 +29,22 @@ float areaWeight(double s, double viewport_area) {
   // 1 - a (s - b)^2 = 4 (s - 1)(S_c - s) / (S_c - 1)^2 with b, a as above: the same parabola,
   // written so that both ends are exactly 0.
   return static_cast<float>(std::clamp(4.0 * (s - 1.0) * (sc - s) / ((sc - 1.0) * (sc - 1.0)), 0.0, 1.0));
+}
+
+float bandWeight(double d, double d_star, double width_octaves) {
+  if (!(d > 0.0) || !(d_star > 0.0) || !(width_octaves > 0.0)) return 0.0f;
+  const double octaves = std::log2(d / d_star);
+  return static_cast<float>(std::exp(-octaves * octaves / (2.0 * width_octaves * width_octaves)));
+}
+
+const char* weightScaleName(WeightScale scale) {
+  switch (scale) {
+    case WeightScale::kDefault: return "default";
+    case WeightScale::kLinear: return "linear";
+    case WeightScale::kLog: return "log";
+    case WeightScale::kBand: return "band";
+  }
+  return "?";
 }
 
 float areaWeightLog(double s, double viewport_area) {
@@ -51,25 +71,132 @@ struct Frustum {
     const glm::vec4 c = view_projection * glm::vec4(p, 1.0f);
     return c.w > 0.0f && std::abs(c.x) <= c.w && std::abs(c.y) <= c.w && std::abs(c.z) <= c.w;
   }
+  // Whether the sphere (p, r) reaches inside: tested against the six clip planes, each
+  // normalised (Gribb and Hartmann's extraction from the matrix).
+  bool touches(glm::vec3 p, float r) const {
+    const glm::mat4 m = glm::transpose(view_projection);  // rows of view_projection
+    const glm::vec4 rows[4] = {m[0], m[1], m[2], m[3]};
+    const glm::vec4 planes[6] = {rows[3] + rows[0], rows[3] - rows[0], rows[3] + rows[1],
+                                 rows[3] - rows[1], rows[3] + rows[2], rows[3] - rows[2]};
+    for (const glm::vec4& plane : planes) {
+      const float len = glm::length(glm::vec3(plane));
+      if (!(len > 0.0f)) continue;
+      if ((glm::dot(glm::vec3(plane), p) + plane.w) / len < -r) return false;
+    }
+    return true;
+  }
 };
 
 glm::vec3 at(const std::vector<float>& a, size_t i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
+
+void WeightParts::validate(uint32_t mesh_face_count) const {
+  const auto fail = [](const std::string& what) { throw Error("weight parts: " + what); };
+  const size_t parts = face_count.size();
+  if (parts == 0) fail("none");
+  if (centroid.size() != 3 * parts || vector_area.size() != 3 * parts)
+    fail(std::to_string(centroid.size()) + " centroid and " + std::to_string(vector_area.size()) +
+         " vector area values for " + std::to_string(parts) + " parts");
+  const bool membership = !level_patch.empty() || !dominant_count.empty();
+  if (membership == magnificationForm())
+    fail(membership ? "both the level membership and the level areas" : "neither the level membership nor the level areas");
+  if (membership) {
+    if (dominant_count.size() != level_count || level_patch.size() != size_t(level_count) * parts)
+      fail("level tables do not match " + std::to_string(level_count) + " levels of " +
+           std::to_string(parts) + " parts");
+  } else if (level_area.size() != level_count || area.size() != parts) {
+    fail(std::to_string(level_area.size()) + " level areas and " + std::to_string(area.size()) +
+         " part areas for " + std::to_string(level_count) + " levels of " + std::to_string(parts) + " parts");
+  }
+  uint64_t faces = 0;
+  for (uint32_t n : face_count) {
+    if (n == 0) fail("a part without faces");
+    faces += n;
+  }
+  if (faces != mesh_face_count)
+    fail("parts hold " + std::to_string(faces) + " faces, the mesh " +
+         std::to_string(mesh_face_count));
+  const auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  if (!finite(centroid) || !finite(vector_area)) fail("non-finite centroid or vector area");
+  if (!membership) {
+    const auto nonNegative = [](const std::vector<float>& v) {
+      return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x) && x >= 0.0f; });
+    };
+    if (!nonNegative(area) || !nonNegative(level_area)) fail("a negative or non-finite area");
+    return;
+  }
+  for (uint32_t l = 0; l < level_count; ++l) {
+    if (dominant_count[l] > parts)
+      fail("level " + std::to_string(l + 1) + " has " + std::to_string(dominant_count[l]) +
+           " dominant patches for " + std::to_string(parts) + " parts");
+    for (size_t p = 0; p < parts; ++p) {
+      const uint32_t q = level_patch[l * parts + p];
+      if (q != kInvalid && q >= dominant_count[l])
+        fail("level " + std::to_string(l + 1) + " patch index " + std::to_string(q) +
+             " out of range (" + std::to_string(dominant_count[l]) + " dominant patches)");
+    }
+  }
+}
+
+namespace {
+
+// Centroid, vector area and face count of every patch of `level`, as parts.
+void partsOfLevel(const Geometry& geometry, const Level& level, WeightParts& out) {
+  const uint32_t parts = level.patchCount();
+  out.centroid = level.patch_centroid;
+  out.vector_area.assign(size_t(3) * parts, 0.0f);
+  out.face_count = level.patch_size;
+  for (uint32_t p = 0; p < parts; ++p) {
+    glm::dvec3 va(0.0);
+    for (uint32_t f : level.faces(p)) va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
+    for (int k = 0; k < 3; ++k) out.vector_area[3 * size_t(p) + k] = static_cast<float>(va[k]);
+  }
+}
+
+// SPEC §8.4: the magnification form (weights.hpp WeightParts).
+WeightParts magnificationParts(const Geometry& geometry, const Hierarchy& hierarchy) {
+  WeightParts out;
+  const uint32_t faces = static_cast<uint32_t>(geometry.face_areas.size());
+  const uint32_t budget = std::max<uint32_t>(256, faces / 64);
+  size_t part_level = hierarchy.levels.size() - 1;
+  for (size_t l = 0; l < hierarchy.levels.size(); ++l)
+    if (hierarchy.levels[l].patchCount() <= budget) {
+      part_level = l;
+      break;
+    }
+  const Level& parts = hierarchy.levels[part_level];
+  partsOfLevel(geometry, parts, out);
+  out.area = parts.patch_area;
+  out.level_count = static_cast<uint32_t>(hierarchy.levels.size());
+  out.level_area.assign(out.level_count, 0.0f);
+  for (uint32_t l = 0; l < out.level_count; ++l) {
+    const Level& level = hierarchy.levels[l];
+    double sum = 0.0;
+    uint32_t count = 0;
+    for (uint32_t q = 0; q < level.patchCount(); ++q)
+      if (level.isDominant(q)) {
+        sum += level.patch_area[q];
+        ++count;
+      }
+    out.level_area[l] = count > 0 ? static_cast<float>(sum / count) : 0.0f;
+  }
+  return out;
+}
 
 }  // namespace
 
 WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& hierarchy) {
   WeightParts out;
   if (hierarchy.levels.empty()) return out;
+  if (hierarchy.rule == LevelRule::kSpan) return magnificationParts(geometry, hierarchy);
   const Level& base = hierarchy.levels[0];
   const uint32_t parts = base.patchCount();
-  out.centroid = base.patch_centroid;
-  out.vector_area.assign(size_t(3) * parts, 0.0f);
-  out.face_count = base.patch_size;
-  for (uint32_t p = 0; p < parts; ++p) {
-    glm::dvec3 va(0.0);
-    for (uint32_t f : base.faces(p)) va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
-    for (int k = 0; k < 3; ++k) out.vector_area[3 * size_t(p) + k] = static_cast<float>(va[k]);
-  }
+  partsOfLevel(geometry, base, out);
   out.level_count = static_cast<uint32_t>(hierarchy.levels.size());
   out.level_patch.assign(size_t(out.level_count) * parts, kInvalid);
   out.dominant_count.assign(out.level_count, 0);
@@ -103,61 +230,103 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   out.level_weight.assign(levels, 0.0f);
   out.level_blend.assign(levels, 0.0f);
   const double sc = double(width) * double(height);
-  auto weight = [&](double s) {
-    return params.scale == WeightScale::kLog ? areaWeightLog(s, sc) : areaWeight(s, sc);
+  WeightScale scale = params.scale;
+  if (scale == WeightScale::kDefault) scale = parts.magnificationForm() ? WeightScale::kBand : WeightScale::kLinear;
+  // SPEC §8.4: diameters of discs of the projected areas, against a target that is a share of the
+  // viewport's height, so that resizing the window with the same framing keeps the blend.
+  auto weightAt = [&](double s, float band_target) {
+    switch (scale) {
+      case WeightScale::kLog: return areaWeightLog(s, sc);
+      case WeightScale::kBand:
+        return bandWeight(2.0 * std::sqrt(std::max(s, 0.0) / kPi), double(band_target) * double(height),
+                          params.band_width);
+      default: return areaWeight(s, sc);
+    }
   };
-  const double focal = camera.focalPixels(static_cast<float>(height));
+  auto weight = [&](double s) { return weightAt(s, params.band_target); };
   const Frustum frustum{camera.projection(float(width) / float(height)) * camera.view()};
-  const glm::vec3 eye = camera.pose.eye;
-  const glm::vec3 forward = camera.forward();
 
   // Each part once: its front-facing projected area and whether it is seen.
   std::vector<float> part_area(n);
   std::vector<uint8_t> part_visible(n);
-  double view_area_sum = 0.0, view_face_sum = 0.0;
+  double view_area_sum = 0.0, view_face_sum = 0.0, world_area_sum = 0.0;
+  uint32_t visible_parts = 0;
   for (uint32_t p = 0; p < n; ++p) {
     const glm::vec3 c = at(parts.centroid, p), va = at(parts.vector_area, p);
-    const double z = glm::dot(c - eye, forward);
-    const double facing = glm::dot(va, eye - c);
-    const double a = z > 0.0 ? focal * focal * facing / (z * z * z) : 0.0;  // projectedArea()
+    const double a = camera.projectedArea(va, c, static_cast<float>(height));
     part_area[p] = static_cast<float>(std::max(0.0, a));
-    part_visible[p] = a > 0.0 && frustum.contains(c);
+    // SPEC §5: a part is seen when its centroid is in the frustum. The §8.4 form's parts are
+    // larger, so close up none may have its centroid in view: there a part counts when a sphere
+    // of its radius reaches into the frustum.
+    part_visible[p] = a > 0.0 && (parts.magnificationForm()
+                                      ? frustum.touches(c, std::sqrt(parts.area[p] / float(kPi)))
+                                      : frustum.contains(c));
     if (part_visible[p]) {
       view_area_sum += a;
       view_face_sum += parts.face_count[p];
+      if (parts.magnificationForm()) world_area_sum += parts.area[p];
+      ++visible_parts;
     }
   }
-  std::vector<double> patch_area;
-  std::vector<uint8_t> patch_visible;
-  for (uint32_t l = 0; l < levels; ++l) {
-    patch_area.assign(parts.dominant_count[l], 0.0);
-    patch_visible.assign(parts.dominant_count[l], 0);
-    const uint32_t* member = parts.level_patch.data() + size_t(l) * n;
-    for (uint32_t p = 0; p < n; ++p) {
-      const uint32_t q = member[p];
-      if (q == kInvalid) continue;
-      patch_area[q] += part_area[p];
-      patch_visible[q] |= part_visible[p];
+  if (parts.magnificationForm()) {
+    // SPEC §8.4: a level's typical patch at the visible surface's mean magnification.
+    const double magnification = world_area_sum > 0.0 ? view_area_sum / world_area_sum : 0.0;
+    for (uint32_t l = 0; l < levels; ++l) {
+      out.level_visible[l] = visible_parts;
+      out.level_area[l] = static_cast<float>(double(parts.level_area[l]) * magnification);
+      out.level_weight[l] = visible_parts > 0 ? weight(out.level_area[l]) : 0.0f;
     }
-    double sum = 0.0;
-    uint32_t visible = 0;
-    for (size_t q = 0; q < patch_area.size(); ++q) {
-      if (!patch_visible[q]) continue;
-      sum += patch_area[q];
-      ++visible;
+  } else {
+    std::vector<double> patch_area;
+    std::vector<uint8_t> patch_visible;
+    for (uint32_t l = 0; l < levels; ++l) {
+      patch_area.assign(parts.dominant_count[l], 0.0);
+      patch_visible.assign(parts.dominant_count[l], 0);
+      const uint32_t* member = parts.level_patch.data() + size_t(l) * n;
+      for (uint32_t p = 0; p < n; ++p) {
+        const uint32_t q = member[p];
+        if (q == kInvalid) continue;
+        patch_area[q] += part_area[p];
+        patch_visible[q] |= part_visible[p];
+      }
+      double sum = 0.0;
+      uint32_t visible = 0;
+      for (size_t q = 0; q < patch_area.size(); ++q) {
+        if (!patch_visible[q]) continue;
+        sum += patch_area[q];
+        ++visible;
+      }
+      out.level_visible[l] = visible;
+      out.level_area[l] = visible > 0 ? static_cast<float>(sum / visible) : 0.0f;
+      out.level_weight[l] = weight(out.level_area[l]);
     }
-    out.level_visible[l] = visible;
-    out.level_area[l] = visible > 0 ? static_cast<float>(sum / visible) : 0.0f;
-    out.level_weight[l] = weight(out.level_area[l]);
   }
   if (view_face_sum > 0.0) {
     out.view_area = static_cast<float>(view_area_sum / view_face_sum);
   } else {
     // Nothing visible to measure a face by: a typical face at the sphere centre, facing us.
-    const double z = glm::dot(sphere.center - eye, forward);
-    out.view_area = z > 0.0 ? static_cast<float>(mean_face_area * focal * focal / (z * z)) : 0.0f;
+    const double a = camera.projectedArea(-mean_face_area * camera.forward(), sphere.center, float(height));
+    out.view_area = static_cast<float>(std::max(0.0, a));
   }
-  out.view_weight = weight(out.view_area);
+  if (scale == WeightScale::kBand) {
+    // SPEC §8.4: the view light stands for the scales no level has, at both ends. Below level 1:
+    // a face; once a face spans band_view_target it holds the weight of a level at its peak, and
+    // more as it grows, with the square root of the face's size (close up, where the per-vertex
+    // bake no longer resolves the surface, it takes over); smaller, it falls off as a band. Above
+    // the top level: the whole object (a disc of the bounding radius at the visible surface's
+    // magnification), as a level.
+    const double view_target = double(params.band_view_target) * double(height);
+    const double face_diameter = 2.0 * std::sqrt(std::max(double(out.view_area), 0.0) / kPi);
+    out.view_weight = face_diameter >= view_target ? float(std::sqrt(face_diameter / view_target))
+                                                   : weightAt(out.view_area, params.band_view_target);
+    if (parts.magnificationForm() && world_area_sum > 0.0) {
+      out.object_area = static_cast<float>(kPi * double(sphere.radius) * double(sphere.radius) *
+                                           view_area_sum / world_area_sum);
+      out.view_weight += weight(out.object_area);
+    }
+  } else {
+    out.view_weight = weight(out.view_area);
+  }
 
   double total = out.view_weight;
   for (float w : out.level_weight) total += w;
@@ -171,8 +340,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   const float floor = std::clamp(params.view_floor, 0.0f, 1.0f);
   if (out.view_blend < floor) {
     const float level_share = 1.0f - out.view_blend;  // > 0 here
-    const float scale = (1.0f - floor) / level_share;
-    for (float& b : out.level_blend) b *= scale;
+    const float scale_down = (1.0f - floor) / level_share;
+    for (float& b : out.level_blend) b *= scale_down;
     out.view_blend = floor;
   }
   return out;
@@ -184,32 +353,75 @@ FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_
                              height, params);
 }
 
+
 namespace {
 uint8_t toByte(float v) {
   return static_cast<uint8_t>(std::lround(255.0f * std::clamp(v, 0.0f, 1.0f)));
 }
 }  // namespace
 
-std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, glm::vec3 eye,
-                                  glm::vec3 albedo, ColourAt at) {
+float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
+                    const WeightParams& params) {
+  const double target = double(params.band_view_target) * double(height);
+  const double face_world = 2.0 * std::sqrt(std::max(double(mean_face_area), 0.0) / kPi);
+  double face_px = face_world * camera.focalPixels(float(height));
+  if (!camera.orthographic()) face_px /= std::max(double(glm::dot(p - camera.pose.eye, camera.forward())), 1e-20);
+  return static_cast<float>(std::clamp(1.0 - face_px / target, 0.0, 1.0));
+}
+
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, const Camera& camera,
+                                  uint32_t height, glm::vec3 albedo, ColourAt at,
+                                  const WeightParams& params) {
   const Mesh& mesh = bake.mesh;
   const uint32_t vertices = mesh.vertexCount(), faces = mesh.faceCount();
   const uint32_t levels = std::min<uint32_t>(bake.levelCount(), uint32_t(weights.level_blend.size()));
+  const glm::vec4 eye = camera.eyeHomogeneous();
+  const bool adaptive = bake.perVertex();
+  const std::vector<float> smooth =
+      adaptive ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses) : std::vector<float>{};
   std::vector<float> view(vertices);
   for (uint32_t v = 0; v < vertices; ++v) {
     const glm::vec3 p = mesh.position(v);
-    const glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1], bake.vertex_normals[3 * v + 2]);
-    const glm::vec3 to_eye = eye - p;
+    glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1], bake.vertex_normals[3 * v + 2]);
+    if (adaptive) {
+      const glm::vec3 s(smooth[3 * v], smooth[3 * v + 1], smooth[3 * v + 2]);
+      n = glm::mix(n, s, viewNormalMix(camera, p, bake.mean_face_area, height, params));
+      const float len = glm::length(n);
+      if (len > 0.0f) n /= len;
+    }
+    const glm::vec3 to_eye = glm::vec3(eye) - p * eye.w;
     const float len = glm::length(to_eye);
     view[v] = len > 0.0f ? std::max(0.0f, glm::dot(n, to_eye / len)) : 0.0f;
   }
-  // The enhancement term e(f) = sum_l blend_l E_l(f) / 255, as aer.vert.glsl forms it.
-  auto enhancement = [&](uint32_t f) {
+  // The enhancement term e = sum_l blend_l E_l / 255 of a face (paper) or vertex (adaptive), as
+  // aer.vert.glsl forms it.
+  auto enhancement = [&](uint32_t element) {
     float e = 0.0f;
     for (uint32_t l = 0; l < levels; ++l)
-      e += weights.level_blend[l] * (float(bake.shading[l].face_value[f]) / 255.0f);
+      e += weights.level_blend[l] * (float(bake.shading[l].value[element]) / 255.0f);
     return e;
   };
+  if (adaptive) {
+    // The renderer interpolates the vertices' own values: a vertex's colour is the frame there;
+    // a face's the mean of its three vertices' (the image at its centroid).
+    const float inv_mid = 1.0f / bake.params.adaptive.mid;
+    std::vector<float> value(vertices);
+    for (uint32_t v = 0; v < vertices; ++v)
+      value[v] = std::min(1.0f, view[v] * (weights.view_blend + enhancement(v) * inv_mid));
+    if (at == ColourAt::kVertex) {
+      std::vector<uint8_t> rgb(3 * size_t(vertices));
+      for (uint32_t v = 0; v < vertices; ++v)
+        for (int c = 0; c < 3; ++c) rgb[3 * size_t(v) + c] = toByte(albedo[c] * value[v]);
+      return rgb;
+    }
+    std::vector<uint8_t> rgb(3 * size_t(faces));
+    for (uint32_t f = 0; f < faces; ++f) {
+      const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
+      const float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
+      for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);
+    }
+    return rgb;
+  }
   if (at == ColourAt::kFace) {
     std::vector<uint8_t> rgb(3 * size_t(faces));
     for (uint32_t f = 0; f < faces; ++f) {

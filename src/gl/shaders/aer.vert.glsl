@@ -1,47 +1,62 @@
 #version 450 core
-// SPEC §5, per face: e(f) = sum_l w_l E_l(f) with the weights normalised on the CPU. Every face's
-// last vertex (the provoking vertex; the renderer gives each face its own, duplicating vertices
-// where needed) carries the face's baked bytes, four levels per word, level 4 w + c in byte c of
-// word w (least significant first); e travels to the fragments as a flat varying. So the fragment
-// stage costs Lambert plus one multiply-add (no per-fragment buffer reads, no gl_PrimitiveID).
-// The renderer defines AER_WORDS = ceil(levels / 4), 1..4, so that only the words in use are read.
+// SPEC §5 / §8: e = sum_l w_l E_l with the weights normalised on the CPU. The baked bytes come as
+// one integer attribute, four levels per word, level 4 w + c in byte c of word w (least
+// significant first); e travels to the fragments as one varying, so the fragment stage costs
+// Lambert plus one multiply-add (no per-fragment buffer reads, no gl_PrimitiveID).
+//   AER_PER_VERTEX 0 (the paper style): the bytes are the face's, on its provoking (last) vertex
+//     (the renderer gives each face its own), and e is flat across the face.
+//   AER_PER_VERTEX 1 (the adaptive style): the bytes are the vertex's own, and e is interpolated.
+//     The view light's normal moves from the vertex normal toward a smoothed one (attribute 3)
+//     where faces shrink on screen below the view light's target: features the pixels cannot
+//     resolve leave the image instead of aliasing (SPEC §8.4).
+// The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
+// words in use are read.
 #ifndef AER_WORDS
-#define AER_WORDS 4
+#define AER_WORDS 2
+#endif
+#ifndef AER_PER_VERTEX
+#define AER_PER_VERTEX 0
 #endif
 // Uniforms:
 uniform mat4 u_view_projection;  // projection * view (the model is drawn in world space)
-uniform vec4 u_level_blend[4];   // blend factor of level 4 i + c in component c; 0 past the levels
+uniform vec4 u_level_blend[2];   // blend factor of level 4 i + c in component c; 0 past the levels
+#if AER_PER_VERTEX
+uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 0, 1) orthographic
+uniform float u_face_depth; // the z at which a face spans the view light's target
+#endif
 
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;         // unit vertex normal (SPEC §1)
 #if AER_WORDS == 1
-layout(location = 2) in uint a_face_shading;   // on provoking vertices: the face's baked bytes
-#elif AER_WORDS == 2
-layout(location = 2) in uvec2 a_face_shading;
-#elif AER_WORDS == 3
-layout(location = 2) in uvec3 a_face_shading;
+layout(location = 2) in uint a_shading;        // the baked bytes (see above)
 #else
-layout(location = 2) in uvec4 a_face_shading;
+layout(location = 2) in uvec2 a_shading;
+#endif
+#if AER_PER_VERTEX
+layout(location = 3) in vec3 a_smooth_normal;  // unit, smoothVertexNormals
 #endif
 
 out vec3 v_position;
 out vec3 v_normal;
+#if AER_PER_VERTEX
+out float v_enhancement;
+#else
 flat out float v_enhancement;
+#endif
 
 void main() {
   v_position = a_position;
-  v_normal = a_normal;
-#if AER_WORDS == 1
-  v_enhancement = dot(unpackUnorm4x8(a_face_shading), u_level_blend[0]);
+#if AER_PER_VERTEX
+  float z = max(dot(a_position, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
+  v_normal = mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0));
 #else
-  v_enhancement = dot(unpackUnorm4x8(a_face_shading.x), u_level_blend[0]) +
-                  dot(unpackUnorm4x8(a_face_shading.y), u_level_blend[1]);
-#if AER_WORDS >= 3
-  v_enhancement += dot(unpackUnorm4x8(a_face_shading.z), u_level_blend[2]);
+  v_normal = a_normal;
 #endif
-#if AER_WORDS == 4
-  v_enhancement += dot(unpackUnorm4x8(a_face_shading.w), u_level_blend[3]);
-#endif
+#if AER_WORDS == 1
+  v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
+#else
+  v_enhancement = dot(unpackUnorm4x8(a_shading.x), u_level_blend[0]) +
+                  dot(unpackUnorm4x8(a_shading.y), u_level_blend[1]);
 #endif
   gl_Position = u_view_projection * vec4(a_position, 1.0);
 }

@@ -8,7 +8,7 @@
 //                                                   about 1/2 or less and half floats keep 1e-4)
 // The background is cleared to (0, 0, 1000, -1): δ < 0 marks it, and its d is a jump.
 // Uniforms:
-uniform vec3 u_eye;             // camera position, world space
+uniform vec4 u_eye;             // the camera, homogeneous: (eye, 1) perspective, (toward it, 0) ortho
 uniform mat4 u_view;            // world -> view (rigid)
 uniform float u_inv_diameter;   // 1 / (2 r), r the bounding-sphere radius
 uniform float u_centre_depth;   // z_c: -z_view of the bounding-sphere centre
@@ -20,7 +20,7 @@ layout(location = 0) out vec4 o_buffer;
 
 void main() {
   vec3 n_w = normalize(v_normal);
-  vec3 v = normalize(u_eye - v_position);
+  vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
   float delta = max(0.0, dot(n_w, v));
   vec3 n = mat3(u_view) * n_w;
   float gs = pow(1.0 / max(n.z, 0.01), u_foreshortening);
