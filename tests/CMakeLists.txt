@@ -9,6 +9,7 @@ add_executable(aer_tests
   test_generate.cpp
   test_hierarchy.cpp
   test_bake.cpp
+  test_adaptive.cpp
   test_baselines.cpp
   test_render.cpp
   test_methods.cpp
@@ -17,6 +18,7 @@ add_executable(aer_tests
   test_evaluate.cpp
 )
 target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtest_main
+                      OpenMP::OpenMP_CXX  # test_adaptive.cpp bakes with one thread and with two
                       PkgConfig::EPOXY  # test_render_face_colors.cpp draws into its own framebuffer
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
 # src/gl for render_target.hpp, the offscreen target the renderer and the viewer share.

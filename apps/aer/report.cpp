@@ -89,6 +89,9 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
                       "adaptive: the finest level's contrast, logit units at its 90th-percentile tilt " +
                           shown(adaptive.adaptive.contrast)));
   add(sub->add_option("--contrast-top", o.contrast_top, "adaptive: the top level's contrast " + shown(adaptive.adaptive.contrast_top)));
+  add(sub->add_option("--gain-max", o.gain_max,
+                      "adaptive: the most a level's tilts are amplified, in (0, 1000]: low keeps the "
+                      "rounding of smooth meshes out of sight " + shown(adaptive.adaptive.gain_max)));
   if (set != BakeOptionSet::kAll) return;
   add(sub->add_option("--key-light", o.key_light,
                       "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)"));
@@ -125,7 +128,7 @@ constexpr std::pair<const char*, const char*> kParamOptions[] = {
     {"level_angle_deg", "--level-angle"}, {"smooth_angle_deg", "--smooth-angle"},
     {"levels", "--levels"},               {"span_base_faces", "--base-faces"},
     {"span_top_patches", "--top-patches"}, {"the adaptive tone", "--tone-floor/--tone-mid"},
-    {"contrast", "--contrast/--contrast-top"},
+    {"contrast", "--contrast/--contrast-top"}, {"gain_max", "--gain-max"},
     {"key_light", "--key-light"},         {"cast shadows", "--cast-shadows"},
 };
 
@@ -155,7 +158,7 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
   if (given("seed")) p.hierarchy.seed = o.seed;
   if (given("key-light")) p.key_light = parseKeyLight(o.key_light);
   if (paper) {
-    for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "base-faces", "top-patches"})
+    for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "gain-max", "base-faces", "top-patches"})
       refuse(name);
     if (given("level-angle")) p.hierarchy.level_angle_deg = o.level_angle;
     if (given("smooth-angle")) p.hierarchy.smooth_angle_deg = o.smooth_angle;
@@ -173,6 +176,7 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
     if (given("tone-mid")) p.adaptive.mid = o.tone_mid;
     if (given("contrast")) p.adaptive.contrast = o.contrast;
     if (given("contrast-top")) p.adaptive.contrast_top = o.contrast_top;
+    if (given("gain-max")) p.adaptive.gain_max = o.gain_max;
     if (given("base-faces")) p.hierarchy.span_base_faces = o.base_faces;
     if (given("top-patches")) p.hierarchy.span_top_patches = o.top_patches;
   }

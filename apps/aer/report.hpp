@@ -21,7 +21,7 @@ nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count);
 // The bake options of every subcommand that bakes or builds a hierarchy: --style and the
 // parameters of SPEC §2-§4 (--zenith, --base-angle, --level-angle, --smooth-angle, --levels,
 // --seed, --smooth-rule, --key-light, --cast-shadows) and §8 (--tone-floor, --tone-mid,
-// --base-faces, --top-patches). Each is taken only when given: bakeParams() starts from the
+// --contrast, --contrast-top, --gain-max, --base-faces, --top-patches). Each is taken only when given: bakeParams() starts from the
 // style's defaults (defaultBakeParams), applies the options given and refuses, naming it, one the
 // style does not use (--smooth-rule with --style adaptive, --tone-floor with --style paper).
 // Ranges are checked by validateBakeParams, whose messages bakeParams rewords with the options'
@@ -33,7 +33,7 @@ struct BakeCliOptions {
   uint64_t seed = 0;
   std::string smooth_rule = "region", key_light;
   bool cast_shadows = false;
-  float tone_floor = 0.0f, tone_mid = 0.0f, contrast = 0.0f, contrast_top = 0.0f;
+  float tone_floor = 0.0f, tone_mid = 0.0f, contrast = 0.0f, contrast_top = 0.0f, gain_max = 0.0f;
   uint32_t base_faces = 0, top_patches = 0;
   // Which were given (set by addBakeOptions; CLI11 counts them).
   std::vector<CLI::Option*> given;

@@ -181,9 +181,11 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings =
 // the mesh's vertex normals (SPEC §1); field j (1..K) is the face normals' kernel average at the
 // scale of level j's patches: N_j(p) = normalise(sum over faces of K(|c_f - p| / S_j) a_f n_f),
 // K(t) = (1 - t^2)^3 for t < 1, S_j = 2.5 sigma_j, sigma_j = sqrt(A_j / pi) with A_j the mean area
-// of level j's dominant patches. The sum runs over level j-1's patches (faces for j = 1) with a
-// second-order correction for the kernel's variation across each (src/bake/adaptive.cpp), in
-// O(V K) kernel terms of about 70 samples each.
+// of level j's patches, at most a quarter of the bounding radius. The sum runs over the patches
+// of a level at most 0.6 sigma_j wide (level 1's for j = 1), long ones cut into pieces, with a
+// second-order correction for the kernel's variation across each (src/bake/adaptive.cpp): within
+// 0.2 degrees of the sum over faces, in O(V K) kernel terms of 100-200 samples each. With a
+// single level, field 1 is smoothVertexNormals instead.
 struct NormalFields {
   uint32_t vertex_count = 0;
   uint32_t field_count = 0;    // K + 1
@@ -214,8 +216,8 @@ std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFiel
 // over its faces of the faces' three vertex normals, normalised (vertices of no valid face keep
 // theirs). Deterministic (face order). Each pass spreads a normal over about 0.58 mean edges on a
 // regular mesh, growing with the square root of the passes; smoothingPasses(mesh, sigma) is the
-// count (1..8) for a spread of sigma model units. Field 1 of levelNormalFields, and the
-// renderer's far view light (SPEC §8.4). vertex_normals: 3 * vertices, unit.
+// count (1..8) for a spread of sigma model units. The renderer's far view light (SPEC §8.4), and
+// field 1 of levelNormalFields for a single level. vertex_normals: 3 * vertices, unit.
 uint32_t smoothingPasses(const Mesh& mesh, double sigma);
 // The passes of the adaptive style's far view light normals (about 1.6 mean edges).
 inline constexpr uint32_t kViewLightSmoothingPasses = 8;

@@ -150,13 +150,16 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
                     const WeightParams& params = {});
 
 // One frame of aer baked into colours, for viewers that know nothing of aer (`aer export`). The
-// view light is evaluated per vertex, V_v = max(0, n . normalise(eye.xyz - p_v eye.w)), eye
-// homogeneous as Camera::eyeHomogeneous gives it, n the vertex normal (the adaptive style: mixed
-// as viewNormalMix says); the renderer evaluates it per pixel from the interpolated normal;
+// view light is evaluated per vertex, V_v = max(0, n . normalise(eye.xyz - p_v eye.w)) (the
+// adaptive style: the absolute value, two-sided), eye homogeneous as Camera::eyeHomogeneous
+// gives it, n the vertex normal (the adaptive style: mixed as viewNormalMix says); the renderer
+// evaluates it per pixel from the interpolated normal;
 // everything else is the frame: paper (SPEC §5) e + w_v V, adaptive (SPEC §8.4)
 // min(1, V (w_v + e / mid)).
 // Face colours (3 * faces bytes): round(255 clamp(blendPixel(weights, E(f), mean of f's three
-// V_v, albedo))), i.e. the image's values at the face's vertices, averaged as the bake averages
+// V_v, albedo))) (the adaptive style: the mean of its vertices' colours, or where the face looks
+// at the eye more than that mean V, the frame with half its own light, as the renderer's floor
+// does), i.e. the image's values at the face's vertices, averaged as the bake averages
 // its vertex brightness (SPEC §4). Vertex colours (3 * vertices bytes): the area-weighted mean of
 // the enhancement term over the incident faces, plus the vertex's own view term (a smooth
 // approximation for viewers that interpolate colours; a vertex of no valid face gets the view

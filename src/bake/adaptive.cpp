@@ -4,7 +4,8 @@
 // light, exposed per level and toned, baked per vertex.
 //
 // Contents:
-//   [Samples]  faces and patches as quadrature samples: centroid, vector area, moments
+//   [Samples]  patches (or pieces of long ones) as quadrature samples: centroid, vector area,
+//              moments
 //   [Fields]   levelNormalFields: kernel sums over the samples, per owner patch
 //   [Shading]  bakeAdaptiveShading: lights, tilts, exposure, tone
 //
@@ -13,14 +14,17 @@
 // it costs pi (2.5 sigma / e)^2 faces per vertex (Exaggerated Shading's smoothing,
 // src/baselines/exaggerated.cpp, pays that: about 3200 at 12.8 edges), which at the top levels
 // (hundreds of edges) would take minutes. The patches of the level below sigma's level are a
-// sampling of the surface at half sigma, so the sum runs over them: about 70 samples per vertex
+// sampling of the surface at half sigma, so the sum runs over them: 100-200 samples per vertex
 // at every level. A patch is not a point, and the kernel varies across it, so each sample
 // carries its first and second moments and contributes the second-order Taylor expansion of the
-// kernel over it; without them a curved surface's field leans toward wherever the patch
-// centroids happen to lie (measured on a 140k-face sphere, the top field erred by 0.54 degrees on
-// average and 1.6 at worst; with them 0.25 and 1.2, against a sum over every face). The kernel
-// K(t) = (1 - t^2 / 2.5^2)^3 is C2 at the edge of its support, so the corrections vanish there
-// too and the field has no step where a sample enters or leaves it.
+// kernel over it, which holds only while the patch is small against sigma: the merges leave a
+// few long ones (a ring of slivers round a UV sphere's pole, a strip along a boundary), and
+// those are cut into pieces (patchSamples). Against a sum over every face, on 40k-face models,
+// every field is within 0.17 degrees at 300 vertices (mean 0.01-0.04); without the pieces the
+// worst was 4.9 degrees, without pieces or moments 5.6 on a UV sphere, and since a level's gain
+// reaches 20 on smooth surfaces, 5 degrees showed as blotches of 45/255 (tests/test_adaptive.cpp).
+// The kernel K(t) = (1 - t^2 / 2.5^2)^3 is C2 at the edge of its support, so the corrections
+// vanish there too and the field has no step where a sample enters or leaves it.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -44,27 +48,30 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSupportSigmas = 2.5;
 // The widest field, in bounding-sphere radii.
 constexpr double kMaxSigmaRadii = 0.25;
+// A sample patch whose farthest face lies beyond this many sigmas from its centroid is too long
+// for the kernel's expansion over it and is replaced by its parts (measured on a UV sphere: a
+// level whose longest patches reach 2.4 sigma erred by 5.6 degrees, its parts by 0.04).
+constexpr double kMaxSampleExtentSigmas = 0.75;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 
 // ------------------------------------------------------------------------------------------------
 // [Samples]
 // A sample stands for a piece of surface: area-weighted centroid c, vector area va = sum of
-// a_f n_f, and (patches only) the moments M = sum a_f n_f (c_f - c)^T and
-// C = sum a_f (c_f - c)(c_f - c)^T over its faces. Structure of arrays, float.
+// a_f n_f, and the moments M = sum a_f n_f (c_f - c)^T and C = sum a_f (c_f - c)(c_f - c)^T over
+// its faces. Structure of arrays, float. The samples of a level for one field: each of its
+// patches whose faces all lie within max_extent of the patch's centroid is one sample; a longer
+// one (merges make a few: a ring of slivers round a pole, a strip along a boundary) is cut by a
+// grid of cubes into pieces, one sample each, so that the kernel's expansion holds over every
+// sample. Samples of patch p: [patch_offsets[p], patch_offsets[p + 1]).
 struct Samples {
   std::vector<float> x, y, z, nx, ny, nz;
   std::vector<float> m;  // 9 per sample: M row-major, M_ij at [9 s + 3 i + j]
   std::vector<float> c;  // 6 per sample: C xx, yy, zz, xy, xz, yz
   std::vector<float> inv_area;
-  bool moments = false;
+  std::vector<uint32_t> patch_offsets;  // patches + 1
+  std::vector<float> patch_extent;      // patches: the farthest face centroid from the patch's
   size_t size() const { return x.size(); }
-  void resize(size_t n, bool with_moments) {
-    for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &inv_area}) v->assign(n, 0.0f);
-    moments = with_moments;
-    m.assign(with_moments ? 9 * n : 0, 0.0f);
-    c.assign(with_moments ? 6 * n : 0, 0.0f);
-  }
 };
 
 dvec3 faceCentroid(const Mesh& mesh, uint32_t f) {
@@ -72,35 +79,77 @@ dvec3 faceCentroid(const Mesh& mesh, uint32_t f) {
   return (dvec3(mesh.position(t[0])) + dvec3(mesh.position(t[1])) + dvec3(mesh.position(t[2]))) / 3.0;
 }
 
-Samples patchSamples(const Mesh& mesh, const Geometry& geometry, const Level& level) {
-  const uint32_t patches = level.patchCount();
-  std::vector<double> acc(size_t{patches} * 18, 0.0);  // va (3), M (9), C (6)
-  for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
-    const uint32_t p = level.face_patch[f];
-    const double a = geometry.face_areas[f];
+// Appends one sample: the faces [begin, end), moments about their own centroid. centroids:
+// every face's (faceCentroid), computed once for all the fields.
+void addSample(Samples& s, const std::vector<dvec3>& centroids, const Geometry& geometry,
+               const uint32_t* begin, const uint32_t* end) {
+  double area = 0.0;
+  dvec3 centroid(0.0), va(0.0);
+  for (const uint32_t* f = begin; f != end; ++f) {
+    const double a = geometry.face_areas[*f];
     if (!(a > 0.0)) continue;
-    const dvec3 n(geometry.faceNormal(f));
-    const dvec3 d = faceCentroid(mesh, f) - dvec3(level.centroid(p));
-    double* o = &acc[18 * size_t{p}];
-    for (int i = 0; i < 3; ++i) {
-      o[i] += a * n[i];
-      for (int j = 0; j < 3; ++j) o[3 + 3 * i + j] += a * n[i] * d[j];
-    }
-    o[12] += a * d.x * d.x, o[13] += a * d.y * d.y, o[14] += a * d.z * d.z;
-    o[15] += a * d.x * d.y, o[16] += a * d.x * d.z, o[17] += a * d.y * d.z;
+    area += a;
+    centroid += a * centroids[*f];
+    va += a * dvec3(geometry.faceNormal(*f));
   }
+  if (area > 0.0) centroid /= area;
+  double moments[15] = {};  // M (9), C (6)
+  for (const uint32_t* f = begin; f != end; ++f) {
+    const double a = geometry.face_areas[*f];
+    if (!(a > 0.0)) continue;
+    const dvec3 n(geometry.faceNormal(*f));
+    const dvec3 d = centroids[*f] - centroid;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) moments[3 * i + j] += a * n[i] * d[j];
+    moments[9] += a * d.x * d.x, moments[10] += a * d.y * d.y, moments[11] += a * d.z * d.z;
+    moments[12] += a * d.x * d.y, moments[13] += a * d.x * d.z, moments[14] += a * d.y * d.z;
+  }
+  s.x.push_back(float(centroid.x)), s.y.push_back(float(centroid.y)), s.z.push_back(float(centroid.z));
+  s.nx.push_back(float(va.x)), s.ny.push_back(float(va.y)), s.nz.push_back(float(va.z));
+  for (int k = 0; k < 9; ++k) s.m.push_back(float(moments[k]));
+  for (int k = 0; k < 6; ++k) s.c.push_back(float(moments[9 + k]));
+  s.inv_area.push_back(area > 0.0 ? float(1.0 / area) : 0.0f);
+}
+
+Samples patchSamples(const std::vector<dvec3>& centroids, const Geometry& geometry, const Level& level,
+                     double max_extent) {
+  const uint32_t patches = level.patchCount();
   Samples s;
-  s.resize(patches, true);
+  s.patch_offsets.assign(size_t{patches} + 1, 0);
+  s.patch_extent.assign(patches, 0.0f);
+  // A cube of side 2 e / sqrt(3) holds no point farther than e from its centre.
+  const double cell = 2.0 * max_extent / std::sqrt(3.0);
+  std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, face) of one long patch
+  std::vector<uint32_t> run;
   for (uint32_t p = 0; p < patches; ++p) {
-    const double* o = &acc[18 * size_t{p}];
-    s.x[p] = level.patch_centroid[3 * size_t{p}];
-    s.y[p] = level.patch_centroid[3 * size_t{p} + 1];
-    s.z[p] = level.patch_centroid[3 * size_t{p} + 2];
-    s.nx[p] = float(o[0]), s.ny[p] = float(o[1]), s.nz[p] = float(o[2]);
-    for (int k = 0; k < 9; ++k) s.m[9 * size_t{p} + k] = float(o[3 + k]);
-    for (int k = 0; k < 6; ++k) s.c[6 * size_t{p} + k] = float(o[12 + k]);
-    const double a = level.patch_area[p];
-    s.inv_area[p] = a > 0.0 ? float(1.0 / a) : 0.0f;
+    const std::span<const uint32_t> faces = level.faces(p);
+    const dvec3 cp(level.centroid(p));
+    double extent = 0.0;
+    for (const uint32_t f : faces) {
+      const dvec3 d = centroids[f] - cp;
+      extent = std::max(extent, glm::dot(d, d));
+    }
+    extent = std::sqrt(extent);
+    s.patch_extent[p] = float(extent);
+    if (extent <= max_extent || !(cell > 0.0)) {
+      addSample(s, centroids, geometry, faces.data(), faces.data() + faces.size());
+    } else {
+      keyed.clear();
+      for (const uint32_t f : faces) {
+        const dvec3 q = (centroids[f] - cp) / cell + 1048576.0;  // 2^20 cells each way
+        const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
+        keyed.push_back({coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z), f});
+      }
+      std::sort(keyed.begin(), keyed.end());
+      for (size_t i = 0; i < keyed.size();) {
+        size_t j = i;
+        run.clear();
+        while (j < keyed.size() && keyed[j].first == keyed[i].first) run.push_back(keyed[j++].second);
+        addSample(s, centroids, geometry, run.data(), run.data() + run.size());
+        i = j;
+      }
+    }
+    s.patch_offsets[p + 1] = static_cast<uint32_t>(s.size());
   }
   return s;
 }
@@ -111,18 +160,23 @@ Samples patchSamples(const Mesh& mesh, const Geometry& geometry, const Level& le
 // The samples one owner patch gathers, copied contiguous so that the kernel loop vectorises.
 struct Gathered {
   std::vector<float> x, y, z, nx, ny, nz, inv_area, m[9], c[6];
+  std::vector<uint32_t> picked;  // the samples' indices, collected first
   size_t size() const { return x.size(); }
-  void clear() {
-    for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &inv_area}) v->clear();
-    for (auto& v : m) v.clear();
-    for (auto& v : c) v.clear();
-  }
-  void add(const Samples& s, uint32_t i) {
-    x.push_back(s.x[i]), y.push_back(s.y[i]), z.push_back(s.z[i]);
-    nx.push_back(s.nx[i]), ny.push_back(s.ny[i]), nz.push_back(s.nz[i]);
-    inv_area.push_back(s.inv_area[i]);
-    for (int k = 0; k < 9; ++k) m[k].push_back(s.m[9 * size_t{i} + k]);
-    for (int k = 0; k < 6; ++k) c[k].push_back(s.c[6 * size_t{i} + k]);
+  // Copies the picked samples, one component at a time (22 short loops beat 22 push_backs a
+  // sample by a factor of several: this copy was most of the fields' time).
+  void fill(const Samples& s) {
+    const size_t n = picked.size();
+    const uint32_t* idx = picked.data();
+    const auto copy = [&](std::vector<float>& to, const float* from, size_t stride, size_t offset) {
+      to.resize(n);
+      float* out = to.data();
+      for (size_t k = 0; k < n; ++k) out[k] = from[stride * idx[k] + offset];
+    };
+    copy(x, s.x.data(), 1, 0), copy(y, s.y.data(), 1, 0), copy(z, s.z.data(), 1, 0);
+    copy(nx, s.nx.data(), 1, 0), copy(ny, s.ny.data(), 1, 0), copy(nz, s.nz.data(), 1, 0);
+    copy(inv_area, s.inv_area.data(), 1, 0);
+    for (size_t k = 0; k < 9; ++k) copy(m[k], s.m.data(), 9, k);
+    for (size_t k = 0; k < 6; ++k) copy(c[k], s.c.data(), 6, k);
   }
 };
 
@@ -211,6 +265,22 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
   return current;
 }
 
+namespace {
+
+// The patches of `finer` grouped by their parent in the next level (parents patches), CSR.
+void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& offsets,
+                std::vector<uint32_t>& ids) {
+  const uint32_t count = finer.patchCount();
+  offsets.assign(size_t{parents} + 1, 0);
+  ids.resize(count);
+  for (uint32_t q = 0; q < count; ++q) ++offsets[finer.patch_parent[q] + 1];
+  for (uint32_t p = 0; p < parents; ++p) offsets[p + 1] += offsets[p];
+  std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  for (uint32_t q = 0; q < count; ++q) ids[cursor[finer.patch_parent[q]]++] = q;
+}
+
+}  // namespace
+
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
                                const FaceAdjacency& adjacency, const Hierarchy& hierarchy) {
   const uint32_t vertex_count = mesh.vertexCount();
@@ -229,8 +299,8 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
 
   const VertexFaces vertex_faces = buildVertexFaces(mesh);
   const float bound_radius = boundingSphere(mesh).radius;
-  std::vector<Samples> samples(levels);  // each level's patches, built when first needed
   std::vector<double> level_radius(levels);
+  std::vector<dvec3> centroids;  // of the faces, when a field first needs them
   for (uint32_t h = 0; h < levels; ++h) {
     double area = 0.0;
     for (float a : hierarchy.levels[h].patch_area) area += a;
@@ -247,21 +317,26 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
     const double support = kSupportSigmas * sigma;
     const float inv_s2 = support > 0.0 ? float(1.0 / (support * support)) : 0.0f;
     float* field = out.normals.data() + (size_t{h} + 1) * vertex_count * 3;
-    if (h == 0) {
-      // The finest field, about one edge: a kernel sum over faces would cost as much as all
-      // the others together; passes of the one-ring mean reach the same spread.
+    if (h == 0 && levels == 1) {
+      // One level: no coarser level to search by; passes of the one-ring mean reach about the
+      // same spread (one-sided where the triangles are, e.g. round a UV sphere's pole).
       const std::vector<float> smoothed =
           smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma));
       std::copy(smoothed.begin(), smoothed.end(), field);
       continue;
     }
     // The samples: the coarsest level whose patches are at most 0.6 as wide as sigma (the one
-    // below, unless sigma was capped), so that the kernel's expansion over each holds.
-    uint32_t sample_level = h - 1;
+    // below, unless sigma was capped), its longer patches in pieces (patchSamples), so that the
+    // kernel's expansion over each holds. The finest field (sigma: level 1's patches) sums over
+    // level 1's patches, which are about as wide as sigma: mostly in pieces of a few faces.
+    uint32_t sample_level = h > 0 ? h - 1 : 0;
     while (sample_level > 0 && level_radius[sample_level] > 0.6 * sigma) --sample_level;
-    if (samples[sample_level].size() == 0)
-      samples[sample_level] = patchSamples(mesh, geometry, hierarchy.levels[sample_level]);
-    const Samples& finer = samples[sample_level];
+    if (centroids.empty()) {
+      centroids.resize(face_count);
+      for (uint32_t f = 0; f < face_count; ++f) centroids[f] = faceCentroid(mesh, f);
+    }
+    const Samples finer = patchSamples(centroids, geometry, hierarchy.levels[sample_level],
+                                       kMaxSampleExtentSigmas * sigma);
 
     // The finer samples (the level below's patches) grouped by their level-h parent, CSR: the
     // breadth-first search below walks level h and collects its patches' children.
@@ -269,19 +344,15 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
     const Level& walk = hierarchy.levels[sample_level + 1];  // searched breadth first
     const uint32_t walked = walk.patchCount();
     const uint32_t groups = below.patchCount();
-    std::vector<uint32_t> child_offsets(size_t{walked} + 1, 0), children(groups);
-    for (uint32_t q = 0; q < groups; ++q) ++child_offsets[below.patch_parent[q] + 1];
-    for (uint32_t p = 0; p < walked; ++p) child_offsets[p + 1] += child_offsets[p];
-    {
-      std::vector<uint32_t> cursor(child_offsets.begin(), child_offsets.end() - 1);
-      for (uint32_t q = 0; q < groups; ++q) children[cursor[below.patch_parent[q]]++] = q;
-    }
-    std::vector<float> child_reach(walked, 0.0f);  // each walked patch's farthest child centroid
+    std::vector<uint32_t> child_offsets, children;
+    childLists(below, walked, child_offsets, children);
+    std::vector<float> child_reach(walked, 0.0f);  // each walked patch's farthest child sample
     for (uint32_t r = 0; r < walked; ++r) {
       const glm::vec3 cr = walk.centroid(r);
       for (uint32_t i = child_offsets[r]; i < child_offsets[r + 1]; ++i) {
         const uint32_t c = children[i];
-        child_reach[r] = std::max(child_reach[r], glm::length(glm::vec3(finer.x[c], finer.y[c], finer.z[c]) - cr));
+        for (uint32_t k = finer.patch_offsets[c]; k < finer.patch_offsets[c + 1]; ++k)
+          child_reach[r] = std::max(child_reach[r], glm::length(glm::vec3(finer.x[k], finer.y[k], finer.z[k]) - cr));
       }
     }
     // Vertices in groups by the level-(h-1) patch of their first face, CSR: a group gathers the
@@ -320,7 +391,7 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
         const float reach = float(support) + vertex_reach[group];
         const float reach2 = reach * reach;
         const uint32_t start = below.patch_parent[group];
-        gathered.clear();
+        gathered.picked.clear();
         queue.clear();
         queue.push_back(start);
         mark[start] = group;
@@ -328,8 +399,16 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
           const uint32_t q = queue[head];
           for (uint32_t i = child_offsets[q]; i < child_offsets[q + 1]; ++i) {
             const uint32_t c = children[i];
-            const float dx = finer.x[c] - cg.x, dy = finer.y[c] - cg.y, dz = finer.z[c] - cg.z;
-            if (dx * dx + dy * dy + dz * dz < reach2) gathered.add(finer, c);
+            const uint32_t first = finer.patch_offsets[c], last = finer.patch_offsets[c + 1];
+            if (last - first > 1) {  // a long patch in pieces: all of them out of reach?
+              const glm::vec3 d = below.centroid(c) - cg;
+              const float margin = reach + finer.patch_extent[c];
+              if (glm::dot(d, d) >= margin * margin) continue;
+            }
+            for (uint32_t k = first; k < last; ++k) {
+              const float dx = finer.x[k] - cg.x, dy = finer.y[k] - cg.y, dz = finer.z[k] - cg.z;
+              if (dx * dx + dy * dy + dz * dz < reach2) gathered.picked.push_back(k);
+            }
           }
           for (const uint32_t n : walk.neighbours(q)) {
             if (mark[n] == group) continue;
@@ -339,6 +418,7 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
             if (glm::dot(d, d) < limit * limit) queue.push_back(n);
           }
         }
+        gathered.fill(finer);
         for (uint32_t i = group_offsets[group]; i < group_offsets[group + 1]; ++i) {
           const uint32_t v = grouped[i];
           const glm::vec3 sum = kernelSum(gathered, mesh.position(v), inv_s2);

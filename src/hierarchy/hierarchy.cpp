@@ -678,7 +678,8 @@ uint32_t countComponents(const Level& level, Scratch& s) {
 // run from a few faces to the object's parts by a steady factor, one scale per level (SPEC
 // §8.2, §8.4). So each next level merges the patches of the one below by heavy-edge matching, as
 // multilevel graph partitioners coarsen a graph: in a seeded order, each unpaired patch pairs with
-// the unpaired neighbour of best score = shared boundary / (faces of both) * similarity^2, with
+// the unpaired neighbour of best score = shared boundary / (faces of both) * similarity^2 (the
+// smallest patches choosing first), with
 // similarity = (1 + cos of the angle between their mean normals) / 2. Long shared boundaries
 // keep the merged patches compact (round, not strips), dividing by the faces keeps their sizes
 // balanced, and the similarity keeps creases between patches where it can. Rounds repeat until
@@ -786,6 +787,11 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
   }
   std::vector<uint32_t> partner(n, kInvalid);
   shuffledIds(n, rng, s.order);
+  // Smallest first (seeded order among equals): in a shuffled order a patch of one face whose
+  // neighbours all pair before its turn stays single, round after round, up to the top level
+  // (on the 161k-face terrain 7 of the top 12 patches were single faces, 41% of level 1's under
+  // 4 faces); visited first, it pairs while its neighbours are free.
+  std::stable_sort(s.order.begin(), s.order.end(), [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
   uint32_t pairs = 0;
   for (const uint32_t p : s.order) {
     if (partner[p] != kInvalid) continue;

@@ -369,6 +369,9 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
   return static_cast<float>(std::clamp(1.0 - face_px / target, 0.0, 1.0));
 }
 
+// The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
+constexpr float kFaceLightShare = 0.5f;
+
 std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, const Camera& camera,
                                   uint32_t height, glm::vec3 albedo, ColourAt at,
                                   const WeightParams& params) {
@@ -391,7 +394,8 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     }
     const glm::vec3 to_eye = glm::vec3(eye) - p * eye.w;
     const float len = glm::length(to_eye);
-    view[v] = len > 0.0f ? std::max(0.0f, glm::dot(n, to_eye / len)) : 0.0f;
+    const float n_dot_v = len > 0.0f ? glm::dot(n, to_eye / len) : 0.0f;
+    view[v] = adaptive ? std::abs(n_dot_v) : std::max(0.0f, n_dot_v);  // aer.frag.glsl
   }
   // The enhancement term e = sum_l blend_l E_l / 255 of a face (paper) or vertex (adaptive), as
   // aer.vert.glsl forms it.
@@ -417,7 +421,20 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     std::vector<uint8_t> rgb(3 * size_t(faces));
     for (uint32_t f = 0; f < faces; ++f) {
       const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
-      const float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
+      float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
+      // aer.frag.glsl's floor of half the face's own light, at the centroid.
+      const glm::vec3 p0 = mesh.position(idx[0]), p1 = mesh.position(idx[1]), p2 = mesh.position(idx[2]);
+      const glm::vec3 cross = glm::cross(p1 - p0, p2 - p0);
+      const glm::vec3 to_eye = glm::vec3(eye) - (p0 + p1 + p2) / 3.0f * eye.w;
+      const float lc = glm::length(cross), le = glm::length(to_eye);
+      if (lc > 0.0f && le > 0.0f) {
+        const float face_view = kFaceLightShare * std::abs(glm::dot(cross / lc, to_eye / le));
+        const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
+        if (face_view > mean_view) {
+          const float e = (enhancement(idx[0]) + enhancement(idx[1]) + enhancement(idx[2])) / 3.0f;
+          v = std::max(v, std::min(1.0f, face_view * (weights.view_blend + e * inv_mid)));
+        }
+      }
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);
     }
     return rgb;

@@ -1,10 +1,12 @@
 #version 450 core
 // The frame of method aer, with the weights already normalised on the CPU (all-zero weights give
 // view blend 1 and level blends 0); e comes from aer.vert.glsl. V = max(0, n . v) with the
-// interpolated vertex normal n and v toward the camera, as in lambert.frag.glsl.
+// interpolated vertex normal n and v toward the camera, as in lambert.frag.glsl (the adaptive
+// style: |n . v|).
 //   AER_PER_VERTEX 0, the paper style (SPEC §5): I = albedo * (e + w_v V), e = sum_l w_l E_l
 //     flat per face.
 //   AER_PER_VERTEX 1, the adaptive style (SPEC §8.4): I = albedo * min(1, V * (w_v + e)),
+//     V = max(|n . v|, |n_face . v| / 2) (two-sided, and never far below the face's own),
 //     e = sum_l w_l E_l / mid interpolated: the view light gives the form, and each level
 //     modulates it by its value relative to its reference surface's (the renderer divides the
 //     blend factors by mid).
@@ -25,13 +27,24 @@ flat in float v_enhancement;
 #endif
 layout(location = 0) out vec4 o_color;
 
+#if AER_PER_VERTEX
+const float kFaceLightShare = 0.5;  // weights.cpp kFaceLightShare
+#endif
+
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
-  float view = max(0.0, dot(n, v));
 #if AER_PER_VERTEX
+  // Two-sided: the back of an open surface (a scan's inside through a hole, a sheet) and the
+  // pixels at a silhouette whose interpolated normal turns away are lit as seen, never black.
+  // And never below half the face's own light: where vertex normals average faces far apart
+  // (a welded cube's corners, a coarse tetrahedron) the interpolated normal turns edge-on in
+  // the middle of a face that looks at the camera, and a black band would cross it.
+  vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
+  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
   o_color = vec4(u_albedo * min(1.0, view * (u_view_blend + v_enhancement)), 1.0);
 #else
+  float view = max(0.0, dot(n, v));
   o_color = vec4(u_albedo * (v_enhancement + u_view_blend * view), 1.0);
 #endif
 }

@@ -1,0 +1,621 @@
+// The adaptive style (SPEC §8): spanning levels, normal fields against brute-force sums, the
+// shading's invariants, determinism, the .aer version 4, magnification weights (resizing,
+// orthographic cameras) and the images (no faceting, no black).
+//
+// Suites: SpanLevels (§8.1, no GL), NormalFields (§8.2), AdaptiveShading (§8.3),
+// AdaptiveFile (the .aer of the style), AdaptiveWeights (§8.4, no GL), AdaptiveImage (EGL).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <omp.h>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "aer/adjacency.hpp"
+#include "aer/bake.hpp"
+#include "aer/camera.hpp"
+#include "aer/error.hpp"
+#include "aer/generate.hpp"
+#include "aer/hierarchy.hpp"
+#include "aer/render.hpp"
+#include "aer/weights.hpp"
+#include "test_meshes.hpp"
+
+namespace aer {
+namespace {
+
+constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+
+BakeParams adaptiveParams() { return defaultBakeParams(Style::kAdaptive); }
+
+struct Built {
+  Mesh mesh;
+  FaceAdjacency adjacency;
+  Geometry geometry;
+  Hierarchy hierarchy;
+};
+
+Built build(Mesh mesh, const HierarchyParams& params = BakeParams::spanningHierarchyDefaults()) {
+  Built b;
+  b.mesh = std::move(mesh);
+  b.adjacency = buildFaceAdjacency(b.mesh);
+  b.geometry = computeGeometry(b.mesh, b.adjacency);
+  b.hierarchy = buildHierarchy(b.mesh, b.geometry, b.adjacency, params);
+  return b;
+}
+
+double angleDeg(glm::dvec3 a, glm::dvec3 b) {
+  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * kDegrees;
+}
+
+uint32_t medianDominantFaces(const Level& level) {
+  std::vector<uint32_t> sizes;
+  for (uint32_t p = 0; p < level.patchCount(); ++p)
+    if (level.isDominant(p)) sizes.push_back(level.patch_size[p]);
+  if (sizes.empty()) return 0;
+  std::nth_element(sizes.begin(), sizes.begin() + std::ptrdiff_t(sizes.size() / 2), sizes.end());
+  return sizes[sizes.size() / 2];
+}
+
+// A height field of several octaves, no features: a scan-like surface for the hierarchy.
+Mesh rollingHills(uint32_t n) {
+  return test::heightGrid(n, [](float x, float y) {
+    return 0.08f * std::sin(7.0f * x) * std::cos(5.0f * y) + 0.02f * std::sin(31.0f * x + 3.0f * y) +
+           0.005f * std::cos(97.0f * y - 11.0f * x);
+  });
+}
+
+// ------------------------------------------------------------------------------------------------
+// [SpanLevels]
+
+void expectSpanning(const std::string& name, const Built& b) {
+  SCOPED_TRACE(name);
+  const Hierarchy& h = b.hierarchy;
+  ASSERT_EQ(h.rule, LevelRule::kSpan);
+  ASSERT_NO_THROW(h.validate(b.mesh, b.adjacency));
+  ASSERT_GE(h.levels.size(), 3u);
+  ASSERT_LE(h.levels.size(), size_t{kMaxLevels});
+  EXPECT_TRUE(h.smooth.face_region.empty()) << "the spanning rule builds no smooth regions";
+  const uint32_t top = h.levels.back().patchCount();
+  EXPECT_GE(top, 4u);
+  EXPECT_LE(top, 64u);
+  std::string line;
+  uint32_t previous = 0;
+  for (size_t l = 0; l < h.levels.size(); ++l) {
+    const uint32_t median = medianDominantFaces(h.levels[l]);
+    line += " " + std::to_string(h.levels[l].patchCount()) + "/" + std::to_string(median);
+    if (l > 0) {
+      EXPECT_GE(median, 2 * previous) << "level " << l + 1 << "'s median dominant patch";
+    }
+    previous = median;
+  }
+  std::printf("[ span     ] %-22s %9u faces, levels (patches/median dominant faces):%s\n", name.c_str(),
+              b.mesh.faceCount(), line.c_str());
+}
+
+TEST(SpanLevels, TopLevelHoldsFourToSixtyFourPatchesAndEachLevelDoublesTheLast) {
+  // SPEC §8.1 on meshes of 5k to 2M faces: generated models, a smooth sphere, a scan-like height
+  // field, two components.
+  expectSpanning("terrain 5k", build(generateTerrain({.faces = 5000})));
+  expectSpanning("terrain 161k", build(generateTerrain({})));
+  expectSpanning("relief sphere 5k", build(generateReliefSphere({.faces = 5000})));
+  expectSpanning("relief sphere 140k", build(generateReliefSphere({})));
+  expectSpanning("uv sphere 10k", build(test::uvSphere(70, 72)));
+  expectSpanning("rolling hills 80k", build(rollingHills(200)));
+  expectSpanning("two spheres 20k", build(test::concat(test::uvSphere(70, 72), test::uvSphere(50, 100, 0.3f))));
+  expectSpanning("terrain 2M", build(generateTerrain({.faces = 2'000'000})));
+}
+
+TEST(SpanLevels, TenMillionFaces) {
+  // The top of the issue's range. Minutes under the sanitizers, so only in the optimised build.
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "10M faces under AddressSanitizer: covered by the optimised build";
+#else
+  expectSpanning("terrain 10M", build(generateTerrain({.faces = 10'000'000})));
+#endif
+}
+
+TEST(SpanLevels, SmallMeshesStillGetAValidHierarchy) {
+  // Below the range of the claim: whatever the size, a valid hierarchy whose levels coarsen.
+  for (const test::NamedMesh& m : test::allKinds()) {
+    SCOPED_TRACE(m.name);
+    const Built b = build(m.mesh);
+    ASSERT_NO_THROW(b.hierarchy.validate(b.mesh, b.adjacency));
+    for (size_t l = 1; l < b.hierarchy.levels.size(); ++l)
+      EXPECT_LT(b.hierarchy.levels[l].patchCount(), b.hierarchy.levels[l - 1].patchCount());
+  }
+}
+
+TEST(SpanLevels, BaseFacesAndTopPatchesAreObeyed) {
+  const Mesh mesh = generateTerrain({.faces = 20000});
+  for (uint32_t base : {8u, 32u}) {
+    for (uint32_t top : {4u, 16u, 64u}) {
+      HierarchyParams params = BakeParams::spanningHierarchyDefaults();
+      params.span_base_faces = base;
+      params.span_top_patches = top;
+      const Built b = build(mesh, params);
+      SCOPED_TRACE(std::to_string(base) + " base faces, " + std::to_string(top) + " top patches");
+      uint32_t largest = 0;
+      for (uint32_t s : b.hierarchy.levels[0].patch_size) largest = std::max(largest, s);
+      EXPECT_LE(largest, base);
+      EXPECT_LE(b.hierarchy.levels.back().patchCount(), top);
+      EXPECT_GE(b.hierarchy.levels.back().patchCount(), std::min(4u, top));
+    }
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// [NormalFields]
+
+// The field of SPEC §8.2 by brute force: normalise(sum over faces of K(|c_f - p|) a_f n_f), the
+// kernel K(d) = (1 - d^2 / (2.5 sigma)^2)^3 inside its support.
+glm::dvec3 bruteForceField(const Built& b, glm::dvec3 p, double sigma) {
+  const double support2 = (2.5 * sigma) * (2.5 * sigma);
+  glm::dvec3 sum(0.0);
+  for (uint32_t f = 0; f < b.mesh.faceCount(); ++f) {
+    const glm::dvec3 c = (glm::dvec3(b.mesh.position(b.mesh.indices[3 * f])) +
+                          glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 1])) +
+                          glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 2]))) / 3.0;
+    const double d2 = glm::dot(c - p, c - p);
+    if (d2 >= support2) continue;
+    const double k = 1.0 - d2 / support2;
+    sum += k * k * k * double(b.geometry.face_areas[f]) * glm::dvec3(b.geometry.faceNormal(f));
+  }
+  return sum;
+}
+
+TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
+  // Fields 2 and up sum over patches with moment corrections (src/bake/adaptive.cpp): against the
+  // sum over every face, at 300 vertices spread over the mesh.
+  for (int k = 0; k < 2; ++k) {
+    const std::string name = k == 0 ? "terrain" : "relief sphere";
+    SCOPED_TRACE(name);
+    const Built b = build(k == 0 ? generateTerrain({.faces = 40000}) : generateReliefSphere({.faces = 40000}));
+    const NormalFields fields = levelNormalFields(b.mesh, b.geometry, b.adjacency, b.hierarchy);
+    ASSERT_EQ(fields.field_count, b.hierarchy.levels.size() + 1);
+    ASSERT_EQ(fields.vertex_count, b.mesh.vertexCount());
+    for (uint32_t j = 2; j < fields.field_count; ++j) {
+      EXPECT_GE(fields.sigma[j], fields.sigma[j - 1]) << "field " << j;  // equal once capped
+      double sum = 0.0, worst = 0.0;
+      uint32_t count = 0;
+      for (uint32_t v = 7; v < b.mesh.vertexCount(); v += b.mesh.vertexCount() / 300) {
+        const glm::dvec3 exact = bruteForceField(b, glm::dvec3(b.mesh.position(v)), fields.sigma[j]);
+        const double a = angleDeg(glm::dvec3(fields.normal(j, v)), exact);
+        sum += a;
+        worst = std::max(worst, a);
+        ++count;
+      }
+      std::printf("[ fields   ] %-13s field %u (sigma %.4f): mean %.3f deg, worst %.3f deg over %u vertices\n",
+                  name.c_str(), j, fields.sigma[j], sum / count, worst, count);
+      EXPECT_LT(sum / count, 0.15) << "field " << j;
+      EXPECT_LT(worst, 0.5) << "field " << j;
+    }
+  }
+}
+
+TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
+  // Smoothing a sphere's normals at any scale gives the radial direction (by symmetry), so every
+  // field of every vertex is within a fraction of a degree of it, even round a UV sphere's poles
+  // where the triangles are slivers (field 1 sums over faces, not over one-ring passes, whose
+  // one-sided spread there erred by 2.6 degrees).
+  const Built b = build(test::uvSphere(90, 120));
+  const NormalFields fields = levelNormalFields(b.mesh, b.geometry, b.adjacency, b.hierarchy);
+  for (uint32_t j = 1; j < fields.field_count; ++j) {
+    double worst = 0.0;
+    for (uint32_t v = 0; v < b.mesh.vertexCount(); ++v)
+      worst = std::max(worst, angleDeg(glm::dvec3(fields.normal(j, v)), glm::dvec3(b.mesh.position(v))));
+    EXPECT_LT(worst, 0.3) << "field " << j;
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// [AdaptiveShading]
+
+TEST(AdaptiveShading, AFlatOrSphericalSurfaceIsAtMidEverywhereAndNothingIsBlack) {
+  // The reference surface of every level is at `mid` (SPEC §8.3): a plane and a sphere have no
+  // detail at any scale, so every value is round(255 mid), give or take the fields' accuracy
+  // times the gain (at its cap, gain_max, on a surface without relief). Round a UV sphere's
+  // poles the vertex normals themselves (field 0, area-weighted over slivers) lean by 0.5
+  // degrees, which the cap turns into 9 of 255.
+  const BakeParams params = adaptiveParams();
+  const int mid = int(std::lround(255.0 * params.adaptive.mid));
+  for (int k = 0; k < 2; ++k) {
+    const Mesh mesh = k == 0 ? test::grid(60, 60) : test::uvSphere(60, 80);
+    const Bake bake = bakeMesh(mesh, params);
+    ASSERT_TRUE(bake.perVertex());
+    for (uint32_t l = 0; l < bake.levelCount(); ++l) {
+      ASSERT_EQ(bake.shading[l].value.size(), mesh.vertexCount());
+      int worst = 0, worst_pole = 0;
+      for (uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+        const int d = std::abs(int(bake.shading[l].value[v]) - mid);
+        (std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst) = std::max(
+            std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst, d);
+      }
+      EXPECT_LE(worst, k == 0 ? 0 : 4) << (k == 0 ? "plane" : "sphere") << " level " << l + 1;
+      EXPECT_LE(worst_pole, 10) << "level " << l + 1;
+    }
+  }
+  // Relief: values spread on both sides of mid, and none under the floor.
+  const Bake terrain = bakeMesh(generateTerrain({.faces = 20000}), params);
+  const int floor = int(std::lround(255.0 * params.adaptive.floor));
+  for (uint32_t l = 0; l < terrain.levelCount(); ++l) {
+    const auto [lo, hi] = std::minmax_element(terrain.shading[l].value.begin(), terrain.shading[l].value.end());
+    EXPECT_GE(int(*lo), floor) << "level " << l + 1;
+    EXPECT_LT(int(*lo), mid - 40) << "level " << l + 1;
+    EXPECT_GT(int(*hi), mid + 30) << "level " << l + 1;
+  }
+}
+
+TEST(AdaptiveShading, TheSameBytesWithOneThreadOrTwo) {
+  // The fields and the shading run in parallel above 65536 vertices; the result must not depend
+  // on the thread count (DESIGN: byte-identical output).
+  const Mesh mesh = generateTerrain({});
+  ASSERT_GT(mesh.vertexCount(), 65536u);
+  for (Style style : {Style::kAdaptive, Style::kPaper}) {
+    SCOPED_TRACE(styleName(style));
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const std::vector<uint8_t> one = serializeAer(bakeMesh(mesh, defaultBakeParams(style)));
+    omp_set_num_threads(2);
+    const std::vector<uint8_t> two = serializeAer(bakeMesh(mesh, defaultBakeParams(style)));
+    omp_set_num_threads(threads);
+    EXPECT_TRUE(one == two);
+  }
+}
+
+TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
+  const Mesh mesh = test::cube();
+  auto expectError = [&](const BakeParams& p, const std::string& words) {
+    try {
+      bakeMesh(mesh, p);
+      ADD_FAILURE() << "no error for " << words;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  BakeParams p = adaptiveParams();
+  p.adaptive.floor = 0.8f;  // above mid
+  expectError(p, "0 <= floor < mid < 1");
+  p = adaptiveParams();
+  p.adaptive.mid = 1.0f;
+  expectError(p, "0 <= floor < mid < 1");
+  p = adaptiveParams();
+  p.adaptive.contrast = 0.0f;
+  expectError(p, "contrast must be in (0, 20]");
+  p = adaptiveParams();
+  p.adaptive.contrast_top = 25.0f;
+  expectError(p, "contrast must be in (0, 20]");
+  p = adaptiveParams();
+  p.adaptive.gain_max = -1.0f;
+  expectError(p, "gain_max");
+  p = adaptiveParams();
+  p.adaptive.detail_lag = 0;
+  expectError(p, "detail_lag");
+  p = adaptiveParams();
+  p.hierarchy.span_top_patches = 3;
+  expectError(p, "span_top_patches must be 4..64");
+  p = adaptiveParams();
+  p.hierarchy.span_base_faces = 0;
+  expectError(p, "span_base_faces");
+  p = adaptiveParams();
+  p.cast_shadows = true;
+  expectError(p, "cast shadows belong to the paper style");
+  // The rule must match the style: a paper hierarchy under the adaptive shading, or the reverse.
+  p = adaptiveParams();
+  p.hierarchy = HierarchyParams{};
+  expectError(p, "spanning");
+  p = defaultBakeParams(Style::kPaper);
+  p.hierarchy = BakeParams::spanningHierarchyDefaults();
+  expectError(p, "paper's");
+  EXPECT_NO_THROW(bakeMesh(mesh, adaptiveParams()));
+}
+
+// ------------------------------------------------------------------------------------------------
+// [AdaptiveFile]
+
+TEST(AdaptiveFile, Version4RoundTripsAndIsDeterministic) {
+  const Mesh mesh = generateReliefSphere({.faces = 20000});
+  BakeParams params = adaptiveParams();
+  params.adaptive.contrast = 3.5f;  // every field of PARM away from its default
+  params.adaptive.contrast_top = 5.0f;
+  params.adaptive.floor = 0.15f;
+  params.adaptive.mid = 0.7f;
+  params.hierarchy.span_base_faces = 24;
+  params.hierarchy.span_top_patches = 12;
+  params.hierarchy.seed = 77;
+  const Bake bake = bakeMesh(mesh, params);
+  const std::vector<uint8_t> bytes = serializeAer(bake);
+  EXPECT_EQ(bytes[8], 4);
+  EXPECT_EQ(serializeAer(bakeMesh(mesh, params)), bytes);
+  const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
+  EXPECT_EQ(serializeAer(back), bytes);
+  EXPECT_EQ(back.params.style, Style::kAdaptive);
+  EXPECT_EQ(back.params.hierarchy.rule, LevelRule::kSpan);
+  EXPECT_EQ(back.params.adaptive.contrast, 3.5f);
+  EXPECT_EQ(back.params.adaptive.contrast_top, 5.0f);
+  EXPECT_EQ(back.params.adaptive.floor, 0.15f);
+  EXPECT_EQ(back.params.adaptive.mid, 0.7f);
+  EXPECT_EQ(back.params.hierarchy.span_base_faces, 24u);
+  EXPECT_EQ(back.params.hierarchy.span_top_patches, 12u);
+  EXPECT_EQ(back.params.hierarchy.seed, 77u);
+  ASSERT_EQ(back.levelCount(), bake.levelCount());
+  for (uint32_t l = 0; l < bake.levelCount(); ++l) EXPECT_EQ(back.shading[l].value, bake.shading[l].value);
+  EXPECT_TRUE(back.weight_parts.magnificationForm());
+  EXPECT_EQ(back.weight_parts.level_area, bake.weight_parts.level_area);
+  // Storage (issue 14's budget): at most 4 bytes per face with the summaries.
+  const EnhancementBytes b = enhancementBytes(bake);
+  EXPECT_LE(double(b.shading + b.summaries) / mesh.faceCount(), 4.0);
+  // Another seed, other bytes.
+  params.hierarchy.seed = 78;
+  EXPECT_NE(serializeAer(bakeMesh(mesh, params)), bytes);
+}
+
+void reseal(std::vector<uint8_t>& bytes) {
+  const uint64_t h = fnv1a64(bytes.data(), bytes.size() - 8);
+  for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
+}
+
+std::string errorOf(const std::vector<uint8_t>& bytes) {
+  try {
+    deserializeAer(bytes.data(), bytes.size(), "x.aer");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {
+  // PART in its magnification form: count, levels, form byte, centroids, vector areas, face
+  // counts, areas, level areas (docs/file-format.md).
+  const Bake bake = bakeMesh(generateTerrain({.faces = 5000}), adaptiveParams());
+  const std::vector<uint8_t> bytes = serializeAer(bake);
+  const auto tag = std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
+  ASSERT_NE(tag, bytes.end());
+  const size_t at = static_cast<size_t>(tag - bytes.begin()) + 12;
+  const uint32_t parts = bake.weight_parts.partCount(), levels = bake.levelCount();
+  const size_t form = at + 8;
+  const size_t areas = form + 1 + 28 * size_t(parts);
+  const size_t level_areas = areas + 4 * size_t(parts);
+  auto expectCorrupt = [&](size_t field, std::vector<uint8_t> value, const std::string& words) {
+    std::vector<uint8_t> bad = bytes;
+    std::copy(value.begin(), value.end(), bad.begin() + std::ptrdiff_t(field));
+    reseal(bad);
+    const std::string e = errorOf(bad);
+    EXPECT_TRUE(e.find("x.aer: corrupted (") != std::string::npos && e.find(words) != std::string::npos)
+        << words << ": " << e;
+  };
+  const std::vector<uint8_t> nan = {0x00, 0x00, 0xc0, 0x7f}, negative = {0x00, 0x00, 0x80, 0xbf};
+  expectCorrupt(form, {2}, "part form is 2");
+  expectCorrupt(form, {0}, "");  // the paper's form: its arrays do not fit what follows
+  expectCorrupt(areas, nan, "");
+  expectCorrupt(areas, negative, "");
+  expectCorrupt(level_areas + 4 * size_t(levels - 1), nan, "");
+  EXPECT_EQ(errorOf(bytes), "");
+}
+
+// ------------------------------------------------------------------------------------------------
+// [AdaptiveWeights]
+
+const Bake& terrainBake() {
+  static const Bake bake = bakeMesh(generateTerrain({.faces = 40000}), adaptiveParams());
+  return bake;
+}
+
+float largestDifference(const FrameWeights& a, const FrameWeights& b) {
+  float d = std::abs(a.view_blend - b.view_blend);
+  for (size_t l = 0; l < a.level_blend.size(); ++l) d = std::max(d, std::abs(a.level_blend[l] - b.level_blend[l]));
+  return d;
+}
+
+TEST(AdaptiveWeights, ResizingTheWindowWithTheSameFramingKeepsTheBlend) {
+  // The magnification weights measure sizes against the window's height (SPEC §8.4): a bigger
+  // window of the same vertical framing, or a wider one, must not move the blend.
+  const Bake& bake = terrainBake();
+  for (Projection projection : {Projection::kPerspective, Projection::kOrthographic}) {
+    for (float distance : {1.2f, 3.0f, 9.0f}) {
+      SCOPED_TRACE(std::string(projectionName(projection)) + " at " + std::to_string(distance));
+      const Camera camera = makeCamera(
+          orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = 30, .distance = distance, .projection = projection}),
+          bake.sphere);
+      const FrameWeights base = computeFrameWeights(bake, camera, 512, 512);
+      for (auto [w, h] : {std::pair{256u, 256u}, {1024u, 1024u}, {683u, 512u}, {2048u, 1536u}}) {
+        const FrameWeights other = computeFrameWeights(bake, camera, w, h);
+        EXPECT_LE(largestDifference(base, other), 0.02f) << w << "x" << h;
+      }
+    }
+  }
+}
+
+// The blend's mean level (1-based), weighted by the levels' shares alone.
+double meanLevel(const FrameWeights& w) {
+  double sum = 0.0, weight = 0.0;
+  for (size_t l = 0; l < w.level_blend.size(); ++l) {
+    sum += double(l + 1) * w.level_blend[l];
+    weight += w.level_blend[l];
+  }
+  return weight > 0.0 ? sum / weight : 0.0;
+}
+
+TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAndZoomMovesThem) {
+  // An orthographic view as high as the perspective one at the model's centre shows the model at
+  // about the same size: its blend is close to the perspective one's. Zooming in (a smaller
+  // view) moves the blend toward the finer levels, step by step.
+  const Bake& bake = terrainBake();
+  double previous = 1e9;
+  for (float distance : {12.0f, 6.0f, 3.0f, 1.5f}) {
+    SCOPED_TRACE(distance);
+    const OrbitParams orbit{.azimuth_deg = 30, .elevation_deg = 30, .distance = distance};
+    OrbitParams ortho_orbit = orbit;
+    ortho_orbit.projection = Projection::kOrthographic;
+    const Camera perspective = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
+    const Camera ortho = makeCamera(orbitPose(bake.sphere, ortho_orbit), bake.sphere);
+    ASSERT_TRUE(ortho.orthographic());
+    const FrameWeights wp = computeFrameWeights(bake, perspective, 512, 512);
+    const FrameWeights wo = computeFrameWeights(bake, ortho, 512, 512);
+    float sum = wo.view_blend;
+    for (float b : wo.level_blend) sum += b;
+    EXPECT_NEAR(sum, 1.0f, 1e-5f);
+    EXPECT_FALSE(wo.all_zero);
+    EXPECT_NEAR(meanLevel(wo), meanLevel(wp), 0.35) << "mean level, orthographic against perspective";
+    EXPECT_LT(meanLevel(wo), previous) << "zooming in moves the blend toward finer levels";
+    previous = meanLevel(wo);
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// [AdaptiveImage]
+
+GlContext& context() {
+  static std::unique_ptr<GlContext> c = createHeadlessContext();
+  return *c;
+}
+
+// Mean |difference| of horizontally and vertically adjacent object pixels, split by whether the
+// two pixels show the same face (within) or two faces (across an edge). Green channel.
+struct EdgeSteps {
+  double within = 0.0, across = 0.0;
+};
+EdgeSteps edgeSteps(const Image& image, const std::vector<uint32_t>& ids) {
+  double within = 0.0, across = 0.0;
+  uint64_t n_within = 0, n_across = 0;
+  const uint32_t w = image.width, h = image.height;
+  for (uint32_t y = 0; y + 1 < h; ++y) {
+    for (uint32_t x = 0; x + 1 < w; ++x) {
+      const uint32_t id = ids[size_t(y) * w + x];
+      if (id == 0) continue;
+      for (auto [dx, dy] : {std::pair{1u, 0u}, {0u, 1u}}) {
+        const uint32_t other = ids[size_t(y + dy) * w + x + dx];
+        if (other == 0) continue;
+        const double d = std::abs(int(image.pixel(x, y)[1]) - int(image.pixel(x + dx, y + dy)[1]));
+        if (other == id) {
+          within += d;
+          ++n_within;
+        } else {
+          across += d;
+          ++n_across;
+        }
+      }
+    }
+  }
+  return {n_within ? within / double(n_within) : 0.0, n_across ? across / double(n_across) : 0.0};
+}
+
+TEST(AdaptiveImage, NoStepsAlongFaceEdgesOnACoarseSphere) {
+  // A 600-face sphere filling the view, faces 20-40 pixels wide: the adaptive style's values
+  // are per vertex and interpolated, so crossing an edge changes a pixel no more than moving
+  // within a face does. The paper style's flat faces step at every edge (the test can fail).
+  const Mesh sphere = test::uvSphere(20, 30);
+  Renderer renderer(context());
+  for (Style style : {Style::kAdaptive, Style::kPaper}) {
+    SCOPED_TRACE(styleName(style));
+    const Bake bake = bakeMesh(sphere, defaultBakeParams(style));
+    renderer.upload(bake);
+    const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 25, .distance = 1.6f}),
+                                     bake.sphere);
+    const Image image = renderer.render(camera, {.method = Method::kAer, .width = 512, .height = 512});
+    const EdgeSteps steps = edgeSteps(image, renderer.renderFaceIds(camera, 512, 512));
+    std::printf("[ faceting ] %-8s mean step within faces %.3f, across edges %.3f (of 255)\n", styleName(style),
+                steps.within, steps.across);
+    if (style == Style::kAdaptive) {
+      EXPECT_LE(steps.across, 1.5 * steps.within + 0.5);
+    } else {
+      EXPECT_GT(steps.across, 3.0 * steps.within + 1.0);
+    }
+  }
+}
+
+TEST(AdaptiveImage, NoBlackPixelsOnAnyTestMeshOrGeneratedModel) {
+  // Issue 14: pure-black object pixels (below 3/255) at most 1% at every distance. The view
+  // light is two-sided and the tone never under its floor, so open meshes seen from behind and
+  // silhouettes stay lit.
+  Renderer renderer(context());
+  std::vector<test::NamedMesh> meshes = test::allKinds();
+  meshes.push_back({"terrain", generateTerrain({.faces = 20000})});
+  meshes.push_back({"relief sphere", generateReliefSphere({.faces = 20000})});
+  meshes.push_back({"rolling hills", rollingHills(60)});
+  for (const test::NamedMesh& m : meshes) {
+    SCOPED_TRACE(m.name);
+    const Bake bake = bakeMesh(m.mesh, adaptiveParams());
+    renderer.upload(bake);
+    for (float elevation : {30.0f, -40.0f}) {  // from below too: the backs of open meshes
+      for (float distance : {1.2f, 3.0f, 9.0f}) {
+        const Camera camera = makeCamera(
+            orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = elevation, .distance = distance}), bake.sphere);
+        const Image image = renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
+        const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
+        size_t object = 0, black = 0;
+        for (size_t i = 0; i < ids.size(); ++i) {
+          if (ids[i] == 0) continue;
+          ++object;
+          black += image.rgba[4 * i + 1] < 3;
+        }
+        ASSERT_GT(object, 0u);
+        EXPECT_LE(double(black), 0.01 * double(object)) << "elevation " << elevation << " distance " << distance;
+      }
+    }
+  }
+}
+
+TEST(AdaptiveImage, ExportedColoursAreTheRenderedPixels) {
+  // `aer export`'s vertex colours are the frame at each vertex; its face colours the mean of
+  // those. The renderer interpolates the view light and the levels' term across a face and
+  // multiplies them per pixel: every pixel lies within the range of its face's three vertex
+  // colours (3/255 of slack for the product), and where faces are large against a pixel, the
+  // one at the centroid within 2/255 plus half that range of the face colour.
+  const Bake bake = bakeMesh(generateReliefSphere({.faces = 5000}), adaptiveParams());
+  Renderer renderer(context());
+  renderer.upload(bake);
+  for (float distance : {2.0f, 6.0f}) {
+    SCOPED_TRACE(distance);
+    const Camera camera = makeCamera(orbitPose(bake.sphere, {.distance = distance}), bake.sphere);
+    RenderParams params{.method = Method::kAer, .width = 512, .height = 512};
+    FrameWeights weights;
+    const Image image = renderer.render(camera, params, &weights);
+    const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 512, 512);
+    const std::vector<uint8_t> face = frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kFace);
+    const std::vector<uint8_t> vertex = frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kVertex);
+    ASSERT_EQ(face.size(), 3 * size_t(bake.mesh.faceCount()));
+    ASSERT_EQ(vertex.size(), 3 * size_t(bake.mesh.vertexCount()));
+    const glm::mat4 vp = camera.projection(1.0f) * camera.view();
+    size_t checked = 0, over = 0, outside = 0;
+    for (uint32_t f = 0; f < bake.mesh.faceCount(); ++f) {
+      const uint32_t* t = bake.mesh.indices.data() + 3 * size_t(f);
+      const glm::vec3 c = (bake.mesh.position(t[0]) + bake.mesh.position(t[1]) + bake.mesh.position(t[2])) / 3.0f;
+      const glm::vec4 clip = vp * glm::vec4(c, 1.0f);
+      if (clip.w <= 0.0f) continue;
+      const int x = int(std::floor((clip.x / clip.w * 0.5f + 0.5f) * 512.0f));
+      const int y = int(std::floor((0.5f - clip.y / clip.w * 0.5f) * 512.0f));
+      if (x < 0 || y < 0 || x >= 512 || y >= 512 || ids[size_t(y) * 512 + x] != f + 1) continue;
+      const int a = vertex[3 * size_t(t[0]) + 1], b = vertex[3 * size_t(t[1]) + 1], d = vertex[3 * size_t(t[2]) + 1];
+      // The mean, or brighter where half the face's own light beats its vertices' (the floor).
+      EXPECT_GE(face[3 * size_t(f) + 1], (a + b + d) / 3.0 - 1.0) << "face " << f;
+      if (std::min({a, b, d}) >= 40) {
+        EXPECT_LE(std::abs(face[3 * size_t(f) + 1] - (a + b + d) / 3.0), 1.0) << "face " << f;
+      }
+      const int spread = std::max({a, b, d}) - std::min({a, b, d});
+      const int diff = std::abs(int(image.pixel(uint32_t(x), uint32_t(y))[1]) - int(face[3 * size_t(f) + 1]));
+      const int pixel = image.pixel(uint32_t(x), uint32_t(y))[1];
+      over += diff > 2 + spread / 2;
+      // Not at a silhouette, where the interpolated normal turns edge-on between vertices that
+      // both see the eye (V = |n . v| dips to 0 there and no vertex shows it).
+      if (std::min({a, b, d}) >= 40)
+        outside += pixel < std::min({a, b, d}) - 3 || pixel > std::max({a, b, d}) + 3;
+      ++checked;
+    }
+    std::printf("[ export   ] distance %.1f: %zu faces checked, %zu beyond 2 + spread / 2, %zu outside\n",
+                distance, checked, over, outside);
+    EXPECT_GT(checked, 200u);
+    EXPECT_EQ(outside, 0u);
+    if (distance < 3.0f) {
+      EXPECT_EQ(over, 0u);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aer
