@@ -617,5 +617,54 @@ TEST(AdaptiveImage, ExportedColoursAreTheRenderedPixels) {
   }
 }
 
+// ------------------------------------------------------------------------------------------------
+// [PaperStyleUnchanged]
+
+uint64_t hashImage(const Image& image) { return fnv1a64(image.rgba.data(), image.rgba.size()); }
+
+TEST(PaperStyleUnchanged, ItsFilesAndImagesAreThoseOfTheReleaseBeforeTheAdaptiveStyle) {
+  // Issue 14: `--style paper` keeps the article's algorithm and its bytes. These hashes are of
+  // the .aer files (version 3) and images that aer made before the adaptive style existed; the
+  // .aer bytes depend on the compiler's floating point only, the images on the GL driver too, so
+  // those are compared on Mesa's llvmpipe (CI's and these machines') only.
+  struct Case {
+    const char* name;
+    Mesh mesh;
+    SmoothRule rule;
+    uint32_t levels;
+    uint64_t file, aer, lambert;
+  };
+  const Case cases[] = {
+      // From commit f77dbe4 (the last before the adaptive style), BakeParams{} and the same calls.
+      {"terrain 20k", generateTerrain({.faces = 20000}), SmoothRule::kRegion, 3, 0x5f8f0e71b8b3b6b2ull,
+       0x55f98698a01de502ull, 0x2906b3e2dcfa6e9dull},
+      {"relief sphere 20k, smooth rule off, 4 levels", generateReliefSphere({.faces = 20000}), SmoothRule::kOff, 4,
+       0x4c51a49e90907890ull, 0x110c0ae74afb81f5ull, 0xfb3fe5b3d3c00233ull},
+  };
+  Renderer renderer(context());
+  const bool llvmpipe = context().description().find("llvmpipe") != std::string::npos;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    BakeParams params = defaultBakeParams(Style::kPaper);
+    params.smooth_rule = c.rule;
+    params.hierarchy.levels = c.levels;
+    const Bake bake = bakeMesh(c.mesh, params);
+    const std::vector<uint8_t> bytes = serializeAer(bake);
+    renderer.upload(bake);
+    const Camera camera = makeCamera(orbitPose(bake.sphere, {}), bake.sphere);
+    const Image aer = renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
+    const Image lambert = renderer.render(camera, {.method = Method::kLambert, .width = 256, .height = 256});
+    std::printf("[ paper    ] %s: file %016llx, aer %016llx, lambert %016llx\n", c.name,
+                (unsigned long long)fnv1a64(bytes.data(), bytes.size()), (unsigned long long)hashImage(aer),
+                (unsigned long long)hashImage(lambert));
+    EXPECT_EQ(bytes[8], 3);
+    EXPECT_EQ(fnv1a64(bytes.data(), bytes.size()), c.file);
+    if (llvmpipe) {
+      EXPECT_EQ(hashImage(aer), c.aer);
+      EXPECT_EQ(hashImage(lambert), c.lambert);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace aer

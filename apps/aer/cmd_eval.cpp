@@ -214,6 +214,7 @@ void run(const EvalOptions& o) {
   if (o.json) {
     nlohmann::json j;
     addInputJson(j, o.input, from_aer, bake);
+    j["style"] = styleName(bake.params.style);
     j["levels"] = bake.levelCount();
     j["size"] = {width, height};
     j["ssaa"] = o.ssaa;
