@@ -28,9 +28,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <utility>
 #include <string>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -279,6 +282,46 @@ void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& off
   for (uint32_t q = 0; q < count; ++q) ids[cursor[finer.patch_parent[q]]++] = q;
 }
 
+// The patches of a level in Morton (Z) order of their centroids. Patch ids follow the region
+// growing's seed order, which is spatially scattered; a field visits its vertex groups in this
+// order instead, so that neighbouring groups, which gather mostly the same samples, run one after
+// the other and find them in cache (at 2M faces the finest level's samples are 70 MB, and in id
+// order the kernel sums cost 1.75x as much per vertex as at 161k). The sums themselves do not
+// depend on the order.
+std::vector<uint32_t> mortonOrder(const Level& level) {
+  const uint32_t n = level.patchCount();
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  for (uint32_t q = 0; q < n; ++q) {
+    lo = glm::min(lo, level.centroid(q));
+    hi = glm::max(hi, level.centroid(q));
+  }
+  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
+  // 21 bits per axis, interleaved into 63.
+  auto spread = [](uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  for (uint32_t q = 0; q < n; ++q) {
+    const glm::vec3 t = (level.centroid(q) - lo) / extent;
+    uint64_t key = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double u = std::clamp(double(t[axis]), 0.0, 1.0);
+      key |= spread(static_cast<uint64_t>(u * 2097151.0)) << axis;
+    }
+    keyed[q] = {key, q};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(n);
+  for (uint32_t q = 0; q < n; ++q) order[q] = keyed[q].second;
+  return order;
+}
+
 }  // namespace
 
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
@@ -377,13 +420,14 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
         vertex_reach[q] = std::max(vertex_reach[q], glm::length(mesh.position(grouped[i]) - cq));
     }
 
+    const std::vector<uint32_t> group_order = mortonOrder(below);
 #pragma omp parallel if (vertex_count > 65536)
     {
       Gathered gathered;
       std::vector<uint32_t> queue, mark(walked, kInvalid);
 #pragma omp for schedule(dynamic, 64)
       for (int64_t gi = 0; gi < int64_t(groups); ++gi) {
-        const uint32_t group = static_cast<uint32_t>(gi);
+        const uint32_t group = group_order[size_t(gi)];
         if (group_offsets[group] == group_offsets[group + 1]) continue;
         // Every finer sample within the support of one of the group's vertices: breadth first
         // over level h's patches whose children can reach that far, from the group's parent.
