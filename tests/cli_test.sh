@@ -270,6 +270,21 @@ grep -q '"cameras"' "$tmp/out" && ok || bad "compare --camera --json lacks camer
 expect_error "compare camera and distances" "excludes" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" \
   --camera "$tmp/distance 2.json" --distances 1,2
 expect_error "compare missing camera" "nothere.json" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --camera "$tmp/nothere.json"
+# compare --styles: the aer row once per style, each from its own bake of the same mesh (a .aer
+# input's other style is baked from its mesh with that style's defaults).
+expect_ok "compare styles" "$aer" compare "$tmp/t1.aer" -o "$tmp/gs.png" --size 64x48 --methods lambert,aer --distances 2 \
+  --styles adaptive,paper --json
+[ "$(png_size "$tmp/gs.png")" = "72x238" ] && ok || bad "compare --styles: $(png_size "$tmp/gs.png"), not 72x238 (3 rows)"
+tr -d ' \n' < "$tmp/out" | grep -q '"styles":\["adaptive","paper"\]' && ok || bad "compare --styles --json lacks the styles"
+expect_ok "compare paper from mesh" "$aer" compare "$tmp/t1.ply" -o "$tmp/gp1.png" --size 64x48 --methods aer --distances 2 --styles paper
+expect_ok "compare paper from aer" "$aer" compare "$tmp/t1.aer" -o "$tmp/gp2.png" --size 64x48 --methods aer --distances 2 --styles paper
+expect_ok "compare paper bake" "$aer" compare "$tmp/tp.aer" -o "$tmp/gp3.png" --size 64x48 --methods aer --distances 2 --styles paper
+cmp -s "$tmp/gp1.png" "$tmp/gp2.png" && cmp -s "$tmp/gp1.png" "$tmp/gp3.png" && ok || bad "compare --styles paper differs between a mesh, an adaptive .aer and a paper .aer"
+expect_ok "compare adaptive from paper" "$aer" compare "$tmp/tp.aer" -o "$tmp/ga.png" --size 64x48 --methods aer --distances 2 --styles adaptive
+cmp -s "$tmp/ga.png" "$tmp/gp3.png" && bad "compare --styles adaptive drew the paper style" || ok
+expect_error "compare styles twice" "paper is listed twice" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --styles paper,paper
+expect_error "compare unknown style" "unknown style" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --styles adaptive,phong
+expect_error "compare style and styles" "excludes" "$aer" compare "$tmp/t1.ply" -o "$tmp/x.png" --styles paper --style paper
 # compare --weight / --view-floor reach aer's blend: log differs from linear, floor 0 is the default.
 expect_ok "compare log" "$aer" compare "$tmp/t1.aer" -o "$tmp/gl.png" --size 64x48 --methods lambert,aer --distances 2 --weight log
 cmp -s "$tmp/gl.png" "$tmp/go.png" && bad "compare --weight log drew the linear blend" || ok

@@ -2,7 +2,9 @@
 // labelled PNG (the paper's Figs. 8 and 9): rows are methods, columns distances, every cell from
 // the same camera path (the orbit of `aer render` at each distance), drawn by the same renderer.
 // With --camera A.json,B.json the columns are those saved cameras instead (aer render
-// --save-camera, the viewer's F12 camera), labelled by file name.
+// --save-camera, the viewer's F12 camera), labelled by file name. With --styles adaptive,paper
+// the aer row comes once per style (SPEC §8: the two styles side by side), each from its own bake
+// of the same mesh; the other methods are drawn once.
 //
 // Layout, in pixels, for R methods, C distances and cells of W x H:
 //   width  = G + C (W + G)            G = 4, the gap around and between cells
@@ -51,6 +53,7 @@ struct CompareOptions {
   std::string input;
   std::string output;
   std::string methods = "lambert,aer,exaggerated,radiance-scaling";
+  std::string styles;  // empty: the input's (or --style's) only
   std::vector<float> distances{1.5f, 3.0f, 6.0f};
   std::vector<std::string> cameras;  // camera JSON files, instead of the orbit's distances
   std::string size = "384x384";
@@ -129,8 +132,33 @@ void blit(Image& grid, const Image& cell, uint32_t x, uint32_t y) {
   }
 }
 
+// The styles of --styles, in order; empty when not given.
+std::vector<Style> parseStyleList(const std::string& text) {
+  std::vector<Style> styles;
+  if (text.empty()) return styles;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    const std::string name = text.substr(begin, end - begin);
+    const Style style = app::parseOption("--styles", name, parseStyle);
+    if (std::find(styles.begin(), styles.end(), style) != styles.end())
+      throw Error("--styles: " + name + " is listed twice");
+    styles.push_back(style);
+    begin = end + 1;
+  }
+  return styles;
+}
+
+// One row of the grid: a method, and for aer under --styles the bake (style) it is drawn from.
+struct Row {
+  Method method;
+  size_t bake = 0;  // index into the run's bakes
+  std::string label;
+};
+
 void run(const CompareOptions& o) {
   const std::vector<Method> methods = parseMethodList(o.methods);
+  const std::vector<Style> styles = parseStyleList(o.styles);
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);
@@ -156,7 +184,16 @@ void run(const CompareOptions& o) {
   for (const std::string& path : o.cameras) {
     columns.push_back({std::filesystem::path(path).stem().string(), loadCameraPose(path), false, 0.0f, path});
   }
-  const uint64_t cols = o.cameras.empty() ? o.distances.size() : columns.size(), rows = methods.size();
+  std::vector<Row> row_list;
+  for (Method m : methods) {
+    if (m == Method::kAer && !styles.empty()) {
+      for (size_t i = 0; i < styles.size(); ++i)
+        row_list.push_back({m, i, std::string(methodName(m)) + " " + styleName(styles[i])});
+    } else {
+      row_list.push_back({m, 0, methodName(m)});
+    }
+  }
+  const uint64_t cols = o.cameras.empty() ? o.distances.size() : columns.size(), rows = row_list.size();
   const uint64_t grid_w = kGap + cols * (params.width + kGap);
   const uint64_t grid_h = kHeader + rows * (kRowLabel + params.height) + kGap;
   if (grid_w > 32768 || grid_h > 32768) {
@@ -167,12 +204,32 @@ void run(const CompareOptions& o) {
 
   Stopwatch load_clock;
   const bool from_aer = isAerFile(o.input);
-  Bake bake = loadOrBake(o.input, o.bake, up);
+  // bakes[0] is the input's (under --styles: the first style's); the other styles' follow. A
+  // .aer input gives its own style, the others are baked from its mesh with their defaults.
+  std::vector<Bake> bakes;
+  if (styles.empty()) {
+    bakes.push_back(loadOrBake(o.input, o.bake, up));
+  } else {
+    Bake file;
+    if (from_aer) file = loadOrBake(o.input, o.bake, up);  // refuses bake options
+    for (const Style style : styles) {
+      BakeCliOptions options = from_aer ? BakeCliOptions{} : o.bake;
+      options.style = styleName(style);
+      if (!from_aer)
+        bakes.push_back(loadOrBake(o.input, options, up));
+      else if (file.params.style == style)
+        bakes.push_back(file);
+      else
+        bakes.push_back(bakeMesh(file.mesh, bakeParams(options, up)));
+    }
+  }
+  const Bake& bake = bakes[0];
   const double load_s = load_clock.seconds();
 
   auto context = createHeadlessContext();
   Renderer renderer(*context);
   renderer.upload(bake);
+  size_t uploaded = 0;
 
   Image grid;
   grid.width = uint32_t(grid_w);
@@ -205,13 +262,16 @@ void run(const CompareOptions& o) {
 
   nlohmann::json cells = nlohmann::json::array(), precomputes = nlohmann::json::object();
   for (uint64_t r = 0; r < rows; ++r) {
-    params.method = methods[r];
-    const MethodPrecompute pre = prepareMethod(renderer, bake, params.method, params.exaggerated);
+    params.method = row_list[r].method;
+    if (row_list[r].bake != uploaded) {
+      uploaded = row_list[r].bake;
+      renderer.upload(bakes[uploaded]);
+    }
+    const MethodPrecompute pre = prepareMethod(renderer, bakes[uploaded], params.method, params.exaggerated);
     if (pre.bytes > 0)
       precomputes[methodName(params.method)] = {{"seconds", pre.seconds}, {"bytes", pre.bytes}};
     const uint32_t row_y = uint32_t(kHeader + r * (kRowLabel + params.height));
-    drawText(grid, int(kGap), int(row_y) + (int(kRowLabel) - text_h) / 2, methodName(params.method),
-             ink);
+    drawText(grid, int(kGap), int(row_y) + (int(kRowLabel) - text_h) / 2, row_list[r].label, ink);
     for (uint64_t c = 0; c < cols; ++c) {
       const Camera camera = makeCamera(columns[c].pose, bake.sphere);
       Stopwatch clock;
@@ -219,6 +279,7 @@ void run(const CompareOptions& o) {
       nlohmann::json view = columns[c].orbit ? nlohmann::json(columns[c].distance)
                                              : nlohmann::json(columns[c].camera_file);
       cells.push_back({{"method", methodName(params.method)},
+                       {"style", styleName(bakes[uploaded].params.style)},
                        {columns[c].orbit ? "distance" : "camera", view},
                        {"row", r},
                        {"column", c},
@@ -240,6 +301,8 @@ void run(const CompareOptions& o) {
     j["layout"] = {{"gap", kGap}, {"header", kHeader}, {"row_label", kRowLabel}};
     j["methods"] = nlohmann::json::array();
     for (Method m : methods) j["methods"].push_back(methodName(m));
+    j["styles"] = nlohmann::json::array();
+    for (const Bake& b : bakes) j["styles"].push_back(styleName(b.params.style));
     if (o.cameras.empty()) {
       j["distances"] = o.distances;
       j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
@@ -255,7 +318,7 @@ void run(const CompareOptions& o) {
     j["renderer"] = renderer.description();
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("%s: %ux%u, %zu methods x %zu %s, cells %ux%u\n", o.output.c_str(), grid.width,
+    std::printf("%s: %ux%u, %zu rows x %zu %s, cells %ux%u\n", o.output.c_str(), grid.width,
                 grid.height, size_t(rows), size_t(cols), o.cameras.empty() ? "distances" : "cameras",
                 params.width, params.height);
   }
@@ -298,6 +361,9 @@ void registerCompare(CLI::App& app) {
       ->check(CLI::Range(1u, 8u));
   addWeightOptions(sub, o.weights);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
+  sub->add_option("--styles", o.styles,
+                  "the aer row once per style, comma separated: adaptive,paper (each baked from the same mesh)")
+      ->excludes(o.bake.find("style"));
   addUpOption(sub, o.up);
   addProjectionOption(sub, o.projection);
   addMethodOptions(sub, o.method_options);

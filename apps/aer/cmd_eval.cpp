@@ -211,6 +211,9 @@ void run(const EvalOptions& o) {
     return r.metrics[d].contrast[k].rms / lambert.metrics[d].contrast[k].rms;
   };
 
+  // "default" resolves to the bake's style's curve (SPEC §5 eq. 2 or §8.4's band).
+  const std::string weight_scale =
+      o.weights.scale != "default" ? o.weights.scale : bake.weight_parts.magnificationForm() ? "band" : "linear";
   if (o.json) {
     nlohmann::json j;
     addInputJson(j, o.input, from_aer, bake);
@@ -220,7 +223,7 @@ void run(const EvalOptions& o) {
     j["ssaa"] = o.ssaa;
     j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
     j["distances"] = o.distances;
-    j["weight_scale"] = o.weights.scale;
+    j["weight_scale"] = weight_scale;
     j["view_floor"] = o.weights.view_floor;
     j["methods"] = nlohmann::json::array();
     for (const MethodResult& r : results) j["methods"].push_back(r.name);
@@ -280,9 +283,11 @@ void run(const EvalOptions& o) {
     return;
   }
 
-  std::printf("%s: %u faces, %u levels, %ux%u, azimuth %g, elevation %g, fov %g, weight %s, view floor %g\n",
-              o.input.c_str(), bake.mesh.faceCount(), bake.levelCount(), width, height, double(o.azimuth),
-              double(o.elevation), double(o.fov), o.weights.scale.c_str(), double(o.weights.view_floor));
+  std::printf("%s: %s style, %u faces, %u levels, %ux%u, ssaa %u, azimuth %g, elevation %g, fov %g, weight %s, "
+              "view floor %g\n",
+              o.input.c_str(), styleName(bake.params.style), bake.mesh.faceCount(), bake.levelCount(), width,
+              height, o.ssaa, double(o.azimuth), double(o.elevation), double(o.fov), weight_scale.c_str(),
+              double(o.weights.view_floor));
   for (const std::string& u : unavailable) std::printf("  unavailable: %s\n", u.c_str());
   // One row per quantity, one column per distance, with `decimals` decimals (0 for counts).
   auto row = [&](const std::string& label, int decimals, auto value) {
