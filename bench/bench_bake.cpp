@@ -1,5 +1,5 @@
-// Google Benchmark of the bake (SPEC §2-4, bakeMesh) stage by stage on generated meshes of 20k,
-// 161k, 1M and 2M faces, so that the growth of each stage's cost with the mesh's size shows: every
+// Google Benchmark of the bake (bakeMesh) stage by stage on generated meshes of 20k, 161k, 1M and
+// 2M faces, in both styles (the third argument: 1 adaptive, SPEC §8; 0 paper, SPEC §2-4), so that the growth of each stage's cost with the mesh's size shows: every
 // stage reports ms and ns per face, and BigO fits the whole bake's growth. docs/benchmarks.md has
 // the figures and the targets (161k terrain and 140k relief sphere at most 0.25 s on one core,
 // 161k -> 2M at most 1.2x linear, peak memory of the 2M bake at most 1 GB: `aer bake` under
@@ -42,11 +42,13 @@ void BM_BakeStages(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
   const aer::Mesh& mesh = model(kind, static_cast<uint32_t>(state.range(1)));
   const double faces = mesh.faceCount();
-  state.SetLabel(kind == kTerrain ? "terrain" : "relief sphere");
+  const aer::Style style = state.range(2) != 0 ? aer::Style::kAdaptive : aer::Style::kPaper;
+  state.SetLabel(std::string(kind == kTerrain ? "terrain" : "relief sphere") + ", " + aer::styleName(style));
+  const aer::BakeParams params = aer::defaultBakeParams(style);
   aer::BakeTimings sum;
   for (auto _ : state) {
     aer::BakeTimings t;
-    aer::Bake bake = aer::bakeMesh(mesh, aer::BakeParams{}, &t);
+    aer::Bake bake = aer::bakeMesh(mesh, params, &t);
     benchmark::DoNotOptimize(bake.shading.data());
     sum.adjacency += t.adjacency;
     sum.geometry += t.geometry;
@@ -76,24 +78,29 @@ void BM_BakeStages(benchmark::State& state) {
 }
 
 // The sizes of the brief: 20k, the paper's (161k terrain, 140k relief sphere), 1M and 2M.
+// Each style's sizes apart (a style per Complexity fit: BigO fits one curve per registration).
+template <int kStyle>
 void terrainSizes(benchmark::internal::Benchmark* b) {
-  for (int64_t faces : {20000, 161000, 1000000, 2000000}) b->Args({kTerrain, faces});
+  for (int64_t faces : {20000, 161000, 1000000, 2000000}) b->Args({kTerrain, faces, kStyle});
 }
+template <int kStyle>
 void reliefSizes(benchmark::internal::Benchmark* b) {
-  for (int64_t faces : {20000, 140000, 1000000, 2000000}) b->Args({kReliefSphere, faces});
+  for (int64_t faces : {20000, 140000, 1000000, 2000000}) b->Args({kReliefSphere, faces, kStyle});
 }
-BENCHMARK(BM_BakeStages)
-    ->Name("BM_BakeTerrain")
-    ->Apply(terrainSizes)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Complexity(benchmark::oN);
-BENCHMARK(BM_BakeStages)
-    ->Name("BM_BakeReliefSphere")
-    ->Apply(reliefSizes)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Complexity(benchmark::oN);
+void registerBakes(const char* name, void (*sizes)(benchmark::internal::Benchmark*)) {
+  benchmark::RegisterBenchmark(name, BM_BakeStages)
+      ->Apply(sizes)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->Complexity(benchmark::oN);
+}
+const bool kRegistered = [] {
+  registerBakes("BM_BakeTerrain", terrainSizes<1>);
+  registerBakes("BM_BakeReliefSphere", reliefSizes<1>);
+  registerBakes("BM_BakeTerrainPaper", terrainSizes<0>);
+  registerBakes("BM_BakeReliefSpherePaper", reliefSizes<0>);
+  return true;
+}();
 
 }  // namespace
 

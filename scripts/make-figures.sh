@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Regenerates docs/figures/: the `aer compare` grids of both generated models (the paper's Figs. 8
-# and 9: methods x distances) and the `aer eval` tables that docs/evaluation.md quotes, with the
-# SPEC defaults and with the options beyond the paper. Deterministic for a given renderer.
+# Regenerates docs/figures/: the `aer compare` grids of both generated models in both styles (the
+# paper's Figs. 8 and 9: methods x distances) and the `aer eval` tables that docs/evaluation.md
+# quotes: the defaults of both styles over the sweep of SPEC §8.5, each level alone, and the paper
+# style under the options beyond the paper. Deterministic for a given renderer.
 #
 #   scripts/make-figures.sh [path/to/aer]      default: build/aer (make build)
 #
-# Takes about a minute on a CPU machine (llvmpipe); most of it is Exaggerated Shading's
-# precompute, done once per model and command.
+# Takes a few minutes on a CPU machine (llvmpipe, 4x supersampling); much of it is Exaggerated
+# Shading's precompute, done once per model and command.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,52 +20,85 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"  # relative names, so the tables do not carry the temporary path
 
-distances=1.5,2.5,4,6.5
+sweep=1.2,2,3.5,6,9,12        # aer eval's default sweep (SPEC §8.5)
+grid=1.2,2,3.5,6,12
+paper_distances=1.5,2.5,4,6.5  # the paper style's analysis (docs/evaluation.md, "The paper style")
 methods=lambert,aer,exaggerated,radiance-scaling
 
 for model in terrain relief-sphere; do
   "$aer" gen "$model" -o "$model.ply" > /dev/null
   "$aer" bake "$model.ply" -o "$model.aer" > /dev/null
-  # Fig. 8/9 grid: 4 methods x 4 distances, cells 256 x 256 (about 0.4 MB per PNG).
-  "$aer" compare "$model.aer" -o "$out/$model-compare.png" --methods "$methods" \
-    --distances "$distances" --size 256x256 > /dev/null
-  # The tables: SPEC defaults, every method.
-  "$aer" eval "$model.aer" --distances "$distances" > "$out/$model-eval.txt"
-  "$aer" eval "$model.aer" --distances "$distances" --json > "$out/$model-eval.json"
-  # Each baked level alone, and aer under the options beyond the paper (SPEC §5) and under the
-  # key light that is "up" only for y-up models (SPEC §3.1 says why the default is not that).
+  "$aer" bake "$model.ply" -o "$model-paper.aer" --style paper > /dev/null
+  for style in adaptive paper; do
+    file=$model.aer suffix=
+    [[ $style == paper ]] && file=$model-paper.aer suffix=-paper
+    # Fig. 8/9 grid: 4 methods x 5 distances, cells 256 x 256, 2x supersampled.
+    "$aer" compare "$file" -o "$out/$model$suffix-compare.png" --methods "$methods" \
+      --distances "$grid" --size 256x256 --ssaa 2 > /dev/null
+    # The tables: the style's defaults, every method, 512 x 512 with 4x supersampling.
+    "$aer" eval "$file" > "$out/$model$suffix-eval.txt"
+    "$aer" eval "$file" --json > "$out/$model$suffix-eval.json"
+  done
+  # Both styles side by side (the README's picture is the terrain's).
+  "$aer" compare "$model.ply" -o "$out/$model-styles.png" --methods lambert,aer,radiance-scaling \
+    --styles adaptive,paper --distances 1.5,3.5,9 --size 256x256 --ssaa 2 > /dev/null
+  "$aer" eval "$model.aer" --methods lambert,aer --levels-alone --json > "$out/$model-levels.json"
+  "$aer" eval "$model-paper.aer" --methods lambert,aer --levels-alone --json > "$out/$model-paper-levels.json"
   {
-    echo "# aer with each baked level alone (flat per face, as drawn)"
-    "$aer" eval "$model.aer" --distances "$distances" --methods aer --levels-alone
+    echo "# adaptive style: each baked level alone"
+    "$aer" eval "$model.aer" --methods aer --levels-alone
+    echo
+    echo "# paper style: each baked level alone"
+    "$aer" eval "$model-paper.aer" --methods aer --levels-alone
+  } > "$out/$model-levels.txt"
+  # The paper style at the distances and without the supersampling of its first analysis, and
+  # under the options beyond the paper (SPEC §5) and the key light that is "up" only for y-up
+  # models (SPEC §3.1 says why the default is not that).
+  pe() { "$aer" eval "$@" --distances "$paper_distances" --ssaa 1; }
+  {
+    echo "# paper style, SPEC defaults, every method"
+    pe "$model-paper.aer"
+    echo
+    echo "# paper style: each baked level alone (flat per face, as drawn)"
+    pe "$model-paper.aer" --methods aer --levels-alone
     echo
     echo "# --weight log"
-    "$aer" eval "$model.aer" --distances "$distances" --methods aer --weight log
+    pe "$model-paper.aer" --methods aer --weight log
     echo
     echo "# --view-floor 0.25"
-    "$aer" eval "$model.aer" --distances "$distances" --methods aer --view-floor 0.25
+    pe "$model-paper.aer" --methods aer --view-floor 0.25
     echo
     echo "# --weight log --view-floor 0.25"
-    "$aer" eval "$model.aer" --distances "$distances" --methods aer --weight log --view-floor 0.25
+    pe "$model-paper.aer" --methods aer --weight log --view-floor 0.25
     echo
     echo "# baked with --key-light -1,2,1 (SPEC §3.1's former default: up-left-front for y-up models)"
-    "$aer" bake "$model.ply" -o "$model-yup.aer" --key-light=-1,2,1 > /dev/null
-    "$aer" eval "$model-yup.aer" --distances "$distances" --methods aer
+    "$aer" bake "$model.ply" -o "$model-yup.aer" --style paper --key-light=-1,2,1 > /dev/null
+    pe "$model-yup.aer" --methods aer
     for rule in off local; do
       echo
       echo "# baked with --smooth-rule $rule (SPEC §4: off = own patch light, local = own and adjacent patches)"
-      "$aer" bake "$model.ply" -o "$model-$rule.aer" --smooth-rule "$rule" > /dev/null
-      "$aer" eval "$model-$rule.aer" --distances "$distances" --methods aer
+      "$aer" bake "$model.ply" -o "$model-$rule.aer" --style paper --smooth-rule "$rule" > /dev/null
+      pe "$model-$rule.aer" --methods aer
     done
     if [[ $model == relief-sphere ]]; then
       # The mid-scale curve seen more head-on (the groove is at the equator): docs/evaluation.md,
-      # "Why the others do not hold", point 3.
+      # "The paper style", point 3.
       for elevation in 0 10 20; do
         echo
         echo "# --elevation $elevation, each level alone"
-        "$aer" eval "$model.aer" --distances "$distances" --methods aer --levels-alone --elevation "$elevation"
+        pe "$model-paper.aer" --methods aer --levels-alone --elevation "$elevation"
       done
     fi
-  } > "$out/$model-eval-options.txt"
+  } > "$out/$model-paper-eval-options.txt"
 done
+rm -f "$out/terrain-eval-options.txt" "$out/relief-sphere-eval-options.txt"
+# The tables of docs/evaluation.md, from the JSON above.
+if command -v python3 > /dev/null; then
+  for model in terrain relief-sphere; do
+    python3 "$root/scripts/eval-tables.py" "$out" "$model" > "$out/$model-table.md"
+  done
+else
+  echo "make-figures: no python3, so no docs/figures/*-table.md (the JSON is there)" >&2
+fi
 
 ls -l "$out"
