@@ -23,7 +23,8 @@ target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtes
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
 # src/gl for render_target.hpp, the offscreen target the renderer and the viewer share.
 target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
-target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>")
+target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
+                           AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)
 gtest_discover_tests(aer_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

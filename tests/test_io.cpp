@@ -17,9 +17,12 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <glm/geometric.hpp>
 
 #include "aer/error.hpp"
 #include "aer/io.hpp"
@@ -635,11 +638,10 @@ TEST_F(IoPly, MalformedStructureIsNamed) {
   expectLoadError(write("no-list.ply", "ply\nformat ascii 1.0\n" + vertices +
                                            "element face 1\nproperty int a\nend_header\n" + body),
                   "lacks a vertex_indices list");
-  expectLoadError(write("strips.ply", "ply\nformat ascii 1.0\n" + vertices +
-                                          "element tristrips 1\nproperty list int int "
-                                          "vertex_indices\nend_header\n" +
-                                          body),
-                  "not supported");
+  expectLoadError(write("strips-range.ply", "ply\nformat ascii 1.0\n" + vertices +
+                                                "element tristrips 1\nproperty list int int "
+                                                "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n"),
+                  "triangle strip 0 has vertex index 3 out of range");
   expectLoadError(
       write("format.ply", "ply\nformat binary_middle_endian 1.0\n" + vertices + "end_header\n"),
       "unknown format");
@@ -656,6 +658,93 @@ TEST_F(IoPly, MalformedStructureIsNamed) {
                                         "end_header\n" +
                                         body.substr(0, 18) + "3 0 1.5 2\n"),
                   "out of range");
+}
+
+TEST_F(IoPly, TriangleStripsAreTheirTriangles) {
+  // Stanford's scans (igea.ply) store strips: -1 ends one, every other triangle swaps two corners
+  // to keep the winding, and a triangle with a repeated corner only stitches two strips.
+  const std::string p = write("strips.ply",
+                              "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\n"
+                              "property float y\nproperty float z\nelement tristrips 1\n"
+                              "property list int int vertex_indices\nend_header\n"
+                              "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 0 0\n2 1 0\n"
+                              "9 0 1 2 3 3 -1 1 4 3\n");
+  const Mesh mesh = loadMesh(p);
+  // Strip 0 1 2 3 3: (0 1 2), (2 1 3), then (2 3 3) and (3 3 ...) stitch; strip 1 4 3: (1 4 3).
+  EXPECT_EQ(mesh.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 1, 4, 3}));
+  // Every triangle faces +z, as the strip's first one does.
+  for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
+    const glm::vec3 a = mesh.position(mesh.indices[3 * f]), b = mesh.position(mesh.indices[3 * f + 1]),
+                    c = mesh.position(mesh.indices[3 * f + 2]);
+    EXPECT_GT(glm::cross(b - a, c - a).z, 0.0f) << "face " << f;
+  }
+}
+
+TEST_F(IoPly, UnknownHeaderLinesAreSkippedWithAWarning) {
+  // Blender 2.47 wrote its banner without the `comment` keyword; assimp and MeshLab skip it.
+  const std::string p = write("blender.ply",
+                              "ply\nformat ascii 1.0\n"
+                              "Created by Blender3D 247 - www.blender.org, source file: 'cube.blend'\n"
+                              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                              "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  LoadStats stats;
+  const Mesh mesh = loadMesh(p, &stats);
+  EXPECT_EQ(mesh.faceCount(), 1u);
+  ASSERT_EQ(stats.warnings.size(), 1u);
+  EXPECT_NE(stats.warnings[0].find("line 3"), std::string::npos) << stats.warnings[0];
+  EXPECT_NE(stats.warnings[0].find("'Created'"), std::string::npos) << stats.warnings[0];
+  LoadStats clean;
+  loadMesh(write("clean.ply", "ply\nformat ascii 1.0\ncomment fine\nobj_info also fine\n"
+                              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                              "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+           &clean);
+  EXPECT_TRUE(clean.warnings.empty());
+}
+
+// tests/data/odd/: files as real writers make them (tests/data/odd/make-odd.py says which), each
+// a tetrahedron or a cube; EXPECTED lists every file with its vertex and face counts.
+TEST(IoCorpus, EveryOddButLegalFileLoads) {
+  const fs::path dir = fs::path(AER_TEST_DATA) / "odd";
+  std::ifstream expected(dir / "EXPECTED");
+  ASSERT_TRUE(expected) << dir;
+  std::vector<std::string> listed;
+  std::string line;
+  while (std::getline(expected, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name;
+    uint32_t vertices = 0, faces = 0;
+    ASSERT_TRUE(fields >> name >> vertices >> faces) << line;
+    SCOPED_TRACE(name);
+    listed.push_back(name);
+    const Mesh mesh = loadMesh((dir / name).string());
+    EXPECT_EQ(mesh.vertexCount(), vertices);
+    EXPECT_EQ(mesh.faceCount(), faces);
+    // Closed and consistently wound: every edge shared by two faces running opposite ways.
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    for (uint32_t f = 0; f < mesh.faceCount(); ++f)
+      for (int k = 0; k < 3; ++k) ++edges[{mesh.indices[3 * f + k], mesh.indices[3 * f + (k + 1) % 3]}];
+    if (name != "tristrips.ply") {  // three of the tetrahedron's four faces
+      for (const auto& [edge, count] : edges) {
+        EXPECT_EQ(count, 1) << edge.first << "-" << edge.second;
+        EXPECT_EQ(edges.count({edge.second, edge.first}), 1u) << edge.first << "-" << edge.second;
+      }
+    }
+    // glTF: the node transforms (scale 2 under a translation of 1 along x) are applied.
+    if (name == "node_transforms.gltf") {
+      float lo = 1e9f, hi = -1e9f;
+      for (uint32_t v = 0; v < mesh.vertexCount(); ++v) lo = std::min(lo, mesh.position(v).x), hi = std::max(hi, mesh.position(v).x);
+      EXPECT_EQ(lo, 2.0f);
+      EXPECT_EQ(hi, 4.0f);
+    }
+  }
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name == "EXPECTED" || name == "make-odd.py") continue;
+    EXPECT_NE(std::find(listed.begin(), listed.end(), name), listed.end()) << name << " is not in EXPECTED";
+  }
 }
 
 TEST_F(IoPly, FeatureOutsideZeroToThreeIsAnError) {

@@ -40,6 +40,7 @@
 #include <utility>
 #include <vector>
 
+#include "../common/load_mesh.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/baselines.hpp"
@@ -1106,7 +1107,7 @@ int runViewer(const ViewerOptions& options) {
   if (isAerFile(options.input))
     aer_bake = readAer(options.input);
   else
-    mesh = loadMesh(options.input);
+    mesh = app::loadMeshWarning(options.input);
   const BoundingSphere sphere = aer_bake ? aer_bake->sphere : boundingSphere(mesh);
   std::optional<CameraPose> pose;
   if (!options.camera.empty()) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../common/load_mesh.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
@@ -156,7 +157,7 @@ void runBake(const BakeOptions& options) {
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
 
   Stopwatch load_clock;
-  const Mesh mesh = loadMesh(options.input);
+  const Mesh mesh = app::loadMeshWarning(options.input);
   requireSurface(mesh, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;

@@ -35,6 +35,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/load_mesh.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/baselines.hpp"
@@ -188,7 +189,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
     params = stored.params;
   } else {
     params = bakeParams(o.bake, app::parseOption("--up", o.up, parseUpAxis));
-    mesh = loadMesh(path);
+    mesh = app::loadMeshWarning(path);
   }
   requireSurface(mesh, path);
   m.load_s = load_clock.seconds();

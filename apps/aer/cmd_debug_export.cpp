@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "../common/load_mesh.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
@@ -45,7 +46,7 @@ void idColour(uint32_t id, uint8_t* rgb) {
 
 void run(const DebugExportOptions& o) {
   const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
-  const Mesh mesh = loadMesh(o.input);
+  const Mesh mesh = app::loadMeshWarning(o.input);
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   const Geometry geometry = computeGeometry(mesh, adjacency);
   const Hierarchy h = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);

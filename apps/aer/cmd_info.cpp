@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/load_mesh.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
@@ -43,7 +44,7 @@ void run(const InfoOptions& o) {
   }
   const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
   Stopwatch load_clock;
-  const Mesh mesh = loadMesh(o.input);
+  const Mesh mesh = app::loadMeshWarning(o.input);
   const double load_s = load_clock.seconds();
   Stopwatch adjacency_clock;
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/load_mesh.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
@@ -96,7 +97,7 @@ void run(const RenderOptions& o) {
     if (!o.check_source.empty()) checkSource(bake, o.input, o.check_source);
   } else {
     const BakeParams bake_params = bakeParams(o.bake, up);
-    const Mesh mesh = loadMesh(o.input);
+    const Mesh mesh = app::loadMeshWarning(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
     bake = bakeMesh(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images

@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "../common/load_mesh.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
 
@@ -283,7 +284,7 @@ Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::ve
     return readAer(input);
   }
   const BakeParams params = bakeParams(options, up);
-  const Mesh mesh = loadMesh(input);
+  const Mesh mesh = app::loadMeshWarning(input);
   requireSurface(mesh, input);
   return bakeMesh(mesh, params);
 }
@@ -318,7 +319,7 @@ void requireSurface(const Mesh& mesh, const std::string& path) {
 }
 
 void checkSource(const Bake& bake, const std::string& aer_path, const std::string& mesh_path) {
-  const uint64_t now = hashMesh(loadMesh(mesh_path));
+  const uint64_t now = hashMesh(app::loadMeshWarning(mesh_path));
   if (now == bake.source_hash) return;
   const auto hex = [](uint64_t hash) {
     char text[24];

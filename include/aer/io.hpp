@@ -13,12 +13,18 @@ struct LoadStats {
   uint32_t welded_vertices = 0;     // removed by welding identical positions
   uint32_t unreferenced_vertices = 0;
   uint32_t polygons_triangulated = 0;
+  // What the file holds that was skipped or read another way, one sentence each, without the
+  // path (e.g. a PLY header line of no known keyword, which was skipped). The
+  // commands print them as "aer: warning: <file>: <text>".
+  std::vector<std::string> warnings;
 };
 
 // Loads PLY (ascii, binary), OBJ, OFF, STL (ascii, binary), glTF/GLB and anything else assimp
 // reads. All meshes of the scene are merged (their node transforms applied), polygons are
 // fan-triangulated, identical positions welded, unreferenced vertices dropped. A PLY face property
-// `feature` (uint8) is read into Mesh::face_feature. Throws aer::Error on a missing or unreadable
+// `feature` (uint8) is read into Mesh::face_feature. A PLY header line of no known keyword is
+// skipped with a warning; PLY triangle strips (element tristrips, -1 ending a strip) are read as
+// their triangles. Throws aer::Error on a missing or unreadable
 // file, unknown format, parse error, empty mesh, non-finite coordinates or any beyond +-1e9
 // (single-precision geometry would overflow), out-of-range indices.
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr);

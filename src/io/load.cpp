@@ -47,6 +47,7 @@ struct RawMesh {
   uint64_t polygon_count = 0;         // faces of the file, any arity
   uint64_t point_line_count = 0;      // faces with fewer than three corners, skipped
   uint32_t polygons_triangulated = 0;
+  std::vector<std::string> warnings;  // LoadStats::warnings
 };
 
 // Appends the fan (v0, vi, vi+1) of one polygon: SPEC §1 asks for fan triangulation, and doing it
@@ -309,7 +310,8 @@ bool isPlyName(std::string_view name) {
   });
 }
 
-PlyHeader parsePlyHeader(const std::string& path, std::string_view prefix) {
+PlyHeader parsePlyHeader(const std::string& path, std::string_view prefix,
+                         std::vector<std::string>& warnings) {
   auto bad = [&](size_t line, const std::string& why) {
     fail(path, "malformed PLY header, line " + std::to_string(line) + ": " + why);
   };
@@ -390,7 +392,13 @@ PlyHeader parsePlyHeader(const std::string& path, std::string_view prefix) {
       }
       header.elements.back().properties.push_back(std::move(property));
     } else {
-      bad(line_number, "unknown keyword '" + std::string(keyword) + "'");
+      // As the readers users trust (assimp, MeshLab's): a line of no known keyword is skipped.
+      // Blender 2.47 wrote "Created by Blender3D 247 - www.blender.org, source file: ..." with
+      // no `comment` in front.
+      std::string shown(line.substr(0, 60));
+      if (line.size() > 60) shown += "...";
+      warnings.push_back("PLY header line " + std::to_string(line_number) + " skipped (unknown keyword '" +
+                         std::string(keyword.substr(0, 40)) + "'): " + shown);
     }
   }
   if (!have_format) fail(path, "malformed PLY header: no format line");
@@ -638,8 +646,54 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
         // One tag per triangle of this face's fan.
         raw.face_feature.resize(raw.indices.size() / 3, static_cast<uint8_t>(feature));
       }
-    } else if (element->name == "tristrips") {
-      fail(path, "PLY triangle strips (element tristrips) are not supported");
+    } else if (element->name == "tristrips" && !have_faces) {
+      // Triangle strips, as Stanford's range-scan tools wrote them (igea.ply, the Stanford
+      // scans): one list of vertex indices per entry, -1 ending a strip; triangle k of a strip is
+      // (s[k], s[k+1], s[k+2]), every other one with two corners swapped to keep the winding.
+      // Triangles with a repeated corner only stitch strips together and are not faces. (Assimp
+      // 5.2 reads such a file as a single triangle.)
+      have_faces = true;
+      const auto index_list =
+          std::find_if(element->properties.begin(), element->properties.end(), isVertexIndexList);
+      if (index_list == element->properties.end()) fail(path, "PLY tristrips element lacks a vertex_indices list");
+      std::vector<uint32_t> strip;
+      auto flush = [&] {
+        for (size_t k = 0; k + 2 < strip.size(); ++k) {
+          uint32_t a = strip[k], b = strip[k + 1], c = strip[k + 2];
+          if (a == b || b == c || a == c) continue;
+          if (k % 2 == 1) std::swap(a, b);
+          raw.indices.insert(raw.indices.end(), {a, b, c});
+          ++raw.polygon_count;
+        }
+        strip.clear();
+      };
+      for (uint64_t e = 0; e < element->count; ++e) {
+        for (uint32_t p = 0; p < element->properties.size(); ++p) {
+          const PlyProperty& property = element->properties[p];
+          if (!property.is_list) {
+            reader.readScalar(property.type);
+            continue;
+          }
+          const uint32_t n = reader.readListCount(property.count_type);
+          if (&property != &*index_list) {
+            reader.skipValues(property.type, n);
+            continue;
+          }
+          for (uint32_t i = 0; i < n; ++i) {
+            const double index = reader.readScalar(property.type);
+            if (index == -1.0) {
+              flush();
+              continue;
+            }
+            if (!(index >= 0.0 && index < static_cast<double>(vertex_count)) || index != std::floor(index)) {
+              fail(path, "triangle strip " + std::to_string(e) + " has vertex index " + formatNumber(index) +
+                             " out of range (" + std::to_string(vertex_count) + " vertices)");
+            }
+            strip.push_back(static_cast<uint32_t>(index));
+          }
+          flush();
+        }
+      }
     } else if (!reader.trySkipFixed(*element)) {
       for (uint64_t i = 0; i < element->count; ++i) reader.skipEntry(*element);
     }
@@ -935,9 +989,11 @@ Mesh loadMesh(const std::string& path, LoadStats* stats) {
     const std::string prefix =
         readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, kMaxPlyHeaderBytes)));
     if (looksLikePly(ext, prefix)) {
-      const PlyHeader header = parsePlyHeader(path, prefix);
+      std::vector<std::string> warnings;
+      const PlyHeader header = parsePlyHeader(path, prefix, warnings);
       checkPlyCounts(path, header, file_size);
       raw = readPly(path, header, file_size);
+      raw.warnings = std::move(warnings);
     } else {
       raw = readWithAssimp(path);
     }
@@ -976,6 +1032,7 @@ Mesh loadMesh(const std::string& path, LoadStats* stats) {
   }
 
   LoadStats local_stats;
+  local_stats.warnings = std::move(raw.warnings);
   Mesh mesh = weld(std::move(raw), local_stats);
   if (stats != nullptr) *stats = local_stats;
   return mesh;

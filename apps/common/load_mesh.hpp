@@ -1,0 +1,21 @@
+#pragma once
+// loadMesh for the apps: the load's warnings (LoadStats::warnings) go to stderr as
+// "aer: warning: <file>: <text>", one line each, before the mesh is returned.
+#include <cstdio>
+#include <string>
+#include <utility>
+
+#include "aer/io.hpp"
+
+namespace aer::app {
+
+inline Mesh loadMeshWarning(const std::string& path, LoadStats* stats = nullptr) {
+  LoadStats local;
+  Mesh mesh = loadMesh(path, &local);
+  for (const std::string& warning : local.warnings)
+    std::fprintf(stderr, "aer: warning: %s: %s\n", path.c_str(), warning.c_str());
+  if (stats != nullptr) *stats = std::move(local);
+  return mesh;
+}
+
+}  // namespace aer::app
