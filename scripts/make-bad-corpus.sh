@@ -62,6 +62,13 @@ printf "${v3}f 1 2 4\n" >index_one_past.obj
 { binary_header 3 1; printf "$f0$f0$f0$f1$f0$f0$f0$f1$f0"; printf "\x03$i0$i1\xff\xff\xff\x7f"; } \
   >index_far.ply
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n' >index_out_of_range.off
+# glTF: two triangles, the second naming vertex 5 of 3 (assimp 5.2 drops such a triangle without a word).
+printf '%s\n' '{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],' \
+  '"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],' \
+  '"buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAABAAUA"}],' \
+  '"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}],' \
+  '"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},' \
+  '{"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}]}' >index_out_of_range.gltf
 
 # --- coordinates -----------------------------------------------------------------------------
 printf 'v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >nan.obj

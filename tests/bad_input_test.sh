@@ -57,6 +57,7 @@ index_one_past.obj              | out of range                   | out of range
 index_negative.ply              | index -1 out of range          | index -1 out of range
 index_far.ply                   | index 2147483647 out of range  | index 2147483647 out of range
 index_out_of_range.off          | index 3 out of range           | index 3 out of range
+index_out_of_range.gltf         | index out of range             | index out of range
 nan.obj                         | non-finite coordinate          | non-finite coordinate
 inf.obj                         | non-finite coordinate          | non-finite coordinate
 nan.ply                         | non-finite coordinate          | non-finite coordinate

@@ -26,7 +26,8 @@ struct LoadStats {
 // skipped with a warning; PLY triangle strips (element tristrips, -1 ending a strip) are read as
 // their triangles. Throws aer::Error on a missing or unreadable
 // file, unknown format, parse error, empty mesh, non-finite coordinates or any beyond +-1e9
-// (single-precision geometry would overflow), out-of-range indices.
+// (single-precision geometry would overflow), out-of-range indices (in every format: a glTF
+// triangle that names a vertex out of range, which assimp drops silently, is found by counting).
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr);
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face

@@ -9,9 +9,10 @@
 // [SECTION] assimp           every other format; scene graph flattened with node transforms
 // [SECTION] weld             identical positions merged, unreferenced vertices dropped
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <assimp/Importer.hpp>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -800,6 +801,53 @@ std::string trimmed(std::string s) {
   return s.substr(start);
 }
 
+// glTF: the triangles each primitive declares, in the order assimp makes one aiMesh per primitive
+// (meshes in order, their primitives in order): indices count / 3 (or, without indices, the
+// POSITION count / 3) for triangles, count - 2 for strips and fans, 0 for points and lines. Assimp
+// 5.2 drops a triangle that names a vertex out of range without a word; comparing with what it
+// kept finds them. Empty when the JSON cannot be read (assimp has read it, so that does not
+// happen for a file it accepted, but nothing here may fail on its own).
+std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
+  // A .glb's JSON chunk comes first, after 20 bytes of headers: read only that.
+  const std::string head = readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, 20)));
+  std::string bytes;
+  std::string_view json;
+  if (head.size() == 20 && head.compare(0, 4, "glTF") == 0) {
+    uint32_t length = 0, type = 0;
+    std::memcpy(&length, head.data() + 12, 4);
+    std::memcpy(&type, head.data() + 16, 4);
+    if (type != 0x4E4F534Au || length > file_size - 20) return {};
+    bytes = readPrefix(path, 20 + size_t{length});
+    json = std::string_view(bytes).substr(20);
+  } else {
+    bytes = readWholeFile(path, file_size);
+    json = bytes;
+  }
+  const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+  std::vector<uint64_t> out;
+  if (j.is_discarded() || !j.is_object() || !j.contains("meshes")) return out;
+  const nlohmann::json accessors = j.value("accessors", nlohmann::json::array());
+  auto count = [&](const nlohmann::json& index) -> uint64_t {
+    if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors.size()) return 0;
+    return accessors[index.get<size_t>()].value("count", uint64_t{0});
+  };
+  for (const nlohmann::json& mesh : j["meshes"]) {
+    if (!mesh.is_object() || !mesh.contains("primitives")) continue;
+    for (const nlohmann::json& primitive : mesh["primitives"]) {
+      if (!primitive.is_object()) continue;
+      const int mode = primitive.value("mode", 4);
+      uint64_t n = 0;
+      if (primitive.contains("indices")) {
+        n = count(primitive["indices"]);
+      } else if (primitive.contains("attributes") && primitive["attributes"].contains("POSITION")) {
+        n = count(primitive["attributes"]["POSITION"]);
+      }
+      out.push_back(mode == 4 ? n / 3 : (mode == 5 || mode == 6) && n >= 3 ? n - 2 : 0);
+    }
+  }
+  return out;
+}
+
 // The scene's meshes merged into one, each instance transformed by its node's global matrix.
 RawMesh readWithAssimp(const std::string& path) {
   Assimp::Importer importer;
@@ -813,6 +861,20 @@ RawMesh readWithAssimp(const std::string& path) {
                      "' (readable: ply, obj, off, stl, gltf, glb and the other assimp formats)");
     }
     fail(path, "cannot parse: " + (message.empty() ? std::string("unknown error") : message));
+  }
+  const std::string ext = lowerExtension(path);
+  if (ext == ".gltf" || ext == ".glb") {
+    const std::vector<uint64_t> declared = gltfDeclaredTriangles(path, checkReadableFile(path));
+    if (declared.size() == scene->mNumMeshes) {
+      for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+        const aiMesh* mesh = scene->mMeshes[m];
+        const bool triangles = (mesh->mPrimitiveTypes & (aiPrimitiveType_POINT | aiPrimitiveType_LINE)) == 0;
+        if (triangles && mesh->mNumFaces < declared[m])
+          fail(path, "primitive " + std::to_string(m) + ": " + std::to_string(declared[m] - mesh->mNumFaces) +
+                         " of its " + std::to_string(declared[m]) + " triangles have a vertex index out of range (" +
+                         std::to_string(mesh->mNumVertices) + " vertices)");
+      }
+    }
   }
 
   RawMesh raw;
