@@ -274,6 +274,21 @@ grep -q '"cameras"' "$tmp/out" && ok || bad "compare --camera --json lacks camer
 expect_error "compare camera and distances" "excludes" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" \
   --camera "$tmp/distance 2.json" --distances 1,2
 expect_error "compare missing camera" "nothere.json" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --camera "$tmp/nothere.json"
+# No command writes over one of its inputs, however it is named; the input is left as it was.
+cp "$tmp/t1.ply" "$tmp/keep.ply"; cp "$tmp/t1.aer" "$tmp/keep.aer"; ln -sf "$tmp/keep.aer" "$tmp/link.aer"
+expect_error "bake onto its mesh" "keep.ply: is the input of this command" "$aer" bake "$tmp/keep.ply" -o "$tmp/keep.ply"
+expect_error "render onto its bake" "is the input of this command" "$aer" render "$tmp/keep.aer" -o "$tmp/keep.aer"
+expect_error "render onto a link to its bake" "link.aer: is .*keep.aer, an input" "$aer" render "$tmp/keep.aer" -o "$tmp/link.aer"
+expect_error "render another path" "an input of this command" "$aer" render "$tmp/keep.aer" -o "$tmp/../$(basename "$tmp")/keep.aer"
+cp "$tmp/t1.aer" "$tmp/k-d2.aer"  # render -o k.aer --distances 2 writes k-d2.aer
+expect_error "render distances onto its bake" "the input of this command" "$aer" render "$tmp/k-d2.aer" -o "$tmp/k.aer" --distances 2,3
+cmp -s "$tmp/k-d2.aer" "$tmp/t1.aer" && [ ! -e "$tmp/k-d3.aer" ] && ok || bad "render --distances wrote before refusing"
+expect_error "save camera onto the bake" "an input of this command|the input of this command" "$aer" render "$tmp/keep.aer" -o "$tmp/x.png" --save-camera "$tmp/keep.aer"
+expect_error "compare onto its bake" "the input of this command" "$aer" compare "$tmp/keep.aer" -o "$tmp/keep.aer"
+expect_error "export onto its mesh" "the input of this command" "$aer" export "$tmp/keep.ply" -o "$tmp/keep.ply"
+expect_error "debug-export onto its mesh" "the input of this command" "$aer" debug-export "$tmp/keep.ply" -o "$tmp/keep.ply"
+cmp -s "$tmp/keep.ply" "$tmp/t1.ply" && cmp -s "$tmp/keep.aer" "$tmp/t1.aer" && ok || bad "a refused command changed its input"
+[ ! -e "$tmp/x.png" ] && ok || bad "a refused render wrote its image"
 # compare --styles: the aer row once per style, each from its own bake of the same mesh (a .aer
 # input's other style is baked from its mesh with that style's defaults).
 expect_ok "compare styles" "$aer" compare "$tmp/t1.aer" -o "$tmp/gs.png" --size 64x48 --methods lambert,aer --distances 2 \

@@ -5,6 +5,7 @@
 
 #include "../common/app_main.hpp"
 #include "../common/option_text.hpp"
+#include "../common/output_guard.hpp"
 #include "../common/size_text.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
+    aer::app::refuseOverwritingInputs(o.screenshot, {o.input, o.camera});
     o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);
     o.projection = aer::app::parseOption("--projection", projection, aer::parseProjection);
     try {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "../common/load_mesh.hpp"
+#include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
@@ -152,6 +153,7 @@ void printSizes(const Bake& bake, uint64_t file_bytes) {
 }
 
 void runBake(const BakeOptions& options) {
+  app::refuseOverwritingInputs(options.output, {options.input});
   const BakeParams params = bakeParams(options.bake, app::parseOption("--up", options.up, parseUpAxis));
   if (isAerFile(options.input))
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");

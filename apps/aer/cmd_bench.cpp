@@ -36,6 +36,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../common/load_mesh.hpp"
+#include "../common/output_guard.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/baselines.hpp"
@@ -511,6 +512,7 @@ void run(const BenchOptions& o) {
   }
   for (const std::string& path : o.inputs)
     if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
+  app::refuseOverwritingInputs(o.json, o.inputs);
   if (!o.json.empty()) {  // fail before minutes of measuring, not after
     const std::filesystem::path dir = std::filesystem::path(o.json).parent_path();
     if (!dir.empty() && !std::filesystem::is_directory(dir))

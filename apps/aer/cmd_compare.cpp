@@ -33,6 +33,7 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
@@ -159,6 +160,11 @@ struct Row {
 void run(const CompareOptions& o) {
   const std::vector<Method> methods = parseMethodList(o.methods);
   const std::vector<Style> styles = parseStyleList(o.styles);
+  {
+    std::vector<std::string> inputs = o.cameras;
+    inputs.push_back(o.input);
+    app::refuseOverwritingInputs(o.output, inputs);
+  }
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);

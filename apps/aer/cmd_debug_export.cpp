@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../common/load_mesh.hpp"
+#include "../common/output_guard.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
@@ -45,6 +46,7 @@ void idColour(uint32_t id, uint8_t* rgb) {
 }
 
 void run(const DebugExportOptions& o) {
+  app::refuseOverwritingInputs(o.output, {o.input});
   const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
   const Mesh mesh = app::loadMeshWarning(o.input);
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
@@ -41,6 +42,7 @@ struct ExportOptions {
 };
 
 void run(const ExportOptions& o) {
+  app::refuseOverwritingInputs(o.output, {o.input, o.camera});
   ColourAt at = ColourAt::kFace;
   if (o.colours == "vertex") {
     at = ColourAt::kVertex;

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../common/load_mesh.hpp"
+#include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
@@ -83,6 +84,12 @@ void run(const RenderOptions& o) {
     throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
   }
 
+  {
+    const std::vector<std::string> inputs{o.input, o.camera, o.check_source};
+    app::refuseOverwritingInputs(o.save_camera, inputs);
+    if (o.distances.empty()) app::refuseOverwritingInputs(o.output, inputs);
+    for (float d : o.distances) app::refuseOverwritingInputs(distanceOutput(o.output, d), inputs);
+  }
   // Input: a .aer file as it is, anything else baked now.
   Stopwatch load_clock;
   Bake bake;

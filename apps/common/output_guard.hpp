@@ -1,0 +1,30 @@
+#pragma once
+// No command writes over one of its own inputs: `aer bake lion.off -o lion.off` would replace the
+// mesh by a .aer, `aer render x.aer -o x.aer` the bake by a PNG. The same file is found however it
+// is named (another path, a hard or symbolic link), by std::filesystem::equivalent.
+#include <filesystem>
+#include <initializer_list>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "aer/error.hpp"
+
+namespace aer::app {
+
+// Throws aer::Error "<output>: is <input>, an input of this command; write the output elsewhere"
+// when output names the same existing file as one of inputs (empty names are skipped). Call it
+// before any work, so that nothing is touched.
+inline void refuseOverwritingInputs(const std::string& output, const std::vector<std::string>& inputs) {
+  if (output.empty()) return;
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    std::error_code error;
+    if (std::filesystem::equivalent(output, input, error) && !error) {
+      throw Error(output + ": is " + (input == output ? std::string("the input") : input + ", an input") +
+                  " of this command; write the output elsewhere (the input is left as it is)");
+    }
+  }
+}
+
+}  // namespace aer::app
