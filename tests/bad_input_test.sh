@@ -271,8 +271,9 @@ check "bake onto a FIFO" "not a regular file" "$tmp/fifo.png" "" "$aer" bake "$o
 # that leaves the temporary file behind.
 for cmd in bake export; do
   new_out
-  check "$cmd under a file-size limit" "File too large" "$out/x.out" "$out/x.out" \
-    bash -c 'ulimit -f 8 && exec "$0" "$1" "$2" -o "$3"' "$aer" "$cmd" "$tmp/t.ply" "$out/x.out"
+  ext=aer; [ $cmd = export ] && ext=ply
+  check "$cmd under a file-size limit" "File too large" "$out/x.$ext" "$out/x.$ext" \
+    bash -c 'ulimit -f 8 && exec "$0" "$1" "$2" -o "$3"' "$aer" "$cmd" "$tmp/t.ply" "$out/x.$ext"
 done
 
 # Read-only and full folders: tiny tmpfs mounts where permitted (root in CI; chmod does not stop

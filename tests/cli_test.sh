@@ -289,6 +289,17 @@ expect_error "export onto its mesh" "the input of this command" "$aer" export "$
 expect_error "debug-export onto its mesh" "the input of this command" "$aer" debug-export "$tmp/keep.ply" -o "$tmp/keep.ply"
 cmp -s "$tmp/keep.ply" "$tmp/t1.ply" && cmp -s "$tmp/keep.aer" "$tmp/t1.aer" && ok || bad "a refused command changed its input"
 [ ! -e "$tmp/x.png" ] && ok || bad "a refused render wrote its image"
+# Outputs in the format their extension names: PNG or JPEG images, PLY meshes; others refused.
+expect_ok "render jpeg" "$aer" render "$tmp/t1.aer" -o "$tmp/shot.JPG" --size 48x32
+[ "$(head -c 3 "$tmp/shot.JPG" | od -An -tx1 | tr -d ' \n')" = "ffd8ff" ] && ok || bad "render -o .JPG did not write JPEG"
+expect_ok "compare jpeg" "$aer" compare "$tmp/t1.aer" -o "$tmp/grid.jpeg" --size 32x32 --methods aer --distances 2
+[ "$(head -c 3 "$tmp/grid.jpeg" | od -An -tx1 | tr -d ' \n')" = "ffd8ff" ] && ok || bad "compare -o .jpeg did not write JPEG"
+expect_error "render tga" "aer writes images as PNG [(].png[)] or JPEG [(].jpg, .jpeg[)], not '.tga'" "$aer" render "$tmp/t1.aer" -o "$tmp/x.tga"
+expect_error "render no extension" "not a name without an extension" "$aer" render "$tmp/t1.aer" -o "$tmp/x"
+expect_error "export off" "aer writes meshes as PLY [(].ply[)], not '.off'" "$aer" export "$tmp/t1.aer" -o "$tmp/x.off"
+expect_error "gen obj" "aer writes meshes as PLY" "$aer" gen terrain -o "$tmp/x.obj"
+expect_error "debug-export stl" "aer writes meshes as PLY" "$aer" debug-export "$tmp/t1.ply" -o "$tmp/x.stl"
+[ ! -e "$tmp/x.tga" ] && [ ! -e "$tmp/x.off" ] && [ ! -e "$tmp/x.obj" ] && ok || bad "a refused output was written"
 # compare --styles: the aer row once per style, each from its own bake of the same mesh (a .aer
 # input's other style is baked from its mesh with that style's defaults).
 expect_ok "compare styles" "$aer" compare "$tmp/t1.aer" -o "$tmp/gs.png" --size 64x48 --methods lambert,aer --distances 2 \
@@ -334,7 +345,7 @@ cmp -s "$tmp/up-m.png" "$tmp/up-a.png" && ok || bad "render --up y of a mesh dif
 expect_ok "render up z" "$aer" render "$tmp/t1.ply" -o "$tmp/up-z.png" --size 96x64
 cmp -s "$tmp/up-m.png" "$tmp/up-z.png" && bad "render --up y drew the z-up view" || ok
 for cmd in render compare export; do
-  expect_error "$cmd bad up" "--up: up axis \"w\" is not one of" "$aer" $cmd "$tmp/t1.aer" -o "$tmp/x.out" --up w
+  expect_error "$cmd bad up" "--up: up axis \"w\" is not one of" "$aer" $cmd "$tmp/t1.aer" -o "$tmp/x.$([ $cmd = export ] && echo ply || echo png)" --up w
 done
 expect_error "eval bad up" "--up: up axis \"w\" is not one of" "$aer" eval "$tmp/t1.aer" --up w
 expect_error "bake bad up" "--up: up axis \"-q\"" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --up=-q

@@ -388,6 +388,34 @@ TEST(WeightsImage, BoxFilterAveragesAndPngEncodes) {
   EXPECT_THROW(encodePng(Image{}), Error);
 }
 
+TEST(WeightsImage, TheExtensionNamesTheFormat) {
+  EXPECT_EQ(imageFormatFor("a/b.png"), ImageFormat::kPng);
+  EXPECT_EQ(imageFormatFor("b.PNG"), ImageFormat::kPng);
+  EXPECT_EQ(imageFormatFor("b.jpg"), ImageFormat::kJpeg);
+  EXPECT_EQ(imageFormatFor("b.Jpeg"), ImageFormat::kJpeg);
+  for (const char* bad : {"b.tga", "b", "b.png.bak", "dir.png/b"}) EXPECT_THROW(imageFormatFor(bad), Error) << bad;
+  // JPEG: the SOI and EOI markers, a 3-component baseline frame of the image's size.
+  Image image{16, 8, std::vector<uint8_t>(16 * 8 * 4, 255)};
+  for (uint32_t i = 0; i < 16 * 8; ++i) image.rgba[4 * i] = static_cast<uint8_t>(i * 2);
+  const std::vector<uint8_t> jpeg = encodeJpeg(image);
+  ASSERT_GT(jpeg.size(), 4u);
+  EXPECT_EQ(jpeg[0], 0xFF);
+  EXPECT_EQ(jpeg[1], 0xD8);
+  EXPECT_EQ(jpeg[jpeg.size() - 2], 0xFF);
+  EXPECT_EQ(jpeg[jpeg.size() - 1], 0xD9);
+  bool frame = false;
+  for (size_t i = 0; i + 9 < jpeg.size(); ++i) {
+    if (jpeg[i] != 0xFF || jpeg[i + 1] != 0xC0) continue;  // SOF0
+    EXPECT_EQ((jpeg[i + 5] << 8) | jpeg[i + 6], 8);          // height
+    EXPECT_EQ((jpeg[i + 7] << 8) | jpeg[i + 8], 16);         // width
+    EXPECT_EQ(jpeg[i + 9], 3);                               // components
+    frame = true;
+    break;
+  }
+  EXPECT_TRUE(frame);
+  EXPECT_THROW(encodeJpeg(Image{}), Error);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Render (headless GL)
 

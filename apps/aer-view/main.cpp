@@ -10,6 +10,7 @@
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
+#include "aer/image.hpp"
 #include "viewer.hpp"
 
 int main(int argc, char** argv) {
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
     aer::app::refuseOverwritingInputs(o.screenshot, {o.input, o.camera});
+    if (!o.screenshot.empty()) aer::imageFormatFor(o.screenshot);
     o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);
     o.projection = aer::app::parseOption("--projection", projection, aer::parseProjection);
     try {

@@ -1072,7 +1072,7 @@ bool Viewer::frame() {
               ? readFramebuffer(0, GL_BACK, uint32_t(std::max(1, fb_w)),
                                 uint32_t(std::max(1, fb_h)))
               : readFramebuffer(target_.framebuffer, GL_COLOR_ATTACHMENT0, target_.width, target_.height);
-      writePng(options_.screenshot, image);
+      writeImage(options_.screenshot, image);
       screenshot_written_ = true;
       std::printf("%s: %ux%u %s\n", options_.screenshot.c_str(), image.width, image.height,
                   methodName(params_.method));

@@ -165,6 +165,7 @@ void run(const CompareOptions& o) {
     inputs.push_back(o.input);
     app::refuseOverwritingInputs(o.output, inputs);
   }
+  imageFormatFor(o.output);  // before any work: PNG or JPEG
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);
@@ -295,7 +296,7 @@ void run(const CompareOptions& o) {
       blit(grid, cell, uint32_t(kGap + c * (params.width + kGap)), row_y + kRowLabel);
     }
   }
-  writePng(o.output, grid);
+  writeImage(o.output, grid);
 
   if (o.json) {
     nlohmann::json j;

@@ -43,6 +43,7 @@ struct ExportOptions {
 
 void run(const ExportOptions& o) {
   app::refuseOverwritingInputs(o.output, {o.input, o.camera});
+  requirePlyName(o.output);
   ColourAt at = ColourAt::kFace;
   if (o.colours == "vertex") {
     at = ColourAt::kVertex;

@@ -39,6 +39,7 @@ void registerGen(CLI::App& app) {
   CLI::App* t = gen->add_subcommand("terrain", "height field: ridges and valleys, hills, bumps");
   addCommon(t, terrain, "terrain.ply", TerrainParams{}.faces);
   t->callback([] {
+    requirePlyName(terrain.output);
     const Mesh mesh = generateTerrain({.faces = terrain.faces, .seed = terrain.seed});
     writePly(terrain.output, mesh);
     report(terrain.output, mesh);
@@ -48,6 +49,7 @@ void registerGen(CLI::App& app) {
   CLI::App* r = gen->add_subcommand("relief-sphere", "sphere with a groove, dents and embossed shapes");
   addCommon(r, relief, "relief.ply", ReliefSphereParams{}.faces);
   r->callback([] {
+    requirePlyName(relief.output);
     const Mesh mesh = generateReliefSphere({.faces = relief.faces, .seed = relief.seed});
     writePly(relief.output, mesh);
     report(relief.output, mesh);

@@ -90,6 +90,7 @@ void run(const RenderOptions& o) {
     if (o.distances.empty()) app::refuseOverwritingInputs(o.output, inputs);
     for (float d : o.distances) app::refuseOverwritingInputs(distanceOutput(o.output, d), inputs);
   }
+  imageFormatFor(o.output);  // before any work: PNG or JPEG
   // Input: a .aer file as it is, anything else baked now.
   Stopwatch load_clock;
   Bake bake;
@@ -160,7 +161,7 @@ void run(const RenderOptions& o) {
     std::sort(ms.begin(), ms.end());
     const double frame_ms = ms[ms.size() / 2];
     const Image image = renderer.readImage();
-    writePng(frame.output, image);
+    writeImage(frame.output, image);
 
     nlohmann::json j;
     j["output"] = frame.output;

@@ -24,4 +24,15 @@ std::vector<uint8_t> encodePng(const Image& image);
 // Encodes in memory, then writes atomically (io.hpp writeFileAtomic): no partial file on failure.
 void writePng(const std::string& path, const Image& image);
 
+// The image formats aer writes, named by the output's extension (case-insensitive): .png, or
+// .jpg / .jpeg (baseline JPEG, quality 95, the alpha channel dropped).
+enum class ImageFormat { kPng, kJpeg };
+// Throws aer::Error "<path>: aer writes images as PNG (.png) or JPEG (.jpg, .jpeg), not '<ext>'"
+// for any other extension (none included).
+ImageFormat imageFormatFor(const std::string& path);
+// JPEG bytes of the image. Throws aer::Error if encoding fails.
+std::vector<uint8_t> encodeJpeg(const Image& image, int quality = 95);
+// Writes the image in the format of the path's extension (imageFormatFor), atomically.
+void writeImage(const std::string& path, const Image& image);
+
 }  // namespace aer

@@ -38,6 +38,11 @@ void writePly(const std::string& path, const Mesh& mesh,
               const std::vector<uint8_t>& face_rgb = {},
               const std::vector<uint8_t>& vertex_rgb = {});
 
+// The mesh format aer writes is PLY: throws aer::Error "<path>: aer writes meshes as PLY (.ply),
+// not '<ext>'" unless the path ends in .ply (case-insensitive). The commands call it before any
+// work; writePly itself writes whatever name it is given.
+void requirePlyName(const std::string& path);
+
 // Writes bytes to path atomically: a temporary file beside it, fsync, rename. On any failure
 // nothing is left behind and aer::Error names the path.
 void writeFileAtomic(const std::string& path, const void* data, size_t size);

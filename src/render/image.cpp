@@ -1,8 +1,11 @@
-// Image filtering and PNG output. stb_image_write's implementation lives in this file only, with
+// Image filtering and PNG / JPEG output. stb_image_write's implementation lives in this file only, with
 // static linkage, so nothing else in the program can clash with it.
 #include "aer/image.hpp"
 
+#include <algorithm>
 #include <cassert>
+#include <cctype>
+#include <filesystem>
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
@@ -57,6 +60,35 @@ std::vector<uint8_t> encodePng(const Image& image) {
 
 void writePng(const std::string& path, const Image& image) {
   const std::vector<uint8_t> bytes = encodePng(image);
+  writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+ImageFormat imageFormatFor(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".png") return ImageFormat::kPng;
+  if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::kJpeg;
+  throw Error(path + ": aer writes images as PNG (.png) or JPEG (.jpg, .jpeg), not " +
+              (ext.empty() ? std::string("a name without an extension") : "'" + ext + "'"));
+}
+
+std::vector<uint8_t> encodeJpeg(const Image& image, int quality) {
+  if (image.width == 0 || image.height == 0 || image.rgba.size() != size_t(4) * image.width * image.height) {
+    throw Error("cannot encode JPEG: empty or inconsistent image");
+  }
+  // stb's JPEG writer takes RGB or grey; drop the alpha.
+  std::vector<uint8_t> rgb(size_t(3) * image.width * image.height);
+  for (size_t i = 0, n = size_t(image.width) * image.height; i < n; ++i)
+    for (int c = 0; c < 3; ++c) rgb[3 * i + c] = image.rgba[4 * i + c];
+  std::vector<uint8_t> out;
+  const int ok = stbi_write_jpg_to_func(appendBytes, &out, int(image.width), int(image.height), 3, rgb.data(), quality);
+  if (!ok) throw Error("cannot encode JPEG (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
+  return out;
+}
+
+void writeImage(const std::string& path, const Image& image) {
+  const std::vector<uint8_t> bytes =
+      imageFormatFor(path) == ImageFormat::kJpeg ? encodeJpeg(image) : encodePng(image);
   writeFileAtomic(path, bytes.data(), bytes.size());
 }
 
