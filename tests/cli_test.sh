@@ -300,6 +300,11 @@ expect_error "export off" "aer writes meshes as PLY [(].ply[)], not '.off'" "$ae
 expect_error "gen obj" "aer writes meshes as PLY" "$aer" gen terrain -o "$tmp/x.obj"
 expect_error "debug-export stl" "aer writes meshes as PLY" "$aer" debug-export "$tmp/t1.ply" -o "$tmp/x.stl"
 [ ! -e "$tmp/x.tga" ] && [ ! -e "$tmp/x.off" ] && [ ! -e "$tmp/x.obj" ] && ok || bad "a refused output was written"
+# Ranges read as a person writes them (not CLI11's 309-digit largest double).
+expect_error "negative distance" "^aer: --distance: must be a positive number, got -1$" "$aer" render "$tmp/t1.aer" -o "$tmp/x.png" --distance -1
+[ "$(wc -c < "$tmp/err")" -lt 80 ] && ok || bad "the --distance message is long: $(cat "$tmp/err")"
+expect_error "fov range" "^aer: --fov: must be in \[1, 179\], got 200$" "$aer" render "$tmp/t1.aer" -o "$tmp/x.png" --fov 200
+expect_error "ssaa range" "must be in \[1, 8\], got 9" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --ssaa 9
 # compare --styles: the aer row once per style, each from its own bake of the same mesh (a .aer
 # input's other style is baked from its mesh with that style's defaults).
 expect_ok "compare styles" "$aer" compare "$tmp/t1.aer" -o "$tmp/gs.png" --size 64x48 --methods lambert,aer --distances 2 \

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "../common/cli_checks.hpp"
 #include "../common/app_main.hpp"
 #include "../common/option_text.hpp"
 #include "../common/output_guard.hpp"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
       "scripted: draw --frames frames (after the bake), save the 3D view as this PNG, exit 0");
   app.add_option("--frames", o.frames, "frames drawn before --screenshot")
       ->capture_default_str()
-      ->check(CLI::Range(1u, 100000u));
+      ->check(aer::app::numberIn(1u, 100000u));
   app.add_option("--camera", o.camera,
                  "camera JSON {eye, target, up, fov_deg} to start from (as aer render --camera)");
   app.add_option("--size", size,
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--level", o.level, "level shown by --display level and patches (1 = finest)")
       ->capture_default_str()
-      ->check(CLI::Range(1u, aer::kMaxLevels));
+      ->check(aer::app::numberIn(1u, aer::kMaxLevels));
   app.add_flag("--with-panel", o.with_panel,
                "with --screenshot: show the panel and capture the whole window");
   std::string up = "z", projection = "perspective";

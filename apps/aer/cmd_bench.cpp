@@ -35,6 +35,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
 #include "../common/output_guard.hpp"
 #include "aer/adjacency.hpp"
@@ -574,8 +575,8 @@ void registerBench(CLI::App& app) {
   sub->add_option("--methods", o.methods, "methods to measure")->delimiter(',')->capture_default_str();
   sub->add_option("--azimuth", o.azimuth, "camera orbit, degrees (as aer render)")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "camera orbit, degrees")->capture_default_str();
-  sub->add_option("--distance", o.distance, "eye to sphere centre, radii")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+  sub->add_option("--distance", o.distance, "eye to sphere centre, radii")->capture_default_str()->check(app::positiveNumber());
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
   sub->add_option("--json", o.json, "write the results as JSON to this file");

@@ -33,6 +33,7 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include "../common/cli_checks.hpp"
 #include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -346,7 +347,7 @@ void registerCompare(CLI::App& app) {
   auto* distances = sub->add_option("--distances", o.distances,
                                     "columns: eye to sphere centre, in bounding-sphere radii")
                         ->delimiter(',')
-                        ->check(CLI::PositiveNumber)
+                        ->check(app::positiveNumber())
                         ->capture_default_str();
   sub->add_option("--camera", o.cameras,
                   "columns: camera JSON files {eye, target, up, fov_deg}, comma separated, instead of the orbit")
@@ -359,13 +360,13 @@ void registerCompare(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")
       ->capture_default_str()
-      ->check(CLI::Range(1.0f, 179.0f));
+      ->check(app::numberIn(1.0f, 179.0f));
   sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
   sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]; also the grid's")
       ->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling factor of each cell")
       ->capture_default_str()
-      ->check(CLI::Range(1u, 8u));
+      ->check(app::numberIn(1u, 8u));
   addWeightOptions(sub, o.weights);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   sub->add_option("--styles", o.styles,

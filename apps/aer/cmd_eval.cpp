@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/cli_checks.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -341,17 +342,17 @@ void registerEval(CLI::App& app) {
   sub->add_option("--distances", o.distances, "eye to sphere centre, in bounding-sphere radii")
       ->delimiter(',')
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(app::positiveNumber());
   sub->add_option("--methods", o.methods, "all, or a list of lambert, aer, exaggerated, radiance-scaling")
       ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling of every image (1..8): sub-pixel features do not decide")
       ->capture_default_str()
-      ->check(CLI::Range(1u, 8u));
+      ->check(app::numberIn(1u, 8u));
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
   addWeightOptions(sub, o.weights);
   addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);

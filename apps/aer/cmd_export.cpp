@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/cli_checks.hpp"
 #include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -110,8 +111,8 @@ void registerExport(CLI::App& app) {
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
   auto* distance = sub->add_option("--distance", o.distance, "eye to sphere centre, in bounding-sphere radii")
                        ->capture_default_str()
-                       ->check(CLI::PositiveNumber);
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+                       ->check(app::positiveNumber());
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
   auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");
   sub->add_option("--size", o.size, "WIDTHxHEIGHT of the window the weights are measured in (eq. 2's S_c)")
       ->capture_default_str();

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <string>
 
+#include "../common/cli_checks.hpp"
 #include "aer/generate.hpp"
 #include "aer/io.hpp"
 #include "commands.hpp"
@@ -22,7 +23,7 @@ void addCommon(CLI::App* sub, GenOptions& o, const std::string& default_output, 
       ->capture_default_str();
   sub->add_option("--faces", o.faces, "approximate face count (within 2%)")
       ->capture_default_str()
-      ->check(CLI::Range(4000u, 50000000u));
+      ->check(app::numberIn(4000u, 50000000u));
   sub->add_option("--seed", o.seed, "placement of the features")->capture_default_str();
 }
 

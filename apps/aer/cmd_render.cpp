@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
 #include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
@@ -224,11 +225,11 @@ void registerRender(CLI::App& app) {
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
   auto* distance = sub->add_option("--distance", o.distance, "eye to sphere centre, in bounding-sphere radii")
                        ->capture_default_str()
-                       ->check(CLI::PositiveNumber);
+                       ->check(app::positiveNumber());
   auto* distances = sub->add_option("--distances", o.distances, "several distances, one PNG each: 1.5,3,6")
                         ->delimiter(',')
-                        ->check(CLI::PositiveNumber);
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0f, 179.0f));
+                        ->check(app::positiveNumber());
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
   auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");
   sub->add_option("--save-camera", o.save_camera, "write the (first) camera used as JSON");
@@ -238,12 +239,12 @@ void registerRender(CLI::App& app) {
   sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling factor (render N times larger, box filter)")
       ->capture_default_str()
-      ->check(CLI::Range(1u, 8u));
+      ->check(app::numberIn(1u, 8u));
   addWeightOptions(sub, o.weights);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
   auto* projection = addProjectionOption(sub, o.projection);
-  sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(CLI::Range(1u, 1000u));
+  sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(app::numberIn(1u, 1000u));
   addMethodOptions(sub, o.methods);
   sub->add_flag("--json", o.json, "print weights, projected areas, timings and the camera as JSON");
   distance->excludes(distances);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "../common/cli_checks.hpp"
 #include "aer/error.hpp"
 
 namespace aer::cli {
@@ -13,24 +14,24 @@ void addMethodOptions(CLI::App* sub, MethodOptions& o) {
   sub->add_option("--es-contrast", es.contrast,
                   "exaggerated: contrast a of each detail term (clamp(a c_i))")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1e4f));
+      ->check(app::numberIn(0.0f, 1e4f));
   sub->add_option("--es-scales", es.scales,
                   "exaggerated: smoothed normal fields b (precomputed per run)")
       ->capture_default_str()
-      ->check(CLI::Range(0u, kMaxExaggeratedScales));
+      ->check(app::numberIn(0u, kMaxExaggeratedScales));
   sub->add_option("--es-falloff", es.detail_falloff,
                   "exaggerated: scale weights k_i ~ sigma_i^-falloff (0 equal, > 0 favours detail)")
       ->capture_default_str()
-      ->check(CLI::Range(-4.0f, 4.0f));
+      ->check(app::numberIn(-4.0f, 4.0f));
   sub->add_option(
          "--es-light-angle", es.light_angle_deg,
          "exaggerated: degrees from the view direction toward the upper left (0: headlight)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 90.0f));
+      ->check(app::numberIn(0.0f, 90.0f));
   sub->add_option("--rs-enhancement", rs.enhancement,
                   "radiance-scaling: enhancement gamma in [0, 1] (0: Lambert)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(app::numberIn(0.0f, 1.0f));
   sub->add_flag("--rs-invert", rs.invert,
                 "radiance-scaling: brighten concave parts, darken convex ones");
 }

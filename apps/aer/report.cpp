@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
@@ -240,14 +241,14 @@ void addWeightOptions(CLI::App* sub, WeightOptions& options) {
       ->capture_default_str();
   sub->add_option("--view-floor", options.view_floor, "the view light's share never below this")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(app::numberIn(0.0f, 1.0f));
   sub->add_option("--band-target", options.band_target,
                   "band: the on-screen diameter a level peaks at, as a share of the image height")
       ->capture_default_str()
-      ->check(CLI::Range(1e-4f, 1.0f));
+      ->check(app::numberIn(1e-4f, 1.0f));
   sub->add_option("--band-width", options.band_width, "band: the curve's width in octaves of diameter")
       ->capture_default_str()
-      ->check(CLI::Range(0.05f, 8.0f));
+      ->check(app::numberIn(0.05f, 8.0f));
 }
 
 WeightParams weightParams(const WeightOptions& options) {
