@@ -38,6 +38,9 @@ void writePly(const std::string& path, const Mesh& mesh,
               const std::vector<uint8_t>& face_rgb = {},
               const std::vector<uint8_t>& vertex_rgb = {});
 
+// The path's extension with its dot, in lower case ("" when it has none): "a/B.PLY" -> ".ply".
+std::string lowerExtension(const std::string& path);
+
 // The mesh format aer writes is PLY: throws aer::Error "<path>: aer writes meshes as PLY (.ply),
 // not '<ext>'" unless the path ends in .ply (case-insensitive). The commands call it before any
 // work; writePly itself writes whatever name it is given.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -78,6 +79,12 @@ void installWriteCleanupHandlers() {
     action.sa_flags = SA_RESETHAND;
     ::sigaction(signal_number, &action, nullptr);
   }
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 void writeFileAtomic(const std::string& path, const void* data, size_t size) {

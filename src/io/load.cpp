@@ -92,12 +92,6 @@ uintmax_t checkReadableFile(const std::string& path) {
   return size;
 }
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 // Reads at most max_bytes from the start of the file (the whole file when max_bytes is larger).
 std::string readPrefix(const std::string& path, size_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
@@ -849,7 +843,7 @@ std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t f
 }
 
 // The scene's meshes merged into one, each instance transformed by its node's global matrix.
-RawMesh readWithAssimp(const std::string& path) {
+RawMesh readWithAssimp(const std::string& path, uintmax_t file_size) {
   Assimp::Importer importer;
   // Only geometry matters: no post-processing at all. aiProcess_JoinIdenticalVertices costs about
   // three times the parse itself (weld() is far cheaper), and triangulation is appendFan's fan.
@@ -864,7 +858,7 @@ RawMesh readWithAssimp(const std::string& path) {
   }
   const std::string ext = lowerExtension(path);
   if (ext == ".gltf" || ext == ".glb") {
-    const std::vector<uint64_t> declared = gltfDeclaredTriangles(path, checkReadableFile(path));
+    const std::vector<uint64_t> declared = gltfDeclaredTriangles(path, file_size);
     if (declared.size() == scene->mNumMeshes) {
       for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
         const aiMesh* mesh = scene->mMeshes[m];
@@ -1057,7 +1051,7 @@ Mesh loadMesh(const std::string& path, LoadStats* stats) {
       raw = readPly(path, header, file_size);
       raw.warnings = std::move(warnings);
     } else {
-      raw = readWithAssimp(path);
+      raw = readWithAssimp(path, file_size);
     }
   }
 

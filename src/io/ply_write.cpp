@@ -1,9 +1,6 @@
 // Binary little-endian PLY output. The bytes depend only on the mesh (fixed header comment, no
 // timestamp or version), so equal meshes give byte-identical files (DESIGN "Determinism").
-#include <algorithm>
 #include <bit>
-#include <cctype>
-#include <filesystem>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -43,8 +40,7 @@ class LittleEndianBuffer {
 }  // namespace
 
 void requirePlyName(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   if (ext == ".ply") return;
   throw Error(path + ": aer writes meshes as PLY (.ply), not " +
               (ext.empty() ? std::string("a name without an extension") : "'" + ext + "'"));

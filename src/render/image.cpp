@@ -2,10 +2,7 @@
 // static linkage, so nothing else in the program can clash with it.
 #include "aer/image.hpp"
 
-#include <algorithm>
 #include <cassert>
-#include <cctype>
-#include <filesystem>
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
@@ -64,8 +61,7 @@ void writePng(const std::string& path, const Image& image) {
 }
 
 ImageFormat imageFormatFor(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   if (ext == ".png") return ImageFormat::kPng;
   if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::kJpeg;
   throw Error(path + ": aer writes images as PNG (.png) or JPEG (.jpg, .jpeg), not " +
