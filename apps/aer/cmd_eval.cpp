@@ -212,9 +212,8 @@ void run(const EvalOptions& o) {
     return r.metrics[d].contrast[k].rms / lambert.metrics[d].contrast[k].rms;
   };
 
-  // "default" resolves to the bake's style's curve (SPEC §5 eq. 2 or §8.4's band).
   const std::string weight_scale =
-      o.weights.scale != "default" ? o.weights.scale : bake.weight_parts.magnificationForm() ? "band" : "linear";
+      weightScaleName(resolvedWeightScale(weight_params.scale, bake.weight_parts));
   if (o.json) {
     nlohmann::json j;
     addInputJson(j, o.input, from_aer, bake);

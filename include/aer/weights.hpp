@@ -74,6 +74,9 @@ float bandWeight(double d, double d_star, double width_octaves);
 // kBand for the adaptive style (SPEC §8.4).
 enum class WeightScale { kDefault, kLinear, kLog, kBand };
 const char* weightScaleName(WeightScale scale);  // "default", "linear", "log", "band"
+// The curve a frame uses: scale itself, or for kDefault the style's (kBand for parts of the
+// SPEC §8.4 magnification form, kLinear otherwise).
+WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts);
 
 struct WeightParams {
   WeightScale scale = WeightScale::kDefault;

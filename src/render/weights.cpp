@@ -219,6 +219,11 @@ WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& 
   return out;
 }
 
+WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts) {
+  if (scale != WeightScale::kDefault) return scale;
+  return parts.magnificationForm() ? WeightScale::kBand : WeightScale::kLinear;
+}
+
 FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
                                  const BoundingSphere& sphere, const Camera& camera,
                                  uint32_t width, uint32_t height, const WeightParams& params) {
@@ -230,8 +235,7 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   out.level_weight.assign(levels, 0.0f);
   out.level_blend.assign(levels, 0.0f);
   const double sc = double(width) * double(height);
-  WeightScale scale = params.scale;
-  if (scale == WeightScale::kDefault) scale = parts.magnificationForm() ? WeightScale::kBand : WeightScale::kLinear;
+  const WeightScale scale = resolvedWeightScale(params.scale, parts);
   // SPEC §8.4: diameters of discs of the projected areas, against a target that is a share of the
   // viewport's height, so that resizing the window with the same framing keeps the blend.
   auto weightAt = [&](double s, float band_target) {
