@@ -34,6 +34,7 @@
 #endif
 
 #include "../common/cli_checks.hpp"
+#include "../common/load_mesh.hpp"
 #include "../common/output_guard.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -218,17 +219,27 @@ void run(const CompareOptions& o) {
   if (styles.empty()) {
     bakes.push_back(loadOrBake(o.input, o.bake, up));
   } else {
-    Bake file;
-    if (from_aer) file = loadOrBake(o.input, o.bake, up);  // refuses bake options
+    // Every style's parameters first (a bad option fails before any loading), then the input
+    // once: a .aer as it is (it refuses bake options), a mesh loaded and checked as loadOrBake does.
+    std::vector<BakeParams> style_params;
     for (const Style style : styles) {
       BakeCliOptions options = from_aer ? BakeCliOptions{} : o.bake;
       options.style = styleName(style);
-      if (!from_aer)
-        bakes.push_back(loadOrBake(o.input, options, up));
-      else if (file.params.style == style)
+      style_params.push_back(bakeParams(options, up));
+    }
+    Bake file;
+    Mesh mesh;
+    if (from_aer) {
+      file = loadOrBake(o.input, o.bake, up);
+    } else {
+      mesh = app::loadMeshWarning(o.input);
+      requireSurface(mesh, o.input);
+    }
+    for (size_t i = 0; i < styles.size(); ++i) {
+      if (from_aer && file.params.style == styles[i])
         bakes.push_back(file);
       else
-        bakes.push_back(bakeMesh(file.mesh, bakeParams(options, up)));
+        bakes.push_back(bakeMesh(from_aer ? file.mesh : mesh, style_params[i]));
     }
   }
   const Bake& bake = bakes[0];
