@@ -278,40 +278,33 @@ TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
     }
   };
-  BakeParams p = adaptiveParams();
-  p.adaptive.floor = 0.8f;  // above mid
-  expectError(p, "0 <= floor < mid < 1");
-  p = adaptiveParams();
-  p.adaptive.mid = 1.0f;
-  expectError(p, "0 <= floor < mid < 1");
-  p = adaptiveParams();
-  p.adaptive.contrast = 0.0f;
-  expectError(p, "contrast must be in (0, 20]");
-  p = adaptiveParams();
-  p.adaptive.contrast_top = 25.0f;
-  expectError(p, "contrast must be in (0, 20]");
-  p = adaptiveParams();
-  p.adaptive.gain_max = -1.0f;
-  expectError(p, "gain_max");
-  p = adaptiveParams();
-  p.adaptive.detail_lag = 0;
-  expectError(p, "detail_lag");
-  p = adaptiveParams();
-  p.hierarchy.span_top_patches = 3;
-  expectError(p, "span_top_patches must be 4..64");
-  p = adaptiveParams();
-  p.hierarchy.span_base_faces = 0;
-  expectError(p, "span_base_faces");
-  p = adaptiveParams();
-  p.cast_shadows = true;
-  expectError(p, "cast shadows belong to the paper style");
-  // The rule must match the style: a paper hierarchy under the adaptive shading, or the reverse.
-  p = adaptiveParams();
-  p.hierarchy = HierarchyParams{};
-  expectError(p, "spanning");
-  p = defaultBakeParams(Style::kPaper);
-  p.hierarchy = BakeParams::spanningHierarchyDefaults();
-  expectError(p, "paper's");
+  // Each case: one change to the adaptive defaults, and words its message must hold.
+  const struct {
+    void (*change)(BakeParams&);
+    const char* words;
+  } cases[] = {
+      {[](BakeParams& p) { p.adaptive.floor = 0.8f; }, "0 <= floor < mid < 1"},  // above mid
+      {[](BakeParams& p) { p.adaptive.mid = 1.0f; }, "0 <= floor < mid < 1"},
+      {[](BakeParams& p) { p.adaptive.contrast = 0.0f; }, "contrast must be in (0, 20]"},
+      {[](BakeParams& p) { p.adaptive.contrast_top = 25.0f; }, "contrast must be in (0, 20]"},
+      {[](BakeParams& p) { p.adaptive.gain_max = -1.0f; }, "gain_max"},
+      {[](BakeParams& p) { p.adaptive.detail_lag = 0; }, "detail_lag"},
+      {[](BakeParams& p) { p.hierarchy.span_top_patches = 3; }, "span_top_patches must be 4..64"},
+      {[](BakeParams& p) { p.hierarchy.span_base_faces = 0; }, "span_base_faces"},
+      {[](BakeParams& p) { p.cast_shadows = true; }, "cast shadows belong to the paper style"},
+      // The rule must match the style: a paper hierarchy under the adaptive shading, or the reverse.
+      {[](BakeParams& p) { p.hierarchy = HierarchyParams{}; }, "spanning"},
+      {[](BakeParams& p) {
+         p = defaultBakeParams(Style::kPaper);
+         p.hierarchy = BakeParams::spanningHierarchyDefaults();
+       },
+       "paper's"},
+  };
+  for (const auto& c : cases) {
+    BakeParams p = adaptiveParams();
+    c.change(p);
+    expectError(p, c.words);
+  }
   EXPECT_NO_THROW(bakeMesh(mesh, adaptiveParams()));
 }
 
