@@ -98,7 +98,7 @@ cmp -s "$tmp/t1.aer" "$tmp/t3.aer" && ok || bad "bake --json wrote other bytes"
 expect_ok "bake options" "$aer" bake "$tmp/r.ply" -o "$tmp/r.aer" --style paper --zenith 60 --levels 2 --seed 3 \
   --key-light 0,1,0 --base-angle 12 --level-angle 20 --smooth-angle 8
 expect_ok "info aer" "$aer" info "$tmp/t1.aer"
-grep -q "format version 4" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
+grep -q "format version 5" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
 grep -q "style adaptive" "$tmp/out" && ok || bad "info on .aer lacks the style: $(cat "$tmp/out")"
 grep -qE "levels per vertex, [0-9.]+ bytes per face" "$tmp/out" && ok || bad "info on .aer lacks the sizes"
 expect_ok "info paper aer" "$aer" info "$tmp/r.aer"
@@ -356,6 +356,34 @@ expect_error "eval bad up" "--up: up axis \"w\" is not one of" "$aer" eval "$tmp
 expect_error "bake bad up" "--up: up axis \"-q\"" "$aer" bake "$tmp/t1.ply" -o "$tmp/x.aer" --up=-q
 expect_ok "export up y" "$aer" export "$tmp/up.aer" -o "$tmp/up.ply" --up y
 expect_ok "compare up y" "$aer" compare "$tmp/up.aer" -o "$tmp/up-grid.png" --size 32x32 --distances 3 --methods aer --up y
+# The .aer remembers its up axis (format version 5): every command orbits about it without --up,
+# and an explicit --up still wins.
+expect_ok "info up y" "$aer" info "$tmp/up.aer" --json
+tr -d ' \n' <"$tmp/out" | grep -q '"format_version":5' && ok || bad "bake --up y: not format version 5"
+tr -d ' \n' <"$tmp/out" | grep -q '"up":"y"' && ok || bad "info of a bake --up y does not say up y"
+expect_ok "render stored up" "$aer" render "$tmp/up.aer" -o "$tmp/up-s.png" --size 96x64
+cmp -s "$tmp/up-m.png" "$tmp/up-s.png" && ok || bad "render of a .aer baked --up y ignored its stored up"
+expect_ok "render up overrides" "$aer" render "$tmp/up.aer" -o "$tmp/up-o.png" --size 96x64 --up z
+cmp -s "$tmp/up-s.png" "$tmp/up-o.png" && bad "an explicit --up z did not win over the stored up" || ok
+for style in adaptive paper; do
+  expect_ok "bake up y $style" "$aer" bake "$tmp/t1.ply" -o "$tmp/up-$style.aer" --up y --style $style
+  expect_ok "compare stored up $style" "$aer" compare "$tmp/up-$style.aer" -o "$tmp/up-gs.png" --size 32x32 \
+    --distances 3 --methods aer
+  expect_ok "compare given up $style" "$aer" compare "$tmp/up-$style.aer" -o "$tmp/up-gg.png" --size 32x32 \
+    --distances 3 --methods aer --up y
+  cmp -s "$tmp/up-gs.png" "$tmp/up-gg.png" && ok || bad "compare of a $style .aer baked --up y ignored its up"
+  expect_ok "export stored up $style" "$aer" export "$tmp/up-$style.aer" -o "$tmp/up-es.ply" --size 64x64
+  expect_ok "export given up $style" "$aer" export "$tmp/up-$style.aer" -o "$tmp/up-eg.ply" --size 64x64 --up y
+  cmp -s "$tmp/up-es.ply" "$tmp/up-eg.ply" && ok || bad "export of a $style .aer baked --up y ignored its up"
+done
+"$aer" info "$tmp/up-paper.aer" | grep -q "format version 5" && ok || bad "a paper bake --up y is not version 5"
+"$aer" info "$tmp/tp.aer" | grep -q "format version 3" && ok || bad "a paper bake about z is not version 3"
+# A version 4 file (written before the up axis was stored) still reads, as up z.
+v4="$(dirname "$0")/data/compat/relief-sphere-4k-v4.aer"
+expect_ok "info v4" "$aer" info "$v4" --json
+tr -d ' \n' <"$tmp/out" | grep -q '"format_version":4' && ok || bad "the version 4 file does not say version 4"
+tr -d ' \n' <"$tmp/out" | grep -q '"up":"z"' && ok || bad "the version 4 file does not read as up z"
+expect_ok "render v4" "$aer" render "$v4" -o "$tmp/v4.png" --size 64x64
 
 # export: one frame of aer baked into PLY colours. A mesh and its .aer give the same bytes, a saved
 # camera the same as the orbit it came from; vertex colours sit on the vertices; the file loads.

@@ -1,5 +1,5 @@
 // The adaptive style (SPEC §8): spanning levels, normal fields against brute-force sums, the
-// shading's invariants, determinism, the .aer version 4, magnification weights (resizing,
+// shading's invariants, determinism, the .aer version 5, magnification weights (resizing,
 // orthographic cameras) and the images (no faceting, no black).
 //
 // Suites: SpanLevels (§8.1, no GL), NormalFields (§8.2), AdaptiveShading (§8.3),
@@ -311,7 +311,7 @@ TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
 // ------------------------------------------------------------------------------------------------
 // [AdaptiveFile]
 
-TEST(AdaptiveFile, Version4RoundTripsAndIsDeterministic) {
+TEST(AdaptiveFile, Version5RoundTripsAndIsDeterministic) {
   const Mesh mesh = generateReliefSphere({.faces = 20000});
   BakeParams params = adaptiveParams();
   params.adaptive.contrast = 3.5f;  // every field of PARM away from its default
@@ -321,9 +321,10 @@ TEST(AdaptiveFile, Version4RoundTripsAndIsDeterministic) {
   params.hierarchy.span_base_faces = 24;
   params.hierarchy.span_top_patches = 12;
   params.hierarchy.seed = 77;
+  params.up = glm::vec3(-1.0f, 0.0f, 0.0f);
   const Bake bake = bakeMesh(mesh, params);
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  EXPECT_EQ(bytes[8], 4);
+  EXPECT_EQ(bytes[8], 5);
   EXPECT_EQ(serializeAer(bakeMesh(mesh, params)), bytes);
   const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
   EXPECT_EQ(serializeAer(back), bytes);
@@ -336,6 +337,7 @@ TEST(AdaptiveFile, Version4RoundTripsAndIsDeterministic) {
   EXPECT_EQ(back.params.hierarchy.span_base_faces, 24u);
   EXPECT_EQ(back.params.hierarchy.span_top_patches, 12u);
   EXPECT_EQ(back.params.hierarchy.seed, 77u);
+  EXPECT_EQ(back.params.up, glm::vec3(-1.0f, 0.0f, 0.0f));
   ASSERT_EQ(back.levelCount(), bake.levelCount());
   for (uint32_t l = 0; l < bake.levelCount(); ++l) EXPECT_EQ(back.shading[l].value, bake.shading[l].value);
   EXPECT_TRUE(back.weight_parts.magnificationForm());

@@ -17,6 +17,7 @@
 
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
+#include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "aer/generate.hpp"
 #include "aer/hierarchy.hpp"
@@ -975,36 +976,67 @@ void reseal(std::vector<uint8_t>& bytes) {
 }
 
 TEST(AerFile, OtherVersionIsNamed) {
-  // The paper style writes version 3 (its bytes unchanged since), the adaptive style 4; this aer
-  // reads both.
+  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 5;
+  // this aer reads 3, 4 and 5.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
   ASSERT_EQ(kAerFormatVersionPaper, 3u);
-  ASSERT_EQ(kAerFormatVersion, 4u);
+  ASSERT_EQ(kAerFormatVersionNoUp, 4u);
+  ASSERT_EQ(kAerFormatVersion, 5u);
   EXPECT_EQ(bytes[8], 3);
-  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 4);
+  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 5);
   // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
   for (uint8_t old : {1, 2}) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 and 4 (bake the mesh again)");
+                                  ", this aer reads 3 to 5 (bake the mesh again)");
   }
-  bytes[8] = 5;
+  bytes[8] = 6;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 5, this aer reads 3 and 4");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 6, this aer reads 3 to 5");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 and 4");
-  // A paper file labelled 4 (and the reverse) does not parse as the other layout.
-  bytes = serializeAer(smallBake());
-  bytes[8] = 4;
-  reseal(bytes);
-  EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
-  bytes = serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)));
-  bytes[8] = 3;
-  reseal(bytes);
-  EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 5");
+  // A file labelled with another version does not parse as that layout.
+  for (uint8_t other : {4, 5}) {
+    bytes = serializeAer(smallBake());
+    bytes[8] = other;
+    reseal(bytes);
+    EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
+  }
+  for (uint8_t other : {3, 4}) {
+    bytes = serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)));
+    bytes[8] = other;
+    reseal(bytes);
+    EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
+  }
+}
+
+// Issue 15: the up axis travels in the file (version 5), for both styles; a paper bake about +z
+// stays version 3, and a version 4 file (written before the up axis was stored) reads as up +z.
+TEST(AerFile, UpAxisIsStored) {
+  for (Style style : {Style::kAdaptive, Style::kPaper}) {
+    BakeParams params = defaultBakeParams(style);
+    params.up = parseUpAxis("-y");
+    params.key_light = keyLightForUp(params.up);
+    const Bake bake = bakeMesh(test::cube(), params);
+    const std::vector<uint8_t> bytes = serializeAer(bake);
+    EXPECT_EQ(bytes[8], 5) << styleName(style);
+    EXPECT_EQ(aerFormatVersion(bake), 5u);
+    const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
+    EXPECT_EQ(back.params.up, glm::vec3(0.0f, -1.0f, 0.0f)) << styleName(style);
+    EXPECT_EQ(serializeAer(back), bytes);
+  }
+  BakeParams bad = defaultBakeParams(Style::kAdaptive);
+  bad.up = glm::vec3(0.0f, 2.0f, 0.0f);
+  EXPECT_THROW(validateBakeParams(bad), Error);
+  const Bake v4 = readAer(std::string(AER_TEST_DATA) + "/compat/relief-sphere-4k-v4.aer");
+  EXPECT_EQ(v4.params.up, glm::vec3(0.0f, 0.0f, 1.0f));
+  EXPECT_EQ(v4.params.style, Style::kAdaptive);
+  EXPECT_EQ(v4.mesh.faceCount(), 4032u);
+  EXPECT_EQ(v4.levelCount(), 4u);
+  EXPECT_EQ(aerFormatVersion(v4), 5u);  // written again, it is version 5
 }
 
 TEST(AerFile, CraftedCountsAreBoundsChecked) {

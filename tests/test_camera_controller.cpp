@@ -2,10 +2,12 @@
 // machine, and camera files written from its pose read back bit for bit. No GL, no window.
 //
 // Suites: CameraControllerHome, CameraControllerOrbit, CameraControllerPan, CameraControllerZoom,
-// CameraControllerDrag, CameraControllerOrtho, CameraControllerJson.
+// CameraControllerDrag, CameraControllerOrtho, CameraControllerJson; CameraFraming (the default
+// orbit distance, camera.hpp framingDistance).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -71,7 +73,7 @@ TEST(CameraControllerHome, StartsAtTheOrbitOfAerRenderAndResetReturnsThere) {
   controller.reset();
   EXPECT_TRUE(samePose(controller.pose(), orbitPose(sphere, home)));
 
-  // Default home = `aer render`'s default orbit.
+  // Default home = OrbitParams{}'s orbit.
   CameraController plain(sphere);
   EXPECT_TRUE(samePose(plain.pose(), orbitPose(sphere, OrbitParams{})));
 
@@ -83,6 +85,70 @@ TEST(CameraControllerHome, StartsAtTheOrbitOfAerRenderAndResetReturnsThere) {
   plain.setSphere(other);
   EXPECT_TRUE(samePose(plain.pose(), orbitPose(other, OrbitParams{})));
   EXPECT_THROW(CameraController(sphere, OrbitParams{.distance = -1.0f}), Error);
+
+  // A new home (the viewer's framing distance for its window, another up) resets to it; a bad
+  // one changes nothing.
+  const OrbitParams framed{.distance = framingDistance(40.0f, 0.5f), .up = glm::vec3(0.0f, 1.0f, 0.0f)};
+  plain.orbit(30.0f, 0.0f);
+  plain.setHome(framed);
+  EXPECT_TRUE(samePose(plain.pose(), orbitPose(other, framed)));
+  EXPECT_TRUE(samePose(plain.homePose(), orbitPose(other, framed)));
+  EXPECT_THROW(plain.setHome(OrbitParams{.distance = 0.0f}), Error);
+  plain.reset();
+  EXPECT_TRUE(samePose(plain.pose(), orbitPose(other, framed)));
+}
+
+// Issue 15: the default orbit frames the whole bounding sphere at every aspect ratio, in both
+// projections, without leaving it small: the sphere's outline (points where the view ray grazes
+// it) lies inside the image and reaches beyond 85% of the narrower half-extent.
+TEST(CameraFraming, TheWholeSphereIsInViewAtEveryAspect) {
+  const BoundingSphere sphere = testSphere();
+  EXPECT_NEAR(framingDistance(40.0f, 1.0f), 1.05 / std::sin(20.0 * M_PI / 180.0), 1e-4);
+  EXPECT_FLOAT_EQ(framingDistance(40.0f, 2.0f), framingDistance(40.0f, 1.0f));
+  EXPECT_GT(framingDistance(40.0f, 0.5f), framingDistance(40.0f, 1.0f));
+  EXPECT_THROW(framingDistance(40.0f, 0.0f), Error);
+  EXPECT_THROW(framingDistance(0.0f, 1.0f), Error);
+  for (Projection projection : {Projection::kPerspective, Projection::kOrthographic})
+    for (float fov : {20.0f, 40.0f, 90.0f})
+      for (float aspect : {0.3f, 0.75f, 1.0f, 16.0f / 9.0f, 4.0f})
+        for (float azimuth : {0.0f, 70.0f})
+          for (float elevation : {-60.0f, 30.0f, 89.0f}) {
+            const OrbitParams orbit{.azimuth_deg = azimuth, .elevation_deg = elevation,
+                                    .distance = framingDistance(fov, aspect), .fov_deg = fov,
+                                    .projection = projection};
+            const Camera camera = makeCamera(orbitPose(sphere, orbit), sphere);
+            const glm::mat4 clip = camera.projection(aspect) * camera.view();
+            // Outline points: perpendicular to the view direction for an orthographic camera;
+            // for a perspective one, on the cone from the eye tangent to the sphere.
+            const glm::vec3 eye = camera.pose.eye, f = camera.forward();
+            const glm::vec3 right = glm::normalize(glm::cross(f, camera.pose.up));
+            const glm::vec3 up = glm::cross(right, f);
+            float reach_x = 0.0f, reach_y = 0.0f;
+            for (int i = 0; i < 360; ++i) {
+              const float a = float(i) * float(M_PI) / 180.0f;
+              const glm::vec3 dir = std::cos(a) * right + std::sin(a) * up;
+              glm::vec3 p;
+              if (projection == Projection::kOrthographic) {
+                p = sphere.center + sphere.radius * dir;
+              } else {
+                const glm::vec3 to_c = sphere.center - eye;
+                const float d = glm::length(to_c);
+                const float s = sphere.radius / d;  // sin of the cone's half-angle
+                const float c = std::sqrt(1.0f - s * s);
+                p = sphere.center - sphere.radius * s * (to_c / d) + sphere.radius * c * dir;
+              }
+              const glm::vec4 q = clip * glm::vec4(p, 1.0f);
+              const float x = q.x / q.w, y = q.y / q.w;
+              ASSERT_LE(std::abs(x), 1.0f) << fov << " " << aspect << " " << int(projection);
+              ASSERT_LE(std::abs(y), 1.0f) << fov << " " << aspect << " " << int(projection);
+              reach_x = std::max(reach_x, std::abs(x));
+              reach_y = std::max(reach_y, std::abs(y));
+            }
+            // An orthographic view is as high as the perspective one at the centre, so it shows
+            // more around the sphere (cos(fov / 2) / 1.05 of the half-height at square aspect).
+            const float tight = projection == Projection::kPerspective ? 0.85f : 0.6f;
+            EXPECT_GT(std::max(reach_x, reach_y), tight) << fov << " " << aspect << " " << int(projection);
+          }
 }
 
 TEST(CameraControllerOrbit, TurnsAboutTheTargetKeepingDistanceUpAndTarget) {

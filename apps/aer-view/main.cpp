@@ -47,11 +47,12 @@ int main(int argc, char** argv) {
       ->check(aer::app::numberIn(1u, aer::kMaxLevels));
   app.add_flag("--with-panel", o.with_panel,
                "with --screenshot: show the panel and capture the whole window");
-  std::string up = "z", projection = "perspective";
+  std::string up, projection = "perspective";
   app.add_option("--projection", projection, "perspective | ortho: the home view's projection (O toggles it)")
       ->capture_default_str();
-  app.add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
-      ->capture_default_str();
+  app.add_option("--up", up,
+                 "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
+                 ".aer's own, else z");
   app.set_version_flag("--version", "aer-view 0.1.0");
   return aer::app::runMain(app, argc, argv, "aer-view", [&] {
     if (!size.empty()) {
@@ -61,7 +62,10 @@ int main(int argc, char** argv) {
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
     aer::app::refuseOverwritingInputs(o.screenshot, {o.input, o.camera});
     if (!o.screenshot.empty()) aer::imageFormatFor(o.screenshot);
-    o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);
+    if (!up.empty()) {
+      o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);
+      o.up_given = true;
+    }
     o.projection = aer::app::parseOption("--projection", projection, aer::parseProjection);
     try {
       aer::parseStyle(o.style);

@@ -221,6 +221,8 @@ class Viewer {
   // The input, loaded before the window opened: a .aer file's bake or a mesh to bake now.
   void setAer(Bake bake);
   void setMesh(Mesh mesh);
+  // Back to the home orbit, refitted to the view's aspect (R, the Reset button, a new model).
+  void goHome();
   void setCamera(const CameraPose& pose) { controller_.setPose(pose); }
   void setMethod(Method method) { params_.method = method; }
   // Display mode and level asked for on the command line: checked when the bake is in.
@@ -313,6 +315,7 @@ class Viewer {
   uint32_t screenshot_counter_ = 1;
   bool screenshot_requested_ = false;
   char camera_path_[512] = "aer-view-camera.json";
+  glm::vec3 up_{0.0f, 0.0f, 1.0f};  // the model's: --up, else the .aer's, else z
 };
 
 Viewer::Viewer(const ViewerOptions& options, GLFWwindow* window)
@@ -324,6 +327,7 @@ Viewer::Viewer(const ViewerOptions& options, GLFWwindow* window)
                   OrbitParams{.up = options.up, .projection = options.projection}) {
   edit_params_ = defaultBakeParams(parseStyle(options.style));
   edit_params_.key_light = keyLightForUp(options.up);  // as `aer bake --up`
+  edit_params_.up = options.up;
   show_panel_ = !scripted_ || options.with_panel;
   renderer_ = std::make_unique<Renderer>(context_);
   glCreateQueries(GL_TIME_ELAPSED, 2, queries_.data());
@@ -369,14 +373,30 @@ void Viewer::onActivity(GLFWwindow* window) {
 void Viewer::setAer(Bake bake) {
   from_aer_ = true;
   edit_params_ = bake.params;
+  up_ = options_.up_given ? options_.up : bake.params.up;
   controller_.setSphere(bake.sphere);
+  goHome();
   takeBake(std::move(bake), std::nullopt);
 }
 
 void Viewer::setMesh(Mesh mesh) {
   from_aer_ = false;
+  up_ = options_.up;
   controller_.setSphere(boundingSphere(mesh));  // bakeMesh's sphere (lights.cpp), known now
+  goHome();
   job_ = startBake(std::move(mesh), edit_params_);
+}
+
+void Viewer::goHome() {
+  // The orbit of `aer render` with its defaults: the whole model in view at this view's aspect.
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  const float width = scripted_ ? float(options_.width) : float(std::max(1, fb_w));
+  const float height = scripted_ ? float(options_.height) : float(std::max(1, fb_h));
+  const OrbitParams defaults;
+  controller_.setHome({.distance = framingDistance(defaults.fov_deg, width / height),
+                       .up = up_,
+                       .projection = options_.projection});
 }
 
 void Viewer::fail(const std::string& message) {
@@ -548,7 +568,7 @@ void Viewer::handleInput() {
         glfwSetWindowShouldClose(window_, GLFW_TRUE);
       continue;  // other shortcuts are plain keys
     }
-    if (key == GLFW_KEY_R) controller_.reset();
+    if (key == GLFW_KEY_R) goHome();
     if (key == GLFW_KEY_O)
       controller_.setProjection(controller_.pose().projection == Projection::kOrthographic
                                     ? Projection::kPerspective
@@ -871,9 +891,10 @@ void Viewer::drawBakeSection() {
   if (ImGui::BeginCombo("style", styleName(p.style))) {
     for (const StyleInfo& info : kStyles) {
       if (ImGui::Selectable(info.name, p.style == info.style) && p.style != info.style) {
-        const glm::vec3 key = p.key_light;  // the model's up stays
+        const glm::vec3 key = p.key_light, up = p.up;  // the model's up stays
         p = defaultBakeParams(info.style);
         p.key_light = key;
+        p.up = up;
       }
       tooltip(info.summary);
     }
@@ -935,7 +956,8 @@ void Viewer::drawBakeSection() {
   ImGui::SameLine();
   if (ImGui::Button("Defaults")) {
     p = defaultBakeParams(p.style);
-    p.key_light = keyLightForUp(options_.up);
+    p.key_light = keyLightForUp(up_);
+    p.up = up_;
   }
   if (bake_) {
     ImGui::SameLine();
@@ -979,7 +1001,7 @@ void Viewer::drawCameraSection() {
     }
   }
   ImGui::SameLine();
-  if (ImGui::Button("Reset (R)")) controller_.reset();
+  if (ImGui::Button("Reset (R)")) goHome();
   if (ImGui::Button("Screenshot (S)")) screenshot_requested_ = true;
   ImGui::SameLine();
   ImGui::TextDisabled("aer-view-NNNN.png, the 3D view only");

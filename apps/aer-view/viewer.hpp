@@ -23,7 +23,9 @@ struct ViewerOptions {
   std::string display = "final";  // final | level | patches | smooth (display_modes.hpp)
   uint32_t level = 1;             // for display level and patches, 1-based
   bool with_panel = false;        // scripted mode: show the panel and capture the whole window
-  glm::vec3 up{0.0f, 0.0f, 1.0f};  // the model's up axis (aer render --up): orbit, bake key light
+  // The model's up axis (aer render --up): orbit, bake key light. Not given: a .aer's own, else z.
+  glm::vec3 up{0.0f, 0.0f, 1.0f};
+  bool up_given = false;
   std::string style = "adaptive";  // the style a mesh is baked in (aer bake --style)
   Projection projection = Projection::kPerspective;  // of the home orbit (aer render --projection)
 };

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -27,7 +28,7 @@ struct BakeOptions {
   std::string input;
   std::string output;
   BakeCliOptions bake;
-  std::string up = "z";
+  std::string up;  // "": z
   bool json = false;
 };
 
@@ -57,6 +58,7 @@ nlohmann::json paramsJson(const BakeParams& p) {
         {"base_faces", p.hierarchy.span_base_faces},
         {"top_patches", p.hierarchy.span_top_patches},
         {"key_light", vec(p.key_light)},
+        {"up", upAxisText(p.up)},
         {"tone_floor", num(a.floor)},
         {"tone_mid", num(a.mid)},
         {"contrast", num(a.contrast)},
@@ -75,6 +77,7 @@ nlohmann::json paramsJson(const BakeParams& p) {
       {"levels", p.hierarchy.levels},
       {"seed", p.hierarchy.seed},
       {"key_light", vec(p.key_light)},
+      {"up", upAxisText(p.up)},
       {"cast_shadows", p.cast_shadows},
       {"smooth_rule", smoothRuleName(p.smooth_rule)},
   };
@@ -123,9 +126,9 @@ void printParams(const BakeParams& p) {
     const AdaptiveParams& a = p.adaptive;
     std::printf("  parameters          style adaptive, zenith %g deg, base angle %g deg, levels at most %u, seed %" PRIu64 "\n",
                 p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.levels, p.hierarchy.seed);
-    std::printf("                      base faces %u, top patches %u, key light (%g, %g, %g)\n",
+    std::printf("                      base faces %u, top patches %u, key light (%g, %g, %g), up %s\n",
                 p.hierarchy.span_base_faces, p.hierarchy.span_top_patches, p.key_light.x, p.key_light.y,
-                p.key_light.z);
+                p.key_light.z, upAxisText(p.up).c_str());
     std::printf("                      tone floor %g, mid %g, contrast %g (top level %g), gain at most %g, "
                 "detail lag %u\n",
                 a.floor, a.mid, a.contrast, a.contrast_top, a.gain_max, a.detail_lag);
@@ -136,9 +139,10 @@ void printParams(const BakeParams& p) {
               p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
               p.hierarchy.smooth_angle_deg);
   std::printf("                      levels %u, dominant fraction %g, seed %" PRIu64
-              ", key light (%g, %g, %g), cast shadows %s, smooth rule %s\n",
+              ", key light (%g, %g, %g), up %s, cast shadows %s, smooth rule %s\n",
               p.hierarchy.levels, p.hierarchy.dominant_fraction, p.hierarchy.seed, p.key_light.x,
-              p.key_light.y, p.key_light.z, p.cast_shadows ? "on" : "off", smoothRuleName(p.smooth_rule));
+              p.key_light.y, p.key_light.z, upAxisText(p.up).c_str(), p.cast_shadows ? "on" : "off",
+              smoothRuleName(p.smooth_rule));
 }
 
 void printSizes(const Bake& bake, uint64_t file_bytes) {
@@ -154,7 +158,7 @@ void printSizes(const Bake& bake, uint64_t file_bytes) {
 
 void runBake(const BakeOptions& options) {
   app::refuseOverwritingInputs(options.output, {options.input});
-  const BakeParams params = bakeParams(options.bake, app::parseOption("--up", options.up, parseUpAxis));
+  const BakeParams params = bakeParams(options.bake, bakeUp(options.up));
   if (isAerFile(options.input))
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
 
@@ -207,8 +211,15 @@ void runBake(const BakeOptions& options) {
 }  // namespace
 
 namespace {
-uint32_t formatVersion(const Bake& bake) {
-  return bake.params.style == Style::kPaper ? kAerFormatVersionPaper : kAerFormatVersion;
+// The version the file says it is (readAer has checked it is one this aer reads): a version 4
+// file reads as a bake that would be written as 5 now.
+uint32_t formatVersion(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  uint8_t header[12] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  uint32_t version = 0;
+  for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(header[8 + i]) << (8 * i);
+  return version;
 }
 }  // namespace
 
@@ -223,7 +234,7 @@ void printAerInfo(const std::string& path, bool json) {
 
   nlohmann::json j;
   j["file"] = path;
-  j["format_version"] = formatVersion(bake);
+  j["format_version"] = formatVersion(path);
   j["source_hash"] = hash;
   j["mesh"] = {
       {"vertices", bake.mesh.vertexCount()},
@@ -240,7 +251,7 @@ void printAerInfo(const std::string& path, bool json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("%s: aer bake, format version %u\n", path.c_str(), formatVersion(bake));
+  std::printf("%s: aer bake, format version %u\n", path.c_str(), formatVersion(path));
   std::printf("  vertices            %u\n", bake.mesh.vertexCount());
   std::printf("  faces               %u\n", bake.mesh.faceCount());
   std::printf("  source hash         %s\n", hash);

@@ -65,7 +65,7 @@ struct BenchOptions {
   bool markdown = false;
   MethodOptions method_options;  // --es-*, --rs-*: the baselines' parameters (method_options.hpp)
   BakeCliOptions bake;           // mesh inputs: --style and the shading's options
-  std::string up = "z";
+  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
 };
 
 // SPEC §7 Table 1 (paper machine: Intel Core i7-2600 3.4 GHz, 4 GB). Space in MiB: the paper's
@@ -190,7 +190,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
     mesh = std::move(stored.mesh);
     params = stored.params;
   } else {
-    params = bakeParams(o.bake, app::parseOption("--up", o.up, parseUpAxis));
+    params = bakeParams(o.bake, bakeUp(o.up));
     mesh = app::loadMeshWarning(path);
   }
   requireSurface(mesh, path);
@@ -250,7 +250,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   Renderer renderer(*context);
   renderer.upload(bake);
   OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance,
-                    .fov_deg = o.fov, .up = app::parseOption("--up", o.up, parseUpAxis)};
+                    .fov_deg = o.fov, .up = viewUp(o.up, bake)};
   const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
   std::vector<RenderParams> render_params;
   std::vector<MethodResult*> drawn;

@@ -68,7 +68,7 @@ struct CompareOptions {
   std::string projection = "perspective";
   bool json = false;
   WeightOptions weights;
-  std::string up = "z";
+  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
   MethodOptions method_options;
 };
 
@@ -171,7 +171,7 @@ void run(const CompareOptions& o) {
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");
   RenderParams params;
   params.weights = weightParams(o.weights);
-  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
+  const glm::vec3 up = bakeUp(o.up);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
   params.albedo = parseColourList(o.albedo, "--albedo");
@@ -231,6 +231,12 @@ void run(const CompareOptions& o) {
     Mesh mesh;
     if (from_aer) {
       file = loadOrBake(o.input, o.bake, up);
+      // The other styles of a bake made about another up: their key light follows the file's.
+      if (o.up.empty())
+        for (BakeParams& p : style_params) {
+          p.up = file.params.up;
+          p.key_light = keyLightForUp(file.params.up);
+        }
     } else {
       mesh = app::loadMeshWarning(o.input);
       requireSurface(mesh, o.input);
@@ -265,7 +271,8 @@ void run(const CompareOptions& o) {
   const int text_h = 7 * int(kTextScale);  // stb_easy_font's capitals are 7 units tall
 
   if (o.cameras.empty()) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov, .up = up,
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov,
+                      .up = viewUp(o.up, bake),
                       .projection = app::parseOption("--projection", o.projection, parseProjection)};
     for (float d : o.distances) {
       orbit.distance = d;

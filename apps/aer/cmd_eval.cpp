@@ -48,7 +48,7 @@ struct EvalOptions {
   uint32_t ssaa = 4;
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
   WeightOptions weights;
-  std::string up = "z";
+  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
   BakeCliOptions bake;
   MethodOptions method_options;
@@ -83,7 +83,7 @@ void run(const EvalOptions& o) {
   if (width < 8 || height < 8) throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
   if (o.distances.empty()) throw Error("--distances: give at least one distance");
   const WeightParams weight_params = weightParams(o.weights);
-  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
+  const glm::vec3 up = bakeUp(o.up);
 
   // Methods: lambert always (the reference of every enhancement), first.
   std::vector<Method> methods{Method::kLambert};
@@ -134,7 +134,8 @@ void run(const EvalOptions& o) {
   }
   for (float d : o.distances) {
     OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d,
-                      .fov_deg = o.fov, .up = up, .projection = app::parseOption("--projection", o.projection, parseProjection)};
+                      .fov_deg = o.fov, .up = viewUp(o.up, bake),
+                      .projection = app::parseOption("--projection", o.projection, parseProjection)};
     const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, width, height);
     layouts.push_back(evalLayout(ids, width, height, bake.mesh.face_feature, components));

@@ -30,14 +30,14 @@ namespace {
 struct ExportOptions {
   std::string input;
   std::string output;
-  float azimuth = 30.0f, elevation = 30.0f, distance = 2.5f, fov = 40.0f;
+  float azimuth = 30.0f, elevation = 30.0f, distance = 0.0f, fov = 40.0f;  // distance 0: frame it
   std::string camera;
   std::string size = "1024x1024";
   std::string albedo = "1,1,1";
   std::string colours = "face";
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
-  std::string up = "z";
+  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
   bool json = false;
 };
@@ -55,7 +55,7 @@ void run(const ExportOptions& o) {
   parseSizeText(o.size, "--size", width, height);
   const glm::vec3 albedo = parseColourList(o.albedo, "--albedo");
   const WeightParams weight_params = weightParams(o.weights);
-  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
+  const glm::vec3 up = bakeUp(o.up);
   // The camera file first: a bad one fails before any baking.
   CameraPose pose;
   if (!o.camera.empty()) pose = loadCameraPose(o.camera);
@@ -66,7 +66,8 @@ void run(const ExportOptions& o) {
   const double load_s = clock.seconds();
   if (o.camera.empty()) {
     pose = orbitPose(bake.sphere, {.azimuth_deg = o.azimuth, .elevation_deg = o.elevation,
-                                   .distance = o.distance, .fov_deg = o.fov, .up = up,
+                                   .distance = orbitDistance(o.distance, o.fov, width, height),
+                                   .fov_deg = o.fov, .up = viewUp(o.up, bake),
                                    .projection = app::parseOption("--projection", o.projection, parseProjection)});
   }
   const Camera camera = makeCamera(pose, bake.sphere);
@@ -109,8 +110,9 @@ void registerExport(CLI::App& app) {
   sub->add_option("-o,--output", o.output, "output PLY (binary, with red/green/blue per face or vertex)")->required();
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  auto* distance = sub->add_option("--distance", o.distance, "eye to sphere centre, in bounding-sphere radii")
-                       ->capture_default_str()
+  auto* distance = sub->add_option("--distance", o.distance,
+                                   "eye to sphere centre, in bounding-sphere radii (default: the whole "
+                                   "model in view at --size)")
                        ->check(app::positiveNumber());
   sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
   auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");

@@ -38,7 +38,7 @@ struct RenderOptions {
   std::string input;
   std::string output;
   std::string method = "aer";
-  float azimuth = 30.0f, elevation = 30.0f, distance = 2.5f, fov = 40.0f;
+  float azimuth = 30.0f, elevation = 30.0f, distance = 0.0f, fov = 40.0f;  // distance 0: frame it
   std::vector<float> distances;
   std::string size = "1024x1024";
   std::string camera;
@@ -48,7 +48,7 @@ struct RenderOptions {
   std::string background = "0.08,0.08,0.08";
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
-  std::string up = "z";
+  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
   uint32_t ssaa = 1;
   uint32_t frames = 5;
@@ -79,7 +79,7 @@ void run(const RenderOptions& o) {
   params.albedo = parseColourList(o.albedo, "--albedo");
   params.background = parseColourList(o.background, "--background");
   params.weights = weightParams(o.weights);
-  const glm::vec3 up = app::parseOption("--up", o.up, parseUpAxis);
+  const glm::vec3 bake_up = bakeUp(o.up);
   applyMethodOptions(o.methods, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
     throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
@@ -105,7 +105,7 @@ void run(const RenderOptions& o) {
     bake = readAer(o.input);
     if (!o.check_source.empty()) checkSource(bake, o.input, o.check_source);
   } else {
-    const BakeParams bake_params = bakeParams(o.bake, up);
+    const BakeParams bake_params = bakeParams(o.bake, bake_up);
     const Mesh mesh = app::loadMeshWarning(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
@@ -124,10 +124,11 @@ void run(const RenderOptions& o) {
   if (!o.camera.empty()) {
     frames.push_back({o.output, loadCameraPose(o.camera), 0.0f});
   } else {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance,
-                      .fov_deg = o.fov, .up = up, .projection = app::parseOption("--projection", o.projection, parseProjection)};
+    const float distance = orbitDistance(o.distance, o.fov, params.width, params.height);
+    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = distance,
+                      .fov_deg = o.fov, .up = viewUp(o.up, bake), .projection = app::parseOption("--projection", o.projection, parseProjection)};
     if (o.distances.empty()) {
-      frames.push_back({o.output, orbitPose(bake.sphere, orbit), o.distance});
+      frames.push_back({o.output, orbitPose(bake.sphere, orbit), distance});
     } else {
       for (float d : o.distances) {
         orbit.distance = d;
@@ -223,8 +224,9 @@ void registerRender(CLI::App& app) {
   sub->add_option("--method", o.method, "aer | lambert | exaggerated | radiance-scaling")->capture_default_str();
   sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
   sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  auto* distance = sub->add_option("--distance", o.distance, "eye to sphere centre, in bounding-sphere radii")
-                       ->capture_default_str()
+  auto* distance = sub->add_option("--distance", o.distance,
+                                   "eye to sphere centre, in bounding-sphere radii (default: the whole "
+                                   "model in view, 3.07 at --fov 40 and a square or wide image)")
                        ->check(app::positiveNumber());
   auto* distances = sub->add_option("--distances", o.distances, "several distances, one PNG each: 1.5,3,6")
                         ->delimiter(',')

@@ -147,6 +147,7 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
   }
   BakeParams p = defaultBakeParams(style);
   p.key_light = keyLightForUp(up);
+  p.up = up;
   const bool paper = style == Style::kPaper;
   auto given = [&](const char* name) { return o.find(name) != nullptr && o.find(name)->count() > 0; };
   auto refuse = [&](const char* name) {
@@ -225,8 +226,22 @@ void Progress::clear() {
 }
 
 void addUpOption(CLI::App* sub, std::string& up) {
-  sub->add_option("--up", up, "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans)")
-      ->capture_default_str();
+  sub->add_option("--up", up,
+                  "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: "
+                  "a .aer's own, else z");
+}
+
+glm::vec3 bakeUp(const std::string& up) {
+  return up.empty() ? glm::vec3(0.0f, 0.0f, 1.0f) : app::parseOption("--up", up, parseUpAxis);
+}
+
+glm::vec3 viewUp(const std::string& up, const Bake& bake) {
+  return up.empty() ? bake.params.up : app::parseOption("--up", up, parseUpAxis);
+}
+
+float orbitDistance(float distance_option, float fov_deg, uint32_t width, uint32_t height) {
+  if (distance_option > 0.0f) return distance_option;
+  return framingDistance(fov_deg, float(width) / float(height));
 }
 
 CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection) {

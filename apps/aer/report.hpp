@@ -44,8 +44,8 @@ struct BakeCliOptions {
 // follow --up).
 enum class BakeOptionSet { kAll, kHierarchy, kShading };
 void addBakeOptions(CLI::App* sub, BakeCliOptions& options, BakeOptionSet set);
-// The BakeParams of the options for a model whose up is `up` (the key light follows it unless
-// --key-light is given). Throws aer::Error "--smooth-rule: ..." etc.
+// The BakeParams of the options for a model whose up is `up` (stored as BakeParams::up; the key
+// light follows it unless --key-light is given). Throws aer::Error "--smooth-rule: ..." etc.
 BakeParams bakeParams(const BakeCliOptions& options, glm::vec3 up);
 // Whether any of the bake options was given (a .aer input takes none: it is baked already).
 bool anyBakeOptionGiven(const BakeCliOptions& options);
@@ -64,10 +64,18 @@ class Progress {
   bool enabled_;
 };
 
-// --up x|y|z|-x|-y|-z: the model's up axis (default z, aer's own frame; y for glTF and most
-// scans). Cameras orbit about it (camera.hpp orbitFrame) and a mesh baked on the fly gets the
-// key light of SPEC §3.1 for it (keyLightForUp); camera.hpp parseUpAxis reads the value.
+// --up x|y|z|-x|-y|-z: the model's up axis (aer's own frame z; y for glTF and most scans); ""
+// when not given. A mesh is baked with bakeUp(up) (the option's axis, else z): the key light of
+// SPEC §3.1 follows it (keyLightForUp) and the .aer stores it (BakeParams::up). Cameras orbit
+// about viewUp(up, bake) (camera.hpp orbitFrame): the option's axis when given, else the bake's.
+// camera.hpp parseUpAxis reads the value; errors name --up.
 void addUpOption(CLI::App* sub, std::string& up);
+glm::vec3 bakeUp(const std::string& up);
+glm::vec3 viewUp(const std::string& up, const Bake& bake);
+
+// --distance when not given (0): the orbit distance that shows the whole model (its bounding
+// sphere) at this field of view and aspect ratio (camera.hpp framingDistance); else the option's.
+float orbitDistance(float distance_option, float fov_deg, uint32_t width, uint32_t height);
 
 // --projection perspective|ortho of the orbit (camera.hpp OrbitParams): an orthographic view as
 // high as the perspective one at the model's centre. parseProjection reads the value.

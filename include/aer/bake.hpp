@@ -69,6 +69,10 @@ struct BakeParams {
   // SPEC §3.1 key direction g (normalised on use), world coordinates: up-left-front in aer's z-up
   // frame (up +z, the orbit's front view from -y), i.e. light from above. y-up models: -1,2,1.
   glm::vec3 key_light{-1.0f, -1.0f, 2.0f};
+  // The model's up axis (unit, world coordinates): not used by the shading itself (key_light is
+  // what lights it), but stored in the .aer so that every command orbits about it unless told
+  // otherwise (camera.hpp orbitFrame). The apps set it from --up, with key_light = keyLightForUp.
+  glm::vec3 up{0.0f, 0.0f, 1.0f};
   bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree); paper
   SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions; paper style only
   AdaptiveParams adaptive;                      // SPEC §8.3; adaptive style only
@@ -89,7 +93,7 @@ BakeParams defaultBakeParams(Style style);
 // Throws aer::Error naming the first parameter out of range (by its name in this struct, as
 // "bake parameters: zenith_deg must be in (0, 90) degrees, got 95"): zenith and the three angles
 // in (0, 90) degrees, dominant_fraction in (0, 1], levels 1..kMaxLevels, key light finite and
-// non-zero, style and smooth_rule among theirs, hierarchy.rule the style's (kSpan for adaptive),
+// non-zero, up finite and of unit length (within 1e-4), style and smooth_rule among theirs, hierarchy.rule the style's (kSpan for adaptive),
 // span_base_faces >= 1 and span_top_patches in 4..64 (adaptive), the adaptive tone with
 // 0 <= floor < mid < 1, cast_shadows only in the paper style and where castShadowsBuiltIn().
 // bakeMesh calls it.
@@ -273,11 +277,16 @@ uint64_t hashMesh(const Mesh& mesh);
 // FNV-1a 64 of bytes, continuing from state (the offset basis by default); the .aer checksum.
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222325ull);
 
-// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion for the
-// adaptive style and kAerFormatVersionPaper for the paper style (the layout it has always had,
-// so a paper bake stays byte for byte what it was), and reads both.
-inline constexpr uint32_t kAerFormatVersion = 4;
+// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion (5: the
+// style and the up axis stored) except for a paper-style bake whose up is +z, which it writes as
+// kAerFormatVersionPaper (3, the layout it has always had, so such a bake stays byte for byte
+// what it was). It reads 3, 4 (the adaptive style before the up axis was stored) and 5; a file
+// of version 3 or 4 reads as up +z, the axis every command assumed then.
+inline constexpr uint32_t kAerFormatVersion = 5;
 inline constexpr uint32_t kAerFormatVersionPaper = 3;
+inline constexpr uint32_t kAerFormatVersionNoUp = 4;
+// The version serializeAer writes for this bake (3 or 5, as above).
+uint32_t aerFormatVersion(const Bake& bake);
 // True when the file exists and starts with the .aer magic "AERBAKE\0" (the extension is not
 // looked at). Never throws.
 bool isAerFile(const std::string& path);

@@ -52,6 +52,8 @@ glm::vec3 keyLightForUp(glm::vec3 up);
 // The value of the apps' --up option: "x", "y", "z", "-x", "-y" or "-z" as a unit axis; anything
 // else throws aer::Error "up axis ...".
 glm::vec3 parseUpAxis(const std::string& text);
+// The reverse: "z", "-y", ... for an axis parseUpAxis gives, "(x, y, z)" (%g) for any other vector.
+std::string upAxisText(glm::vec3 up);
 
 // An orbit around the bounding-sphere centre, in orbitFrame(up). With up = +z: azimuth 0 puts the
 // camera on the -y side looking toward +y (front view, +x to the right), azimuth 90 on the +x
@@ -68,6 +70,14 @@ struct OrbitParams {
   glm::vec3 up{0.0f, 0.0f, 1.0f};
   Projection projection = Projection::kPerspective;
 };
+
+// The orbit distance (bounding-sphere radii, centre to eye) at which the whole sphere is in a
+// perspective view of vertical field of view fov_deg and aspect ratio width / height, with a
+// 5% margin: the sphere's angular radius asin(1 / d) is sin^-1(sin(h) / 1.05) where h is the
+// narrower of the vertical and horizontal half-angles. 3.07 at 40 degrees and any aspect >= 1.
+// An orthographic orbit at that distance (OrbitParams) frames the sphere too. Throws aer::Error
+// on a fov outside (0, 180) or a non-positive or non-finite aspect.
+float framingDistance(float fov_deg, float aspect);
 
 // A pose plus the clip planes. near/far enclose the bounding sphere along the view direction
 // (with a 2% margin); when the eye is inside or close to the sphere near is clamped to

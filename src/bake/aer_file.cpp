@@ -168,7 +168,7 @@ class Reader {
 };
 
 // Version 3 (the paper style's layout): the paper's parameters. Version 4 puts the style first
-// and the adaptive style's parameters after them.
+// and the adaptive style's parameters after them; version 5 adds the up axis at the end.
 void writeParams(Writer& w, const BakeParams& p, uint32_t version) {
   if (version >= 4) w.u8(static_cast<uint8_t>(p.style));
   w.f32(p.hierarchy.base_angle_deg);
@@ -191,6 +191,8 @@ void writeParams(Writer& w, const BakeParams& p, uint32_t version) {
   w.f32(p.adaptive.contrast_top);
   w.f32(p.adaptive.gain_max);
   w.u32(p.adaptive.detail_lag);
+  if (version < 5) return;
+  w.vec3(p.up);
 }
 
 BakeParams readParams(Reader& r, uint32_t version) {
@@ -228,6 +230,7 @@ BakeParams readParams(Reader& r, uint32_t version) {
     p.adaptive.gain_max = r.f32("adaptive gain limit");
     p.adaptive.detail_lag = r.u32("adaptive detail lag");
   }
+  if (version >= 5) p.up = r.vec3("up axis");
   // The same ranges as a bake accepts (cast shadows aside: a build with them may write the flag).
   BakeParams check = p;
   check.cast_shadows = false;
@@ -247,6 +250,12 @@ bool allFinite(const std::vector<float>& v) {
 
 }  // namespace
 
+uint32_t aerFormatVersion(const Bake& bake) {
+  // A paper bake about aer's own up keeps the layout it has always had (version 3), byte for byte.
+  const bool plain_paper = bake.params.style == Style::kPaper && bake.params.up == glm::vec3(0, 0, 1);
+  return plain_paper ? kAerFormatVersionPaper : kAerFormatVersion;
+}
+
 std::vector<uint8_t> serializeAer(const Bake& bake) {
   const Mesh& mesh = bake.mesh;
   const uint32_t vertex_count = mesh.vertexCount();
@@ -254,9 +263,7 @@ std::vector<uint8_t> serializeAer(const Bake& bake) {
   Writer w;
   w.data().reserve(kHeaderBytes + kTrailerBytes + 256 + 24 * static_cast<size_t>(vertex_count) +
                    (13 + bake.levelCount()) * static_cast<size_t>(face_count));
-  // The paper style keeps the layout it has always had (version 3), byte for byte.
-  const uint32_t version =
-      bake.params.style == Style::kPaper ? kAerFormatVersionPaper : kAerFormatVersion;
+  const uint32_t version = aerFormatVersion(bake);
   w.bytes(kMagic, sizeof kMagic);
   w.u32(version);
   const size_t size_at = w.data().size();
@@ -340,9 +347,9 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (size < kHeaderBytes) fail("truncated (" + std::to_string(size) + " bytes)");
   uint32_t version = 0;
   for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(data[8 + i]) << (8 * i);
-  if (version != kAerFormatVersion && version != kAerFormatVersionPaper)
+  if (version < kAerFormatVersionPaper || version > kAerFormatVersion)
     fail("format version " + std::to_string(version) + ", this aer reads " +
-         std::to_string(kAerFormatVersionPaper) + " and " + std::to_string(kAerFormatVersion) +
+         std::to_string(kAerFormatVersionPaper) + " to " + std::to_string(kAerFormatVersion) +
          (version > 0 && version < kAerFormatVersionPaper ? " (bake the mesh again)" : ""));
   uint64_t declared = 0;
   for (int i = 0; i < 8; ++i) declared |= static_cast<uint64_t>(data[12 + i]) << (8 * i);

@@ -158,6 +158,10 @@ void validateBakeParams(const BakeParams& params) {
   if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z) ||
       !(k.x != 0.0f || k.y != 0.0f || k.z != 0.0f))
     fail("key_light must be a finite non-zero vector");
+  const glm::vec3 u = params.up;
+  if (!std::isfinite(u.x) || !std::isfinite(u.y) || !std::isfinite(u.z) ||
+      !(std::abs(glm::length(u) - 1.0f) <= 1e-4f))
+    fail("up must be a finite unit vector");
   if (static_cast<uint8_t>(params.smooth_rule) > static_cast<uint8_t>(SmoothRule::kOff))
     fail("smooth_rule " + std::to_string(static_cast<unsigned>(params.smooth_rule)) +
          " is not region, local or off");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -100,6 +101,23 @@ glm::vec3 parseUpAxis(const std::string& text) {
     throw Error("up axis \"" + text + "\" is not one of x, y, z, -x, -y, -z");
   }
   return negative ? -up : up;
+}
+
+std::string upAxisText(glm::vec3 up) {
+  for (const char* name : {"x", "y", "z", "-x", "-y", "-z"})
+    if (parseUpAxis(name) == up) return name;
+  char text[96];
+  std::snprintf(text, sizeof text, "(%g, %g, %g)", up.x, up.y, up.z);
+  return text;
+}
+
+float framingDistance(float fov_deg, float aspect) {
+  checkFov(fov_deg);
+  if (!(aspect > 0.0f) || !std::isfinite(aspect)) throw Error("camera: aspect ratio must be positive");
+  const double half_v = glm::radians(double(fov_deg)) / 2.0;
+  const double half = std::min(half_v, std::atan(std::tan(half_v) * double(aspect)));
+  constexpr double kMargin = 1.05;
+  return static_cast<float>(kMargin / std::sin(half));
 }
 
 CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params) {

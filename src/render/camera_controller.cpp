@@ -49,6 +49,12 @@ void CameraController::setSphere(const BoundingSphere& sphere) {
   reset();
 }
 
+void CameraController::setHome(const OrbitParams& home) {
+  home_pose_ = orbitPose(sphere_, home);
+  home_ = home;
+  reset();
+}
+
 void CameraController::reset() {
   pose_ = home_pose_;
   drag_ = DragMode::kNone;
