@@ -134,6 +134,7 @@ add_executable(aer
   apps/aer/cmd_eval.cpp
   apps/aer/cmd_bench.cpp
   apps/aer/report.cpp
+  apps/common/large_pages.cpp
 )
 target_link_libraries(aer PRIVATE aer_core aer_gl CLI11::CLI11 nlohmann_json::nlohmann_json
                       OpenMP::OpenMP_CXX)  # aer bench reports omp_get_max_threads()
@@ -168,6 +169,7 @@ if(AER_BUILD_VIEWER)
     apps/aer-view/main.cpp
     apps/aer-view/viewer.cpp
     apps/aer-view/display_modes.cpp
+    apps/common/large_pages.cpp
   )
   target_link_libraries(aer-view PRIVATE aer_core aer_gl aer_imgui_backends PkgConfig::EPOXY glfw CLI11::CLI11
                         Threads::Threads)

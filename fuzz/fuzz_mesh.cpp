@@ -1,17 +1,14 @@
-// libFuzzer target: the mesh loader (loadMesh) and the bake of whatever it accepts.
+// libFuzzer target: the mesh loader (loadMeshFromMemory: no file is written) and the bake of
+// whatever it accepts.
 //
-// loadMesh reads files, so each input is written to a temporary file whose extension follows the
-// content: "ply" at the start goes to aer's PLY reader, "OFF" to its OFF reader, "solid" or an
-// 84-byte-plus binary to assimp's STL reader, anything else to assimp's OBJ reader (assimp is not
-// instrumented, so the fuzzer learns little inside it; the corpus seeds it). A loaded mesh must
-// pass Mesh::validate, bake without error and survive the .aer round trip. Anything but
-// aer::Error is a finding.
-#include <unistd.h>
-
+// The extension follows the content: "ply" at the start goes to aer's PLY reader, "OFF" to its
+// OFF reader, "solid" or an 84-byte-plus binary to assimp's STL reader (from memory), anything
+// else to aer's OBJ reader. A loaded mesh must pass Mesh::validate, bake without error and
+// survive the .aer round trip; meshes beyond kMaxBakeFaces are only validated, so that every
+// input stays cheap (issue 15: at least 200 inputs a second). Anything but aer::Error is a
+// finding.
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <string_view>
 
@@ -20,6 +17,8 @@
 #include "aer/io.hpp"
 
 namespace {
+
+constexpr uint32_t kMaxBakeFaces = 2000;
 
 const char* extensionFor(std::string_view bytes) {
   auto starts = [&](std::string_view prefix) {
@@ -35,31 +34,18 @@ const char* extensionFor(std::string_view bytes) {
   return ".obj";
 }
 
-std::string tempPath(const char* extension) {
-  const char* dir = std::getenv("TMPDIR");
-  return std::string(dir != nullptr && *dir ? dir : "/tmp") + "/aer-fuzz-mesh-" +
-         std::to_string(::getpid()) + extension;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  const std::string path = tempPath(extensionFor(bytes));
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) std::abort();
-  if (size > 0 && std::fwrite(data, 1, size, file) != size) std::abort();
-  std::fclose(file);
-
   aer::Mesh mesh;
   try {
-    mesh = aer::loadMesh(path);
+    mesh = aer::loadMeshFromMemory(bytes, extensionFor(bytes), "fuzz-input");
   } catch (const aer::Error&) {
-    std::remove(path.c_str());
     return 0;
   }
-  std::remove(path.c_str());
   mesh.validate();  // throws, so aborts the run, if the loader let anything invalid through
+  if (mesh.faceCount() > kMaxBakeFaces) return 0;
   const aer::Bake bake = aer::bakeMesh(mesh, aer::BakeParams{});
   const std::vector<uint8_t> bytes_out = aer::serializeAer(bake);
   const aer::Bake back = aer::deserializeAer(bytes_out.data(), bytes_out.size(), "round trip");

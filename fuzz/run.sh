@@ -17,7 +17,7 @@ mkdir -p "$artifacts" "$work/aer-seeds" "$work/aer-new" "$work/mesh-new"
 
 for mesh in one_triangle.ply one_triangle.off mixed_polygons.ply nonmanifold_fan.obj \
             duplicate_faces.obj index_negative_relative.obj; do
-  # Both styles: the file formats differ (version 3 per face, 4 per vertex).
+  # Both styles: the file formats differ (version 3 per face, 5 per vertex).
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}.aer" >/dev/null
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}-paper.aer" --style paper >/dev/null
 done

@@ -34,8 +34,8 @@ skip() { echo "SKIP: $*"; skipped=$((skipped + 1)); }
 #     is nothing to shade and (single point) no extent to frame, and an all-background image would
 #     look like a camera bug; so `info` describes the mesh (all faces degenerate) and `bake` and
 #     `render` refuse it.
-#   unused_nan_vertex: SPEC §1 refuses any non-finite coordinate; the PLY reader sees the unused
-#     vertex and refuses, assimp's OBJ reader drops unreferenced vertices before aer sees them.
+#   unused_nan_vertex, unused_far_vertex: SPEC §1 refuses any non-finite coordinate, even on a
+#     vertex no face uses, and aer's PLY, OFF and OBJ readers see every vertex of the file.
 #   index_negative_relative.obj: OBJ's negative indices count back from the last vertex: valid.
 expectations=$(cat <<'EOF'
 empty.ply                       | empty file                     | empty file
@@ -78,9 +78,9 @@ nonmanifold_fan.obj             | ok                             | ok
 mixed_polygons.ply              | ok                             | ok
 mixed_polygons.obj              | ok                             | ok
 points_lines.obj                | no triangles                   | no triangles
-unused_nan_vertex.obj           | ok                             | ok
+unused_nan_vertex.obj           | non-finite coordinate          | non-finite coordinate
 unused_nan_vertex.ply           | non-finite coordinate          | non-finite coordinate
-unused_far_vertex.obj           | ok                             | ok
+unused_far_vertex.obj           | coordinates too large          | coordinates too large
 random.bin                      | unknown mesh format            | unknown mesh format
 random.ply                      | not a PLY file                 | not a PLY file
 random.obj                      | cannot parse                   | cannot parse

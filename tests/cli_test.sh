@@ -385,6 +385,24 @@ tr -d ' \n' <"$tmp/out" | grep -q '"format_version":4' && ok || bad "the version
 tr -d ' \n' <"$tmp/out" | grep -q '"up":"z"' && ok || bad "the version 4 file does not read as up z"
 expect_ok "render v4" "$aer" render "$v4" -o "$tmp/v4.png" --size 64x64
 
+# Progress (issue 15): nothing on stderr when it is not a terminal; with --progress (anywhere on
+# the line) every long step names itself: loading, the bake's stages, writing, ES's precompute.
+expect_ok "bake quiet" "$aer" bake "$tmp/t1.ply" -o "$tmp/pq.aer"
+[ ! -s "$tmp/err" ] && ok || bad "bake wrote to stderr without a terminal: $(head -c 300 "$tmp/err")"
+expect_ok "bake progress" "$aer" bake "$tmp/t1.ply" -o "$tmp/pp.aer" --progress
+for stage in "loading $tmp/t1.ply: reading" "loading $tmp/t1.ply: done (100%)" "bake: hierarchy" \
+  "bake: shading: normal field 1 of" "bake: done (100%)" "writing $tmp/pp.aer: writing" "writing $tmp/pp.aer: done (100%)"; do
+  grep -qF "$stage" "$tmp/err" && ok || bad "bake --progress lacks '$stage': $(head -c 600 "$tmp/err")"
+done
+cmp -s "$tmp/pq.aer" "$tmp/pp.aer" && ok || bad "--progress changed the bake's bytes"
+[ "$(grep -c '' "$tmp/err")" -lt 60 ] && ok || bad "--progress wrote $(grep -c '' "$tmp/err") lines for a 20k bake"
+expect_ok "render progress" "$aer" --progress render "$tmp/t1.ply" -o "$tmp/pr.png" --size 32x32 --method exaggerated
+for stage in "bake: shading" "exaggerated shading precompute: smoothing normals" "exaggerated shading precompute: done (100%)"; do
+  grep -qF "$stage" "$tmp/err" && ok || bad "render --progress lacks '$stage': $(head -c 600 "$tmp/err")"
+done
+expect_ok "render quiet" "$aer" render "$tmp/t1.ply" -o "$tmp/pr.png" --size 32x32 --method exaggerated
+[ ! -s "$tmp/err" ] && ok || bad "render wrote to stderr without a terminal: $(head -c 300 "$tmp/err")"
+
 # export: one frame of aer baked into PLY colours. A mesh and its .aer give the same bytes, a saved
 # camera the same as the orbit it came from; vertex colours sit on the vertices; the file loads.
 expect_ok "export aer" "$aer" export "$tmp/t1.aer" -o "$tmp/e1.ply" --distance 2 --size 256x256

@@ -79,6 +79,28 @@ TEST(ExaggeratedSmoothing, SigmasFollowTheMedianEdge) {
   EXPECT_NO_THROW(s.validate());
 }
 
+// Progress (progress.hpp): shares that never fall, ("done", 1) last, the same normals as without;
+// a callback that throws stops the work and its exception comes out.
+TEST(ExaggeratedSmoothing, ReportsProgressAndStopsWhenTold) {
+  const Mesh m = bumpedGrid(64);
+  const Geometry g = geometryOf(m);
+  std::vector<std::pair<std::string, float>> reports;
+  const SmoothedNormals s = computeSmoothedNormals(m, g, ExaggeratedParams{}, [&](const std::string& stage, float done) {
+    reports.push_back({stage, done});
+  });
+  EXPECT_EQ(s.normals, computeSmoothedNormals(m, g, ExaggeratedParams{}).normals);
+  ASSERT_GE(reports.size(), 2u);
+  EXPECT_EQ(reports.front().first, "smoothing normals");
+  EXPECT_EQ(reports.back(), (std::pair<std::string, float>{"done", 1.0f}));
+  for (size_t i = 1; i < reports.size(); ++i) EXPECT_GE(reports[i].second, reports[i - 1].second);
+  int calls = 0;
+  EXPECT_THROW(computeSmoothedNormals(m, g, ExaggeratedParams{},
+                                      [&](const std::string&, float) {
+                                        if (++calls == 2) throw Error("stop");
+                                      }),
+               Error);
+}
+
 TEST(ExaggeratedSmoothing, FieldZeroIsTheOriginalNormals) {
   const Mesh m = bumpedGrid(16);
   const Geometry g = geometryOf(m);

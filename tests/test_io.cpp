@@ -789,8 +789,25 @@ TEST_F(IoErrors, ParseErrorsAndFilesWithoutFaces) {
                   "no end_header");
   // PLY is recognised by content too (as assimp would), so the same checks apply.
   expectLoadError(write("ply.stl", "ply\nformat ascii 1.0\nelement vertex 3\n"), "no end_header");
-  // Assimp's OBJ reader skips lines it does not know, so garbage is simply a file without faces.
-  expectLoadError(write("garbage.obj", garbage), "no faces");
+  // Binary bytes are no OBJ text; text of unknown statements is skipped (with a warning).
+  expectLoadError(write("garbage.obj", garbage), "cannot parse: line 1 holds binary data");
+  expectLoadError(write("words.obj", "hello world\nthis is not\nan OBJ file\n"), "no faces");
+  LoadStats skipped;
+  const Mesh triangle = loadMesh(write("odd.obj", "# made by hand\nv 0 0 0\nbogus 1 2\nv 1 0 0\r\nv 0 1 0\n"
+                                                   "vt 0 0\ng part\nusemtl x\nf 1/1 2/1 \\\n 3/1\nnonsense\n"),
+                                 &skipped);
+  EXPECT_EQ(triangle.indices, (std::vector<uint32_t>{0, 1, 2}));
+  ASSERT_EQ(skipped.warnings.size(), 1u);
+  EXPECT_EQ(skipped.warnings[0], "2 lines of no OBJ statement skipped (the first, line 3, starts with 'bogus')");
+  expectLoadError(write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
+                  "cannot parse: line 4: vertex index 0 (OBJ counts vertices from 1)");
+  expectLoadError(write("short.obj", "v 0 0 0\nv 1 0\n"), "line 2: vertex 2 has fewer than three coordinates");
+  expectLoadError(write("back.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n"),
+                  "line 3: vertex index -3 out of range (2 vertices so far)");
+  expectLoadError(write("word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n"),
+                  "cannot parse: line 4: 'x' is not a vertex index");
+  // Faces may name vertices defined further down (some exporters write them first).
+  EXPECT_EQ(loadMesh(write("forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n")).faceCount(), 1u);
   expectLoadError(write("garbage.off", garbage), "not an OFF file");
   expectLoadError(write("header.ply",
                         "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
@@ -849,7 +866,66 @@ TEST_F(IoErrors, IndexOutOfRange) {
   Mesh mesh = test::tetrahedron();
   mesh.indices[5] = 1000;
   writePly(path("i-binary.ply"), mesh);
-  expectLoadError(path("i-binary.ply"), "out of range");
+  expectLoadError(path("i-binary.ply"), "face 1 has vertex index 1000 out of range (4 vertices)");
+  // The binary fast path (one-byte counts, 32-bit indices copied as they are) names a negative
+  // signed index as the file holds it, and a list running past the end as truncated.
+  const auto binaryTriangle = [&](const std::string& name, const char* index_type, int32_t last,
+                                  bool cut) {
+    std::string bytes = std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\n") +
+                        "property float x\nproperty float y\nproperty float z\nelement face 1\n" +
+                        "property list uchar " + index_type + " vertex_indices\nend_header\n";
+    const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    bytes.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    bytes.push_back(3);
+    const int32_t corners[3] = {0, 1, last};
+    bytes.append(reinterpret_cast<const char*>(corners), cut ? 8 : 12);
+    return write(name, bytes);
+  };
+  expectLoadError(binaryTriangle("neg.ply", "int", -1, false), "face 0 has vertex index -1 out of range");
+  expectLoadError(binaryTriangle("big.ply", "uint", 3, false), "face 0 has vertex index 3 out of range");
+  expectLoadError(binaryTriangle("cut.ply", "int", 2, true), "truncated PLY data");
+  EXPECT_EQ(loadMesh(binaryTriangle("ok.ply", "uint32", 2, false)).faceCount(), 1u);
+  // A face of no corners (found by the fuzzer: an empty copy through a null pointer).
+  std::string empty_face = std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\n") +
+                           "property float x\nproperty float y\nproperty float z\nelement face 1\n" +
+                           "property list uchar int vertex_indices\nend_header\n" + std::string(36, '\0');
+  empty_face.push_back('\0');
+  expectLoadError(write("empty-face.ply", empty_face), "no triangles");
+}
+
+// Progress (progress.hpp): a load reports stages in order with shares that never fall, ending
+// with ("done", 1); a write reports its bytes and, when the callback throws, leaves nothing.
+TEST_F(IoFormats, LoadAndWriteReportProgress) {
+  const Mesh grid = test::grid(400, 400);  // 320k faces: a report while reading faces
+  writePly(path("grid.ply"), grid);
+  std::vector<std::pair<std::string, float>> reports;
+  const Mesh back = loadMesh(path("grid.ply"), nullptr,
+                             [&](const std::string& stage, float done) { reports.push_back({stage, done}); });
+  EXPECT_EQ(back.indices, grid.indices);
+  ASSERT_GE(reports.size(), 4u);
+  EXPECT_EQ(reports.front(), (std::pair<std::string, float>{"reading", 0.0f}));
+  EXPECT_EQ(reports.back(), (std::pair<std::string, float>{"done", 1.0f}));
+  for (size_t i = 1; i < reports.size(); ++i) EXPECT_GE(reports[i].second, reports[i - 1].second) << i;
+  EXPECT_TRUE(std::any_of(reports.begin(), reports.end(),
+                          [](const auto& r) { return r.first == "reading" && r.second > 0.0f; }));
+  EXPECT_TRUE(std::any_of(reports.begin(), reports.end(), [](const auto& r) { return r.first == "welding"; }));
+
+  const std::string big(40u << 20, 'x');  // three 16 MB chunks
+  std::vector<float> shares;
+  writeFileAtomic(path("big.bin"), big.data(), big.size(), [&](const std::string& stage, float done) {
+    if (stage == "writing") shares.push_back(done);
+  });
+  EXPECT_EQ(shares, (std::vector<float>{0.0f, 0.4f, 0.8f}));
+  EXPECT_EQ(fs::file_size(path("big.bin")), big.size());
+  for (const char* when : {"writing", "syncing"}) {
+    EXPECT_THROW(writeFileAtomic(path("stopped.bin"), big.data(), big.size(),
+                                 [&](const std::string& stage, float) {
+                                   if (stage == when) throw Error("stop");
+                                 }),
+                 Error);
+    EXPECT_FALSE(fs::exists(path("stopped.bin"))) << when;
+  }
+  EXPECT_EQ(listing(), (std::vector<std::string>{"big.bin", "grid.ply"}));
 }
 
 TEST_F(IoErrors, HugeCountsInAHeaderAllocateNothing) {

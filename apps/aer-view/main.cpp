@@ -7,6 +7,7 @@
 #include "../common/app_main.hpp"
 #include "../common/option_text.hpp"
 #include "../common/output_guard.hpp"
+#include "../common/progress.hpp"
 #include "../common/size_text.hpp"
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -54,6 +55,8 @@ int main(int argc, char** argv) {
                  "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
                  ".aer's own, else z");
   app.set_version_flag("--version", "aer-view 0.1.0");
+  app.add_flag("--progress", aer::app::progressForced(),
+               "report loading on stderr even when it is not a terminal");
   return aer::app::runMain(app, argc, argv, "aer-view", [&] {
     if (!size.empty()) {
       aer::app::parseSizeText(size, "--size", o.width, o.height);

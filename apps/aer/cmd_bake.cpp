@@ -167,14 +167,17 @@ void runBake(const BakeOptions& options) {
   requireSurface(mesh, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;
-  Progress progress;
-  const Bake bake = bakeMesh(mesh, params, &t, nullptr, [&](const std::string& stage, float done) {
-    progress.show("bake: " + stage + " (" + std::to_string(int(100.0f * done)) + "%)");
-  });
-  progress.clear();
+  const Bake bake = bakeWithProgress(mesh, params, &t);
   Stopwatch write_clock;
-  const std::vector<uint8_t> bytes = serializeAer(bake);
-  writeFileAtomic(options.output, bytes.data(), bytes.size());
+  uint64_t file_bytes = 0;
+  {
+    Progress progress;
+    const ProgressCallback report = progress.callback("writing " + options.output);
+    if (report) report("serialising", 0.0f);
+    const std::vector<uint8_t> bytes = serializeAer(bake);
+    file_bytes = bytes.size();
+    writeFileAtomic(options.output, bytes.data(), bytes.size(), report);
+  }
   const double write_s = write_clock.seconds();
 
   nlohmann::json j;
@@ -182,7 +185,7 @@ void runBake(const BakeOptions& options) {
   j["output"] = options.output;
   j["mesh"] = {{"vertices", mesh.vertexCount()}, {"faces", mesh.faceCount()}};
   j["params"] = paramsJson(params);
-  j["bake"] = sizesJson(bake, bytes.size());
+  j["bake"] = sizesJson(bake, file_bytes);
   // total: everything bakeMesh does after loading (adjacency, geometry, hierarchy, lights,
   // shading, summaries); load and write are outside it.
   j["bake"]["seconds"] = {
@@ -198,7 +201,7 @@ void runBake(const BakeOptions& options) {
   std::printf("%s -> %s: %u vertices, %u faces, %u levels\n", options.input.c_str(),
               options.output.c_str(), mesh.vertexCount(), mesh.faceCount(), bake.levelCount());
   printLevelsTable(levelsJson(bake));
-  printSizes(bake, bytes.size());
+  printSizes(bake, file_bytes);
   std::printf("  stage         seconds\n");
   const auto& s = j["bake"]["seconds"];
   for (const char* stage : {"load", "adjacency", "geometry", "hierarchy", "lights", "shading"})

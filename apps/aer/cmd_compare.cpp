@@ -245,7 +245,7 @@ void run(const CompareOptions& o) {
       if (from_aer && file.params.style == styles[i])
         bakes.push_back(file);
       else
-        bakes.push_back(bakeMesh(from_aer ? file.mesh : mesh, style_params[i]));
+        bakes.push_back(bakeWithProgress(from_aer ? file.mesh : mesh, style_params[i]));
     }
   }
   const Bake& bake = bakes[0];
@@ -293,7 +293,9 @@ void run(const CompareOptions& o) {
       uploaded = row_list[r].bake;
       renderer.upload(bakes[uploaded]);
     }
-    const MethodPrecompute pre = prepareMethod(renderer, bakes[uploaded], params.method, params.exaggerated);
+    Progress progress;
+    const MethodPrecompute pre = prepareMethod(renderer, bakes[uploaded], params.method, params.exaggerated,
+                                               false, progress.callback("exaggerated shading precompute"));
     if (pre.bytes > 0)
       precomputes[methodName(params.method)] = {{"seconds", pre.seconds}, {"bytes", pre.bytes}};
     const uint32_t row_y = uint32_t(kHeader + r * (kRowLabel + params.height));

@@ -113,7 +113,9 @@ void run(const EvalOptions& o) {
   std::vector<std::string> unavailable;
   for (size_t k = 0; k < methods.size();) {
     try {
-      prepareMethod(renderer, bake, methods[k], o.method_options.exaggerated);  // ES's normals
+      Progress progress;  // ES's normals
+      prepareMethod(renderer, bake, methods[k], o.method_options.exaggerated, false,
+                    progress.callback("exaggerated shading precompute"));
       ++k;
     } catch (const Error& e) {
       if (explicit_methods || methods[k] == Method::kLambert || methods[k] == Method::kAer) throw;

@@ -109,7 +109,7 @@ void run(const RenderOptions& o) {
     const Mesh mesh = app::loadMeshWarning(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
-    bake = bakeMesh(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images
+    bake = bakeWithProgress(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images
     bake_s = bake_clock.seconds();
   }
   const double load_s = load_clock.seconds();
@@ -141,7 +141,12 @@ void run(const RenderOptions& o) {
   Renderer renderer(*context);
   renderer.upload(bake);
   // The method's own precompute (exaggerated: smoothed normals), never part of the .aer.
-  const MethodPrecompute precompute = prepareMethod(renderer, bake, params.method, params.exaggerated);
+  MethodPrecompute precompute;
+  {
+    Progress progress;
+    precompute = prepareMethod(renderer, bake, params.method, params.exaggerated, false,
+                               progress.callback("exaggerated shading precompute"));
+  }
   if (!o.json && precompute.bytes > 0) {
     std::printf("%s precompute: %.2f s, %.2f MB\n", methodName(params.method), precompute.seconds,
                 double(precompute.bytes) / 1e6);

@@ -213,17 +213,6 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
                   " is baked already (the option applies to a mesh input; bake the mesh again)");
 }
 
-Progress::Progress() : enabled_(isatty(fileno(stderr)) == 1) {}
-
-void Progress::show(const std::string& text) {
-  if (!enabled_) return;
-  std::fprintf(stderr, "\r\033[K%s", text.c_str());
-  std::fflush(stderr);
-}
-
-void Progress::clear() {
-  if (enabled_) std::fprintf(stderr, "\r\033[K");
-}
 
 void addUpOption(CLI::App* sub, std::string& up) {
   sub->add_option("--up", up,
@@ -302,7 +291,12 @@ Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::ve
   const BakeParams params = bakeParams(options, up);
   const Mesh mesh = app::loadMeshWarning(input);
   requireSurface(mesh, input);
-  return bakeMesh(mesh, params);
+  return bakeWithProgress(mesh, params);
+}
+
+Bake bakeWithProgress(const Mesh& mesh, const BakeParams& params, BakeTimings* timings) {
+  Progress progress;
+  return bakeMesh(mesh, params, timings, nullptr, progress.callback("bake"));
 }
 
 void printLevelsTable(const nlohmann::json& levels) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../common/option_text.hpp"
+#include "../common/progress.hpp"
 #include "aer/bake.hpp"
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
@@ -52,17 +53,7 @@ bool anyBakeOptionGiven(const BakeCliOptions& options);
 // Throws aer::Error "<input>: is baked already; --style applies to a mesh input" when any was.
 void refuseBakeOptions(const BakeCliOptions& options, const std::string& input);
 
-// One line of progress on stderr, overwritten in place, only when stderr is a terminal (so logs
-// and pipes stay clean).
-class Progress {
- public:
-  Progress();
-  void show(const std::string& text);
-  void clear();
-
- private:
-  bool enabled_;
-};
+using app::Progress;  // ../common/progress.hpp
 
 // --up x|y|z|-x|-y|-z: the model's up axis (aer's own frame z; y for glTF and most scans); ""
 // when not given. A mesh is baked with bakeUp(up) (the option's axis, else z): the key light of
@@ -100,8 +91,11 @@ void addInputJson(nlohmann::json& j, const std::string& input, bool from_aer, co
 void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights);
 
 // The input of the drawing commands: a .aer file as it is (by its magic; bake options given
-// with it are refused), a mesh baked now with bakeParams(options, up) after requireSurface.
+// with it are refused), a mesh baked now with bakeParams(options, up) after requireSurface, with
+// progress (../common/progress.hpp) for the load and the bake.
 Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::vec3 up);
+// bakeMesh with progress, "bake: <stage> (NN%)".
+Bake bakeWithProgress(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr);
 
 // The levels as a text table; shadow_fraction and exposure columns when the entries have them.
 void printLevelsTable(const nlohmann::json& levels);

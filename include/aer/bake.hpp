@@ -11,6 +11,7 @@
 
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
+#include "aer/progress.hpp"
 #include "aer/weights.hpp"
 
 namespace aer {
@@ -172,7 +173,7 @@ struct BakeTimings {
 // ("adjacency", "geometry", "hierarchy", "lights", "shading level 2 of 3", "summaries") and the
 // share of the bake done before it, in [0, 1), from the stages' typical shares of the time
 // (measured on the generated models: shading ~60%, hierarchy ~15%); then ("done", 1).
-using BakeProgress = std::function<void(const std::string& stage, float done)>;
+using BakeProgress = ProgressCallback;
 
 // The whole precompute after loading: adjacency, geometry, hierarchy, lights, shading
 // (params.smooth_rule, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters (validateBakeParams).
@@ -201,8 +202,10 @@ struct NormalFields {
     return {normals[o], normals[o + 1], normals[o + 2]};
   }
 };
+// progress (progress.hpp) gets ("normal field h of K", share of the fields done) as each starts.
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
-                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy);
+                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy,
+                               const ProgressCallback& progress = {});
 
 // SPEC §8.3 for every level, from the fields above. Level l (1-based) has the reference normal
 // N = field l and the detail normal n = field max(0, l - detail_lag) at each vertex; its light is
@@ -301,7 +304,7 @@ EnhancementBytes enhancementBytes(const Bake& bake);
 
 // The .aer file (docs/file-format.md). write is atomic; read throws aer::Error "<path>: <why>"
 // on a missing, truncated, corrupted (checksum) or wrong-version file.
-void writeAer(const std::string& path, const Bake& bake);
+void writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress = {});
 Bake readAer(const std::string& path);
 // The serialised bytes (what writeAer writes), for tests and size reports.
 std::vector<uint8_t> serializeAer(const Bake& bake);

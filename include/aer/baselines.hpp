@@ -13,6 +13,7 @@
 
 #include "aer/camera.hpp"
 #include "aer/mesh.hpp"
+#include "aer/progress.hpp"
 
 namespace aer {
 
@@ -102,8 +103,11 @@ struct SmoothedNormals {
 // a regular mesh with edge e (the coarsest scale, σ_10 = 12.8 e, reaches 32 edges: half the
 // total), with one flood fill per vertex shared by all scales (each scale's region contains the
 // previous one's).
+// progress (progress.hpp) gets ("smoothing normals", share of the vertices done) from the
+// calling thread about every 1%; an exception it throws stops the work and propagates.
 SmoothedNormals computeSmoothedNormals(const Mesh& mesh, const Geometry& geometry,
-                                       const ExaggeratedParams& params);
+                                       const ExaggeratedParams& params,
+                                       const ProgressCallback& progress = {});
 
 // k_0..k_b of the shading formula for these fields and λ = params.detail_falloff; sums to 1.
 // (The GPU pass uploads these as uniforms.)

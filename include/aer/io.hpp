@@ -2,9 +2,11 @@
 // Reading meshes (assimp) and writing PLY. Errors are aer::Error "<path>: <why>".
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "aer/mesh.hpp"
+#include "aer/progress.hpp"
 
 namespace aer {
 
@@ -28,7 +30,18 @@ struct LoadStats {
 // file, unknown format, parse error, empty mesh, non-finite coordinates or any beyond +-1e9
 // (single-precision geometry would overflow), out-of-range indices (in every format: a glTF
 // triangle that names a vertex out of range, which assimp drops silently, is found by counting).
-Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr);
+// progress (progress.hpp): ("reading", share) as the file is parsed (by bytes for PLY and OFF;
+// once for the formats assimp reads), ("checking", ...), ("welding", ...), then ("done", 1).
+Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr,
+              const ProgressCallback& progress = {});
+
+// loadMesh of a file's bytes already in memory (no file is read or written): the format is named
+// by `extension` (".ply" or "ply", ".off", ".obj", ".stl"; PLY is also recognised by its first
+// bytes) and `name` stands for the file in messages. Throws aer::Error as loadMesh does, and for
+// formats read through assimp other than STL ("cannot read '.gltf' from memory ...": a glTF may
+// name files beside it).
+Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension, const std::string& name,
+                        LoadStats* stats = nullptr);
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
 // property `feature` when mesh.face_feature is set, per-face colours when face_rgb has
@@ -48,7 +61,10 @@ void requirePlyName(const std::string& path);
 
 // Writes bytes to path atomically: a temporary file beside it, fsync, rename. On any failure
 // nothing is left behind and aer::Error names the path.
-void writeFileAtomic(const std::string& path, const void* data, size_t size);
+// progress (progress.hpp) gets ("writing", share of the bytes written) per 16 MB, ("syncing", 1)
+// before the fsync and ("done", 1).
+void writeFileAtomic(const std::string& path, const void* data, size_t size,
+                     const ProgressCallback& progress = {});
 
 // A signal that ends the process in the middle of writeFileAtomic would leave its temporary file.
 // While a write is in progress its name is kept where removePendingTempFile() finds it (one write

@@ -153,7 +153,9 @@ struct MethodPrecompute {
 // smoothed normals of bake.mesh with `params` (unless the renderer has them already, when
 // force is false) and uploads them; a no-op returning zeros for the others. Throws aer::Error as
 // computeSmoothedNormals and uploadSmoothedNormals do.
+// progress (progress.hpp) as computeSmoothedNormals reports it.
 MethodPrecompute prepareMethod(Renderer& renderer, const Bake& bake, Method method,
-                               const ExaggeratedParams& params = {}, bool force = false);
+                               const ExaggeratedParams& params = {}, bool force = false,
+                               const ProgressCallback& progress = {});
 
 }  // namespace aer

@@ -325,7 +325,8 @@ std::vector<uint32_t> mortonOrder(const Level& level) {
 }  // namespace
 
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
-                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy) {
+                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy,
+                               const ProgressCallback& progress) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
@@ -350,6 +351,8 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
     level_radius[h] = std::sqrt(area / std::max<uint32_t>(hierarchy.levels[h].patchCount(), 1) / kPi);
   }
   for (uint32_t h = 0; h < levels; ++h) {
+    if (progress)
+      progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels), float(h) / float(levels));
     // sigma: the radius of the level's mean patch (SPEC §8.2: the level's own scale). The mean
     // over all patches, not the dominant ones: §2.3's interval starts at the most frequent size,
     // which on these levels is often a leftover of a few faces.

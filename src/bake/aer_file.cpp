@@ -497,9 +497,10 @@ EnhancementBytes enhancementBytes(const Bake& bake) {
   return b;
 }
 
-void writeAer(const std::string& path, const Bake& bake) {
+void writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress) {
+  if (progress) progress("serialising", 0.0f);
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  writeFileAtomic(path, bytes.data(), bytes.size());
+  writeFileAtomic(path, bytes.data(), bytes.size(), progress);
 }
 
 namespace {

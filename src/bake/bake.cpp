@@ -219,7 +219,12 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
   if (params.style == Style::kAdaptive) {
     // SPEC §8.2-8.3: per-vertex values from the level normal fields.
     report("shading", kBefore[4]);
-    const NormalFields fields = levelNormalFields(mesh, geometry, adjacency, hierarchy);
+    // The fields are nearly all of the shading's time.
+    const auto field_report = [&](const std::string& stage, float done) {
+      report("shading: " + stage, kBefore[4] + done * (kBefore[5] - kBefore[4]));
+    };
+    const NormalFields fields = levelNormalFields(mesh, geometry, adjacency, hierarchy,
+                                                  progress ? ProgressCallback(field_report) : ProgressCallback());
     bake.shading = bakeAdaptiveShading(mesh, fields, params);
   } else {
     bake.shading = paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);

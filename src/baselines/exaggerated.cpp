@@ -15,8 +15,12 @@
 // list and are re-tested at the next, larger radius; vertices facing away are rejected for good.
 // Each scale's kernel sum is then a contiguous SIMD loop over the prefix (squared distance and
 // weighted normal stored per accepted vertex).
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -132,7 +136,8 @@ void SmoothedNormals::validate() const {
 }
 
 SmoothedNormals computeSmoothedNormals(const Mesh& mesh, const Geometry& geometry,
-                                       const ExaggeratedParams& params) {
+                                       const ExaggeratedParams& params,
+                                       const ProgressCallback& progress) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   if (geometry.vertex_normals.size() != 3 * static_cast<size_t>(vertex_count) ||
@@ -185,11 +190,34 @@ SmoothedNormals computeSmoothedNormals(const Mesh& mesh, const Geometry& geometr
   float* result = out.normals.data();
   uint64_t evaluations = 0;
 
+  // Progress: every thread counts the vertices it finished; the master thread reports (the
+  // callback runs on the calling thread). A throwing callback stops every thread's remaining
+  // vertices, and its exception is rethrown after the parallel region.
+  std::atomic<uint64_t> finished{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  const uint64_t report_every = std::max<uint64_t>(1024, vertex_count / 100);
+  if (progress) progress("smoothing normals", 0.0f);
+
 #pragma omp parallel reduction(+ : evaluations)
   {
     Gather g(vertex_count);
+    uint64_t mine = 0;
 #pragma omp for schedule(dynamic, 256)
     for (int64_t vi = 0; vi < static_cast<int64_t>(vertex_count); ++vi) {
+      if (stop.load(std::memory_order_relaxed)) continue;
+      if (progress && ++mine == report_every) {
+        const uint64_t total = finished.fetch_add(mine, std::memory_order_relaxed) + mine;
+        mine = 0;
+        if (omp_get_thread_num() == 0) {
+          try {
+            progress("smoothing normals", float(double(total) / double(vertex_count)));
+          } catch (...) {
+            failure = std::current_exception();
+            stop.store(true);
+          }
+        }
+      }
       const uint32_t v = static_cast<uint32_t>(vi);
       const glm::vec3 pv = rec[v].p, nv = rec[v].n;
       g.begin();
@@ -269,7 +297,9 @@ SmoothedNormals computeSmoothedNormals(const Mesh& mesh, const Geometry& geometr
       }
     }
   }
+  if (failure) std::rethrow_exception(failure);
   out.kernel_evaluations = evaluations;
+  if (progress) progress("done", 1.0f);
   return out;
 }
 

@@ -10,13 +10,14 @@
 namespace aer {
 
 MethodPrecompute prepareMethod(Renderer& renderer, const Bake& bake, Method method,
-                               const ExaggeratedParams& params, bool force) {
+                               const ExaggeratedParams& params, bool force,
+                               const ProgressCallback& progress) {
   MethodPrecompute out;
   if (method != Method::kExaggerated) return out;
   if (renderer.hasSmoothedNormals() && !force) return out;
   const auto start = std::chrono::steady_clock::now();
   const Geometry geometry = computeGeometry(bake.mesh, buildFaceAdjacency(bake.mesh));
-  const SmoothedNormals normals = computeSmoothedNormals(bake.mesh, geometry, params);
+  const SmoothedNormals normals = computeSmoothedNormals(bake.mesh, geometry, params, progress);
   renderer.uploadSmoothedNormals(normals);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.bytes = normals.precomputeBytes();

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -87,7 +88,8 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-void writeFileAtomic(const std::string& path, const void* data, size_t size) {
+void writeFileAtomic(const std::string& path, const void* data, size_t size,
+                     const ProgressCallback& progress) {
   if (path.empty()) throw Error("cannot write: empty output path");
 
   // A missing directory is the common user mistake; name it rather than report mkstemp's ENOENT.
@@ -127,14 +129,29 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
 
   const char* bytes = static_cast<const char*>(data);
   size_t written = 0;
+  // Large sequential writes; chunked only so that progress can be reported between them.
+  constexpr size_t kChunk = size_t{16} << 20;
+  auto tell = [&](const char* stage, float done) {
+    if (!progress) return;
+    try {
+      progress(stage, done);
+    } catch (...) {
+      ::close(fd);  // the callback ends the write: nothing of it is left
+      ::unlink(temp_name.c_str());
+      untrack();
+      throw;
+    }
+  };
   while (written < size) {
-    const ssize_t n = ::write(fd, bytes + written, size - written);
+    tell("writing", float(double(written) / double(size)));
+    const ssize_t n = ::write(fd, bytes + written, std::min(kChunk, size - written));
     if (n < 0) {
       if (errno == EINTR) continue;
       abandon(errno);
     }
     written += static_cast<size_t>(n);
   }
+  tell("syncing", 1.0f);
   // mkstemp creates 0600; output files are ordinary user files, so give them the umask's mode.
   if (::fchmod(fd, 0666 & ~processUmask()) != 0) abandon(errno);
   // Without fsync a crash after rename can leave an empty file under the final name.
@@ -152,6 +169,7 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
     fail(path, error_number);
   }
   untrack();  // a signal between the rename and here unlinks a name that no longer exists
+  if (progress) progress("done", 1.0f);
 }
 
 }  // namespace aer

@@ -1,13 +1,18 @@
 // Mesh input (SPEC §1): every format goes to one indexed triangle list, polygons fan-triangulated,
-// identical positions welded (adjacency depends on it: STL and assimp's OBJ reader give every
-// face corner its own vertex), unreferenced vertices dropped.
+// identical positions welded (adjacency depends on it: STL gives every face corner its own
+// vertex), unreferenced vertices dropped.
 //
 // [SECTION] file checks      existence, type, permission before anything parses
 // [SECTION] text cursor      the small tokenizer shared by the OFF and ascii PLY readers
 // [SECTION] PLY              a reader of our own: counts checked against the file, `feature` tag
 // [SECTION] OFF              a reader of our own (assimp's clamps out-of-range indices silently)
+// [SECTION] OBJ              a reader of our own (assimp's is slow on small files, no lines in errors)
 // [SECTION] assimp           every other format; scene graph flattened with node transforms
 // [SECTION] weld             identical positions merged, unreferenced vertices dropped
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 #include <nlohmann/json.hpp>
@@ -70,6 +75,15 @@ void appendFan(RawMesh& raw, uint32_t corner_count, IndexAt index_at) {
   }
 }
 
+// Progress (progress.hpp): reading takes this share of a load, the checks and the weld the rest
+// (measured on a 10M-face binary PLY); readers report every 2^18 elements.
+constexpr float kReadShare = 0.6f;
+constexpr float kCheckShare = 0.7f;
+constexpr uint64_t kProgressMask = (uint64_t{1} << 18) - 1;
+void report(const ProgressCallback& progress, const char* stage, float done) {
+  if (progress) progress(stage, done);
+}
+
 // ------------------------------------------------------------------------------------------------
 // [SECTION] file checks
 // ------------------------------------------------------------------------------------------------
@@ -109,6 +123,42 @@ std::string readWholeFile(const std::string& path, uintmax_t size) {
   if (bytes.size() != size) fail(path, "cannot read: file changed while reading");
   return bytes;
 }
+
+// A whole file, read-only, mapped rather than copied: a 190 MB PLY costs neither a copy nor the
+// zeroing and page faults of a fresh 190 MB buffer (MAP_POPULATE maps the page-cache pages at
+// once). Falls back to reading where mapping fails. The loaders only read it while it is alive.
+class FileBytes {
+ public:
+  FileBytes(const std::string& path, uintmax_t size) {
+    if (size > std::numeric_limits<size_t>::max() / 2) fail(path, "file too large");
+    size_ = static_cast<size_t>(size);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      ::close(fd);
+      if (map != MAP_FAILED) {
+        map_ = map;
+        ::madvise(map_, size_, MADV_SEQUENTIAL);
+        return;
+      }
+    }
+    fallback_ = readPrefix(path, size_);
+    if (fallback_.size() != size_) fail(path, "cannot read: file changed while reading");
+  }
+  ~FileBytes() {
+    if (map_ != nullptr) ::munmap(map_, size_);
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  std::string_view view() const {
+    return map_ != nullptr ? std::string_view(static_cast<const char*>(map_), size_) : fallback_;
+  }
+
+ private:
+  void* map_ = nullptr;
+  size_t size_ = 0;
+  std::string fallback_;
+};
 
 // ------------------------------------------------------------------------------------------------
 // [SECTION] text cursor
@@ -517,6 +567,25 @@ class PlyBodyReader {
     pos_ += bytes;
   }
 
+  // Binary in this machine's byte order: values can be copied as they are.
+  bool nativeBinary() const {
+    return format_ == (std::endian::native == std::endian::little ? PlyFormat::kBinaryLittleEndian
+                                                                   : PlyFormat::kBinaryBigEndian);
+  }
+  size_t bytesLeft() const { return remaining(); }
+  // The next n bytes of a binary body (truncated() when fewer remain), consumed.
+  const char* take(size_t n) {
+    if (body_.size() - pos_ < n) truncated();
+    const char* at = body_.data() + pos_;
+    pos_ += n;
+    return at;
+  }
+
+  // Share of the body read so far, in [0, 1] (for progress reports).
+  float share() const {
+    return body_.empty() ? 1.0f : 1.0f - float(remaining()) / float(body_.size());
+  }
+
   void skipEntry(const PlyElement& element) {
     for (const PlyProperty& property : element.properties) {
       skipValues(property.type, property.is_list ? readListCount(property.count_type) : 1);
@@ -558,7 +627,8 @@ uint32_t findScalar(const PlyElement& element, std::string_view name) {
 
 // Reads the vertex positions, the faces (fan-triangulated) and the optional `feature` face tag,
 // in file order; other elements and properties are skipped.
-RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file_size) {
+RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_view bytes,
+              const ProgressCallback& progress) {
   const auto vertex_element = std::find_if(header.elements.begin(), header.elements.end(),
                                            [](const PlyElement& e) { return e.name == "vertex"; });
   if (vertex_element == header.elements.end()) fail(path, "PLY file has no vertex element");
@@ -571,8 +641,7 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
   // checkPlyCounts bounded it below kInvalid.
   const uint64_t vertex_count = vertex_element->count;
 
-  const std::string bytes = readWholeFile(path, file_size);
-  PlyBodyReader reader(path, header, std::string_view(bytes).substr(header.body_offset));
+  PlyBodyReader reader(path, header, bytes.substr(header.body_offset));
   RawMesh raw;
   bool have_vertices = false;
   bool have_faces = false;
@@ -583,6 +652,7 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
       // checkPlyCounts bounded every count by the file size, so reservations from it are too.
       raw.positions.resize(3 * static_cast<size_t>(vertex_count));
       for (uint64_t v = 0; v < vertex_count; ++v) {
+        if ((v & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (property.is_list) {
@@ -606,13 +676,38 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
       if (feature_property != kInvalid) raw.face_feature.reserve(element->count);
       raw.indices.reserve(3 * static_cast<size_t>(element->count));
       std::vector<uint32_t> corners;  // reused by every face
+      // The layout of nearly every binary PLY (aer's, MeshLab's, Blender's): a one-byte corner
+      // count and 32-bit indices in this machine's byte order, copied without per-value
+      // conversion; the other properties go through the general path below.
+      const bool fast_list = reader.nativeBinary() && plyTypeSize(index_list->count_type) == 1 &&
+                             (index_list->type == PlyType::kInt32 || index_list->type == PlyType::kUint32);
+      const bool signed_count = index_list->count_type == PlyType::kInt8;
+      const bool signed_index = index_list->type == PlyType::kInt32;
       for (uint64_t f = 0; f < element->count; ++f) {
+        if ((f & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
         double feature = 0.0;
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (!property.is_list) {
             const double value = reader.readScalar(property.type);
             if (p == feature_property) feature = value;
+            continue;
+          }
+          if (&property == &*index_list && fast_list) {
+            const char* count_at = reader.take(1);
+            const int n = signed_count ? int(static_cast<int8_t>(*count_at)) : int(static_cast<uint8_t>(*count_at));
+            if (n < 0 || size_t(n) > reader.bytesLeft())
+              fail(path, "PLY list length " + std::to_string(n) + " is invalid or exceeds the file");
+            corners.resize(size_t(n));
+            const char* at = reader.take(4 * size_t(n));
+            if (n > 0) std::memcpy(corners.data(), at, 4 * size_t(n));
+            for (const uint32_t index : corners) {
+              if (index >= vertex_count) {
+                const int64_t value = signed_index ? int64_t(static_cast<int32_t>(index)) : int64_t(index);
+                fail(path, "face " + std::to_string(f) + " has vertex index " + std::to_string(value) +
+                               " out of range (" + std::to_string(vertex_count) + " vertices)");
+              }
+            }
             continue;
           }
           const uint32_t n = reader.readListCount(property.count_type);
@@ -663,6 +758,7 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
         strip.clear();
       };
       for (uint64_t e = 0; e < element->count; ++e) {
+        if ((e & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (!property.is_list) {
@@ -704,8 +800,8 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, uintmax_t file
 // such files refused with a clear message. Handles the text variants [ST][C][N]OFF: one vertex
 // per line (extra columns such as colours or normals ignored), one face per line.
 
-RawMesh readOff(const std::string& path, uintmax_t file_size) {
-  const std::string bytes = readWholeFile(path, file_size);
+RawMesh readOff(const std::string& path, std::string_view bytes, const ProgressCallback& progress) {
+  const uint64_t file_size = bytes.size();
   TextCursor cursor(bytes, true);
   std::string_view keyword = cursor.token(true);
   if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF") {
@@ -730,7 +826,9 @@ RawMesh readOff(const std::string& path, uintmax_t file_size) {
   RawMesh raw;
   // A vertex line has at least six bytes ("0 0 0\n"), which bounds what the header may reserve.
   raw.positions.reserve(3 * static_cast<size_t>(std::min<uint64_t>(vertex_count, file_size / 6)));
+  const auto share = [&] { return kReadShare * (1.0f - float(cursor.remaining()) / float(bytes.size())); };
   for (int64_t v = 0; v < vertex_count; ++v) {
+    if ((uint64_t(v) & kProgressMask) == kProgressMask) report(progress, "reading", share());
     for (int axis = 0; axis < 3; ++axis) {
       const std::string_view coordinate = cursor.token(axis == 0);
       double value = 0.0;
@@ -752,6 +850,7 @@ RawMesh readOff(const std::string& path, uintmax_t file_size) {
 
   std::vector<uint32_t> corners;  // reused by every face
   for (int64_t f = 0; f < face_count; ++f) {
+    if ((uint64_t(f) & kProgressMask) == kProgressMask) report(progress, "reading", share());
     const std::string_view count_token = cursor.token(true);
     int64_t corner_count = 0;
     if (count_token.empty()) {
@@ -780,6 +879,133 @@ RawMesh readOff(const std::string& path, uintmax_t file_size) {
     appendFan(raw, static_cast<uint32_t>(corner_count), [&](uint32_t i) { return corners[i]; });
     cursor.skipLine();  // optional face colour
   }
+  return raw;
+}
+
+// ------------------------------------------------------------------------------------------------
+// [SECTION] OBJ
+// ------------------------------------------------------------------------------------------------
+// Own reader: assimp's OBJ loader takes milliseconds for a three-line file (it clears large
+// buffers per load), gives every face corner a vertex of its own, and reports index errors
+// without a line. Reads `v` (x y z; a w or colour columns after them ignored) and `f` (corners
+// "i", "i/t", "i//n", "i/t/n"; 1-based, negative counting back from the last `v` so far; any arity,
+// fan-triangulated); `l` and `p` are counted as faces without a surface; every other statement
+// of the format (vt, vn, g, o, s, usemtl, mtllib, curves ...) is skipped, as every OBJ reader
+// does; a line ending in a backslash continues on the next. A keyword OBJ does not have is
+// skipped with a warning; bytes no text file has (NUL and other control characters) are an error.
+
+bool isObjStatement(std::string_view keyword) {
+  static constexpr std::string_view kKnown[] = {
+      "v",    "vt",  "vn",   "vp",     "f",     "fo",     "l",      "p",        "g",       "o",
+      "s",    "mg",  "usemtl", "mtllib", "usemap", "maplib", "cstype", "deg",      "bmat",    "step",
+      "curv", "curv2", "surf", "parm",  "trim",  "hole",   "scrv",   "sp",       "end",     "con",
+      "bevel", "c_interp", "d_interp", "lod", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh"};
+  for (std::string_view known : kKnown)
+    if (keyword == known) return true;
+  return false;
+}
+
+RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressCallback& progress) {
+  RawMesh raw;
+  std::vector<uint32_t> corners;  // reused by every face
+  uint64_t skipped = 0;
+  size_t first_skipped_line = 0;
+  std::string first_skipped;
+  size_t line_number = 0;
+  size_t pos = 0;
+  std::string joined;  // a line continued with backslashes, put together
+  uint64_t lines_read = 0;
+  while (pos < bytes.size()) {
+    ++line_number;
+    const size_t start_line = line_number;
+    size_t end = bytes.find('\n', pos);
+    if (end == std::string_view::npos) end = bytes.size();
+    std::string_view line = bytes.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!line.empty() && line.back() == '\\') {
+      joined.assign(line.substr(0, line.size() - 1));
+      while (pos < bytes.size()) {
+        ++line_number;
+        size_t next = bytes.find('\n', pos);
+        if (next == std::string_view::npos) next = bytes.size();
+        std::string_view more = bytes.substr(pos, next - pos);
+        pos = next + 1;
+        if (!more.empty() && more.back() == '\r') more.remove_suffix(1);
+        const bool again = !more.empty() && more.back() == '\\';
+        joined.push_back(' ');
+        joined.append(more.substr(0, more.size() - (again ? 1 : 0)));
+        if (!again) break;
+      }
+      line = joined;
+    }
+    if ((++lines_read & kProgressMask) == kProgressMask)
+      report(progress, "reading", kReadShare * float(double(std::min(pos, bytes.size())) / double(bytes.size())));
+    for (const char c : line) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if (u < 0x20 && c != '\t' && c != '\f' && c != '\v')
+        fail(path, "cannot parse: line " + std::to_string(start_line) +
+                       " holds binary data (byte " + std::to_string(u) + "): not an OBJ text file");
+    }
+    TextCursor cursor(line, true, start_line);
+    const std::string_view keyword = cursor.token(false);
+    if (keyword.empty()) continue;  // blank or comment
+    if (keyword == "v") {
+      for (int axis = 0; axis < 3; ++axis) {
+        const std::string_view token = cursor.token(false);
+        double value = 0.0;
+        if (token.empty())
+          fail(path, "line " + std::to_string(start_line) + ": vertex " +
+                         std::to_string(raw.positions.size() / 3 + 1) + " has fewer than three coordinates");
+        if (!parseDouble(token, value))
+          fail(path, "line " + std::to_string(start_line) + ": '" + std::string(token) + "' is not a number");
+        raw.positions.push_back(toFloat(value));
+      }
+      if (raw.positions.size() / 3 >= kInvalid) fail(path, "too many vertices");
+    } else if (keyword == "f" || keyword == "fo" || keyword == "l" || keyword == "p") {
+      const bool surface = keyword == "f" || keyword == "fo";
+      corners.clear();
+      const int64_t defined = static_cast<int64_t>(raw.positions.size() / 3);
+      for (std::string_view token = cursor.token(false); !token.empty(); token = cursor.token(false)) {
+        const std::string_view index_text = token.substr(0, token.find('/'));
+        int64_t index = 0;
+        if (!parseInt(index_text, index))
+          fail(path, "cannot parse: line " + std::to_string(start_line) + ": '" + std::string(token) +
+                         "' is not a vertex index");
+        if (index == 0)
+          fail(path, "cannot parse: line " + std::to_string(start_line) +
+                         ": vertex index 0 (OBJ counts vertices from 1)");
+        // Negative: relative to the vertices so far; positive: 1-based, checked once all are read.
+        const int64_t resolved = index < 0 ? defined + index : index - 1;
+        if (resolved < 0 || resolved >= int64_t{kInvalid})
+          fail(path, "line " + std::to_string(start_line) + ": vertex index " + std::to_string(index) +
+                         " out of range (" + std::to_string(defined) + " vertices so far)");
+        corners.push_back(static_cast<uint32_t>(resolved));
+      }
+      if (surface) {
+        appendFan(raw, static_cast<uint32_t>(corners.size()), [&](uint32_t i) { return corners[i]; });
+      } else {
+        ++raw.polygon_count;
+        ++raw.point_line_count;
+      }
+    } else if (!isObjStatement(keyword)) {
+      if (skipped++ == 0) {
+        first_skipped_line = start_line;
+        first_skipped = std::string(keyword.substr(0, 40));
+      }
+    }
+  }
+  // Forward references are legal in practice (some exporters write faces first): indices are
+  // checked against every vertex of the file, 1-based as written.
+  const uint64_t vertex_count = raw.positions.size() / 3;
+  for (size_t i = 0; i < raw.indices.size(); ++i)
+    if (raw.indices[i] >= vertex_count)
+      fail(path, "face " + std::to_string(i / 3) + " has vertex index " + std::to_string(uint64_t{raw.indices[i]} + 1) +
+                     " out of range (" + std::to_string(vertex_count) + " vertices)");
+  if (skipped > 0)
+    raw.warnings.push_back(std::to_string(skipped) + " line" + (skipped == 1 ? "" : "s") +
+                           " of no OBJ statement skipped (the first, line " + std::to_string(first_skipped_line) +
+                           ", starts with '" + first_skipped + "')");
   return raw;
 }
 
@@ -843,11 +1069,15 @@ std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t f
 }
 
 // The scene's meshes merged into one, each instance transformed by its node's global matrix.
-RawMesh readWithAssimp(const std::string& path, uintmax_t file_size) {
+// memory: the file's bytes when they are in memory already (loadMeshFromMemory, STL only), else
+// assimp reads the file at path.
+RawMesh readWithAssimp(const std::string& path, uintmax_t file_size, const std::string_view* memory) {
   Assimp::Importer importer;
   // Only geometry matters: no post-processing at all. aiProcess_JoinIdenticalVertices costs about
   // three times the parse itself (weld() is far cheaper), and triangulation is appendFan's fan.
-  const aiScene* scene = importer.ReadFile(path, 0);
+  const aiScene* scene = memory != nullptr
+                             ? importer.ReadFileFromMemory(memory->data(), memory->size(), 0, "stl")
+                             : importer.ReadFile(path, 0);
   if (scene == nullptr) {
     const std::string message = trimmed(importer.GetErrorString());
     if (message.rfind("No suitable reader found", 0) == 0) {
@@ -857,7 +1087,7 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size) {
     fail(path, "cannot parse: " + (message.empty() ? std::string("unknown error") : message));
   }
   const std::string ext = lowerExtension(path);
-  if (ext == ".gltf" || ext == ".glb") {
+  if (memory == nullptr && (ext == ".gltf" || ext == ".glb")) {
     const std::vector<uint64_t> declared = gltfDeclaredTriangles(path, file_size);
     if (declared.size() == scene->mNumMeshes) {
       for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -945,14 +1175,14 @@ inline uint32_t weldKey(float coordinate) {
   return bits == 0x80000000u ? 0u : bits;
 }
 
-inline uint32_t hashKey(uint32_t x, uint32_t y, uint32_t z) {
+inline uint64_t hashKey(uint32_t x, uint32_t y, uint32_t z) {
   uint64_t h = x * 0x9E3779B97F4A7C15ull;
   h ^= (y + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full;
   h ^= (z + 0x165667B19E3779F9ull) * 0x27D4EB2F165667C5ull;
   h ^= h >> 29;
   h *= 0xBF58476D1CE4E5B9ull;
   h ^= h >> 32;
-  return static_cast<uint32_t>(h);
+  return h;
 }
 
 // Welds identical positions (SPEC §1: adjacency needs shared vertices) and drops vertices no face
@@ -961,31 +1191,38 @@ inline uint32_t hashKey(uint32_t x, uint32_t y, uint32_t z) {
 Mesh weld(RawMesh&& raw, LoadStats& stats) {
   const uint32_t input_count = static_cast<uint32_t>(raw.positions.size() / 3);
 
-  // Open addressing over welded ids, load factor <= 1/2; keys are kept flat beside it.
+  // Open addressing, load factor <= 1/2. A slot holds the welded id and the high half of its
+  // hash, so that a probe touches one cache line and the position itself (the key, read where
+  // it is at the welded vertex's first occurrence) is fetched only when the hashes agree: a
+  // weld of 5M vertices is bound by one cache miss per vertex.
   size_t capacity = 16;
   while (capacity < 2 * static_cast<size_t>(input_count)) capacity *= 2;
-  const uint32_t mask = static_cast<uint32_t>(capacity - 1);
-  std::vector<uint32_t> table(capacity, kInvalid);
-  std::vector<uint32_t> keys;  // 3 per welded vertex
-  keys.reserve(3 * static_cast<size_t>(input_count));
+  const uint64_t mask = capacity - 1;
+  constexpr uint64_t kEmpty = ~uint64_t{0};
+  std::vector<uint64_t> table(capacity, kEmpty);
   std::vector<uint32_t> first_of;  // welded id -> first input vertex
   first_of.reserve(input_count);
   std::vector<uint32_t> welded_of(input_count);
+  const float* p = raw.positions.data();
   for (uint32_t v = 0; v < input_count; ++v) {
-    const uint32_t x = weldKey(raw.positions[3 * v]);
-    const uint32_t y = weldKey(raw.positions[3 * v + 1]);
-    const uint32_t z = weldKey(raw.positions[3 * v + 2]);
-    for (uint32_t slot = hashKey(x, y, z) & mask;; slot = (slot + 1) & mask) {
-      const uint32_t id = table[slot];
-      if (id == kInvalid) {
+    const uint32_t x = weldKey(p[3 * size_t{v}]);
+    const uint32_t y = weldKey(p[3 * size_t{v} + 1]);
+    const uint32_t z = weldKey(p[3 * size_t{v} + 2]);
+    const uint64_t h = hashKey(x, y, z);
+    const uint64_t tag = h & 0xFFFFFFFF00000000ull;
+    for (uint64_t slot = h & mask;; slot = (slot + 1) & mask) {
+      const uint64_t entry = table[slot];
+      if (entry == kEmpty) {
         const uint32_t new_id = static_cast<uint32_t>(first_of.size());
-        table[slot] = new_id;
-        keys.insert(keys.end(), {x, y, z});
+        table[slot] = tag | new_id;
         first_of.push_back(v);
         welded_of[v] = new_id;
         break;
       }
-      if (keys[3 * id] == x && keys[3 * id + 1] == y && keys[3 * id + 2] == z) {
+      if ((entry & 0xFFFFFFFF00000000ull) != tag) continue;
+      const uint32_t id = static_cast<uint32_t>(entry);
+      const float* q = p + 3 * size_t{first_of[id]};
+      if (weldKey(q[0]) == x && weldKey(q[1]) == y && weldKey(q[2]) == z) {
         welded_of[v] = id;
         break;
       }
@@ -993,7 +1230,21 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
   }
   const uint32_t welded_count = static_cast<uint32_t>(first_of.size());
   table = {};
-  keys = {};
+
+  // The usual case of PLY and OFF files: no duplicate and no unused vertex, so nothing moves.
+  if (welded_count == input_count) {
+    std::vector<uint8_t> used(input_count, 0);
+    for (const uint32_t index : raw.indices) used[index] = 1;
+    if (std::find(used.begin(), used.end(), uint8_t{0}) == used.end()) {
+      Mesh mesh;
+      mesh.positions = std::move(raw.positions);
+      mesh.indices = std::move(raw.indices);
+      mesh.face_feature = std::move(raw.face_feature);
+      stats.input_vertices = input_count;
+      stats.polygons_triangulated = raw.polygons_triangulated;
+      return mesh;
+    }
+  }
 
   // Referenced welded vertices get final ids in welded order.
   std::vector<uint32_t> final_of(welded_count, kInvalid);
@@ -1029,37 +1280,37 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
 // Largest coordinate magnitude accepted (see the check in loadMesh).
 constexpr float kMaxCoordinate = 1e9f;
 
-Mesh loadMesh(const std::string& path, LoadStats* stats) {
-  const uintmax_t file_size = checkReadableFile(path);
-  const std::string ext = lowerExtension(path);
-  // The commands send a file with the .aer magic to readAer; one named .aer that lands here has
-  // lost its magic (issue 10: "unknown mesh format '.aer'" did not say the file is damaged).
-  if (ext == ".aer") {
-    fail(path, "corrupted or not an aer file (it does not start with the aer magic)");
-  }
+namespace {
 
-  RawMesh raw;
-  if (ext == ".off") {
-    raw = readOff(path, file_size);
-  } else {
-    const std::string prefix =
-        readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, kMaxPlyHeaderBytes)));
-    if (looksLikePly(ext, prefix)) {
-      std::vector<std::string> warnings;
-      const PlyHeader header = parsePlyHeader(path, prefix, warnings);
-      checkPlyCounts(path, header, file_size);
-      raw = readPly(path, header, file_size);
-      raw.warnings = std::move(warnings);
-    } else {
-      raw = readWithAssimp(path, file_size);
-    }
-  }
+// The formats aer parses itself, from bytes in memory: PLY (by its magic, whatever the name, as
+// assimp would), OFF and OBJ.
+bool ownFormat(const std::string& ext, std::string_view prefix) {
+  return ext == ".off" || ext == ".obj" || looksLikePly(ext, prefix);
+}
 
+RawMesh readOwnFormat(const std::string& path, std::string_view bytes, const std::string& ext,
+                      const ProgressCallback& progress) {
+  const std::string_view prefix = bytes.substr(0, kMaxPlyHeaderBytes);
+  if (looksLikePly(ext, prefix)) {
+    std::vector<std::string> warnings;
+    const PlyHeader header = parsePlyHeader(path, prefix, warnings);
+    checkPlyCounts(path, header, bytes.size());
+    RawMesh raw = readPly(path, header, bytes, progress);
+    raw.warnings = std::move(warnings);
+    return raw;
+  }
+  if (ext == ".off") return readOff(path, bytes, progress);
+  return readObj(path, bytes, progress);
+}
+
+// Every reader's output is checked and welded here.
+Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats, const ProgressCallback& progress) {
   if (raw.indices.empty()) {
     fail(path, raw.polygon_count > 0 ? "no triangles (only points or lines)" : "no faces");
   }
+  report(progress, "checking", kReadShare);
   // SPEC §1: non-finite coordinates are an error, even on a vertex no face uses. Checked before
-  // welding, so N is the file's vertex number for PLY and OFF (for OBJ and STL, assimp's: one
+  // welding, so N is the file's vertex number for PLY, OFF and OBJ (for STL, assimp's: one
   // vertex per face corner).
   for (size_t i = 0; i < raw.positions.size(); ++i) {
     if (!std::isfinite(raw.positions[i])) {
@@ -1087,11 +1338,45 @@ Mesh loadMesh(const std::string& path, LoadStats* stats) {
     }
   }
 
+  report(progress, "welding", kCheckShare);
   LoadStats local_stats;
   local_stats.warnings = std::move(raw.warnings);
   Mesh mesh = weld(std::move(raw), local_stats);
   if (stats != nullptr) *stats = local_stats;
+  report(progress, "done", 1.0f);
   return mesh;
 }
+
+
+}  // namespace
+
+Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback& progress) {
+  const uintmax_t file_size = checkReadableFile(path);
+  report(progress, "reading", 0.0f);
+  const std::string ext = lowerExtension(path);
+  // The commands send a file with the .aer magic to readAer; one named .aer that lands here has
+  // lost its magic (issue 10: "unknown mesh format '.aer'" did not say the file is damaged).
+  if (ext == ".aer") {
+    fail(path, "corrupted or not an aer file (it does not start with the aer magic)");
+  }
+  const std::string prefix =
+      readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, kMaxPlyHeaderBytes)));
+  if (ownFormat(ext, prefix)) {
+    const FileBytes file(path, file_size);
+    return finishLoad(path, readOwnFormat(path, file.view(), ext, progress), stats, progress);
+  }
+  return finishLoad(path, readWithAssimp(path, file_size, nullptr), stats, progress);
+}
+
+Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension, const std::string& name,
+                        LoadStats* stats) {
+  std::string ext = lowerExtension("x" + (extension.empty() || extension[0] == '.' ? extension : "." + extension));
+  if (bytes.empty()) fail(name, "empty file");
+  if (ownFormat(ext, bytes.substr(0, kMaxPlyHeaderBytes)))
+    return finishLoad(name, readOwnFormat(name, bytes, ext, {}), stats, {});
+  if (ext == ".stl") return finishLoad(name, readWithAssimp(name, bytes.size(), &bytes), stats, {});
+  fail(name, "cannot read '" + ext + "' from memory (PLY, OFF, OBJ and STL can be; load the file instead)");
+}
+
 
 }  // namespace aer
