@@ -22,6 +22,7 @@
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
+#include "../common/mapped_file.hpp"
 
 namespace aer {
 
@@ -503,28 +504,10 @@ void writeAer(const std::string& path, const Bake& bake, const ProgressCallback&
   writeFileAtomic(path, bytes.data(), bytes.size(), progress);
 }
 
-namespace {
-std::vector<uint8_t> readWholeFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory");
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::vector<uint8_t> data;
-  uint8_t buffer[1 << 16];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0)
-    data.insert(data.end(), buffer, buffer + n);
-  const bool error = std::ferror(file) != 0;
-  const int error_number = errno;
-  std::fclose(file);
-  if (error) throw Error(path + ": cannot read: " + std::strerror(error_number));
-  return data;
-}
-}  // namespace
 
 Bake readAer(const std::string& path) {
-  const std::vector<uint8_t> data = readWholeFile(path);
-  return deserializeAer(data.data(), data.size(), path);
+  const MappedFile file(path);  // mapped: the bytes are not held twice while parsing
+  return deserializeAer(file.data(), file.size(), path);
 }
 
 bool isAerFile(const std::string& path) {

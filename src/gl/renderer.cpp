@@ -105,7 +105,9 @@ struct Renderer::Impl {
     face_colors = 0;
     if (vao != 0) glDeleteVertexArrays(1, &vao);
     if (vao_aer != 0) glDeleteVertexArrays(1, &vao_aer);
-    const GLuint buffers[] = {positions, normals, indices, indices_aer, shading, smooth_normals};
+    // indices_aer is indices itself for per-vertex shading (upload): deleted once.
+    const GLuint buffers[] = {positions, normals, indices, indices_aer == indices ? 0u : indices_aer,
+                              shading, smooth_normals};
     for (GLuint b : buffers)
       if (b != 0) glDeleteBuffers(1, &b);
     vao = vao_aer = positions = normals = indices = indices_aer = shading = smooth_normals = 0;
@@ -219,11 +221,18 @@ void Renderer::upload(const Bake& bake) {
   const uint32_t words = std::max<uint32_t>(1, (levels + 3) / 4);  // attribute components
 
   // Per-face values (the paper style): one provoking vertex per face (see the top of this file).
-  // Per-vertex values (the adaptive style): the mesh's own vertices carry them.
-  std::vector<uint32_t> indices = mesh.indices;
-  std::vector<uint32_t> source(vertices);  // output vertex -> input vertex
-  for (uint32_t v = 0; v < vertices; ++v) source[v] = v;
-  std::vector<uint32_t> provokes(vertices, kInvalid);  // output vertex -> face it provokes
+  // Per-vertex values (the adaptive style): the mesh's own vertices carry them, so positions,
+  // normals and indices go up as they are, without staging copies (a 10M-face bake's upload
+  // would otherwise hold another 400 MB for a moment), and both draws share one index buffer.
+  std::vector<uint32_t> indices;
+  std::vector<uint32_t> source;    // output vertex -> input vertex
+  std::vector<uint32_t> provokes;  // output vertex -> face it provokes
+  if (!per_vertex) {
+    indices = mesh.indices;
+    source.resize(vertices);
+    for (uint32_t v = 0; v < vertices; ++v) source[v] = v;
+    provokes.assign(vertices, kInvalid);
+  }
   for (uint32_t f = 0; f < faces && !per_vertex; ++f) {
     uint32_t* tri = &indices[3 * size_t(f)];
     int k = -1;
@@ -239,15 +248,22 @@ void Renderer::upload(const Bake& bake) {
     if (k == 1) std::rotate(tri, tri + 2, tri + 3);  // (a, b, c) -> (c, a, b)
     provokes[tri[2]] = f;
   }
-  const size_t out_vertices = source.size();
+  const size_t out_vertices = per_vertex ? vertices : source.size();
   if (out_vertices > size_t(UINT32_MAX)) throw Error("mesh too large to render (vertex ids overflow)");
-  std::vector<float> positions(3 * out_vertices), normals(3 * out_vertices);
+  std::vector<float> positions, normals;
+  if (!per_vertex) {
+    positions.resize(3 * out_vertices);
+    normals.resize(3 * out_vertices);
+    for (size_t v = 0; v < out_vertices; ++v)
+      for (int c = 0; c < 3; ++c) {
+        positions[3 * v + c] = mesh.positions[3 * size_t(source[v]) + c];
+        normals[3 * v + c] = bake.vertex_normals[3 * size_t(source[v]) + c];
+      }
+  }
+  const std::vector<float>& position_data = per_vertex ? mesh.positions : positions;
+  const std::vector<float>& normal_data = per_vertex ? bake.vertex_normals : normals;
   std::vector<uint32_t> shading(words * out_vertices, 0u);
   for (size_t v = 0; v < out_vertices; ++v) {
-    for (int c = 0; c < 3; ++c) {
-      positions[3 * v + c] = mesh.positions[3 * size_t(source[v]) + c];
-      normals[3 * v + c] = bake.vertex_normals[3 * size_t(source[v]) + c];
-    }
     const uint32_t element = per_vertex ? uint32_t(v) : provokes[v];
     if (element == kInvalid) continue;
     for (uint32_t l = 0; l < levels; ++l) {
@@ -260,13 +276,17 @@ void Renderer::upload(const Bake& bake) {
   while (glGetError() != GL_NO_ERROR) {
   }
   glCreateBuffers(1, &r.positions);
-  glNamedBufferStorage(r.positions, GLsizeiptr(positions.size() * sizeof(float)), positions.data(), 0);
+  glNamedBufferStorage(r.positions, GLsizeiptr(position_data.size() * sizeof(float)), position_data.data(), 0);
   glCreateBuffers(1, &r.normals);
-  glNamedBufferStorage(r.normals, GLsizeiptr(normals.size() * sizeof(float)), normals.data(), 0);
+  glNamedBufferStorage(r.normals, GLsizeiptr(normal_data.size() * sizeof(float)), normal_data.data(), 0);
   glCreateBuffers(1, &r.indices);
   glNamedBufferStorage(r.indices, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), 0);
-  glCreateBuffers(1, &r.indices_aer);
-  glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)), indices.data(), 0);
+  if (per_vertex) {
+    r.indices_aer = r.indices;
+  } else {
+    glCreateBuffers(1, &r.indices_aer);
+    glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)), indices.data(), 0);
+  }
   glCreateBuffers(1, &r.shading);
   glNamedBufferStorage(r.shading, GLsizeiptr(shading.size() * sizeof(uint32_t)), shading.data(), 0);
 
@@ -293,11 +313,8 @@ void Renderer::upload(const Bake& bake) {
     // mean edges (attribute 3; aer.vert.glsl mixes them in where faces shrink below a pixel).
     const std::vector<float> smooth =
         smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
-    std::vector<float> expanded(3 * out_vertices);
-    for (size_t v = 0; v < out_vertices; ++v)
-      for (int c = 0; c < 3; ++c) expanded[3 * v + c] = smooth[3 * size_t(source[v]) + c];
     glCreateBuffers(1, &r.smooth_normals);
-    glNamedBufferStorage(r.smooth_normals, GLsizeiptr(expanded.size() * sizeof(float)), expanded.data(), 0);
+    glNamedBufferStorage(r.smooth_normals, GLsizeiptr(smooth.size() * sizeof(float)), smooth.data(), 0);
     glVertexArrayVertexBuffer(r.vao_aer, 3, r.smooth_normals, 0, 3 * sizeof(float));
     glVertexArrayAttribFormat(r.vao_aer, 3, 3, GL_FLOAT, GL_FALSE, 0);
     glVertexArrayAttribBinding(r.vao_aer, 3, 3);

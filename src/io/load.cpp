@@ -9,10 +9,6 @@
 // [SECTION] OBJ              a reader of our own (assimp's is slow on small files, no lines in errors)
 // [SECTION] assimp           every other format; scene graph flattened with node transforms
 // [SECTION] weld             identical positions merged, unreferenced vertices dropped
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 #include <nlohmann/json.hpp>
@@ -36,6 +32,7 @@
 
 #include "aer/error.hpp"
 #include "aer/io.hpp"
+#include "../common/mapped_file.hpp"
 
 namespace aer {
 
@@ -124,40 +121,17 @@ std::string readWholeFile(const std::string& path, uintmax_t size) {
   return bytes;
 }
 
-// A whole file, read-only, mapped rather than copied: a 190 MB PLY costs neither a copy nor the
-// zeroing and page faults of a fresh 190 MB buffer (MAP_POPULATE maps the page-cache pages at
-// once). Falls back to reading where mapping fails. The loaders only read it while it is alive.
+// The bytes of a file whose size checkReadableFile found (src/common/mapped_file.hpp); the size
+// is checked again, since the file may have changed in between.
 class FileBytes {
  public:
-  FileBytes(const std::string& path, uintmax_t size) {
-    if (size > std::numeric_limits<size_t>::max() / 2) fail(path, "file too large");
-    size_ = static_cast<size_t>(size);
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-      ::close(fd);
-      if (map != MAP_FAILED) {
-        map_ = map;
-        ::madvise(map_, size_, MADV_SEQUENTIAL);
-        return;
-      }
-    }
-    fallback_ = readPrefix(path, size_);
-    if (fallback_.size() != size_) fail(path, "cannot read: file changed while reading");
+  FileBytes(const std::string& path, uintmax_t size) : file_(path) {
+    if (file_.size() != size) fail(path, "cannot read: file changed while reading");
   }
-  ~FileBytes() {
-    if (map_ != nullptr) ::munmap(map_, size_);
-  }
-  FileBytes(const FileBytes&) = delete;
-  FileBytes& operator=(const FileBytes&) = delete;
-  std::string_view view() const {
-    return map_ != nullptr ? std::string_view(static_cast<const char*>(map_), size_) : fallback_;
-  }
+  std::string_view view() const { return file_.view(); }
 
  private:
-  void* map_ = nullptr;
-  size_t size_ = 0;
-  std::string fallback_;
+  MappedFile file_;
 };
 
 // ------------------------------------------------------------------------------------------------
