@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(aer VERSION 0.1.0 LANGUAGES CXX)
+project(aer VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,6 +41,19 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 
+include(GNUInstallDirs)
+
+# aer/version.hpp: the project version, and the git commit when built from a clone (configure
+# time; "" otherwise), for `aer --version` and aer::versionText().
+set(AER_GIT_COMMIT "")
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE AER_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/include/aer/version.hpp @ONLY)
+
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
 add_library(aer_core STATIC
   src/mesh/mesh.cpp
@@ -66,7 +79,13 @@ add_library(aer_core STATIC
   src/render/image.cpp
   src/render/evaluate.cpp
 )
-target_include_directories(aer_core PUBLIC include PRIVATE src)
+target_include_directories(aer_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                           PRIVATE src)
+# Position-independent, so that the installed static libraries also link into shared objects
+# (the Python module, a consumer's plugin).
+set_target_properties(aer_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)
 # The kernel sums of the adaptive style's normal fields vectorise only when the compiler may
 # evaluate both sides of a comparison without caring for floating-point traps (aer enables none):
 # 3.4x faster there, and the results do not depend on it.
@@ -118,8 +137,14 @@ add_library(aer_gl STATIC
   src/gl/prepare_method.cpp
   ${AER_SHADERS_CPP}
 )
-target_include_directories(aer_gl PRIVATE src/gl $<TARGET_PROPERTY:PkgConfig::EGL,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(aer_gl PUBLIC aer_core PRIVATE PkgConfig::EPOXY ${CMAKE_DL_LIBS})
+# The renderer's public headers (aer/render.hpp, aer/render_target.hpp) are its own include tree,
+# gl/include: a consumer of aer::core alone sees no OpenGL.
+target_include_directories(aer_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/gl/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                           PRIVATE src/gl $<TARGET_PROPERTY:PkgConfig::EGL,INTERFACE_INCLUDE_DIRECTORIES>)
+# epoxy is public: aer/render_target.hpp names GL types.
+target_link_libraries(aer_gl PUBLIC aer_core PkgConfig::EPOXY PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(aer_gl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gl)
 
 add_executable(aer
   apps/aer/main.cpp
@@ -173,8 +198,34 @@ if(AER_BUILD_VIEWER)
   )
   target_link_libraries(aer-view PRIVATE aer_core aer_gl aer_imgui_backends PkgConfig::EPOXY glfw CLI11::CLI11
                         Threads::Threads)
-  target_include_directories(aer-view PRIVATE src/gl)  # render_target.hpp, shared with the renderer
+  install(TARGETS aer-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# The package: headers, the two libraries, a CMake config (find_package(aer) gives aer::core and
+# aer::gl) and a pkg-config file (aer.pc). examples/ is built against it by `make test`.
+install(DIRECTORY include/aer gl/include/aer ${CMAKE_CURRENT_BINARY_DIR}/generated/include/aer
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS aer_core aer_gl EXPORT aerTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS aer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+include(CMakePackageConfigHelpers)
+set(AER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/aer)
+install(EXPORT aerTargets NAMESPACE aer:: DESTINATION ${AER_CMAKE_DIR})
+set(AER_HAVE_EMBREE ${embree_FOUND})
+configure_package_config_file(cmake/aerConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aerConfig.cmake
+                              INSTALL_DESTINATION ${AER_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aerConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aerConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aerConfigVersion.cmake
+        DESTINATION ${AER_CMAKE_DIR})
+if(embree_FOUND)
+  set(AER_PC_EMBREE " -lembree3")
+endif()
+# Relocatable: the prefix is found from the .pc file's own place (cmake --install --prefix P).
+file(RELATIVE_PATH AER_PC_UP /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)
+configure_file(cmake/aer.pc.in ${CMAKE_CURRENT_BINARY_DIR}/aer.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aer.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(AER_BUILD_TESTS)
   enable_testing()

@@ -21,8 +21,6 @@ target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtes
                       OpenMP::OpenMP_CXX  # test_adaptive.cpp bakes with one thread and with two
                       PkgConfig::EPOXY  # test_render_face_colors.cpp draws into its own framebuffer
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
-# src/gl for render_target.hpp, the offscreen target the renderer and the viewer share.
-target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)
@@ -43,4 +41,13 @@ set_tests_properties(bad_input PROPERTIES TIMEOUT 900)
 if(TARGET aer-view)
   add_test(NAME viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:aer-view> $<TARGET_FILE:aer>)
   set_tests_properties(viewer PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
+
+# The installed package (issue 17): cmake --install, then examples/ built against it by CMake and
+# by pkg-config, and run. Not in sanitizer builds: their static libraries need the sanitizer
+# runtime at the consumer's link.
+if(NOT AER_SANITIZE)
+  add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR}
+                                ${PROJECT_SOURCE_DIR})
+  set_tests_properties(package PROPERTIES TIMEOUT 900)
 endif()

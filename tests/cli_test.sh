@@ -86,8 +86,12 @@ expect_error "unwritable output" "nodir" "$aer" gen terrain --faces 5000 -o "$tm
 # bake: the generated terrain into a .aer, deterministic bytes, info on it, bad input.
 expect_ok "bake terrain" "$aer" bake "$tmp/t1.ply" -o "$tmp/t1.aer"
 grep -q "total" "$tmp/out" && ok || bad "bake prints no timing table: $(cat "$tmp/out")"
-expect_ok "bake terrain again" "$aer" bake "$tmp/t1.ply" -o "$tmp/t2.aer"
-cmp -s "$tmp/t1.aer" "$tmp/t2.aer" && ok || bad "bake is not deterministic"
+# Again at one thread and at two: the same bytes (the 20k terrain's shading runs in parallel
+# only above 65536 vertices; the larger cases are AdaptiveShading.TheSameBytesWithOneThreadOrTwo).
+expect_ok "bake terrain one thread" env OMP_NUM_THREADS=1 "$aer" bake "$tmp/t1.ply" -o "$tmp/t2.aer"
+cmp -s "$tmp/t1.aer" "$tmp/t2.aer" && ok || bad "bake is not deterministic (one thread)"
+expect_ok "bake terrain two threads" env OMP_NUM_THREADS=2 "$aer" bake "$tmp/t1.ply" -o "$tmp/t2.aer"
+cmp -s "$tmp/t1.aer" "$tmp/t2.aer" && ok || bad "bake is not deterministic (two threads)"
 expect_ok "bake json" "$aer" bake "$tmp/t1.ply" -o "$tmp/t3.aer" --json
 for key in '"bake"' '"seconds"' '"total"' '"load"' '"write"' '"hierarchy"' '"lights"' '"shading"' \
            '"bytes_per_face"' '"shading_bytes"' '"file_bytes"' '"levels"' '"dominant_min"' \
@@ -142,7 +146,7 @@ expect_error "adaptive cast shadows" "--cast-shadows: not used by the adaptive s
 expect_ok "bake paper" "$aer" bake "$tmp/t1.ply" -o "$tmp/tp.aer" --style paper --json
 grep -q '"bytes_per_face": 3' "$tmp/out" && ok || bad "bake --style paper --json: not 3 bytes per face"
 if "$aer" bake "$tmp/t1.ply" -o "$tmp/c1.aer" --style paper --cast-shadows >"$tmp/out" 2>"$tmp/err"; then
-  expect_ok "bake cast shadows again" "$aer" bake "$tmp/t1.ply" -o "$tmp/c2.aer" --style paper --cast-shadows
+  expect_ok "bake cast shadows again" env OMP_NUM_THREADS=1 "$aer" bake "$tmp/t1.ply" -o "$tmp/c2.aer" --style paper --cast-shadows
   cmp -s "$tmp/c1.aer" "$tmp/c2.aer" && ok || bad "bake --cast-shadows is not deterministic"
   cmp -s "$tmp/c1.aer" "$tmp/tp.aer" && bad "--cast-shadows changed nothing" || ok
 else
@@ -384,6 +388,16 @@ expect_ok "info v4" "$aer" info "$v4" --json
 tr -d ' \n' <"$tmp/out" | grep -q '"format_version":4' && ok || bad "the version 4 file does not say version 4"
 tr -d ' \n' <"$tmp/out" | grep -q '"up":"z"' && ok || bad "the version 4 file does not read as up z"
 expect_ok "render v4" "$aer" render "$v4" -o "$tmp/v4.png" --size 64x64
+
+# Housekeeping of issue 17: options that do not apply are errors; one set of limits, in --help.
+expect_error "info aer with bake option" "^aer: --base-angle: .* is baked already" "$aer" info "$tmp/t1.aer" --base-angle 12
+expect_error "bench warmup 0" "^aer: --warmup: must be in \[1, 1000000\], got 0$" "$aer" bench "$tmp/t1.aer" --warmup 0
+expect_ok "gen smallest terrain" "$aer" gen terrain --faces 2 -o "$tmp/g2.ply"
+grep -q "2 faces" "$tmp/out" && ok || bad "gen terrain --faces 2: $(cat "$tmp/out")"
+expect_error "gen too few" "^aer: --faces: must be in \[12, 100000000\], got 11$" "$aer" gen relief-sphere --faces 11 -o "$tmp/g.ply"
+expect_error "gen too many" "^aer: --faces: must be in \[2, 100000000\], got 100000001$" "$aer" gen terrain --faces 100000001 -o "$tmp/g.ply"
+"$aer" gen terrain --help | grep -q "2 to 100000000" && ok || bad "gen terrain --help does not state the face range"
+"$aer" --version | grep -q "^aer [0-9]*\.[0-9]*\.[0-9]*" && ok || bad "aer --version: $("$aer" --version)"
 
 # Progress (issue 15): nothing on stderr when it is not a terminal; with --progress (anywhere on
 # the line) every long step names itself: loading, the bake's stages, writing, ES's precompute.

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <glm/geometric.hpp>
 
 #include "aer/adjacency.hpp"
@@ -225,11 +226,16 @@ TEST(ExaggeratedSmoothing, FloodFillStaysOnItsComponent) {
       EXPECT_EQ(alone.normal(i, v), joint.normal(i, v)) << "field " << i << " vertex " << v;
 }
 
-TEST(ExaggeratedSmoothing, IsDeterministic) {
+TEST(ExaggeratedSmoothing, IsDeterministicAtOneThreadAndTwo) {
+  // The header promises the same result whatever the thread count (OpenMP over vertices).
   const Mesh m = bumpedGrid(32);
   const Geometry g = geometryOf(m);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
   const SmoothedNormals a = computeSmoothedNormals(m, g, ExaggeratedParams{});
+  omp_set_num_threads(2);
   const SmoothedNormals b = computeSmoothedNormals(m, g, ExaggeratedParams{});
+  omp_set_num_threads(threads);
   EXPECT_EQ(a.normals, b.normals);
   EXPECT_EQ(a.kernel_evaluations, b.kernel_evaluations);
 }

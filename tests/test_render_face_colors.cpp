@@ -15,7 +15,7 @@
 #include "aer/error.hpp"
 #include "aer/image.hpp"
 #include "aer/render.hpp"
-#include "render_target.hpp"
+#include "aer/render_target.hpp"
 #include "test_meshes.hpp"
 
 namespace aer {

@@ -5,6 +5,7 @@
 
 #include "../common/cli_checks.hpp"
 #include "../common/app_main.hpp"
+#include "aer/version.hpp"
 #include "../common/option_text.hpp"
 #include "../common/output_guard.hpp"
 #include "../common/progress.hpp"
@@ -54,7 +55,7 @@ int main(int argc, char** argv) {
   app.add_option("--up", up,
                  "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
                  ".aer's own, else z");
-  app.set_version_flag("--version", "aer-view 0.1.0");
+  app.set_version_flag("--version", aer::versionText("aer-view"));
   app.add_flag("--progress", aer::app::progressForced(),
                "report loading on stderr even when it is not a terminal");
   return aer::app::runMain(app, argc, argv, "aer-view", [&] {

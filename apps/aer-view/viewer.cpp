@@ -53,7 +53,7 @@
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
 #include "display_modes.hpp"
-#include "render_target.hpp"
+#include "aer/render_target.hpp"
 
 namespace aer::view {
 

@@ -262,7 +262,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
     p.height = height;
     try {
       if (r.method == Method::kExaggerated) renderer.uploadSmoothedNormals(normals);
-      for (uint32_t i = 0; i < std::max<uint32_t>(1, o.warmup); ++i) {  // compilation, residency
+      for (uint32_t i = 0; i < o.warmup; ++i) {  // compilation, residency
         renderer.draw(camera, p);
         renderer.finish();
       }
@@ -542,7 +542,7 @@ void run(const BenchOptions& o) {
                             {"omp_threads", omp_get_max_threads()},
                             {"renderer", renderer_description},
                             {"context", context ? context->description() : context_error}};
-  nlohmann::json settings = {{"frames", o.frames}, {"warmup", std::max<uint32_t>(1, o.warmup)},
+  nlohmann::json settings = {{"frames", o.frames}, {"warmup", o.warmup},
                              {"repeats", o.repeats}, {"size", {width, height}},
                              {"camera", {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation},
                                          {"distance", o.distance}, {"fov_deg", o.fov}}},
@@ -569,7 +569,10 @@ void registerBench(CLI::App& app) {
       "bench", "the paper's Table 1: precompute time and space, frame rate of every method");
   sub->add_option("inputs", o.inputs, "mesh files (or .aer files, re-baked from their mesh)")->required();
   sub->add_option("--frames", o.frames, "timed frames per method (median)")->capture_default_str();
-  sub->add_option("--warmup", o.warmup, "untimed frames per method first")->capture_default_str();
+  sub->add_option("--warmup", o.warmup,
+                  "untimed frames per method first, at least 1 (the first compiles the shaders)")
+      ->capture_default_str()
+      ->check(app::numberIn(1u, 1000000u));
   sub->add_option("--repeats", o.repeats, "precompute runs per method (median)")->capture_default_str();
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
   sub->add_option("--methods", o.methods, "methods to measure")->delimiter(',')->capture_default_str();

@@ -5,15 +5,22 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 
 #include <CLI/CLI.hpp>
 
 namespace aer::app {
 
-inline std::string shortNumber(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", x);
-  return buffer;
+// %g for real numbers; integers as they are (100000000, not 1e+08).
+template <class T>
+std::string shortNumber(T x) {
+  if constexpr (std::is_integral_v<T>) {
+    return std::to_string(x);
+  } else {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", double(x));
+    return buffer;
+  }
 }
 
 // A value > 0 (and finite).
@@ -31,7 +38,7 @@ inline CLI::Validator positiveNumber() {
 // A value in [lo, hi].
 template <class T>
 CLI::Validator numberIn(T lo, T hi) {
-  const std::string bounds = "[" + shortNumber(double(lo)) + ", " + shortNumber(double(hi)) + "]";
+  const std::string bounds = "[" + shortNumber(lo) + ", " + shortNumber(hi) + "]";
   return CLI::Validator(
       [lo, hi, bounds](std::string& text) -> std::string {
         T value{};

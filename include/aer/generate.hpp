@@ -13,7 +13,11 @@ namespace aer {
 // (own PRNG, no <random> distributions). Meshes are indexed (every vertex shared, none
 // unreferenced), finite, counter-clockwise, and carry face_feature for every face: the Feature of
 // the finest feature the face lies in (small > mid > large > none). Generating a default model
-// takes a few milliseconds. Throws aer::Error when faces is outside [minimum, 100'000'000].
+// takes a few milliseconds. Throws aer::Error when faces is outside [kMin*Faces, kMaxGeneratedFaces]
+// (`aer gen --faces` checks the same range).
+inline constexpr uint32_t kMinTerrainFaces = 2;
+inline constexpr uint32_t kMinReliefSphereFaces = 12;
+inline constexpr uint32_t kMaxGeneratedFaces = 100'000'000;  // more would need several GiB
 
 struct TerrainParams {
   uint32_t faces = 161000;  // within 2% of this for faces >= 1250 (grid nx x ny, 2 nx ny faces)
@@ -26,7 +30,7 @@ struct TerrainParams {
 // size), 180-240 bumps (small: 0.04-0.06 across, 6-9 cells); every feature's flanks slope by
 // 23-38°. Tags: small inside a bump, mid inside a hill, large where the ridges/valleys alone slope
 // by more than 8°, else none. z stays within about [-0.4, 0.55].
-Mesh generateTerrain(const TerrainParams& params);  // faces >= 2
+Mesh generateTerrain(const TerrainParams& params);
 
 struct ReliefSphereParams {
   uint32_t faces = 140000;  // within 2% of this for faces >= 4000 (default: 139968)
@@ -41,6 +45,6 @@ struct ReliefSphereParams {
 //   large: three raised blobs centred near latitude -52° (radius 0.53 rad, height 0.09) and one
 //          on the north pole (radius 0.40 rad, height 0.07).
 // Tags: the feature whose support contains the face's centre direction; the rest is none.
-Mesh generateReliefSphere(const ReliefSphereParams& params);  // faces >= 12
+Mesh generateReliefSphere(const ReliefSphereParams& params);
 
 }  // namespace aer

@@ -12,10 +12,12 @@ inline constexpr uint32_t kInvalid = ~0u;
 // Feature-scale tag carried by generated models (PLY face property `feature`).
 enum class Feature : uint8_t { kNone = 0, kSmall = 1, kMid = 2, kLarge = 3 };
 
-// Indexed triangle list. Invariants (checked by validate()):
+// Indexed triangle list. Invariants, checked by validate():
 //   positions.size() == 3 * vertexCount(), all finite;
-//   indices.size()   == 3 * faceCount(), every index < vertexCount(), counter-clockwise winding;
+//   indices.size()   == 3 * faceCount() > 0, every index < vertexCount();
 //   face_feature is empty or has faceCount() entries (values 0..3, see Feature).
+// By convention faces wind counter-clockwise seen from outside; nothing checks it (a mesh whose
+// winding is inconsistent is still valid: `aer info` reports it).
 struct Mesh {
   std::vector<float> positions;        // xyz per vertex
   std::vector<uint32_t> indices;       // three vertex ids per face

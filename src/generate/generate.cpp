@@ -3,13 +3,13 @@
 // SPEC §2 (10° base patches, 15° merging): every feature's flanks slope by 20-35°, so its normals
 // vary by well over the thresholds, and the three scales differ by a factor of 5-10 in extent.
 //
-// Reproducibility: placement comes from splitmix64 (below), never from <random>'s distributions,
+// Reproducibility: placement comes from splitmix64 (src/common/random.hpp), never from <random>'s distributions,
 // whose output differs between standard libraries; heights are polynomials of the coordinates (no
 // exp/sin per vertex), evaluated in double and rounded to float once. The only libm calls (tan for
 // the cube-sphere grid lines, sin/cos for dent and blob centres) are made O(n) times.
 //
 // Contents:
-//   [Rng]      splitmix64
+//   [Rng]      one splitmix64 stream per model (SplitMix64 is src/common/random.hpp's)
 //   [Profile]  the compact bell used by every feature
 //   [Terrain]  height field: ridges/valleys (large), hills (mid), bumps (small)
 //   [Sphere]   equi-angular cube-sphere: groove (mid), dent rows (small), blobs (large)
@@ -28,10 +28,9 @@
 namespace aer {
 namespace {
 
-// Requests above this would need more than a few GiB; they are refused with a message.
-constexpr uint32_t kMaxFaces = 100'000'000;
 constexpr double kPi = 3.14159265358979323846;
 
+// [Rng]
 using Rng = SplitMix64;
 
 // Each model draws from its own stream, so the two never share placements for one seed.
@@ -50,9 +49,9 @@ double bell(double s2) {
 }
 
 void checkFaces(const char* model, uint32_t faces, uint32_t minimum) {
-  if (faces < minimum || faces > kMaxFaces) {
+  if (faces < minimum || faces > kMaxGeneratedFaces) {
     throw Error(std::string(model) + ": faces must be between " + std::to_string(minimum) +
-                " and " + std::to_string(kMaxFaces) + " (got " + std::to_string(faces) + ")");
+                " and " + std::to_string(kMaxGeneratedFaces) + " (got " + std::to_string(faces) + ")");
   }
 }
 
@@ -139,7 +138,7 @@ CellRange vertexRange(double x, double y, double radius, uint32_t nx, uint32_t n
 }  // namespace
 
 Mesh generateTerrain(const TerrainParams& params) {
-  checkFaces("terrain", params.faces, 2);
+  checkFaces("terrain", params.faces, kMinTerrainFaces);
   // Grid: square when that lands within 1%, else nx x ny with ny fitted (|error| <= 1 / (2 nx)).
   uint32_t nx = std::max<uint32_t>(1, static_cast<uint32_t>(std::lround(std::sqrt(params.faces / 2.0))));
   uint32_t ny = nx;
@@ -389,7 +388,7 @@ std::array<uint32_t, 3> cubeCells(uint32_t faces) {
 }  // namespace
 
 Mesh generateReliefSphere(const ReliefSphereParams& params) {
-  checkFaces("relief sphere", params.faces, 12);
+  checkFaces("relief sphere", params.faces, kMinReliefSphereFaces);
   const std::array<uint32_t, 3> cells = cubeCells(params.faces);
   const SphereFeatures features = sphereFeatures(params.seed);
 

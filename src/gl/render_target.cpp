@@ -1,4 +1,4 @@
-#include "render_target.hpp"
+#include "aer/render_target.hpp"
 
 #include <string>
 

@@ -32,7 +32,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "aer/error.hpp"
-#include "render_target.hpp"
+#include "aer/render_target.hpp"
 #include "aer/render.hpp"
 #include "baseline_passes.hpp"
 #include "gl_program.hpp"

@@ -6,6 +6,7 @@
 //   [SECTION] base patches             §2.1 region growing, degenerate faces
 //   [SECTION] eq. 1 and dominant scale §2.2, §2.3 (public)
 //   [SECTION] clustering               §2.4 rules 1-4
+//   [SECTION] spanning levels          §8.1 (LevelRule::kSpan): levels that span the object
 //   [SECTION] buildHierarchy           the levels, early stop
 //   [SECTION] validate
 //
