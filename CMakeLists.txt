@@ -201,6 +201,39 @@ if(AER_BUILD_VIEWER)
   install(TARGETS aer-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
+# The Python module (python/): `import aer` from build/python, installed where the system's
+# python3 finds it. On by default where pybind11 is found; not in sanitizer or fuzz builds (the
+# interpreter does not carry their runtimes).
+# The interpreter the module is for: Debian's python3 (its headers, its numpy), not whatever a
+# version manager puts first on PATH. -DPYTHON_EXECUTABLE=... chooses another.
+if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the aer module")
+endif()
+find_package(pybind11 CONFIG QUIET)
+set(AER_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND NOT AER_SANITIZE AND NOT AER_BUILD_FUZZERS)
+  set(AER_PYTHON_DEFAULT ON)
+endif()
+option(AER_PYTHON "Build the Python module (pybind11)" ${AER_PYTHON_DEFAULT})
+if(AER_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "AER_PYTHON=ON needs pybind11 (Debian: pybind11-dev)")
+  endif()
+  pybind11_add_module(aer_python python/aer_module.cpp)
+  target_link_libraries(aer_python PRIVATE aer_core aer_gl)
+  set_target_properties(aer_python PROPERTIES OUTPUT_NAME aer
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
+  # Debian's python3 looks in /usr/lib/python3/dist-packages and, for other prefixes, in
+  # <prefix>/lib/python3.X/dist-packages.
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    set(AER_PYTHON_DIR_DEFAULT lib/python3/dist-packages)
+  else()
+    set(AER_PYTHON_DIR_DEFAULT lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages)
+  endif()
+  set(AER_PYTHON_INSTALL_DIR ${AER_PYTHON_DIR_DEFAULT} CACHE STRING "Where cmake --install puts the module")
+  install(TARGETS aer_python LIBRARY DESTINATION ${AER_PYTHON_INSTALL_DIR})
+endif()
+
 # The package: headers, the two libraries, a CMake config (find_package(aer) gives aer::core and
 # aer::gl) and a pkg-config file (aer.pc). examples/ is built against it by `make test`.
 install(DIRECTORY include/aer gl/include/aer ${CMAKE_CURRENT_BINARY_DIR}/generated/include/aer

@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-14 libclang-rt-14-dev  # the libFuzzer targets of `make test` (fuzz/)
   xvfb xauth
+  python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
 )
 
 if [ "$(id -u)" -eq 0 ]; then sudo=(); else sudo=(sudo); fi

@@ -51,3 +51,10 @@ if(NOT AER_SANITIZE)
                                 ${PROJECT_SOURCE_DIR})
   set_tests_properties(package PROPERTIES TIMEOUT 900)
 endif()
+
+# The Python module (issue 17), with pytest from Debian's python3.
+if(TARGET aer_python)
+  add_test(NAME python COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES TIMEOUT 900 ENVIRONMENT
+                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AER_BINARY=$<TARGET_FILE:aer>")
+endif()

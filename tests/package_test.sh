@@ -45,5 +45,15 @@ if [ -s "$tmp/cmake.png" ] && [ -s "$tmp/pc.png" ]; then
   # filling the view takes tens.
   [ "$(wc -c <"$tmp/cmake.png")" -gt 10000 ] || bad "snapshot wrote a near-empty PNG ($(wc -c <"$tmp/cmake.png") bytes)"
 fi
+# The Python module, where the build has one: installed beside the libraries, importable from there.
+if [ -d "$build/python" ]; then
+  module=$(find "$tmp/prefix/lib" -name 'aer.cpython-*.so' | head -1)
+  if [ -z "$module" ]; then
+    bad "the Python module was not installed"
+  else
+    PYTHONPATH=$(dirname "$module") /usr/bin/python3 -c "import aer; assert aer.__version__ == '$version'" ||
+      bad "the installed Python module does not import from $(dirname "$module")"
+  fi
+fi
 [ $fails -eq 0 ] && echo "package: installed, built by CMake and pkg-config, ran" || echo "package: $fails failed"
 exit $((fails > 0))

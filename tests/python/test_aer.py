@@ -1,0 +1,217 @@
+"""The Python module `aer` (issue 17), with pytest: arrays in and out, the same images and files as
+the command line, errors as exceptions, the GIL released while baking and rendering.
+Run by CTest (tests/CMakeLists.txt) with PYTHONPATH=<build>/python and AER_BINARY=<build>/aer."""
+import json
+import os
+import struct
+import subprocess
+import threading
+import time
+import zlib
+
+import numpy as np
+import pytest
+
+import aer
+
+AER = os.environ.get("AER_BINARY", "aer")
+
+
+def run(*args):
+    subprocess.run([AER, *map(str, args)], check=True, capture_output=True)
+
+
+def read_png(path):
+    """RGB(A) 8-bit PNG -> (h, w, channels) uint8, enough for the files aer writes."""
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, width, height, channels = 8, b"", 0, 0, 0
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert depth == 8 and colour in (2, 6)
+            channels = 3 if colour == 2 else 4
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    raw = zlib.decompress(idat)
+    stride = width * channels
+    out = np.zeros((height, stride), np.int32)
+    for y in range(height):
+        kind = raw[y * (stride + 1)]
+        row = np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int32)
+        up = out[y - 1] if y > 0 else np.zeros(stride, np.int32)
+        if kind == 0:
+            out[y] = row
+        elif kind == 2:
+            out[y] = (row + up) & 255
+        else:  # sub, average, paeth: left to right
+            cur = np.zeros(stride, np.int32)
+            for x in range(stride):
+                left = cur[x - channels] if x >= channels else 0
+                upper_left = up[x - channels] if x >= channels else 0
+                if kind == 1:
+                    pred = left
+                elif kind == 3:
+                    pred = (left + up[x]) // 2
+                else:
+                    p = left + up[x] - upper_left
+                    pa, pb, pc = abs(p - left), abs(p - up[x]), abs(p - upper_left)
+                    pred = left if pa <= pb and pa <= pc else (up[x] if pb <= pc else upper_left)
+                cur[x] = (row[x] + pred) & 255
+            out[y] = cur
+    return out.astype(np.uint8).reshape(height, width, channels)
+
+
+@pytest.fixture(scope="module")
+def sphere(tmp_path_factory):
+    path = tmp_path_factory.mktemp("aer") / "sphere.ply"
+    run("gen", "relief-sphere", "--faces", 4000, "-o", path)
+    return path
+
+
+def grid(n):
+    """An n x n height field as numpy arrays: vertices (n+1)^2 x 3 float64, faces 2 n^2 x 3 int64."""
+    xs, ys = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
+    zs = 0.05 * np.sin(12 * xs) * np.cos(9 * ys)
+    vertices = np.stack([xs.ravel(), ys.ravel(), zs.ravel()], axis=1)
+    i = np.arange(n * n)
+    a = (i // n) * (n + 1) + i % n
+    faces = np.concatenate([np.stack([a, a + 1, a + n + 2], 1), np.stack([a, a + n + 2, a + n + 1], 1)])
+    return vertices, faces
+
+
+def test_arrays_round_trip_without_copies(sphere):
+    vertices, faces = grid(20)
+    bake = aer.bake(vertices, faces)
+    assert bake.vertices.dtype == np.float32 and bake.faces.dtype == np.uint32
+    np.testing.assert_array_equal(bake.vertices, vertices.astype(np.float32))
+    np.testing.assert_array_equal(bake.faces, faces)
+    assert bake.stats["faces"] == len(faces) and bake.stats["vertices"] == len(vertices)
+    # Views of the bake's own storage: read-only, kept alive by the array.
+    view = bake.vertices
+    assert not view.flags.writeable and view.base is not None
+    with pytest.raises(ValueError):
+        view[0, 0] = 1.0
+    del bake
+    assert view.shape == (len(vertices), 3) and float(view[1, 0]) == pytest.approx(0.05)
+    mesh = aer.load(str(sphere))
+    assert mesh.vertices.shape[1] == 3 and mesh.features is not None and len(mesh.features) == len(mesh.faces)
+    assert aer.Mesh(mesh.vertices, mesh.faces).faces.tolist() == mesh.faces.tolist()
+    levels = aer.bake(mesh).shading
+    assert all(level.dtype == np.uint8 and len(level) == len(mesh.vertices) for level in levels)
+    paper = aer.bake(mesh, style="paper")
+    assert paper.style == "paper" and all(len(level) == len(mesh.faces) for level in paper.shading)
+
+
+def test_files_and_images_equal_the_command_line(sphere, tmp_path):
+    run("bake", sphere, "-o", tmp_path / "cli.aer")
+    bake = aer.bake(aer.load(str(sphere)))
+    bake.save(str(tmp_path / "py.aer"))
+    assert (tmp_path / "py.aer").read_bytes() == (tmp_path / "cli.aer").read_bytes()
+    opened = aer.open(str(tmp_path / "cli.aer"))
+    assert opened.stats == bake.stats
+
+    run("render", tmp_path / "cli.aer", "-o", tmp_path / "cam.png", "--size", "160x120", "--azimuth", 70,
+        "--elevation", 20, "--distance", 2.2, "--save-camera", tmp_path / "cam.json")
+    for method in ("aer", "lambert", "radiance-scaling"):
+        run("render", tmp_path / "cli.aer", "-o", tmp_path / f"{method}.png", "--size", "160x120",
+            "--camera", tmp_path / "cam.json", "--method", method)
+        cli = read_png(tmp_path / f"{method}.png")[:, :, :3]
+        image = aer.render(opened, camera=str(tmp_path / "cam.json"), size=(160, 120), method=method)
+        assert image.shape == (120, 160, 3) and image.dtype == np.uint8
+        assert np.array_equal(image, cli), method
+    # The same camera as a dict, and the default orbit of a mesh baked on the fly.
+    camera = json.loads((tmp_path / "cam.json").read_text())
+    assert np.array_equal(aer.render(opened, camera=camera, size=(160, 120)), read_png(tmp_path / "aer.png")[:, :, :3])
+    run("render", sphere, "-o", tmp_path / "default.png", "--size", "96x64")
+    mesh = aer.load(str(sphere))
+    image = aer.render(mesh, size=(96, 64))
+    assert np.array_equal(image, read_png(tmp_path / "default.png")[:, :, :3])
+    aer.save_image(str(tmp_path / "saved.png"), image)  # the CLI's PNG writer: the same file
+    assert (tmp_path / "saved.png").read_bytes() == (tmp_path / "default.png").read_bytes()
+    # The blend of that frame, as aer render --json reports it.
+    out = subprocess.run([AER, "render", str(tmp_path / "cli.aer"), "-o", str(tmp_path / "j.png"), "--size", "160x120",
+                          "--camera", str(tmp_path / "cam.json"), "--json"], check=True, capture_output=True, text=True)
+    blend = json.loads(out.stdout)["blend"]
+    weights = aer.weights(opened, camera=camera, size=(160, 120))
+    assert weights["levels"] == pytest.approx(blend["levels"]) and weights["view"] == pytest.approx(blend["view"])
+    assert sum(weights["levels"]) + weights["view"] == pytest.approx(1.0)
+
+
+def test_bad_arguments_raise_value_error_and_bad_data_aer_error(sphere, tmp_path):
+    vertices, faces = grid(4)
+    cases = [
+        (lambda: aer.bake(vertices[:, :2], faces), "vertices must be an (n, 3) array"),
+        (lambda: aer.bake(vertices, faces[:, :2]), "faces must be an (m, 3) array"),
+        (lambda: aer.bake(vertices, faces.astype(float)), "faces must be an integer array"),
+        (lambda: aer.bake(vertices, faces + 100), "out of range (25 vertices)"),
+        (lambda: aer.bake(vertices, faces, zenith=95), "zenith_deg must be in (0, 90)"),
+        (lambda: aer.bake(vertices, faces, style="cartoon"), "cartoon"),
+        (lambda: aer.bake(vertices, faces, up="w"), "up axis \"w\""),
+        (lambda: aer.render((vertices, faces), method="phong"), "unknown method \"phong\""),
+        (lambda: aer.render((vertices, faces), size=(0, 10)), "size must be (width, height)"),
+        (lambda: aer.render((vertices, faces), camera={"eye": [0, 0, 1]}), "camera"),
+        (lambda: aer.weights(aer.bake(vertices, faces), weight="cubic"), "weight \"cubic\""),
+    ]
+    for call, words in cases:
+        with pytest.raises(ValueError) as info:
+            call()
+        assert words in str(info.value)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'zenit'"):
+        aer.bake(vertices, faces, zenit=70)
+    with pytest.raises(aer.Error, match="no such file"):
+        aer.load(str(tmp_path / "missing.ply"))
+    (tmp_path / "junk.aer").write_bytes(b"not a bake at all")
+    with pytest.raises(aer.Error, match="not an aer file"):
+        aer.open(str(tmp_path / "junk.aer"))
+    bad = vertices.copy()
+    bad[3, 2] = np.nan
+    with pytest.raises(aer.Error, match="non-finite coordinate"):
+        aer.bake(bad, faces)
+    assert issubclass(aer.Error, RuntimeError)
+
+
+def test_the_gil_is_released_while_baking_and_rendering(tmp_path):
+    run("gen", "terrain", "--faces", 300000, "-o", tmp_path / "t.ply")
+    mesh = aer.load(str(tmp_path / "t.ply"))
+
+    def ticks_during(call):
+        """How often a second Python thread got to run while call() ran, and for how long it ran."""
+        ticks, stop = [0], threading.Event()
+
+        def count():
+            while not stop.is_set():
+                ticks[0] += 1
+                time.sleep(0.001)
+
+        thread = threading.Thread(target=count)
+        thread.start()
+        start = time.monotonic()
+        result = call()
+        seconds = time.monotonic() - start
+        stop.set()
+        thread.join()
+        return result, ticks[0], seconds
+
+    bake, ticks, seconds = ticks_during(lambda: aer.bake(mesh))
+    # Held, the GIL would let the counter run only around the call: a handful of ticks. Released,
+    # it ticks all along (about once per 1.1 ms; a third of that on a loaded machine).
+    assert seconds > 0.1 and ticks >= 0.3 * seconds / 0.0011, (ticks, seconds)
+    image, ticks, seconds = ticks_during(lambda: aer.render(bake, size=(1024, 1024), ssaa=2))
+    assert image.shape == (1024, 1024, 3)
+    assert seconds > 0.1 and ticks >= 0.3 * seconds / 0.0011, (ticks, seconds)
+
+
+def test_the_readme_example_runs(tmp_path, monkeypatch):
+    """The README's Python example, as it is written there, in a scratch directory."""
+    readme = open(os.path.join(os.path.dirname(__file__), "..", "..", "README.md")).read()
+    start = readme.index("## Using aer from Python")
+    code = readme[readme.index("```python\n", start) + 10:]
+    code = code[:code.index("```")]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert read_png(tmp_path / "distances.png").shape == (320, 960, 4)
+    assert aer.open(str(tmp_path / "wave.aer")).stats["faces"] == 80000
