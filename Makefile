@@ -15,7 +15,7 @@ CHECKED_FLAGS = -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DAER_
 # check leaks.
 SAN_ENV = ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1
 
-.PHONY: all deps configure build demo test test-unit test-sanitize test-fuzz bench clean
+.PHONY: all deps configure build demo test test-format test-unit test-sanitize test-fuzz bench clean
 
 all: build
 
@@ -38,9 +38,15 @@ demo: deps
 # suite again under AddressSanitizer and UndefinedBehaviorSanitizer; the output ends with that
 # CTest summary.
 test: deps
+	@$(MAKE) --no-print-directory test-format
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-fuzz
 	@$(MAKE) --no-print-directory test-sanitize
+
+# Every C++ source as .clang-format has it (clang-format-14 -i on the listed files mends them).
+CLANG_FORMAT ?= clang-format-14
+test-format:
+	$(CLANG_FORMAT) --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp' '*.h')
 
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

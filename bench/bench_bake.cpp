@@ -1,19 +1,20 @@
 // Google Benchmark of the bake (bakeMesh) stage by stage on generated meshes of 20k, 161k, 1M and
-// 2M faces, in both styles (the third argument: 1 adaptive, SPEC §8; 0 paper, SPEC §2-4), so that the growth of each stage's cost with the mesh's size shows: every
-// stage reports ms and ns per face, and BigO fits the whole bake's growth. docs/benchmarks.md has
-// the figures and the targets (161k terrain and 140k relief sphere at most 0.25 s on one core,
-// 161k -> 2M at most 1.2x linear, peak memory of the 2M bake at most 1 GB: `aer bake` under
-// /usr/bin/time -v, since one process running every size cannot tell the 2M bake's peak).
+// 2M faces, in both styles (the third argument: 1 adaptive, SPEC §8; 0 paper, SPEC §2-4), so that
+// the growth of each stage's cost with the mesh's size shows: every stage reports ms and ns per
+// face, and BigO fits the whole bake's growth. docs/benchmarks.md has the figures and the targets
+// (161k terrain and 140k relief sphere at most 0.25 s on one core, 161k -> 2M at most 1.2x linear,
+// peak memory of the 2M bake at most 1 GB: `aer bake` under /usr/bin/time -v, since one process
+// running every size cannot tell the 2M bake's peak).
 //
 // Run (medians of 5; then again with OMP_NUM_THREADS=2):
 //   OMP_NUM_THREADS=1 build/bench/aer_bench_bake --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
 #include <cstdint>
 #include <map>
 #include <string>
 #include <utility>
-
-#include <benchmark/benchmark.h>
 
 #include "aer/bake.hpp"
 #include "aer/generate.hpp"
@@ -43,7 +44,8 @@ void BM_BakeStages(benchmark::State& state) {
   const aer::Mesh& mesh = model(kind, static_cast<uint32_t>(state.range(1)));
   const double faces = mesh.faceCount();
   const aer::Style style = state.range(2) != 0 ? aer::Style::kAdaptive : aer::Style::kPaper;
-  state.SetLabel(std::string(kind == kTerrain ? "terrain" : "relief sphere") + ", " + aer::styleName(style));
+  state.SetLabel(std::string(kind == kTerrain ? "terrain" : "relief sphere") + ", " +
+                 aer::styleName(style));
   const aer::BakeParams params = aer::defaultBakeParams(style);
   aer::BakeTimings sum;
   for (auto _ : state) {

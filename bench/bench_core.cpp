@@ -1,15 +1,15 @@
 // Google Benchmark of the core stages on the generated models. Run: build/bench/aer_bench_core
 // (add --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians).
+#include <benchmark/benchmark.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
 
-#include <benchmark/benchmark.h>
-
 #include "aer/adjacency.hpp"
-#include "aer/baselines.hpp"
 #include "aer/bake.hpp"
+#include "aer/baselines.hpp"
 #include "aer/generate.hpp"
 #include "aer/hierarchy.hpp"
 #include "aer/io.hpp"
@@ -24,7 +24,8 @@ const std::string& terrainPly(uint32_t faces) {
   auto it = paths.find(faces);
   if (it != paths.end()) return it->second;
   const std::string path = (std::filesystem::temp_directory_path() /
-                            ("aer-bench-terrain-" + std::to_string(faces) + ".ply")).string();
+                            ("aer-bench-terrain-" + std::to_string(faces) + ".ply"))
+                               .string();
   aer::writePly(path, aer::generateTerrain({.faces = faces}));
   return paths[faces] = path;
 }
@@ -65,7 +66,8 @@ void BM_Hierarchy(benchmark::State& state) {
 BENCHMARK(BM_Hierarchy)->Arg(161000)->Arg(2000000)->Unit(benchmark::kMillisecond);
 
 void BM_HierarchyReliefSphere(benchmark::State& state) {
-  const aer::Mesh mesh = aer::generateReliefSphere({.faces = static_cast<uint32_t>(state.range(0))});
+  const aer::Mesh mesh =
+      aer::generateReliefSphere({.faces = static_cast<uint32_t>(state.range(0))});
   const aer::FaceAdjacency adjacency = aer::buildFaceAdjacency(mesh);
   const aer::Geometry geometry = aer::computeGeometry(mesh, adjacency);
   for (auto _ : state)
@@ -79,7 +81,8 @@ void BM_SmoothRegions(benchmark::State& state) {
   const aer::FaceAdjacency adjacency = aer::buildFaceAdjacency(mesh);
   const aer::Geometry geometry = aer::computeGeometry(mesh, adjacency);
   for (auto _ : state)
-    benchmark::DoNotOptimize(aer::buildSmoothRegions(geometry, adjacency, 10.0f).face_region.data());
+    benchmark::DoNotOptimize(
+        aer::buildSmoothRegions(geometry, adjacency, 10.0f).face_region.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_SmoothRegions)->Arg(161000)->Arg(2000000)->Unit(benchmark::kMillisecond);
@@ -92,7 +95,8 @@ void BM_Bake(benchmark::State& state) {
                                              : aer::generateReliefSphere({.faces = 140000});
   state.SetLabel(state.range(0) == 0 ? "terrain" : "relief sphere");
   aer::BakeTimings t;
-  for (auto _ : state) benchmark::DoNotOptimize(aer::bakeMesh(mesh, aer::BakeParams{}, &t).shading.data());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(aer::bakeMesh(mesh, aer::BakeParams{}, &t).shading.data());
   state.counters["hierarchy_ms"] = 1e3 * t.hierarchy;
   state.counters["shading_ms"] = 1e3 * t.shading;
   state.SetItemsProcessed(state.iterations() * mesh.faceCount());

@@ -1,19 +1,20 @@
 // Google Benchmark of the renderer (SPEC §5, §7 Table 1's frame rate) on the generated terrain at
 // the paper's size (161k faces), 1024x1024, the default orbit (azimuth 30, elevation 30, distance
 // 2.5 radii). A frame is draw + glFinish (no read-back), as `aer render --json` reports frame_ms.
-// Run: build/bench/aer_bench_render [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true]
-// BM_AerOverLambert alternates the two methods frame by frame, so that load from other processes
-// hits both alike; its counters give each method's mean frame time and their ratio.
-// BM_AllMethods does the same for all four methods (SPEC §6 baselines included; Exaggerated
-// Shading's smoothed normals are computed once when the scene is built) and reports medians.
+// Run: build/bench/aer_bench_render [--benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true] BM_AerOverLambert alternates the two methods frame by
+// frame, so that load from other processes hits both alike; its counters give each method's mean
+// frame time and their ratio. BM_AllMethods does the same for all four methods (SPEC §6 baselines
+// included; Exaggerated Shading's smoothed normals are computed once when the scene is built) and
+// reports medians.
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <chrono>
 #include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -63,9 +64,15 @@ void BM_Frame(benchmark::State& state, aer::Method method) {
   state.SetLabel(s.renderer->description());
 }
 BENCHMARK_CAPTURE(BM_Frame, aer, aer::Method::kAer)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Frame, lambert, aer::Method::kLambert)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Frame, exaggerated, aer::Method::kExaggerated)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Frame, radiance_scaling, aer::Method::kRadianceScaling)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Frame, lambert, aer::Method::kLambert)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Frame, exaggerated, aer::Method::kExaggerated)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Frame, radiance_scaling, aer::Method::kRadianceScaling)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // SPEC §7 Table 1's frame-rate row: the four methods in turn, frame by frame (so that load from
 // other processes hits all alike); counters give each method's median frame time in ms.
@@ -116,7 +123,8 @@ BENCHMARK(BM_AerOverLambert)->Unit(benchmark::kMillisecond)->UseRealTime()->MinT
 // The per-frame CPU work of SPEC §5: the weights from the bake's base-patch parts.
 void BM_FrameWeights(benchmark::State& state) {
   Scene& s = scene();
-  for (auto _ : state) benchmark::DoNotOptimize(aer::computeFrameWeights(s.bake, s.camera, 1024, 1024));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(aer::computeFrameWeights(s.bake, s.camera, 1024, 1024));
   state.counters["parts"] = s.bake.weight_parts.partCount();
 }
 BENCHMARK(BM_FrameWeights)->Unit(benchmark::kMicrosecond);

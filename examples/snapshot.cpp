@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
     params.width = 640;
     params.height = 480;
     aer::OrbitParams orbit;
-    orbit.distance = argc > 3 ? std::stof(argv[3]) : aer::framingDistance(orbit.fov_deg, 640.0f / 480.0f);
+    orbit.distance =
+        argc > 3 ? std::stof(argv[3]) : aer::framingDistance(orbit.fov_deg, 640.0f / 480.0f);
     const aer::Camera camera = aer::makeCamera(aer::orbitPose(bake.sphere, orbit), bake.sphere);
     auto context = aer::createHeadlessContext();
     aer::Renderer renderer(*context);

@@ -4,8 +4,9 @@
 // to reach the section parsers, every input is read twice: once as it is (magic, version, size
 // and checksum checks), once "repaired" with the size field and checksum recomputed, so that the
 // bytes in between are what gets parsed. Whatever the reader accepts must survive what
-// `aer render` and `aer export` do with it on the CPU (camera, per-frame weights, colours) and serialise back to the
-// same bytes (DESIGN: .aer files are deterministic). Anything but aer::Error is a finding.
+// `aer render` and `aer export` do with it on the CPU (camera, per-frame weights, colours) and
+// serialise back to the same bytes (DESIGN: .aer files are deterministic). Anything but aer::Error
+// is a finding.
 #include <cstdint>
 #include <cstring>
 #include <vector>

@@ -7,12 +7,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <glm/geometric.hpp>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/geometric.hpp>
 
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
@@ -52,7 +51,8 @@ aer::Mesh meshFromArrays(const py::array& vertices, const py::array& faces) {
   if (faces.ndim() != 2 || faces.shape(1) != 3)
     throw py::value_error("faces must be an (m, 3) array of vertex indices");
   const char vkind = vertices.dtype().kind();
-  if (vkind != 'f' && vkind != 'i' && vkind != 'u') throw py::value_error("vertices must hold numbers");
+  if (vkind != 'f' && vkind != 'i' && vkind != 'u')
+    throw py::value_error("vertices must hold numbers");
   const char kind = faces.dtype().kind();
   if (kind != 'i' && kind != 'u') throw py::value_error("faces must be an integer array");
   const auto v = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(vertices);
@@ -65,8 +65,9 @@ aer::Mesh meshFromArrays(const py::array& vertices, const py::array& faces) {
   const int64_t* f = f64.data();
   for (py::ssize_t i = 0; i < f64.size(); ++i) {
     if (f[i] < 0 || f[i] >= n)
-      throw py::value_error("faces[" + std::to_string(i / 3) + "] names vertex " + std::to_string(f[i]) +
-                            ", out of range (" + std::to_string(n) + " vertices)");
+      throw py::value_error("faces[" + std::to_string(i / 3) + "] names vertex " +
+                            std::to_string(f[i]) + ", out of range (" + std::to_string(n) +
+                            " vertices)");
     mesh.indices[size_t(i)] = uint32_t(f[i]);
   }
   mesh.validate();  // non-finite coordinates, no faces: aer::Error
@@ -98,39 +99,58 @@ glm::vec3 upOf(const py::handle& value) {
   }
   const glm::vec3 up = vec3Of(value, "up");
   const float length = glm::length(up);
-  if (!(length > 0.0f) || !std::isfinite(length)) throw py::value_error("up must be a non-zero vector");
+  if (!(length > 0.0f) || !std::isfinite(length))
+    throw py::value_error("up must be a non-zero vector");
   return up / length;
 }
 
-aer::BakeParams bakeParamsOf(const std::string& style, const py::object& up, const py::kwargs& options) {
+aer::BakeParams bakeParamsOf(const std::string& style, const py::object& up,
+                             const py::kwargs& options) {
   aer::BakeParams p = aer::defaultBakeParams(styleOf(style));
   p.up = up.is_none() ? glm::vec3(0, 0, 1) : upOf(up);
   p.key_light = aer::keyLightForUp(p.up);
   for (const auto& [key_handle, value] : options) {
     const std::string key = key_handle.cast<std::string>();
-    if (key == "zenith") p.zenith_deg = value.cast<float>();
-    else if (key == "base_angle") p.hierarchy.base_angle_deg = value.cast<float>();
-    else if (key == "level_angle") p.hierarchy.level_angle_deg = value.cast<float>();
-    else if (key == "smooth_angle") p.hierarchy.smooth_angle_deg = value.cast<float>();
-    else if (key == "dominant_fraction") p.hierarchy.dominant_fraction = value.cast<float>();
-    else if (key == "levels") p.hierarchy.levels = value.cast<uint32_t>();
-    else if (key == "seed") p.hierarchy.seed = value.cast<uint64_t>();
-    else if (key == "base_faces") p.hierarchy.span_base_faces = value.cast<uint32_t>();
-    else if (key == "top_patches") p.hierarchy.span_top_patches = value.cast<uint32_t>();
-    else if (key == "key_light") p.key_light = vec3Of(value, "key_light");
-    else if (key == "cast_shadows") p.cast_shadows = value.cast<bool>();
+    if (key == "zenith")
+      p.zenith_deg = value.cast<float>();
+    else if (key == "base_angle")
+      p.hierarchy.base_angle_deg = value.cast<float>();
+    else if (key == "level_angle")
+      p.hierarchy.level_angle_deg = value.cast<float>();
+    else if (key == "smooth_angle")
+      p.hierarchy.smooth_angle_deg = value.cast<float>();
+    else if (key == "dominant_fraction")
+      p.hierarchy.dominant_fraction = value.cast<float>();
+    else if (key == "levels")
+      p.hierarchy.levels = value.cast<uint32_t>();
+    else if (key == "seed")
+      p.hierarchy.seed = value.cast<uint64_t>();
+    else if (key == "base_faces")
+      p.hierarchy.span_base_faces = value.cast<uint32_t>();
+    else if (key == "top_patches")
+      p.hierarchy.span_top_patches = value.cast<uint32_t>();
+    else if (key == "key_light")
+      p.key_light = vec3Of(value, "key_light");
+    else if (key == "cast_shadows")
+      p.cast_shadows = value.cast<bool>();
     else if (key == "smooth_rule") {
       try {
         p.smooth_rule = aer::parseSmoothRule(value.cast<std::string>());
       } catch (const aer::Error& e) {
         throw py::value_error(e.what());
       }
-    } else if (key == "tone_floor") p.adaptive.floor = value.cast<float>();
-    else if (key == "tone_mid") p.adaptive.mid = value.cast<float>();
-    else if (key == "contrast") p.adaptive.contrast = value.cast<float>();
-    else if (key == "contrast_top") p.adaptive.contrast_top = value.cast<float>();
-    else if (key == "gain_max") p.adaptive.gain_max = value.cast<float>();
-    else if (key == "detail_lag") p.adaptive.detail_lag = value.cast<uint32_t>();
+    } else if (key == "tone_floor")
+      p.adaptive.floor = value.cast<float>();
+    else if (key == "tone_mid")
+      p.adaptive.mid = value.cast<float>();
+    else if (key == "contrast")
+      p.adaptive.contrast = value.cast<float>();
+    else if (key == "contrast_top")
+      p.adaptive.contrast_top = value.cast<float>();
+    else if (key == "gain_max")
+      p.adaptive.gain_max = value.cast<float>();
+    else if (key == "detail_lag")
+      p.adaptive.detail_lag = value.cast<uint32_t>();
     else
       throw py::type_error("bake() got an unexpected keyword argument '" + key + "'");
   }
@@ -174,9 +194,9 @@ void sizeOf(const py::object& size, uint32_t& width, uint32_t& height) {
 
 // camera: None (the orbit: azimuth, elevation, distance, whose default frames the whole model),
 // a path to a camera JSON file (aer render --save-camera) or a dict of the same keys.
-aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t width, uint32_t height,
-                     float azimuth, float elevation, const py::object& distance, float fov,
-                     const py::object& up, const std::string& projection) {
+aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t width,
+                     uint32_t height, float azimuth, float elevation, const py::object& distance,
+                     float fov, const py::object& up, const std::string& projection) {
   aer::CameraPose pose;
   try {
     if (camera.is_none()) {
@@ -192,7 +212,8 @@ aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t w
     } else if (py::isinstance<py::str>(camera)) {
       pose = aer::loadCameraPose(camera.cast<std::string>());
     } else if (py::isinstance<py::dict>(camera)) {
-      const std::string json = py::module_::import("json").attr("dumps")(camera).cast<std::string>();
+      const std::string json =
+          py::module_::import("json").attr("dumps")(camera).cast<std::string>();
       pose = aer::cameraPoseFromJson(json, "camera");
     } else {
       throw py::value_error("camera must be None, a camera file path or a dict");
@@ -205,8 +226,8 @@ aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t w
 
 aer::WeightParams weightParamsOf(const std::string& weight) {
   aer::WeightParams params;
-  for (aer::WeightScale s : {aer::WeightScale::kDefault, aer::WeightScale::kLinear, aer::WeightScale::kLog,
-                             aer::WeightScale::kBand})
+  for (aer::WeightScale s : {aer::WeightScale::kDefault, aer::WeightScale::kLinear,
+                             aer::WeightScale::kLog, aer::WeightScale::kBand})
     if (weight == aer::weightScaleName(s)) {
       params.scale = s;
       return params;
@@ -247,8 +268,9 @@ py::dict statsOf(const aer::Bake& bake) {
   d["summary_bytes"] = bytes.summaries;
   d["enhancement_bytes_per_face"] = double(bytes.shading + bytes.summaries) / faces;
   d["source_hash"] = bake.source_hash;
-  d["sphere"] = py::make_tuple(py::make_tuple(bake.sphere.center.x, bake.sphere.center.y, bake.sphere.center.z),
-                               bake.sphere.radius);
+  d["sphere"] = py::make_tuple(
+      py::make_tuple(bake.sphere.center.x, bake.sphere.center.y, bake.sphere.center.z),
+      bake.sphere.radius);
   d["up"] = aer::upAxisText(bake.params.up);
   return d;
 }
@@ -268,18 +290,28 @@ PYBIND11_MODULE(aer, m) {
   // aer::Error (bad data, files) -> aer.Error, a RuntimeError, with aer's message.
   py::register_exception<aer::Error>(m, "Error", PyExc_RuntimeError);
 
-  py::class_<aer::Mesh, MeshPtr>(m, "Mesh",
-                                 "A triangle mesh as aer holds it: float32 vertices, uint32 faces (counter-clockwise), "
-                                 "optional per-face feature tags (0 none, 1 small, 2 mid, 3 large).")
+  py::class_<aer::Mesh, MeshPtr>(
+      m, "Mesh",
+      "A triangle mesh as aer holds it: float32 vertices, uint32 faces (counter-clockwise), "
+      "optional per-face feature tags (0 none, 1 small, 2 mid, 3 large).")
       .def(py::init([](const py::array& vertices, const py::array& faces) {
              return std::make_shared<aer::Mesh>(meshFromArrays(vertices, faces));
            }),
-           py::arg("vertices"), py::arg("faces"), "From (n, 3) coordinates and (m, 3) vertex indices (copied).")
+           py::arg("vertices"), py::arg("faces"),
+           "From (n, 3) coordinates and (m, 3) vertex indices (copied).")
       .def_property_readonly(
-          "vertices", [](py::object self) { const auto& mm = self.cast<const aer::Mesh&>(); return view(mm.positions, mm.vertexCount(), 3, self); },
+          "vertices",
+          [](py::object self) {
+            const auto& mm = self.cast<const aer::Mesh&>();
+            return view(mm.positions, mm.vertexCount(), 3, self);
+          },
           "(n, 3) float32, read-only view")
       .def_property_readonly(
-          "faces", [](py::object self) { const auto& mm = self.cast<const aer::Mesh&>(); return view(mm.indices, mm.faceCount(), 3, self); },
+          "faces",
+          [](py::object self) {
+            const auto& mm = self.cast<const aer::Mesh&>();
+            return view(mm.indices, mm.faceCount(), 3, self);
+          },
           "(m, 3) uint32, read-only view")
       .def_property_readonly(
           "features",
@@ -290,19 +322,30 @@ PYBIND11_MODULE(aer, m) {
           },
           "(m,) uint8 feature tags, or None")
       .def("__repr__", [](const aer::Mesh& mm) {
-        return "<aer.Mesh " + std::to_string(mm.vertexCount()) + " vertices, " + std::to_string(mm.faceCount()) + " faces>";
+        return "<aer.Mesh " + std::to_string(mm.vertexCount()) + " vertices, " +
+               std::to_string(mm.faceCount()) + " faces>";
       });
 
-  py::class_<aer::Bake, BakePtr>(m, "Bake",
-                                 "A baked mesh (aer bake): the mesh, its per-level shading, summaries and the "
-                                 "parameters that made it.")
-      .def_property_readonly("mesh", [](const aer::Bake& b) { return std::make_shared<aer::Mesh>(b.mesh); },
-                             "a copy of the baked mesh")
+  py::class_<aer::Bake, BakePtr>(
+      m, "Bake",
+      "A baked mesh (aer bake): the mesh, its per-level shading, summaries and the "
+      "parameters that made it.")
       .def_property_readonly(
-          "vertices", [](py::object self) { const auto& b = self.cast<const aer::Bake&>(); return view(b.mesh.positions, b.mesh.vertexCount(), 3, self); },
+          "mesh", [](const aer::Bake& b) { return std::make_shared<aer::Mesh>(b.mesh); },
+          "a copy of the baked mesh")
+      .def_property_readonly(
+          "vertices",
+          [](py::object self) {
+            const auto& b = self.cast<const aer::Bake&>();
+            return view(b.mesh.positions, b.mesh.vertexCount(), 3, self);
+          },
           "(n, 3) float32, read-only view")
       .def_property_readonly(
-          "faces", [](py::object self) { const auto& b = self.cast<const aer::Bake&>(); return view(b.mesh.indices, b.mesh.faceCount(), 3, self); },
+          "faces",
+          [](py::object self) {
+            const auto& b = self.cast<const aer::Bake&>();
+            return view(b.mesh.indices, b.mesh.faceCount(), 3, self);
+          },
           "(m, 3) uint32, read-only view")
       .def_property_readonly("level_count", &aer::Bake::levelCount, "the number of levels built")
       .def_property_readonly(
@@ -310,10 +353,12 @@ PYBIND11_MODULE(aer, m) {
           [](py::object self) {
             const auto& b = self.cast<const aer::Bake&>();
             py::list levels;
-            for (const aer::LevelShading& s : b.shading) levels.append(view(s.value, s.value.size(), 0, self));
+            for (const aer::LevelShading& s : b.shading)
+              levels.append(view(s.value, s.value.size(), 0, self));
             return levels;
           },
-          "one uint8 array per level, finest first: per vertex (adaptive style) or per face (paper)")
+          "one uint8 array per level, finest first: per vertex (adaptive style) or per face "
+          "(paper)")
       .def_property_readonly(
           "levels",
           [](const aer::Bake& b) {
@@ -332,8 +377,10 @@ PYBIND11_MODULE(aer, m) {
             return out;
           },
           "per level (finest first): patches, dominant interval, exposure or gain, shadow fraction")
-      .def_property_readonly("stats", &statsOf, "vertices, faces, levels, style, bytes, bounding sphere, up")
-      .def_property_readonly("style", [](const aer::Bake& b) { return std::string(aer::styleName(b.params.style)); })
+      .def_property_readonly("stats", &statsOf,
+                             "vertices, faces, levels, style, bytes, bounding sphere, up")
+      .def_property_readonly(
+          "style", [](const aer::Bake& b) { return std::string(aer::styleName(b.params.style)); })
       .def(
           "save",
           [](const aer::Bake& b, const std::string& path) {
@@ -342,8 +389,9 @@ PYBIND11_MODULE(aer, m) {
           },
           py::arg("path"), "Writes the .aer file (atomically), as aer bake does.")
       .def("__repr__", [](const aer::Bake& b) {
-        return "<aer.Bake " + std::string(aer::styleName(b.params.style)) + ", " + std::to_string(b.mesh.faceCount()) +
-               " faces, " + std::to_string(b.levelCount()) + " levels>";
+        return "<aer.Bake " + std::string(aer::styleName(b.params.style)) + ", " +
+               std::to_string(b.mesh.faceCount()) + " faces, " + std::to_string(b.levelCount()) +
+               " levels>";
       });
 
   m.def(
@@ -354,12 +402,13 @@ PYBIND11_MODULE(aer, m) {
         *mesh = aer::loadMesh(path);
         return mesh;
       },
-      py::arg("path"), "Loads a mesh file (PLY, OBJ, OFF, STL, glTF, ...) as aer does. Raises aer.Error.");
+      py::arg("path"),
+      "Loads a mesh file (PLY, OBJ, OFF, STL, glTF, ...) as aer does. Raises aer.Error.");
 
   m.def(
       "bake",
-      [](const py::object& vertices, const py::object& faces, const std::string& style, const py::object& up,
-         const py::kwargs& options) {
+      [](const py::object& vertices, const py::object& faces, const std::string& style,
+         const py::object& up, const py::kwargs& options) {
         const aer::BakeParams params = bakeParamsOf(style, up, options);
         if (py::isinstance<aer::Mesh>(vertices)) {
           if (!faces.is_none()) throw py::value_error("bake(mesh) takes no faces");
@@ -368,12 +417,16 @@ PYBIND11_MODULE(aer, m) {
         if (faces.is_none()) throw py::value_error("bake(vertices, faces): faces missing");
         return bakeOf(meshFromArrays(vertices.cast<py::array>(), faces.cast<py::array>()), params);
       },
-      py::arg("vertices"), py::arg("faces") = py::none(), py::kw_only(), py::arg("style") = "adaptive",
-      py::arg("up") = py::none(),
-      "bake(vertices, faces, *, style='adaptive', up='z', **options) or bake(mesh, ...): the whole precompute "
-      "(aer bake). options, as aer bake's: zenith, base_angle, levels, seed, key_light, base_faces, top_patches, "
-      "tone_floor, tone_mid, contrast, contrast_top, gain_max, detail_lag (adaptive); level_angle, smooth_angle, "
-      "dominant_fraction, smooth_rule, cast_shadows (paper). Out-of-range values raise ValueError.");
+      py::arg("vertices"), py::arg("faces") = py::none(), py::kw_only(),
+      py::arg("style") = "adaptive", py::arg("up") = py::none(),
+      "bake(vertices, faces, *, style='adaptive', up='z', **options) or bake(mesh, ...): the whole "
+      "precompute "
+      "(aer bake). options, as aer bake's: zenith, base_angle, levels, seed, key_light, "
+      "base_faces, top_patches, "
+      "tone_floor, tone_mid, contrast, contrast_top, gain_max, detail_lag (adaptive); level_angle, "
+      "smooth_angle, "
+      "dominant_fraction, smooth_rule, cast_shadows (paper). Out-of-range values raise "
+      "ValueError.");
 
   m.def(
       "open",
@@ -387,9 +440,10 @@ PYBIND11_MODULE(aer, m) {
 
   m.def(
       "render",
-      [](const py::object& input, const py::object& camera, const py::object& size, const std::string& method,
-         const std::string& style, float azimuth, float elevation, const py::object& distance, float fov,
-         const py::object& up, const std::string& projection, uint32_t ssaa, const std::string& weight) {
+      [](const py::object& input, const py::object& camera, const py::object& size,
+         const std::string& method, const std::string& style, float azimuth, float elevation,
+         const py::object& distance, float fov, const py::object& up, const std::string& projection,
+         uint32_t ssaa, const std::string& weight) {
         const BakePtr bake = bakeFromInput(input, style);
         aer::RenderParams params;
         sizeOf(size, params.width, params.height);
@@ -398,12 +452,14 @@ PYBIND11_MODULE(aer, m) {
         } catch (const aer::Error& e) {
           throw py::value_error(e.what());
         }
-        if (ssaa < 1 || ssaa > 8 || uint64_t(params.width) * ssaa > 16384 || uint64_t(params.height) * ssaa > 16384)
-          throw py::value_error("ssaa must be 1 to 8 and keep the render within 16384 pixels per side");
+        if (ssaa < 1 || ssaa > 8 || uint64_t(params.width) * ssaa > 16384 ||
+            uint64_t(params.height) * ssaa > 16384)
+          throw py::value_error(
+              "ssaa must be 1 to 8 and keep the render within 16384 pixels per side");
         params.ssaa = ssaa;
         params.weights = weightParamsOf(weight);
-        const aer::Camera cam =
-            cameraOf(*bake, camera, params.width, params.height, azimuth, elevation, distance, fov, up, projection);
+        const aer::Camera cam = cameraOf(*bake, camera, params.width, params.height, azimuth,
+                                         elevation, distance, fov, up, projection);
         aer::Image image;
         {
           py::gil_scoped_release release;
@@ -413,7 +469,8 @@ PYBIND11_MODULE(aer, m) {
           aer::prepareMethod(renderer, *bake, params.method, params.exaggerated);
           image = renderer.render(cam, params);
         }
-        py::array_t<uint8_t> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(3)});
+        py::array_t<uint8_t> out(
+            {py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(3)});
         uint8_t* o = out.mutable_data();
         for (size_t p = 0; p < size_t(image.width) * image.height; ++p)
           for (int c = 0; c < 3; ++c) o[3 * p + c] = image.rgba[4 * p + c];
@@ -424,35 +481,45 @@ PYBIND11_MODULE(aer, m) {
       py::arg("elevation") = 30.0f, py::arg("distance") = py::none(), py::arg("fov") = 40.0f,
       py::arg("up") = py::none(), py::arg("projection") = "perspective", py::arg("ssaa") = 1,
       py::arg("weight") = "default",
-      "render(bake_or_mesh, camera=None, size=(512, 512), method='aer', ...) -> (height, width, 3) uint8.\n"
-      "Headless (EGL), the image aer render draws for the same camera: camera is None (the orbit of azimuth, "
-      "elevation, distance in bounding radii, whose default frames the whole model; up: the bake's), a camera "
-      "JSON path or a dict {eye, target, up, fov_deg}. A Mesh or (vertices, faces) is baked first in `style`. "
+      "render(bake_or_mesh, camera=None, size=(512, 512), method='aer', ...) -> (height, width, 3) "
+      "uint8.\n"
+      "Headless (EGL), the image aer render draws for the same camera: camera is None (the orbit "
+      "of azimuth, "
+      "elevation, distance in bounding radii, whose default frames the whole model; up: the "
+      "bake's), a camera "
+      "JSON path or a dict {eye, target, up, fov_deg}. A Mesh or (vertices, faces) is baked first "
+      "in `style`. "
       "method: aer, lambert, exaggerated or radiance-scaling.");
 
   m.def(
       "weights",
-      [](const BakePtr& bake, const py::object& camera, const py::object& size, float azimuth, float elevation,
-         const py::object& distance, float fov, const py::object& up, const std::string& projection,
-         const std::string& weight) {
+      [](const BakePtr& bake, const py::object& camera, const py::object& size, float azimuth,
+         float elevation, const py::object& distance, float fov, const py::object& up,
+         const std::string& projection, const std::string& weight) {
         uint32_t width = 0, height = 0;
         sizeOf(size, width, height);
-        const aer::Camera cam = cameraOf(*bake, camera, width, height, azimuth, elevation, distance, fov, up, projection);
-        return weightsDict(aer::computeFrameWeights(*bake, cam, width, height, weightParamsOf(weight)));
+        const aer::Camera cam = cameraOf(*bake, camera, width, height, azimuth, elevation, distance,
+                                         fov, up, projection);
+        return weightsDict(
+            aer::computeFrameWeights(*bake, cam, width, height, weightParamsOf(weight)));
       },
       py::arg("bake"), py::arg("camera") = py::none(), py::arg("size") = py::make_tuple(512, 512),
       py::arg("azimuth") = 30.0f, py::arg("elevation") = 30.0f, py::arg("distance") = py::none(),
       py::arg("fov") = 40.0f, py::arg("up") = py::none(), py::arg("projection") = "perspective",
       py::arg("weight") = "default",
-      "The frame's blend (SPEC §5, §8.4) for a camera as render takes it: {'levels': [share per level], 'view': "
-      "share of the view light, 'level_weights', 'view_weight', 'level_areas', 'view_area', 'all_zero'}.");
+      "The frame's blend (SPEC §5, §8.4) for a camera as render takes it: {'levels': [share per "
+      "level], 'view': "
+      "share of the view light, 'level_weights', 'view_weight', 'level_areas', 'view_area', "
+      "'all_zero'}.");
 
   m.def(
       "save_image",
       [](const std::string& path, const py::array& image) {
         const auto rgb = py::array_t<uint8_t, py::array::c_style>::ensure(image);
-        if (!rgb || rgb.ndim() != 3 || rgb.shape(2) != 3 || image.dtype().kind() != 'u' || image.itemsize() != 1)
-          throw py::value_error("image must be an (height, width, 3) uint8 array, as render returns");
+        if (!rgb || rgb.ndim() != 3 || rgb.shape(2) != 3 || image.dtype().kind() != 'u' ||
+            image.itemsize() != 1)
+          throw py::value_error(
+              "image must be an (height, width, 3) uint8 array, as render returns");
         aer::Image out;
         out.height = uint32_t(rgb.shape(0));
         out.width = uint32_t(rgb.shape(1));
@@ -466,7 +533,9 @@ PYBIND11_MODULE(aer, m) {
         aer::writeImage(path, out);
       },
       py::arg("path"), py::arg("image"),
-      "Writes an (h, w, 3) uint8 image as PNG or JPEG by the path's extension (as aer render does).");
+      "Writes an (h, w, 3) uint8 image as PNG or JPEG by the path's extension (as aer render "
+      "does).");
 
-  m.def("version", [] { return aer::versionText("aer"); }, "'aer 0.2.0 (git ...)'");
+  m.def(
+      "version", [] { return aer::versionText("aer"); }, "'aer 0.2.0 (git ...)'");
 }

@@ -11,6 +11,7 @@ packages=(
   libembree-dev libomp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-14 libclang-rt-14-dev  # the libFuzzer targets of `make test` (fuzz/)
+  clang-format-14              # `make test-format`
   xvfb xauth
   python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
 )

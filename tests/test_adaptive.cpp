@@ -4,17 +4,16 @@
 //
 // Suites: SpanLevels (§8.1, no GL), NormalFields (§8.2), AdaptiveShading (§8.3),
 // AdaptiveFile (the .aer of the style), AdaptiveWeights (§8.4, no GL), AdaptiveImage (EGL).
+#include <gtest/gtest.h>
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <omp.h>
-
-#include <gtest/gtest.h>
-#include <glm/geometric.hpp>
 
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
@@ -31,7 +30,9 @@ namespace {
 
 constexpr double kDegrees = 180.0 / 3.14159265358979323846;
 
-BakeParams adaptiveParams() { return defaultBakeParams(Style::kAdaptive); }
+BakeParams adaptiveParams() {
+  return defaultBakeParams(Style::kAdaptive);
+}
 
 struct Built {
   Mesh mesh;
@@ -50,7 +51,8 @@ Built build(Mesh mesh, const HierarchyParams& params = BakeParams::spanningHiera
 }
 
 double angleDeg(glm::dvec3 a, glm::dvec3 b) {
-  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * kDegrees;
+  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) *
+         kDegrees;
 }
 
 uint32_t medianDominantFaces(const Level& level) {
@@ -65,8 +67,8 @@ uint32_t medianDominantFaces(const Level& level) {
 // A height field of several octaves, no features: a scan-like surface for the hierarchy.
 Mesh rollingHills(uint32_t n) {
   return test::heightGrid(n, [](float x, float y) {
-    return 0.08f * std::sin(7.0f * x) * std::cos(5.0f * y) + 0.02f * std::sin(31.0f * x + 3.0f * y) +
-           0.005f * std::cos(97.0f * y - 11.0f * x);
+    return 0.08f * std::sin(7.0f * x) * std::cos(5.0f * y) +
+           0.02f * std::sin(31.0f * x + 3.0f * y) + 0.005f * std::cos(97.0f * y - 11.0f * x);
   });
 }
 
@@ -94,8 +96,8 @@ void expectSpanning(const std::string& name, const Built& b) {
     }
     previous = median;
   }
-  std::printf("[ span     ] %-22s %9u faces, levels (patches/median dominant faces):%s\n", name.c_str(),
-              b.mesh.faceCount(), line.c_str());
+  std::printf("[ span     ] %-22s %9u faces, levels (patches/median dominant faces):%s\n",
+              name.c_str(), b.mesh.faceCount(), line.c_str());
 }
 
 TEST(SpanLevels, TopLevelHoldsFourToSixtyFourPatchesAndEachLevelDoublesTheLast) {
@@ -107,7 +109,8 @@ TEST(SpanLevels, TopLevelHoldsFourToSixtyFourPatchesAndEachLevelDoublesTheLast) 
   expectSpanning("relief sphere 140k", build(generateReliefSphere({})));
   expectSpanning("uv sphere 10k", build(test::uvSphere(70, 72)));
   expectSpanning("rolling hills 80k", build(rollingHills(200)));
-  expectSpanning("two spheres 20k", build(test::concat(test::uvSphere(70, 72), test::uvSphere(50, 100, 0.3f))));
+  expectSpanning("two spheres 20k",
+                 build(test::concat(test::uvSphere(70, 72), test::uvSphere(50, 100, 0.3f))));
   expectSpanning("terrain 2M", build(generateTerrain({.faces = 2'000'000})));
 }
 
@@ -160,7 +163,8 @@ glm::dvec3 bruteForceField(const Built& b, glm::dvec3 p, double sigma) {
   for (uint32_t f = 0; f < b.mesh.faceCount(); ++f) {
     const glm::dvec3 c = (glm::dvec3(b.mesh.position(b.mesh.indices[3 * f])) +
                           glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 1])) +
-                          glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 2]))) / 3.0;
+                          glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 2]))) /
+                         3.0;
     const double d2 = glm::dot(c - p, c - p);
     if (d2 >= support2) continue;
     const double k = 1.0 - d2 / support2;
@@ -175,7 +179,8 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
   for (int k = 0; k < 2; ++k) {
     const std::string name = k == 0 ? "terrain" : "relief sphere";
     SCOPED_TRACE(name);
-    const Built b = build(k == 0 ? generateTerrain({.faces = 40000}) : generateReliefSphere({.faces = 40000}));
+    const Built b =
+        build(k == 0 ? generateTerrain({.faces = 40000}) : generateReliefSphere({.faces = 40000}));
     const NormalFields fields = levelNormalFields(b.mesh, b.geometry, b.adjacency, b.hierarchy);
     ASSERT_EQ(fields.field_count, b.hierarchy.levels.size() + 1);
     ASSERT_EQ(fields.vertex_count, b.mesh.vertexCount());
@@ -184,14 +189,17 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
       double sum = 0.0, worst = 0.0;
       uint32_t count = 0;
       for (uint32_t v = 7; v < b.mesh.vertexCount(); v += b.mesh.vertexCount() / 300) {
-        const glm::dvec3 exact = bruteForceField(b, glm::dvec3(b.mesh.position(v)), fields.sigma[j]);
+        const glm::dvec3 exact =
+            bruteForceField(b, glm::dvec3(b.mesh.position(v)), fields.sigma[j]);
         const double a = angleDeg(glm::dvec3(fields.normal(j, v)), exact);
         sum += a;
         worst = std::max(worst, a);
         ++count;
       }
-      std::printf("[ fields   ] %-13s field %u (sigma %.4f): mean %.3f deg, worst %.3f deg over %u vertices\n",
-                  name.c_str(), j, fields.sigma[j], sum / count, worst, count);
+      std::printf(
+          "[ fields   ] %-13s field %u (sigma %.4f): mean %.3f deg, worst %.3f deg over %u "
+          "vertices\n",
+          name.c_str(), j, fields.sigma[j], sum / count, worst, count);
       EXPECT_LT(sum / count, 0.15) << "field " << j;
       EXPECT_LT(worst, 0.5) << "field " << j;
     }
@@ -208,7 +216,8 @@ TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
   for (uint32_t j = 1; j < fields.field_count; ++j) {
     double worst = 0.0;
     for (uint32_t v = 0; v < b.mesh.vertexCount(); ++v)
-      worst = std::max(worst, angleDeg(glm::dvec3(fields.normal(j, v)), glm::dvec3(b.mesh.position(v))));
+      worst = std::max(worst,
+                       angleDeg(glm::dvec3(fields.normal(j, v)), glm::dvec3(b.mesh.position(v))));
     EXPECT_LT(worst, 0.3) << "field " << j;
   }
 }
@@ -233,8 +242,8 @@ TEST(AdaptiveShading, AFlatOrSphericalSurfaceIsAtMidEverywhereAndNothingIsBlack)
       int worst = 0, worst_pole = 0;
       for (uint32_t v = 0; v < mesh.vertexCount(); ++v) {
         const int d = std::abs(int(bake.shading[l].value[v]) - mid);
-        (std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst) = std::max(
-            std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst, d);
+        (std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst) =
+            std::max(std::abs(mesh.positions[3 * v + 2]) > 0.99f && k == 1 ? worst_pole : worst, d);
       }
       EXPECT_LE(worst, k == 0 ? 0 : 4) << (k == 0 ? "plane" : "sphere") << " level " << l + 1;
       EXPECT_LE(worst_pole, 10) << "level " << l + 1;
@@ -244,7 +253,8 @@ TEST(AdaptiveShading, AFlatOrSphericalSurfaceIsAtMidEverywhereAndNothingIsBlack)
   const Bake terrain = bakeMesh(generateTerrain({.faces = 20000}), params);
   const int floor = int(std::lround(255.0 * params.adaptive.floor));
   for (uint32_t l = 0; l < terrain.levelCount(); ++l) {
-    const auto [lo, hi] = std::minmax_element(terrain.shading[l].value.begin(), terrain.shading[l].value.end());
+    const auto [lo, hi] =
+        std::minmax_element(terrain.shading[l].value.begin(), terrain.shading[l].value.end());
     EXPECT_GE(int(*lo), floor) << "level " << l + 1;
     EXPECT_LT(int(*lo), mid - 40) << "level " << l + 1;
     EXPECT_GT(int(*hi), mid + 30) << "level " << l + 1;
@@ -292,7 +302,8 @@ TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
       {[](BakeParams& p) { p.hierarchy.span_top_patches = 3; }, "span_top_patches must be 4..64"},
       {[](BakeParams& p) { p.hierarchy.span_base_faces = 0; }, "span_base_faces"},
       {[](BakeParams& p) { p.cast_shadows = true; }, "cast shadows belong to the paper style"},
-      // The rule must match the style: a paper hierarchy under the adaptive shading, or the reverse.
+      // The rule must match the style: a paper hierarchy under the adaptive shading, or the
+      // reverse.
       {[](BakeParams& p) { p.hierarchy = HierarchyParams{}; }, "spanning"},
       {[](BakeParams& p) {
          p = defaultBakeParams(Style::kPaper);
@@ -339,7 +350,8 @@ TEST(AdaptiveFile, Version5RoundTripsAndIsDeterministic) {
   EXPECT_EQ(back.params.hierarchy.seed, 77u);
   EXPECT_EQ(back.params.up, glm::vec3(-1.0f, 0.0f, 0.0f));
   ASSERT_EQ(back.levelCount(), bake.levelCount());
-  for (uint32_t l = 0; l < bake.levelCount(); ++l) EXPECT_EQ(back.shading[l].value, bake.shading[l].value);
+  for (uint32_t l = 0; l < bake.levelCount(); ++l)
+    EXPECT_EQ(back.shading[l].value, bake.shading[l].value);
   EXPECT_TRUE(back.weight_parts.magnificationForm());
   EXPECT_EQ(back.weight_parts.level_area, bake.weight_parts.level_area);
   // Storage (issue 14's budget): at most 4 bytes per face with the summaries.
@@ -369,7 +381,8 @@ TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {
   // counts, areas, level areas (docs/file-format.md).
   const Bake bake = bakeMesh(generateTerrain({.faces = 5000}), adaptiveParams());
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  const auto tag = std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
+  const auto tag =
+      std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
   ASSERT_NE(tag, bytes.end());
   const size_t at = static_cast<size_t>(tag - bytes.begin()) + 12;
   const uint32_t parts = bake.weight_parts.partCount(), levels = bake.levelCount();
@@ -381,7 +394,8 @@ TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {
     std::copy(value.begin(), value.end(), bad.begin() + std::ptrdiff_t(field));
     reseal(bad);
     const std::string e = errorOf(bad);
-    EXPECT_TRUE(e.find("x.aer: corrupted (") != std::string::npos && e.find(words) != std::string::npos)
+    EXPECT_TRUE(e.find("x.aer: corrupted (") != std::string::npos &&
+                e.find(words) != std::string::npos)
         << words << ": " << e;
   };
   const std::vector<uint8_t> nan = {0x00, 0x00, 0xc0, 0x7f}, negative = {0x00, 0x00, 0x80, 0xbf};
@@ -403,7 +417,8 @@ const Bake& terrainBake() {
 
 float largestDifference(const FrameWeights& a, const FrameWeights& b) {
   float d = std::abs(a.view_blend - b.view_blend);
-  for (size_t l = 0; l < a.level_blend.size(); ++l) d = std::max(d, std::abs(a.level_blend[l] - b.level_blend[l]));
+  for (size_t l = 0; l < a.level_blend.size(); ++l)
+    d = std::max(d, std::abs(a.level_blend[l] - b.level_blend[l]));
   return d;
 }
 
@@ -414,9 +429,11 @@ TEST(AdaptiveWeights, ResizingTheWindowWithTheSameFramingKeepsTheBlend) {
   for (Projection projection : {Projection::kPerspective, Projection::kOrthographic}) {
     for (float distance : {1.2f, 3.0f, 9.0f}) {
       SCOPED_TRACE(std::string(projectionName(projection)) + " at " + std::to_string(distance));
-      const Camera camera = makeCamera(
-          orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = 30, .distance = distance, .projection = projection}),
-          bake.sphere);
+      const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 30,
+                                                               .elevation_deg = 30,
+                                                               .distance = distance,
+                                                               .projection = projection}),
+                                       bake.sphere);
       const FrameWeights base = computeFrameWeights(bake, camera, 512, 512);
       for (auto [w, h] : {std::pair{256u, 256u}, {1024u, 1024u}, {683u, 512u}, {2048u, 1536u}}) {
         const FrameWeights other = computeFrameWeights(bake, camera, w, h);
@@ -456,7 +473,8 @@ TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAnd
     for (float b : wo.level_blend) sum += b;
     EXPECT_NEAR(sum, 1.0f, 1e-5f);
     EXPECT_FALSE(wo.all_zero);
-    EXPECT_NEAR(meanLevel(wo), meanLevel(wp), 0.35) << "mean level, orthographic against perspective";
+    EXPECT_NEAR(meanLevel(wo), meanLevel(wp), 0.35)
+        << "mean level, orthographic against perspective";
     EXPECT_LT(meanLevel(wo), previous) << "zooming in moves the blend toward finer levels";
     previous = meanLevel(wo);
   }
@@ -510,12 +528,14 @@ TEST(AdaptiveImage, NoStepsAlongFaceEdgesOnACoarseSphere) {
     SCOPED_TRACE(styleName(style));
     const Bake bake = bakeMesh(sphere, defaultBakeParams(style));
     renderer.upload(bake);
-    const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 25, .distance = 1.6f}),
-                                     bake.sphere);
-    const Image image = renderer.render(camera, {.method = Method::kAer, .width = 512, .height = 512});
+    const Camera camera = makeCamera(
+        orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 25, .distance = 1.6f}),
+        bake.sphere);
+    const Image image =
+        renderer.render(camera, {.method = Method::kAer, .width = 512, .height = 512});
     const EdgeSteps steps = edgeSteps(image, renderer.renderFaceIds(camera, 512, 512));
-    std::printf("[ faceting ] %-8s mean step within faces %.3f, across edges %.3f (of 255)\n", styleName(style),
-                steps.within, steps.across);
+    std::printf("[ faceting ] %-8s mean step within faces %.3f, across edges %.3f (of 255)\n",
+                styleName(style), steps.within, steps.across);
     if (style == Style::kAdaptive) {
       EXPECT_LE(steps.across, 1.5 * steps.within + 0.5);
     } else {
@@ -540,8 +560,11 @@ TEST(AdaptiveImage, NoBlackPixelsOnAnyTestMeshOrGeneratedModel) {
     for (float elevation : {30.0f, -40.0f}) {  // from below too: the backs of open meshes
       for (float distance : {1.2f, 3.0f, 9.0f}) {
         const Camera camera = makeCamera(
-            orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = elevation, .distance = distance}), bake.sphere);
-        const Image image = renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
+            orbitPose(bake.sphere,
+                      {.azimuth_deg = 30, .elevation_deg = elevation, .distance = distance}),
+            bake.sphere);
+        const Image image =
+            renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
         const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
         size_t object = 0, black = 0;
         for (size_t i = 0; i < ids.size(); ++i) {
@@ -550,7 +573,8 @@ TEST(AdaptiveImage, NoBlackPixelsOnAnyTestMeshOrGeneratedModel) {
           black += image.rgba[4 * i + 1] < 3;
         }
         ASSERT_GT(object, 0u);
-        EXPECT_LE(double(black), 0.01 * double(object)) << "elevation " << elevation << " distance " << distance;
+        EXPECT_LE(double(black), 0.01 * double(object))
+            << "elevation " << elevation << " distance " << distance;
       }
     }
   }
@@ -572,28 +596,33 @@ TEST(AdaptiveImage, ExportedColoursAreTheRenderedPixels) {
     FrameWeights weights;
     const Image image = renderer.render(camera, params, &weights);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 512, 512);
-    const std::vector<uint8_t> face = frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kFace);
-    const std::vector<uint8_t> vertex = frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kVertex);
+    const std::vector<uint8_t> face =
+        frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kFace);
+    const std::vector<uint8_t> vertex =
+        frameColours(bake, weights, camera, 512, params.albedo, ColourAt::kVertex);
     ASSERT_EQ(face.size(), 3 * size_t(bake.mesh.faceCount()));
     ASSERT_EQ(vertex.size(), 3 * size_t(bake.mesh.vertexCount()));
     const glm::mat4 vp = camera.projection(1.0f) * camera.view();
     size_t checked = 0, over = 0, outside = 0;
     for (uint32_t f = 0; f < bake.mesh.faceCount(); ++f) {
       const uint32_t* t = bake.mesh.indices.data() + 3 * size_t(f);
-      const glm::vec3 c = (bake.mesh.position(t[0]) + bake.mesh.position(t[1]) + bake.mesh.position(t[2])) / 3.0f;
+      const glm::vec3 c =
+          (bake.mesh.position(t[0]) + bake.mesh.position(t[1]) + bake.mesh.position(t[2])) / 3.0f;
       const glm::vec4 clip = vp * glm::vec4(c, 1.0f);
       if (clip.w <= 0.0f) continue;
       const int x = int(std::floor((clip.x / clip.w * 0.5f + 0.5f) * 512.0f));
       const int y = int(std::floor((0.5f - clip.y / clip.w * 0.5f) * 512.0f));
       if (x < 0 || y < 0 || x >= 512 || y >= 512 || ids[size_t(y) * 512 + x] != f + 1) continue;
-      const int a = vertex[3 * size_t(t[0]) + 1], b = vertex[3 * size_t(t[1]) + 1], d = vertex[3 * size_t(t[2]) + 1];
+      const int a = vertex[3 * size_t(t[0]) + 1], b = vertex[3 * size_t(t[1]) + 1],
+                d = vertex[3 * size_t(t[2]) + 1];
       // The mean, or brighter where half the face's own light beats its vertices' (the floor).
       EXPECT_GE(face[3 * size_t(f) + 1], (a + b + d) / 3.0 - 1.0) << "face " << f;
       if (std::min({a, b, d}) >= 40) {
         EXPECT_LE(std::abs(face[3 * size_t(f) + 1] - (a + b + d) / 3.0), 1.0) << "face " << f;
       }
       const int spread = std::max({a, b, d}) - std::min({a, b, d});
-      const int diff = std::abs(int(image.pixel(uint32_t(x), uint32_t(y))[1]) - int(face[3 * size_t(f) + 1]));
+      const int diff =
+          std::abs(int(image.pixel(uint32_t(x), uint32_t(y))[1]) - int(face[3 * size_t(f) + 1]));
       const int pixel = image.pixel(uint32_t(x), uint32_t(y))[1];
       over += diff > 2 + spread / 2;
       // Not at a silhouette, where the interpolated normal turns edge-on between vertices that
@@ -602,8 +631,9 @@ TEST(AdaptiveImage, ExportedColoursAreTheRenderedPixels) {
         outside += pixel < std::min({a, b, d}) - 3 || pixel > std::max({a, b, d}) + 3;
       ++checked;
     }
-    std::printf("[ export   ] distance %.1f: %zu faces checked, %zu beyond 2 + spread / 2, %zu outside\n",
-                distance, checked, over, outside);
+    std::printf(
+        "[ export   ] distance %.1f: %zu faces checked, %zu beyond 2 + spread / 2, %zu outside\n",
+        distance, checked, over, outside);
     EXPECT_GT(checked, 200u);
     EXPECT_EQ(outside, 0u);
     if (distance < 3.0f) {
@@ -615,7 +645,9 @@ TEST(AdaptiveImage, ExportedColoursAreTheRenderedPixels) {
 // ------------------------------------------------------------------------------------------------
 // [PaperStyleUnchanged]
 
-uint64_t hashImage(const Image& image) { return fnv1a64(image.rgba.data(), image.rgba.size()); }
+uint64_t hashImage(const Image& image) {
+  return fnv1a64(image.rgba.data(), image.rgba.size());
+}
 
 TEST(PaperStyleUnchanged, ItsFilesAndImagesAreThoseOfTheReleaseBeforeTheAdaptiveStyle) {
   // Issue 14: `--style paper` keeps the article's algorithm and its bytes. These hashes are of
@@ -631,10 +663,10 @@ TEST(PaperStyleUnchanged, ItsFilesAndImagesAreThoseOfTheReleaseBeforeTheAdaptive
   };
   const Case cases[] = {
       // From commit f77dbe4 (the last before the adaptive style), BakeParams{} and the same calls.
-      {"terrain 20k", generateTerrain({.faces = 20000}), SmoothRule::kRegion, 3, 0x5f8f0e71b8b3b6b2ull,
-       0x55f98698a01de502ull, 0x2906b3e2dcfa6e9dull},
-      {"relief sphere 20k, smooth rule off, 4 levels", generateReliefSphere({.faces = 20000}), SmoothRule::kOff, 4,
-       0x4c51a49e90907890ull, 0x110c0ae74afb81f5ull, 0xfb3fe5b3d3c00233ull},
+      {"terrain 20k", generateTerrain({.faces = 20000}), SmoothRule::kRegion, 3,
+       0x5f8f0e71b8b3b6b2ull, 0x55f98698a01de502ull, 0x2906b3e2dcfa6e9dull},
+      {"relief sphere 20k, smooth rule off, 4 levels", generateReliefSphere({.faces = 20000}),
+       SmoothRule::kOff, 4, 0x4c51a49e90907890ull, 0x110c0ae74afb81f5ull, 0xfb3fe5b3d3c00233ull},
   };
   Renderer renderer(context());
   const bool llvmpipe = context().description().find("llvmpipe") != std::string::npos;
@@ -647,11 +679,13 @@ TEST(PaperStyleUnchanged, ItsFilesAndImagesAreThoseOfTheReleaseBeforeTheAdaptive
     const std::vector<uint8_t> bytes = serializeAer(bake);
     renderer.upload(bake);
     const Camera camera = makeCamera(orbitPose(bake.sphere, {}), bake.sphere);
-    const Image aer = renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
-    const Image lambert = renderer.render(camera, {.method = Method::kLambert, .width = 256, .height = 256});
+    const Image aer =
+        renderer.render(camera, {.method = Method::kAer, .width = 256, .height = 256});
+    const Image lambert =
+        renderer.render(camera, {.method = Method::kLambert, .width = 256, .height = 256});
     std::printf("[ paper    ] %s: file %016llx, aer %016llx, lambert %016llx\n", c.name,
-                (unsigned long long)fnv1a64(bytes.data(), bytes.size()), (unsigned long long)hashImage(aer),
-                (unsigned long long)hashImage(lambert));
+                (unsigned long long)fnv1a64(bytes.data(), bytes.size()),
+                (unsigned long long)hashImage(aer), (unsigned long long)hashImage(lambert));
     EXPECT_EQ(bytes[8], 3);
     EXPECT_EQ(fnv1a64(bytes.data(), bytes.size()), c.file);
     if (llvmpipe) {

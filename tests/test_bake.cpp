@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <glm/geometric.hpp>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
-#include <map>
 #include <vector>
 
 #include "aer/adjacency.hpp"
@@ -31,7 +31,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // This file tests SPEC §2-§4, the paper's style; test_adaptive.cpp tests SPEC §8.
-BakeParams paperParams() { return defaultBakeParams(Style::kPaper); }
+BakeParams paperParams() {
+  return defaultBakeParams(Style::kPaper);
+}
 
 struct Built {
   Mesh mesh;
@@ -267,8 +269,8 @@ TEST(Lights, DescendantsShareTheirTopAncestorsMainDirection) {
 }
 
 TEST(Lights, PoleDirectionsAreTangentAtTheirPoles) {
-  for (glm::vec3 key :
-       {paperParams().key_light, glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0), glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
+  for (glm::vec3 key : {paperParams().key_light, glm::vec3(-1, 2, 1), glm::vec3(0, 1, 0),
+                        glm::vec3(0, 0, -3), glm::vec3(1, 1e-9f, 0)}) {
     BakeParams params = paperParams();
     params.key_light = key;
     const Built b = build(test::uvSphere(8, 12));
@@ -414,7 +416,8 @@ TEST(BakeShading, MatchesBruteForceEvaluation) {
       for (SmoothSum sum : {SmoothSum::kExact, SmoothSum::kAuto, SmoothSum::kTabulated}) {
         // The tabulation is an approximation (tested below), not compared byte for byte.
         if (sum == SmoothSum::kTabulated) continue;
-        SCOPED_TRACE(name + ", smooth rule " + smoothRuleName(rule) + (sum == SmoothSum::kExact ? ", exact" : ", auto"));
+        SCOPED_TRACE(name + ", smooth rule " + smoothRuleName(rule) +
+                     (sum == SmoothSum::kExact ? ", exact" : ", auto"));
         ShadingOptions options;
         options.smooth_rule = rule != SmoothRule::kOff;
         options.local_rule = rule == SmoothRule::kLocal;
@@ -435,8 +438,7 @@ TEST(BakeShading, MatchesBruteForceEvaluation) {
             shadowed += brute[l].shadow[f];
             EXPECT_NEAR(energy[l].energy[f], brute[l].energy[f], tolerance) << "face " << f;
             // Float against double can differ only where a value sits on a rounding boundary.
-            EXPECT_LE(std::abs(int(shading[l].value[f]) - int(brute[l].value[f])),
-                      table ? 2 : 1)
+            EXPECT_LE(std::abs(int(shading[l].value[f]) - int(brute[l].value[f])), table ? 2 : 1)
                 << "face " << f;
           }
           EXPECT_FLOAT_EQ(shading[l].shadow_fraction, float(shadowed) / float(b.mesh.faceCount()));
@@ -601,8 +603,7 @@ TEST(BakeShading, TabulatedSmoothSumWithinTwoOf255OfExact) {
           const double ve = std::min(1.0, double(exact[l].energy[f]) / se.exposure);
           const double va = std::min(1.0, double(approx[l].energy[f]) / sa.exposure);
           worst = std::max(worst, std::abs(va - ve));
-          worst_byte =
-              std::max(worst_byte, std::abs(int(sa.value[f]) - int(se.value[f])));
+          worst_byte = std::max(worst_byte, std::abs(int(sa.value[f]) - int(se.value[f])));
         }
         std::printf(
             "[ info ] %s, %s, level %zu: %u regions tabulated, %u exact; largest error "
@@ -680,8 +681,11 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
   const Geometry geometry = computeGeometry(mesh, buildFaceAdjacency(mesh));
   for (uint32_t p = 0; p < base.patchCount(); ++p) {
     glm::dvec3 va(0.0);
-    for (uint32_t f : base.faces(p)) va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
-    EXPECT_LT(glm::length(glm::dvec3(at3(parts.vector_area, p)) - va), 1e-5 * (glm::length(va) + 1e-6)) << p;
+    for (uint32_t f : base.faces(p))
+      va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
+    EXPECT_LT(glm::length(glm::dvec3(at3(parts.vector_area, p)) - va),
+              1e-5 * (glm::length(va) + 1e-6))
+        << p;
   }
   for (uint32_t l = 0; l < parts.level_count; ++l) {
     const Level& level = h.levels[l];
@@ -693,7 +697,8 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
     for (uint32_t p = 0; p < parts.partCount(); ++p) {
       uint32_t q = p;  // the level-l ancestor of base patch p
       for (uint32_t k = 0; k < l; ++k) q = h.levels[k].patch_parent[q];
-      EXPECT_EQ(parts.level_patch[size_t(l) * parts.partCount() + p], dominant_index[q]) << l << " " << p;
+      EXPECT_EQ(parts.level_patch[size_t(l) * parts.partCount() + p], dominant_index[q])
+          << l << " " << p;
     }
   }
   double area = 0.0;
@@ -712,11 +717,18 @@ TEST(Bake, SummariesAndFieldsFollowTheHierarchy) {
 TEST(Bake, ProgressNamesEveryStageInOrderAndChangesNothing) {
   const Mesh mesh = generateTerrain({.faces = 8000});
   std::vector<std::pair<std::string, float>> calls;
-  const Bake with = bakeMesh(mesh, paperParams(), nullptr, nullptr,
-                             [&](const std::string& stage, float done) { calls.emplace_back(stage, done); });
-  const std::vector<std::string> stages{"adjacency", "geometry", "hierarchy", "lights",
-                                        "shading level 1 of 3", "shading level 2 of 3",
-                                        "shading level 3 of 3", "summaries", "done"};
+  const Bake with =
+      bakeMesh(mesh, paperParams(), nullptr, nullptr,
+               [&](const std::string& stage, float done) { calls.emplace_back(stage, done); });
+  const std::vector<std::string> stages{"adjacency",
+                                        "geometry",
+                                        "hierarchy",
+                                        "lights",
+                                        "shading level 1 of 3",
+                                        "shading level 2 of 3",
+                                        "shading level 3 of 3",
+                                        "summaries",
+                                        "done"};
   ASSERT_EQ(with.levelCount(), 3u);
   ASSERT_EQ(calls.size(), stages.size());
   for (size_t i = 0; i < calls.size(); ++i) {
@@ -766,7 +778,8 @@ TEST(Bake, SmoothRuleChoosesTheShadingOfSpecSection4) {
       local_vs_off += c != o;
     }
     // The shadows are the same faces (a lit face may still round to byte 0, so compare shares).
-    EXPECT_EQ(bakes[SmoothRule::kRegion].shading[l].shadow_fraction, off.shading[l].shadow_fraction);
+    EXPECT_EQ(bakes[SmoothRule::kRegion].shading[l].shadow_fraction,
+              off.shading[l].shadow_fraction);
     EXPECT_EQ(bakes[SmoothRule::kLocal].shading[l].shadow_fraction, off.shading[l].shadow_fraction);
     EXPECT_GT(local_vs_region, mesh.faceCount() / 10) << "level " << l + 1;
     EXPECT_GT(local_vs_off, mesh.faceCount() / 10) << "level " << l + 1;
@@ -919,7 +932,8 @@ TEST(AerFile, SameInputGivesIdenticalBytes) {
 }
 
 TEST(AerFile, WriteReadRoundTrip) {
-  for (const Bake& bake : {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), paperParams())}) {
+  for (const Bake& bake :
+       {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), paperParams())}) {
     const std::string path = (std::filesystem::temp_directory_path() /
                               ("aer-test-" + std::to_string(::getpid()) + ".aer"))
                                  .string();
@@ -1074,7 +1088,8 @@ void writeU32(std::vector<uint8_t>& bytes, size_t at, uint32_t v) {
 TEST(AerFile, CraftedWeightPartsAreRejected) {
   const Bake bake = smallBake();
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  const auto tag = std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
+  const auto tag =
+      std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
   ASSERT_NE(tag, bytes.end());
   const size_t at = static_cast<size_t>(tag - bytes.begin()) + 12;  // payload: after tag and length
   const uint32_t parts = readU32(bytes, at), levels = readU32(bytes, at + 4);

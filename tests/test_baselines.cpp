@@ -1,12 +1,12 @@
 // Baselines of SPEC §6 on meshes made in code: Exaggerated Shading's smoothed normals and shading.
+#include <gtest/gtest.h>
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <vector>
-
-#include <gtest/gtest.h>
-#include <omp.h>
 #include <glm/geometric.hpp>
+#include <vector>
 
 #include "aer/adjacency.hpp"
 #include "aer/baselines.hpp"
@@ -86,9 +86,10 @@ TEST(ExaggeratedSmoothing, ReportsProgressAndStopsWhenTold) {
   const Mesh m = bumpedGrid(64);
   const Geometry g = geometryOf(m);
   std::vector<std::pair<std::string, float>> reports;
-  const SmoothedNormals s = computeSmoothedNormals(m, g, ExaggeratedParams{}, [&](const std::string& stage, float done) {
-    reports.push_back({stage, done});
-  });
+  const SmoothedNormals s =
+      computeSmoothedNormals(m, g, ExaggeratedParams{}, [&](const std::string& stage, float done) {
+        reports.push_back({stage, done});
+      });
   EXPECT_EQ(s.normals, computeSmoothedNormals(m, g, ExaggeratedParams{}).normals);
   ASSERT_GE(reports.size(), 2u);
   EXPECT_EQ(reports.front().first, "smoothing normals");

@@ -35,7 +35,8 @@ bool samePose(const CameraPose& a, const CameraPose& b) {
   return std::memcmp(&a.eye, &b.eye, sizeof a.eye) == 0 &&
          std::memcmp(&a.target, &b.target, sizeof a.target) == 0 &&
          std::memcmp(&a.up, &b.up, sizeof a.up) == 0 && a.fov_deg == b.fov_deg &&
-         a.projection == b.projection && std::memcmp(&a.ortho_height, &b.ortho_height, sizeof(float)) == 0;
+         a.projection == b.projection &&
+         std::memcmp(&a.ortho_height, &b.ortho_height, sizeof(float)) == 0;
 }
 
 void expectNear(glm::vec3 a, glm::vec3 b, float tolerance) {
@@ -88,7 +89,8 @@ TEST(CameraControllerHome, StartsAtTheOrbitOfAerRenderAndResetReturnsThere) {
 
   // A new home (the viewer's framing distance for its window, another up) resets to it; a bad
   // one changes nothing.
-  const OrbitParams framed{.distance = framingDistance(40.0f, 0.5f), .up = glm::vec3(0.0f, 1.0f, 0.0f)};
+  const OrbitParams framed{.distance = framingDistance(40.0f, 0.5f),
+                           .up = glm::vec3(0.0f, 1.0f, 0.0f)};
   plain.orbit(30.0f, 0.0f);
   plain.setHome(framed);
   EXPECT_TRUE(samePose(plain.pose(), orbitPose(other, framed)));
@@ -113,8 +115,10 @@ TEST(CameraFraming, TheWholeSphereIsInViewAtEveryAspect) {
       for (float aspect : {0.3f, 0.75f, 1.0f, 16.0f / 9.0f, 4.0f})
         for (float azimuth : {0.0f, 70.0f})
           for (float elevation : {-60.0f, 30.0f, 89.0f}) {
-            const OrbitParams orbit{.azimuth_deg = azimuth, .elevation_deg = elevation,
-                                    .distance = framingDistance(fov, aspect), .fov_deg = fov,
+            const OrbitParams orbit{.azimuth_deg = azimuth,
+                                    .elevation_deg = elevation,
+                                    .distance = framingDistance(fov, aspect),
+                                    .fov_deg = fov,
                                     .projection = projection};
             const Camera camera = makeCamera(orbitPose(sphere, orbit), sphere);
             const glm::mat4 clip = camera.projection(aspect) * camera.view();
@@ -147,7 +151,8 @@ TEST(CameraFraming, TheWholeSphereIsInViewAtEveryAspect) {
             // An orthographic view is as high as the perspective one at the centre, so it shows
             // more around the sphere (cos(fov / 2) / 1.05 of the half-height at square aspect).
             const float tight = projection == Projection::kPerspective ? 0.85f : 0.6f;
-            EXPECT_GT(std::max(reach_x, reach_y), tight) << fov << " " << aspect << " " << int(projection);
+            EXPECT_GT(std::max(reach_x, reach_y), tight)
+                << fov << " " << aspect << " " << int(projection);
           }
 }
 
@@ -262,7 +267,8 @@ TEST(CameraControllerOrtho, SwitchingKeepsTheFramingAndZoomAndPanWork) {
   controller.setProjection(Projection::kOrthographic);
   ASSERT_EQ(controller.pose().projection, Projection::kOrthographic);
   EXPECT_NEAR(controller.pose().ortho_height,
-              2.0f * controller.distance() * std::tan(0.5f * start.fov_deg * 3.14159265f / 180.0f), 1e-5f);
+              2.0f * controller.distance() * std::tan(0.5f * start.fov_deg * 3.14159265f / 180.0f),
+              1e-5f);
   const glm::vec2 after = project(makeCamera(controller.pose(), sphere), beside, width, height);
   EXPECT_NEAR(after.x, before.x, 0.01f);
   EXPECT_NEAR(after.y, before.y, 0.01f);

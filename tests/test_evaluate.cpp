@@ -5,20 +5,19 @@
 // GL); EvaluateClaims (headless GL: both generated models at their default sizes rendered by every
 // method at several distances; what holds is asserted, what does not is said in a comment with the
 // numbers, see docs/evaluation.md).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
@@ -93,7 +92,8 @@ TEST(EvaluateContrast, SinusoidGivesItsRmsOverItsMean) {
   const std::vector<uint8_t> all = maskOf(w, h, [](uint32_t, uint32_t) { return true; });
   // Mask: 8 whole periods whose windows stay inside the image.
   const uint32_t x0 = period, x1 = x0 + 8 * period;
-  const std::vector<uint8_t> mask = maskOf(w, h, [&](uint32_t x, uint32_t) { return x >= x0 && x < x1; });
+  const std::vector<uint8_t> mask =
+      maskOf(w, h, [&](uint32_t x, uint32_t) { return x >= x0 && x < x1; });
   const ContrastValue c = localContrast(wave, mask, all, period);
   EXPECT_NEAR(c.mean, m, 1e-5);
   EXPECT_NEAR(c.rms, a / std::sqrt(2.0), 1e-5);
@@ -106,7 +106,8 @@ TEST(EvaluateContrast, SinusoidGivesItsRmsOverItsMean) {
   const GreyImage scaled = greyOf(w, h, [&](uint32_t x, uint32_t) { return 1.5 * wave.value[x]; });
   EXPECT_NEAR(localContrast(scaled, mask, all, period).contrast, c.contrast, 1e-5);
   // Three periods wide (the mask's windows stay inside the image): the same.
-  const std::vector<uint8_t> mask3 = maskOf(w, h, [&](uint32_t x, uint32_t) { return x >= 2 * period && x < 8 * period; });
+  const std::vector<uint8_t> mask3 =
+      maskOf(w, h, [&](uint32_t x, uint32_t) { return x >= 2 * period && x < 8 * period; });
   EXPECT_NEAR(localContrast(wave, mask3, all, 3 * period).contrast, c.contrast, 1e-5);
   // A window of one pixel sees no contrast at all.
   EXPECT_NEAR(localContrast(wave, mask, all, 1).contrast, 0.0, 1e-7);
@@ -139,11 +140,12 @@ TEST(EvaluateContrast, EmptyMaskOrDarkMaskIsNaNAndBadWindowsAreErrors) {
 
 TEST(EvaluateNoise, CheckerboardIsNoisierThanASmoothRamp) {
   const uint32_t w = 64, h = 64;
-  const std::vector<uint8_t> inner = maskOf(w, h, [&](uint32_t x, uint32_t y) {
-    return x > 0 && y > 0 && x + 1 < w && y + 1 < h;
-  });
-  const GreyImage checker = greyOf(w, h, [](uint32_t x, uint32_t y) { return (x + y) % 2 ? 0.6 : 0.4; });
-  const GreyImage ramp = greyOf(w, h, [&](uint32_t x, uint32_t y) { return 0.2 + 0.6 * (x + y) / double(w + h); });
+  const std::vector<uint8_t> inner = maskOf(
+      w, h, [&](uint32_t x, uint32_t y) { return x > 0 && y > 0 && x + 1 < w && y + 1 < h; });
+  const GreyImage checker =
+      greyOf(w, h, [](uint32_t x, uint32_t y) { return (x + y) % 2 ? 0.6 : 0.4; });
+  const GreyImage ramp =
+      greyOf(w, h, [&](uint32_t x, uint32_t y) { return 0.2 + 0.6 * (x + y) / double(w + h); });
   const NoiseValue nc = laplacianNoise(checker, inner), nr = laplacianNoise(ramp, inner);
   EXPECT_EQ(nc.pixels, (w - 2) * (h - 2));
   // Checkerboard: L = 4 (+-0.1) - 4 (-+0.1) = +-0.8 everywhere, mean 0.5.
@@ -216,9 +218,9 @@ TEST(EvaluateLayout, MasksRespectClassesAndKeepTheSilhouetteOut) {
     return far_mid ? 0.5 + 0.3 * ((x / 3 + y / 3) % 2) : 0.5;
   });
   const ImageMetrics m = evaluateImage(g, layout);
-  EXPECT_NEAR(m.contrast[0].contrast, 0.0, 1e-6);   // small
-  EXPECT_GT(m.contrast[1].contrast, 0.1);           // mid
-  EXPECT_NEAR(m.noise.noise, 0.0, 1e-6);            // plain quadrant untouched
+  EXPECT_NEAR(m.contrast[0].contrast, 0.0, 1e-6);  // small
+  EXPECT_GT(m.contrast[1].contrast, 0.1);          // mid
+  EXPECT_NEAR(m.noise.noise, 0.0, 1e-6);           // plain quadrant untouched
   EXPECT_EQ(m.contrast[0].pixels, layout.scale[0].mask_pixels);
 }
 
@@ -243,7 +245,8 @@ TEST(EvaluateLayout, WindowFollowsThePixelWeightedMedianInscribedDiameter) {
   EXPECT_FLOAT_EQ(a.scale[0].diameter_px, 31.0f);
   EXPECT_EQ(a.scale[0].window_px, 31u);
   // Ten 5-squares (250 pixels) against one 11-square (121): D = 5, W = 5.
-  const EvalLayout b = rectangles({{5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {11, 11}});
+  const EvalLayout b = rectangles(
+      {{5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {5, 5}, {11, 11}});
   EXPECT_FLOAT_EQ(b.scale[0].diameter_px, 5.0f);
   EXPECT_EQ(b.scale[0].window_px, 5u);
   // A band 7 wide and 200 long is 7 across (the square root of its area would say 37).
@@ -264,7 +267,8 @@ TEST(EvaluateLayout, WindowFollowsThePixelWeightedMedianInscribedDiameter) {
   std::vector<uint32_t> ids(size_t(w) * h, 1);
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x)
-      if ((x - 100.0) * (x - 100.0) + (y - 30.0) * (y - 30.0) <= 12.5 * 12.5) ids[size_t(y) * w + x] = 2;
+      if ((x - 100.0) * (x - 100.0) + (y - 30.0) * (y - 30.0) <= 12.5 * 12.5)
+        ids[size_t(y) * w + x] = 2;
   EXPECT_NEAR(evalLayout(ids, w, h, std::vector<uint8_t>{0, 1}).scale[0].diameter_px, 25.0f, 1.01f);
 }
 
@@ -284,7 +288,8 @@ TEST(EvaluateLayout, MeshComponentsKeepFeaturesApartThatTouchOnScreen) {
   EXPECT_EQ(component[7], 2u);
   // No tags: every face kInvalid.
   Mesh untagged = test::grid(2, 2);
-  for (uint32_t c : featureComponents(untagged, buildFaceAdjacency(untagged))) EXPECT_EQ(c, kInvalid);
+  for (uint32_t c : featureComponents(untagged, buildFaceAdjacency(untagged)))
+    EXPECT_EQ(c, kInvalid);
 
   // An ID image where faces 0 and 4 (two different small features) touch: 4-connected pixels
   // would make one component of 22 x 22 (diameter 21: even sides lose one), the mesh's
@@ -389,13 +394,19 @@ Evaluation evaluateModel(const Model& m, std::vector<Method> methods, std::vecto
   const uint8_t red[3] = {255, 0, 0};
   for (Method method : methods) prepareMethod(renderer, m.bake, method);
   for (float d : distances) {
-    const Camera camera = makeCamera(
-        orbitPose(m.bake.sphere, {.azimuth_deg = 30, .elevation_deg = elevation_deg, .distance = d}), m.bake.sphere);
+    const Camera camera =
+        makeCamera(orbitPose(m.bake.sphere,
+                             {.azimuth_deg = 30, .elevation_deg = elevation_deg, .distance = d}),
+                   m.bake.sphere);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, kEvalSize, kEvalSize);
-    out.layouts.push_back(evalLayout(ids, kEvalSize, kEvalSize, m.bake.mesh.face_feature, m.components));
+    out.layouts.push_back(
+        evalLayout(ids, kEvalSize, kEvalSize, m.bake.mesh.face_feature, m.components));
     for (Method method : methods) {
-      RenderParams params{.method = method, .width = kEvalSize, .height = kEvalSize,
-                          .albedo = glm::vec3(1.0f), .background = glm::vec3(1.0f, 0.0f, 0.0f)};
+      RenderParams params{.method = method,
+                          .width = kEvalSize,
+                          .height = kEvalSize,
+                          .albedo = glm::vec3(1.0f),
+                          .background = glm::vec3(1.0f, 0.0f, 0.0f)};
       FrameWeights weights;
       const Image image = renderer.render(camera, params, &weights);
       const std::vector<uint8_t> silhouette = silhouetteMask(image, red);
@@ -426,10 +437,11 @@ TEST(EvaluateClaims, Fig8SmallFeaturesFadeAndFarAwayLargeOnesStandOut) {
   for (const char* name : {"terrain", "relief-sphere"}) {
     SCOPED_TRACE(name);
     const Evaluation e = evaluateModel(model(name), {Method::kLambert, Method::kAer}, kDistances);
-    const std::vector<double> small = e.enhancement(Method::kAer, 0), mid = e.enhancement(Method::kAer, 1),
+    const std::vector<double> small = e.enhancement(Method::kAer, 0),
+                              mid = e.enhancement(Method::kAer, 1),
                               large = e.enhancement(Method::kAer, 2);
-    std::printf("[ claims   ] %s aer enhancement at %s radii: small %s, mid %s, large %s\n", name, "1.5 2.5 4 6.5",
-                list(small).c_str(), list(mid).c_str(), list(large).c_str());
+    std::printf("[ claims   ] %s aer enhancement at %s radii: small %s, mid %s, large %s\n", name,
+                "1.5 2.5 4 6.5", list(small).c_str(), list(mid).c_str(), list(large).c_str());
     // Small-scale features: enhancement falls as the camera recedes, over at least three
     // distances. On the relief sphere at every step (6.46 4.39 4.37 4.29); on the terrain over
     // 1.5 -> 2.5 -> 4 and overall, but not at the last step (3.23 2.80 2.62 2.76: 4 -> 6.5 rises
@@ -473,14 +485,18 @@ TEST(EvaluateClaims, Fig9AgainstExaggeratedShadingAndRadianceScaling) {
   // Fig. 9 is the terrain. Close up, aer keeps small features that Exaggerated Shading's smoothed
   // normals lose; far away, aer's high-frequency energy off the features is below Radiance
   // Scaling's (whose curvature lines multiply as the features shrink).
-  const Evaluation e = evaluateModel(model("terrain"),
-                                     {Method::kLambert, Method::kAer, Method::kExaggerated, Method::kRadianceScaling},
-                                     kDistances);
+  const Evaluation e = evaluateModel(
+      model("terrain"),
+      {Method::kLambert, Method::kAer, Method::kExaggerated, Method::kRadianceScaling}, kDistances);
   const std::vector<double> small_aer = e.enhancement(Method::kAer, 0),
                             small_es = e.enhancement(Method::kExaggerated, 0);
-  const std::vector<double> noise_aer = e.noise(Method::kAer), noise_rs = e.noise(Method::kRadianceScaling);
-  std::printf("[ claims   ] terrain small enhancement aer %s, exaggerated %s; noise aer %s, radiance-scaling %s\n",
-              list(small_aer).c_str(), list(small_es).c_str(), list(noise_aer).c_str(), list(noise_rs).c_str());
+  const std::vector<double> noise_aer = e.noise(Method::kAer),
+                            noise_rs = e.noise(Method::kRadianceScaling);
+  std::printf(
+      "[ claims   ] terrain small enhancement aer %s, exaggerated %s; noise aer %s, "
+      "radiance-scaling %s\n",
+      list(small_aer).c_str(), list(small_es).c_str(), list(noise_aer).c_str(),
+      list(noise_rs).c_str());
   EXPECT_GT(small_aer.front(), small_es.front());
   EXPECT_GT(small_aer.front(), 2.0 * small_es.front());
   EXPECT_LT(noise_aer[2], noise_rs[2]);  // 0.034 against 0.041 at 4 radii
@@ -491,10 +507,10 @@ TEST(EvaluateClaims, Fig9AgainstExaggeratedShadingAndRadianceScaling) {
   // On the relief sphere, a smooth sphere between its features, aer's noise is 2-17 times
   // Radiance Scaling's at every distance for the same reason (docs/evaluation.md).
   for (Method m : {Method::kExaggerated, Method::kRadianceScaling}) {
-    for (size_t d = 0; d < kDistances.size(); ++d) EXPECT_EQ(e.series.at(m).silhouette_mismatch[d], 0u);
+    for (size_t d = 0; d < kDistances.size(); ++d)
+      EXPECT_EQ(e.series.at(m).silhouette_mismatch[d], 0u);
   }
 }
-
 
 // ------------------------------------------------------------------------------------------------
 // EvaluateAdaptive: issue 14's measures of the adaptive style, on the generated models at their
@@ -518,12 +534,14 @@ const nlohmann::json& adaptiveEval(const std::string& model) {
   static std::map<std::string, nlohmann::json> cache;
   auto it = cache.find(model);
   if (it != cache.end()) return it->second;
-  const std::string base =
-      (std::filesystem::temp_directory_path() / ("aer-eval-" + std::to_string(::getpid()) + "-" + model)).string();
+  const std::string base = (std::filesystem::temp_directory_path() /
+                            ("aer-eval-" + std::to_string(::getpid()) + "-" + model))
+                               .string();
   const std::string aer = AER_BINARY;
   runJson(aer + " gen " + model + " -o " + base + ".ply > /dev/null");
   runJson(aer + " bake " + base + ".ply -o " + base + ".aer > /dev/null");
-  nlohmann::json j = runJson(aer + " eval " + base + ".aer --levels-alone --methods lambert,aer,radiance-scaling --json");
+  nlohmann::json j = runJson(aer + " eval " + base +
+                             ".aer --levels-alone --methods lambert,aer,radiance-scaling --json");
   std::filesystem::remove(base + ".ply");
   std::filesystem::remove(base + ".aer");
   return cache.emplace(model, std::move(j)).first->second;
@@ -531,7 +549,8 @@ const nlohmann::json& adaptiveEval(const std::string& model) {
 
 std::vector<double> series(const nlohmann::json& j, const char* cls, const std::string& method) {
   std::vector<double> v;
-  for (const auto& x : j["enhancement"][cls][method]) v.push_back(x.is_null() ? std::nan("") : x.get<double>());
+  for (const auto& x : j["enhancement"][cls][method])
+    v.push_back(x.is_null() ? std::nan("") : x.get<double>());
   return v;
 }
 
@@ -556,14 +575,16 @@ TEST(EvaluateAdaptive, SelectiveLevelsAndABlendThatMovesWithDistance) {
     // 1. Selective levels: the median over the sweep of small- over large-feature enhancement
     // falls from level 1 alone to the top level alone by at least 1.5x.
     auto selectivity = [&](const std::string& method) {
-      const std::vector<double> small = series(j, "small", method), large = series(j, "large", method);
+      const std::vector<double> small = series(j, "small", method),
+                                large = series(j, "large", method);
       std::vector<double> ratio;
       for (size_t d = 0; d < small.size(); ++d) ratio.push_back(small[d] / large[d]);
       return median(ratio);
     };
-    const double finest = selectivity("level1"), coarsest = selectivity("level" + std::to_string(levels));
-    std::printf("[ adaptive ] %s: small/large level 1 %.2f, level %u %.2f (%.2fx)\n", model, finest, levels,
-                coarsest, finest / coarsest);
+    const double finest = selectivity("level1"),
+                 coarsest = selectivity("level" + std::to_string(levels));
+    std::printf("[ adaptive ] %s: small/large level 1 %.2f, level %u %.2f (%.2fx)\n", model, finest,
+                levels, coarsest, finest / coarsest);
     EXPECT_GE(finest / coarsest, 1.5);
     // 2. A blend that moves: each level's share peaks no nearer than the finer levels' (those that
     // take a real share), the view light holds at least 0.3 of it at 1.2 radii, and large- over
@@ -583,7 +604,8 @@ TEST(EvaluateAdaptive, SelectiveLevelsAndABlendThatMovesWithDistance) {
     }
     EXPECT_GE(double(blend[0]["view"]), 0.3);
     const std::vector<double> small = series(j, "small", "aer"), large = series(j, "large", "aer");
-    const double near_ratio = std::isfinite(large.front()) ? large.front() / small.front() : std::nan("");
+    const double near_ratio =
+        std::isfinite(large.front()) ? large.front() / small.front() : std::nan("");
     // The relief sphere's large features leave the nearest views' frame: from the first distance
     // that shows them.
     size_t first = 0;
@@ -604,8 +626,8 @@ TEST(EvaluateAdaptive, ThePapersClaimsHold) {
     const nlohmann::json& j = adaptiveEval(model);
     const std::vector<double> small = series(j, "small", "aer"), mid = series(j, "mid", "aer"),
                               large = series(j, "large", "aer");
-    std::printf("[ adaptive ] %s: small %s; mid %s; large %s\n", model, list(small).c_str(), list(mid).c_str(),
-                list(large).c_str());
+    std::printf("[ adaptive ] %s: small %s; mid %s; large %s\n", model, list(small).c_str(),
+                list(mid).c_str(), list(large).c_str());
     // Falls: its largest value at one of the two nearest distances, the farthest below both the
     // nearest and two thirds of the largest. (Not at every step: on the terrain it turns up by
     // 0.1-0.2 beyond 6 radii, where the bumps are 2-3 pixels wide and the contrast measure
@@ -638,10 +660,11 @@ TEST(EvaluateAdaptive, CleanImages) {
     for (size_t d = 0; d < distances.size(); ++d) {
       SCOPED_TRACE(distances[d]);
       EXPECT_LE(double(j["black_fraction"]["aer"][d]), 0.01);
-      EXPECT_GE(double(j["mean_brightness"]["aer"][d]), 0.8 * double(j["mean_brightness"]["lambert"][d]));
+      EXPECT_GE(double(j["mean_brightness"]["aer"][d]),
+                0.8 * double(j["mean_brightness"]["lambert"][d]));
       const double noise = j["noise"]["aer"][d], rs = j["noise"]["radiance-scaling"][d];
-      std::printf("[ adaptive ] %s at %.1f: noise %.4f, radiance scaling %.4f (%.2fx)\n", model, distances[d], noise,
-                  rs, noise / rs);
+      std::printf("[ adaptive ] %s at %.1f: noise %.4f, radiance scaling %.4f (%.2fx)\n", model,
+                  distances[d], noise, rs, noise / rs);
       if (distances[d] >= 6.0) {
         EXPECT_LE(noise, rs);
       } else {

@@ -1,14 +1,14 @@
 // Generated test models (include/aer/generate.hpp): determinism, counts, topology, winding and
 // feature tags. Edges are counted here by sorting, independently of aer's adjacency.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <vector>
-
-#include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <vector>
 
 #include "aer/error.hpp"
 #include "aer/generate.hpp"
@@ -66,12 +66,14 @@ EdgeCounts countEdges(const Mesh& m) {
   std::vector<std::pair<uint32_t, uint32_t>> directed;
   directed.reserve(m.indices.size());
   for (uint32_t f = 0; f < m.faceCount(); ++f) {
-    for (int k = 0; k < 3; ++k) directed.emplace_back(m.indices[3 * f + k], m.indices[3 * f + (k + 1) % 3]);
+    for (int k = 0; k < 3; ++k)
+      directed.emplace_back(m.indices[3 * f + k], m.indices[3 * f + (k + 1) % 3]);
   }
   EdgeCounts c;
   std::vector<std::pair<uint32_t, uint32_t>> sorted = directed;
   std::sort(sorted.begin(), sorted.end());
-  c.repeated_directed = static_cast<size_t>(sorted.end() - std::unique(sorted.begin(), sorted.end()));
+  c.repeated_directed =
+      static_cast<size_t>(sorted.end() - std::unique(sorted.begin(), sorted.end()));
   for (auto& e : directed) {
     if (e.first > e.second) std::swap(e.first, e.second);
   }
@@ -180,7 +182,8 @@ TEST(GenerateTerrain, IsAWellFormedHeightFieldFacingUp) {
 TEST(GenerateTerrain, EveryFeatureScaleIsPresent) {
   for (uint32_t seed : {0u, 1u, 2u, 17u, 12345u}) {
     SCOPED_TRACE(seed);
-    const std::array<double, 4> share = featureShares(generateTerrain({.faces = 161000, .seed = seed}));
+    const std::array<double, 4> share =
+        featureShares(generateTerrain({.faces = 161000, .seed = seed}));
     EXPECT_GT(share[1], 0.05);  // small (bumps)
     EXPECT_GT(share[2], 0.10);  // mid (hills)
     EXPECT_GT(share[3], 0.10);  // large (ridge and valley flanks)
@@ -195,9 +198,12 @@ TEST(GenerateTerrain, FeaturesTiltNormalsBeyondTenDegrees) {
   std::array<size_t, 4> steep{}, all{};
   for (uint32_t f = 0; f < m.faceCount(); ++f) {
     ++all[m.face_feature[f]];
-    steep[m.face_feature[f]] += glm::normalize(faceCross(m, f)).z < std::cos(15.0 * 3.14159265358979 / 180.0);
+    steep[m.face_feature[f]] +=
+        glm::normalize(faceCross(m, f)).z < std::cos(15.0 * 3.14159265358979 / 180.0);
   }
-  auto share = [&](Feature k) { return double(steep[size_t(k)]) / double(std::max<size_t>(all[size_t(k)], 1)); };
+  auto share = [&](Feature k) {
+    return double(steep[size_t(k)]) / double(std::max<size_t>(all[size_t(k)], 1));
+  };
   EXPECT_GT(share(Feature::kSmall), 0.3);
   EXPECT_GT(share(Feature::kMid), 0.3);
   EXPECT_GT(share(Feature::kLarge), 0.3);

@@ -5,24 +5,23 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <glm/geometric.hpp>
 
 #include "aer/error.hpp"
 #include "aer/io.hpp"
@@ -638,10 +637,11 @@ TEST_F(IoPly, MalformedStructureIsNamed) {
   expectLoadError(write("no-list.ply", "ply\nformat ascii 1.0\n" + vertices +
                                            "element face 1\nproperty int a\nend_header\n" + body),
                   "lacks a vertex_indices list");
-  expectLoadError(write("strips-range.ply", "ply\nformat ascii 1.0\n" + vertices +
-                                                "element tristrips 1\nproperty list int int "
-                                                "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n"),
-                  "triangle strip 0 has vertex index 3 out of range");
+  expectLoadError(
+      write("strips-range.ply", "ply\nformat ascii 1.0\n" + vertices +
+                                    "element tristrips 1\nproperty list int int "
+                                    "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n"),
+      "triangle strip 0 has vertex index 3 out of range");
   expectLoadError(
       write("format.ply", "ply\nformat binary_middle_endian 1.0\n" + vertices + "end_header\n"),
       "unknown format");
@@ -674,7 +674,8 @@ TEST_F(IoPly, TriangleStripsAreTheirTriangles) {
   EXPECT_EQ(mesh.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 1, 4, 3}));
   // Every triangle faces +z, as the strip's first one does.
   for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
-    const glm::vec3 a = mesh.position(mesh.indices[3 * f]), b = mesh.position(mesh.indices[3 * f + 1]),
+    const glm::vec3 a = mesh.position(mesh.indices[3 * f]),
+                    b = mesh.position(mesh.indices[3 * f + 1]),
                     c = mesh.position(mesh.indices[3 * f + 2]);
     EXPECT_GT(glm::cross(b - a, c - a).z, 0.0f) << "face " << f;
   }
@@ -682,12 +683,13 @@ TEST_F(IoPly, TriangleStripsAreTheirTriangles) {
 
 TEST_F(IoPly, UnknownHeaderLinesAreSkippedWithAWarning) {
   // Blender 2.47 wrote its banner without the `comment` keyword; assimp and MeshLab skip it.
-  const std::string p = write("blender.ply",
-                              "ply\nformat ascii 1.0\n"
-                              "Created by Blender3D 247 - www.blender.org, source file: 'cube.blend'\n"
-                              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                              "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
-                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const std::string p =
+      write("blender.ply",
+            "ply\nformat ascii 1.0\n"
+            "Created by Blender3D 247 - www.blender.org, source file: 'cube.blend'\n"
+            "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   LoadStats stats;
   const Mesh mesh = loadMesh(p, &stats);
   EXPECT_EQ(mesh.faceCount(), 1u);
@@ -695,10 +697,11 @@ TEST_F(IoPly, UnknownHeaderLinesAreSkippedWithAWarning) {
   EXPECT_NE(stats.warnings[0].find("line 3"), std::string::npos) << stats.warnings[0];
   EXPECT_NE(stats.warnings[0].find("'Created'"), std::string::npos) << stats.warnings[0];
   LoadStats clean;
-  loadMesh(write("clean.ply", "ply\nformat ascii 1.0\ncomment fine\nobj_info also fine\n"
-                              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                              "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
-                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+  loadMesh(write("clean.ply",
+                 "ply\nformat ascii 1.0\ncomment fine\nobj_info also fine\n"
+                 "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+                 "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
            &clean);
   EXPECT_TRUE(clean.warnings.empty());
 }
@@ -725,7 +728,8 @@ TEST(IoCorpus, EveryOddButLegalFileLoads) {
     // Closed and consistently wound: every edge shared by two faces running opposite ways.
     std::map<std::pair<uint32_t, uint32_t>, int> edges;
     for (uint32_t f = 0; f < mesh.faceCount(); ++f)
-      for (int k = 0; k < 3; ++k) ++edges[{mesh.indices[3 * f + k], mesh.indices[3 * f + (k + 1) % 3]}];
+      for (int k = 0; k < 3; ++k)
+        ++edges[{mesh.indices[3 * f + k], mesh.indices[3 * f + (k + 1) % 3]}];
     if (name != "tristrips.ply") {  // three of the tetrahedron's four faces
       for (const auto& [edge, count] : edges) {
         EXPECT_EQ(count, 1) << edge.first << "-" << edge.second;
@@ -735,7 +739,8 @@ TEST(IoCorpus, EveryOddButLegalFileLoads) {
     // glTF: the node transforms (scale 2 under a translation of 1 along x) are applied.
     if (name == "node_transforms.gltf") {
       float lo = 1e9f, hi = -1e9f;
-      for (uint32_t v = 0; v < mesh.vertexCount(); ++v) lo = std::min(lo, mesh.position(v).x), hi = std::max(hi, mesh.position(v).x);
+      for (uint32_t v = 0; v < mesh.vertexCount(); ++v)
+        lo = std::min(lo, mesh.position(v).x), hi = std::max(hi, mesh.position(v).x);
       EXPECT_EQ(lo, 2.0f);
       EXPECT_EQ(hi, 4.0f);
     }
@@ -743,7 +748,8 @@ TEST(IoCorpus, EveryOddButLegalFileLoads) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
     if (name == "EXPECTED" || name == "make-odd.py") continue;
-    EXPECT_NE(std::find(listed.begin(), listed.end(), name), listed.end()) << name << " is not in EXPECTED";
+    EXPECT_NE(std::find(listed.begin(), listed.end(), name), listed.end())
+        << name << " is not in EXPECTED";
   }
 }
 
@@ -793,15 +799,18 @@ TEST_F(IoErrors, ParseErrorsAndFilesWithoutFaces) {
   expectLoadError(write("garbage.obj", garbage), "cannot parse: line 1 holds binary data");
   expectLoadError(write("words.obj", "hello world\nthis is not\nan OBJ file\n"), "no faces");
   LoadStats skipped;
-  const Mesh triangle = loadMesh(write("odd.obj", "# made by hand\nv 0 0 0\nbogus 1 2\nv 1 0 0\r\nv 0 1 0\n"
-                                                   "vt 0 0\ng part\nusemtl x\nf 1/1 2/1 \\\n 3/1\nnonsense\n"),
+  const Mesh triangle = loadMesh(write("odd.obj",
+                                       "# made by hand\nv 0 0 0\nbogus 1 2\nv 1 0 0\r\nv 0 1 0\n"
+                                       "vt 0 0\ng part\nusemtl x\nf 1/1 2/1 \\\n 3/1\nnonsense\n"),
                                  &skipped);
   EXPECT_EQ(triangle.indices, (std::vector<uint32_t>{0, 1, 2}));
   ASSERT_EQ(skipped.warnings.size(), 1u);
-  EXPECT_EQ(skipped.warnings[0], "2 lines of no OBJ statement skipped (the first, line 3, starts with 'bogus')");
+  EXPECT_EQ(skipped.warnings[0],
+            "2 lines of no OBJ statement skipped (the first, line 3, starts with 'bogus')");
   expectLoadError(write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
                   "cannot parse: line 4: vertex index 0 (OBJ counts vertices from 1)");
-  expectLoadError(write("short.obj", "v 0 0 0\nv 1 0\n"), "line 2: vertex 2 has fewer than three coordinates");
+  expectLoadError(write("short.obj", "v 0 0 0\nv 1 0\n"),
+                  "line 2: vertex 2 has fewer than three coordinates");
   expectLoadError(write("back.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n"),
                   "line 3: vertex index -3 out of range (2 vertices so far)");
   expectLoadError(write("word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n"),
@@ -881,14 +890,17 @@ TEST_F(IoErrors, IndexOutOfRange) {
     bytes.append(reinterpret_cast<const char*>(corners), cut ? 8 : 12);
     return write(name, bytes);
   };
-  expectLoadError(binaryTriangle("neg.ply", "int", -1, false), "face 0 has vertex index -1 out of range");
-  expectLoadError(binaryTriangle("big.ply", "uint", 3, false), "face 0 has vertex index 3 out of range");
+  expectLoadError(binaryTriangle("neg.ply", "int", -1, false),
+                  "face 0 has vertex index -1 out of range");
+  expectLoadError(binaryTriangle("big.ply", "uint", 3, false),
+                  "face 0 has vertex index 3 out of range");
   expectLoadError(binaryTriangle("cut.ply", "int", 2, true), "truncated PLY data");
   EXPECT_EQ(loadMesh(binaryTriangle("ok.ply", "uint32", 2, false)).faceCount(), 1u);
   // A face of no corners (found by the fuzzer: an empty copy through a null pointer).
-  std::string empty_face = std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\n") +
-                           "property float x\nproperty float y\nproperty float z\nelement face 1\n" +
-                           "property list uchar int vertex_indices\nend_header\n" + std::string(36, '\0');
+  std::string empty_face =
+      std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\n") +
+      "property float x\nproperty float y\nproperty float z\nelement face 1\n" +
+      "property list uchar int vertex_indices\nend_header\n" + std::string(36, '\0');
   empty_face.push_back('\0');
   expectLoadError(write("empty-face.ply", empty_face), "no triangles");
 }
@@ -899,22 +911,26 @@ TEST_F(IoFormats, LoadAndWriteReportProgress) {
   const Mesh grid = test::grid(400, 400);  // 320k faces: a report while reading faces
   writePly(path("grid.ply"), grid);
   std::vector<std::pair<std::string, float>> reports;
-  const Mesh back = loadMesh(path("grid.ply"), nullptr,
-                             [&](const std::string& stage, float done) { reports.push_back({stage, done}); });
+  const Mesh back = loadMesh(path("grid.ply"), nullptr, [&](const std::string& stage, float done) {
+    reports.push_back({stage, done});
+  });
   EXPECT_EQ(back.indices, grid.indices);
   ASSERT_GE(reports.size(), 4u);
   EXPECT_EQ(reports.front(), (std::pair<std::string, float>{"reading", 0.0f}));
   EXPECT_EQ(reports.back(), (std::pair<std::string, float>{"done", 1.0f}));
-  for (size_t i = 1; i < reports.size(); ++i) EXPECT_GE(reports[i].second, reports[i - 1].second) << i;
+  for (size_t i = 1; i < reports.size(); ++i)
+    EXPECT_GE(reports[i].second, reports[i - 1].second) << i;
   EXPECT_TRUE(std::any_of(reports.begin(), reports.end(),
                           [](const auto& r) { return r.first == "reading" && r.second > 0.0f; }));
-  EXPECT_TRUE(std::any_of(reports.begin(), reports.end(), [](const auto& r) { return r.first == "welding"; }));
+  EXPECT_TRUE(std::any_of(reports.begin(), reports.end(),
+                          [](const auto& r) { return r.first == "welding"; }));
 
   const std::string big(40u << 20, 'x');  // three 16 MB chunks
   std::vector<float> shares;
-  writeFileAtomic(path("big.bin"), big.data(), big.size(), [&](const std::string& stage, float done) {
-    if (stage == "writing") shares.push_back(done);
-  });
+  writeFileAtomic(path("big.bin"), big.data(), big.size(),
+                  [&](const std::string& stage, float done) {
+                    if (stage == "writing") shares.push_back(done);
+                  });
   EXPECT_EQ(shares, (std::vector<float>{0.0f, 0.4f, 0.8f}));
   EXPECT_EQ(fs::file_size(path("big.bin")), big.size());
   for (const char* when : {"writing", "syncing"}) {

@@ -1,8 +1,8 @@
 // Mesh geometry, adjacency and components on meshes made in code (SPEC §1).
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
 #include "aer/adjacency.hpp"
@@ -112,7 +112,8 @@ TEST(MeshGeometry, NormalsAreasAndDegenerateFaces) {
   EXPECT_FLOAT_EQ(g.face_areas[2], 0.0f);
   // The degenerate face borrows its valid neighbour's normal (+z here).
   EXPECT_NEAR(g.faceNormal(2).z, 1.0f, 1e-6f);
-  for (uint32_t v = 0; v < m.vertexCount(); ++v) EXPECT_NEAR(glm::length(g.vertexNormal(v)), 1.0f, 1e-5f);
+  for (uint32_t v = 0; v < m.vertexCount(); ++v)
+    EXPECT_NEAR(glm::length(g.vertexNormal(v)), 1.0f, 1e-5f);
 }
 
 TEST(MeshGeometry, CubeNormalsPointOutward) {
@@ -120,7 +121,8 @@ TEST(MeshGeometry, CubeNormalsPointOutward) {
   const Geometry g = computeGeometry(m, buildFaceAdjacency(m));
   for (uint32_t f = 0; f < m.faceCount(); ++f) {
     const glm::vec3 c = (m.position(m.indices[3 * f]) + m.position(m.indices[3 * f + 1]) +
-                         m.position(m.indices[3 * f + 2])) / 3.0f;
+                         m.position(m.indices[3 * f + 2])) /
+                        3.0f;
     EXPECT_GT(glm::dot(c, g.faceNormal(f)), 0.0f) << "face " << f;
   }
 }

@@ -32,7 +32,8 @@ Mesh tetrahedron() {
 
 Mesh cube() {
   Mesh m;
-  for (int i = 0; i < 8; ++i) addVertex(m, (i & 1) ? 1.f : -1.f, (i & 2) ? 1.f : -1.f, (i & 4) ? 1.f : -1.f);
+  for (int i = 0; i < 8; ++i)
+    addVertex(m, (i & 1) ? 1.f : -1.f, (i & 2) ? 1.f : -1.f, (i & 4) ? 1.f : -1.f);
   // Two triangles per side, counter-clockwise seen from outside.
   const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                                 {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
@@ -90,8 +91,8 @@ Mesh uvSphere(uint32_t rings, uint32_t segments, float radius) {
     const float theta = pi * r / rings;
     for (uint32_t s = 0; s < segments; ++s) {
       const float phi = 2 * pi * s / segments;
-      addVertex(m, radius * std::sin(theta) * std::cos(phi), radius * std::sin(theta) * std::sin(phi),
-                radius * std::cos(theta));
+      addVertex(m, radius * std::sin(theta) * std::cos(phi),
+                radius * std::sin(theta) * std::sin(phi), radius * std::cos(theta));
     }
   }
   addVertex(m, 0, 0, -radius);
@@ -103,7 +104,8 @@ Mesh uvSphere(uint32_t rings, uint32_t segments, float radius) {
       addFace(m, ring(r, s), ring(r + 1, s), ring(r + 1, s + 1));
       addFace(m, ring(r, s), ring(r + 1, s + 1), ring(r, s + 1));
     }
-  for (uint32_t s = 0; s < segments; ++s) addFace(m, south, ring(rings - 1, s + 1), ring(rings - 1, s));
+  for (uint32_t s = 0; s < segments; ++s)
+    addFace(m, south, ring(rings - 1, s + 1), ring(rings - 1, s));
   return m;
 }
 

@@ -9,13 +9,13 @@
 
 namespace aer::test {
 
-Mesh tetrahedron();                 // 4 v, 4 f, closed, chi = 2
-Mesh cube();                        // 8 v, 12 f, closed, outward winding
+Mesh tetrahedron();                                      // 4 v, 4 f, closed, chi = 2
+Mesh cube();                                             // 8 v, 12 f, closed, outward winding
 Mesh grid(uint32_t nx, uint32_t ny, float size = 1.0f);  // (nx+1)(ny+1) v, 2 nx ny f, z = 0
-Mesh book();                        // three triangles on one edge: 5 v, 3 f, one non-manifold edge
-Mesh withDegenerate();              // two triangles plus one of zero area sharing an edge
+Mesh book();            // three triangles on one edge: 5 v, 3 f, one non-manifold edge
+Mesh withDegenerate();  // two triangles plus one of zero area sharing an edge
 Mesh uvSphere(uint32_t rings, uint32_t segments, float radius = 1.0f);  // closed
-Mesh concat(const Mesh& a, const Mesh& b);  // disjoint union
+Mesh concat(const Mesh& a, const Mesh& b);                              // disjoint union
 
 // A height field z = height(x, y) over [-1, 1]^2 with n x n cells (grid() recentred).
 template <typename Height>

@@ -363,8 +363,7 @@ TEST(MethodsAll, RenderHeadlessDifferFromEachOtherAndShareTheSilhouette) {
       size_t differing = 0;
       for (size_t i = 0; i < ids.size(); ++i)
         differing += images[a].rgba[4 * i] != images[b].rgba[4 * i];
-      EXPECT_GT(differing, ids.size() / 20)
-          << kMethods[a].name << " vs " << kMethods[b].name;
+      EXPECT_GT(differing, ids.size() / 20) << kMethods[a].name << " vs " << kMethods[b].name;
     }
 }
 

@@ -3,24 +3,23 @@
 // Suites: Weights* (eq. 2 and the frame's blend, no GL), Camera* (orbit, clip planes, JSON, no
 // GL), Render* (EGL context; images compared against the CPU formula of SPEC §5, the ID pass,
 // the per-frame size estimate against the exact per-face measure).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec4.hpp>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-#include <glm/geometric.hpp>
-#include <glm/mat4x4.hpp>
-#include <glm/matrix.hpp>
-#include <glm/vec4.hpp>
 
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
@@ -40,7 +39,9 @@ namespace {
 // ------------------------------------------------------------------------------------------------
 // Helpers
 
-glm::vec3 at3(const std::vector<float>& a, size_t i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+glm::vec3 at3(const std::vector<float>& a, size_t i) {
+  return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+}
 
 uint64_t splitmix(uint64_t& state) {
   uint64_t z = (state += 0x9e3779b97f4a7c15ull);
@@ -50,7 +51,8 @@ uint64_t splitmix(uint64_t& state) {
 }
 
 // A Bake made by hand: real vertex normals and sphere, pseudo-random shading bytes, and weight
-// parts that are single faces, runs of 4^l consecutive faces making one (dominant) patch of level l.
+// parts that are single faces, runs of 4^l consecutive faces making one (dominant) patch of level
+// l.
 Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
   Bake bake;
   bake.params = defaultBakeParams(Style::kPaper);  // per-face shading, SPEC §5's weight parts
@@ -65,8 +67,10 @@ Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
   const uint32_t faces = mesh.faceCount();
   WeightParts& parts = bake.weight_parts;
   for (uint32_t f = 0; f < faces; ++f) {
-    const glm::vec3 c = (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
-                         mesh.position(mesh.indices[3 * f + 2])) / 3.0f;
+    const glm::vec3 c =
+        (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
+         mesh.position(mesh.indices[3 * f + 2])) /
+        3.0f;
     const glm::vec3 va = geometry.face_areas[f] * geometry.faceNormal(f);
     for (int k = 0; k < 3; ++k) {
       parts.centroid.push_back(c[k]);
@@ -85,8 +89,10 @@ Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
     for (uint32_t f = 0; f < faces; ++f) parts.level_patch.push_back(f / run);
     const uint32_t patches = (faces + run - 1) / run;
     parts.dominant_count.push_back(patches);
-    bake.summary.push_back(
-        {.patch_count = patches, .dominant_min = 1, .dominant_max = run, .dominant_count = patches});
+    bake.summary.push_back({.patch_count = patches,
+                            .dominant_min = 1,
+                            .dominant_max = run,
+                            .dominant_count = patches});
   }
   parts.validate(faces);
   return bake;
@@ -94,7 +100,8 @@ Bake handBake(const Mesh& mesh, uint32_t levels, uint64_t seed = 1) {
 
 // A bumpy height field: curved enough that vertex normals vary inside faces.
 Mesh bumpyGrid(uint32_t n) {
-  return test::heightGrid(n, [](float x, float y) { return 0.25f * std::sin(3.0f * x) * std::cos(2.0f * y); });
+  return test::heightGrid(
+      n, [](float x, float y) { return 0.25f * std::sin(3.0f * x) * std::cos(2.0f * y); });
 }
 
 GlContext& sharedContext() {
@@ -108,14 +115,16 @@ struct Hit {
   float b0 = 0, b1 = 0, b2 = 0;  // barycentrics
   glm::vec3 p{0.0f};
 };
-Hit hitFace(const Mesh& mesh, uint32_t f, const Camera& camera, uint32_t w, uint32_t h, uint32_t x, uint32_t y) {
+Hit hitFace(const Mesh& mesh, uint32_t f, const Camera& camera, uint32_t w, uint32_t h, uint32_t x,
+            uint32_t y) {
   const glm::mat4 inv = glm::inverse(camera.projection(float(w) / float(h)) * camera.view());
   const float nx = 2.0f * (float(x) + 0.5f) / float(w) - 1.0f;
   const float ny = 1.0f - 2.0f * (float(y) + 0.5f) / float(h);
   glm::vec4 a = inv * glm::vec4(nx, ny, -1.0f, 1.0f), b = inv * glm::vec4(nx, ny, 1.0f, 1.0f);
   const glm::dvec3 origin = glm::dvec3(a) / double(a.w);
   const glm::dvec3 dir = glm::normalize(glm::dvec3(b) / double(b.w) - origin);
-  const glm::dvec3 p0 = mesh.position(mesh.indices[3 * f]), p1 = mesh.position(mesh.indices[3 * f + 1]),
+  const glm::dvec3 p0 = mesh.position(mesh.indices[3 * f]),
+                   p1 = mesh.position(mesh.indices[3 * f + 1]),
                    p2 = mesh.position(mesh.indices[3 * f + 2]);
   const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(dir, e2);
   const double det = glm::dot(e1, pv);
@@ -142,7 +151,8 @@ glm::dvec3 toPixels(const glm::dmat4& view_projection, glm::vec3 p, uint32_t w, 
 
 // Signed projected area in pixels of face f, positive when counter-clockwise on screen (facing
 // the camera); 0 when a vertex is behind the eye.
-double projectedFaceArea(const Mesh& mesh, uint32_t f, const glm::dmat4& vp, uint32_t w, uint32_t h) {
+double projectedFaceArea(const Mesh& mesh, uint32_t f, const glm::dmat4& vp, uint32_t w,
+                         uint32_t h) {
   glm::dvec3 s[3];
   for (int k = 0; k < 3; ++k) {
     s[k] = toPixels(vp, mesh.position(mesh.indices[3 * f + k]), w, h);
@@ -198,7 +208,8 @@ TEST(WeightsEq2, LogVariantHasTheSameEndsAndPeaksAtTheGeometricMiddle) {
 
 TEST(WeightsProjectedArea, SmallSquareFacingTheCameraMatchesItsProjection) {
   const BoundingSphere sphere{{0, 0, 0}, 1.0f};
-  const Camera camera = makeCamera({.eye = {0, -4, 0}, .target = {0, 0, 0}, .up = {0, 0, 1}, .fov_deg = 40}, sphere);
+  const Camera camera =
+      makeCamera({.eye = {0, -4, 0}, .target = {0, 0, 0}, .up = {0, 0, 1}, .fov_deg = 40}, sphere);
   const double focal = camera.focalPixels(512.0f);
   // A 0.01 x 0.01 square in the plane y = 0 facing -y, at the centre and off-axis.
   for (glm::vec3 p : {glm::vec3(0, 0, 0), glm::vec3(0.8f, 0, 0.5f)}) {
@@ -253,7 +264,8 @@ TEST(WeightsFrame, ViewFloorKeepsTheViewShareAndTheSum) {
   float sum = floored.view_blend;
   for (size_t l = 0; l < 3; ++l) {
     sum += floored.level_blend[l];
-    EXPECT_NEAR(floored.level_blend[l] / floored.level_blend[2], plain.level_blend[l] / plain.level_blend[2], 1e-4);
+    EXPECT_NEAR(floored.level_blend[l] / floored.level_blend[2],
+                plain.level_blend[l] / plain.level_blend[2], 1e-4);
   }
   EXPECT_NEAR(sum, 1.0f, 1e-5);
 }
@@ -273,7 +285,8 @@ TEST(WeightsFrame, PatchesBehindOrFacingAwayAreNotCounted) {
   const Camera camera = makeCamera({.eye = {0, -3, 0}}, sphere);
   const FrameWeights w = computeFrameWeights(parts, 0.01f, sphere, camera, 256, 256);
   EXPECT_EQ(w.level_visible[0], 1u);
-  EXPECT_NEAR(w.level_area[0], projectedArea(0.01, {0, -1, 0}, {0, 0, 0}, camera, camera.focalPixels(256)), 1e-3);
+  EXPECT_NEAR(w.level_area[0],
+              projectedArea(0.01, {0, -1, 0}, {0, 0, 0}, camera, camera.focalPixels(256)), 1e-3);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -282,7 +295,8 @@ TEST(WeightsFrame, PatchesBehindOrFacingAwayAreNotCounted) {
 TEST(CameraOrbit, AzimuthAndElevationFollowTheDocumentedConvention) {
   const BoundingSphere sphere{{1, 2, 3}, 2.0f};
   auto eye = [&](float az, float el) {
-    return orbitPose(sphere, {.azimuth_deg = az, .elevation_deg = el, .distance = 2.5f}).eye - sphere.center;
+    return orbitPose(sphere, {.azimuth_deg = az, .elevation_deg = el, .distance = 2.5f}).eye -
+           sphere.center;
   };
   const float d = 5.0f;  // 2.5 radii
   auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-4f; };
@@ -296,14 +310,17 @@ TEST(CameraOrbit, AzimuthAndElevationFollowTheDocumentedConvention) {
   EXPECT_EQ(p.target, sphere.center);
   EXPECT_EQ(p.fov_deg, 40.0f);
   // y up: front is +z (glTF's), and azimuth 90 is screen right, +x.
-  const CameraPose y_up = orbitPose(sphere, {.azimuth_deg = 0, .elevation_deg = 0, .up = {0, 1, 0}});
+  const CameraPose y_up =
+      orbitPose(sphere, {.azimuth_deg = 0, .elevation_deg = 0, .up = {0, 1, 0}});
   EXPECT_TRUE(near(y_up.eye - sphere.center, {0, 0, d}));
-  const CameraPose y_right = orbitPose(sphere, {.azimuth_deg = 90, .elevation_deg = 0, .up = {0, 1, 0}});
+  const CameraPose y_right =
+      orbitPose(sphere, {.azimuth_deg = 90, .elevation_deg = 0, .up = {0, 1, 0}});
   EXPECT_TRUE(near(y_right.eye - sphere.center, {d, 0, 0}));
   // Every axis as up: an orthonormal frame with side = up x front, and the key light of SPEC §3.1
   // up-left-front in it: (-1, -1, 2) for +z, (-1, 2, 1) for +y.
-  for (glm::vec3 up : {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 1, 0), glm::vec3(0, -1, 0),
-                       glm::vec3(1, 0, 0), glm::vec3(-1, 0, 0), glm::vec3(0.3f, -0.2f, 2.0f)}) {
+  for (glm::vec3 up :
+       {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(0, 1, 0), glm::vec3(0, -1, 0),
+        glm::vec3(1, 0, 0), glm::vec3(-1, 0, 0), glm::vec3(0.3f, -0.2f, 2.0f)}) {
     const OrbitFrame f = orbitFrame(up);
     EXPECT_TRUE(near(f.up, glm::normalize(up)));
     EXPECT_NEAR(glm::length(f.front), 1.0f, 1e-5f);
@@ -340,11 +357,13 @@ TEST(CameraClip, NearAndFarEncloseTheSphereAndProjectionMatchesFocalPixels) {
   const float pixels_up = 0.5f * 512.0f * clip.y / clip.w;
   EXPECT_NEAR(pixels_up, c.focalPixels(512.0f) / 4.0f, 1e-3);
   EXPECT_THROW(makeCamera({.eye = {0, 0, 0}, .target = {0, 0, 0}}, sphere), Error);
-  EXPECT_THROW(makeCamera({.eye = {0, 0, -3}, .target = {0, 0, 0}, .up = {0, 0, 1}}, sphere), Error);
+  EXPECT_THROW(makeCamera({.eye = {0, 0, -3}, .target = {0, 0, 0}, .up = {0, 0, 1}}, sphere),
+               Error);
 }
 
 TEST(CameraJson, RoundTripsAndNamesBadKeys) {
-  const CameraPose pose{.eye = {1.5f, -2.25f, 3}, .target = {0.5f, 0, -1}, .up = {0, 1, 0}, .fov_deg = 35};
+  const CameraPose pose{
+      .eye = {1.5f, -2.25f, 3}, .target = {0.5f, 0, -1}, .up = {0, 1, 0}, .fov_deg = 35};
   const CameraPose back = cameraPoseFromJson(cameraPoseToJson(pose), "cam.json");
   EXPECT_EQ(back.eye, pose.eye);
   EXPECT_EQ(back.target, pose.target);
@@ -360,11 +379,14 @@ TEST(CameraJson, RoundTripsAndNamesBadKeys) {
   };
   EXPECT_NE(message("{").find("cam.json: not valid JSON"), std::string::npos);
   EXPECT_NE(message(R"({"target": [0,0,0]})").find("\"eye\""), std::string::npos);
-  EXPECT_NE(message(R"({"eye": [0,0], "target": [0,0,0]})").find("three numbers"), std::string::npos);
-  EXPECT_NE(message(R"({"eye": [0,0,1], "target": [0,0,0], "fov_deg": 200})").find("fov_deg"), std::string::npos);
+  EXPECT_NE(message(R"({"eye": [0,0], "target": [0,0,0]})").find("three numbers"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"eye": [0,0,1], "target": [0,0,0], "fov_deg": 200})").find("fov_deg"),
+            std::string::npos);
   EXPECT_EQ(message(R"({"eye": [0,-3,1], "target": [0,0,0]})"), "no error");
 
-  const auto dir = std::filesystem::temp_directory_path() / ("aer_camera_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("aer_camera_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "cam.json").string();
   saveCameraPose(path, pose);
@@ -393,7 +415,8 @@ TEST(WeightsImage, TheExtensionNamesTheFormat) {
   EXPECT_EQ(imageFormatFor("b.PNG"), ImageFormat::kPng);
   EXPECT_EQ(imageFormatFor("b.jpg"), ImageFormat::kJpeg);
   EXPECT_EQ(imageFormatFor("b.Jpeg"), ImageFormat::kJpeg);
-  for (const char* bad : {"b.tga", "b", "b.png.bak", "dir.png/b"}) EXPECT_THROW(imageFormatFor(bad), Error) << bad;
+  for (const char* bad : {"b.tga", "b", "b.png.bak", "dir.png/b"})
+    EXPECT_THROW(imageFormatFor(bad), Error) << bad;
   // JPEG: the SOI and EOI markers, a 3-component baseline frame of the image's size.
   Image image{16, 8, std::vector<uint8_t>(16 * 8 * 4, 255)};
   for (uint32_t i = 0; i < 16 * 8; ++i) image.rgba[4 * i] = static_cast<uint8_t>(i * 2);
@@ -406,9 +429,9 @@ TEST(WeightsImage, TheExtensionNamesTheFormat) {
   bool frame = false;
   for (size_t i = 0; i + 9 < jpeg.size(); ++i) {
     if (jpeg[i] != 0xFF || jpeg[i + 1] != 0xC0) continue;  // SOF0
-    EXPECT_EQ((jpeg[i + 5] << 8) | jpeg[i + 6], 8);          // height
-    EXPECT_EQ((jpeg[i + 7] << 8) | jpeg[i + 8], 16);         // width
-    EXPECT_EQ(jpeg[i + 9], 3);                               // components
+    EXPECT_EQ((jpeg[i + 5] << 8) | jpeg[i + 6], 8);        // height
+    EXPECT_EQ((jpeg[i + 7] << 8) | jpeg[i + 8], 16);       // width
+    EXPECT_EQ(jpeg[i + 9], 3);                             // components
     frame = true;
     break;
   }
@@ -428,7 +451,8 @@ TEST(RenderContext, HeadlessContextIsOpenGL45) {
 }
 
 TEST(RenderMethod, NamesRoundTrip) {
-  for (Method m : {Method::kAer, Method::kLambert, Method::kExaggerated, Method::kRadianceScaling}) {
+  for (Method m :
+       {Method::kAer, Method::kLambert, Method::kExaggerated, Method::kRadianceScaling}) {
     EXPECT_EQ(parseMethod(methodName(m)), m);
   }
   EXPECT_THROW(parseMethod("phong"), Error);
@@ -437,13 +461,16 @@ TEST(RenderMethod, NamesRoundTrip) {
 // Pixels (x, y) inside face f whose 3x3 neighbourhood in the ID pass is f alone, one per face
 // (the pixel of its projected centroid); faces gets the face of each pixel.
 std::vector<std::pair<uint32_t, uint32_t>> centrePixels(const Mesh& mesh, const Camera& camera,
-                                                        const std::vector<uint32_t>& ids, uint32_t w,
-                                                        uint32_t h, std::vector<uint32_t>& faces) {
+                                                        const std::vector<uint32_t>& ids,
+                                                        uint32_t w, uint32_t h,
+                                                        std::vector<uint32_t>& faces) {
   const glm::dmat4 vp = glm::dmat4(camera.projection(float(w) / float(h)) * camera.view());
   std::vector<std::pair<uint32_t, uint32_t>> pixels;
   for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
-    const glm::vec3 c = (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
-                         mesh.position(mesh.indices[3 * f + 2])) / 3.0f;
+    const glm::vec3 c =
+        (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
+         mesh.position(mesh.indices[3 * f + 2])) /
+        3.0f;
     const glm::dvec3 s = toPixels(vp, c, w, h);
     if (s.z <= 0 || s.x < 1 || s.y < 1 || s.x >= w - 1 || s.y >= h - 1) continue;
     const uint32_t x = uint32_t(s.x), y = uint32_t(s.y);
@@ -466,7 +493,8 @@ struct PixelCheck {
 // At the pixels of centrePixels, compares the rendered pixel against the CPU formula at that pixel
 // centre.
 PixelCheck comparePixels(const Bake& bake, const Camera& camera, const RenderParams& params,
-                         const Image& image, const std::vector<uint32_t>& ids, const FrameWeights& weights) {
+                         const Image& image, const std::vector<uint32_t>& ids,
+                         const FrameWeights& weights) {
   const Mesh& mesh = bake.mesh;
   const uint32_t w = params.width, h = params.height;
   PixelCheck check;
@@ -509,9 +537,12 @@ TEST(RenderPixels, AerAndLambertMatchTheCpuFormulaAtFaceCentres) {
     renderer.upload(bake);
     ASSERT_TRUE(renderer.hasMesh());
     for (float distance : {1.6f, 3.0f}) {
-      const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 50, .distance = distance}), bake.sphere);
+      const Camera camera = makeCamera(
+          orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 50, .distance = distance}),
+          bake.sphere);
       for (Method method : {Method::kAer, Method::kLambert}) {
-        RenderParams params{.method = method, .width = 256, .height = 256, .albedo = {1.0f, 0.8f, 0.5f}};
+        RenderParams params{
+            .method = method, .width = 256, .height = 256, .albedo = {1.0f, 0.8f, 0.5f}};
         FrameWeights weights;
         const Image image = renderer.render(camera, params, &weights);
         ASSERT_EQ(image.width, 256u);
@@ -521,8 +552,9 @@ TEST(RenderPixels, AerAndLambertMatchTheCpuFormulaAtFaceCentres) {
           for (uint32_t l = 0; l < levels; ++l) EXPECT_GT(weights.level_blend[l], 0.0f) << l;
         }
         const PixelCheck check = comparePixels(bake, camera, params, image, ids, weights);
-        std::printf("[ pixels   ] levels %u distance %.1f %s: %d face centres, max difference %d/255\n", levels,
-                    distance, methodName(method), check.compared, check.max_diff);
+        std::printf(
+            "[ pixels   ] levels %u distance %.1f %s: %d face centres, max difference %d/255\n",
+            levels, distance, methodName(method), check.compared, check.max_diff);
         EXPECT_GT(check.compared, 40) << methodName(method);
         EXPECT_LE(check.max_diff, 2) << methodName(method) << " distance " << distance;
       }
@@ -538,9 +570,11 @@ TEST(RenderPixels, AllZeroWeightsRenderTheViewLight) {
   renderer.upload(bake);
   const Camera camera = makeCamera(orbitPose(bake.sphere, {.elevation_deg = 60}), bake.sphere);
   FrameWeights weights;
-  const Image aer_image = renderer.render(camera, {.method = Method::kAer, .width = 128, .height = 128}, &weights);
+  const Image aer_image =
+      renderer.render(camera, {.method = Method::kAer, .width = 128, .height = 128}, &weights);
   ASSERT_TRUE(weights.all_zero);
-  const Image lambert = renderer.render(camera, {.method = Method::kLambert, .width = 128, .height = 128});
+  const Image lambert =
+      renderer.render(camera, {.method = Method::kLambert, .width = 128, .height = 128});
   EXPECT_EQ(aer_image.rgba, lambert.rgba);
 }
 
@@ -555,14 +589,17 @@ TEST(ExportColours, FaceColoursAreTheRenderersFlatTermWhereTheViewLightIsDark) {
     renderer.upload(bake);
     for (float distance : {1.6f, 3.0f}) {
       const Camera camera = makeCamera(
-          orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 50, .distance = distance}), bake.sphere);
+          orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 50, .distance = distance}),
+          bake.sphere);
       for (float floor : {0.0f, 0.3f}) {
-        RenderParams params{.method = Method::kAer, .width = 256, .height = 256, .albedo = {1.0f, 0.8f, 0.5f}};
+        RenderParams params{
+            .method = Method::kAer, .width = 256, .height = 256, .albedo = {1.0f, 0.8f, 0.5f}};
         params.weights.view_floor = floor;
         FrameWeights weights;
         const Image image = renderer.render(camera, params, &weights);
         const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
-        const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
+        const std::vector<uint8_t> rgb =
+            frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
         ASSERT_EQ(rgb.size(), 3 * size_t(bake.mesh.faceCount()));
         std::vector<uint32_t> faces;
         const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
@@ -570,9 +607,11 @@ TEST(ExportColours, FaceColoursAreTheRenderersFlatTermWhereTheViewLightIsDark) {
         int worst = 0;
         for (size_t i = 0; i < pixels.size(); ++i) {
           const uint8_t* px = image.pixel(pixels[i].first, pixels[i].second);
-          for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(int(px[k]) - int(rgb[3 * faces[i] + k])));
+          for (int k = 0; k < 3; ++k)
+            worst = std::max(worst, std::abs(int(px[k]) - int(rgb[3 * faces[i] + k])));
         }
-        EXPECT_LE(worst, 1) << "levels " << levels << " distance " << distance << " floor " << floor;
+        EXPECT_LE(worst, 1) << "levels " << levels << " distance " << distance << " floor "
+                            << floor;
       }
     }
   }
@@ -585,14 +624,18 @@ TEST(ExportColours, TheViewLightIsTheMeanOfItsVertexValues) {
   Renderer renderer(sharedContext());
   const Bake bake = handBake(bumpyGrid(16), 3, 5);
   renderer.upload(bake);
-  const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 35, .elevation_deg = 40, .distance = 2.0f}), bake.sphere);
-  RenderParams params{.method = Method::kAer, .width = 256, .height = 256, .albedo = glm::vec3(1.0f)};
+  const Camera camera =
+      makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 35, .elevation_deg = 40, .distance = 2.0f}),
+                 bake.sphere);
+  RenderParams params{
+      .method = Method::kAer, .width = 256, .height = 256, .albedo = glm::vec3(1.0f)};
   params.weights.view_floor = 0.6f;  // make the view light matter
   FrameWeights weights;
   const Image image = renderer.render(camera, params, &weights);
   ASSERT_NEAR(weights.view_blend, 0.6f, 1e-6f);
   const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 256, 256);
-  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
+  const std::vector<uint8_t> rgb =
+      frameColours(bake, weights, camera, 256, params.albedo, ColourAt::kFace);
   std::vector<uint32_t> faces;
   const auto pixels = centrePixels(bake.mesh, camera, ids, 256, 256, faces);
   ASSERT_GT(pixels.size(), 60u);
@@ -601,13 +644,15 @@ TEST(ExportColours, TheViewLightIsTheMeanOfItsVertexValues) {
     float lo = 1.0f, hi = 0.0f;
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = bake.mesh.indices[3 * f + k];
-      const float vv = std::max(0.0f, glm::dot(at3(bake.vertex_normals, v),
-                                               glm::normalize(camera.pose.eye - bake.mesh.position(v))));
+      const float vv =
+          std::max(0.0f, glm::dot(at3(bake.vertex_normals, v),
+                                  glm::normalize(camera.pose.eye - bake.mesh.position(v))));
       lo = std::min(lo, vv);
       hi = std::max(hi, vv);
     }
     const float bound = 255.0f * weights.view_blend * 1.2f * (hi - lo) + 2.0f;
-    const int diff = std::abs(int(image.pixel(pixels[i].first, pixels[i].second)[0]) - int(rgb[3 * f]));
+    const int diff =
+        std::abs(int(image.pixel(pixels[i].first, pixels[i].second)[0]) - int(rgb[3 * f]));
     EXPECT_LE(diff, bound) << "face " << f;
   }
 }
@@ -619,7 +664,8 @@ TEST(ExportColours, VertexColoursAreTheAreaWeightedFaceTermsPlusTheirOwnViewLigh
   // vertex whose normal points at the eye gets exactly 255.
   Bake bake;
   bake.params = defaultBakeParams(Style::kPaper);
-  bake.mesh.positions = {0, 0, 0, 1, 0, 0, 0, 2, 0, 3, 2, 0};  // faces (0,1,2) area 1, (1,3,2) area 3
+  bake.mesh.positions = {0, 0, 0, 1, 0, 0,
+                         0, 2, 0, 3, 2, 0};  // faces (0,1,2) area 1, (1,3,2) area 3
   bake.mesh.indices = {0, 1, 2, 1, 3, 2};
   bake.vertex_normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
   bake.shading.push_back({.value = {0, 255}});
@@ -627,15 +673,17 @@ TEST(ExportColours, VertexColoursAreTheAreaWeightedFaceTermsPlusTheirOwnViewLigh
   weights.level_blend = {1.0f};
   weights.view_blend = 0.0f;
   const glm::vec3 eye(0.0f, 0.0f, 5.0f);  // above vertex 0
-  const Camera camera = makeCamera({.eye = eye, .target = glm::vec3(0.0f), .up = {0.0f, 1.0f, 0.0f}},
-                                   BoundingSphere{glm::vec3(1.5f, 1.0f, 0.0f), 2.0f});
+  const Camera camera =
+      makeCamera({.eye = eye, .target = glm::vec3(0.0f), .up = {0.0f, 1.0f, 0.0f}},
+                 BoundingSphere{glm::vec3(1.5f, 1.0f, 0.0f), 2.0f});
   EXPECT_EQ(frameColours(bake, weights, camera, 256, glm::vec3(1.0f), ColourAt::kVertex),
             (std::vector<uint8_t>{0, 0, 0, 191, 191, 191, 191, 191, 191, 255, 255, 255}));
   EXPECT_EQ(frameColours(bake, weights, camera, 256, glm::vec3(1.0f, 0.5f, 0.0f), ColourAt::kFace),
             (std::vector<uint8_t>{0, 0, 0, 255, 128, 0}));
   weights.level_blend = {0.0f};
   weights.view_blend = 1.0f;
-  const std::vector<uint8_t> view = frameColours(bake, weights, camera, 256, glm::vec3(1.0f), ColourAt::kVertex);
+  const std::vector<uint8_t> view =
+      frameColours(bake, weights, camera, 256, glm::vec3(1.0f), ColourAt::kVertex);
   EXPECT_EQ(view[0], 255);  // n . v = 1 straight below the eye
   const float v3 = 5.0f / std::sqrt(9.0f + 4.0f + 25.0f);
   EXPECT_EQ(view[9], uint8_t(std::lround(255.0f * v3)));
@@ -666,7 +714,8 @@ TEST(UpAxis, AYUpCopyOfAModelBakesAndRendersAsTheModel) {
     for (uint32_t l = 0; l < bz.levelCount(); ++l) {
       ASSERT_EQ(bz.shading[l].value.size(), by.shading[l].value.size());
       for (size_t i = 0; i < bz.shading[l].value.size(); ++i)
-        worst = std::max(worst, std::abs(int(bz.shading[l].value[i]) - int(by.shading[l].value[i])));
+        worst =
+            std::max(worst, std::abs(int(bz.shading[l].value[i]) - int(by.shading[l].value[i])));
     }
     EXPECT_LE(worst, 1) << "largest difference of a baked byte";
     const OrbitParams orbit_z{.azimuth_deg = 25, .elevation_deg = 35, .distance = 2.2f};
@@ -683,9 +732,12 @@ TEST(UpAxis, AYUpCopyOfAModelBakesAndRendersAsTheModel) {
     renderer.upload(by);
     const Image iy = renderer.render(makeCamera(cy, by.sphere), params);
     size_t differ = 0;
-    for (size_t i = 0; i < iz.rgba.size(); ++i) differ += std::abs(int(iz.rgba[i]) - int(iy.rgba[i])) > 2;
-    std::printf("[ up axis  ] %s: largest baked byte difference %d; image values off by > 2/255: %zu of %zu\n",
-                styleName(style), worst, differ, iz.rgba.size());
+    for (size_t i = 0; i < iz.rgba.size(); ++i)
+      differ += std::abs(int(iz.rgba[i]) - int(iy.rgba[i])) > 2;
+    std::printf(
+        "[ up axis  ] %s: largest baked byte difference %d; image values off by > 2/255: %zu of "
+        "%zu\n",
+        styleName(style), worst, differ, iz.rgba.size());
     EXPECT_LT(differ, iz.rgba.size() / 200) << "values differing by more than 2/255";
   }
 }
@@ -762,7 +814,8 @@ TEST(RenderErrors, BadBakesAndMethodsAreErrors) {
   EXPECT_THROW(renderer.upload(bad), Error);  // levels disagree with the shading's
   renderer.upload(bake);
   const Camera camera = makeCamera(orbitPose(bake.sphere, {}), bake.sphere);
-  EXPECT_THROW(renderer.render(camera, {.method = Method::kExaggerated, .width = 32, .height = 32}), Error);
+  EXPECT_THROW(renderer.render(camera, {.method = Method::kExaggerated, .width = 32, .height = 32}),
+               Error);
   EXPECT_THROW(renderer.render(camera, {.width = 0, .height = 32}), Error);
   EXPECT_THROW(renderer.render(camera, {.width = 100000, .height = 32}), Error);
 }
@@ -781,7 +834,8 @@ const std::vector<BakedModel>& bakedModels() {
     for (int k = 0; k < 2; ++k) {
       BakedModel m;
       m.name = k == 0 ? "terrain" : "relief-sphere";
-      const Mesh mesh = k == 0 ? generateTerrain({.faces = 30000}) : generateReliefSphere({.faces = 30000});
+      const Mesh mesh =
+          k == 0 ? generateTerrain({.faces = 30000}) : generateReliefSphere({.faces = 30000});
       m.bake = bakeMesh(mesh, defaultBakeParams(Style::kPaper), nullptr, &m.hierarchy);
       out.push_back(std::move(m));
     }
@@ -793,7 +847,7 @@ const std::vector<BakedModel>& bakedModels() {
 struct ExactSizes {
   std::vector<double> level_area;  // mean over dominant patches with a visible face
   std::vector<uint32_t> level_visible;
-  double view_area = 0.0;          // mean over visible faces
+  double view_area = 0.0;  // mean over visible faces
 };
 
 // SPEC §5's exact measure: visibility from the ID pass, each visible face's (or patch's) full
@@ -850,8 +904,10 @@ TEST(RenderWeights, EstimateOfOnScreenSizesIsCloseToTheExactPerFaceMeasure) {
     renderer.upload(m.bake);
     for (float distance : {1.5f, 3.0f, 6.0f}) {
       SCOPED_TRACE(distance);
-      const Camera camera = makeCamera(orbitPose(m.bake.sphere, {.distance = distance}), m.bake.sphere);
-      const ExactSizes exact = exactSizes(m, camera, renderer.renderFaceIds(camera, fine * w, fine * h), fine, w, h);
+      const Camera camera =
+          makeCamera(orbitPose(m.bake.sphere, {.distance = distance}), m.bake.sphere);
+      const ExactSizes exact =
+          exactSizes(m, camera, renderer.renderFaceIds(camera, fine * w, fine * h), fine, w, h);
       const FrameWeights parts = computeFrameWeights(m.bake, camera, w, h);
       // What the renderer uses is exactly this estimate.
       const FrameWeights drawn = renderer.draw(camera, {.width = w, .height = h});
@@ -865,14 +921,19 @@ TEST(RenderWeights, EstimateOfOnScreenSizesIsCloseToTheExactPerFaceMeasure) {
         // Base-patch parts: within 25% on every level. (Per-level summaries, area * pn with eq. 1's
         // smoothed pn, erred by up to +70% on the relief sphere's top level; weights.hpp.)
         EXPECT_LT(error(parts.level_area[l], exact.level_area[l]), 0.25)
-            << "level " << l + 1 << ": estimate " << parts.level_area[l] << " (" << parts.level_visible[l]
-            << " patches) exact " << exact.level_area[l] << " (" << exact.level_visible[l] << ")";
-        std::printf("[ sizes    ] %-13s d=%.1f level %zu: exact %9.2f (%3u) parts %9.2f (%3u) %+4.0f%%\n",
-                    m.name.c_str(), distance, l + 1, exact.level_area[l], exact.level_visible[l],
-                    parts.level_area[l], parts.level_visible[l], 100 * (parts.level_area[l] / exact.level_area[l] - 1));
+            << "level " << l + 1 << ": estimate " << parts.level_area[l] << " ("
+            << parts.level_visible[l] << " patches) exact " << exact.level_area[l] << " ("
+            << exact.level_visible[l] << ")";
+        std::printf(
+            "[ sizes    ] %-13s d=%.1f level %zu: exact %9.2f (%3u) parts %9.2f (%3u) %+4.0f%%\n",
+            m.name.c_str(), distance, l + 1, exact.level_area[l], exact.level_visible[l],
+            parts.level_area[l], parts.level_visible[l],
+            100 * (parts.level_area[l] / exact.level_area[l] - 1));
       }
-      std::printf("[ sizes    ] %-13s d=%.1f view   : exact %9.3f       parts %9.3f       %+4.0f%%\n",
-                  m.name.c_str(), distance, exact.view_area, parts.view_area, 100 * (parts.view_area / exact.view_area - 1));
+      std::printf(
+          "[ sizes    ] %-13s d=%.1f view   : exact %9.3f       parts %9.3f       %+4.0f%%\n",
+          m.name.c_str(), distance, exact.view_area, parts.view_area,
+          100 * (parts.view_area / exact.view_area - 1));
     }
   }
 }
@@ -887,7 +948,8 @@ TEST(RenderWeights, CloserRaisesFineLevelsAndTheViewLightFarAwayTheTopLevelDomin
       const Camera camera = makeCamera(orbitPose(bake.sphere, {.distance = distance}), bake.sphere);
       return computeFrameWeights(bake, camera, 256, 256);
     };
-    const std::vector<FrameWeights> w = {weightsAt(1.5f), weightsAt(3.0f), weightsAt(6.0f), weightsAt(12.0f)};
+    const std::vector<FrameWeights> w = {weightsAt(1.5f), weightsAt(3.0f), weightsAt(6.0f),
+                                         weightsAt(12.0f)};
     // Closer (earlier in w) means more level 1 and more view light relative to the top level:
     // a / b > c / d written as a d > c b, since the top level's weight is 0 once its patches
     // outgrow the window. Strictly so while the finer weight is not 0 (below a pixel it is).
@@ -940,7 +1002,8 @@ TEST(RenderModels, EveryGeneratedModelAndALoadedOffFileRenderHeadless) {
   };
   for (const BakedModel& m : bakedModels()) check(m.name, m.bake);
 
-  const auto dir = std::filesystem::temp_directory_path() / ("aer_render_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("aer_render_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string off = (dir / "octahedron.off").string();
   {

@@ -3,9 +3,8 @@
 #include <cstdio>
 #include <string>
 
-#include "../common/cli_checks.hpp"
 #include "../common/app_main.hpp"
-#include "aer/version.hpp"
+#include "../common/cli_checks.hpp"
 #include "../common/option_text.hpp"
 #include "../common/output_guard.hpp"
 #include "../common/progress.hpp"
@@ -14,6 +13,7 @@
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
 #include "aer/image.hpp"
+#include "aer/version.hpp"
 #include "viewer.hpp"
 
 int main(int argc, char** argv) {
@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
                  "WIDTHxHEIGHT of the window; with --screenshot, of the image (default 1280x800)");
   app.add_option("--method", o.method, "lambert | aer | exaggerated | radiance-scaling")
       ->capture_default_str();
-  app.add_option("--style", o.style, "adaptive | paper: the style a mesh is baked in (aer bake --style)")
+  app.add_option("--style", o.style,
+                 "adaptive | paper: the style a mesh is baked in (aer bake --style)")
       ->capture_default_str();
   app.add_option("--display", o.display,
                  "final | level (one level's baked shading) | patches | smooth (regions)")
@@ -50,11 +51,13 @@ int main(int argc, char** argv) {
   app.add_flag("--with-panel", o.with_panel,
                "with --screenshot: show the panel and capture the whole window");
   std::string up, projection = "perspective";
-  app.add_option("--projection", projection, "perspective | ortho: the home view's projection (O toggles it)")
+  app.add_option("--projection", projection,
+                 "perspective | ortho: the home view's projection (O toggles it)")
       ->capture_default_str();
-  app.add_option("--up", up,
-                 "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
-                 ".aer's own, else z");
+  app.add_option(
+      "--up", up,
+      "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
+      ".aer's own, else z");
   app.set_version_flag("--version", aer::versionText("aer-view"));
   app.add_flag("--progress", aer::app::progressForced(),
                "report loading on stderr even when it is not a terminal");

@@ -51,9 +51,9 @@
 #include "aer/image.hpp"
 #include "aer/io.hpp"
 #include "aer/render.hpp"
+#include "aer/render_target.hpp"
 #include "aer/weights.hpp"
 #include "display_modes.hpp"
-#include "aer/render_target.hpp"
 
 namespace aer::view {
 
@@ -500,8 +500,9 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
       fail(std::string("--display ") + displayModeOption(wanted) +
            ": needs the hierarchy, which a .aer file does not store (give the mesh instead)");
     } else if (wanted == DisplayMode::kSmoothRegions && !hasSmoothRegions()) {
-      fail("--display smooth: the adaptive style has no smooth regions (SPEC §2.5 is the paper "
-           "style's: --style paper)");
+      fail(
+          "--display smooth: the adaptive style has no smooth regions (SPEC §2.5 is the paper "
+          "style's: --style paper)");
     } else if (wanted != DisplayMode::kFinal && wanted != DisplayMode::kSmoothRegions &&
                wanted_level_ > max_level) {
       fail("--level " + std::to_string(wanted_level_) + ": the model has " +
@@ -584,8 +585,8 @@ void Viewer::handleInput() {
       if (method_note_[size_t(method)].empty())
         selectMethod(kMethods[size_t(method)].method);
       else
-        status_ =
-            std::string(methodName(kMethods[size_t(method)].method)) + ": " + method_note_[size_t(method)];
+        status_ = std::string(methodName(kMethods[size_t(method)].method)) + ": " +
+                  method_note_[size_t(method)];
     }
   }
 }
@@ -670,8 +671,8 @@ void Viewer::renderView() {
             dst_h = int(std::lround(view_height_ * scale));
   const int x0 = (fb_w - dst_w) / 2, y0 = (fb_h - dst_h) / 2;
   glBlitNamedFramebuffer(
-      target_.framebuffer, 0, 0, 0, GLint(view_width_), GLint(view_height_), x0, y0, x0 + dst_w, y0 + dst_h,
-      GL_COLOR_BUFFER_BIT,
+      target_.framebuffer, 0, 0, 0, GLint(view_width_), GLint(view_height_), x0, y0, x0 + dst_w,
+      y0 + dst_h, GL_COLOR_BUFFER_BIT,
       (dst_w == int(view_width_) && dst_h == int(view_height_)) ? GL_NEAREST : GL_LINEAR);
 }
 
@@ -854,7 +855,8 @@ void Viewer::drawDisplaySection() {
     if (ImGui::RadioButton(displayModeName(m), mode_ == m)) mode_ = m;
     ImGui::EndDisabled();
     if (disabled && bake_ && needsHierarchy(m) && !hierarchy_) tooltip(no_hierarchy);
-    if (no_regions) tooltip("the adaptive style has no smooth regions (the paper style's, SPEC §2.5)");
+    if (no_regions)
+      tooltip("the adaptive style has no smooth regions (the paper style's, SPEC §2.5)");
   }
   if (bake_ && (mode_ == DisplayMode::kLevelShading || mode_ == DisplayMode::kPatches)) {
     const int levels = int(mode_ == DisplayMode::kPatches && hierarchy_ ? hierarchy_->levels.size()
@@ -915,11 +917,13 @@ void Viewer::drawBakeSection() {
     ImGui::SetNextItemWidth(w);
     ImGui::DragFloat("level angle (deg)", &p.hierarchy.level_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
     ImGui::SetNextItemWidth(w);
-    ImGui::DragFloat("smooth angle (deg)", &p.hierarchy.smooth_angle_deg, 0.1f, 0.5f, 89.0f, "%.1f");
+    ImGui::DragFloat("smooth angle (deg)", &p.hierarchy.smooth_angle_deg, 0.1f, 0.5f, 89.0f,
+                     "%.1f");
     int rule = int(p.smooth_rule);
     ImGui::SetNextItemWidth(w);
     // SPEC §4: region as written, its local variant, or off (the seams of the paper's Fig. 7b).
-    if (ImGui::Combo("smooth rule", &rule, "region\0local\0off\0")) p.smooth_rule = SmoothRule(rule);
+    if (ImGui::Combo("smooth rule", &rule, "region\0local\0off\0"))
+      p.smooth_rule = SmoothRule(rule);
     ImGui::BeginDisabled(!castShadowsBuiltIn());
     ImGui::Checkbox("cast shadows", &p.cast_shadows);
     ImGui::EndDisabled();
@@ -928,7 +932,8 @@ void Viewer::drawBakeSection() {
     // SPEC §8.1 and §8.3; the ranges are validateBakeParams'.
     int base_faces = int(p.hierarchy.span_base_faces), top = int(p.hierarchy.span_top_patches);
     ImGui::SetNextItemWidth(w);
-    if (ImGui::SliderInt("base faces", &base_faces, 1, 512)) p.hierarchy.span_base_faces = uint32_t(base_faces);
+    if (ImGui::SliderInt("base faces", &base_faces, 1, 512))
+      p.hierarchy.span_base_faces = uint32_t(base_faces);
     ImGui::SetNextItemWidth(w);
     if (ImGui::SliderInt("top patches", &top, 4, 64)) p.hierarchy.span_top_patches = uint32_t(top);
     AdaptiveParams& a = p.adaptive;
@@ -972,7 +977,8 @@ void Viewer::drawCameraSection() {
   ImGui::Text("eye    %.3f %.3f %.3f", pose.eye.x, pose.eye.y, pose.eye.z);
   ImGui::Text("target %.3f %.3f %.3f", pose.target.x, pose.target.y, pose.target.z);
   if (pose.projection == Projection::kOrthographic)
-    ImGui::Text("orthographic, %.3f high, distance %.3f", pose.ortho_height, controller_.distance());
+    ImGui::Text("orthographic, %.3f high, distance %.3f", pose.ortho_height,
+                controller_.distance());
   else
     ImGui::Text("fov %.1f deg, distance %.3f", pose.fov_deg, controller_.distance());
   // SPEC §8.4: the weights follow the projection (an orthographic view's sizes do not depend on
@@ -1089,11 +1095,11 @@ bool Viewer::frame() {
     if (frames_ready_ >= options_.frames) {
       int fb_w = 0, fb_h = 0;
       glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-      const Image image =
-          options_.with_panel
-              ? readFramebuffer(0, GL_BACK, uint32_t(std::max(1, fb_w)),
-                                uint32_t(std::max(1, fb_h)))
-              : readFramebuffer(target_.framebuffer, GL_COLOR_ATTACHMENT0, target_.width, target_.height);
+      const Image image = options_.with_panel
+                              ? readFramebuffer(0, GL_BACK, uint32_t(std::max(1, fb_w)),
+                                                uint32_t(std::max(1, fb_h)))
+                              : readFramebuffer(target_.framebuffer, GL_COLOR_ATTACHMENT0,
+                                                target_.width, target_.height);
       writeImage(options_.screenshot, image);
       screenshot_written_ = true;
       std::printf("%s: %ux%u %s\n", options_.screenshot.c_str(), image.width, image.height,

@@ -3,10 +3,9 @@
 // core context, the aer Renderer drawing into an offscreen target blitted to the window, and a
 // Dear ImGui panel over it. Scripted use (--screenshot) renders a few frames and saves the 3D view.
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <glm/vec3.hpp>
 
 #include "aer/camera.hpp"
 

@@ -96,8 +96,7 @@ nlohmann::json levelsJson(const Bake& bake) {
         {"patches", s.patch_count},
         {"dominant_min", s.dominant_min},
         {"dominant_max", s.dominant_max},
-        {"dominant_fraction",
-         patches > 0 ? static_cast<double>(s.dominant_count) / patches : 0.0},
+        {"dominant_fraction", patches > 0 ? static_cast<double>(s.dominant_count) / patches : 0.0},
         {"mean_faces", patches > 0 ? faces / patches : 0.0},
         {"shadow_fraction", bake.shading[l].shadow_fraction},
         {"exposure", bake.shading[l].exposure},
@@ -124,20 +123,25 @@ nlohmann::json sizesJson(const Bake& bake, uint64_t file_bytes) {
 void printParams(const BakeParams& p) {
   if (p.style == Style::kAdaptive) {
     const AdaptiveParams& a = p.adaptive;
-    std::printf("  parameters          style adaptive, zenith %g deg, base angle %g deg, levels at most %u, seed %" PRIu64 "\n",
-                p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.levels, p.hierarchy.seed);
-    std::printf("                      base faces %u, top patches %u, key light (%g, %g, %g), up %s\n",
-                p.hierarchy.span_base_faces, p.hierarchy.span_top_patches, p.key_light.x, p.key_light.y,
-                p.key_light.z, upAxisText(p.up).c_str());
-    std::printf("                      tone floor %g, mid %g, contrast %g (top level %g), gain at most %g, "
-                "detail lag %u\n",
-                a.floor, a.mid, a.contrast, a.contrast_top, a.gain_max, a.detail_lag);
+    std::printf(
+        "  parameters          style adaptive, zenith %g deg, base angle %g deg, levels at most "
+        "%u, seed %" PRIu64 "\n",
+        p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.levels, p.hierarchy.seed);
+    std::printf(
+        "                      base faces %u, top patches %u, key light (%g, %g, %g), up %s\n",
+        p.hierarchy.span_base_faces, p.hierarchy.span_top_patches, p.key_light.x, p.key_light.y,
+        p.key_light.z, upAxisText(p.up).c_str());
+    std::printf(
+        "                      tone floor %g, mid %g, contrast %g (top level %g), gain at most %g, "
+        "detail lag %u\n",
+        a.floor, a.mid, a.contrast, a.contrast_top, a.gain_max, a.detail_lag);
     return;
   }
-  std::printf("  parameters          style paper, zenith %g deg, base angle %g deg, level angle %g deg, "
-              "smooth angle %g deg\n",
-              p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
-              p.hierarchy.smooth_angle_deg);
+  std::printf(
+      "  parameters          style paper, zenith %g deg, base angle %g deg, level angle %g deg, "
+      "smooth angle %g deg\n",
+      p.zenith_deg, p.hierarchy.base_angle_deg, p.hierarchy.level_angle_deg,
+      p.hierarchy.smooth_angle_deg);
   std::printf("                      levels %u, dominant fraction %g, seed %" PRIu64
               ", key light (%g, %g, %g), up %s, cast shadows %s, smooth rule %s\n",
               p.hierarchy.levels, p.hierarchy.dominant_fraction, p.hierarchy.seed, p.key_light.x,
@@ -149,10 +153,12 @@ void printSizes(const Bake& bake, uint64_t file_bytes) {
   const EnhancementBytes b = enhancementBytes(bake);
   const double faces = bake.mesh.faceCount();
   std::printf("  file                %" PRIu64 " bytes (%.2f MB)\n", file_bytes, file_bytes / 1e6);
-  std::printf("  shading             %" PRIu64 " bytes (%.2f MB), %u levels per %s, %.2f bytes per face\n",
+  std::printf("  shading             %" PRIu64
+              " bytes (%.2f MB), %u levels per %s, %.2f bytes per face\n",
               b.shading, b.shading / 1e6, bake.levelCount(), bake.perVertex() ? "vertex" : "face",
               double(b.shading) / faces);
-  std::printf("  summaries           %" PRIu64 " bytes; shading and summaries %.2f bytes per face\n",
+  std::printf("  summaries           %" PRIu64
+              " bytes; shading and summaries %.2f bytes per face\n",
               b.summaries, double(b.shading + b.summaries) / faces);
 }
 

@@ -17,6 +17,7 @@
 // --markdown prints the table with the paper's figures beside ours, matched by file name
 // ("terrain" -> the paper's terrain, "relief" or "sphere" -> its relief sphere), and the ratios.
 // Progress goes to stderr, only when it is a terminal.
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,13 +28,10 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <omp.h>
-
-#include <nlohmann/json.hpp>
 
 #include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
@@ -65,7 +63,7 @@ struct BenchOptions {
   bool markdown = false;
   MethodOptions method_options;  // --es-*, --rs-*: the baselines' parameters (method_options.hpp)
   BakeCliOptions bake;           // mesh inputs: --style and the shading's options
-  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
+  std::string up;                // "": the .aer's, else z (report.hpp viewUp)
 };
 
 // SPEC §7 Table 1 (paper machine: Intel Core i7-2600 3.4 GHz, 4 GB). Space in MiB: the paper's
@@ -76,11 +74,13 @@ struct PaperRow {
   double aer_s, es_s, aer_mib, es_mib, aer_fps, es_fps, rs_fps;
 };
 constexpr PaperRow kPaperTerrain{"terrain", 161000, 2.5, 6.2, 0.46, 5.85, 163.9, 78.6, 161.2};
-constexpr PaperRow kPaperRelief{"relief sphere", 140000, 7.7, 10.4, 0.40, 5.06, 181.8, 106.8, 180.2};
+constexpr PaperRow kPaperRelief{"relief sphere", 140000, 7.7,  10.4, 0.40, 5.06,
+                                181.8,           106.8,  180.2};
 
 const PaperRow* paperRowFor(const std::string& name) {
   std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (lower.find("terrain") != std::string::npos) return &kPaperTerrain;
   if (lower.find("relief") != std::string::npos || lower.find("sphere") != std::string::npos)
     return &kPaperRelief;
@@ -154,7 +154,8 @@ double frameRate(const ModelResult& m, Method method) {
 
 // --repeats runs of a precompute: median wall clock and the CPU time of that same run.
 template <typename F>
-void timeRuns(MethodResult& r, uint32_t repeats, Progress& progress, const std::string& label, F&& run) {
+void timeRuns(MethodResult& r, uint32_t repeats, Progress& progress, const std::string& label,
+              F&& run) {
   std::vector<std::pair<double, double>> runs;  // wall, cpu
   for (uint32_t i = 0; i < repeats; ++i) {
     progress.show(label + " " + std::to_string(i + 1) + "/" + std::to_string(repeats));
@@ -170,9 +171,10 @@ void timeRuns(MethodResult& r, uint32_t repeats, Progress& progress, const std::
   r.precompute_cpu_s = sorted[sorted.size() / 2].second;
 }
 
-ModelResult benchModel(const std::string& path, const BenchOptions& o, const std::vector<Method>& methods,
-                       GlContext* context, const std::string& context_error, uint32_t width,
-                       uint32_t height, Progress& progress) {
+ModelResult benchModel(const std::string& path, const BenchOptions& o,
+                       const std::vector<Method>& methods, GlContext* context,
+                       const std::string& context_error, uint32_t width, uint32_t height,
+                       Progress& progress) {
   ModelResult m;
   m.path = path;
   m.name = std::filesystem::path(path).stem().string();
@@ -198,7 +200,9 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   m.faces = mesh.faceCount();
   m.vertices = mesh.vertexCount();
 
-  auto want = [&](Method x) { return std::find(methods.begin(), methods.end(), x) != methods.end(); };
+  auto want = [&](Method x) {
+    return std::find(methods.begin(), methods.end(), x) != methods.end();
+  };
   for (const MethodInfo& x : kMethods)
     if (want(x.method)) m.methods.push_back(MethodResult{.method = x.method});
   auto result = [&](Method x) -> MethodResult* {
@@ -249,8 +253,11 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
   progress.show(tag + " uploading");
   Renderer renderer(*context);
   renderer.upload(bake);
-  OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = o.distance,
-                    .fov_deg = o.fov, .up = viewUp(o.up, bake)};
+  OrbitParams orbit{.azimuth_deg = o.azimuth,
+                    .elevation_deg = o.elevation,
+                    .distance = o.distance,
+                    .fov_deg = o.fov,
+                    .up = viewUp(o.up, bake)};
   const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
   std::vector<RenderParams> render_params;
   std::vector<MethodResult*> drawn;
@@ -274,7 +281,8 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o, const std
     }
   }
   for (uint32_t f = 0; f < o.frames; ++f) {
-    if (f % 10 == 0) progress.show(tag + " frames " + std::to_string(f) + "/" + std::to_string(o.frames));
+    if (f % 10 == 0)
+      progress.show(tag + " frames " + std::to_string(f) + "/" + std::to_string(o.frames));
     for (size_t i = 0; i < drawn.size(); ++i) {
       Stopwatch clock;
       renderer.draw(camera, render_params[i]);
@@ -303,9 +311,10 @@ nlohmann::json methodJson(const MethodResult& r) {
     double sum = 0.0;
     for (double x : ms) sum += x;
     j["fps"] = r.fps();
-    j["frame_ms"] = {{"median", r.medianMs()}, {"mean", sum / double(ms.size())}, {"min", ms.front()},
-                     {"p90", ms[std::min(ms.size() - 1, ms.size() * 9 / 10)]}, {"max", ms.back()},
-                     {"frames", ms.size()}};
+    j["frame_ms"] = {
+        {"median", r.medianMs()}, {"mean", sum / double(ms.size())},
+        {"min", ms.front()},      {"p90", ms[std::min(ms.size() - 1, ms.size() * 9 / 10)]},
+        {"max", ms.back()},       {"frames", ms.size()}};
   } else {
     j["fps"] = nullptr;
   }
@@ -371,13 +380,16 @@ nlohmann::json modelJson(const ModelResult& m) {
     methods["aer"]["shading_bytes"] = m.aer_bytes.shading;
     methods["aer"]["summary_bytes"] = m.aer_bytes.summaries;
     methods["aer"]["file_bytes"] = m.aer_file_bytes;
-    methods["aer"]["stages_s"] = {{"adjacency", m.aer_stages.adjacency}, {"geometry", m.aer_stages.geometry},
-                                  {"hierarchy", m.aer_stages.hierarchy}, {"lights", m.aer_stages.lights},
-                                  {"shading", m.aer_stages.shading}, {"total", m.aer_stages.total}};
+    methods["aer"]["stages_s"] = {
+        {"adjacency", m.aer_stages.adjacency}, {"geometry", m.aer_stages.geometry},
+        {"hierarchy", m.aer_stages.hierarchy}, {"lights", m.aer_stages.lights},
+        {"shading", m.aer_stages.shading},     {"total", m.aer_stages.total}};
   }
   j["methods"] = methods;
   const Ratios r = oursRatios(m);
-  const auto val = [](double x) -> nlohmann::json { return x > 0.0 ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  const auto val = [](double x) -> nlohmann::json {
+    return x > 0.0 ? nlohmann::json(x) : nlohmann::json(nullptr);
+  };
   j["ratios"] = {{"precompute_s_aer_over_exaggerated", val(r.time)},
                  {"precompute_bytes_aer_over_exaggerated", val(r.space)},
                  {"fps_aer_over_lambert", val(r.fps_lambert)},
@@ -388,10 +400,13 @@ nlohmann::json modelJson(const ModelResult& m) {
                  {"paired_fps_aer_over_radiance_scaling", val(r.paired_rs)}};
   if (m.paper != nullptr) {
     const PaperRow& p = *m.paper;
-    j["paper"] = {{"model", p.name}, {"faces", p.faces},
-                  {"aer", {{"precompute_s", p.aer_s}, {"precompute_mib", p.aer_mib}, {"fps", p.aer_fps}}},
-                  {"exaggerated", {{"precompute_s", p.es_s}, {"precompute_mib", p.es_mib}, {"fps", p.es_fps}}},
-                  {"radiance-scaling", {{"fps", p.rs_fps}}}};
+    j["paper"] = {
+        {"model", p.name},
+        {"faces", p.faces},
+        {"aer", {{"precompute_s", p.aer_s}, {"precompute_mib", p.aer_mib}, {"fps", p.aer_fps}}},
+        {"exaggerated",
+         {{"precompute_s", p.es_s}, {"precompute_mib", p.es_mib}, {"fps", p.es_fps}}},
+        {"radiance-scaling", {{"fps", p.rs_fps}}}};
   }
   return j;
 }
@@ -401,7 +416,9 @@ std::string fmt(const char* format, double v) {
   std::snprintf(buf, sizeof buf, format, v);
   return buf;
 }
-std::string orDash(bool have, const std::string& text) { return have ? text : "–"; }
+std::string orDash(bool have, const std::string& text) {
+  return have ? text : "–";
+}
 
 std::string fpsCell(const ModelResult& m, Method method) {
   const MethodResult* r = m.find(method);
@@ -413,47 +430,63 @@ std::string precomputeTimeCell(const ModelResult& m, Method method) {
   const MethodResult* r = m.find(method);
   return r != nullptr && r->precompute_runs_s.size() > 0 ? fmt("%.3f", r->precompute_s) : "–";
 }
-std::string ratioCell(double x, const char* format = "%.2f") { return x > 0.0 ? fmt(format, x) : "–"; }
+std::string ratioCell(double x, const char* format = "%.2f") {
+  return x > 0.0 ? fmt(format, x) : "–";
+}
 
 void printMarkdown(const std::vector<ModelResult>& models, const nlohmann::json& machine,
                    const nlohmann::json& settings) {
   std::printf("Machine: %s, %s logical CPUs, %d OpenMP threads; renderer: %s.\n",
-              machine["cpu"].get<std::string>().c_str(), std::to_string(machine["logical_cpus"].get<unsigned>()).c_str(),
+              machine["cpu"].get<std::string>().c_str(),
+              std::to_string(machine["logical_cpus"].get<unsigned>()).c_str(),
               machine["omp_threads"].get<int>(), machine["renderer"].get<std::string>().c_str());
-  std::printf("Frames: %ux%u, %u timed per method after %u warm-up, median; precompute: median of %u.\n",
-              settings["size"][0].get<unsigned>(), settings["size"][1].get<unsigned>(),
-              settings["frames"].get<unsigned>(), settings["warmup"].get<unsigned>(),
-              settings["repeats"].get<unsigned>());
+  std::printf(
+      "Frames: %ux%u, %u timed per method after %u warm-up, median; precompute: median of %u.\n",
+      settings["size"][0].get<unsigned>(), settings["size"][1].get<unsigned>(),
+      settings["frames"].get<unsigned>(), settings["warmup"].get<unsigned>(),
+      settings["repeats"].get<unsigned>());
   std::printf("Paper (SPEC §7): Intel Core i7-2600 3.4 GHz; space in MiB (2^20 bytes).\n\n");
   for (const ModelResult& m : models) {
     const PaperRow* p = m.paper;
     const MethodResult* aer = m.find(Method::kAer);
     const MethodResult* es = m.find(Method::kExaggerated);
     std::printf("### %s (%u faces, %u vertices)%s\n\n", m.name.c_str(), m.faces, m.vertices,
-                p != nullptr ? (std::string(" — paper: ") + p->name + ", " + std::to_string(p->faces / 1000) + "k faces").c_str() : "");
+                p != nullptr ? (std::string(" — paper: ") + p->name + ", " +
+                                std::to_string(p->faces / 1000) + "k faces")
+                                   .c_str()
+                             : "");
     std::printf("| | aer | ES | RS | lambert | paper: aer | paper: ES | paper: RS |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     std::printf("| precompute time (s) | %s | %s | – | – | %s | %s | – |\n",
-                precomputeTimeCell(m, Method::kAer).c_str(), precomputeTimeCell(m, Method::kExaggerated).c_str(),
-                orDash(p, p ? fmt("%.1f", p->aer_s) : "").c_str(), orDash(p, p ? fmt("%.1f", p->es_s) : "").c_str());
+                precomputeTimeCell(m, Method::kAer).c_str(),
+                precomputeTimeCell(m, Method::kExaggerated).c_str(),
+                orDash(p, p ? fmt("%.1f", p->aer_s) : "").c_str(),
+                orDash(p, p ? fmt("%.1f", p->es_s) : "").c_str());
     std::printf("| precompute CPU time (s) | %s | %s | – | – | | | |\n",
                 orDash(aer, aer ? fmt("%.3f", aer->precompute_cpu_s) : "").c_str(),
                 orDash(es, es ? fmt("%.3f", es->precompute_cpu_s) : "").c_str());
     std::printf("| precompute space (MiB) | %s | %s | – | – | %s | %s | – |\n",
                 orDash(aer, aer ? fmt("%.2f", aer->precompute_bytes / kMiB) + " (shading " +
-                                      fmt("%.2f", m.aer_bytes.shading / kMiB) + ")" : "").c_str(),
+                                      fmt("%.2f", m.aer_bytes.shading / kMiB) + ")"
+                                : "")
+                    .c_str(),
                 orDash(es, es ? fmt("%.2f", es->precompute_bytes / kMiB) : "").c_str(),
-                orDash(p, p ? fmt("%.2f", p->aer_mib) : "").c_str(), orDash(p, p ? fmt("%.2f", p->es_mib) : "").c_str());
+                orDash(p, p ? fmt("%.2f", p->aer_mib) : "").c_str(),
+                orDash(p, p ? fmt("%.2f", p->es_mib) : "").c_str());
     std::printf("| frame rate (fps) | %s | %s | %s | %s | %s | %s | %s |\n\n",
                 fpsCell(m, Method::kAer).c_str(), fpsCell(m, Method::kExaggerated).c_str(),
                 fpsCell(m, Method::kRadianceScaling).c_str(), fpsCell(m, Method::kLambert).c_str(),
-                orDash(p, p ? fmt("%.1f", p->aer_fps) : "").c_str(), orDash(p, p ? fmt("%.1f", p->es_fps) : "").c_str(),
+                orDash(p, p ? fmt("%.1f", p->aer_fps) : "").c_str(),
+                orDash(p, p ? fmt("%.1f", p->es_fps) : "").c_str(),
                 orDash(p, p ? fmt("%.1f", p->rs_fps) : "").c_str());
-    std::printf("aer's .aer file: %.2f MiB (mesh, vertex normals and the data above).\n\n", m.aer_file_bytes / kMiB);
+    std::printf("aer's .aer file: %.2f MiB (mesh, vertex normals and the data above).\n\n",
+                m.aer_file_bytes / kMiB);
   }
   // Ratios: one row per quantity, two columns (ours, paper) per model.
-  std::printf("### Ratios\n\nFrame rates: ratio of the median fps, and (paired) the median over rounds of the\n"
-              "frame-time ratio within a round.\n\n| ratio |");
+  std::printf(
+      "### Ratios\n\nFrame rates: ratio of the median fps, and (paired) the median over rounds of "
+      "the\n"
+      "frame-time ratio within a round.\n\n| ratio |");
   for (const ModelResult& m : models) std::printf(" %s: ours | paper |", m.name.c_str());
   std::printf("\n|---|");
   for (size_t i = 0; i < models.size(); ++i) std::printf("---|---|");
@@ -464,18 +497,20 @@ void printMarkdown(const std::vector<ModelResult>& models, const nlohmann::json&
     const char* format;
     double Ratios::*paired = nullptr;  // shown beside it for ours
   };
-  const Row rows[] = {{"precompute time aer / ES", &Ratios::time, "%.3f"},
-                      {"precompute space aer / ES", &Ratios::space, "%.3f"},
-                      {"frame rate aer / lambert", &Ratios::fps_lambert, "%.2f", &Ratios::paired_lambert},
-                      {"frame rate aer / ES", &Ratios::fps_es, "%.2f", &Ratios::paired_es},
-                      {"frame rate aer / RS", &Ratios::fps_rs, "%.2f", &Ratios::paired_rs}};
+  const Row rows[] = {
+      {"precompute time aer / ES", &Ratios::time, "%.3f"},
+      {"precompute space aer / ES", &Ratios::space, "%.3f"},
+      {"frame rate aer / lambert", &Ratios::fps_lambert, "%.2f", &Ratios::paired_lambert},
+      {"frame rate aer / ES", &Ratios::fps_es, "%.2f", &Ratios::paired_es},
+      {"frame rate aer / RS", &Ratios::fps_rs, "%.2f", &Ratios::paired_rs}};
   for (const Row& row : rows) {
     std::printf("| %s |", row.label);
     for (const ModelResult& m : models) {
       const Ratios o = oursRatios(m);
       const Ratios p = m.paper != nullptr ? paperRatios(*m.paper) : Ratios{};
       std::string ours = ratioCell(o.*row.field, row.format);
-      if (row.paired != nullptr && o.*row.paired > 0.0) ours += " (paired " + ratioCell(o.*row.paired, row.format) + ")";
+      if (row.paired != nullptr && o.*row.paired > 0.0)
+        ours += " (paired " + ratioCell(o.*row.paired, row.format) + ")";
       std::printf(" %s | %s |", ours.c_str(), ratioCell(p.*row.field, row.format).c_str());
     }
     std::printf("\n");
@@ -487,16 +522,22 @@ void printText(const std::vector<ModelResult>& models, const nlohmann::json& mac
               machine["omp_threads"].get<int>(), machine["renderer"].get<std::string>().c_str());
   for (const ModelResult& m : models) {
     std::printf("%s: %u faces, %u vertices\n", m.path.c_str(), m.faces, m.vertices);
-    std::printf("  %-17s %13s %15s %9s %10s\n", "method", "precompute s", "precompute MiB", "fps", "frame ms");
+    std::printf("  %-17s %13s %15s %9s %10s\n", "method", "precompute s", "precompute MiB", "fps",
+                "frame ms");
     for (const MethodResult& r : m.methods) {
       const bool pre = !r.precompute_runs_s.empty();
-      std::printf("  %-17s %13s %15s", methodName(r.method), pre ? fmt("%.3f", r.precompute_s).c_str() : "-",
+      std::printf("  %-17s %13s %15s", methodName(r.method),
+                  pre ? fmt("%.3f", r.precompute_s).c_str() : "-",
                   pre ? fmt("%.3f", r.precompute_bytes / kMiB).c_str() : "-");
-      if (!r.available) std::printf("  unavailable: %s\n", r.error.c_str());
-      else if (r.frame_ms.empty()) std::printf(" %9s %10s\n", "-", "-");
-      else std::printf(" %9.1f %10.2f\n", r.fps(), r.medianMs());
+      if (!r.available)
+        std::printf("  unavailable: %s\n", r.error.c_str());
+      else if (r.frame_ms.empty())
+        std::printf(" %9s %10s\n", "-", "-");
+      else
+        std::printf(" %9.1f %10.2f\n", r.fps(), r.medianMs());
     }
-    std::printf("  aer data: %" PRIu64 " bytes shading + %" PRIu64 " bytes summaries; .aer file %" PRIu64 " bytes\n",
+    std::printf("  aer data: %" PRIu64 " bytes shading + %" PRIu64
+                " bytes summaries; .aer file %" PRIu64 " bytes\n",
                 m.aer_bytes.shading, m.aer_bytes.summaries, m.aer_file_bytes);
   }
 }
@@ -527,14 +568,16 @@ void run(const BenchOptions& o) {
     context = createHeadlessContext();
   } catch (const Error& e) {
     context_error = e.what();
-    std::fprintf(stderr, "aer: warning: no OpenGL context, frame rates not measured: %s\n", e.what());
+    std::fprintf(stderr, "aer: warning: no OpenGL context, frame rates not measured: %s\n",
+                 e.what());
   }
   std::string renderer_description = "none";
   if (context) renderer_description = Renderer(*context).description();
 
   std::vector<ModelResult> models;
   for (const std::string& path : o.inputs)
-    models.push_back(benchModel(path, o, methods, context.get(), context_error, width, height, progress));
+    models.push_back(
+        benchModel(path, o, methods, context.get(), context_error, width, height, progress));
   progress.clear();
 
   nlohmann::json machine = {{"cpu", cpuModel()},
@@ -542,10 +585,15 @@ void run(const BenchOptions& o) {
                             {"omp_threads", omp_get_max_threads()},
                             {"renderer", renderer_description},
                             {"context", context ? context->description() : context_error}};
-  nlohmann::json settings = {{"frames", o.frames}, {"warmup", o.warmup},
-                             {"repeats", o.repeats}, {"size", {width, height}},
-                             {"camera", {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation},
-                                         {"distance", o.distance}, {"fov_deg", o.fov}}},
+  nlohmann::json settings = {{"frames", o.frames},
+                             {"warmup", o.warmup},
+                             {"repeats", o.repeats},
+                             {"size", {width, height}},
+                             {"camera",
+                              {{"azimuth_deg", o.azimuth},
+                               {"elevation_deg", o.elevation},
+                               {"distance", o.distance},
+                               {"fov_deg", o.fov}}},
                              {"methods", o.methods},
                              {"method_params", methodParamsJson(o.method_options)}};
   if (!o.json.empty()) {
@@ -557,8 +605,10 @@ void run(const BenchOptions& o) {
     const std::string text = j.dump(2) + "\n";
     writeFileAtomic(o.json, text.data(), text.size());
   }
-  if (o.markdown) printMarkdown(models, machine, settings);
-  else printText(models, machine);
+  if (o.markdown)
+    printMarkdown(models, machine, settings);
+  else
+    printText(models, machine);
 }
 
 }  // namespace
@@ -567,23 +617,33 @@ void registerBench(CLI::App& app) {
   static BenchOptions o;
   CLI::App* sub = app.add_subcommand(
       "bench", "the paper's Table 1: precompute time and space, frame rate of every method");
-  sub->add_option("inputs", o.inputs, "mesh files (or .aer files, re-baked from their mesh)")->required();
+  sub->add_option("inputs", o.inputs, "mesh files (or .aer files, re-baked from their mesh)")
+      ->required();
   sub->add_option("--frames", o.frames, "timed frames per method (median)")->capture_default_str();
   sub->add_option("--warmup", o.warmup,
                   "untimed frames per method first, at least 1 (the first compiles the shaders)")
       ->capture_default_str()
       ->check(app::numberIn(1u, 1000000u));
-  sub->add_option("--repeats", o.repeats, "precompute runs per method (median)")->capture_default_str();
+  sub->add_option("--repeats", o.repeats, "precompute runs per method (median)")
+      ->capture_default_str();
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
-  sub->add_option("--methods", o.methods, "methods to measure")->delimiter(',')->capture_default_str();
-  sub->add_option("--azimuth", o.azimuth, "camera orbit, degrees (as aer render)")->capture_default_str();
+  sub->add_option("--methods", o.methods, "methods to measure")
+      ->delimiter(',')
+      ->capture_default_str();
+  sub->add_option("--azimuth", o.azimuth, "camera orbit, degrees (as aer render)")
+      ->capture_default_str();
   sub->add_option("--elevation", o.elevation, "camera orbit, degrees")->capture_default_str();
-  sub->add_option("--distance", o.distance, "eye to sphere centre, radii")->capture_default_str()->check(app::positiveNumber());
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
+  sub->add_option("--distance", o.distance, "eye to sphere centre, radii")
+      ->capture_default_str()
+      ->check(app::positiveNumber());
+  sub->add_option("--fov", o.fov, "vertical field of view, degrees")
+      ->capture_default_str()
+      ->check(app::numberIn(1.0f, 179.0f));
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
   sub->add_option("--json", o.json, "write the results as JSON to this file");
-  sub->add_flag("--markdown", o.markdown, "print the table with the paper's figures and the ratios (Markdown)");
+  sub->add_flag("--markdown", o.markdown,
+                "print the table with the paper's figures and the ratios (Markdown)");
   addMethodOptions(sub, o.method_options);
   sub->callback([] { run(o); });
 }

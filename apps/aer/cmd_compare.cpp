@@ -181,7 +181,8 @@ void run(const CompareOptions& o) {
     throw Error("--ssaa " + std::to_string(o.ssaa) +
                 " makes a cell larger than 16384 pixels per side");
   }
-  // Columns: the saved cameras, read before any work so that a bad file fails at once, or the orbit.
+  // Columns: the saved cameras, read before any work so that a bad file fails at once, or the
+  // orbit.
   struct Column {
     std::string label;
     CameraPose pose;
@@ -191,7 +192,8 @@ void run(const CompareOptions& o) {
   };
   std::vector<Column> columns;
   for (const std::string& path : o.cameras) {
-    columns.push_back({std::filesystem::path(path).stem().string(), loadCameraPose(path), false, 0.0f, path});
+    columns.push_back(
+        {std::filesystem::path(path).stem().string(), loadCameraPose(path), false, 0.0f, path});
   }
   std::vector<Row> row_list;
   for (Method m : methods) {
@@ -202,7 +204,8 @@ void run(const CompareOptions& o) {
       row_list.push_back({m, 0, methodName(m)});
     }
   }
-  const uint64_t cols = o.cameras.empty() ? o.distances.size() : columns.size(), rows = row_list.size();
+  const uint64_t cols = o.cameras.empty() ? o.distances.size() : columns.size(),
+                 rows = row_list.size();
   const uint64_t grid_w = kGap + cols * (params.width + kGap);
   const uint64_t grid_h = kHeader + rows * (kRowLabel + params.height) + kGap;
   if (grid_w > 32768 || grid_h > 32768) {
@@ -220,7 +223,8 @@ void run(const CompareOptions& o) {
     bakes.push_back(loadOrBake(o.input, o.bake, up));
   } else {
     // Every style's parameters first (a bad option fails before any loading), then the input
-    // once: a .aer as it is (it refuses bake options), a mesh loaded and checked as loadOrBake does.
+    // once: a .aer as it is (it refuses bake options), a mesh loaded and checked as loadOrBake
+    // does.
     std::vector<BakeParams> style_params;
     for (const Style style : styles) {
       BakeCliOptions options = from_aer ? BakeCliOptions{} : o.bake;
@@ -271,12 +275,16 @@ void run(const CompareOptions& o) {
   const int text_h = 7 * int(kTextScale);  // stb_easy_font's capitals are 7 units tall
 
   if (o.cameras.empty()) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .fov_deg = o.fov,
-                      .up = viewUp(o.up, bake),
-                      .projection = app::parseOption("--projection", o.projection, parseProjection)};
+    OrbitParams orbit{
+        .azimuth_deg = o.azimuth,
+        .elevation_deg = o.elevation,
+        .fov_deg = o.fov,
+        .up = viewUp(o.up, bake),
+        .projection = app::parseOption("--projection", o.projection, parseProjection)};
     for (float d : o.distances) {
       orbit.distance = d;
-      columns.push_back({"distance " + formatNumber(d), orbitPose(bake.sphere, orbit), true, d, ""});
+      columns.push_back(
+          {"distance " + formatNumber(d), orbitPose(bake.sphere, orbit), true, d, ""});
     }
   }
   for (uint64_t c = 0; c < cols; ++c) {
@@ -294,8 +302,9 @@ void run(const CompareOptions& o) {
       renderer.upload(bakes[uploaded]);
     }
     Progress progress;
-    const MethodPrecompute pre = prepareMethod(renderer, bakes[uploaded], params.method, params.exaggerated,
-                                               false, progress.callback("exaggerated shading precompute"));
+    const MethodPrecompute pre =
+        prepareMethod(renderer, bakes[uploaded], params.method, params.exaggerated, false,
+                      progress.callback("exaggerated shading precompute"));
     if (pre.bytes > 0)
       precomputes[methodName(params.method)] = {{"seconds", pre.seconds}, {"bytes", pre.bytes}};
     const uint32_t row_y = uint32_t(kHeader + r * (kRowLabel + params.height));
@@ -333,7 +342,8 @@ void run(const CompareOptions& o) {
     for (const Bake& b : bakes) j["styles"].push_back(styleName(b.params.style));
     if (o.cameras.empty()) {
       j["distances"] = o.distances;
-      j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
+      j["camera"] = {
+          {"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
     } else {
       j["cameras"] = o.cameras;
     }
@@ -347,8 +357,8 @@ void run(const CompareOptions& o) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("%s: %ux%u, %zu rows x %zu %s, cells %ux%u\n", o.output.c_str(), grid.width,
-                grid.height, size_t(rows), size_t(cols), o.cameras.empty() ? "distances" : "cameras",
-                params.width, params.height);
+                grid.height, size_t(rows), size_t(cols),
+                o.cameras.empty() ? "distances" : "cameras", params.width, params.height);
   }
 }
 
@@ -370,17 +380,12 @@ void registerCompare(CLI::App& app) {
                         ->check(app::positiveNumber())
                         ->capture_default_str();
   sub->add_option("--camera", o.cameras,
-                  "columns: camera JSON files {eye, target, up, fov_deg}, comma separated, instead of the orbit")
+                  "columns: camera JSON files {eye, target, up, fov_deg}, comma separated, instead "
+                  "of the orbit")
       ->delimiter(',')
       ->excludes(distances);
   sub->add_option("--size", o.size, "WIDTHxHEIGHT of each cell in pixels")->capture_default_str();
-  sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")
-      ->capture_default_str();
-  sub->add_option("--elevation", o.elevation, "degrees above the horizontal")
-      ->capture_default_str();
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")
-      ->capture_default_str()
-      ->check(app::numberIn(1.0f, 179.0f));
+  addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
   sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
   sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]; also the grid's")
       ->capture_default_str();
@@ -390,7 +395,8 @@ void registerCompare(CLI::App& app) {
   addWeightOptions(sub, o.weights);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   sub->add_option("--styles", o.styles,
-                  "the aer row once per style, comma separated: adaptive,paper (each baked from the same mesh)")
+                  "the aer row once per style, comma separated: adaptive,paper (each baked from "
+                  "the same mesh)")
       ->excludes(o.bake.find("style"));
   addUpOption(sub, o.up);
   addProjectionOption(sub, o.projection);

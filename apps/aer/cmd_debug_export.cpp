@@ -33,12 +33,23 @@ void idColour(uint32_t id, uint8_t* rgb) {
   const double f = h - i, p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   double r = v, g = t, b = p;
   switch (i % 6) {
-    case 1: r = q, g = v, b = p; break;
-    case 2: r = p, g = v, b = t; break;
-    case 3: r = p, g = q, b = v; break;
-    case 4: r = t, g = p, b = v; break;
-    case 5: r = v, g = p, b = q; break;
-    default: break;
+    case 1:
+      r = q, g = v, b = p;
+      break;
+    case 2:
+      r = p, g = v, b = t;
+      break;
+    case 3:
+      r = p, g = q, b = v;
+      break;
+    case 4:
+      r = t, g = p, b = v;
+      break;
+    case 5:
+      r = v, g = p, b = q;
+      break;
+    default:
+      break;
   }
   rgb[0] = static_cast<uint8_t>(std::lround(255 * r));
   rgb[1] = static_cast<uint8_t>(std::lround(255 * g));
@@ -54,15 +65,17 @@ void run(const DebugExportOptions& o) {
   const Geometry geometry = computeGeometry(mesh, adjacency);
   const Hierarchy h = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
   // Smooth regions (SPEC §2.5) are a property of the mesh; the adaptive style builds none.
-  const SmoothRegions smooth = o.smooth_regions && h.smooth.count() == 0
-                                   ? buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg)
-                                   : h.smooth;
+  const SmoothRegions smooth =
+      o.smooth_regions && h.smooth.count() == 0
+          ? buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg)
+          : h.smooth;
   const std::vector<uint32_t>* ids = &smooth.face_region;
   uint32_t count = smooth.count();
   if (!o.smooth_regions) {
     if (o.level < 1 || o.level > h.levels.size())
-      throw Error(o.input + ": level " + std::to_string(o.level) + " does not exist (the hierarchy has " +
-                  std::to_string(h.levels.size()) + " levels)");
+      throw Error(o.input + ": level " + std::to_string(o.level) +
+                  " does not exist (the hierarchy has " + std::to_string(h.levels.size()) +
+                  " levels)");
     ids = &h.levels[o.level - 1].face_patch;
     count = h.levels[o.level - 1].patchCount();
   }
@@ -76,10 +89,13 @@ void run(const DebugExportOptions& o) {
 
 void registerDebugExport(CLI::App& app) {
   static DebugExportOptions o;
-  CLI::App* sub = app.add_subcommand("debug-export", "write the mesh with faces coloured by patch or smooth region");
+  CLI::App* sub = app.add_subcommand(
+      "debug-export", "write the mesh with faces coloured by patch or smooth region");
   sub->add_option("mesh", o.input, "mesh file")->required();
-  sub->add_option("-o,--output", o.output, "output PLY with per-face red/green/blue")->capture_default_str();
-  sub->add_option("--level", o.level, "hierarchy level to colour, 1 = base patches")->capture_default_str();
+  sub->add_option("-o,--output", o.output, "output PLY with per-face red/green/blue")
+      ->capture_default_str();
+  sub->add_option("--level", o.level, "hierarchy level to colour, 1 = base patches")
+      ->capture_default_str();
   sub->add_flag("--smooth-regions", o.smooth_regions, "colour smooth regions instead of patches");
   addBakeOptions(sub, o.bake, BakeOptionSet::kHierarchy);
   sub->callback([] { run(o); });

@@ -14,10 +14,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "../common/cli_checks.hpp"
 #include "aer/adjacency.hpp"
@@ -64,7 +63,9 @@ std::string formatNumber(double v) {
 }
 
 // NaN (an empty mask) as JSON null.
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 struct MethodResult {
   Method method;
@@ -80,7 +81,8 @@ struct MethodResult {
 void run(const EvalOptions& o) {
   uint32_t width = 0, height = 0;
   parseSizeText(o.size, "--size", width, height);
-  if (width < 8 || height < 8) throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
+  if (width < 8 || height < 8)
+    throw Error("--size: \"" + o.size + "\" is too small to measure (sides of at least 8)");
   if (o.distances.empty()) throw Error("--distances: give at least one distance");
   const WeightParams weight_params = weightParams(o.weights);
   const glm::vec3 up = bakeUp(o.up);
@@ -91,7 +93,8 @@ void run(const EvalOptions& o) {
   for (const std::string& name : o.methods) {
     if (name == "all") {
       explicit_methods = false;
-      for (Method m : {Method::kAer, Method::kExaggerated, Method::kRadianceScaling}) methods.push_back(m);
+      for (Method m : {Method::kAer, Method::kExaggerated, Method::kRadianceScaling})
+        methods.push_back(m);
       continue;
     }
     const Method m = parseMethod(name);
@@ -102,10 +105,12 @@ void run(const EvalOptions& o) {
   const bool from_aer = isAerFile(o.input);
   Bake bake = loadOrBake(o.input, o.bake, up);
   if (bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
-    throw Error(o.input + ": no per-face feature tags (the `feature` face property `aer gen` writes); "
+    throw Error(o.input +
+                ": no per-face feature tags (the `feature` face property `aer gen` writes); "
                 "eval needs them to know which pixels show which feature scale");
   }
-  const std::vector<uint32_t> components = featureComponents(bake.mesh, buildFaceAdjacency(bake.mesh));
+  const std::vector<uint32_t> components =
+      featureComponents(bake.mesh, buildFaceAdjacency(bake.mesh));
 
   auto context = createHeadlessContext();
   Renderer renderer(*context);
@@ -135,9 +140,13 @@ void run(const EvalOptions& o) {
     }
   }
   for (float d : o.distances) {
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = d,
-                      .fov_deg = o.fov, .up = viewUp(o.up, bake),
-                      .projection = app::parseOption("--projection", o.projection, parseProjection)};
+    OrbitParams orbit{
+        .azimuth_deg = o.azimuth,
+        .elevation_deg = o.elevation,
+        .distance = d,
+        .fov_deg = o.fov,
+        .up = viewUp(o.up, bake),
+        .projection = app::parseOption("--projection", o.projection, parseProjection)};
     const Camera camera = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
     const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, width, height);
     layouts.push_back(evalLayout(ids, width, height, bake.mesh.face_feature, components));
@@ -152,14 +161,20 @@ void run(const EvalOptions& o) {
         for (int k = 0; k < 3; ++k) px[k] = c < 4 ? kColour[c][k] : 0;
         px[3] = 255;
       }
-      writePng((std::filesystem::path(o.save_images) / ("classes-d" + formatNumber(d) + ".png")).string(), classes);
+      writePng((std::filesystem::path(o.save_images) / ("classes-d" + formatNumber(d) + ".png"))
+                   .string(),
+               classes);
     }
     std::vector<uint8_t> lambert_silhouette;  // results[0] is Lambert's
     for (size_t k = 0; k < results.size(); ++k) {
       MethodResult& r = results[k];
       if (r.metrics.size() + 1 < layouts.size()) continue;  // dropped as unavailable
-      RenderParams params{.method = r.method, .width = width, .height = height, .ssaa = o.ssaa,
-                          .albedo = glm::vec3(1.0f), .background = glm::vec3(1.0f, 0.0f, 0.0f),
+      RenderParams params{.method = r.method,
+                          .width = width,
+                          .height = height,
+                          .ssaa = o.ssaa,
+                          .albedo = glm::vec3(1.0f),
+                          .background = glm::vec3(1.0f, 0.0f, 0.0f),
                           .weights = weight_params};
       applyMethodOptions(o.method_options, params);
       Image image;
@@ -194,12 +209,14 @@ void run(const EvalOptions& o) {
         }
       r.metrics.push_back(evaluateImage(grey, layout));
       r.mean_brightness.push_back(layout.covered_pixels ? sum / layout.covered_pixels : 0.0);
-      r.black_fraction.push_back(layout.covered_pixels ? double(black) / layout.covered_pixels : 0.0);
+      r.black_fraction.push_back(layout.covered_pixels ? double(black) / layout.covered_pixels
+                                                       : 0.0);
       r.silhouette_mismatch.push_back(mismatch);
       r.weights.push_back(weights);
       if (!o.save_images.empty()) {
-        writePng((std::filesystem::path(o.save_images) /
-                  (r.name + "-d" + formatNumber(d) + ".png")).string(), image);
+        writePng((std::filesystem::path(o.save_images) / (r.name + "-d" + formatNumber(d) + ".png"))
+                     .string(),
+                 image);
       }
     }
   }
@@ -278,7 +295,8 @@ void run(const EvalOptions& o) {
       }
       if (r.method == Method::kAer && r.level < 0) {
         for (size_t d = 0; d < nd; ++d) {
-          j["blend"].push_back({{"levels", r.weights[d].level_blend}, {"view", r.weights[d].view_blend}});
+          j["blend"].push_back(
+              {{"levels", r.weights[d].level_blend}, {"view", r.weights[d].view_blend}});
         }
       }
     }
@@ -286,19 +304,23 @@ void run(const EvalOptions& o) {
     return;
   }
 
-  std::printf("%s: %s style, %u faces, %u levels, %ux%u, ssaa %u, azimuth %g, elevation %g, fov %g, weight %s, "
-              "view floor %g\n",
-              o.input.c_str(), styleName(bake.params.style), bake.mesh.faceCount(), bake.levelCount(), width,
-              height, o.ssaa, double(o.azimuth), double(o.elevation), double(o.fov), weight_scale.c_str(),
-              double(o.weights.view_floor));
+  std::printf(
+      "%s: %s style, %u faces, %u levels, %ux%u, ssaa %u, azimuth %g, elevation %g, fov %g, weight "
+      "%s, "
+      "view floor %g\n",
+      o.input.c_str(), styleName(bake.params.style), bake.mesh.faceCount(), bake.levelCount(),
+      width, height, o.ssaa, double(o.azimuth), double(o.elevation), double(o.fov),
+      weight_scale.c_str(), double(o.weights.view_floor));
   for (const std::string& u : unavailable) std::printf("  unavailable: %s\n", u.c_str());
   // One row per quantity, one column per distance, with `decimals` decimals (0 for counts).
   auto row = [&](const std::string& label, int decimals, auto value) {
     std::printf("  %-44s", label.c_str());
     for (size_t d = 0; d < nd; ++d) {
       const double v = value(d);
-      if (!std::isfinite(v)) std::printf(" %8s", "-");
-      else std::printf(" %8.*f", decimals, v);
+      if (!std::isfinite(v))
+        std::printf(" %8s", "-");
+      else
+        std::printf(" %8.*f", decimals, v);
     }
     std::printf("\n");
   };
@@ -331,7 +353,8 @@ void run(const EvalOptions& o) {
   for (const MethodResult& r : results)
     row("  black share (%) " + r.name, 2, [&](size_t d) { return 100.0 * r.black_fraction[d]; });
   for (const MethodResult& r : results)
-    row("  silhouette mismatch (px) " + r.name, 0, [&](size_t d) { return double(r.silhouette_mismatch[d]); });
+    row("  silhouette mismatch (px) " + r.name, 0,
+        [&](size_t d) { return double(r.silhouette_mismatch[d]); });
 }
 
 }  // namespace
@@ -340,27 +363,30 @@ void registerEval(CLI::App& app) {
   static EvalOptions o;
   CLI::App* sub = app.add_subcommand(
       "eval", "measure per-feature-scale contrast, enhancement over Lambert, and noise (paper §4)");
-  sub->add_option("input", o.input, "generated mesh with feature tags (aer gen), or a .aer baked from one")->required();
+  sub->add_option("input", o.input,
+                  "generated mesh with feature tags (aer gen), or a .aer baked from one")
+      ->required();
   sub->add_option("--distances", o.distances, "eye to sphere centre, in bounding-sphere radii")
       ->delimiter(',')
       ->capture_default_str()
       ->check(app::positiveNumber());
-  sub->add_option("--methods", o.methods, "all, or a list of lambert, aer, exaggerated, radiance-scaling")
+  sub->add_option("--methods", o.methods,
+                  "all, or a list of lambert, aer, exaggerated, radiance-scaling")
       ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
-  sub->add_option("--ssaa", o.ssaa, "supersampling of every image (1..8): sub-pixel features do not decide")
+  sub->add_option("--ssaa", o.ssaa,
+                  "supersampling of every image (1..8): sub-pixel features do not decide")
       ->capture_default_str()
       ->check(app::numberIn(1u, 8u));
-  sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
-  sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
+  addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
   addWeightOptions(sub, o.weights);
   addUpOption(sub, o.up);
   addMethodOptions(sub, o.method_options);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addProjectionOption(sub, o.projection);
-  sub->add_option("--save-images", o.save_images, "also write every image as DIR/<method>-d<D>.png");
+  sub->add_option("--save-images", o.save_images,
+                  "also write every image as DIR/<method>-d<D>.png");
   sub->add_flag("--levels-alone", o.levels_alone,
                 "also evaluate each baked level's shading alone (rows level1, level2, ...)");
   sub->add_flag("--json", o.json, "print the tables as JSON");

@@ -8,9 +8,8 @@
 // vertex for viewers that only read vertex colours (smoother, shadows blur over one ring).
 #include <cstdio>
 #include <iostream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "../common/cli_checks.hpp"
 #include "../common/output_guard.hpp"
@@ -37,7 +36,7 @@ struct ExportOptions {
   std::string colours = "face";
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
-  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
+  std::string up;       // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
   bool json = false;
 };
@@ -65,14 +64,19 @@ void run(const ExportOptions& o) {
   const Bake bake = loadOrBake(o.input, o.bake, up);
   const double load_s = clock.seconds();
   if (o.camera.empty()) {
-    pose = orbitPose(bake.sphere, {.azimuth_deg = o.azimuth, .elevation_deg = o.elevation,
-                                   .distance = orbitDistance(o.distance, o.fov, width, height),
-                                   .fov_deg = o.fov, .up = viewUp(o.up, bake),
-                                   .projection = app::parseOption("--projection", o.projection, parseProjection)});
+    pose =
+        orbitPose(bake.sphere,
+                  {.azimuth_deg = o.azimuth,
+                   .elevation_deg = o.elevation,
+                   .distance = orbitDistance(o.distance, o.fov, width, height),
+                   .fov_deg = o.fov,
+                   .up = viewUp(o.up, bake),
+                   .projection = app::parseOption("--projection", o.projection, parseProjection)});
   }
   const Camera camera = makeCamera(pose, bake.sphere);
   const FrameWeights weights = computeFrameWeights(bake, camera, width, height, weight_params);
-  const std::vector<uint8_t> rgb = frameColours(bake, weights, camera, height, albedo, at, weight_params);
+  const std::vector<uint8_t> rgb =
+      frameColours(bake, weights, camera, height, albedo, at, weight_params);
   if (at == ColourAt::kFace) {
     writePly(o.output, bake.mesh, rgb);
   } else {
@@ -94,7 +98,8 @@ void run(const ExportOptions& o) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("%s: %u faces, %s colours; blend", o.output.c_str(), bake.mesh.faceCount(), o.colours.c_str());
+  std::printf("%s: %u faces, %s colours; blend", o.output.c_str(), bake.mesh.faceCount(),
+              o.colours.c_str());
   for (size_t l = 0; l < weights.level_blend.size(); ++l)
     std::printf(" level%zu %.2f", l + 1, double(weights.level_blend[l]));
   std::printf(" view %.2f\n", double(weights.view_blend));
@@ -105,21 +110,26 @@ void run(const ExportOptions& o) {
 void registerExport(CLI::App& app) {
   static ExportOptions o;
   CLI::App* sub = app.add_subcommand(
-      "export", "write the mesh with one frame of aer's shading baked into PLY colours, for other viewers");
+      "export",
+      "write the mesh with one frame of aer's shading baked into PLY colours, for other viewers");
   sub->add_option("input", o.input, "mesh file (baked on the fly) or .aer file")->required();
-  sub->add_option("-o,--output", o.output, "output PLY (binary, with red/green/blue per face or vertex)")->required();
-  sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
-  sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  auto* distance = sub->add_option("--distance", o.distance,
-                                   "eye to sphere centre, in bounding-sphere radii (default: the whole "
-                                   "model in view at --size)")
-                       ->check(app::positiveNumber());
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
-  auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");
-  sub->add_option("--size", o.size, "WIDTHxHEIGHT of the window the weights are measured in (eq. 2's S_c)")
+  sub->add_option("-o,--output", o.output,
+                  "output PLY (binary, with red/green/blue per face or vertex)")
+      ->required();
+  addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
+  auto* distance =
+      sub->add_option("--distance", o.distance,
+                      "eye to sphere centre, in bounding-sphere radii (default: the whole "
+                      "model in view at --size)")
+          ->check(app::positiveNumber());
+  auto* camera = sub->add_option("--camera", o.camera,
+                                 "camera JSON {eye, target, up, fov_deg} instead of the orbit");
+  sub->add_option("--size", o.size,
+                  "WIDTHxHEIGHT of the window the weights are measured in (eq. 2's S_c)")
       ->capture_default_str();
   sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
-  sub->add_option("--colours", o.colours, "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
+  sub->add_option("--colours", o.colours,
+                  "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
       ->capture_default_str();
   addWeightOptions(sub, o.weights);
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);

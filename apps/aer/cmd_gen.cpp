@@ -17,15 +17,16 @@ struct GenOptions {
 };
 
 // The face range is the library's (generate.hpp); the 2% holds from exact_from faces up.
-void addCommon(CLI::App* sub, GenOptions& o, const std::string& default_output, uint32_t default_faces,
-               uint32_t min_faces, uint32_t exact_from) {
+void addCommon(CLI::App* sub, GenOptions& o, const std::string& default_output,
+               uint32_t default_faces, uint32_t min_faces, uint32_t exact_from) {
   o.output = default_output;
   o.faces = default_faces;
   sub->add_option("-o,--output", o.output, "output binary PLY (with a per-face `feature` property)")
       ->capture_default_str();
   sub->add_option("--faces", o.faces,
                   "approximate face count, " + std::to_string(min_faces) + " to " +
-                      std::to_string(kMaxGeneratedFaces) + " (within 2% from " + std::to_string(exact_from) + ")")
+                      std::to_string(kMaxGeneratedFaces) + " (within 2% from " +
+                      std::to_string(exact_from) + ")")
       ->capture_default_str()
       ->check(app::numberIn(min_faces, kMaxGeneratedFaces));
   sub->add_option("--seed", o.seed, "placement of the features")->capture_default_str();
@@ -51,7 +52,8 @@ void registerGen(CLI::App& app) {
   });
 
   static GenOptions relief;
-  CLI::App* r = gen->add_subcommand("relief-sphere", "sphere with a groove, dents and embossed shapes");
+  CLI::App* r =
+      gen->add_subcommand("relief-sphere", "sphere with a groove, dents and embossed shapes");
   addCommon(r, relief, "relief.ply", ReliefSphereParams{}.faces, kMinReliefSphereFaces, 4000);
   r->callback([] {
     requirePlyName(relief.output);

@@ -2,9 +2,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "../common/load_mesh.hpp"
 #include "aer/adjacency.hpp"
@@ -26,7 +25,9 @@ struct InfoOptions {
   BakeCliOptions bake;       // --style and the hierarchy's options
 };
 
-nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
+nlohmann::json vec(glm::vec3 v) {
+  return {v.x, v.y, v.z};
+}
 
 void run(const InfoOptions& o) {
   // A .aer file is recognised by its magic, not its extension (cmd_bake.cpp prints it).
@@ -57,9 +58,10 @@ void run(const InfoOptions& o) {
   const Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
   const double hierarchy_s = hierarchy_clock.seconds();
   // SPEC §2.5, a property of the mesh whatever the style (the adaptive style does not use them).
-  const SmoothRegions smooth = hierarchy.smooth.count() > 0
-                                   ? hierarchy.smooth
-                                   : buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg);
+  const SmoothRegions smooth =
+      hierarchy.smooth.count() > 0
+          ? hierarchy.smooth
+          : buildSmoothRegions(geometry, adjacency, params.hierarchy.smooth_angle_deg);
   uint32_t largest_region = 0;
   for (uint32_t size : smooth.region_size) largest_region = std::max(largest_region, size);
 
@@ -79,9 +81,10 @@ void run(const InfoOptions& o) {
   };
   j["levels"] = levelsJson(hierarchy, mesh.faceCount());
   j["style"] = styleName(params.style);
-  j["smooth_regions"] = {{"count", smooth.count()},
-                         {"largest_faces", largest_region},
-                         {"largest_fraction", static_cast<double>(largest_region) / mesh.faceCount()}};
+  j["smooth_regions"] = {
+      {"count", smooth.count()},
+      {"largest_faces", largest_region},
+      {"largest_fraction", static_cast<double>(largest_region) / mesh.faceCount()}};
   j["seconds"] = {{"load", load_s}, {"adjacency", adjacency_s}, {"hierarchy", hierarchy_s}};
   if (o.json) {
     std::cout << j.dump(2) << "\n";
@@ -95,8 +98,8 @@ void run(const InfoOptions& o) {
   std::printf("  boundary edges      %u\n", adjacency.boundary_edges);
   std::printf("  non-manifold edges  %u\n", adjacency.non_manifold_edges);
   std::printf("  degenerate faces    %u\n", geometry.degenerate_count);
-  std::printf("  bounding box        (%g, %g, %g) - (%g, %g, %g)\n", box.min.x, box.min.y, box.min.z,
-              box.max.x, box.max.y, box.max.z);
+  std::printf("  bounding box        (%g, %g, %g) - (%g, %g, %g)\n", box.min.x, box.min.y,
+              box.min.z, box.max.x, box.max.y, box.max.z);
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", sphere.center.x,
               sphere.center.y, sphere.center.z, sphere.radius);
   std::printf("  smooth regions      %u (largest %.1f%% of faces)\n", smooth.count(),
@@ -112,7 +115,8 @@ void run(const InfoOptions& o) {
 void registerInfo(CLI::App& app) {
   static InfoOptions o;
   CLI::App* sub = app.add_subcommand("info", "counts, topology, bounds and timings of a mesh");
-  sub->add_option("file", o.input, "mesh file (PLY, OBJ, OFF, STL, glTF, ...) or .aer file")->required();
+  sub->add_option("file", o.input, "mesh file (PLY, OBJ, OFF, STL, glTF, ...) or .aer file")
+      ->required();
   sub->add_flag("--json", o.json, "print machine-readable JSON");
   sub->add_option("--check-source", o.check_source,
                   "with a .aer file: fail unless it was baked from this mesh (not stale)");

@@ -1,8 +1,9 @@
 // aer render MESH|FILE.aer -o out.png: one image (or one per --distances entry) of a method.
 //
 // A mesh path is baked on the fly with the default BakeParams (the key light of --up), giving
-// the same image as `aer bake` (same --up) then `aer render` of the .aer; a .aer file (recognised by its magic bytes,
-// not its extension) is read as it is. With --distances D1,D2,... the output name gets
+// the same image as `aer bake` (same --up) then `aer render` of the .aer; a .aer file (recognised
+// by its magic bytes, not its extension) is read as it is. With --distances D1,D2,... the output
+// name gets
 // "-d<D>" before its extension (out.png -> out-d1.5.png, out-d3.png). frame_ms is the median over
 // a few frames of draw + glFinish (after one warm-up frame), without the read-back.
 #include <algorithm>
@@ -10,11 +11,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
@@ -48,7 +48,7 @@ struct RenderOptions {
   std::string background = "0.08,0.08,0.08";
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
-  std::string up;  // "": the .aer's, else z (report.hpp viewUp)
+  std::string up;       // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
   uint32_t ssaa = 1;
   uint32_t frames = 5;
@@ -65,11 +65,14 @@ std::string formatNumber(float v) {
 // out.png, 1.5 -> out-d1.5.png
 std::string distanceOutput(const std::string& output, float distance) {
   const std::filesystem::path p(output);
-  const std::string name = p.stem().string() + "-d" + formatNumber(distance) + p.extension().string();
+  const std::string name =
+      p.stem().string() + "-d" + formatNumber(distance) + p.extension().string();
   return (p.parent_path() / name).string();
 }
 
-nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
+nlohmann::json vec(glm::vec3 v) {
+  return {v.x, v.y, v.z};
+}
 
 void run(const RenderOptions& o) {
   RenderParams params;
@@ -82,7 +85,8 @@ void run(const RenderOptions& o) {
   const glm::vec3 bake_up = bakeUp(o.up);
   applyMethodOptions(o.methods, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
-    throw Error("--ssaa " + std::to_string(o.ssaa) + " makes the render larger than 16384 pixels per side");
+    throw Error("--ssaa " + std::to_string(o.ssaa) +
+                " makes the render larger than 16384 pixels per side");
   }
 
   {
@@ -109,7 +113,8 @@ void run(const RenderOptions& o) {
     const Mesh mesh = app::loadMeshWarning(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
-    bake = bakeWithProgress(mesh, bake_params);  // the same Bake as `aer bake --up` writes: same images
+    bake = bakeWithProgress(mesh,
+                            bake_params);  // the same Bake as `aer bake --up` writes: same images
     bake_s = bake_clock.seconds();
   }
   const double load_s = load_clock.seconds();
@@ -125,8 +130,13 @@ void run(const RenderOptions& o) {
     frames.push_back({o.output, loadCameraPose(o.camera), 0.0f});
   } else {
     const float distance = orbitDistance(o.distance, o.fov, params.width, params.height);
-    OrbitParams orbit{.azimuth_deg = o.azimuth, .elevation_deg = o.elevation, .distance = distance,
-                      .fov_deg = o.fov, .up = viewUp(o.up, bake), .projection = app::parseOption("--projection", o.projection, parseProjection)};
+    OrbitParams orbit{
+        .azimuth_deg = o.azimuth,
+        .elevation_deg = o.elevation,
+        .distance = distance,
+        .fov_deg = o.fov,
+        .up = viewUp(o.up, bake),
+        .projection = app::parseOption("--projection", o.projection, parseProjection)};
     if (o.distances.empty()) {
       frames.push_back({o.output, orbitPose(bake.sphere, orbit), distance});
     } else {
@@ -173,8 +183,8 @@ void run(const RenderOptions& o) {
     nlohmann::json j;
     j["output"] = frame.output;
     j["camera"] = {{"eye", vec(frame.pose.eye)}, {"target", vec(frame.pose.target)},
-                   {"up", vec(frame.pose.up)}, {"fov_deg", frame.pose.fov_deg},
-                   {"near", camera.near_plane}, {"far", camera.far_plane}};
+                   {"up", vec(frame.pose.up)},   {"fov_deg", frame.pose.fov_deg},
+                   {"near", camera.near_plane},  {"far", camera.far_plane}};
     if (frame.distance > 0.0f) {
       j["camera"]["azimuth_deg"] = o.azimuth;
       j["camera"]["elevation_deg"] = o.elevation;
@@ -189,7 +199,8 @@ void run(const RenderOptions& o) {
                   methodName(params.method), frame_ms);
       if (params.method == Method::kAer) {
         std::printf(", blend");
-        for (size_t l = 0; l < weights.level_blend.size(); ++l) std::printf(" L%zu %.3f", l + 1, weights.level_blend[l]);
+        for (size_t l = 0; l < weights.level_blend.size(); ++l)
+          std::printf(" L%zu %.3f", l + 1, weights.level_blend[l]);
         std::printf(" view %.3f", weights.view_blend);
       }
       std::printf("\n");
@@ -223,27 +234,33 @@ void run(const RenderOptions& o) {
 
 void registerRender(CLI::App& app) {
   static RenderOptions o;
-  CLI::App* sub = app.add_subcommand("render", "render a mesh or .aer file to PNG (headless OpenGL)");
+  CLI::App* sub =
+      app.add_subcommand("render", "render a mesh or .aer file to PNG (headless OpenGL)");
   sub->add_option("input", o.input, "mesh file (baked on the fly) or .aer file")->required();
-  sub->add_option("-o,--output", o.output, "output PNG; with --distances, -d<D> is added before .png")->required();
-  sub->add_option("--method", o.method, "aer | lambert | exaggerated | radiance-scaling")->capture_default_str();
-  sub->add_option("--azimuth", o.azimuth, "degrees about up; 0 looks from -y, 90 from +x")->capture_default_str();
-  sub->add_option("--elevation", o.elevation, "degrees above the horizontal")->capture_default_str();
-  auto* distance = sub->add_option("--distance", o.distance,
-                                   "eye to sphere centre, in bounding-sphere radii (default: the whole "
-                                   "model in view, 3.07 at --fov 40 and a square or wide image)")
-                       ->check(app::positiveNumber());
-  auto* distances = sub->add_option("--distances", o.distances, "several distances, one PNG each: 1.5,3,6")
-                        ->delimiter(',')
-                        ->check(app::positiveNumber());
-  sub->add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(app::numberIn(1.0f, 179.0f));
+  sub->add_option("-o,--output", o.output,
+                  "output PNG; with --distances, -d<D> is added before .png")
+      ->required();
+  sub->add_option("--method", o.method, "aer | lambert | exaggerated | radiance-scaling")
+      ->capture_default_str();
+  addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
+  auto* distance =
+      sub->add_option("--distance", o.distance,
+                      "eye to sphere centre, in bounding-sphere radii (default: the whole "
+                      "model in view, 3.07 at --fov 40 and a square or wide image)")
+          ->check(app::positiveNumber());
+  auto* distances =
+      sub->add_option("--distances", o.distances, "several distances, one PNG each: 1.5,3,6")
+          ->delimiter(',')
+          ->check(app::positiveNumber());
   sub->add_option("--size", o.size, "WIDTHxHEIGHT in pixels")->capture_default_str();
-  auto* camera = sub->add_option("--camera", o.camera, "camera JSON {eye, target, up, fov_deg} instead of the orbit");
+  auto* camera = sub->add_option("--camera", o.camera,
+                                 "camera JSON {eye, target, up, fov_deg} instead of the orbit");
   sub->add_option("--save-camera", o.save_camera, "write the (first) camera used as JSON");
   sub->add_option("--check-source", o.check_source,
                   "with a .aer input: fail unless it was baked from this mesh (not stale)");
   sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
-  sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
+  sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]")
+      ->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling factor (render N times larger, box filter)")
       ->capture_default_str()
       ->check(app::numberIn(1u, 8u));
@@ -251,7 +268,9 @@ void registerRender(CLI::App& app) {
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
   auto* projection = addProjectionOption(sub, o.projection);
-  sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")->capture_default_str()->check(app::numberIn(1u, 1000u));
+  sub->add_option("--frames", o.frames, "frames timed for frame_ms (median)")
+      ->capture_default_str()
+      ->check(app::numberIn(1u, 1000u));
   addMethodOptions(sub, o.methods);
   sub->add_flag("--json", o.json, "print weights, projected areas, timings and the camera as JSON");
   distance->excludes(distances);

@@ -1,10 +1,9 @@
 #pragma once
 // The aer subcommands. Each registers itself on the CLI11 app; its callback throws aer::Error on
 // bad input, which main() turns into "aer: <message>" and exit status 1.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 namespace aer::cli {
 

@@ -1,14 +1,15 @@
 // aer: adaptive enhancement rendering, command line.
 #include "../common/app_main.hpp"
-#include "aer/version.hpp"
 #include "../common/progress.hpp"
+#include "aer/version.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"aer: adaptive enhancement rendering of triangle meshes (Wang et al. 2013)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", aer::versionText("aer"));
-  // Anywhere on the line (the subcommands fall through to it): `aer bake x.ply -o x.aer --progress`.
+  // Anywhere on the line (the subcommands fall through to it): `aer bake x.ply -o x.aer
+  // --progress`.
   app.add_flag("--progress", aer::app::progressForced(),
                "report long steps on stderr even when it is not a terminal");
   app.fallthrough();

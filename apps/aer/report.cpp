@@ -7,9 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <utility>
-
 #include <glm/geometric.hpp>
+#include <utility>
 
 #include "../common/cli_checks.hpp"
 #include "../common/load_mesh.hpp"
@@ -43,10 +42,12 @@ CLI::Option* BakeCliOptions::find(const char* name) const {
 
 void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
   std::string styles;
-  for (const StyleInfo& info : kStyles) styles += std::string(styles.empty() ? "" : " | ") + info.name;
+  for (const StyleInfo& info : kStyles)
+    styles += std::string(styles.empty() ? "" : " | ") + info.name;
   auto add = [&](CLI::Option* option) { o.given.push_back(option); };
   // The defaults shown are the library's, so that help and behaviour cannot drift apart.
-  const BakeParams paper = defaultBakeParams(Style::kPaper), adaptive = defaultBakeParams(Style::kAdaptive);
+  const BakeParams paper = defaultBakeParams(Style::kPaper),
+                   adaptive = defaultBakeParams(Style::kAdaptive);
   const auto shown = [](double value) {
     char text[32];
     std::snprintf(text, sizeof text, "[%g]", value);
@@ -55,9 +56,10 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
   add(sub->add_option("--style", o.style, styles + " (SPEC §8; paper reproduces the article)")
           ->capture_default_str());
   if (set != BakeOptionSet::kHierarchy) {
-    add(sub->add_option("--zenith", o.zenith,
-                        "light zenith angle from each patch's (or level's) normal, degrees, in (0, 90) " +
-                            shown(paper.zenith_deg)));
+    add(sub->add_option(
+        "--zenith", o.zenith,
+        "light zenith angle from each patch's (or level's) normal, degrees, in (0, 90) " +
+            shown(paper.zenith_deg)));
   }
   add(sub->add_option("--base-angle", o.base_angle,
                       "base patch growth angle against the seed normal, degrees, in (0, 90) " +
@@ -65,12 +67,14 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
   add(sub->add_option("--level-angle", o.level_angle,
                       "paper: clustering angle between patch normals, degrees, in (0, 90) " +
                           shown(paper.hierarchy.level_angle_deg)));
-  add(sub->add_option("--smooth-angle", o.smooth_angle,
-                      "paper: smooth region angle between neighbouring faces, degrees, in (0, 90) " +
-                          shown(paper.hierarchy.smooth_angle_deg)));
+  add(sub->add_option(
+      "--smooth-angle", o.smooth_angle,
+      "paper: smooth region angle between neighbouring faces, degrees, in (0, 90) " +
+          shown(paper.hierarchy.smooth_angle_deg)));
   add(sub->add_option("--levels", o.levels,
-                      "levels, 1.." + std::to_string(kMaxLevels) + " [paper " + std::to_string(paper.hierarchy.levels) +
-                          "; adaptive: at most " + std::to_string(adaptive.hierarchy.levels) + "]"));
+                      "levels, 1.." + std::to_string(kMaxLevels) + " [paper " +
+                          std::to_string(paper.hierarchy.levels) + "; adaptive: at most " +
+                          std::to_string(adaptive.hierarchy.levels) + "]"));
   add(sub->add_option("--seed", o.seed, "seed order of the region growing [0]"));
   add(sub->add_option("--base-faces", o.base_faces,
                       "adaptive: level-1 patches stop growing at this many faces " +
@@ -79,26 +83,35 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
                       "adaptive: the top level holds at most this many patches, 4..64 " +
                           shown(adaptive.hierarchy.span_top_patches)));
   if (set == BakeOptionSet::kHierarchy) return;
-  add(sub->add_option("--smooth-rule", o.smooth_rule,
-                      "paper: lit faces in a smooth region: region (SPEC §4 as written) | local | off [region]"));
-  add(sub->add_option("--tone-floor", o.tone_floor,
-                      "adaptive: value of a surface facing away from its level's light, in [0, 1) " +
-                          shown(adaptive.adaptive.floor)));
+  add(sub->add_option(
+      "--smooth-rule", o.smooth_rule,
+      "paper: lit faces in a smooth region: region (SPEC §4 as written) | local | off [region]"));
+  add(sub->add_option(
+      "--tone-floor", o.tone_floor,
+      "adaptive: value of a surface facing away from its level's light, in [0, 1) " +
+          shown(adaptive.adaptive.floor)));
   add(sub->add_option("--tone-mid", o.tone_mid,
                       "adaptive: value of a surface facing as its level's smoothed normal " +
                           shown(adaptive.adaptive.mid)));
-  add(sub->add_option("--contrast", o.contrast,
-                      "adaptive: the finest level's contrast, logit units at its 90th-percentile tilt " +
-                          shown(adaptive.adaptive.contrast)));
-  add(sub->add_option("--contrast-top", o.contrast_top, "adaptive: the top level's contrast " + shown(adaptive.adaptive.contrast_top)));
-  add(sub->add_option("--gain-max", o.gain_max,
-                      "adaptive: the most a level's tilts are amplified, in (0, 1000]: low keeps the "
-                      "rounding of smooth meshes out of sight " + shown(adaptive.adaptive.gain_max)));
+  add(sub->add_option(
+      "--contrast", o.contrast,
+      "adaptive: the finest level's contrast, logit units at its 90th-percentile tilt " +
+          shown(adaptive.adaptive.contrast)));
+  add(sub->add_option(
+      "--contrast-top", o.contrast_top,
+      "adaptive: the top level's contrast " + shown(adaptive.adaptive.contrast_top)));
+  add(sub->add_option(
+      "--gain-max", o.gain_max,
+      "adaptive: the most a level's tilts are amplified, in (0, 1000]: low keeps the "
+      "rounding of smooth meshes out of sight " +
+          shown(adaptive.adaptive.gain_max)));
   if (set != BakeOptionSet::kAll) return;
   add(sub->add_option("--key-light", o.key_light,
-                      "key direction g that orients the lights, x,y,z (default: up-left-front for --up; -1,-1,2 for z)"));
-  add(sub->add_flag("--cast-shadows", o.cast_shadows,
-                    "paper: also shadow faces whose ray toward their light hits the mesh (Embree)"));
+                      "key direction g that orients the lights, x,y,z (default: up-left-front for "
+                      "--up; -1,-1,2 for z)"));
+  add(sub->add_flag(
+      "--cast-shadows", o.cast_shadows,
+      "paper: also shadow faces whose ray toward their light hits the mesh (Embree)"));
 }
 
 namespace {
@@ -126,12 +139,18 @@ glm::vec3 parseKeyLight(const std::string& text) {
 
 // The option of each BakeParams field, to reword validateBakeParams' messages.
 constexpr std::pair<const char*, const char*> kParamOptions[] = {
-    {"zenith_deg", "--zenith"},           {"base_angle_deg", "--base-angle"},
-    {"level_angle_deg", "--level-angle"}, {"smooth_angle_deg", "--smooth-angle"},
-    {"levels", "--levels"},               {"span_base_faces", "--base-faces"},
-    {"span_top_patches", "--top-patches"}, {"the adaptive tone", "--tone-floor/--tone-mid"},
-    {"contrast", "--contrast/--contrast-top"}, {"gain_max", "--gain-max"},
-    {"key_light", "--key-light"},         {"cast shadows", "--cast-shadows"},
+    {"zenith_deg", "--zenith"},
+    {"base_angle_deg", "--base-angle"},
+    {"level_angle_deg", "--level-angle"},
+    {"smooth_angle_deg", "--smooth-angle"},
+    {"levels", "--levels"},
+    {"span_base_faces", "--base-faces"},
+    {"span_top_patches", "--top-patches"},
+    {"the adaptive tone", "--tone-floor/--tone-mid"},
+    {"contrast", "--contrast/--contrast-top"},
+    {"gain_max", "--gain-max"},
+    {"key_light", "--key-light"},
+    {"cast shadows", "--cast-shadows"},
 };
 
 }  // namespace
@@ -142,18 +161,22 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
     style = parseStyle(o.style);
   } catch (const Error&) {
     std::string names;
-    for (const StyleInfo& info : kStyles) names += std::string(names.empty() ? "" : " or ") + info.name;
+    for (const StyleInfo& info : kStyles)
+      names += std::string(names.empty() ? "" : " or ") + info.name;
     throw Error("--style: \"" + o.style + "\" is not " + names);
   }
   BakeParams p = defaultBakeParams(style);
   p.key_light = keyLightForUp(up);
   p.up = up;
   const bool paper = style == Style::kPaper;
-  auto given = [&](const char* name) { return o.find(name) != nullptr && o.find(name)->count() > 0; };
+  auto given = [&](const char* name) {
+    return o.find(name) != nullptr && o.find(name)->count() > 0;
+  };
   auto refuse = [&](const char* name) {
     if (given(name))
-      throw Error(std::string("--") + name + ": not used by the " + styleName(style) + " style (--style " +
-                  styleName(paper ? Style::kAdaptive : Style::kPaper) + " uses it)");
+      throw Error(std::string("--") + name + ": not used by the " + styleName(style) +
+                  " style (--style " + styleName(paper ? Style::kAdaptive : Style::kPaper) +
+                  " uses it)");
   };
   if (given("zenith")) p.zenith_deg = o.zenith;
   if (given("base-angle")) p.hierarchy.base_angle_deg = o.base_angle;
@@ -161,7 +184,8 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
   if (given("seed")) p.hierarchy.seed = o.seed;
   if (given("key-light")) p.key_light = parseKeyLight(o.key_light);
   if (paper) {
-    for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "gain-max", "base-faces", "top-patches"})
+    for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "gain-max",
+                             "base-faces", "top-patches"})
       refuse(name);
     if (given("level-angle")) p.hierarchy.level_angle_deg = o.level_angle;
     if (given("smooth-angle")) p.hierarchy.smooth_angle_deg = o.smooth_angle;
@@ -174,7 +198,8 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
     }
     p.cast_shadows = o.cast_shadows;
   } else {
-    for (const char* name : {"level-angle", "smooth-angle", "smooth-rule", "cast-shadows"}) refuse(name);
+    for (const char* name : {"level-angle", "smooth-angle", "smooth-rule", "cast-shadows"})
+      refuse(name);
     if (given("tone-floor")) p.adaptive.floor = o.tone_floor;
     if (given("tone-mid")) p.adaptive.mid = o.tone_mid;
     if (given("contrast")) p.adaptive.contrast = o.contrast;
@@ -213,11 +238,11 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
                   " is baked already (the option applies to a mesh input; bake the mesh again)");
 }
 
-
 void addUpOption(CLI::App* sub, std::string& up) {
-  sub->add_option("--up", up,
-                  "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: "
-                  "a .aer's own, else z");
+  sub->add_option(
+      "--up", up,
+      "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: "
+      "a .aer's own, else z");
 }
 
 glm::vec3 bakeUp(const std::string& up) {
@@ -233,15 +258,26 @@ float orbitDistance(float distance_option, float fov_deg, uint32_t width, uint32
   return framingDistance(fov_deg, float(width) / float(height));
 }
 
+void addOrbitOptions(CLI::App* sub, float& azimuth, float& elevation, float& fov) {
+  sub->add_option("--azimuth", azimuth, "degrees about up; 0 looks from -y, 90 from +x")
+      ->capture_default_str();
+  sub->add_option("--elevation", elevation, "degrees above the horizontal")->capture_default_str();
+  sub->add_option("--fov", fov, "vertical field of view, degrees")
+      ->capture_default_str()
+      ->check(app::numberIn(1.0f, 179.0f));
+}
+
 CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection) {
-  return sub->add_option("--projection", projection,
-                         "perspective | ortho (as high as the perspective view at the model's centre)")
+  return sub
+      ->add_option("--projection", projection,
+                   "perspective | ortho (as high as the perspective view at the model's centre)")
       ->capture_default_str();
 }
 
 void addWeightOptions(CLI::App* sub, WeightOptions& options) {
   sub->add_option("--weight", options.scale,
-                  "default (the style's) | linear (SPEC eq. 2) | log (the parabola over log s) | band (SPEC §8.4)")
+                  "default (the style's) | linear (SPEC eq. 2) | log (the parabola over log s) | "
+                  "band (SPEC §8.4)")
       ->capture_default_str();
   sub->add_option("--view-floor", options.view_floor, "the view light's share never below this")
       ->capture_default_str()
@@ -250,7 +286,8 @@ void addWeightOptions(CLI::App* sub, WeightOptions& options) {
                   "band: the on-screen diameter a level peaks at, as a share of the image height")
       ->capture_default_str()
       ->check(app::numberIn(1e-4f, 1.0f));
-  sub->add_option("--band-width", options.band_width, "band: the curve's width in octaves of diameter")
+  sub->add_option("--band-width", options.band_width,
+                  "band: the curve's width in octaves of diameter")
       ->capture_default_str()
       ->check(app::numberIn(0.05f, 8.0f));
 }
@@ -258,13 +295,15 @@ void addWeightOptions(CLI::App* sub, WeightOptions& options) {
 WeightParams weightParams(const WeightOptions& options) {
   WeightParams params;
   bool known = false;
-  for (WeightScale s : {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand}) {
+  for (WeightScale s :
+       {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand}) {
     if (options.scale == weightScaleName(s)) {
       params.scale = s;
       known = true;
     }
   }
-  if (!known) throw Error("--weight: \"" + options.scale + "\" is not default, linear, log or band");
+  if (!known)
+    throw Error("--weight: \"" + options.scale + "\" is not default, linear, log or band");
   params.view_floor = options.view_floor;
   params.band_target = options.band_target;
   params.band_width = options.band_width;
@@ -279,7 +318,9 @@ void addInputJson(nlohmann::json& j, const std::string& input, bool from_aer, co
 
 void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights) {
   j["weights"] = {{"levels", weights.level_weight}, {"view", weights.view_weight}};
-  j["blend"] = {{"levels", weights.level_blend}, {"view", weights.view_blend}, {"all_zero", weights.all_zero}};
+  j["blend"] = {{"levels", weights.level_blend},
+                {"view", weights.view_blend},
+                {"all_zero", weights.all_zero}};
   j["projected_area"] = {{"levels", weights.level_area}, {"view", weights.view_area}};
 }
 

@@ -2,7 +2,6 @@
 // Reports shared by the subcommands: the per-level table of `aer info` and `aer bake`.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -22,11 +21,11 @@ nlohmann::json levelsJson(const Hierarchy& hierarchy, uint32_t face_count);
 // The bake options of every subcommand that bakes or builds a hierarchy: --style and the
 // parameters of SPEC §2-§4 (--zenith, --base-angle, --level-angle, --smooth-angle, --levels,
 // --seed, --smooth-rule, --key-light, --cast-shadows) and §8 (--tone-floor, --tone-mid,
-// --contrast, --contrast-top, --gain-max, --base-faces, --top-patches). Each is taken only when given: bakeParams() starts from the
-// style's defaults (defaultBakeParams), applies the options given and refuses, naming it, one the
-// style does not use (--smooth-rule with --style adaptive, --tone-floor with --style paper).
-// Ranges are checked by validateBakeParams, whose messages bakeParams rewords with the options'
-// names.
+// --contrast, --contrast-top, --gain-max, --base-faces, --top-patches). Each is taken only when
+// given: bakeParams() starts from the style's defaults (defaultBakeParams), applies the options
+// given and refuses, naming it, one the style does not use (--smooth-rule with --style adaptive,
+// --tone-floor with --style paper). Ranges are checked by validateBakeParams, whose messages
+// bakeParams rewords with the options' names.
 struct BakeCliOptions {
   std::string style = "adaptive";
   float zenith = 75.0f, base_angle = 10.0f, level_angle = 15.0f, smooth_angle = 10.0f;
@@ -67,6 +66,10 @@ glm::vec3 viewUp(const std::string& up, const Bake& bake);
 // --distance when not given (0): the orbit distance that shows the whole model (its bounding
 // sphere) at this field of view and aspect ratio (camera.hpp framingDistance); else the option's.
 float orbitDistance(float distance_option, float fov_deg, uint32_t width, uint32_t height);
+
+// --azimuth, --elevation (degrees; the orbit of camera.hpp OrbitParams) and --fov (vertical,
+// degrees, 1..179), with their defaults shown.
+void addOrbitOptions(CLI::App* sub, float& azimuth, float& elevation, float& fov);
 
 // --projection perspective|ortho of the orbit (camera.hpp OrbitParams): an orthographic view as
 // high as the perspective one at the model's centre. parseProjection reads the value.

@@ -3,10 +3,9 @@
 // CLI11 says; a bad command line prints "<name>: <what>"; every other failure prints
 // "aer: <message>" (DESIGN "Conventions": aer::Error carries a message a user can act on) and
 // exits with status 1. Header-only: the apps share no library of their own.
-#include <CLI/CLI.hpp>
-
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
 #include <exception>

@@ -2,12 +2,11 @@
 // Number checks for CLI11 options whose messages read as a person would write them: "--distance:
 // must be a positive number, got -1", "--fov: must be in [1, 179], got 200". CLI11's own
 // PositiveNumber printed the whole 309-digit largest double as its upper bound.
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <type_traits>
-
-#include <CLI/CLI.hpp>
 
 namespace aer::app {
 
@@ -29,7 +28,8 @@ inline CLI::Validator positiveNumber() {
       [](std::string& text) -> std::string {
         double value = 0.0;
         if (!CLI::detail::lexical_cast(text, value)) return "must be a number, got " + text;
-        if (!(value > 0.0) || !std::isfinite(value)) return "must be a positive number, got " + text;
+        if (!(value > 0.0) || !std::isfinite(value))
+          return "must be a positive number, got " + text;
         return std::string();
       },
       "POSITIVE");
@@ -42,7 +42,8 @@ CLI::Validator numberIn(T lo, T hi) {
   return CLI::Validator(
       [lo, hi, bounds](std::string& text) -> std::string {
         T value{};
-        if (!CLI::detail::lexical_cast(text, value)) return "must be a number in " + bounds + ", got " + text;
+        if (!CLI::detail::lexical_cast(text, value))
+          return "must be a number in " + bounds + ", got " + text;
         if (!(value >= lo && value <= hi)) return "must be in " + bounds + ", got " + text;
         return std::string();
       },

@@ -9,7 +9,8 @@
 namespace aer::app {
 
 template <class Parse>
-auto parseOption(const char* option, const std::string& text, Parse parse) -> decltype(parse(text)) {
+auto parseOption(const char* option, const std::string& text, Parse parse)
+    -> decltype(parse(text)) {
   try {
     return parse(text);
   } catch (const Error& e) {

@@ -15,13 +15,15 @@ namespace aer::app {
 // Throws aer::Error "<output>: is <input>, an input of this command; write the output elsewhere"
 // when output names the same existing file as one of inputs (empty names are skipped). Call it
 // before any work, so that nothing is touched.
-inline void refuseOverwritingInputs(const std::string& output, const std::vector<std::string>& inputs) {
+inline void refuseOverwritingInputs(const std::string& output,
+                                    const std::vector<std::string>& inputs) {
   if (output.empty()) return;
   for (const std::string& input : inputs) {
     if (input.empty()) continue;
     std::error_code error;
     if (std::filesystem::equivalent(output, input, error) && !error) {
-      throw Error(output + ": is " + (input == output ? std::string("the input") : input + ", an input") +
+      throw Error(output + ": is " +
+                  (input == output ? std::string("the input") : input + ", an input") +
                   " of this command; write the output elsewhere (the input is left as it is)");
     }
   }

@@ -12,13 +12,15 @@ namespace aer {
 // two faces) makes all of its faces adjacent to each other. Vertex-only contact is not adjacency.
 // Edges whose two ends are the same vertex (collapsed faces) connect nothing.
 struct FaceAdjacency {
-  std::vector<uint32_t> offsets;   // faces + 1; neighbours of f are data[offsets[f] .. offsets[f+1])
-  std::vector<uint32_t> data;      // neighbour face ids, each listed once per face, ascending
-  uint32_t edge_count = 0;         // distinct undirected edges (collapsed edges excluded)
-  uint32_t boundary_edges = 0;     // edges with exactly one face
-  uint32_t non_manifold_edges = 0; // edges with more than two faces
+  std::vector<uint32_t> offsets;  // faces + 1; neighbours of f are data[offsets[f] .. offsets[f+1])
+  std::vector<uint32_t> data;     // neighbour face ids, each listed once per face, ascending
+  uint32_t edge_count = 0;        // distinct undirected edges (collapsed edges excluded)
+  uint32_t boundary_edges = 0;    // edges with exactly one face
+  uint32_t non_manifold_edges = 0;  // edges with more than two faces
 
-  uint32_t faceCount() const { return offsets.empty() ? 0 : static_cast<uint32_t>(offsets.size() - 1); }
+  uint32_t faceCount() const {
+    return offsets.empty() ? 0 : static_cast<uint32_t>(offsets.size() - 1);
+  }
   std::span<const uint32_t> neighbours(uint32_t f) const {
     return {data.data() + offsets[f], data.data() + offsets[f + 1]};
   }
@@ -28,8 +30,8 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh);
 
 // Vertex -> incident faces, CSR.
 struct VertexFaces {
-  std::vector<uint32_t> offsets;   // vertices + 1
-  std::vector<uint32_t> data;      // face ids, ascending per vertex
+  std::vector<uint32_t> offsets;  // vertices + 1
+  std::vector<uint32_t> data;     // face ids, ascending per vertex
 };
 VertexFaces buildVertexFaces(const Mesh& mesh);
 

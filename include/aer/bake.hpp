@@ -3,11 +3,10 @@
 // needs to draw a mesh without its source file, as flat arrays. Stored in the .aer file.
 #include <cstdint>
 #include <functional>
+#include <glm/vec3.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
@@ -53,12 +52,12 @@ SmoothRule parseSmoothRule(const std::string& name);
 
 // SPEC §8.3: the tone of the adaptive style's levels (bakeAdaptiveShading below).
 struct AdaptiveParams {
-  float floor = 0.2f;          // value where the surface faces far away from the light, [0, 1)
-  float mid = 0.72f;           // value on the level's reference surface, in (floor, 1)
-  float contrast = 4.0f;       // c_1: logit units at the finest level's P90 tilt, > 0
-  float contrast_top = 4.0f;   // c_K at the top level, > 0
-  float gain_max = 20.0f;      // the most gain per unit tilt (smooth surfaces: no amplified noise)
-  uint32_t detail_lag = 3;     // levels between a level's reference and its detail normal, >= 1
+  float floor = 0.2f;         // value where the surface faces far away from the light, [0, 1)
+  float mid = 0.72f;          // value on the level's reference surface, in (floor, 1)
+  float contrast = 4.0f;      // c_1: logit units at the finest level's P90 tilt, > 0
+  float contrast_top = 4.0f;  // c_K at the top level, > 0
+  float gain_max = 20.0f;     // the most gain per unit tilt (smooth surfaces: no amplified noise)
+  uint32_t detail_lag = 3;    // levels between a level's reference and its detail normal, >= 1
 };
 
 // Parameters of the whole bake. Angles in degrees at this interface. The member initialisers are
@@ -66,7 +65,7 @@ struct AdaptiveParams {
 struct BakeParams {
   Style style = Style::kAdaptive;
   HierarchyParams hierarchy = spanningHierarchyDefaults();
-  float zenith_deg = 75.0f;                     // SPEC §3.3 theta_z from each patch's pn
+  float zenith_deg = 75.0f;  // SPEC §3.3 theta_z from each patch's pn
   // SPEC §3.1 key direction g (normalised on use), world coordinates: up-left-front in aer's z-up
   // frame (up +z, the orbit's front view from -y), i.e. light from above. y-up models: -1,2,1.
   glm::vec3 key_light{-1.0f, -1.0f, 2.0f};
@@ -74,9 +73,9 @@ struct BakeParams {
   // what lights it), but stored in the .aer so that every command orbits about it unless told
   // otherwise (camera.hpp orbitFrame). The apps set it from --up, with key_light = keyLightForUp.
   glm::vec3 up{0.0f, 0.0f, 1.0f};
-  bool cast_shadows = false;                    // SPEC §4 optional ray-cast shadows (Embree); paper
+  bool cast_shadows = false;  // SPEC §4 optional ray-cast shadows (Embree); paper
   SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions; paper style only
-  AdaptiveParams adaptive;                      // SPEC §8.3; adaptive style only
+  AdaptiveParams adaptive;                       // SPEC §8.3; adaptive style only
 
   // The hierarchy's own defaults for the adaptive style: HierarchyParams{} with LevelRule::kSpan
   // and up to kMaxLevels levels.
@@ -94,10 +93,10 @@ BakeParams defaultBakeParams(Style style);
 // Throws aer::Error naming the first parameter out of range (by its name in this struct, as
 // "bake parameters: zenith_deg must be in (0, 90) degrees, got 95"): zenith and the three angles
 // in (0, 90) degrees, dominant_fraction in (0, 1], levels 1..kMaxLevels, key light finite and
-// non-zero, up finite and of unit length (within 1e-4), style and smooth_rule among theirs, hierarchy.rule the style's (kSpan for adaptive),
-// span_base_faces >= 1 and span_top_patches in 4..64 (adaptive), the adaptive tone with
-// 0 <= floor < mid < 1, cast_shadows only in the paper style and where castShadowsBuiltIn().
-// bakeMesh calls it.
+// non-zero, up finite and of unit length (within 1e-4), style and smooth_rule among theirs,
+// hierarchy.rule the style's (kSpan for adaptive), span_base_faces >= 1 and span_top_patches
+// in 4..64 (adaptive), the adaptive tone with 0 <= floor < mid < 1, cast_shadows only in the paper
+// style and where castShadowsBuiltIn(). bakeMesh calls it.
 void validateBakeParams(const BakeParams& params);
 
 // Whether this build has the optional cast shadows of SPEC §4 (Embree 3 found at build time).
@@ -112,7 +111,7 @@ struct LevelLights {
 struct Lights {
   glm::vec3 sphere_center{0.0f};
   float sphere_radius = 0.0f;
-  glm::vec3 pole_direction[6];     // SPEC §3.1 D_p for +x, -x, +y, -y, +z, -z
+  glm::vec3 pole_direction[6];  // SPEC §3.1 D_p for +x, -x, +y, -y, +z, -z
   std::vector<LevelLights> levels;
 };
 
@@ -129,33 +128,33 @@ Lights computeLights(const Mesh& mesh, const Hierarchy& hierarchy, const BakePar
 
 // What `aer info` reports of one level (SPEC §2.3).
 struct LevelSummary {
-  uint32_t patch_count = 0;          // all patches of the level
+  uint32_t patch_count = 0;                     // all patches of the level
   uint32_t dominant_min = 0, dominant_max = 0;  // dominant interval of face counts
-  uint32_t dominant_count = 0;       // patches inside it
+  uint32_t dominant_count = 0;                  // patches inside it
 };
 
 // One level's baked shading. Style::kPaper (SPEC §4): one value per face,
 // round(255 * min(1, E_l / exposure)), 0 in shadow. Style::kAdaptive (SPEC §8.3): one value per
 // vertex, round(255 * (floor + (1 - floor) * tone(r))), interpolated across faces when drawn.
 struct LevelShading {
-  std::vector<uint8_t> value;        // faces (paper) or vertices (adaptive)
-  float exposure = 1.0f;             // paper: x_l, the 99.5th percentile of E_l over lit faces;
-                                     // adaptive: the level's gain G_l
-  float shadow_fraction = 0.0f;      // share of faces (paper) or vertices (adaptive) in attached
-                                     // (or cast) shadow
+  std::vector<uint8_t> value;    // faces (paper) or vertices (adaptive)
+  float exposure = 1.0f;         // paper: x_l, the 99.5th percentile of E_l over lit faces;
+                                 // adaptive: the level's gain G_l
+  float shadow_fraction = 0.0f;  // share of faces (paper) or vertices (adaptive) in attached
+                                 // (or cast) shadow
 };
 
 // A baked mesh: the mesh, its vertex normals, per-level shading and summaries, and the parts the
 // per-frame weights are estimated from.
 struct Bake {
   BakeParams params;
-  uint64_t source_hash = 0;          // hash of the source mesh's positions and indices
-  Mesh mesh;                         // positions and indices (features kept when present)
-  std::vector<float> vertex_normals; // 3 * vertices, unit (SPEC §1)
-  std::vector<LevelShading> shading; // one per built level
-  std::vector<LevelSummary> summary; // one per built level
-  WeightParts weight_parts;          // level_count == levelCount()
-  float mean_face_area = 0.0f;       // for the view light's weight (SPEC §5)
+  uint64_t source_hash = 0;           // hash of the source mesh's positions and indices
+  Mesh mesh;                          // positions and indices (features kept when present)
+  std::vector<float> vertex_normals;  // 3 * vertices, unit (SPEC §1)
+  std::vector<LevelShading> shading;  // one per built level
+  std::vector<LevelSummary> summary;  // one per built level
+  WeightParts weight_parts;           // level_count == levelCount()
+  float mean_face_area = 0.0f;        // for the view light's weight (SPEC §5)
   BoundingSphere sphere;
 
   uint32_t levelCount() const { return static_cast<uint32_t>(shading.size()); }
@@ -176,9 +175,9 @@ struct BakeTimings {
 using BakeProgress = ProgressCallback;
 
 // The whole precompute after loading: adjacency, geometry, hierarchy, lights, shading
-// (params.smooth_rule, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters (validateBakeParams).
-// Deterministic: the same mesh and params give the same Bake, whatever the thread count.
-// progress may be empty; an exception it throws ends the bake (and propagates).
+// (params.smooth_rule, SmoothSum::kAuto). Throws aer::Error on an invalid mesh or parameters
+// (validateBakeParams). Deterministic: the same mesh and params give the same Bake, whatever the
+// thread count. progress may be empty; an exception it throws ends the bake (and propagates).
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
               Hierarchy* hierarchy_out = nullptr, const BakeProgress& progress = {});
 
@@ -248,20 +247,21 @@ enum class SmoothSum : uint8_t {
 };
 struct ShadingOptions {
   bool smooth_rule = true;
-  bool local_rule = false;        // with smooth_rule: SmoothRule::kLocal instead of kRegion
-  bool cast_shadows = false;      // also ray-cast shadows (needs castShadowsBuiltIn())
+  bool local_rule = false;    // with smooth_rule: SmoothRule::kLocal instead of kRegion
+  bool cast_shadows = false;  // also ray-cast shadows (needs castShadowsBuiltIn())
   SmoothSum sum = SmoothSum::kAuto;
   uint32_t table_resolution = 0;  // cells per cube-face edge of the table; 0: the default (32)
-  std::function<void(uint32_t level)> on_level;  // called as each level (0-based) starts; may be empty
+  std::function<void(uint32_t level)>
+      on_level;  // called as each level (0-based) starts; may be empty
 };
 
 // SPEC §4 before exposure: per level, E_l(f) for every face (0 where shadowed) and the shadow
 // flags: 1 in attached shadow (n_f . L_Q <= 0), 2 in cast shadow (the ray from the face toward
 // L_Q hits the mesh; only with cast_shadows), 0 lit.
 struct LevelEnergy {
-  std::vector<float> energy;     // faces
-  std::vector<uint8_t> shadow;   // faces: 0 lit, 1 attached, 2 cast
-  uint32_t exact_regions = 0;    // smooth regions with |S| >= 2 summed exactly ...
+  std::vector<float> energy;       // faces
+  std::vector<uint8_t> shadow;     // faces: 0 lit, 1 attached, 2 cast
+  uint32_t exact_regions = 0;      // smooth regions with |S| >= 2 summed exactly ...
   uint32_t tabulated_regions = 0;  // ... and through the table
 };
 std::vector<LevelEnergy> shadingEnergy(const Mesh& mesh, const Geometry& geometry,

@@ -7,9 +7,8 @@
 //   [SECTION] Radiance Scaling      Vergne et al. 2010 (paper ref. [6]); screen space
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec3.hpp>
+#include <vector>
 
 #include "aer/camera.hpp"
 #include "aer/mesh.hpp"
@@ -169,10 +168,10 @@ glm::vec3 exaggeratedLight(const CameraPose& pose, float light_angle_deg);
 // scaled up (convex parts brighten) and the dark ones down; dents the reverse. γ = 0 is Lambert
 // exactly. Background pixels keep the background colour: the silhouette is Lambert's.
 struct RadianceScalingParams {
-  float enhancement = 0.5f;      // γ in [0, 1] (the paper's and the plugin's default 0.5)
-  bool invert = false;           // swap convex and concave (κ -> -κ)
-  float alpha = 0.1f;            // α: the reflectance σ leaves unchanged, in (0, 1)
-  float foreshortening = 0.4f;   // f, in [0, 1]
+  float enhancement = 0.5f;     // γ in [0, 1] (the paper's and the plugin's default 0.5)
+  bool invert = false;          // swap convex and concave (κ -> -κ)
+  float alpha = 0.1f;           // α: the reflectance σ leaves unchanged, in (0, 1)
+  float foreshortening = 0.4f;  // f, in [0, 1]
 };
 
 // σ(δ, c) above, for δ in [0, 1]; the renderer's shader evaluates the same expression.

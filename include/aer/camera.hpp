@@ -4,11 +4,10 @@
 // No OpenGL here; matrices follow OpenGL conventions (right-handed view space looking down -z,
 // clip-space depth in [-1, 1]) so that the renderer and the per-frame weights share them.
 #include <cstdint>
-#include <string>
-
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <string>
 
 #include "aer/mesh.hpp"
 
@@ -65,8 +64,8 @@ std::string upAxisText(glm::vec3 up);
 struct OrbitParams {
   float azimuth_deg = 30.0f;
   float elevation_deg = 30.0f;
-  float distance = 2.5f;       // radii; > 0
-  float fov_deg = 40.0f;       // vertical
+  float distance = 2.5f;  // radii; > 0
+  float fov_deg = 40.0f;  // vertical
   glm::vec3 up{0.0f, 0.0f, 1.0f};
   Projection projection = Projection::kPerspective;
 };
@@ -87,9 +86,9 @@ struct Camera {
   float near_plane = 0.1f;
   float far_plane = 100.0f;
 
-  glm::mat4 view() const;                       // world -> view (eye at origin, looking down -z)
-  glm::mat4 projection(float aspect) const;     // perspective or orthographic, aspect = w / h
-  glm::vec3 forward() const;                    // unit, eye -> target
+  glm::mat4 view() const;                    // world -> view (eye at origin, looking down -z)
+  glm::mat4 projection(float aspect) const;  // perspective or orthographic, aspect = w / h
+  glm::vec3 forward() const;                 // unit, eye -> target
   bool orthographic() const { return pose.projection == Projection::kOrthographic; }
   // Perspective: the focal length in pixels for a viewport height, (height / 2) / tan(fov / 2).
   // Orthographic: pixels per model unit, height / ortho_height.

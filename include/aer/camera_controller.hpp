@@ -57,7 +57,8 @@ class CameraController {
   // A new model: new home for the sphere; the pose is reset to it.
   void setSphere(const BoundingSphere& sphere);
   // A new home orbit (e.g. the distance that frames the model at the window's aspect, or another
-  // up axis); the pose is reset to it. Throws aer::Error, keeping the old home, when orbitPose does.
+  // up axis); the pose is reset to it. Throws aer::Error, keeping the old home, when orbitPose
+  // does.
   void setHome(const OrbitParams& home);
   void reset();
 

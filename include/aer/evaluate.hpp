@@ -20,11 +20,11 @@
 //                disc inside its visible pixels: 2 e + 1, e the largest Euclidean distance from
 //                one of its pixels to its boundary (a pixel of it with a 4-neighbour outside it,
 //                or on the image edge), so a square or disc of odd side s gives s and a band
-//                of odd width t gives t (disc centres are pixel centres: even sides lose one). D_c is the pixel-weighted median over the components of class c
-//                that show: the diameter of the component its middle pixel belongs to, with the
-//                class's pixels ordered by their component's diameter (fragments that a few
-//                pixels of a feature make at a silhouette or around a finer feature do not
-//                decide it).
+//                of odd width t gives t (disc centres are pixel centres: even sides lose one). D_c
+//                is the pixel-weighted median over the components of class c that show: the
+//                diameter of the component its middle pixel belongs to, with the class's pixels
+//                ordered by their component's diameter (fragments that a few pixels of a feature
+//                make at a silhouette or around a finer feature do not decide it).
 //   W_c          the window: the odd box side nearest D_c, at least 3: 2 floor(D_c / 2) + 1.
 //   mu_c(p)      the mean of I over the covered pixels of the W_c x W_c box centred at p (clipped
 //                to the image), from summed-area tables, so background never enters.

@@ -13,7 +13,8 @@ namespace aer {
 // (own PRNG, no <random> distributions). Meshes are indexed (every vertex shared, none
 // unreferenced), finite, counter-clockwise, and carry face_feature for every face: the Feature of
 // the finest feature the face lies in (small > mid > large > none). Generating a default model
-// takes a few milliseconds. Throws aer::Error when faces is outside [kMin*Faces, kMaxGeneratedFaces]
+// takes a few milliseconds. Throws aer::Error when faces is outside [kMin*Faces,
+// kMaxGeneratedFaces]
 // (`aer gen --faces` checks the same range).
 inline constexpr uint32_t kMinTerrainFaces = 2;
 inline constexpr uint32_t kMinReliefSphereFaces = 12;
@@ -36,9 +37,9 @@ struct ReliefSphereParams {
   uint32_t faces = 140000;  // within 2% of this for faces >= 4000 (default: 139968)
   uint32_t seed = 0;        // longitudes of the dent rows and blobs, blob latitudes (±2°)
 };
-// Sphere of radius about 1 (0.925-1.09) centred at the origin, as the paper's relief sphere (Fig. 8):
-// an equi-angular cube-sphere (near-uniform triangles; n_x, n_y, n_z cells along the cube's axes,
-// differing by at most 1, faces = 4 (n_x n_y + n_y n_z + n_z n_x); default 108^3), closed,
+// Sphere of radius about 1 (0.925-1.09) centred at the origin, as the paper's relief sphere (Fig.
+// 8): an equi-angular cube-sphere (near-uniform triangles; n_x, n_y, n_z cells along the cube's
+// axes, differing by at most 1, faces = 4 (n_x n_y + n_y n_z + n_z n_x); default 108^3), closed,
 // outward CCW, displaced along the radius by
 //   mid:   a groove around the equator, |z| < 0.28 (±16°), depth 0.075;
 //   small: two rows of 28 and 24 dents at latitudes 26° and 40°, angular radius 0.05, depth 0.014;

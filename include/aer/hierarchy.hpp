@@ -1,10 +1,9 @@
 #pragma once
 // The multi-scale patch hierarchy and the smooth regions (SPEC §2), as flat tables.
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <span>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "aer/adjacency.hpp"
 #include "aer/mesh.hpp"
@@ -24,15 +23,15 @@ enum class LevelRule : uint8_t {
 
 // SPEC §2 parameters with the paper's defaults. Angles in degrees at this interface.
 struct HierarchyParams {
-  float base_angle_deg = 10.0f;     // §2.1 theta_base, against the seed face's normal
-  float level_angle_deg = 15.0f;    // §2.4 theta_level, between representative normals pn
-  float dominant_fraction = 0.9f;   // §2.3 share of a level's patches inside the dominant interval
-  float smooth_angle_deg = 10.0f;   // §2.5 theta_smooth, pairwise between neighbouring faces
-  uint32_t levels = 3;              // §2.4 K (kSpan: the most levels); fewer when a level stops
-  uint64_t seed = 0;                // §2.1 seed order of region growing
+  float base_angle_deg = 10.0f;    // §2.1 theta_base, against the seed face's normal
+  float level_angle_deg = 15.0f;   // §2.4 theta_level, between representative normals pn
+  float dominant_fraction = 0.9f;  // §2.3 share of a level's patches inside the dominant interval
+  float smooth_angle_deg = 10.0f;  // §2.5 theta_smooth, pairwise between neighbouring faces
+  uint32_t levels = 3;             // §2.4 K (kSpan: the most levels); fewer when a level stops
+  uint64_t seed = 0;               // §2.1 seed order of region growing
   LevelRule rule = LevelRule::kPaper;
-  uint32_t span_base_faces = 32;    // kSpan: level-1 patches stop growing at this many faces
-  uint32_t span_top_patches = 16;   // kSpan: the top level holds at most this many patches
+  uint32_t span_base_faces = 32;   // kSpan: level-1 patches stop growing at this many faces
+  uint32_t span_top_patches = 16;  // kSpan: the top level holds at most this many patches
 };
 
 // One level of patches. Level index 0 is the paper's level 1 (base patches). Arrays:
@@ -52,7 +51,7 @@ struct Level {
                                         // patch (§2.1); empty above level 0
   uint32_t dominant_min = 0;            // §2.3 dominant interval [min, max] of face counts
   uint32_t dominant_max = 0;
-  float dominant_fraction = 0.0f;       // share of patches inside it (>= params.dominant_fraction)
+  float dominant_fraction = 0.0f;  // share of patches inside it (>= params.dominant_fraction)
 
   uint32_t patchCount() const { return static_cast<uint32_t>(patch_size.size()); }
   std::span<const uint32_t> faces(uint32_t p) const {
@@ -61,8 +60,12 @@ struct Level {
   std::span<const uint32_t> neighbours(uint32_t p) const {
     return {adj_data.data() + adj_offsets[p], adj_data.data() + adj_offsets[p + 1]};
   }
-  glm::vec3 pn(uint32_t p) const { return {patch_pn[3 * p], patch_pn[3 * p + 1], patch_pn[3 * p + 2]}; }
-  glm::vec3 sn(uint32_t p) const { return {patch_sn[3 * p], patch_sn[3 * p + 1], patch_sn[3 * p + 2]}; }
+  glm::vec3 pn(uint32_t p) const {
+    return {patch_pn[3 * p], patch_pn[3 * p + 1], patch_pn[3 * p + 2]};
+  }
+  glm::vec3 sn(uint32_t p) const {
+    return {patch_sn[3 * p], patch_sn[3 * p + 1], patch_sn[3 * p + 2]};
+  }
   glm::vec3 centroid(uint32_t p) const {
     return {patch_centroid[3 * p], patch_centroid[3 * p + 1], patch_centroid[3 * p + 2]};
   }
@@ -81,7 +84,7 @@ struct SmoothRegions {
 struct Hierarchy {
   std::vector<Level> levels;  // 1..params.levels entries (none only for a mesh without faces)
   SmoothRegions smooth;       // empty for LevelRule::kSpan (the adaptive style has no smooth rule)
-  uint32_t component_count = 0;  // edge-connected components of the mesh (§2.4 early stop)
+  uint32_t component_count = 0;        // edge-connected components of the mesh (§2.4 early stop)
   LevelRule rule = LevelRule::kPaper;  // how the levels were built (HierarchyParams::rule)
   // Throws aer::Error naming the first broken invariant: every face in exactly one patch per
   // level, CSR consistent, parents consistent (each level-(l+1) patch is a union of level-l

@@ -12,7 +12,9 @@ struct Image {
   uint32_t height = 0;
   std::vector<uint8_t> rgba;
 
-  const uint8_t* pixel(uint32_t x, uint32_t y) const { return rgba.data() + 4 * (size_t(y) * width + x); }
+  const uint8_t* pixel(uint32_t x, uint32_t y) const {
+    return rgba.data() + 4 * (size_t(y) * width + x);
+  }
 };
 
 // Box filter by an integer factor: every output pixel is the rounded mean of factor x factor input

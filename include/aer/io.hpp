@@ -11,8 +11,8 @@
 namespace aer {
 
 struct LoadStats {
-  uint32_t input_vertices = 0;      // as the file holds them, before welding
-  uint32_t welded_vertices = 0;     // removed by welding identical positions
+  uint32_t input_vertices = 0;   // as the file holds them, before welding
+  uint32_t welded_vertices = 0;  // removed by welding identical positions
   uint32_t unreferenced_vertices = 0;
   uint32_t polygons_triangulated = 0;
   // What the file holds that was skipped or read another way, one sentence each, without the
@@ -40,15 +40,14 @@ Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr,
 // bytes) and `name` stands for the file in messages. Throws aer::Error as loadMesh does, and for
 // formats read through assimp other than STL ("cannot read '.gltf' from memory ...": a glTF may
 // name files beside it).
-Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension, const std::string& name,
-                        LoadStats* stats = nullptr);
+Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
+                        const std::string& name, LoadStats* stats = nullptr);
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
 // property `feature` when mesh.face_feature is set, per-face colours when face_rgb has
 // 3 * faces bytes and per-vertex colours when vertex_rgb has 3 * vertices bytes (uchar red,
 // green, blue on each element). Any other non-empty size throws aer::Error and writes nothing.
-void writePly(const std::string& path, const Mesh& mesh,
-              const std::vector<uint8_t>& face_rgb = {},
+void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8_t>& face_rgb = {},
               const std::vector<uint8_t>& vertex_rgb = {});
 
 // The path's extension with its dot, in lower case ("" when it has none): "a/B.PLY" -> ".ply".

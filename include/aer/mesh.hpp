@@ -1,9 +1,8 @@
 #pragma once
 // The indexed triangle mesh and its per-element geometry (SPEC §1), as flat arrays.
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec3.hpp>
+#include <vector>
 
 namespace aer {
 
@@ -19,9 +18,9 @@ enum class Feature : uint8_t { kNone = 0, kSmall = 1, kMid = 2, kLarge = 3 };
 // By convention faces wind counter-clockwise seen from outside; nothing checks it (a mesh whose
 // winding is inconsistent is still valid: `aer info` reports it).
 struct Mesh {
-  std::vector<float> positions;        // xyz per vertex
-  std::vector<uint32_t> indices;       // three vertex ids per face
-  std::vector<uint8_t> face_feature;   // optional per-face Feature
+  std::vector<float> positions;       // xyz per vertex
+  std::vector<uint32_t> indices;      // three vertex ids per face
+  std::vector<uint8_t> face_feature;  // optional per-face Feature
 
   uint32_t vertexCount() const { return static_cast<uint32_t>(positions.size() / 3); }
   uint32_t faceCount() const { return static_cast<uint32_t>(indices.size() / 3); }
@@ -36,10 +35,10 @@ struct FaceAdjacency;
 
 // Per-face and per-vertex geometry of a mesh (SPEC §1).
 struct Geometry {
-  std::vector<float> face_normals;     // 3 * faces, unit; degenerate faces borrow a neighbour's
-  std::vector<float> face_areas;       // faces; 0 for degenerate faces
-  std::vector<float> vertex_normals;   // 3 * vertices, unit: area-weighted mean of incident faces
-  std::vector<uint8_t> degenerate;     // faces; 1 where area is 0 or the normal is not finite
+  std::vector<float> face_normals;    // 3 * faces, unit; degenerate faces borrow a neighbour's
+  std::vector<float> face_areas;      // faces; 0 for degenerate faces
+  std::vector<float> vertex_normals;  // 3 * vertices, unit: area-weighted mean of incident faces
+  std::vector<uint8_t> degenerate;    // faces; 1 where area is 0 or the normal is not finite
   uint32_t degenerate_count = 0;
 
   glm::vec3 faceNormal(uint32_t f) const {

@@ -4,11 +4,10 @@
 // a typical face, and the normalised blend factors the renderer multiplies the baked shading with.
 // O(parts x levels) on the CPU per frame (parts: see WeightParts); no OpenGL here.
 #include <cstdint>
-#include <span>
-#include <vector>
-
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <span>
+#include <vector>
 
 #include "aer/camera.hpp"
 #include "aer/hierarchy.hpp"
@@ -33,18 +32,18 @@ struct Bake;
 //    their world areas (the visible surface's mean magnification). area and level_area are set.
 // Built by weightPartsFromHierarchy; bakeMesh stores them in the Bake and the .aer.
 struct WeightParts {
-  std::vector<float> centroid;        // 3 * parts: area-weighted centroid, model units
-  std::vector<float> vector_area;     // 3 * parts: sum of a_f n_f (model units^2)
-  std::vector<uint32_t> face_count;   // parts: >= 1 each, summing to the mesh's face count
+  std::vector<float> centroid;       // 3 * parts: area-weighted centroid, model units
+  std::vector<float> vector_area;    // 3 * parts: sum of a_f n_f (model units^2)
+  std::vector<uint32_t> face_count;  // parts: >= 1 each, summing to the mesh's face count
   uint32_t level_count = 0;
   // SPEC §5 form:
-  std::vector<uint32_t> level_patch;  // level_count * parts: [l * parts + p] = index of the
-                                      // level-l dominant patch containing part p (dominant
-                                      // patches numbered in patch id order), or kInvalid
+  std::vector<uint32_t> level_patch;     // level_count * parts: [l * parts + p] = index of the
+                                         // level-l dominant patch containing part p (dominant
+                                         // patches numbered in patch id order), or kInvalid
   std::vector<uint32_t> dominant_count;  // level_count: dominant patches of each level, <= parts
   // SPEC §8.4 form:
-  std::vector<float> area;            // parts: world area (model units^2), > 0 unless degenerate
-  std::vector<float> level_area;      // level_count: mean world area of the dominant patches
+  std::vector<float> area;        // parts: world area (model units^2), > 0 unless degenerate
+  std::vector<float> level_area;  // level_count: mean world area of the dominant patches
 
   uint32_t partCount() const { return static_cast<uint32_t>(face_count.size()); }
   bool magnificationForm() const { return !level_area.empty(); }
@@ -99,19 +98,19 @@ double projectedArea(double area, glm::vec3 n, glm::vec3 p, const Camera& camera
 
 // Result of one frame. Arrays have one entry per level (index 0 = the paper's level 1).
 struct FrameWeights {
-  std::vector<float> level_area;       // s_l: mean projected area of visible dominant patches (px)
-  std::vector<uint32_t> level_visible; // how many dominant patches counted as visible (§8.4 form:
-                                       // visible parts, the same for every level)
-  std::vector<float> level_weight;     // w_l = w(s_l); 0 when none is visible
-  float view_area = 0.0f;              // s_v: mean projected area of a visible face (px)
-  float object_area = 0.0f;            // band curve, magnification form: the object's (px)
-  float view_weight = 0.0f;            // w_v = w(s_v); the band curve: see computeFrameWeights
+  std::vector<float> level_area;        // s_l: mean projected area of visible dominant patches (px)
+  std::vector<uint32_t> level_visible;  // how many dominant patches counted as visible (§8.4 form:
+                                        // visible parts, the same for every level)
+  std::vector<float> level_weight;      // w_l = w(s_l); 0 when none is visible
+  float view_area = 0.0f;               // s_v: mean projected area of a visible face (px)
+  float object_area = 0.0f;             // band curve, magnification form: the object's (px)
+  float view_weight = 0.0f;             // w_v = w(s_v); the band curve: see computeFrameWeights
   // Normalised: level_blend[l] = w_l / W, view_blend = w_v / W with W = sum_l w_l + w_v, so the
   // frame is I = albedo * (sum_l level_blend[l] E_l + view_blend V). When W = 0 every level_blend
   // is 0 and view_blend is 1 (SPEC: I = albedo * V). view_floor is applied after normalising.
   std::vector<float> level_blend;
   float view_blend = 1.0f;
-  bool all_zero = true;                // W == 0
+  bool all_zero = true;  // W == 0
 };
 
 // Why parts and not per-level summaries (each dominant patch as one part of vector area
@@ -131,8 +130,8 @@ struct FrameWeights {
 // width, height: the output viewport in pixels (S_c = width * height), not the supersampled one.
 // With an orthographic camera the projected areas do not depend on depth (Camera::projectedArea).
 FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
-                                 const BoundingSphere& sphere, const Camera& camera,
-                                 uint32_t width, uint32_t height, const WeightParams& params = {});
+                                 const BoundingSphere& sphere, const Camera& camera, uint32_t width,
+                                 uint32_t height, const WeightParams& params = {});
 // The same from the Bake's weight_parts, mean_face_area and sphere (what the renderer does).
 FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_t width,
                                  uint32_t height, const WeightParams& params = {});
@@ -168,8 +167,8 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 // approximation for viewers that interpolate colours; a vertex of no valid face gets the view
 // term alone). weights: computeFrameWeights for the same bake and camera. albedo in [0, 1].
 enum class ColourAt { kFace, kVertex };
-std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, const Camera& camera,
-                                  uint32_t height, glm::vec3 albedo, ColourAt at,
-                                  const WeightParams& params = {});
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
+                                  const Camera& camera, uint32_t height, glm::vec3 albedo,
+                                  ColourAt at, const WeightParams& params = {});
 
 }  // namespace aer

@@ -28,14 +28,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <limits>
-#include <utility>
-#include <string>
-#include <vector>
-
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
@@ -79,7 +78,8 @@ struct Samples {
 
 dvec3 faceCentroid(const Mesh& mesh, uint32_t f) {
   const uint32_t* t = mesh.indices.data() + 3 * size_t{f};
-  return (dvec3(mesh.position(t[0])) + dvec3(mesh.position(t[1])) + dvec3(mesh.position(t[2]))) / 3.0;
+  return (dvec3(mesh.position(t[0])) + dvec3(mesh.position(t[1])) + dvec3(mesh.position(t[2]))) /
+         3.0;
 }
 
 // Appends one sample: the faces [begin, end), moments about their own centroid. centroids:
@@ -107,15 +107,16 @@ void addSample(Samples& s, const std::vector<dvec3>& centroids, const Geometry& 
     moments[9] += a * d.x * d.x, moments[10] += a * d.y * d.y, moments[11] += a * d.z * d.z;
     moments[12] += a * d.x * d.y, moments[13] += a * d.x * d.z, moments[14] += a * d.y * d.z;
   }
-  s.x.push_back(float(centroid.x)), s.y.push_back(float(centroid.y)), s.z.push_back(float(centroid.z));
+  s.x.push_back(float(centroid.x)), s.y.push_back(float(centroid.y)),
+      s.z.push_back(float(centroid.z));
   s.nx.push_back(float(va.x)), s.ny.push_back(float(va.y)), s.nz.push_back(float(va.z));
   for (int k = 0; k < 9; ++k) s.m.push_back(float(moments[k]));
   for (int k = 0; k < 6; ++k) s.c.push_back(float(moments[9 + k]));
   s.inv_area.push_back(area > 0.0 ? float(1.0 / area) : 0.0f);
 }
 
-Samples patchSamples(const std::vector<dvec3>& centroids, const Geometry& geometry, const Level& level,
-                     double max_extent) {
+Samples patchSamples(const std::vector<dvec3>& centroids, const Geometry& geometry,
+                     const Level& level, double max_extent) {
   const uint32_t patches = level.patchCount();
   Samples s;
   s.patch_offsets.assign(size_t{patches} + 1, 0);
@@ -147,7 +148,8 @@ Samples patchSamples(const std::vector<dvec3>& centroids, const Geometry& geomet
       for (size_t i = 0; i < keyed.size();) {
         size_t j = i;
         run.clear();
-        while (j < keyed.size() && keyed[j].first == keyed[i].first) run.push_back(keyed[j++].second);
+        while (j < keyed.size() && keyed[j].first == keyed[i].first)
+          run.push_back(keyed[j++].second);
         addSample(s, centroids, geometry, run.data(), run.data() + run.size());
         i = j;
       }
@@ -190,7 +192,8 @@ struct Gathered {
 glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
   const float *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
-  const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data(), *inv_area = g.inv_area.data();
+  const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data(),
+              *inv_area = g.inv_area.data();
   const float *m0 = g.m[0].data(), *m1 = g.m[1].data(), *m2 = g.m[2].data();
   const float *m3 = g.m[3].data(), *m4 = g.m[4].data(), *m5 = g.m[5].data();
   const float *m6 = g.m[6].data(), *m7 = g.m[7].data(), *m8 = g.m[8].data();
@@ -208,8 +211,8 @@ glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
     const float md_z = m6[i] * dx + m7[i] * dy + m8[i] * dz;
     const float dcd = cxx[i] * dx * dx + cyy[i] * dy * dy + czz[i] * dz * dz +
                       2.0f * (cxy[i] * dx * dy + cxz[i] * dx * dz + cyz[i] * dy * dz);
-    const float w = t2 * t +
-                    (12.0f * t * dcd * inv_s2 - 3.0f * t2 * (cxx[i] + cyy[i] + czz[i])) * inv_s2 * inv_area[i];
+    const float w = t2 * t + (12.0f * t * dcd * inv_s2 - 3.0f * t2 * (cxx[i] + cyy[i] + czz[i])) *
+                                 inv_s2 * inv_area[i];
     sx += w * nx[i] + g1 * md_x;
     sy += w * ny[i] + g1 * md_y;
     sz += w * nz[i] + g1 * md_z;
@@ -225,10 +228,12 @@ uint32_t smoothingPasses(const Mesh& mesh, double sigma) {
   double edge_sum = 0.0;
   for (uint32_t f = 0; f < face_count; ++f)
     for (int k = 0; k < 3; ++k)
-      edge_sum += glm::length(mesh.position(idx[3 * f + k]) - mesh.position(idx[3 * f + (k + 1) % 3]));
+      edge_sum +=
+          glm::length(mesh.position(idx[3 * f + k]) - mesh.position(idx[3 * f + (k + 1) % 3]));
   const double spread = face_count > 0 ? 0.58 * edge_sum / (3.0 * face_count) : 0.0;
   if (!(spread > 0.0) || !(sigma > 0.0)) return 1;
-  return static_cast<uint32_t>(std::clamp<long>(std::lround((sigma / spread) * (sigma / spread)), 1, 8));
+  return static_cast<uint32_t>(
+      std::clamp<long>(std::lround((sigma / spread) * (sigma / spread)), 1, 8));
 }
 
 std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float>& vertex_normals,
@@ -236,13 +241,14 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   if (vertex_normals.size() != 3 * size_t{vertex_count})
-    throw Error("smoothVertexNormals: " + std::to_string(vertex_normals.size() / 3) + " normals for " +
-                std::to_string(vertex_count) + " vertices");
+    throw Error("smoothVertexNormals: " + std::to_string(vertex_normals.size() / 3) +
+                " normals for " + std::to_string(vertex_count) + " vertices");
   const uint32_t* idx = mesh.indices.data();
   std::vector<float> area(face_count);
   for (uint32_t f = 0; f < face_count; ++f) {
     const glm::vec3 a = mesh.position(idx[3 * f]);
-    area[f] = 0.5f * glm::length(glm::cross(mesh.position(idx[3 * f + 1]) - a, mesh.position(idx[3 * f + 2]) - a));
+    area[f] = 0.5f * glm::length(glm::cross(mesh.position(idx[3 * f + 1]) - a,
+                                            mesh.position(idx[3 * f + 2]) - a));
     if (!std::isfinite(area[f])) area[f] = 0.0f;
   }
   std::vector<float> current(vertex_normals), sum(current.size());
@@ -348,11 +354,13 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
   for (uint32_t h = 0; h < levels; ++h) {
     double area = 0.0;
     for (float a : hierarchy.levels[h].patch_area) area += a;
-    level_radius[h] = std::sqrt(area / std::max<uint32_t>(hierarchy.levels[h].patchCount(), 1) / kPi);
+    level_radius[h] =
+        std::sqrt(area / std::max<uint32_t>(hierarchy.levels[h].patchCount(), 1) / kPi);
   }
   for (uint32_t h = 0; h < levels; ++h) {
     if (progress)
-      progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels), float(h) / float(levels));
+      progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
+               float(h) / float(levels));
     // sigma: the radius of the level's mean patch (SPEC §8.2: the level's own scale). The mean
     // over all patches, not the dominant ones: §2.3's interval starts at the most frequent size,
     // which on these levels is often a leftover of a few faces.
@@ -398,13 +406,15 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
       for (uint32_t i = child_offsets[r]; i < child_offsets[r + 1]; ++i) {
         const uint32_t c = children[i];
         for (uint32_t k = finer.patch_offsets[c]; k < finer.patch_offsets[c + 1]; ++k)
-          child_reach[r] = std::max(child_reach[r], glm::length(glm::vec3(finer.x[k], finer.y[k], finer.z[k]) - cr));
+          child_reach[r] = std::max(
+              child_reach[r], glm::length(glm::vec3(finer.x[k], finer.y[k], finer.z[k]) - cr));
       }
     }
     // Vertices in groups by the level-(h-1) patch of their first face, CSR: a group gathers the
     // samples once for all its vertices, and being smaller than a level-h patch, it gathers
     // fewer that lie out of every vertex's reach.
-    std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count), group_of(vertex_count, kInvalid);
+    std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count),
+        group_of(vertex_count, kInvalid);
     for (uint32_t v = 0; v < vertex_count; ++v) {
       if (vertex_faces.offsets[v] == vertex_faces.offsets[v + 1]) continue;  // unreferenced
       group_of[v] = below.face_patch[vertex_faces.data[vertex_faces.offsets[v]]];
@@ -416,7 +426,8 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
       for (uint32_t v = 0; v < vertex_count; ++v)
         if (group_of[v] != kInvalid) grouped[cursor[group_of[v]]++] = v;
     }
-    std::vector<float> vertex_reach(groups, 0.0f);  // each group's farthest vertex from its centroid
+    std::vector<float> vertex_reach(groups,
+                                    0.0f);  // each group's farthest vertex from its centroid
     for (uint32_t q = 0; q < groups; ++q) {
       const glm::vec3 cq = below.centroid(q);
       for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
@@ -470,15 +481,18 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
           const uint32_t v = grouped[i];
           const glm::vec3 sum = kernelSum(gathered, mesh.position(v), inv_s2);
           const float len = glm::length(sum);
-          const glm::vec3 n = len > 1e-20f && std::isfinite(len) ? sum / len : geometry.vertexNormal(v);
-          field[3 * size_t{v}] = n.x, field[3 * size_t{v} + 1] = n.y, field[3 * size_t{v} + 2] = n.z;
+          const glm::vec3 n =
+              len > 1e-20f && std::isfinite(len) ? sum / len : geometry.vertexNormal(v);
+          field[3 * size_t{v}] = n.x, field[3 * size_t{v} + 1] = n.y,
+                    field[3 * size_t{v} + 2] = n.z;
         }
       }
     }
     // Unreferenced vertices keep their own normal.
     for (uint32_t v = 0; v < vertex_count; ++v)
       if (group_of[v] == kInvalid)
-        for (int k = 0; k < 3; ++k) field[3 * size_t{v} + k] = geometry.vertex_normals[3 * size_t{v} + k];
+        for (int k = 0; k < 3; ++k)
+          field[3 * size_t{v} + k] = geometry.vertex_normals[3 * size_t{v} + k];
   }
   return out;
 }
@@ -529,7 +543,8 @@ std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFiel
     std::nth_element(magnitude.begin(), magnitude.begin() + std::ptrdiff_t(k90), magnitude.end());
     const double p90 = magnitude[k90];
     const double contrast =
-        levels > 1 ? a.contrast + (a.contrast_top - a.contrast) * double(l) / double(levels - 1) : a.contrast;
+        levels > 1 ? a.contrast + (a.contrast_top - a.contrast) * double(l) / double(levels - 1)
+                   : a.contrast;
     const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
     level.exposure = static_cast<float>(gain);
     for (uint32_t v = 0; v < vertex_count; ++v) {

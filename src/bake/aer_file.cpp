@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
+#include "../common/mapped_file.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
-#include "../common/mapped_file.hpp"
 
 namespace aer {
 
@@ -200,7 +200,8 @@ BakeParams readParams(Reader& r, uint32_t version) {
   BakeParams p = defaultBakeParams(Style::kPaper);
   if (version >= 4) {
     const uint8_t style = r.u8("style");
-    if (style > static_cast<uint8_t>(Style::kAdaptive)) r.corrupt("style is " + std::to_string(style));
+    if (style > static_cast<uint8_t>(Style::kAdaptive))
+      r.corrupt("style is " + std::to_string(style));
     p.style = static_cast<Style>(style);
   }
   p.hierarchy.base_angle_deg = r.f32("base angle");
@@ -215,7 +216,8 @@ BakeParams readParams(Reader& r, uint32_t version) {
   if (cast > 1) r.corrupt("cast shadows flag is " + std::to_string(cast));
   p.cast_shadows = cast == 1;
   const uint8_t rule = r.u8("smooth rule");
-  if (rule > static_cast<uint8_t>(SmoothRule::kOff)) r.corrupt("smooth rule is " + std::to_string(rule));
+  if (rule > static_cast<uint8_t>(SmoothRule::kOff))
+    r.corrupt("smooth rule is " + std::to_string(rule));
   p.smooth_rule = static_cast<SmoothRule>(rule);
   if (version >= 4) {
     const uint8_t level_rule = r.u8("level rule");
@@ -253,7 +255,8 @@ bool allFinite(const std::vector<float>& v) {
 
 uint32_t aerFormatVersion(const Bake& bake) {
   // A paper bake about aer's own up keeps the layout it has always had (version 3), byte for byte.
-  const bool plain_paper = bake.params.style == Style::kPaper && bake.params.up == glm::vec3(0, 0, 1);
+  const bool plain_paper =
+      bake.params.style == Style::kPaper && bake.params.up == glm::vec3(0, 0, 1);
   return plain_paper ? kAerFormatVersionPaper : kAerFormatVersion;
 }
 
@@ -489,12 +492,12 @@ EnhancementBytes enhancementBytes(const Bake& bake) {
   for (const LevelShading& s : bake.shading) b.shading += s.value.size();
   const WeightParts& p = bake.weight_parts;
   const bool v4 = bake.params.style != Style::kPaper;
-  b.summaries = 4 + 8ull * bake.levelCount()       // SHAD: level count, exposure, shadow share
-                + 4 + 16ull * bake.summary.size()  // SUMM
-                + 8 + (v4 ? 1 : 0) +               // PART
-                4ull * (p.centroid.size() + p.vector_area.size() + p.face_count.size() +
-                        p.dominant_count.size() + p.level_patch.size() + p.area.size() +
-                        p.level_area.size());
+  b.summaries =
+      4 + 8ull * bake.levelCount()       // SHAD: level count, exposure, shadow share
+      + 4 + 16ull * bake.summary.size()  // SUMM
+      + 8 + (v4 ? 1 : 0) +               // PART
+      4ull * (p.centroid.size() + p.vector_area.size() + p.face_count.size() +
+              p.dominant_count.size() + p.level_patch.size() + p.area.size() + p.level_area.size());
   return b;
 }
 
@@ -503,7 +506,6 @@ void writeAer(const std::string& path, const Bake& bake, const ProgressCallback&
   const std::vector<uint8_t> bytes = serializeAer(bake);
   writeFileAtomic(path, bytes.data(), bytes.size(), progress);
 }
-
 
 Bake readAer(const std::string& path) {
   const MappedFile file(path);  // mapped: the bytes are not held twice while parsing

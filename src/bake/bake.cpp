@@ -127,9 +127,12 @@ BakeParams defaultBakeParams(Style style) {
 
 const char* smoothRuleName(SmoothRule rule) {
   switch (rule) {
-    case SmoothRule::kRegion: return "region";
-    case SmoothRule::kLocal: return "local";
-    case SmoothRule::kOff: return "off";
+    case SmoothRule::kRegion:
+      return "region";
+    case SmoothRule::kLocal:
+      return "local";
+    case SmoothRule::kOff:
+      return "off";
   }
   return "unknown";
 }
@@ -175,13 +178,17 @@ void validateBakeParams(const BakeParams& params) {
       fail("span_top_patches must be 4..64, got " + std::to_string(h.span_top_patches));
     const AdaptiveParams& a = params.adaptive;
     if (!(a.floor >= 0.0f && a.floor < a.mid && a.mid < 1.0f))
-      fail("the adaptive tone needs 0 <= floor < mid < 1, got floor " + number(a.floor) +
-           ", mid " + number(a.mid));
-    if (!(a.contrast > 0.0f && a.contrast <= 20.0f) || !(a.contrast_top > 0.0f && a.contrast_top <= 20.0f))
-      fail("contrast must be in (0, 20], got " + number(a.contrast) + " and " + number(a.contrast_top));
-    if (!(a.gain_max > 0.0f && a.gain_max <= 1000.0f)) fail("gain_max must be in (0, 1000], got " + number(a.gain_max));
+      fail("the adaptive tone needs 0 <= floor < mid < 1, got floor " + number(a.floor) + ", mid " +
+           number(a.mid));
+    if (!(a.contrast > 0.0f && a.contrast <= 20.0f) ||
+        !(a.contrast_top > 0.0f && a.contrast_top <= 20.0f))
+      fail("contrast must be in (0, 20], got " + number(a.contrast) + " and " +
+           number(a.contrast_top));
+    if (!(a.gain_max > 0.0f && a.gain_max <= 1000.0f))
+      fail("gain_max must be in (0, 1000], got " + number(a.gain_max));
     if (a.detail_lag < 1 || a.detail_lag > kMaxLevels)
-      fail("detail_lag must be 1.." + std::to_string(kMaxLevels) + ", got " + std::to_string(a.detail_lag));
+      fail("detail_lag must be 1.." + std::to_string(kMaxLevels) + ", got " +
+           std::to_string(a.detail_lag));
     if (params.cast_shadows) fail("cast shadows belong to the paper style");
   }
   if (params.cast_shadows && !castShadowsBuiltIn())
@@ -223,11 +230,13 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
     const auto field_report = [&](const std::string& stage, float done) {
       report("shading: " + stage, kBefore[4] + done * (kBefore[5] - kBefore[4]));
     };
-    const NormalFields fields = levelNormalFields(mesh, geometry, adjacency, hierarchy,
-                                                  progress ? ProgressCallback(field_report) : ProgressCallback());
+    const NormalFields fields =
+        levelNormalFields(mesh, geometry, adjacency, hierarchy,
+                          progress ? ProgressCallback(field_report) : ProgressCallback());
     bake.shading = bakeAdaptiveShading(mesh, fields, params);
   } else {
-    bake.shading = paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);
+    bake.shading =
+        paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);
   }
   t.shading = clock.lap();
   report("summaries", kBefore[5]);

@@ -254,7 +254,8 @@ class LevelShader {
         }
         ++s_.patch_count[s_.patch_slot[p]];
       }
-      if (options_.local_rule && s_.patch_list.size() >= 2) shadeLocal(level, lights, faces, region_faces, out);
+      if (options_.local_rule && s_.patch_list.size() >= 2)
+        shadeLocal(level, lights, faces, region_faces, out);
       for (uint32_t p : s_.patch_list) s_.patch_slot[p] = kInvalid;
       if (s_.patch_list.size() < 2 || options_.local_rule) continue;  // one patch: its own light
 
@@ -314,7 +315,8 @@ class LevelShader {
       const uint32_t f = faces[i];
       if (out.shadow[f]) continue;
       const uint32_t q = level.face_patch[f];
-      const glm::vec3 n[3] = {normalOf(idx[3 * f]), normalOf(idx[3 * f + 1]), normalOf(idx[3 * f + 2])};
+      const glm::vec3 n[3] = {normalOf(idx[3 * f]), normalOf(idx[3 * f + 1]),
+                              normalOf(idx[3 * f + 2])};
       float num = 0.0f, den = 0.0f;
       auto add = [&](uint32_t p) {
         const uint32_t slot = s_.patch_slot[p];

@@ -21,10 +21,9 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <string>
-
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
+#include <string>
 
 #include "aer/baselines.hpp"
 #include "aer/error.hpp"

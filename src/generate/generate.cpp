@@ -3,10 +3,11 @@
 // SPEC §2 (10° base patches, 15° merging): every feature's flanks slope by 20-35°, so its normals
 // vary by well over the thresholds, and the three scales differ by a factor of 5-10 in extent.
 //
-// Reproducibility: placement comes from splitmix64 (src/common/random.hpp), never from <random>'s distributions,
-// whose output differs between standard libraries; heights are polynomials of the coordinates (no
-// exp/sin per vertex), evaluated in double and rounded to float once. The only libm calls (tan for
-// the cube-sphere grid lines, sin/cos for dent and blob centres) are made O(n) times.
+// Reproducibility: placement comes from splitmix64 (src/common/random.hpp), never from <random>'s
+// distributions, whose output differs between standard libraries; heights are polynomials of the
+// coordinates (no exp/sin per vertex), evaluated in double and rounded to float once. The only libm
+// calls (tan for the cube-sphere grid lines, sin/cos for dent and blob centres) are made O(n)
+// times.
 //
 // Contents:
 //   [Rng]      one splitmix64 stream per model (SplitMix64 is src/common/random.hpp's)
@@ -51,7 +52,8 @@ double bell(double s2) {
 void checkFaces(const char* model, uint32_t faces, uint32_t minimum) {
   if (faces < minimum || faces > kMaxGeneratedFaces) {
     throw Error(std::string(model) + ": faces must be between " + std::to_string(minimum) +
-                " and " + std::to_string(kMaxGeneratedFaces) + " (got " + std::to_string(faces) + ")");
+                " and " + std::to_string(kMaxGeneratedFaces) + " (got " + std::to_string(faces) +
+                ")");
   }
 }
 
@@ -95,8 +97,8 @@ double segmentDistance2(const TerrainRidge& r, double x, double y) {
 }
 
 // Bells placed uniformly in [-extent, extent]^2 by rejection so that no two overlap by more than
-// `overlap` of their radii's sum (features stay readable). Stops trying after a fixed budget, so the
-// count can fall short of `count` only if the domain is full (it is not with these constants).
+// `overlap` of their radii's sum (features stay readable). Stops trying after a fixed budget, so
+// the count can fall short of `count` only if the domain is full (it is not with these constants).
 std::vector<TerrainBell> placeBells(Rng& rng, uint32_t count, double extent, double radius_min,
                                     double radius_max, double steepness_min, double steepness_max,
                                     double overlap) {
@@ -140,7 +142,8 @@ CellRange vertexRange(double x, double y, double radius, uint32_t nx, uint32_t n
 Mesh generateTerrain(const TerrainParams& params) {
   checkFaces("terrain", params.faces, kMinTerrainFaces);
   // Grid: square when that lands within 1%, else nx x ny with ny fitted (|error| <= 1 / (2 nx)).
-  uint32_t nx = std::max<uint32_t>(1, static_cast<uint32_t>(std::lround(std::sqrt(params.faces / 2.0))));
+  uint32_t nx =
+      std::max<uint32_t>(1, static_cast<uint32_t>(std::lround(std::sqrt(params.faces / 2.0))));
   uint32_t ny = nx;
   if (std::abs(2.0 * nx * ny - params.faces) > 0.01 * params.faces) {
     ny = std::max<uint32_t>(1, static_cast<uint32_t>(std::lround(params.faces / (2.0 * nx))));
@@ -158,7 +161,8 @@ Mesh generateTerrain(const TerrainParams& params) {
       dy = rng.uniform(-1.0, 1.0);
       d2 = dx * dx + dy * dy;
     } while (d2 > 1.0 || d2 < 1e-4);
-    const double half_length = rng.uniform(kRidgeHalfLengthMin, kRidgeHalfLengthMax) / std::sqrt(d2);
+    const double half_length =
+        rng.uniform(kRidgeHalfLengthMin, kRidgeHalfLengthMax) / std::sqrt(d2);
     r.ax = cx - half_length * dx;
     r.ay = cy - half_length * dy;
     r.bx = cx + half_length * dx;
@@ -183,7 +187,8 @@ Mesh generateTerrain(const TerrainParams& params) {
     for (uint32_t i = 0; i < vx; ++i) {
       double h = 0.0;
       for (const TerrainRidge& r : ridges) {
-        h += r.height * bell(segmentDistance2(r, gridX(i), gridY(j)) / (r.half_width * r.half_width));
+        h += r.height *
+             bell(segmentDistance2(r, gridX(i), gridY(j)) / (r.half_width * r.half_width));
       }
       large[size_t{j} * vx + i] = h;
       height[size_t{j} * vx + i] = h;
@@ -195,7 +200,8 @@ Mesh generateTerrain(const TerrainParams& params) {
       for (uint32_t j = range.j0; j <= range.j1; ++j) {
         for (uint32_t i = range.i0; i <= range.i1; ++i) {
           const double dx = gridX(i) - b.x, dy = gridY(j) - b.y;
-          height[size_t{j} * vx + i] += b.height * bell((dx * dx + dy * dy) / (b.radius * b.radius));
+          height[size_t{j} * vx + i] +=
+              b.height * bell((dx * dx + dy * dy) / (b.radius * b.radius));
         }
       }
     }
@@ -215,7 +221,8 @@ Mesh generateTerrain(const TerrainParams& params) {
   }
 
   // Two triangles per cell, counter-clockwise seen from +z; the diagonal alternates like a
-  // checkerboard so the triangulation has no preferred direction. Face 2 c + t for cell c = j nx + i.
+  // checkerboard so the triangulation has no preferred direction. Face 2 c + t for cell c = j nx +
+  // i.
   const size_t face_count = size_t{2} * nx * ny;
   mesh.indices.resize(3 * face_count);
   mesh.face_feature.assign(face_count, static_cast<uint8_t>(Feature::kNone));
@@ -319,8 +326,8 @@ SphereFeatures sphereFeatures(uint32_t seed) {
     const double phase = rng.uniform(0.0, 2.0 * kPi);
     for (uint32_t k = 0; k < kDentRowCount[row]; ++k) {
       features.dent_rows[row].push_back(atLatLong(kDentRowLatitudeDeg[row] * deg,
-                                         phase + 2.0 * kPi * k / kDentRowCount[row], kDentRadius,
-                                         -kDentDepth));
+                                                  phase + 2.0 * kPi * k / kDentRowCount[row],
+                                                  kDentRadius, -kDentDepth));
     }
   }
   const double phase = rng.uniform(0.0, 2.0 * kPi);
@@ -343,7 +350,8 @@ double sphereDisplacement(const SphereFeatures& features, double x, double y, do
   double d = -kGrooveDepth * bell(z * z / (kGrooveHalfWidthZ * kGrooveHalfWidthZ));
   for (const std::vector<SphereBell>& row : features.dent_rows) {
     if (std::abs(z - row[0].cz) >= kDentRadius) continue;
-    for (const SphereBell& b : row) d += b.height * bell(chord2(b, x, y, z) / (b.radius * b.radius));
+    for (const SphereBell& b : row)
+      d += b.height * bell(chord2(b, x, y, z) / (b.radius * b.radius));
   }
   for (const SphereBell& b : features.blobs) {
     d += b.height * bell(chord2(b, x, y, z) / (b.radius * b.radius));
@@ -377,7 +385,8 @@ std::array<uint32_t, 3> cubeCells(uint32_t faces) {
     for (uint32_t extra = 0; extra <= 3; ++extra) {  // how many axes get base + 1 cells
       std::array<uint32_t, 3> n = {base, base, base};
       for (uint32_t k = 0; k < extra && k < 3; ++k) n[2 - k] += 1;
-      const uint64_t count = 4 * (uint64_t{n[0]} * n[1] + uint64_t{n[1]} * n[2] + uint64_t{n[2]} * n[0]);
+      const uint64_t count =
+          4 * (uint64_t{n[0]} * n[1] + uint64_t{n[1]} * n[2] + uint64_t{n[2]} * n[0]);
       const uint64_t error = count > faces ? count - faces : faces - count;
       if (error < best_error) best_error = error, best = n;  // first (most regular) wins ties
     }
@@ -398,7 +407,9 @@ Mesh generateReliefSphere(const ReliefSphereParams& params) {
     const uint32_t n = cells[axis];
     lines[axis].resize(n + 1);
     for (uint32_t k = 0; k <= n; ++k) {
-      lines[axis][k] = k == 0 ? -1.0 : k == n ? 1.0 : (2 * k == n ? 0.0 : std::tan(kPi / 4.0 * (2.0 * k / n - 1.0)));
+      lines[axis][k] = k == 0   ? -1.0
+                       : k == n ? 1.0
+                                : (2 * k == n ? 0.0 : std::tan(kPi / 4.0 * (2.0 * k / n - 1.0)));
     }
   }
 
@@ -407,8 +418,8 @@ Mesh generateReliefSphere(const ReliefSphereParams& params) {
   struct CubeFace {
     int axis, sign, u, v;
   };
-  constexpr std::array<CubeFace, 6> kFaces = {{
-      {0, +1, 1, 2}, {0, -1, 2, 1}, {1, +1, 2, 0}, {1, -1, 0, 2}, {2, +1, 0, 1}, {2, -1, 1, 0}}};
+  constexpr std::array<CubeFace, 6> kFaces = {
+      {{0, +1, 1, 2}, {0, -1, 2, 1}, {1, +1, 2, 0}, {1, -1, 0, 2}, {2, +1, 0, 1}, {2, -1, 1, 0}}};
   auto onFace = [&](const CubeFace& face, const std::array<uint32_t, 3>& k) {
     return k[face.axis] == (face.sign > 0 ? cells[face.axis] : 0u);
   };
@@ -461,8 +472,10 @@ Mesh generateReliefSphere(const ReliefSphereParams& params) {
     const std::vector<uint32_t>& id = ids[fi];
     for (uint32_t ku = 0; ku < nu; ++ku) {
       for (uint32_t kv = 0; kv < nv; ++kv) {
-        const uint32_t v00 = id[size_t{ku} * (nv + 1) + kv], v01 = id[size_t{ku} * (nv + 1) + kv + 1];
-        const uint32_t v10 = id[size_t{ku + 1} * (nv + 1) + kv], v11 = id[size_t{ku + 1} * (nv + 1) + kv + 1];
+        const uint32_t v00 = id[size_t{ku} * (nv + 1) + kv],
+                       v01 = id[size_t{ku} * (nv + 1) + kv + 1];
+        const uint32_t v10 = id[size_t{ku + 1} * (nv + 1) + kv],
+                       v11 = id[size_t{ku + 1} * (nv + 1) + kv + 1];
         if ((ku + kv) % 2 == 0) {
           mesh.indices.insert(mesh.indices.end(), {v00, v10, v11, v00, v11, v01});
         } else {
@@ -480,7 +493,8 @@ Mesh generateReliefSphere(const ReliefSphereParams& params) {
       for (int a = 0; a < 3; ++a) c[a] += directions[3 * size_t{mesh.indices[3 * f + corner]} + a];
     }
     const double inv = 1.0 / std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    mesh.face_feature[f] = static_cast<uint8_t>(sphereFeature(features, c[0] * inv, c[1] * inv, c[2] * inv));
+    mesh.face_feature[f] =
+        static_cast<uint8_t>(sphereFeature(features, c[0] * inv, c[1] * inv, c[2] * inv));
   }
   return mesh;
 }

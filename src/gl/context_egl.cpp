@@ -35,17 +35,28 @@ bool hasExtension(const char* list, const char* name) {
 
 std::string eglErrorName(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    default: return "EGL error " + std::to_string(e);
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      return "EGL error " + std::to_string(e);
   }
 }
 
@@ -65,7 +76,8 @@ class EglContext final : public GlContext {
   EglContext(EGLDisplay display, EGLContext context, std::string description)
       : display_(display), context_(context), description_(std::move(description)) {}
   ~EglContext() override {
-    if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (eglGetCurrentContext() == context_)
+      eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
     std::lock_guard lock(displayMutex());
     if (--displayUsers()[display_] == 0) {
@@ -89,7 +101,8 @@ class EglContext final : public GlContext {
 
 // Initialises display, creates a 4.5 core context and makes it current. On failure appends the
 // reason to `why` and returns null (the display is terminated unless someone else uses it).
-std::unique_ptr<GlContext> tryDisplay(EGLDisplay display, const std::string& label, std::string& why) {
+std::unique_ptr<GlContext> tryDisplay(EGLDisplay display, const std::string& label,
+                                      std::string& why) {
   if (display == EGL_NO_DISPLAY) {
     why += "\n  " + label + ": no display";
     return nullptr;
@@ -128,9 +141,13 @@ std::unique_ptr<GlContext> tryDisplay(EGLDisplay display, const std::string& lab
       config = EGL_NO_CONFIG_KHR;
     }
   }
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                    4,
+                                    EGL_CONTEXT_MINOR_VERSION,
+                                    5,
                                     EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                    EGL_NONE};
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
   if (context == EGL_NO_CONTEXT) {
     why += "\n  " + label + ": no OpenGL 4.5 core context (" + eglErrorName(eglGetError()) + ")";
@@ -153,7 +170,8 @@ std::unique_ptr<GlContext> tryDisplay(EGLDisplay display, const std::string& lab
   }
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  const std::string description = label + ": " + (renderer ? renderer : "?") + ", " + (version ? version : "?");
+  const std::string description =
+      label + ": " + (renderer ? renderer : "?") + ", " + (version ? version : "?");
   lock.unlock();
   return std::make_unique<EglContext>(display, context, description);
 }
@@ -166,7 +184,9 @@ struct Device {
 std::vector<Device> devices() {
   std::vector<Device> out;
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-  if (!hasExtension(client, "EGL_EXT_device_enumeration") && !hasExtension(client, "EGL_EXT_device_base")) return out;
+  if (!hasExtension(client, "EGL_EXT_device_enumeration") &&
+      !hasExtension(client, "EGL_EXT_device_base"))
+    return out;
   EGLint count = 0;
   if (!eglQueryDevicesEXT(0, nullptr, &count) || count <= 0) return out;
   std::vector<EGLDeviceEXT> list(static_cast<size_t>(count));
@@ -186,7 +206,8 @@ std::unique_ptr<GlContext> createHeadlessContext() {
   // AER_EGL_LIBRARY names another library to probe, for tests of this message only
   // (tests/bad_input_test.sh sets it to a missing path); libepoxy itself still loads libEGL.so.1.
   const char* const egl_override = std::getenv("AER_EGL_LIBRARY");
-  const std::string egl_name = egl_override != nullptr && *egl_override ? egl_override : "libEGL.so.1";
+  const std::string egl_name =
+      egl_override != nullptr && *egl_override ? egl_override : "libEGL.so.1";
   static void* const egl_library = dlopen(egl_name.c_str(), RTLD_LAZY | RTLD_GLOBAL);
   if (egl_library == nullptr) {
     throw Error("no OpenGL 4.5 context through EGL: " + egl_name + " not found; " + kInstallHint);
@@ -215,7 +236,8 @@ std::unique_ptr<GlContext> createHeadlessContext() {
   }
   if (allowed("surfaceless")) {
     if (surfaceless) {
-      EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+      EGLDisplay d =
+          eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
       if (auto c = tryDisplay(d, "EGL surfaceless (Mesa)", why)) return c;
     } else {
       why += "\n  EGL surfaceless (Mesa): EGL_MESA_platform_surfaceless not offered";
@@ -227,11 +249,14 @@ std::unique_ptr<GlContext> createHeadlessContext() {
       EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, list[i].device, nullptr);
       if (auto c = tryDisplay(d, "EGL software device " + std::to_string(i), why)) return c;
     }
-    if (!device_platform) why += "\n  EGL device platform: EGL_EXT_platform_device not offered";
-    else if (list.empty()) why += "\n  EGL device platform: no devices";
+    if (!device_platform)
+      why += "\n  EGL device platform: EGL_EXT_platform_device not offered";
+    else if (list.empty())
+      why += "\n  EGL device platform: no devices";
   }
   if (allowed("default")) {
-    if (auto c = tryDisplay(eglGetDisplay(EGL_DEFAULT_DISPLAY), "EGL default display", why)) return c;
+    if (auto c = tryDisplay(eglGetDisplay(EGL_DEFAULT_DISPLAY), "EGL default display", why))
+      return c;
   }
   throw Error(std::string("no OpenGL 4.5 context through EGL: ") + kInstallHint + why);
 }

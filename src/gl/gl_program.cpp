@@ -46,7 +46,8 @@ GLuint compile(GLenum stage, std::string_view file, std::string_view defines) {
 
 }  // namespace
 
-Program::Program(std::string_view vertex_file, std::string_view fragment_file, std::string_view defines) {
+Program::Program(std::string_view vertex_file, std::string_view fragment_file,
+                 std::string_view defines) {
   const GLuint vs = compile(GL_VERTEX_SHADER, vertex_file, defines);
   GLuint fs = 0;
   try {

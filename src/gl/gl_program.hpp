@@ -17,7 +17,8 @@ class Program {
  public:
   Program() = default;
   // defines: lines inserted after each stage's #version line, e.g. "#define AER_WORDS 2\n".
-  Program(std::string_view vertex_file, std::string_view fragment_file, std::string_view defines = {});
+  Program(std::string_view vertex_file, std::string_view fragment_file,
+          std::string_view defines = {});
   ~Program();
   Program(Program&& other) noexcept : id_(other.id_) { other.id_ = 0; }
   Program& operator=(Program&& other) noexcept;

@@ -34,12 +34,14 @@ void RenderTarget::ensure(uint32_t w, uint32_t h) {
   const GLenum status = glCheckNamedFramebufferStatus(framebuffer, GL_FRAMEBUFFER);
   if (glGetError() == GL_OUT_OF_MEMORY) {
     release();
-    throw Error("out of GPU memory for a " + std::to_string(w) + "x" + std::to_string(h) + " render target");
+    throw Error("out of GPU memory for a " + std::to_string(w) + "x" + std::to_string(h) +
+                " render target");
   }
   if (status != GL_FRAMEBUFFER_COMPLETE) {
     release();
     throw Error("the OpenGL driver cannot render to a " + std::to_string(w) + "x" +
-                std::to_string(h) + " offscreen target (framebuffer status " + std::to_string(status) + ")");
+                std::to_string(h) + " offscreen target (framebuffer status " +
+                std::to_string(status) + ")");
   }
   width = w;
   height = h;

@@ -26,14 +26,13 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <glm/gtc/type_ptr.hpp>
 #include <string>
 #include <vector>
 
-#include <glm/gtc/type_ptr.hpp>
-
 #include "aer/error.hpp"
-#include "aer/render_target.hpp"
 #include "aer/render.hpp"
+#include "aer/render_target.hpp"
 #include "baseline_passes.hpp"
 #include "gl_program.hpp"
 
@@ -41,7 +40,9 @@ namespace aer {
 
 // ------------------------------------------------------------------------------------------------
 // [Methods]
-const char* methodName(Method method) { return kMethods[methodIndex(method)].name; }
+const char* methodName(Method method) {
+  return kMethods[methodIndex(method)].name;
+}
 
 size_t methodIndex(Method method) {
   for (size_t i = 0; i < kMethodCount; ++i)
@@ -83,7 +84,8 @@ struct Renderer::Impl {
 
   // vao: the Bake's own indices over the first V vertices (lambert, the ID pass); vao_aer: the
   // rotated indices with one provoking vertex per face and the shading attribute (method aer).
-  GLuint vao = 0, vao_aer = 0, positions = 0, normals = 0, indices = 0, indices_aer = 0, shading = 0;
+  GLuint vao = 0, vao_aer = 0, positions = 0, normals = 0, indices = 0, indices_aer = 0,
+         shading = 0;
   GLuint smooth_normals = 0;
   GLsizei index_count = 0;
   uint32_t level_count = 0;
@@ -98,7 +100,10 @@ struct Renderer::Impl {
   gl::RenderTarget color_target, id_target;
   uint32_t last_width = 0, last_height = 0, last_ssaa = 1;
 
-  explicit Impl(GlContext& c) : context(c) { color_target.color_format = GL_RGBA8; id_target.color_format = GL_R32UI; }
+  explicit Impl(GlContext& c) : context(c) {
+    color_target.color_format = GL_RGBA8;
+    id_target.color_format = GL_R32UI;
+  }
 
   void releaseMesh() {
     if (face_colors != 0) glDeleteBuffers(1, &face_colors);
@@ -106,8 +111,9 @@ struct Renderer::Impl {
     if (vao != 0) glDeleteVertexArrays(1, &vao);
     if (vao_aer != 0) glDeleteVertexArrays(1, &vao_aer);
     // indices_aer is indices itself for per-vertex shading (upload): deleted once.
-    const GLuint buffers[] = {positions, normals, indices, indices_aer == indices ? 0u : indices_aer,
-                              shading, smooth_normals};
+    const GLuint buffers[] = {positions, normals,
+                              indices,   indices_aer == indices ? 0u : indices_aer,
+                              shading,   smooth_normals};
     for (GLuint b : buffers)
       if (b != 0) glDeleteBuffers(1, &b);
     vao = vao_aer = positions = normals = indices = indices_aer = shading = smooth_normals = 0;
@@ -134,9 +140,13 @@ struct Renderer::Impl {
     aer = gl::Program("aer.vert.glsl", "aer.frag.glsl",
                       "#define AER_WORDS " + std::to_string(words) + "\n#define AER_PER_VERTEX " +
                           (per_vertex ? "1" : "0") + "\n");
-    aer_u = {aer.uniform("u_view_projection"), aer.uniform("u_eye"), aer.uniform("u_albedo"),
-             aer.uniform("u_level_blend"), aer.uniform("u_view_blend"),
-             per_vertex ? aer.uniform("u_depth_axis") : -1, per_vertex ? aer.uniform("u_face_depth") : -1};
+    aer_u = {aer.uniform("u_view_projection"),
+             aer.uniform("u_eye"),
+             aer.uniform("u_albedo"),
+             aer.uniform("u_level_blend"),
+             aer.uniform("u_view_blend"),
+             per_vertex ? aer.uniform("u_depth_axis") : -1,
+             per_vertex ? aer.uniform("u_face_depth") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
   }
@@ -149,11 +159,13 @@ Renderer::Renderer(GlContext& context) : impl_(std::make_unique<Impl>(context)) 
   context.makeCurrent();
   if (!epoxy_is_desktop_gl() || epoxy_gl_version() < 45) {
     throw Error("the renderer needs OpenGL 4.5 core; this context has " +
-                std::to_string(epoxy_gl_version() / 10) + "." + std::to_string(epoxy_gl_version() % 10));
+                std::to_string(epoxy_gl_version() / 10) + "." +
+                std::to_string(epoxy_gl_version() % 10));
   }
   Impl& r = *impl_;
   r.lambert = gl::Program("mesh.vert.glsl", "lambert.frag.glsl");
-  r.lambert_u = {r.lambert.uniform("u_view_projection"), r.lambert.uniform("u_eye"), r.lambert.uniform("u_albedo")};
+  r.lambert_u = {r.lambert.uniform("u_view_projection"), r.lambert.uniform("u_eye"),
+                 r.lambert.uniform("u_albedo")};
   r.buildAerProgram(1, false);
   r.face_id = gl::Program("mesh.vert.glsl", "face_id.frag.glsl");
   r.face_id_view_projection = r.face_id.uniform("u_view_projection");
@@ -161,7 +173,9 @@ Renderer::Renderer(GlContext& context) : impl_(std::make_unique<Impl>(context)) 
 
 Renderer::~Renderer() = default;
 
-bool Renderer::hasMesh() const { return impl_->vao != 0; }
+bool Renderer::hasMesh() const {
+  return impl_->vao != 0;
+}
 
 void Renderer::uploadSmoothedNormals(const SmoothedNormals& normals) {
   Impl& r = *impl_;
@@ -170,7 +184,9 @@ void Renderer::uploadSmoothedNormals(const SmoothedNormals& normals) {
   r.baselines.setSmoothedNormals(normals, r.vertex_count);
 }
 
-bool Renderer::hasSmoothedNormals() const { return impl_->baselines.hasSmoothedNormals(); }
+bool Renderer::hasSmoothedNormals() const {
+  return impl_->baselines.hasSmoothedNormals();
+}
 
 std::string Renderer::description() const {
   impl_->context.makeCurrent();
@@ -194,8 +210,9 @@ void Renderer::upload(const Bake& bake) {
                 std::to_string(bake.levelCount()) + ")");
   }
   if (bake.weight_parts.level_count != bake.shading.size()) {
-    throw Error("bake is inconsistent: weight parts of " + std::to_string(bake.weight_parts.level_count) +
-                " levels for " + std::to_string(bake.shading.size()) + " shaded levels");
+    throw Error("bake is inconsistent: weight parts of " +
+                std::to_string(bake.weight_parts.level_count) + " levels for " +
+                std::to_string(bake.shading.size()) + " shaded levels");
   }
   try {
     bake.weight_parts.validate(faces);
@@ -249,7 +266,8 @@ void Renderer::upload(const Bake& bake) {
     provokes[tri[2]] = f;
   }
   const size_t out_vertices = per_vertex ? vertices : source.size();
-  if (out_vertices > size_t(UINT32_MAX)) throw Error("mesh too large to render (vertex ids overflow)");
+  if (out_vertices > size_t(UINT32_MAX))
+    throw Error("mesh too large to render (vertex ids overflow)");
   std::vector<float> positions, normals;
   if (!per_vertex) {
     positions.resize(3 * out_vertices);
@@ -276,16 +294,20 @@ void Renderer::upload(const Bake& bake) {
   while (glGetError() != GL_NO_ERROR) {
   }
   glCreateBuffers(1, &r.positions);
-  glNamedBufferStorage(r.positions, GLsizeiptr(position_data.size() * sizeof(float)), position_data.data(), 0);
+  glNamedBufferStorage(r.positions, GLsizeiptr(position_data.size() * sizeof(float)),
+                       position_data.data(), 0);
   glCreateBuffers(1, &r.normals);
-  glNamedBufferStorage(r.normals, GLsizeiptr(normal_data.size() * sizeof(float)), normal_data.data(), 0);
+  glNamedBufferStorage(r.normals, GLsizeiptr(normal_data.size() * sizeof(float)),
+                       normal_data.data(), 0);
   glCreateBuffers(1, &r.indices);
-  glNamedBufferStorage(r.indices, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), 0);
+  glNamedBufferStorage(r.indices, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)),
+                       mesh.indices.data(), 0);
   if (per_vertex) {
     r.indices_aer = r.indices;
   } else {
     glCreateBuffers(1, &r.indices_aer);
-    glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)), indices.data(), 0);
+    glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)),
+                         indices.data(), 0);
   }
   glCreateBuffers(1, &r.shading);
   glNamedBufferStorage(r.shading, GLsizeiptr(shading.size() * sizeof(uint32_t)), shading.data(), 0);
@@ -314,7 +336,8 @@ void Renderer::upload(const Bake& bake) {
     const std::vector<float> smooth =
         smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
     glCreateBuffers(1, &r.smooth_normals);
-    glNamedBufferStorage(r.smooth_normals, GLsizeiptr(smooth.size() * sizeof(float)), smooth.data(), 0);
+    glNamedBufferStorage(r.smooth_normals, GLsizeiptr(smooth.size() * sizeof(float)), smooth.data(),
+                         0);
     glVertexArrayVertexBuffer(r.vao_aer, 3, r.smooth_normals, 0, 3 * sizeof(float));
     glVertexArrayAttribFormat(r.vao_aer, 3, 3, GL_FLOAT, GL_FALSE, 0);
     glVertexArrayAttribBinding(r.vao_aer, 3, 3);
@@ -340,7 +363,8 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
   FrameWeights weights = computeFrameWeights(parts, mean_face_area, sphere, camera, params.width,
                                              params.height, params.weights);
-  const glm::mat4 view_projection = camera.projection(float(params.width) / float(params.height)) * camera.view();
+  const glm::mat4 view_projection =
+      camera.projection(float(params.width) / float(params.height)) * camera.view();
   const glm::vec4 eye = camera.eyeHomogeneous();
 
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
@@ -379,12 +403,13 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     float view_blend = weights.view_blend;
     if (params.solo_level >= 0) {
       if (uint32_t(params.solo_level) >= level_count)
-        throw Error("level " + std::to_string(params.solo_level + 1) + " does not exist (the bake has " +
-                    std::to_string(level_count) + ")");
+        throw Error("level " + std::to_string(params.solo_level + 1) +
+                    " does not exist (the bake has " + std::to_string(level_count) + ")");
       blend[size_t(params.solo_level)] = 1.0f;
       view_blend = 0.0f;
     } else {
-      for (uint32_t l = 0; l < level_count && l < weights.level_blend.size(); ++l) blend[l] = weights.level_blend[l];
+      for (uint32_t l = 0; l < level_count && l < weights.level_blend.size(); ++l)
+        blend[l] = weights.level_blend[l];
     }
     // SPEC §8.4 (adaptive): the levels modulate the view light, each relative to its value on
     // the reference surface, so their blend factors come divided by it.
@@ -404,8 +429,9 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
       const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
       const glm::vec3 fwd = camera.forward();
-      const glm::vec4 axis = camera.orthographic() ? glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)
-                                                   : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
+      const glm::vec4 axis = camera.orthographic()
+                                 ? glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)
+                                 : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
       glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
       glUniform1f(aer_u.face_depth, face_scale);
     }
@@ -423,14 +449,16 @@ FrameWeights Renderer::draw(const Camera& camera, const RenderParams& params) {
   const uint32_t ssaa = std::max<uint32_t>(1, params.ssaa);
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
   r.color_target.ensure(params.width * ssaa, params.height * ssaa);
-  FrameWeights weights = r.drawInto(r.color_target.framebuffer, params.width * ssaa, params.height * ssaa, camera, params);
+  FrameWeights weights = r.drawInto(r.color_target.framebuffer, params.width * ssaa,
+                                    params.height * ssaa, camera, params);
   r.last_width = params.width;
   r.last_height = params.height;
   r.last_ssaa = ssaa;
   return weights;
 }
 
-FrameWeights Renderer::drawTo(uint32_t framebuffer, const Camera& camera, const RenderParams& params) {
+FrameWeights Renderer::drawTo(uint32_t framebuffer, const Camera& camera,
+                              const RenderParams& params) {
   impl_->context.makeCurrent();
   return impl_->drawInto(framebuffer, params.width, params.height, camera, params);
 }
@@ -443,7 +471,8 @@ void Renderer::finish() {
 Image Renderer::readImage() {
   Impl& r = *impl_;
   r.context.makeCurrent();
-  if (r.color_target.framebuffer == 0 || r.last_width == 0) throw Error("internal: readImage before draw");
+  if (r.color_target.framebuffer == 0 || r.last_width == 0)
+    throw Error("internal: readImage before draw");
   Image big;
   big.width = r.color_target.width;
   big.height = r.color_target.height;
@@ -451,13 +480,15 @@ Image Renderer::readImage() {
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glNamedFramebufferReadBuffer(r.color_target.framebuffer, GL_COLOR_ATTACHMENT0);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, r.color_target.framebuffer);
-  glReadPixels(0, 0, GLsizei(big.width), GLsizei(big.height), GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  glReadPixels(0, 0, GLsizei(big.width), GLsizei(big.height), GL_RGBA, GL_UNSIGNED_BYTE,
+               rows.data());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   // GL's rows are bottom first; images are top first.
   big.rgba.resize(rows.size());
   const size_t stride = size_t(4) * big.width;
   for (uint32_t y = 0; y < big.height; ++y) {
-    std::memcpy(big.rgba.data() + size_t(y) * stride, rows.data() + size_t(big.height - 1 - y) * stride, stride);
+    std::memcpy(big.rgba.data() + size_t(y) * stride,
+                rows.data() + size_t(big.height - 1 - y) * stride, stride);
   }
   return downsampleBox(big, r.last_ssaa);
 }
@@ -468,7 +499,8 @@ Image Renderer::render(const Camera& camera, const RenderParams& params, FrameWe
   return readImage();
 }
 
-std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t width, uint32_t height) {
+std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t width,
+                                              uint32_t height) {
   Impl& r = *impl_;
   r.context.makeCurrent();
   if (r.vao == 0) throw Error("internal: Renderer::renderFaceIds before upload");
@@ -502,7 +534,8 @@ std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t wid
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   std::vector<uint32_t> ids(rows.size());
   for (uint32_t y = 0; y < height; ++y) {
-    std::memcpy(ids.data() + size_t(y) * width, rows.data() + size_t(height - 1 - y) * width, size_t(width) * 4);
+    std::memcpy(ids.data() + size_t(y) * width, rows.data() + size_t(height - 1 - y) * width,
+                size_t(width) * 4);
   }
   return ids;
 }
@@ -517,7 +550,8 @@ void Renderer::setFaceColors(const std::vector<uint32_t>& rgba) {
   if (r.vao == 0) throw Error("internal: Renderer::setFaceColors before upload");
   const size_t faces = size_t(r.index_count) / 3;
   if (rgba.size() != faces) {
-    throw Error("face colours: " + std::to_string(rgba.size()) + " colours for " + std::to_string(faces) + " faces");
+    throw Error("face colours: " + std::to_string(rgba.size()) + " colours for " +
+                std::to_string(faces) + " faces");
   }
   if (r.face_color.id() == 0) {
     r.face_color = gl::Program("mesh.vert.glsl", "face_color.frag.glsl");
@@ -539,15 +573,17 @@ void Renderer::setFaceColors(const std::vector<uint32_t>& rgba) {
   }
 }
 
-FrameWeights Renderer::drawFaceColorsTo(uint32_t framebuffer, const Camera& camera, const RenderParams& params,
-                                        float shade_mix) {
+FrameWeights Renderer::drawFaceColorsTo(uint32_t framebuffer, const Camera& camera,
+                                        const RenderParams& params, float shade_mix) {
   Impl& r = *impl_;
   r.context.makeCurrent();
-  if (r.vao == 0 || r.face_colors == 0) throw Error("internal: Renderer::drawFaceColorsTo before setFaceColors");
+  if (r.vao == 0 || r.face_colors == 0)
+    throw Error("internal: Renderer::drawFaceColorsTo before setFaceColors");
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
-  FrameWeights weights = computeFrameWeights(r.parts, r.mean_face_area, r.sphere, camera, params.width,
-                                             params.height, params.weights);
-  const glm::mat4 view_projection = camera.projection(float(params.width) / float(params.height)) * camera.view();
+  FrameWeights weights = computeFrameWeights(r.parts, r.mean_face_area, r.sphere, camera,
+                                             params.width, params.height, params.weights);
+  const glm::mat4 view_projection =
+      camera.projection(float(params.width) / float(params.height)) * camera.view();
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, GLsizei(params.width), GLsizei(params.height));
   glDisable(GL_BLEND);

@@ -716,7 +716,8 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
     // Rows ascending by neighbour id, as Level::adj_data.
     s.queue.resize(g.nbr.size() - begin);
     for (size_t i = begin; i < g.nbr.size(); ++i) s.queue[i - begin] = static_cast<uint32_t>(i);
-    std::sort(s.queue.begin(), s.queue.end(), [&](uint32_t a, uint32_t b) { return g.nbr[a] < g.nbr[b]; });
+    std::sort(s.queue.begin(), s.queue.end(),
+              [&](uint32_t a, uint32_t b) { return g.nbr[a] < g.nbr[b]; });
     s.next.resize(2 * s.queue.size());
     for (size_t i = 0; i < s.queue.size(); ++i) {
       s.next[2 * i] = g.nbr[s.queue[i]];
@@ -792,7 +793,8 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
   // neighbours all pair before its turn stays single, round after round, up to the top level
   // (on the 161k-face terrain 7 of the top 12 patches were single faces, 41% of level 1's under
   // 4 faces); visited first, it pairs while its neighbours are free.
-  std::stable_sort(s.order.begin(), s.order.end(), [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
+  std::stable_sort(s.order.begin(), s.order.end(),
+                   [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
   uint32_t pairs = 0;
   for (const uint32_t p : s.order) {
     if (partner[p] != kInvalid) continue;
@@ -849,9 +851,9 @@ void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
     const uint32_t n = prev.patchCount();
     if (n <= std::max(top, hierarchy.component_count)) break;
     // At least 4 patches (SPEC §8.1: the top level holds between 4 and 64), and one per component.
-    const uint32_t target = std::max<uint32_t>(
-        std::max(4u, hierarchy.component_count),
-        static_cast<uint32_t>(std::ceil(static_cast<double>(n) / growth)));
+    const uint32_t target =
+        std::max<uint32_t>(std::max(4u, hierarchy.component_count),
+                           static_cast<uint32_t>(std::ceil(static_cast<double>(n) / growth)));
     if (target >= n) break;
     // Rounds over the current clusters; label maps prev's patches to them.
     label.resize(n);
@@ -862,7 +864,8 @@ void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
     uint32_t count = n;
     SplitMix64 rng = orderStream(params.seed, static_cast<uint32_t>(hierarchy.levels.size()));
     while (count > target) {
-      const uint32_t merged = matchRound(current, size, normal, count - target, rng, round_label, s);
+      const uint32_t merged =
+          matchRound(current, size, normal, count - target, rng, round_label, s);
       if (merged == count) break;  // nothing pairs any more (no adjacent clusters)
       std::vector<uint32_t> next_size(merged, 0);
       std::vector<double> next_normal(3 * size_t{merged}, 0.0);

@@ -73,7 +73,8 @@ void removePendingTempFile() noexcept {
 void installWriteCleanupHandlers() {
   for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction current {};
-    if (::sigaction(signal_number, nullptr, &current) != 0 || current.sa_handler != SIG_DFL) continue;
+    if (::sigaction(signal_number, nullptr, &current) != 0 || current.sa_handler != SIG_DFL)
+      continue;
     struct sigaction action {};
     action.sa_handler = removeAndDie;
     sigemptyset(&action.sa_mask);

@@ -6,14 +6,13 @@
 // [SECTION] text cursor      the small tokenizer shared by the OFF and ascii PLY readers
 // [SECTION] PLY              a reader of our own: counts checked against the file, `feature` tag
 // [SECTION] OFF              a reader of our own (assimp's clamps out-of-range indices silently)
-// [SECTION] OBJ              a reader of our own (assimp's is slow on small files, no lines in errors)
-// [SECTION] assimp           every other format; scene graph flattened with node transforms
+// [SECTION] OBJ              a reader of our own (assimp's is slow on small files, no lines in
+// errors) [SECTION] assimp           every other format; scene graph flattened with node transforms
 // [SECTION] weld             identical positions merged, unreferenced vertices dropped
 #include <assimp/scene.h>
-#include <assimp/Importer.hpp>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -26,13 +25,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "../common/mapped_file.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
-#include "../common/mapped_file.hpp"
 
 namespace aer {
 
@@ -416,8 +416,9 @@ PlyHeader parsePlyHeader(const std::string& path, std::string_view prefix,
       // no `comment` in front.
       std::string shown(line.substr(0, 60));
       if (line.size() > 60) shown += "...";
-      warnings.push_back("PLY header line " + std::to_string(line_number) + " skipped (unknown keyword '" +
-                         std::string(keyword.substr(0, 40)) + "'): " + shown);
+      warnings.push_back("PLY header line " + std::to_string(line_number) +
+                         " skipped (unknown keyword '" + std::string(keyword.substr(0, 40)) +
+                         "'): " + shown);
     }
   }
   if (!have_format) fail(path, "malformed PLY header: no format line");
@@ -544,7 +545,7 @@ class PlyBodyReader {
   // Binary in this machine's byte order: values can be copied as they are.
   bool nativeBinary() const {
     return format_ == (std::endian::native == std::endian::little ? PlyFormat::kBinaryLittleEndian
-                                                                   : PlyFormat::kBinaryBigEndian);
+                                                                  : PlyFormat::kBinaryBigEndian);
   }
   size_t bytesLeft() const { return remaining(); }
   // The next n bytes of a binary body (truncated() when fewer remain), consumed.
@@ -602,7 +603,7 @@ uint32_t findScalar(const PlyElement& element, std::string_view name) {
 // Reads the vertex positions, the faces (fan-triangulated) and the optional `feature` face tag,
 // in file order; other elements and properties are skipped.
 RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_view bytes,
-              const ProgressCallback& progress) {
+                const ProgressCallback& progress) {
   const auto vertex_element = std::find_if(header.elements.begin(), header.elements.end(),
                                            [](const PlyElement& e) { return e.name == "vertex"; });
   if (vertex_element == header.elements.end()) fail(path, "PLY file has no vertex element");
@@ -626,7 +627,8 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       // checkPlyCounts bounded every count by the file size, so reservations from it are too.
       raw.positions.resize(3 * static_cast<size_t>(vertex_count));
       for (uint64_t v = 0; v < vertex_count; ++v) {
-        if ((v & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
+        if ((v & kProgressMask) == kProgressMask)
+          report(progress, "reading", kReadShare * reader.share());
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (property.is_list) {
@@ -653,12 +655,14 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       // The layout of nearly every binary PLY (aer's, MeshLab's, Blender's): a one-byte corner
       // count and 32-bit indices in this machine's byte order, copied without per-value
       // conversion; the other properties go through the general path below.
-      const bool fast_list = reader.nativeBinary() && plyTypeSize(index_list->count_type) == 1 &&
-                             (index_list->type == PlyType::kInt32 || index_list->type == PlyType::kUint32);
+      const bool fast_list =
+          reader.nativeBinary() && plyTypeSize(index_list->count_type) == 1 &&
+          (index_list->type == PlyType::kInt32 || index_list->type == PlyType::kUint32);
       const bool signed_count = index_list->count_type == PlyType::kInt8;
       const bool signed_index = index_list->type == PlyType::kInt32;
       for (uint64_t f = 0; f < element->count; ++f) {
-        if ((f & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
+        if ((f & kProgressMask) == kProgressMask)
+          report(progress, "reading", kReadShare * reader.share());
         double feature = 0.0;
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
@@ -669,17 +673,21 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
           }
           if (&property == &*index_list && fast_list) {
             const char* count_at = reader.take(1);
-            const int n = signed_count ? int(static_cast<int8_t>(*count_at)) : int(static_cast<uint8_t>(*count_at));
+            const int n = signed_count ? int(static_cast<int8_t>(*count_at))
+                                       : int(static_cast<uint8_t>(*count_at));
             if (n < 0 || size_t(n) > reader.bytesLeft())
-              fail(path, "PLY list length " + std::to_string(n) + " is invalid or exceeds the file");
+              fail(path,
+                   "PLY list length " + std::to_string(n) + " is invalid or exceeds the file");
             corners.resize(size_t(n));
             const char* at = reader.take(4 * size_t(n));
             if (n > 0) std::memcpy(corners.data(), at, 4 * size_t(n));
             for (const uint32_t index : corners) {
               if (index >= vertex_count) {
-                const int64_t value = signed_index ? int64_t(static_cast<int32_t>(index)) : int64_t(index);
-                fail(path, "face " + std::to_string(f) + " has vertex index " + std::to_string(value) +
-                               " out of range (" + std::to_string(vertex_count) + " vertices)");
+                const int64_t value =
+                    signed_index ? int64_t(static_cast<int32_t>(index)) : int64_t(index);
+                fail(path, "face " + std::to_string(f) + " has vertex index " +
+                               std::to_string(value) + " out of range (" +
+                               std::to_string(vertex_count) + " vertices)");
               }
             }
             continue;
@@ -719,7 +727,8 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       have_faces = true;
       const auto index_list =
           std::find_if(element->properties.begin(), element->properties.end(), isVertexIndexList);
-      if (index_list == element->properties.end()) fail(path, "PLY tristrips element lacks a vertex_indices list");
+      if (index_list == element->properties.end())
+        fail(path, "PLY tristrips element lacks a vertex_indices list");
       std::vector<uint32_t> strip;
       auto flush = [&] {
         for (size_t k = 0; k + 2 < strip.size(); ++k) {
@@ -732,7 +741,8 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
         strip.clear();
       };
       for (uint64_t e = 0; e < element->count; ++e) {
-        if ((e & kProgressMask) == kProgressMask) report(progress, "reading", kReadShare * reader.share());
+        if ((e & kProgressMask) == kProgressMask)
+          report(progress, "reading", kReadShare * reader.share());
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (!property.is_list) {
@@ -750,9 +760,11 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
               flush();
               continue;
             }
-            if (!(index >= 0.0 && index < static_cast<double>(vertex_count)) || index != std::floor(index)) {
-              fail(path, "triangle strip " + std::to_string(e) + " has vertex index " + formatNumber(index) +
-                             " out of range (" + std::to_string(vertex_count) + " vertices)");
+            if (!(index >= 0.0 && index < static_cast<double>(vertex_count)) ||
+                index != std::floor(index)) {
+              fail(path, "triangle strip " + std::to_string(e) + " has vertex index " +
+                             formatNumber(index) + " out of range (" +
+                             std::to_string(vertex_count) + " vertices)");
             }
             strip.push_back(static_cast<uint32_t>(index));
           }
@@ -800,7 +812,9 @@ RawMesh readOff(const std::string& path, std::string_view bytes, const ProgressC
   RawMesh raw;
   // A vertex line has at least six bytes ("0 0 0\n"), which bounds what the header may reserve.
   raw.positions.reserve(3 * static_cast<size_t>(std::min<uint64_t>(vertex_count, file_size / 6)));
-  const auto share = [&] { return kReadShare * (1.0f - float(cursor.remaining()) / float(bytes.size())); };
+  const auto share = [&] {
+    return kReadShare * (1.0f - float(cursor.remaining()) / float(bytes.size()));
+  };
   for (int64_t v = 0; v < vertex_count; ++v) {
     if ((uint64_t(v) & kProgressMask) == kProgressMask) report(progress, "reading", share());
     for (int axis = 0; axis < 3; ++axis) {
@@ -870,10 +884,11 @@ RawMesh readOff(const std::string& path, std::string_view bytes, const ProgressC
 
 bool isObjStatement(std::string_view keyword) {
   static constexpr std::string_view kKnown[] = {
-      "v",    "vt",  "vn",   "vp",     "f",     "fo",     "l",      "p",        "g",       "o",
-      "s",    "mg",  "usemtl", "mtllib", "usemap", "maplib", "cstype", "deg",      "bmat",    "step",
-      "curv", "curv2", "surf", "parm",  "trim",  "hole",   "scrv",   "sp",       "end",     "con",
-      "bevel", "c_interp", "d_interp", "lod", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh"};
+      "v",        "vt",   "vn",         "vp",        "f",      "fo",     "l",      "p",
+      "g",        "o",    "s",          "mg",        "usemtl", "mtllib", "usemap", "maplib",
+      "cstype",   "deg",  "bmat",       "step",      "curv",   "curv2",  "surf",   "parm",
+      "trim",     "hole", "scrv",       "sp",        "end",    "con",    "bevel",  "c_interp",
+      "d_interp", "lod",  "shadow_obj", "trace_obj", "ctech",  "stech",  "call",   "csh"};
   for (std::string_view known : kKnown)
     if (keyword == known) return true;
   return false;
@@ -914,7 +929,8 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
       line = joined;
     }
     if ((++lines_read & kProgressMask) == kProgressMask)
-      report(progress, "reading", kReadShare * float(double(std::min(pos, bytes.size())) / double(bytes.size())));
+      report(progress, "reading",
+             kReadShare * float(double(std::min(pos, bytes.size())) / double(bytes.size())));
     for (const char c : line) {
       const unsigned char u = static_cast<unsigned char>(c);
       if (u < 0x20 && c != '\t' && c != '\f' && c != '\v')
@@ -930,9 +946,11 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
         double value = 0.0;
         if (token.empty())
           fail(path, "line " + std::to_string(start_line) + ": vertex " +
-                         std::to_string(raw.positions.size() / 3 + 1) + " has fewer than three coordinates");
+                         std::to_string(raw.positions.size() / 3 + 1) +
+                         " has fewer than three coordinates");
         if (!parseDouble(token, value))
-          fail(path, "line " + std::to_string(start_line) + ": '" + std::string(token) + "' is not a number");
+          fail(path, "line " + std::to_string(start_line) + ": '" + std::string(token) +
+                         "' is not a number");
         raw.positions.push_back(toFloat(value));
       }
       if (raw.positions.size() / 3 >= kInvalid) fail(path, "too many vertices");
@@ -940,24 +958,27 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
       const bool surface = keyword == "f" || keyword == "fo";
       corners.clear();
       const int64_t defined = static_cast<int64_t>(raw.positions.size() / 3);
-      for (std::string_view token = cursor.token(false); !token.empty(); token = cursor.token(false)) {
+      for (std::string_view token = cursor.token(false); !token.empty();
+           token = cursor.token(false)) {
         const std::string_view index_text = token.substr(0, token.find('/'));
         int64_t index = 0;
         if (!parseInt(index_text, index))
-          fail(path, "cannot parse: line " + std::to_string(start_line) + ": '" + std::string(token) +
-                         "' is not a vertex index");
+          fail(path, "cannot parse: line " + std::to_string(start_line) + ": '" +
+                         std::string(token) + "' is not a vertex index");
         if (index == 0)
           fail(path, "cannot parse: line " + std::to_string(start_line) +
                          ": vertex index 0 (OBJ counts vertices from 1)");
         // Negative: relative to the vertices so far; positive: 1-based, checked once all are read.
         const int64_t resolved = index < 0 ? defined + index : index - 1;
         if (resolved < 0 || resolved >= int64_t{kInvalid})
-          fail(path, "line " + std::to_string(start_line) + ": vertex index " + std::to_string(index) +
-                         " out of range (" + std::to_string(defined) + " vertices so far)");
+          fail(path, "line " + std::to_string(start_line) + ": vertex index " +
+                         std::to_string(index) + " out of range (" + std::to_string(defined) +
+                         " vertices so far)");
         corners.push_back(static_cast<uint32_t>(resolved));
       }
       if (surface) {
-        appendFan(raw, static_cast<uint32_t>(corners.size()), [&](uint32_t i) { return corners[i]; });
+        appendFan(raw, static_cast<uint32_t>(corners.size()),
+                  [&](uint32_t i) { return corners[i]; });
       } else {
         ++raw.polygon_count;
         ++raw.point_line_count;
@@ -974,12 +995,14 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
   const uint64_t vertex_count = raw.positions.size() / 3;
   for (size_t i = 0; i < raw.indices.size(); ++i)
     if (raw.indices[i] >= vertex_count)
-      fail(path, "face " + std::to_string(i / 3) + " has vertex index " + std::to_string(uint64_t{raw.indices[i]} + 1) +
-                     " out of range (" + std::to_string(vertex_count) + " vertices)");
+      fail(path, "face " + std::to_string(i / 3) + " has vertex index " +
+                     std::to_string(uint64_t{raw.indices[i]} + 1) + " out of range (" +
+                     std::to_string(vertex_count) + " vertices)");
   if (skipped > 0)
     raw.warnings.push_back(std::to_string(skipped) + " line" + (skipped == 1 ? "" : "s") +
-                           " of no OBJ statement skipped (the first, line " + std::to_string(first_skipped_line) +
-                           ", starts with '" + first_skipped + "')");
+                           " of no OBJ statement skipped (the first, line " +
+                           std::to_string(first_skipped_line) + ", starts with '" + first_skipped +
+                           "')");
   return raw;
 }
 
@@ -1003,7 +1026,8 @@ std::string trimmed(std::string s) {
 // happen for a file it accepted, but nothing here may fail on its own).
 std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
   // A .glb's JSON chunk comes first, after 20 bytes of headers: read only that.
-  const std::string head = readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, 20)));
+  const std::string head =
+      readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, 20)));
   std::string bytes;
   std::string_view json;
   if (head.size() == 20 && head.compare(0, 4, "glTF") == 0) {
@@ -1045,7 +1069,8 @@ std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t f
 // The scene's meshes merged into one, each instance transformed by its node's global matrix.
 // memory: the file's bytes when they are in memory already (loadMeshFromMemory, STL only), else
 // assimp reads the file at path.
-RawMesh readWithAssimp(const std::string& path, uintmax_t file_size, const std::string_view* memory) {
+RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
+                       const std::string_view* memory) {
   Assimp::Importer importer;
   // Only geometry matters: no post-processing at all. aiProcess_JoinIdenticalVertices costs about
   // three times the parse itself (weld() is far cheaper), and triangulation is appendFan's fan.
@@ -1066,10 +1091,13 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size, const std::
     if (declared.size() == scene->mNumMeshes) {
       for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
         const aiMesh* mesh = scene->mMeshes[m];
-        const bool triangles = (mesh->mPrimitiveTypes & (aiPrimitiveType_POINT | aiPrimitiveType_LINE)) == 0;
+        const bool triangles =
+            (mesh->mPrimitiveTypes & (aiPrimitiveType_POINT | aiPrimitiveType_LINE)) == 0;
         if (triangles && mesh->mNumFaces < declared[m])
-          fail(path, "primitive " + std::to_string(m) + ": " + std::to_string(declared[m] - mesh->mNumFaces) +
-                         " of its " + std::to_string(declared[m]) + " triangles have a vertex index out of range (" +
+          fail(path, "primitive " + std::to_string(m) + ": " +
+                         std::to_string(declared[m] - mesh->mNumFaces) + " of its " +
+                         std::to_string(declared[m]) +
+                         " triangles have a vertex index out of range (" +
                          std::to_string(mesh->mNumVertices) + " vertices)");
       }
     }
@@ -1278,7 +1306,8 @@ RawMesh readOwnFormat(const std::string& path, std::string_view bytes, const std
 }
 
 // Every reader's output is checked and welded here.
-Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats, const ProgressCallback& progress) {
+Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats,
+                const ProgressCallback& progress) {
   if (raw.indices.empty()) {
     fail(path, raw.polygon_count > 0 ? "no triangles (only points or lines)" : "no faces");
   }
@@ -1321,7 +1350,6 @@ Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats, const 
   return mesh;
 }
 
-
 }  // namespace
 
 Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback& progress) {
@@ -1342,15 +1370,16 @@ Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback&
   return finishLoad(path, readWithAssimp(path, file_size, nullptr), stats, progress);
 }
 
-Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension, const std::string& name,
-                        LoadStats* stats) {
-  std::string ext = lowerExtension("x" + (extension.empty() || extension[0] == '.' ? extension : "." + extension));
+Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
+                        const std::string& name, LoadStats* stats) {
+  std::string ext = lowerExtension(
+      "x" + (extension.empty() || extension[0] == '.' ? extension : "." + extension));
   if (bytes.empty()) fail(name, "empty file");
   if (ownFormat(ext, bytes.substr(0, kMaxPlyHeaderBytes)))
     return finishLoad(name, readOwnFormat(name, bytes, ext, {}), stats, {});
   if (ext == ".stl") return finishLoad(name, readWithAssimp(name, bytes.size(), &bytes), stats, {});
-  fail(name, "cannot read '" + ext + "' from memory (PLY, OFF, OBJ and STL can be; load the file instead)");
+  fail(name, "cannot read '" + ext +
+                 "' from memory (PLY, OFF, OBJ and STL can be; load the file instead)");
 }
-
 
 }  // namespace aer

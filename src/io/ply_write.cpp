@@ -52,7 +52,8 @@ void writePly(const std::string& path, const Mesh& mesh, const std::vector<uint8
   const uint32_t face_count = mesh.faceCount();
   const bool with_feature = !mesh.face_feature.empty();
   const bool with_rgb = !face_rgb.empty() && face_rgb.size() == 3 * static_cast<size_t>(face_count);
-  const bool with_vertex_rgb = !vertex_rgb.empty() && vertex_rgb.size() == 3 * static_cast<size_t>(vertex_count);
+  const bool with_vertex_rgb =
+      !vertex_rgb.empty() && vertex_rgb.size() == 3 * static_cast<size_t>(vertex_count);
   // A size mismatch is a caller bug; writing a file whose faces and tags disagree would hide it.
   if (with_feature && mesh.face_feature.size() != face_count) {
     throw Error(path + ": cannot write: face_feature has " +

@@ -23,7 +23,9 @@ VertexFaces buildVertexFaces(const Mesh& mesh) {
 }
 
 namespace {
-bool faceHasVertex(const uint32_t* tri, uint32_t v) { return tri[0] == v || tri[1] == v || tri[2] == v; }
+bool faceHasVertex(const uint32_t* tri, uint32_t v) {
+  return tri[0] == v || tri[1] == v || tri[2] == v;
+}
 }  // namespace
 
 FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {

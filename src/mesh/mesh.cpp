@@ -2,9 +2,8 @@
 #include "aer/mesh.hpp"
 
 #include <cmath>
-#include <string>
-
 #include <glm/geometric.hpp>
+#include <string>
 
 #include "aer/adjacency.hpp"
 #include "aer/error.hpp"

@@ -5,10 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
-
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <string>
 
 #include "aer/error.hpp"
 
@@ -17,19 +16,26 @@ namespace aer {
 namespace {
 
 constexpr float kPi = 3.14159265358979323846f;
-float radians(float deg) { return deg * kPi / 180.0f; }
+float radians(float deg) {
+  return deg * kPi / 180.0f;
+}
 
-bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(glm::vec3 v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 void checkFov(float fov_deg) {
   if (!(fov_deg > 0.0f && fov_deg < 180.0f)) {
-    throw Error("camera: fov must be between 0 and 180 degrees (got " + std::to_string(fov_deg) + ")");
+    throw Error("camera: fov must be between 0 and 180 degrees (got " + std::to_string(fov_deg) +
+                ")");
   }
 }
 
 }  // namespace
 
-glm::mat4 Camera::view() const { return glm::lookAt(pose.eye, pose.target, pose.up); }
+glm::mat4 Camera::view() const {
+  return glm::lookAt(pose.eye, pose.target, pose.up);
+}
 
 const char* projectionName(Projection projection) {
   return projection == Projection::kOrthographic ? "ortho" : "perspective";
@@ -49,7 +55,9 @@ glm::mat4 Camera::projection(float aspect) const {
   return glm::perspective(radians(pose.fov_deg), aspect, near_plane, far_plane);
 }
 
-glm::vec3 Camera::forward() const { return glm::normalize(pose.target - pose.eye); }
+glm::vec3 Camera::forward() const {
+  return glm::normalize(pose.target - pose.eye);
+}
 
 float Camera::focalPixels(float viewport_height) const {
   if (orthographic()) return viewport_height / pose.ortho_height;
@@ -71,12 +79,15 @@ double Camera::projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height) c
 }
 
 OrbitFrame orbitFrame(glm::vec3 up_in) {
-  if (!finite(up_in) || glm::length(up_in) == 0.0f) throw Error("camera: up must be a non-zero vector");
+  if (!finite(up_in) || glm::length(up_in) == 0.0f)
+    throw Error("camera: up must be a non-zero vector");
   OrbitFrame f;
   f.up = glm::normalize(up_in);
   // -y made perpendicular to up; where up is (nearly) along y, +z (glTF's front).
-  glm::vec3 front = glm::vec3(0.0f, -1.0f, 0.0f) - glm::dot(glm::vec3(0.0f, -1.0f, 0.0f), f.up) * f.up;
-  if (glm::length(front) < 1e-3f) front = glm::vec3(0.0f, 0.0f, 1.0f) - glm::dot(glm::vec3(0.0f, 0.0f, 1.0f), f.up) * f.up;
+  glm::vec3 front =
+      glm::vec3(0.0f, -1.0f, 0.0f) - glm::dot(glm::vec3(0.0f, -1.0f, 0.0f), f.up) * f.up;
+  if (glm::length(front) < 1e-3f)
+    front = glm::vec3(0.0f, 0.0f, 1.0f) - glm::dot(glm::vec3(0.0f, 0.0f, 1.0f), f.up) * f.up;
   f.front = glm::normalize(front);
   f.side = glm::cross(f.up, f.front);  // +x for up = +z, front = -y
   return f;
@@ -113,7 +124,8 @@ std::string upAxisText(glm::vec3 up) {
 
 float framingDistance(float fov_deg, float aspect) {
   checkFov(fov_deg);
-  if (!(aspect > 0.0f) || !std::isfinite(aspect)) throw Error("camera: aspect ratio must be positive");
+  if (!(aspect > 0.0f) || !std::isfinite(aspect))
+    throw Error("camera: aspect ratio must be positive");
   const double half_v = glm::radians(double(fov_deg)) / 2.0;
   const double half = std::min(half_v, std::atan(std::tan(half_v) * double(aspect)));
   constexpr double kMargin = 1.05;
@@ -132,7 +144,8 @@ CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params) {
   const glm::vec3 up = frame.up, front = frame.front, side = frame.side;
   const float az = radians(params.azimuth_deg);
   const float el = radians(std::clamp(params.elevation_deg, -89.9f, 89.9f));
-  const glm::vec3 dir = std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
+  const glm::vec3 dir =
+      std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
   const float radius = sphere.radius > 0.0f ? sphere.radius : 1.0f;
   CameraPose pose;
   pose.target = sphere.center;
@@ -153,7 +166,8 @@ Camera makeCamera(const CameraPose& pose, const BoundingSphere& sphere) {
   const glm::vec3 d = pose.target - pose.eye;
   if (glm::length(d) == 0.0f) throw Error("camera: eye and target are the same point");
   const glm::vec3 fwd = glm::normalize(d);
-  if (glm::length(pose.up) == 0.0f || glm::length(glm::cross(fwd, glm::normalize(pose.up))) < 1e-4f) {
+  if (glm::length(pose.up) == 0.0f ||
+      glm::length(glm::cross(fwd, glm::normalize(pose.up))) < 1e-4f) {
     throw Error("camera: up must not be parallel to the view direction");
   }
   if (pose.projection == Projection::kOrthographic &&

@@ -1,10 +1,9 @@
 // Camera files: {"eye": [x,y,z], "target": [x,y,z], "up": [x,y,z], "fov_deg": 40}.
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
@@ -17,7 +16,8 @@ namespace {
 glm::vec3 readVec3(const nlohmann::json& j, const char* key, const std::string& name) {
   if (!j.contains(key)) throw Error(name + ": camera lacks \"" + key + "\"");
   const nlohmann::json& v = j.at(key);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+      !v[2].is_number()) {
     throw Error(name + ": camera \"" + key + "\" must be an array of three numbers");
   }
   const glm::vec3 out{v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
@@ -63,7 +63,8 @@ CameraPose cameraPoseFromJson(const std::string& text, const std::string& name) 
     throw Error(name + ": camera \"fov_deg\" must be between 0 and 180");
   }
   if (j.contains("projection")) {
-    if (!j["projection"].is_string()) throw Error(name + ": camera \"projection\" must be a string");
+    if (!j["projection"].is_string())
+      throw Error(name + ": camera \"projection\" must be a string");
     try {
       pose.projection = parseProjection(j["projection"].get<std::string>());
     } catch (const Error& e) {

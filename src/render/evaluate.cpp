@@ -158,7 +158,8 @@ std::vector<uint32_t> featureComponents(const Mesh& mesh, const FaceAdjacency& a
 }
 
 EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t height,
-                      std::span<const uint8_t> face_feature, std::span<const uint32_t> face_component) {
+                      std::span<const uint8_t> face_feature,
+                      std::span<const uint32_t> face_component) {
   const size_t n = size_t(width) * height;
   if (ids.size() != n) throw Error("evaluate: the ID image does not have width x height pixels");
   if (!face_component.empty() && face_component.size() != face_feature.size()) {
@@ -176,12 +177,14 @@ EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t he
                   std::to_string(face_feature.size()) + " faces have feature tags");
     }
     const uint8_t c = face_feature[f];
-    if (c > kFeatureClassCount) throw Error("evaluate: face " + std::to_string(f) + " has feature tag " + std::to_string(c));
+    if (c > kFeatureClassCount)
+      throw Error("evaluate: face " + std::to_string(f) + " has feature tag " + std::to_string(c));
     out.pixel_class[i] = c;
     ++out.covered_pixels;
   }
   auto covered = [&](long x, long y) {
-    return x >= 0 && y >= 0 && x < long(width) && y < long(height) && out.pixel_class[size_t(y) * width + x] != kBackground;
+    return x >= 0 && y >= 0 && x < long(width) && y < long(height) &&
+           out.pixel_class[size_t(y) * width + x] != kBackground;
   };
   auto classAt = [&](long x, long y) { return out.pixel_class[size_t(y) * width + x]; };
   out.interior.assign(n, 0);
@@ -299,7 +302,8 @@ ContrastValue localContrast(const GreyImage& image, std::span<const uint8_t> mas
                             std::span<const uint8_t> support, uint32_t window_px) {
   checkSizes(image, mask.size(), "the mask");
   checkSizes(image, support.size(), "the support");
-  if (window_px == 0 || window_px % 2 == 0) throw Error("evaluate: the window must be an odd number of pixels");
+  if (window_px == 0 || window_px % 2 == 0)
+    throw Error("evaluate: the window must be an odd number of pixels");
   const uint32_t w = image.width, h = image.height;
   ContrastValue out;
   double sum = 0.0;
@@ -313,7 +317,8 @@ ContrastValue localContrast(const GreyImage& image, std::span<const uint8_t> mas
     return out;
   }
   out.mean = sum / out.pixels;
-  const Sat value = buildSat(w, h, [&](size_t i) { return support[i] ? double(image.value[i]) : 0.0; });
+  const Sat value =
+      buildSat(w, h, [&](size_t i) { return support[i] ? double(image.value[i]) : 0.0; });
   const Sat count = buildSat(w, h, [&](size_t i) { return support[i] ? 1.0 : 0.0; });
   const uint32_t r = window_px / 2;
   double sq = 0.0;
@@ -345,7 +350,8 @@ NoiseValue laplacianNoise(const GreyImage& image, std::span<const uint8_t> mask)
       const size_t i = size_t(y) * w + x;
       if (!mask[i]) continue;
       if (x == 0 || y == 0 || x + 1 == w || y + 1 == h) {
-        throw Error("evaluate: a noise pixel lies on the image border (its Laplacian needs 4 neighbours)");
+        throw Error(
+            "evaluate: a noise pixel lies on the image border (its Laplacian needs 4 neighbours)");
       }
       const float* v = image.value.data();
       const double l = 4.0 * v[i] - v[i - 1] - v[i + 1] - v[i - w] - v[i + w];

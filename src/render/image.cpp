@@ -1,5 +1,5 @@
-// Image filtering and PNG / JPEG output. stb_image_write's implementation lives in this file only, with
-// static linkage, so nothing else in the program can clash with it.
+// Image filtering and PNG / JPEG output. stb_image_write's implementation lives in this file only,
+// with static linkage, so nothing else in the program can clash with it.
 #include "aer/image.hpp"
 
 #include <cassert>
@@ -45,13 +45,16 @@ void appendBytes(void* context, void* data, int size) {
 }  // namespace
 
 std::vector<uint8_t> encodePng(const Image& image) {
-  if (image.width == 0 || image.height == 0 || image.rgba.size() != size_t(4) * image.width * image.height) {
+  if (image.width == 0 || image.height == 0 ||
+      image.rgba.size() != size_t(4) * image.width * image.height) {
     throw Error("cannot encode PNG: empty or inconsistent image");
   }
   std::vector<uint8_t> out;
   const int ok = stbi_write_png_to_func(appendBytes, &out, int(image.width), int(image.height), 4,
                                         image.rgba.data(), int(4 * image.width));
-  if (!ok) throw Error("cannot encode PNG (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
+  if (!ok)
+    throw Error("cannot encode PNG (" + std::to_string(image.width) + "x" +
+                std::to_string(image.height) + ")");
   return out;
 }
 
@@ -69,7 +72,8 @@ ImageFormat imageFormatFor(const std::string& path) {
 }
 
 std::vector<uint8_t> encodeJpeg(const Image& image, int quality) {
-  if (image.width == 0 || image.height == 0 || image.rgba.size() != size_t(4) * image.width * image.height) {
+  if (image.width == 0 || image.height == 0 ||
+      image.rgba.size() != size_t(4) * image.width * image.height) {
     throw Error("cannot encode JPEG: empty or inconsistent image");
   }
   // stb's JPEG writer takes RGB or grey; drop the alpha.
@@ -77,8 +81,11 @@ std::vector<uint8_t> encodeJpeg(const Image& image, int quality) {
   for (size_t i = 0, n = size_t(image.width) * image.height; i < n; ++i)
     for (int c = 0; c < 3; ++c) rgb[3 * i + c] = image.rgba[4 * i + c];
   std::vector<uint8_t> out;
-  const int ok = stbi_write_jpg_to_func(appendBytes, &out, int(image.width), int(image.height), 3, rgb.data(), quality);
-  if (!ok) throw Error("cannot encode JPEG (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
+  const int ok = stbi_write_jpg_to_func(appendBytes, &out, int(image.width), int(image.height), 3,
+                                        rgb.data(), quality);
+  if (!ok)
+    throw Error("cannot encode JPEG (" + std::to_string(image.width) + "x" +
+                std::to_string(image.height) + ")");
   return out;
 }
 

@@ -10,13 +10,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
-#include <vector>
-
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <string>
+#include <vector>
 
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
@@ -28,7 +27,8 @@ float areaWeight(double s, double viewport_area) {
   if (!(sc > 1.0) || !(s >= 1.0) || s > sc) return 0.0f;
   // 1 - a (s - b)^2 = 4 (s - 1)(S_c - s) / (S_c - 1)^2 with b, a as above: the same parabola,
   // written so that both ends are exactly 0.
-  return static_cast<float>(std::clamp(4.0 * (s - 1.0) * (sc - s) / ((sc - 1.0) * (sc - 1.0)), 0.0, 1.0));
+  return static_cast<float>(
+      std::clamp(4.0 * (s - 1.0) * (sc - s) / ((sc - 1.0) * (sc - 1.0)), 0.0, 1.0));
 }
 
 float bandWeight(double d, double d_star, double width_octaves) {
@@ -39,10 +39,14 @@ float bandWeight(double d, double d_star, double width_octaves) {
 
 const char* weightScaleName(WeightScale scale) {
   switch (scale) {
-    case WeightScale::kDefault: return "default";
-    case WeightScale::kLinear: return "linear";
-    case WeightScale::kLog: return "log";
-    case WeightScale::kBand: return "band";
+    case WeightScale::kDefault:
+      return "default";
+    case WeightScale::kLinear:
+      return "linear";
+    case WeightScale::kLog:
+      return "log";
+    case WeightScale::kBand:
+      return "band";
   }
   return "?";
 }
@@ -87,7 +91,9 @@ struct Frustum {
   }
 };
 
-glm::vec3 at(const std::vector<float>& a, size_t i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+glm::vec3 at(const std::vector<float>& a, size_t i) {
+  return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+}
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -102,14 +108,16 @@ void WeightParts::validate(uint32_t mesh_face_count) const {
          " vector area values for " + std::to_string(parts) + " parts");
   const bool membership = !level_patch.empty() || !dominant_count.empty();
   if (membership == magnificationForm())
-    fail(membership ? "both the level membership and the level areas" : "neither the level membership nor the level areas");
+    fail(membership ? "both the level membership and the level areas"
+                    : "neither the level membership nor the level areas");
   if (membership) {
     if (dominant_count.size() != level_count || level_patch.size() != size_t(level_count) * parts)
       fail("level tables do not match " + std::to_string(level_count) + " levels of " +
            std::to_string(parts) + " parts");
   } else if (level_area.size() != level_count || area.size() != parts) {
     fail(std::to_string(level_area.size()) + " level areas and " + std::to_string(area.size()) +
-         " part areas for " + std::to_string(level_count) + " levels of " + std::to_string(parts) + " parts");
+         " part areas for " + std::to_string(level_count) + " levels of " + std::to_string(parts) +
+         " parts");
   }
   uint64_t faces = 0;
   for (uint32_t n : face_count) {
@@ -153,7 +161,8 @@ void partsOfLevel(const Geometry& geometry, const Level& level, WeightParts& out
   out.face_count = level.patch_size;
   for (uint32_t p = 0; p < parts; ++p) {
     glm::dvec3 va(0.0);
-    for (uint32_t f : level.faces(p)) va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
+    for (uint32_t f : level.faces(p))
+      va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
     for (int k = 0; k < 3; ++k) out.vector_area[3 * size_t(p) + k] = static_cast<float>(va[k]);
   }
 }
@@ -214,7 +223,8 @@ WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& 
     for (uint32_t q = 0; q < level.patchCount(); ++q)
       if (level.isDominant(q)) dominant_index[q] = count++;
     out.dominant_count[l] = count;
-    for (uint32_t p = 0; p < parts; ++p) out.level_patch[size_t(l) * parts + p] = dominant_index[ancestor[p]];
+    for (uint32_t p = 0; p < parts; ++p)
+      out.level_patch[size_t(l) * parts + p] = dominant_index[ancestor[p]];
   }
   return out;
 }
@@ -225,8 +235,8 @@ WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts) {
 }
 
 FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
-                                 const BoundingSphere& sphere, const Camera& camera,
-                                 uint32_t width, uint32_t height, const WeightParams& params) {
+                                 const BoundingSphere& sphere, const Camera& camera, uint32_t width,
+                                 uint32_t height, const WeightParams& params) {
   const uint32_t levels = parts.level_count;
   const uint32_t n = parts.partCount();
   FrameWeights out;
@@ -240,11 +250,13 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   // viewport's height, so that resizing the window with the same framing keeps the blend.
   auto weightAt = [&](double s, float band_target) {
     switch (scale) {
-      case WeightScale::kLog: return areaWeightLog(s, sc);
+      case WeightScale::kLog:
+        return areaWeightLog(s, sc);
       case WeightScale::kBand:
-        return bandWeight(2.0 * std::sqrt(std::max(s, 0.0) / kPi), double(band_target) * double(height),
-                          params.band_width);
-      default: return areaWeight(s, sc);
+        return bandWeight(2.0 * std::sqrt(std::max(s, 0.0) / kPi),
+                          double(band_target) * double(height), params.band_width);
+      default:
+        return areaWeight(s, sc);
     }
   };
   auto weight = [&](double s) { return weightAt(s, params.band_target); };
@@ -309,7 +321,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     out.view_area = static_cast<float>(view_area_sum / view_face_sum);
   } else {
     // Nothing visible to measure a face by: a typical face at the sphere centre, facing us.
-    const double a = camera.projectedArea(-mean_face_area * camera.forward(), sphere.center, float(height));
+    const double a =
+        camera.projectedArea(-mean_face_area * camera.forward(), sphere.center, float(height));
     out.view_area = static_cast<float>(std::max(0.0, a));
   }
   if (scale == WeightScale::kBand) {
@@ -321,8 +334,9 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     // magnification), as a level.
     const double view_target = double(params.band_view_target) * double(height);
     const double face_diameter = 2.0 * std::sqrt(std::max(double(out.view_area), 0.0) / kPi);
-    out.view_weight = face_diameter >= view_target ? float(std::sqrt(face_diameter / view_target))
-                                                   : weightAt(out.view_area, params.band_view_target);
+    out.view_weight = face_diameter >= view_target
+                          ? float(std::sqrt(face_diameter / view_target))
+                          : weightAt(out.view_area, params.band_view_target);
     if (parts.magnificationForm() && world_area_sum > 0.0) {
       out.object_area = static_cast<float>(kPi * double(sphere.radius) * double(sphere.radius) *
                                            view_area_sum / world_area_sum);
@@ -339,7 +353,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     out.view_blend = 1.0f;
     return out;
   }
-  for (uint32_t l = 0; l < levels; ++l) out.level_blend[l] = static_cast<float>(out.level_weight[l] / total);
+  for (uint32_t l = 0; l < levels; ++l)
+    out.level_blend[l] = static_cast<float>(out.level_weight[l] / total);
   out.view_blend = static_cast<float>(out.view_weight / total);
   const float floor = std::clamp(params.view_floor, 0.0f, 1.0f);
   if (out.view_blend < floor) {
@@ -357,7 +372,6 @@ FrameWeights computeFrameWeights(const Bake& bake, const Camera& camera, uint32_
                              height, params);
 }
 
-
 namespace {
 uint8_t toByte(float v) {
   return static_cast<uint8_t>(std::lround(255.0f * std::clamp(v, 0.0f, 1.0f)));
@@ -369,27 +383,31 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
   const double target = double(params.band_view_target) * double(height);
   const double face_world = 2.0 * std::sqrt(std::max(double(mean_face_area), 0.0) / kPi);
   double face_px = face_world * camera.focalPixels(float(height));
-  if (!camera.orthographic()) face_px /= std::max(double(glm::dot(p - camera.pose.eye, camera.forward())), 1e-20);
+  if (!camera.orthographic())
+    face_px /= std::max(double(glm::dot(p - camera.pose.eye, camera.forward())), 1e-20);
   return static_cast<float>(std::clamp(1.0 - face_px / target, 0.0, 1.0));
 }
 
 // The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
 constexpr float kFaceLightShare = 0.5f;
 
-std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights, const Camera& camera,
-                                  uint32_t height, glm::vec3 albedo, ColourAt at,
-                                  const WeightParams& params) {
+std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
+                                  const Camera& camera, uint32_t height, glm::vec3 albedo,
+                                  ColourAt at, const WeightParams& params) {
   const Mesh& mesh = bake.mesh;
   const uint32_t vertices = mesh.vertexCount(), faces = mesh.faceCount();
-  const uint32_t levels = std::min<uint32_t>(bake.levelCount(), uint32_t(weights.level_blend.size()));
+  const uint32_t levels =
+      std::min<uint32_t>(bake.levelCount(), uint32_t(weights.level_blend.size()));
   const glm::vec4 eye = camera.eyeHomogeneous();
   const bool adaptive = bake.perVertex();
   const std::vector<float> smooth =
-      adaptive ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses) : std::vector<float>{};
+      adaptive ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses)
+               : std::vector<float>{};
   std::vector<float> view(vertices);
   for (uint32_t v = 0; v < vertices; ++v) {
     const glm::vec3 p = mesh.position(v);
-    glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1], bake.vertex_normals[3 * v + 2]);
+    glm::vec3 n(bake.vertex_normals[3 * v], bake.vertex_normals[3 * v + 1],
+                bake.vertex_normals[3 * v + 2]);
     if (adaptive) {
       const glm::vec3 s(smooth[3 * v], smooth[3 * v + 1], smooth[3 * v + 2]);
       n = glm::mix(n, s, viewNormalMix(camera, p, bake.mean_face_area, height, params));
@@ -427,7 +445,8 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
       const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
       float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
       // aer.frag.glsl's floor of half the face's own light, at the centroid.
-      const glm::vec3 p0 = mesh.position(idx[0]), p1 = mesh.position(idx[1]), p2 = mesh.position(idx[2]);
+      const glm::vec3 p0 = mesh.position(idx[0]), p1 = mesh.position(idx[1]),
+                      p2 = mesh.position(idx[2]);
       const glm::vec3 cross = glm::cross(p1 - p0, p2 - p0);
       const glm::vec3 to_eye = glm::vec3(eye) - (p0 + p1 + p2) / 3.0f * eye.w;
       const float lc = glm::length(cross), le = glm::length(to_eye);

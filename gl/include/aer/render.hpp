@@ -8,13 +8,12 @@
 //   renderer.upload(bake);
 //   aer::Image image = renderer.render(camera, params, &weights);
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "aer/bake.hpp"
 #include "aer/baselines.hpp"
@@ -63,10 +62,11 @@ inline constexpr MethodInfo kMethods[] = {
     {Method::kRadianceScaling, "radiance-scaling", "Radiance Scaling (Vergne et al. 2010)"},
 };
 inline constexpr size_t kMethodCount = std::size(kMethods);
-// The most smoothed normal fields the renderer's Exaggerated Shading takes (ExaggeratedParams::scales).
+// The most smoothed normal fields the renderer's Exaggerated Shading takes
+// (ExaggeratedParams::scales).
 inline constexpr uint32_t kMaxExaggeratedScales = 32;
-const char* methodName(Method method);         // "lambert", "aer", "exaggerated", "radiance-scaling"
-size_t methodIndex(Method method);             // its place in kMethods
+const char* methodName(Method method);  // "lambert", "aer", "exaggerated", "radiance-scaling"
+size_t methodIndex(Method method);      // its place in kMethods
 // Throws aer::Error "unknown method \"x\" (choose lambert, aer, ...)".
 Method parseMethod(std::string_view name);
 // "lambert, aer, exaggerated or radiance-scaling", for messages and --help.
@@ -133,8 +133,8 @@ class Renderer {
   // supersampling, params.method ignored): albedo * colour * mix(1, max(0, n . v), shade_mix), the
   // headlight of lambert blended in by shade_mix in [0, 1]. Returns the frame's weights as draw().
   void setFaceColors(const std::vector<uint32_t>& rgba);
-  FrameWeights drawFaceColorsTo(uint32_t framebuffer, const Camera& camera, const RenderParams& params,
-                                float shade_mix);
+  FrameWeights drawFaceColorsTo(uint32_t framebuffer, const Camera& camera,
+                                const RenderParams& params, float shade_mix);
 
   std::string description() const;  // GL_RENDERER and GL_VERSION
 
