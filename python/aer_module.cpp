@@ -288,7 +288,11 @@ PYBIND11_MODULE(aer, m) {
       "arguments are ValueError or TypeError.";
   m.attr("__version__") = aer::kVersion;
   // aer::Error (bad data, files) -> aer.Error, a RuntimeError, with aer's message.
-  py::register_exception<aer::Error>(m, "Error", PyExc_RuntimeError);
+  auto& error = py::register_exception<aer::Error>(m, "Error", PyExc_RuntimeError);
+  error.attr("__doc__") =
+      "aer's errors in the data or the files (a mesh or .aer that cannot be read, a mesh that is "
+      "not "
+      "valid), with the message the aer command line prints.";
 
   py::class_<aer::Mesh, MeshPtr>(
       m, "Mesh",
@@ -380,7 +384,8 @@ PYBIND11_MODULE(aer, m) {
       .def_property_readonly("stats", &statsOf,
                              "vertices, faces, levels, style, bytes, bounding sphere, up")
       .def_property_readonly(
-          "style", [](const aer::Bake& b) { return std::string(aer::styleName(b.params.style)); })
+          "style", [](const aer::Bake& b) { return std::string(aer::styleName(b.params.style)); },
+          "'adaptive' or 'paper'")
       .def(
           "save",
           [](const aer::Bake& b, const std::string& path) {

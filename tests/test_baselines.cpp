@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/geometric.hpp>
+#include <stdexcept>
 #include <vector>
 
 #include "aer/adjacency.hpp"
@@ -244,7 +245,8 @@ TEST(ExaggeratedSmoothing, IsDeterministicAtOneThreadAndTwo) {
 TEST(ExaggeratedSmoothing, RejectsGeometryOfAnotherMesh) {
   const Mesh m = test::grid(4, 4);
   const Geometry other = geometryOf(test::cube());
-  EXPECT_THROW(computeSmoothedNormals(m, other, ExaggeratedParams{}), Error);
+  // A programmer's error (error.hpp), not the user's.
+  EXPECT_THROW(computeSmoothedNormals(m, other, ExaggeratedParams{}), std::invalid_argument);
 }
 
 TEST(ExaggeratedShade, WeightsSumToOneAndFollowSigma) {

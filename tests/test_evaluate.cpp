@@ -16,6 +16,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -132,7 +133,7 @@ TEST(EvaluateContrast, EmptyMaskOrDarkMaskIsNaNAndBadWindowsAreErrors) {
   EXPECT_TRUE(std::isnan(localContrast(black, all, all, 3).contrast));
   EXPECT_THROW(localContrast(black, all, all, 4), Error);
   EXPECT_THROW(localContrast(black, all, all, 0), Error);
-  EXPECT_THROW(localContrast(black, std::vector<uint8_t>(5, 1), all, 3), Error);
+  EXPECT_THROW(localContrast(black, std::vector<uint8_t>(5, 1), all, 3), std::invalid_argument);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -310,8 +311,9 @@ TEST(EvaluateLayout, MeshComponentsKeepFeaturesApartThatTouchOnScreen) {
 
 TEST(EvaluateLayout, IdsBeyondTheTagsAreErrors) {
   const std::vector<uint32_t> ids{0, 1, 2, 3};
-  EXPECT_THROW(evalLayout(ids, 2, 2, std::vector<uint8_t>{0, 1}), Error);
-  EXPECT_THROW(evalLayout(ids, 2, 3, std::vector<uint8_t>{0, 1, 2}), Error);  // size mismatch
+  EXPECT_THROW(evalLayout(ids, 2, 2, std::vector<uint8_t>{0, 1}), std::invalid_argument);
+  EXPECT_THROW(evalLayout(ids, 2, 3, std::vector<uint8_t>{0, 1, 2}),
+               std::invalid_argument);                                        // size mismatch
   EXPECT_THROW(evalLayout(ids, 2, 2, std::vector<uint8_t>{0, 1, 7}), Error);  // bad tag
   EXPECT_NO_THROW(evalLayout(ids, 2, 2, std::vector<uint8_t>{0, 1, 2}));
 }

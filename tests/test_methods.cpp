@@ -16,6 +16,7 @@
 #include <glm/vec4.hpp>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -247,7 +248,7 @@ TEST(MethodsExaggerated, NeedsItsNormalsAndTheirVertexCount) {
   const Mesh other = wavyGrid(7);
   const SmoothedNormals wrong = computeSmoothedNormals(
       other, computeGeometry(other, buildFaceAdjacency(other)), ExaggeratedParams{});
-  EXPECT_THROW(renderer.uploadSmoothedNormals(wrong), Error);
+  EXPECT_THROW(renderer.uploadSmoothedNormals(wrong), std::invalid_argument);
   EXPECT_EQ(prepareMethod(renderer, bake, Method::kLambert).bytes, 0u);
   EXPECT_GT(prepareMethod(renderer, bake, Method::kExaggerated).bytes, 0u);
   EXPECT_NO_THROW(renderer.draw(camera, params));

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -800,18 +801,19 @@ TEST(RenderErrors, BadBakesAndMethodsAreErrors) {
   Bake bake = handBake(test::cube(), 2);
   Bake bad = bake;
   bad.vertex_normals.pop_back();
-  EXPECT_THROW(renderer.upload(bad), Error);
+  EXPECT_THROW(renderer.upload(bad), std::invalid_argument);
   bad = bake;
   bad.shading[1].value.pop_back();
-  EXPECT_THROW(renderer.upload(bad), Error);
+  EXPECT_THROW(renderer.upload(bad), std::invalid_argument);
   EXPECT_THROW(renderer.upload(Bake{}), Error);
+  // The rest are programmer's errors (error.hpp): arrays that do not fit together.
   bad = bake;
   bad.weight_parts.level_patch[3] = bad.weight_parts.dominant_count[0];  // past the last patch
-  EXPECT_THROW(renderer.upload(bad), Error);
+  EXPECT_THROW(renderer.upload(bad), std::invalid_argument);
   bad = bake;
   bad.weight_parts.dominant_count.pop_back();
   bad.weight_parts.level_count = 1;
-  EXPECT_THROW(renderer.upload(bad), Error);  // levels disagree with the shading's
+  EXPECT_THROW(renderer.upload(bad), std::invalid_argument);  // levels disagree with the shading's
   renderer.upload(bake);
   const Camera camera = makeCamera(orbitPose(bake.sphere, {}), bake.sphere);
   EXPECT_THROW(renderer.render(camera, {.method = Method::kExaggerated, .width = 32, .height = 32}),

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "aer/bake.hpp"
@@ -119,19 +120,23 @@ TEST(RenderFaceColors, EveryFaceShowsItsColourAndShadeMixOneIsLambert) {
 TEST(RenderFaceColors, WrongCountThrowsAndUploadDropsThem) {
   Renderer renderer(context());
   const Bake bake = bakeMesh(bumpy(), BakeParams{});
+  // Programmer's errors (error.hpp): a call before upload, colours of another mesh.
   EXPECT_THROW(renderer.setFaceColors(std::vector<uint32_t>(bake.mesh.faceCount())),
-               Error);  // before upload
+               std::logic_error);
   renderer.upload(bake);
-  EXPECT_THROW(renderer.setFaceColors(std::vector<uint32_t>(bake.mesh.faceCount() + 1)), Error);
+  EXPECT_THROW(renderer.setFaceColors(std::vector<uint32_t>(bake.mesh.faceCount() + 1)),
+               std::invalid_argument);
   const Camera camera = makeCamera(orbitPose(bake.sphere, {}), bake.sphere);
   RenderParams params;
   params.width = params.height = 32;
   Fbo fbo(32, 32);
-  EXPECT_THROW(renderer.drawFaceColorsTo(fbo.fb, camera, params, 0.0f), Error);  // none set
+  EXPECT_THROW(renderer.drawFaceColorsTo(fbo.fb, camera, params, 0.0f),
+               std::logic_error);  // none set
   renderer.setFaceColors(std::vector<uint32_t>(bake.mesh.faceCount(), 0xff0000ffu));
   EXPECT_NO_THROW(renderer.drawFaceColorsTo(fbo.fb, camera, params, 0.0f));
   renderer.upload(bake);
-  EXPECT_THROW(renderer.drawFaceColorsTo(fbo.fb, camera, params, 0.0f), Error);  // dropped
+  EXPECT_THROW(renderer.drawFaceColorsTo(fbo.fb, camera, params, 0.0f),
+               std::logic_error);  // dropped
 }
 
 }  // namespace

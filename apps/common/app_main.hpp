@@ -45,6 +45,10 @@ int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body)
   } catch (const aer::Error& e) {
     std::fprintf(stderr, "aer: %s\n", e.what());
     return 1;
+  } catch (const std::logic_error& e) {
+    // A broken precondition inside aer (error.hpp): a bug to report, not the user's input.
+    std::fprintf(stderr, "aer: internal error: %s\n", e.what());
+    return 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "aer: out of memory\n");
     return 1;

@@ -1,5 +1,7 @@
 #pragma once
 // Face adjacency over shared edges (SPEC §1), as CSR, with the mesh's edge statistics.
+// Errors (error.hpp): none but std::bad_alloc. Every function takes a valid Mesh (Mesh::validate;
+// loadMesh and bakeMesh guarantee it) and does not check it again.
 #include <cstdint>
 #include <span>
 #include <vector>

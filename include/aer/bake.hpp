@@ -1,6 +1,11 @@
 #pragma once
 // Enhancement lights (SPEC §3) and baked per-face shading (SPEC §4): everything the renderer
 // needs to draw a mesh without its source file, as flat arrays. Stored in the .aer file.
+// Errors (error.hpp): aer::Error for the user's errors — parameters out of range
+// (validateBakeParams, named by field), an invalid mesh, .aer files that are missing, damaged or of
+// another version (readAer, deserializeAer), writes that fail (writeAer). std::invalid_argument
+// when a stage is handed the products of another mesh or hierarchy (geometry, adjacency, lights,
+// normal fields of another mesh).
 #include <cstdint>
 #include <functional>
 #include <glm/vec3.hpp>

@@ -5,6 +5,8 @@
 // Index
 //   [SECTION] Exaggerated Shading   Rusinkiewicz, Burns, DeCarlo, SIGGRAPH 2006 (paper ref. [13])
 //   [SECTION] Radiance Scaling      Vergne et al. 2010 (paper ref. [6]); screen space
+// Errors (error.hpp): aer::Error for parameters out of range (each function says which);
+// std::invalid_argument for a geometry of another mesh.
 #include <cstddef>
 #include <cstdint>
 #include <glm/vec3.hpp>

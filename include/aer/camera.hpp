@@ -3,6 +3,8 @@
 // made by orbiting the model's bounding sphere, plus the near/far planes fitted to that sphere.
 // No OpenGL here; matrices follow OpenGL conventions (right-handed view space looking down -z,
 // clip-space depth in [-1, 1]) so that the renderer and the per-frame weights share them.
+// Errors (error.hpp): aer::Error for unusable cameras and camera files (each function says which);
+// the matrix functions of a Camera that makeCamera returned do not throw.
 #include <cstdint>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>

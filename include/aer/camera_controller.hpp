@@ -10,6 +10,8 @@
 //   controller.pointerUp(aer::PointerButton::kLeft);
 //   controller.scroll(1.0f);                                 // one wheel step closer
 //   aer::Camera camera = aer::makeCamera(controller.pose(), bake.sphere);
+// Errors (error.hpp): aer::Error only where a call says so (a home or pose makeCamera refuses);
+// pointer and wheel input never throws.
 #include "aer/camera.hpp"
 #include "aer/mesh.hpp"
 

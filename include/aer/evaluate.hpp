@@ -38,6 +38,8 @@
 //                unnormalised mean L_p^2 (I in [0, 1]). NaN when plain is empty.
 // Enhancement of class c for a method = its contrast_c / Lambert's contrast_c for the same camera
 // (computed by the caller; `aer eval` does).
+// Errors (error.hpp): std::invalid_argument when the images, ID image, masks and per-face arrays
+// handed in do not match in size; no aer::Error (nothing here reads user input).
 #include <array>
 #include <cstdint>
 #include <span>

@@ -3,6 +3,7 @@
 // feature it belongs to (Mesh::face_feature): the paper's terrain and relief sphere (SPEC §7). The
 // scales are set for the hierarchy (SPEC §2): at the default sizes a small feature spans 6-9 faces,
 // a mid one ~40, a large one ~1/3 of the model, and normals vary by well over 10° across each.
+// Errors (error.hpp): aer::Error for a face count outside the range below.
 #include <cstdint>
 
 #include "aer/mesh.hpp"

@@ -1,5 +1,8 @@
 #pragma once
 // The multi-scale patch hierarchy and the smooth regions (SPEC §2), as flat tables.
+// Errors (error.hpp): aer::Error from the validate() functions, naming the broken invariant;
+// std::invalid_argument when the mesh, geometry and adjacency handed to buildHierarchy disagree.
+// Parameters are checked by the bake (validateBakeParams), not here.
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <span>

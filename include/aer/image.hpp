@@ -1,5 +1,8 @@
 #pragma once
 // 8-bit RGBA images and PNG output (stb_image_write). No OpenGL here.
+// Errors (error.hpp): aer::Error from the writers and encoders ("<path>: <why>" for an unknown
+// extension or a write that fails; an empty or inconsistent image); the pixel functions do not
+// throw.
 #include <cstdint>
 #include <string>
 #include <vector>

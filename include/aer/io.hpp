@@ -1,5 +1,7 @@
 #pragma once
 // Reading meshes (assimp) and writing PLY. Errors are aer::Error "<path>: <why>".
+// Errors (error.hpp): aer::Error "<path>: <why>" for every problem with a file or its contents;
+// nothing else but std::bad_alloc.
 #include <cstdint>
 #include <string>
 #include <string_view>

@@ -1,5 +1,8 @@
 #pragma once
 // The indexed triangle mesh and its per-element geometry (SPEC §1), as flat arrays.
+// Errors (error.hpp): Mesh::validate throws aer::Error naming the first broken invariant (a mesh
+// made from user data is checked there); the geometry functions take a valid mesh and its own
+// adjacency and do not throw.
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <vector>

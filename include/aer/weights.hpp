@@ -3,6 +3,8 @@
 // on-screen size of its typical (dominant) patch, one for the view light from the on-screen size of
 // a typical face, and the normalised blend factors the renderer multiplies the baked shading with.
 // O(parts x levels) on the CPU per frame (parts: see WeightParts); no OpenGL here.
+// Errors (error.hpp): WeightParts::validate throws aer::Error naming the broken invariant (readAer
+// reports it as a damaged file); the weight functions take a validated bake and do not throw.
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>

@@ -32,6 +32,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -241,8 +242,9 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   if (vertex_normals.size() != 3 * size_t{vertex_count})
-    throw Error("smoothVertexNormals: " + std::to_string(vertex_normals.size() / 3) +
-                " normals for " + std::to_string(vertex_count) + " vertices");
+    throw std::invalid_argument(
+        "smoothVertexNormals: " + std::to_string(vertex_normals.size() / 3) + " normals for " +
+        std::to_string(vertex_count) + " vertices");
   const uint32_t* idx = mesh.indices.data();
   std::vector<float> area(face_count);
   for (uint32_t f = 0; f < face_count; ++f) {
@@ -338,7 +340,8 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
   if (geometry.vertex_normals.size() != 3 * size_t{vertex_count} ||
       geometry.face_areas.size() != face_count || adjacency.faceCount() != face_count)
-    throw Error("levelNormalFields: geometry and adjacency do not belong to the mesh");
+    throw std::invalid_argument(
+        "levelNormalFields: geometry and adjacency do not belong to the mesh");
   NormalFields out;
   out.vertex_count = vertex_count;
   out.field_count = levels + 1;
@@ -504,7 +507,7 @@ std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFiel
                                               const BakeParams& params) {
   const uint32_t vertex_count = mesh.vertexCount();
   if (fields.vertex_count != vertex_count || fields.field_count < 2)
-    throw Error("bakeAdaptiveShading: the normal fields do not belong to the mesh");
+    throw std::invalid_argument("bakeAdaptiveShading: the normal fields do not belong to the mesh");
   const AdaptiveParams& a = params.adaptive;
   const uint32_t levels = fields.field_count - 1;
   const double zenith = double(params.zenith_deg) * (kPi / 180.0);

@@ -26,6 +26,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -421,12 +422,13 @@ std::vector<LevelEnergy> shadingEnergy(const Mesh& mesh, const Geometry& geometr
                                        const ShadingOptions& options) {
   const uint32_t face_count = mesh.faceCount();
   if (lights.levels.size() != hierarchy.levels.size())
-    throw Error("lights have " + std::to_string(lights.levels.size()) + " levels, the hierarchy " +
-                std::to_string(hierarchy.levels.size()));
+    throw std::invalid_argument("lights have " + std::to_string(lights.levels.size()) +
+                                " levels, the hierarchy " +
+                                std::to_string(hierarchy.levels.size()));
   CsrList regions;
   if (options.smooth_rule) {
     if (hierarchy.smooth.face_region.size() != face_count)
-      throw Error("the hierarchy has no smooth regions for the smooth rule");
+      throw std::invalid_argument("the hierarchy has no smooth regions for the smooth rule");
     regions = regionFaces(hierarchy.smooth, face_count);
   }
   if (options.table_resolution > 1024)

@@ -23,6 +23,7 @@
 #include <exception>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "aer/baselines.hpp"
@@ -141,11 +142,11 @@ SmoothedNormals computeSmoothedNormals(const Mesh& mesh, const Geometry& geometr
   const uint32_t face_count = mesh.faceCount();
   if (geometry.vertex_normals.size() != 3 * static_cast<size_t>(vertex_count) ||
       geometry.face_areas.size() != face_count)
-    throw Error("exaggerated shading: geometry does not belong to the mesh (" +
-                std::to_string(geometry.vertex_normals.size() / 3) + " vertex normals, " +
-                std::to_string(geometry.face_areas.size()) + " face areas for " +
-                std::to_string(vertex_count) + " vertices, " + std::to_string(face_count) +
-                " faces)");
+    throw std::invalid_argument("exaggerated shading: geometry does not belong to the mesh (" +
+                                std::to_string(geometry.vertex_normals.size() / 3) +
+                                " vertex normals, " + std::to_string(geometry.face_areas.size()) +
+                                " face areas for " + std::to_string(vertex_count) + " vertices, " +
+                                std::to_string(face_count) + " faces)");
   if (!(params.scale_ratio > 1.0f) || !(params.sigma0_edges > 0.0f))
     throw Error("exaggerated shading: the scale ratio must be > 1 and sigma_0 > 0");
 

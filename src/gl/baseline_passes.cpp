@@ -18,6 +18,7 @@
 #include <array>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/vec4.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "aer/error.hpp"
@@ -44,8 +45,8 @@ void BaselinePasses::releaseMesh() {
 
 void BaselinePasses::setSmoothedNormals(const SmoothedNormals& normals, uint32_t vertex_count) {
   if (normals.vertex_count != vertex_count) {
-    throw Error("smoothed normals are for " + std::to_string(normals.vertex_count) +
-                " vertices, the uploaded mesh has " + std::to_string(vertex_count));
+    throw std::invalid_argument("smoothed normals are for " + std::to_string(normals.vertex_count) +
+                                " vertices, the uploaded mesh has " + std::to_string(vertex_count));
   }
   if (normals.scales > kMaxExaggeratedScales) {
     throw Error("the renderer's Exaggerated Shading takes at most " +
@@ -54,8 +55,9 @@ void BaselinePasses::setSmoothedNormals(const SmoothedNormals& normals, uint32_t
   }
   const size_t floats = size_t(normals.fieldCount()) * vertex_count * 3;
   if (normals.normals.size() != floats || normals.sigma.size() != normals.fieldCount()) {
-    throw Error("smoothed normals are inconsistent: " + std::to_string(normals.normals.size()) +
-                " floats for " + std::to_string(normals.fieldCount()) + " fields");
+    throw std::invalid_argument(
+        "smoothed normals are inconsistent: " + std::to_string(normals.normals.size()) +
+        " floats for " + std::to_string(normals.fieldCount()) + " fields");
   }
   releaseMesh();
   while (glGetError() != GL_NO_ERROR) {

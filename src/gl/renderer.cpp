@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/type_ptr.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -180,7 +181,7 @@ bool Renderer::hasMesh() const {
 void Renderer::uploadSmoothedNormals(const SmoothedNormals& normals) {
   Impl& r = *impl_;
   r.context.makeCurrent();
-  if (r.vao == 0) throw Error("internal: Renderer::uploadSmoothedNormals before upload");
+  if (r.vao == 0) throw std::logic_error("Renderer::uploadSmoothedNormals before upload");
   r.baselines.setSmoothedNormals(normals, r.vertex_count);
 }
 
@@ -202,34 +203,36 @@ void Renderer::upload(const Bake& bake) {
   const uint32_t faces = mesh.faceCount(), vertices = mesh.vertexCount();
   if (faces == 0) throw Error("cannot render an empty mesh");
   if (bake.vertex_normals.size() != size_t(3) * vertices) {
-    throw Error("bake is inconsistent: " + std::to_string(bake.vertex_normals.size() / 3) +
-                " vertex normals for " + std::to_string(vertices) + " vertices");
+    throw std::invalid_argument(
+        "bake is inconsistent: " + std::to_string(bake.vertex_normals.size() / 3) +
+        " vertex normals for " + std::to_string(vertices) + " vertices");
   }
   if (bake.levelCount() > kMaxLevels) {
     throw Error("the renderer blends at most " + std::to_string(kMaxLevels) + " levels (bake has " +
                 std::to_string(bake.levelCount()) + ")");
   }
   if (bake.weight_parts.level_count != bake.shading.size()) {
-    throw Error("bake is inconsistent: weight parts of " +
-                std::to_string(bake.weight_parts.level_count) + " levels for " +
-                std::to_string(bake.shading.size()) + " shaded levels");
+    throw std::invalid_argument("bake is inconsistent: weight parts of " +
+                                std::to_string(bake.weight_parts.level_count) + " levels for " +
+                                std::to_string(bake.shading.size()) + " shaded levels");
   }
   try {
     bake.weight_parts.validate(faces);
   } catch (const Error& e) {
-    throw Error(std::string("bake is inconsistent: ") + e.what());
+    throw std::invalid_argument(std::string("bake is inconsistent: ") + e.what());
   }
   const bool per_vertex = bake.perVertex();
   const size_t values = per_vertex ? vertices : faces;
   for (const LevelShading& s : bake.shading) {
     if (s.value.size() != values) {
-      throw Error("bake is inconsistent: a level has " + std::to_string(s.value.size()) +
-                  " shading values for " + std::to_string(values) +
-                  (per_vertex ? " vertices" : " faces"));
+      throw std::invalid_argument("bake is inconsistent: a level has " +
+                                  std::to_string(s.value.size()) + " shading values for " +
+                                  std::to_string(values) + (per_vertex ? " vertices" : " faces"));
     }
   }
   for (uint32_t i : mesh.indices) {
-    if (i >= vertices) throw Error("bake is inconsistent: vertex index out of range");
+    if (i >= vertices)
+      throw std::invalid_argument("bake is inconsistent: vertex index out of range");
   }
 
   Impl& r = *impl_;
@@ -359,7 +362,7 @@ void Renderer::upload(const Bake& bake) {
 
 FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
                                       const Camera& camera, const RenderParams& params) {
-  if (vao == 0) throw Error("internal: Renderer::draw before upload");
+  if (vao == 0) throw std::logic_error("Renderer::draw before upload");
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
   FrameWeights weights = computeFrameWeights(parts, mean_face_area, sphere, camera, params.width,
                                              params.height, params.weights);
@@ -472,7 +475,7 @@ Image Renderer::readImage() {
   Impl& r = *impl_;
   r.context.makeCurrent();
   if (r.color_target.framebuffer == 0 || r.last_width == 0)
-    throw Error("internal: readImage before draw");
+    throw std::logic_error("readImage before draw");
   Image big;
   big.width = r.color_target.width;
   big.height = r.color_target.height;
@@ -503,7 +506,7 @@ std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t wid
                                               uint32_t height) {
   Impl& r = *impl_;
   r.context.makeCurrent();
-  if (r.vao == 0) throw Error("internal: Renderer::renderFaceIds before upload");
+  if (r.vao == 0) throw std::logic_error("Renderer::renderFaceIds before upload");
   r.id_target.ensure(width, height);
   const glm::mat4 view_projection = camera.projection(float(width) / float(height)) * camera.view();
   const GLuint fb = r.id_target.framebuffer;
@@ -547,11 +550,11 @@ std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t wid
 void Renderer::setFaceColors(const std::vector<uint32_t>& rgba) {
   Impl& r = *impl_;
   r.context.makeCurrent();
-  if (r.vao == 0) throw Error("internal: Renderer::setFaceColors before upload");
+  if (r.vao == 0) throw std::logic_error("Renderer::setFaceColors before upload");
   const size_t faces = size_t(r.index_count) / 3;
   if (rgba.size() != faces) {
-    throw Error("face colours: " + std::to_string(rgba.size()) + " colours for " +
-                std::to_string(faces) + " faces");
+    throw std::invalid_argument("face colours: " + std::to_string(rgba.size()) + " colours for " +
+                                std::to_string(faces) + " faces");
   }
   if (r.face_color.id() == 0) {
     r.face_color = gl::Program("mesh.vert.glsl", "face_color.frag.glsl");
@@ -578,7 +581,7 @@ FrameWeights Renderer::drawFaceColorsTo(uint32_t framebuffer, const Camera& came
   Impl& r = *impl_;
   r.context.makeCurrent();
   if (r.vao == 0 || r.face_colors == 0)
-    throw Error("internal: Renderer::drawFaceColorsTo before setFaceColors");
+    throw std::logic_error("Renderer::drawFaceColorsTo before setFaceColors");
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
   FrameWeights weights = computeFrameWeights(r.parts, r.mean_face_area, r.sphere, camera,
                                              params.width, params.height, params.weights);

@@ -21,6 +21,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include "aer/error.hpp"
@@ -906,7 +907,8 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
   if (adjacency.faceCount() != face_count ||
       geometry.face_normals.size() != 3 * size_t{face_count} ||
       geometry.face_areas.size() != face_count || geometry.degenerate.size() != face_count)
-    throw Error("buildHierarchy: mesh, geometry and adjacency disagree on the face count");
+    throw std::invalid_argument(
+        "buildHierarchy: mesh, geometry and adjacency disagree on the face count");
   Hierarchy hierarchy;
   if (face_count == 0) return hierarchy;
   const uint32_t max_levels = std::max<uint32_t>(params.levels, 1);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "aer/adjacency.hpp"
@@ -107,7 +108,8 @@ uint32_t windowFor(float diameter_px) {
 
 void checkSizes(const GreyImage& image, size_t mask_size, const char* what) {
   if (image.value.size() != size_t(image.width) * image.height || mask_size != image.value.size()) {
-    throw Error(std::string("evaluate: ") + what + " does not match the image size");
+    throw std::invalid_argument(std::string("evaluate: ") + what +
+                                " does not match the image size");
   }
 }
 
@@ -161,9 +163,10 @@ EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t he
                       std::span<const uint8_t> face_feature,
                       std::span<const uint32_t> face_component) {
   const size_t n = size_t(width) * height;
-  if (ids.size() != n) throw Error("evaluate: the ID image does not have width x height pixels");
+  if (ids.size() != n)
+    throw std::invalid_argument("evaluate: the ID image does not have width x height pixels");
   if (!face_component.empty() && face_component.size() != face_feature.size()) {
-    throw Error("evaluate: face components and face features differ in size");
+    throw std::invalid_argument("evaluate: face components and face features differ in size");
   }
   EvalLayout out;
   out.width = width;
@@ -173,8 +176,8 @@ EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t he
     if (ids[i] == 0) continue;
     const uint32_t f = ids[i] - 1;
     if (f >= face_feature.size()) {
-      throw Error("evaluate: pixel shows face " + std::to_string(f) + " but only " +
-                  std::to_string(face_feature.size()) + " faces have feature tags");
+      throw std::invalid_argument("evaluate: pixel shows face " + std::to_string(f) + " but only " +
+                                  std::to_string(face_feature.size()) + " faces have feature tags");
     }
     const uint8_t c = face_feature[f];
     if (c > kFeatureClassCount)

@@ -7,6 +7,11 @@
 //   aer::Renderer renderer(*context);
 //   renderer.upload(bake);
 //   aer::Image image = renderer.render(camera, params, &weights);
+// Errors (error.hpp): aer::Error for what the user or the machine can change — no OpenGL 4.5
+// driver (createHeadlessContext lists what each try gave), out of GPU memory, render sizes or
+// method names out of range; std::logic_error for calls out of order (a draw before upload);
+// std::invalid_argument for a Bake, colours or smoothed normals that do not fit together (a
+// bakeMesh or readAer Bake always does).
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <iterator>

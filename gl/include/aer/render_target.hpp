@@ -2,6 +2,7 @@
 // An offscreen colour + depth framebuffer (renderbuffers, DSA), shared by the renderer, the
 // viewer's 3D view and the GL tests so that every size check and error message is the same.
 // Needs a current OpenGL 4.5 context. Not RAII: release() before the context goes away.
+// Errors (error.hpp): ensure() throws aer::Error for sizes the driver refuses or out of memory.
 #include <epoxy/gl.h>
 
 #include <cstdint>
