@@ -391,6 +391,7 @@ expect_ok "render v4" "$aer" render "$v4" -o "$tmp/v4.png" --size 64x64
 
 # Housekeeping of issue 17: options that do not apply are errors; one set of limits, in --help.
 expect_error "info aer with bake option" "^aer: --base-angle: .* is baked already" "$aer" info "$tmp/t1.aer" --base-angle 12
+expect_error "bad weight" '^aer: --weight: "cubic" is not default, linear, log or band$' "$aer" render "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 expect_error "bench warmup 0" "^aer: --warmup: must be in \[1, 1000000\], got 0$" "$aer" bench "$tmp/t1.aer" --warmup 0
 expect_ok "gen smallest terrain" "$aer" gen terrain --faces 2 -o "$tmp/g2.ply"
 grep -q "2 faces" "$tmp/out" && ok || bad "gen terrain --faces 2: $(cat "$tmp/out")"

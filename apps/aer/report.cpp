@@ -294,16 +294,7 @@ void addWeightOptions(CLI::App* sub, WeightOptions& options) {
 
 WeightParams weightParams(const WeightOptions& options) {
   WeightParams params;
-  bool known = false;
-  for (WeightScale s :
-       {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand}) {
-    if (options.scale == weightScaleName(s)) {
-      params.scale = s;
-      known = true;
-    }
-  }
-  if (!known)
-    throw Error("--weight: \"" + options.scale + "\" is not default, linear, log or band");
+  params.scale = app::parseOption("--weight", options.scale, parseWeightScale);
   params.view_floor = options.view_floor;
   params.band_target = options.band_target;
   params.band_width = options.band_width;

@@ -9,6 +9,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "aer/camera.hpp"
@@ -75,6 +76,9 @@ float bandWeight(double d, double d_star, double width_octaves);
 // kBand for the adaptive style (SPEC §8.4).
 enum class WeightScale { kDefault, kLinear, kLog, kBand };
 const char* weightScaleName(WeightScale scale);  // "default", "linear", "log", "band"
+// The reverse of weightScaleName. Throws aer::Error "\"x\" is not default, linear, log or band"
+// (callers prefix what named it: "--weight: ..." on the command line).
+WeightScale parseWeightScale(std::string_view name);
 // The curve a frame uses: scale itself, or for kDefault the style's (kBand for parts of the
 // SPEC §8.4 magnification form, kLinear otherwise).
 WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts);

@@ -51,6 +51,13 @@ const char* weightScaleName(WeightScale scale) {
   return "?";
 }
 
+WeightScale parseWeightScale(std::string_view name) {
+  for (WeightScale s :
+       {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand})
+    if (name == weightScaleName(s)) return s;
+  throw Error("\"" + std::string(name) + "\" is not default, linear, log or band");
+}
+
 float areaWeightLog(double s, double viewport_area) {
   const double sc = viewport_area;
   if (!(sc > 1.0) || !(s >= 1.0) || s > sc) return 0.0f;
