@@ -44,6 +44,16 @@ py::array view(const std::vector<T>& data, size_t rows, size_t cols, py::handle 
   return out;
 }
 
+// A mesh's arrays as views kept alive by `owner` (the Mesh or the Bake holding it).
+constexpr const char* kVerticesDoc = "(n, 3) float32, read-only view";
+constexpr const char* kFacesDoc = "(m, 3) uint32, read-only view";
+py::array verticesView(const aer::Mesh& mesh, py::handle owner) {
+  return view(mesh.positions, mesh.vertexCount(), 3, owner);
+}
+py::array facesView(const aer::Mesh& mesh, py::handle owner) {
+  return view(mesh.indices, mesh.faceCount(), 3, owner);
+}
+
 // (n, 3) arrays into a Mesh; shapes and dtypes that cannot be one are ValueError.
 aer::Mesh meshFromArrays(const py::array& vertices, const py::array& faces) {
   if (vertices.ndim() != 2 || vertices.shape(1) != 3)
@@ -226,13 +236,12 @@ aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t w
 
 aer::WeightParams weightParamsOf(const std::string& weight) {
   aer::WeightParams params;
-  for (aer::WeightScale s : {aer::WeightScale::kDefault, aer::WeightScale::kLinear,
-                             aer::WeightScale::kLog, aer::WeightScale::kBand})
-    if (weight == aer::weightScaleName(s)) {
-      params.scale = s;
-      return params;
-    }
-  throw py::value_error("weight \"" + weight + "\" is not default, linear, log or band");
+  try {
+    params.scale = aer::parseWeightScale(weight);
+  } catch (const aer::Error& e) {
+    throw py::value_error(std::string("weight ") + e.what());
+  }
+  return params;
 }
 
 // One headless context per Python thread (an EGL context is current on one thread at a time),
@@ -305,18 +314,11 @@ PYBIND11_MODULE(aer, m) {
            "From (n, 3) coordinates and (m, 3) vertex indices (copied).")
       .def_property_readonly(
           "vertices",
-          [](py::object self) {
-            const auto& mm = self.cast<const aer::Mesh&>();
-            return view(mm.positions, mm.vertexCount(), 3, self);
-          },
-          "(n, 3) float32, read-only view")
+          [](py::object self) { return verticesView(self.cast<const aer::Mesh&>(), self); },
+          kVerticesDoc)
       .def_property_readonly(
-          "faces",
-          [](py::object self) {
-            const auto& mm = self.cast<const aer::Mesh&>();
-            return view(mm.indices, mm.faceCount(), 3, self);
-          },
-          "(m, 3) uint32, read-only view")
+          "faces", [](py::object self) { return facesView(self.cast<const aer::Mesh&>(), self); },
+          kFacesDoc)
       .def_property_readonly(
           "features",
           [](py::object self) -> py::object {
@@ -339,18 +341,12 @@ PYBIND11_MODULE(aer, m) {
           "a copy of the baked mesh")
       .def_property_readonly(
           "vertices",
-          [](py::object self) {
-            const auto& b = self.cast<const aer::Bake&>();
-            return view(b.mesh.positions, b.mesh.vertexCount(), 3, self);
-          },
-          "(n, 3) float32, read-only view")
+          [](py::object self) { return verticesView(self.cast<const aer::Bake&>().mesh, self); },
+          kVerticesDoc)
       .def_property_readonly(
           "faces",
-          [](py::object self) {
-            const auto& b = self.cast<const aer::Bake&>();
-            return view(b.mesh.indices, b.mesh.faceCount(), 3, self);
-          },
-          "(m, 3) uint32, read-only view")
+          [](py::object self) { return facesView(self.cast<const aer::Bake&>().mesh, self); },
+          kFacesDoc)
       .def_property_readonly("level_count", &aer::Bake::levelCount, "the number of levels built")
       .def_property_readonly(
           "shading",
