@@ -54,6 +54,35 @@ if(GIT_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/.git)
 endif()
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/include/aer/version.hpp @ONLY)
 
+# Text files as a generated C++ source at build time: std::string_view NAMESPACE::FUNCTION(name)
+# gives a file's text by its base name (cmake/embed_text.cmake).
+function(aer_embed_text output namespace function comment)
+  string(REPLACE ";" "|" files_arg "${ARGN}")
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${output} -DFILES=${files_arg} -DNAMESPACE=${namespace}
+            -DFUNCTION=${function} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+    COMMENT "${comment}"
+    VERBATIM)
+endfunction()
+
+# The web viewer (web/): its page, modules and meshoptimizer's decoder, embedded into aer_core for
+# `aer export -o view.html` (src/io/web_viewer.cpp assembles them).
+set(AER_WEB_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/vendor/meshopt_decoder.mjs
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/src/camera.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/src/weights.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/src/glb.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/src/render.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/src/app.js
+)
+set(AER_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
+aer_embed_text(${AER_WEB_CPP} aer::web webAsset "Embedding the web viewer" ${AER_WEB_FILES})
+# glTF export compression (EXT_meshopt_compression): Debian's libmeshoptimizer-dev.
+find_package(meshoptimizer REQUIRED)
+
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
 add_library(aer_core STATIC
   src/mesh/mesh.cpp
@@ -61,6 +90,9 @@ add_library(aer_core STATIC
   src/io/load.cpp
   src/io/ply_write.cpp
   src/io/file_util.cpp
+  src/io/gltf_write.cpp
+  src/io/web_viewer.cpp
+  ${AER_WEB_CPP}
   src/generate/generate.cpp
   src/hierarchy/hierarchy.cpp
   src/hierarchy/smooth_regions.cpp
@@ -100,7 +132,7 @@ else()
   message(STATUS "aer: Embree 3 not found, building without cast shadows")
 endif()
 target_link_libraries(aer_core PUBLIC glm::glm PRIVATE assimp::assimp OpenMP::OpenMP_CXX
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
 
 # The renderer (OpenGL 4.5 core through libepoxy; headless contexts through EGL). Shaders are the
 # files under src/gl/shaders, embedded into a generated source at build time. libEGL is loaded by
@@ -119,15 +151,8 @@ set(AER_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/radiance_scaling.frag.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/face_color.frag.glsl
 )
-string(REPLACE ";" "|" AER_SHADERS_ARG "${AER_SHADERS}")
 set(AER_SHADERS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.cpp)
-add_custom_command(
-  OUTPUT ${AER_SHADERS_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${AER_SHADERS_CPP} -DSHADERS=${AER_SHADERS_ARG}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/embed_shaders.cmake
-  DEPENDS ${AER_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/embed_shaders.cmake
-  COMMENT "Embedding GLSL shaders"
-  VERBATIM)
+aer_embed_text(${AER_SHADERS_CPP} aer::gl shaderSource "Embedding GLSL shaders" ${AER_SHADERS})
 add_library(aer_gl STATIC
   src/gl/context_egl.cpp
   src/gl/gl_program.cpp

@@ -14,7 +14,14 @@ packages=(
   clang-format-14              # `make test-format`
   xvfb xauth
   python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
+  libmeshoptimizer-dev  # glTF export (EXT_meshopt_compression)
+  chromium              # the web viewer's tests in a real browser (tests/web)
 )
+# node and npm run the web viewer's own tests and the Khronos glTF validator; a machine that has
+# them from elsewhere (e.g. NodeSource, whose nodejs conflicts with Debian's npm) keeps its own.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
 
 if [ "$(id -u)" -eq 0 ]; then sudo=(); else sudo=(sudo); fi
 
@@ -49,5 +56,14 @@ if [ ! -f "$backends/imgui_impl_glfw.cpp" ] || [ ! -f "$backends/imgui_impl_open
     elif [ -f "$src/$f.gz" ]; then gunzip -c "$src/$f.gz" | "${sudo[@]}" tee "$backends/$f" >/dev/null
     fi
   done
+fi
+# The npm packages of web/package.json (pinned by web/package-lock.json): the glTF validator and
+# meshoptimizer's decoder (the copy embedded in the page is web/vendor's, checked against it).
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [ ! -f "$web/node_modules/gltf-validator/package.json" ] ||
+   [ ! -f "$web/node_modules/meshoptimizer/package.json" ] ||
+   [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+  echo "install-deps: installing the npm packages of web/package.json"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi
 echo "install-deps: all packages present"

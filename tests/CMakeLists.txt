@@ -16,10 +16,12 @@ add_executable(aer_tests
   test_camera_controller.cpp
   test_render_face_colors.cpp
   test_evaluate.cpp
+  test_web.cpp
 )
 target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtest_main
                       OpenMP::OpenMP_CXX  # test_adaptive.cpp bakes with one thread and with two
                       PkgConfig::EPOXY  # test_render_face_colors.cpp draws into its own framebuffer
+                      meshoptimizer::meshoptimizer  # test_web.cpp decodes the .glb
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -57,4 +59,30 @@ if(TARGET aer_python)
   add_test(NAME python COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES TIMEOUT 900 ENVIRONMENT
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AER_BINARY=$<TARGET_FILE:aer>")
+endif()
+
+# The web export (issue 16): the viewer's JavaScript against the C++ (shared weight vectors), the
+# .glb files through the Khronos validator, and the page in headless Chromium against aer render.
+# node, the npm packages of web/package.json and chromium come from scripts/install-deps.sh;
+# without them these tests fail and say so.
+find_program(AER_NODE NAMES node nodejs)
+if(AER_NODE)
+  add_test(NAME web_js COMMAND ${AER_NODE} --test ${PROJECT_SOURCE_DIR}/web/test/)
+  add_test(NAME gltf_validator COMMAND ${AER_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/validate_gltf.mjs
+                                       $<TARGET_FILE:aer> ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
+  set_tests_properties(web_js gltf_validator PROPERTIES TIMEOUT 600)
+else()
+  add_test(NAME web_js COMMAND ${CMAKE_COMMAND} -E echo "node not found: run make deps")
+  set_tests_properties(web_js PROPERTIES WILL_FAIL ON)
+endif()
+# Not under the sanitizers: the browser is the slow part, and the export it opens is the one
+# test_web.cpp and gltf_validator run there.
+if(NOT AER_SANITIZE)
+  set(AER_TEST_PYTHON ${PYTHON_EXECUTABLE})
+  if(NOT AER_TEST_PYTHON)
+    set(AER_TEST_PYTHON python3)
+  endif()
+  add_test(NAME browser COMMAND ${AER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_browser.py
+                                $<TARGET_FILE:aer> ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(browser PROPERTIES TIMEOUT 900)
 endif()

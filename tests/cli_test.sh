@@ -300,7 +300,7 @@ expect_ok "compare jpeg" "$aer" compare "$tmp/t1.aer" -o "$tmp/grid.jpeg" --size
 [ "$(head -c 3 "$tmp/grid.jpeg" | od -An -tx1 | tr -d ' \n')" = "ffd8ff" ] && ok || bad "compare -o .jpeg did not write JPEG"
 expect_error "render tga" "aer writes images as PNG [(].png[)] or JPEG [(].jpg, .jpeg[)], not '.tga'" "$aer" render "$tmp/t1.aer" -o "$tmp/x.tga"
 expect_error "render no extension" "not a name without an extension" "$aer" render "$tmp/t1.aer" -o "$tmp/x"
-expect_error "export off" "aer writes meshes as PLY [(].ply[)], not '.off'" "$aer" export "$tmp/t1.aer" -o "$tmp/x.off"
+expect_error "export off" "aer export writes .ply [(]colours[)], .glb [(]glTF[)] or .html [(]web viewer[)], not '.off'" "$aer" export "$tmp/t1.aer" -o "$tmp/x.off"
 expect_error "gen obj" "aer writes meshes as PLY" "$aer" gen terrain -o "$tmp/x.obj"
 expect_error "debug-export stl" "aer writes meshes as PLY" "$aer" debug-export "$tmp/t1.ply" -o "$tmp/x.stl"
 [ ! -e "$tmp/x.tga" ] && [ ! -e "$tmp/x.off" ] && [ ! -e "$tmp/x.obj" ] && ok || bad "a refused output was written"
@@ -439,6 +439,30 @@ expect_error "export missing camera" "nothere.json" "$aer" export "$tmp/t1.aer" 
 expect_error "export unwritable" "nodir" "$aer" export "$tmp/t1.aer" -o "$tmp/nodir/x.ply"
 expect_error "export camera and distance" "excludes" "$aer" export "$tmp/t1.aer" -o "$tmp/x.ply" --camera "$tmp/distance 2.json" --distance 3
 [ ! -e "$tmp/x.ply" ] && ok || bad "a failed export left $tmp/x.ply"
+
+# export for the web (issue 16): .glb and .html, the same bytes from a mesh and its .aer and on
+# every run, the options that only a PLY takes refused, the paper style refused, nothing half-written.
+expect_ok "export glb" "$aer" export "$tmp/t1.aer" -o "$tmp/w1.glb"
+grep -q "glTF binary, meshopt-compressed" "$tmp/out" && ok || bad "export glb: $(cat "$tmp/out")"
+[ "$(head -c 4 "$tmp/w1.glb")" = "glTF" ] && ok || bad "export .glb does not start with glTF"
+expect_ok "export glb from mesh" "$aer" export "$tmp/t1.ply" -o "$tmp/w2.glb"
+cmp -s "$tmp/w1.glb" "$tmp/w2.glb" && ok || bad "export .glb of a mesh and of its .aer differ"
+expect_ok "export glb plain" "$aer" export "$tmp/t1.aer" -o "$tmp/w3.glb" --no-compress --json
+grep -q '"compressed": false' "$tmp/out" && ok || bad "export --no-compress --json: $(head -c 300 "$tmp/out")"
+expect_error "export glb reload" "w1.glb: needs the glTF extension (KHR_mesh_quantization|EXT_meshopt_compression), which aer's glTF reader [(]assimp[)] lacks" "$aer" info "$tmp/w1.glb"
+expect_ok "export glb plain reload" "$aer" info "$tmp/w3.glb"
+grep -q "faces *$faces" "$tmp/out" && ok || bad "assimp reads another face count from the plain .glb: $(head -5 "$tmp/out")"
+expect_ok "export html" "$aer" export "$tmp/t1.aer" -o "$tmp/w1.html" --azimuth 60
+expect_ok "export html again" "$aer" export "$tmp/t1.aer" -o "$tmp/w2.html" --azimuth 60
+cmp -s "$tmp/w1.html" "$tmp/w2.html" && ok || bad "export .html is not deterministic"
+grep -q '<script id="aer-model" type="application/octet-stream">Z2xURg' "$tmp/w1.html" && ok ||
+  bad "export .html does not hold the model"
+expect_error "export glb colours" "--colours applies to a PLY output" "$aer" export "$tmp/t1.aer" -o "$tmp/x.glb" --colours vertex
+expect_error "export glb size" "--size applies to a PLY output" "$aer" export "$tmp/t1.aer" -o "$tmp/x.glb" --size 64x64
+expect_error "export ply no-compress" "--no-compress applies to a .glb or .html output" "$aer" export "$tmp/t1.aer" -o "$tmp/x.ply" --no-compress
+expect_error "export glb paper" "x.glb: the web export carries the adaptive style.*--style adaptive" "$aer" export "$tmp/t1.ply" -o "$tmp/x.glb" --style paper
+expect_error "export html unwritable" "nodir" "$aer" export "$tmp/t1.aer" -o "$tmp/nodir/x.html"
+[ ! -e "$tmp/x.glb" ] && [ ! -e "$tmp/x.ply" ] && ok || bad "a failed web export left a file"
 
 
 # eval (issue 9): per-class contrast, enhancement over Lambert, noise, silhouettes; JSON keys.

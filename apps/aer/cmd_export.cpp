@@ -1,12 +1,17 @@
 // aer export MESH|FILE.aer -o shaded.ply: one frame of aer (SPEC §5) baked into the colours of a
 // PLY, so that the enhanced shading can be looked at in any mesh viewer (MeshLab, Blender, ...).
+// -o model.glb / view.html: the bake itself for the web (gltf.hpp): a glTF binary that any glTF
+// viewer shows as the plain mesh and aer's web viewer (web/) shades, or that viewer and the model
+// in one HTML page. The camera options then set the page's first view.
 //
 // The frame is the one `aer render` draws for the same camera and --size: the weights come from
 // the on-screen sizes at that camera and window, so the colours hold for that viewpoint's scale
 // (the baked levels themselves do not depend on the view; only the blend and the view light do).
 // Face colours by default (the paper's per-face shading, faithful to its shadows); --colours
 // vertex for viewers that only read vertex colours (smoother, shadows blur over one ring).
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +21,7 @@
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
+#include "aer/gltf.hpp"
 #include "aer/io.hpp"
 #include "aer/weights.hpp"
 #include "commands.hpp"
@@ -34,6 +40,8 @@ struct ExportOptions {
   std::string size = "1024x1024";
   std::string albedo = "1,1,1";
   std::string colours = "face";
+  std::string background = "0.08,0.08,0.08";
+  bool no_compress = false;
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
   std::string up;       // "": the .aer's, else z (report.hpp viewUp)
@@ -41,9 +49,94 @@ struct ExportOptions {
   bool json = false;
 };
 
-void run(const ExportOptions& o) {
+// What every export's --json starts with.
+nlohmann::json exportJson(const ExportOptions& o, bool from_aer, const Bake& bake) {
+  nlohmann::json j;
+  j["output"] = o.output;
+  addInputJson(j, o.input, from_aer, bake);
+  j["vertices"] = bake.mesh.vertexCount();
+  return j;
+}
+
+enum class Output { kPly, kGlb, kHtml };
+
+Output outputKind(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  if (ext == ".ply") return Output::kPly;
+  if (ext == ".glb") return Output::kGlb;
+  if (ext == ".html" || ext == ".htm") return Output::kHtml;
+  throw Error(path +
+              ": aer export writes .ply (colours), .glb (glTF) or .html (web viewer), not '" + ext +
+              "'");
+}
+
+// -o model.glb | view.html: the bake for the web, the page's first view from the camera options.
+void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
+  for (const char* ply_only : {"--colours", "--size"})
+    if (sub.count(ply_only) > 0)
+      throw Error(std::string(ply_only) +
+                  " applies to a PLY output; the web viewer measures its own"
+                  " window");
+  if (kind == Output::kPly) return;
+  WebExportParams params;
+  params.compress = !o.no_compress;
+  params.weights = weightParams(o.weights);
+  params.albedo = parseColourList(o.albedo, "--albedo");
+  params.background = parseColourList(o.background, "--background");
+  const glm::vec3 up = bakeUp(o.up);
+  if (!o.camera.empty()) params.camera = loadCameraPose(o.camera);
+  Stopwatch clock;
+  const bool from_aer = isAerFile(o.input);
+  const Bake bake = loadOrBake(o.input, o.bake, up);
+  const double load_s = clock.seconds();
+  params.home = {.azimuth_deg = o.azimuth,
+                 .elevation_deg = o.elevation,
+                 .distance = o.distance,
+                 .fov_deg = o.fov,
+                 .up = viewUp(o.up, bake),
+                 .projection = app::parseOption("--projection", o.projection, parseProjection)};
+  params.name = std::filesystem::path(o.input).stem().string();
+  std::vector<uint8_t> glb;
+  try {
+    glb = encodeGlb(bake, params);
+  } catch (const Error& e) {
+    throw Error(o.output + ": " + e.what());
+  }
+  const size_t glb_bytes = glb.size();
+  if (kind == Output::kGlb) {
+    writeFileAtomic(o.output, glb.data(), glb.size());
+  } else {
+    const std::string html = viewerHtml(glb, params.name + " - aer");
+    glb = {};
+    writeFileAtomic(o.output, html.data(), html.size());
+  }
+  const uint64_t bytes = std::filesystem::file_size(o.output);
+  const uint32_t faces = bake.mesh.faceCount();
+  if (o.json) {
+    nlohmann::json j = exportJson(o, from_aer, bake);
+    j["compressed"] = params.compress;
+    j["bytes"] = bytes;
+    j["glb_bytes"] = glb_bytes;
+    j["glb_bytes_per_face"] = double(glb_bytes) / double(std::max<uint32_t>(faces, 1));
+    j["seconds"] = {{"load", load_s}, {"total", clock.seconds()}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("%s: %u faces, %s, %.1f MB (glTF %.2f bytes per face)\n", o.output.c_str(), faces,
+              kind == Output::kGlb ? (params.compress ? "glTF binary, meshopt-compressed"
+                                                      : "glTF binary, uncompressed")
+                                   : "web viewer",
+              double(bytes) / 1e6, double(glb_bytes) / double(std::max<uint32_t>(faces, 1)));
+}
+
+void run(const ExportOptions& o, const CLI::App& sub) {
   app::refuseOverwritingInputs(o.output, {o.input, o.camera});
-  requirePlyName(o.output);
+  const Output kind = outputKind(o.output);
+  if (kind != Output::kPly) {
+    runWeb(o, kind, sub);
+    return;
+  }
+  if (o.no_compress) throw Error("--no-compress applies to a .glb or .html output");
   ColourAt at = ColourAt::kFace;
   if (o.colours == "vertex") {
     at = ColourAt::kVertex;
@@ -84,10 +177,7 @@ void run(const ExportOptions& o) {
   }
 
   if (o.json) {
-    nlohmann::json j;
-    j["output"] = o.output;
-    addInputJson(j, o.input, from_aer, bake);
-    j["vertices"] = bake.mesh.vertexCount();
+    nlohmann::json j = exportJson(o, from_aer, bake);
     j["colours"] = o.colours;
     j["size"] = {width, height};
     j["camera"] = nlohmann::json::parse(cameraPoseToJson(pose));
@@ -111,10 +201,12 @@ void registerExport(CLI::App& app) {
   static ExportOptions o;
   CLI::App* sub = app.add_subcommand(
       "export",
-      "write the mesh with one frame of aer's shading baked into PLY colours, for other viewers");
+      "write one frame of aer's shading into PLY colours, or the bake as glTF (.glb) or a web "
+      "viewer (.html)");
   sub->add_option("input", o.input, "mesh file (baked on the fly) or .aer file")->required();
   sub->add_option("-o,--output", o.output,
-                  "output PLY (binary, with red/green/blue per face or vertex)")
+                  "output: .ply (colours of one frame), .glb (glTF 2.0 with aer's bake) or .html "
+                  "(self-contained WebGL2 viewer)")
       ->required();
   addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
   auto* distance =
@@ -135,9 +227,14 @@ void registerExport(CLI::App& app) {
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
   addProjectionOption(sub, o.projection);
+  sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]; .glb and .html")
+      ->capture_default_str();
+  sub->add_flag("--no-compress", o.no_compress,
+                ".glb and .html: float attributes, no KHR_mesh_quantization or "
+                "EXT_meshopt_compression (for tools that lack them)");
   sub->add_flag("--json", o.json, "print weights, blend, projected areas and the camera as JSON");
   camera->excludes(distance);
-  sub->callback([] { run(o); });
+  sub->callback([sub] { run(o, *sub); });
 }
 
 }  // namespace aer::cli

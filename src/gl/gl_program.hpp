@@ -8,7 +8,7 @@
 namespace aer::gl {
 
 // Text of an embedded shader by file name ("aer.frag.glsl"); empty when there is none.
-// Defined in the generated shaders.cpp (src/gl/embed_shaders.cmake).
+// Defined in the generated shaders.cpp (cmake/embed_text.cmake).
 std::string_view shaderSource(std::string_view file_name);
 
 // A linked program; deletes itself. Throws aer::Error with the driver's log on a compile or link

@@ -1024,7 +1024,8 @@ std::string trimmed(std::string s) {
 // 5.2 drops a triangle that names a vertex out of range without a word; comparing with what it
 // kept finds them. Empty when the JSON cannot be read (assimp has read it, so that does not
 // happen for a file it accepted, but nothing here may fail on its own).
-std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
+// A glTF's JSON (a .glb's first chunk, or the whole .gltf); discarded when it cannot be read.
+nlohmann::json gltfJson(const std::string& path, uintmax_t file_size) {
   // A .glb's JSON chunk comes first, after 20 bytes of headers: read only that.
   const std::string head =
       readPrefix(path, static_cast<size_t>(std::min<uintmax_t>(file_size, 20)));
@@ -1034,14 +1035,31 @@ std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t f
     uint32_t length = 0, type = 0;
     std::memcpy(&length, head.data() + 12, 4);
     std::memcpy(&type, head.data() + 16, 4);
-    if (type != 0x4E4F534Au || length > file_size - 20) return {};
+    if (type != 0x4E4F534Au || length > file_size - 20) return nlohmann::json::value_t::discarded;
     bytes = readPrefix(path, 20 + size_t{length});
     json = std::string_view(bytes).substr(20);
   } else {
     bytes = readWholeFile(path, file_size);
     json = bytes;
   }
-  const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+  return nlohmann::json::parse(json, nullptr, false);
+}
+
+// The first extension a glTF requires that assimp 5.2 cannot read, or "".
+std::string unreadableGltfExtension(const std::string& path, uintmax_t file_size) {
+  const nlohmann::json j = gltfJson(path, file_size);
+  if (j.is_discarded() || !j.is_object() || !j.contains("extensionsRequired") ||
+      !j["extensionsRequired"].is_array())
+    return "";
+  for (const nlohmann::json& e : j["extensionsRequired"])
+    if (e.is_string() && (e == "EXT_meshopt_compression" || e == "KHR_mesh_quantization" ||
+                          e == "KHR_draco_mesh_compression"))
+      return e.get<std::string>();
+  return "";
+}
+
+std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
+  const nlohmann::json j = gltfJson(path, file_size);
   std::vector<uint64_t> out;
   if (j.is_discarded() || !j.is_object() || !j.contains("meshes")) return out;
   const nlohmann::json accessors = j.value("accessors", nlohmann::json::array());
@@ -1082,6 +1100,14 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
     if (message.rfind("No suitable reader found", 0) == 0) {
       fail(path, "unknown mesh format '" + lowerExtension(path) +
                      "' (readable: ply, obj, off, stl, gltf, glb and the other assimp formats)");
+    }
+    const std::string ext = lowerExtension(path);
+    if (memory == nullptr && (ext == ".gltf" || ext == ".glb")) {
+      const std::string extension = unreadableGltfExtension(path, file_size);
+      if (!extension.empty())
+        fail(path, "needs the glTF extension " + extension +
+                       ", which aer's glTF reader (assimp) lacks: write it without (aer export "
+                       "--no-compress)");
     }
     fail(path, "cannot parse: " + (message.empty() ? std::string("unknown error") : message));
   }

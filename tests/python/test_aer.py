@@ -3,66 +3,24 @@ the command line, errors as exceptions, the GIL released while baking and render
 Run by CTest (tests/CMakeLists.txt) with PYTHONPATH=<build>/python and AER_BINARY=<build>/aer."""
 import json
 import os
-import struct
 import subprocess
+import sys
 import threading
 import time
-import zlib
 
 import numpy as np
 import pytest
 
 import aer
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from pngread import read_png  # noqa: E402
+
 AER = os.environ.get("AER_BINARY", "aer")
 
 
 def run(*args):
     subprocess.run([AER, *map(str, args)], check=True, capture_output=True)
-
-
-def read_png(path):
-    """RGB(A) 8-bit PNG -> (h, w, channels) uint8, enough for the files aer writes."""
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    pos, idat, width, height, channels = 8, b"", 0, 0, 0
-    while pos < len(data):
-        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + length]
-        if kind == b"IHDR":
-            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
-            assert depth == 8 and colour in (2, 6)
-            channels = 3 if colour == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + length
-    raw = zlib.decompress(idat)
-    stride = width * channels
-    out = np.zeros((height, stride), np.int32)
-    for y in range(height):
-        kind = raw[y * (stride + 1)]
-        row = np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int32)
-        up = out[y - 1] if y > 0 else np.zeros(stride, np.int32)
-        if kind == 0:
-            out[y] = row
-        elif kind == 2:
-            out[y] = (row + up) & 255
-        else:  # sub, average, paeth: left to right
-            cur = np.zeros(stride, np.int32)
-            for x in range(stride):
-                left = cur[x - channels] if x >= channels else 0
-                upper_left = up[x - channels] if x >= channels else 0
-                if kind == 1:
-                    pred = left
-                elif kind == 3:
-                    pred = (left + up[x]) // 2
-                else:
-                    p = left + up[x] - upper_left
-                    pa, pb, pc = abs(p - left), abs(p - up[x]), abs(p - upper_left)
-                    pred = left if pa <= pb and pa <= pc else (up[x] if pb <= pc else upper_left)
-                cur[x] = (row[x] + pred) & 255
-            out[y] = cur
-    return out.astype(np.uint8).reshape(height, width, channels)
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,382 @@
+// aer's bake as a glTF 2.0 binary (gltf.hpp). The layout is that of docs/web.md; web/src/glb.js
+// reads it back. Compression follows what web viewers expect (gltfpack's conventions):
+// KHR_mesh_quantization for the attribute types, EXT_meshopt_compression for the bytes.
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "aer/error.hpp"
+#include "aer/gltf.hpp"
+#include "aer/version.hpp"
+
+namespace aer {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// glTF's enumerations.
+constexpr int kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123, kUnsignedInt = 5125,
+              kFloat = 5126;
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963, kTriangles = 4;
+constexpr int kOctahedralBits = 12;  // ~0.03 degrees: far below a pixel's shading step
+
+Json vec3Json(glm::vec3 v) {
+  return Json::array({v.x, v.y, v.z});
+}
+
+// The binary chunk, and the buffer views and accessors that point into it.
+class Builder {
+ public:
+  explicit Builder(bool compress) : compress_(compress) {}
+
+  // A vertex stream of count elements of stride bytes (a multiple of 4).
+  int vertexView(const std::vector<uint8_t>& raw, size_t count, size_t stride, const char* filter) {
+    Json view;
+    if (compress_) {
+      std::vector<uint8_t> encoded(meshopt_encodeVertexBufferBound(count, stride));
+      encoded.resize(
+          meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), raw.data(), count, stride));
+      view = fallbackView(raw.size(), encoded, stride, count, "ATTRIBUTES", filter);
+      view["byteStride"] = stride;
+    } else {
+      view = plainView(raw.data(), raw.size());
+      view["byteStride"] = stride;
+    }
+    view["target"] = kArrayBuffer;
+    views_.push_back(std::move(view));
+    return int(views_.size()) - 1;
+  }
+
+  int indexView(const std::vector<uint32_t>& indices) {
+    const size_t bytes = indices.size() * sizeof(uint32_t);
+    Json view;
+    if (compress_) {
+      meshopt_encodeIndexVersion(1);
+      std::vector<uint8_t> encoded(meshopt_encodeIndexBufferBound(indices.size(), vertex_count_));
+      encoded.resize(meshopt_encodeIndexBuffer(encoded.data(), encoded.size(), indices.data(),
+                                               indices.size()));
+      view = fallbackView(bytes, encoded, sizeof(uint32_t), indices.size(), "TRIANGLES", nullptr);
+    } else {
+      view = plainView(indices.data(), bytes);
+    }
+    view["target"] = kElementArrayBuffer;
+    views_.push_back(std::move(view));
+    return int(views_.size()) - 1;
+  }
+
+  // Data that is not a vertex stream (the weight parts): stored as is.
+  int dataView(const void* data, size_t bytes) {
+    views_.push_back(plainView(data, bytes));
+    return int(views_.size()) - 1;
+  }
+
+  int accessor(Json a) {
+    accessors_.push_back(std::move(a));
+    return int(accessors_.size()) - 1;
+  }
+
+  void setVertexCount(size_t n) { vertex_count_ = n; }
+
+  void finish(Json& root) {
+    root["accessors"] = accessors_;
+    root["bufferViews"] = views_;
+    Json buffers = Json::array();
+    buffers.push_back({{"byteLength", bin_.size()}});
+    if (compress_) {
+      // The views' uncompressed bytes live in a buffer with no data at all: a reader without
+      // the extension has nothing to read (the extension is required).
+      buffers.push_back({{"byteLength", std::max<size_t>(fallback_size_, 4)},
+                         {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
+    }
+    root["buffers"] = buffers;
+  }
+
+  std::vector<uint8_t>& bin() { return bin_; }
+
+ private:
+  size_t append(const void* data, size_t bytes) {
+    const size_t offset = bin_.size();
+    bin_.resize(offset + bytes);
+    if (bytes > 0) std::memcpy(bin_.data() + offset, data, bytes);
+    bin_.resize((bin_.size() + 3) & ~size_t(3), 0);  // every view 4-aligned
+    return offset;
+  }
+  Json plainView(const void* data, size_t bytes) {
+    const size_t offset = append(data, bytes);
+    return {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}};
+  }
+  Json fallbackView(size_t raw_bytes, const std::vector<uint8_t>& encoded, size_t stride,
+                    size_t count, const char* mode, const char* filter) {
+    const size_t offset = append(encoded.data(), encoded.size());
+    Json ext = {{"buffer", 0},          {"byteOffset", offset}, {"byteLength", encoded.size()},
+                {"byteStride", stride}, {"count", count},       {"mode", mode}};
+    if (filter) ext["filter"] = filter;
+    Json view = {{"buffer", 1},
+                 {"byteOffset", fallback_size_},
+                 {"byteLength", raw_bytes},
+                 {"extensions", {{"EXT_meshopt_compression", ext}}}};
+    fallback_size_ += (raw_bytes + 3) & ~size_t(3);
+    return view;
+  }
+
+  bool compress_;
+  size_t vertex_count_ = 0;
+  size_t fallback_size_ = 0;
+  std::vector<uint8_t> bin_;
+  Json views_ = Json::array();
+  Json accessors_ = Json::array();
+};
+
+// Unit vectors as 4 x int16, octahedral (meshopt_encodeFilterOct: w = 0) or, uncompressed, as
+// 3 x float.
+std::vector<uint8_t> normalStream(const std::vector<float>& normals, bool compress) {
+  const size_t n = normals.size() / 3;
+  if (!compress) {
+    std::vector<uint8_t> raw(normals.size() * sizeof(float));
+    std::memcpy(raw.data(), normals.data(), raw.size());
+    return raw;
+  }
+  std::vector<float> four(4 * n);
+  for (size_t v = 0; v < n; ++v) {
+    glm::vec3 d(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]);
+    const float len = glm::length(d);
+    d = len > 0.0f && std::isfinite(len) ? d / len : glm::vec3(0.0f, 0.0f, 1.0f);
+    four[4 * v] = d.x;
+    four[4 * v + 1] = d.y;
+    four[4 * v + 2] = d.z;
+    four[4 * v + 3] = 0.0f;
+  }
+  std::vector<uint8_t> raw(8 * n);
+  meshopt_encodeFilterOct(raw.data(), n, 8, kOctahedralBits, four.data());
+  return raw;
+}
+
+Json normalAccessor(int view, size_t count, bool compress) {
+  if (compress)
+    return {{"bufferView", view},
+            {"componentType", kShort},
+            {"normalized", true},
+            {"count", count},
+            {"type", "VEC3"}};
+  return {{"bufferView", view}, {"componentType", kFloat}, {"count", count}, {"type", "VEC3"}};
+}
+
+void appendChunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* data, size_t size,
+                 uint8_t pad) {
+  const uint32_t padded = uint32_t((size + 3) & ~size_t(3));
+  const uint32_t header[2] = {padded, type};
+  const size_t at = out.size();
+  out.resize(at + 8 + padded, pad);
+  std::memcpy(out.data() + at, header, 8);
+  if (size > 0) std::memcpy(out.data() + at + 8, data, size);
+}
+
+}  // namespace
+
+std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) {
+  if (!bake.perVertex())
+    throw Error(
+        "the web export carries the adaptive style (per-vertex values); this bake is the "
+        "paper style: bake it with --style adaptive");
+  const uint32_t levels = bake.levelCount();
+  if (levels == 0 || levels > kMaxLevels)
+    throw Error("a bake of " + std::to_string(levels) + " levels cannot be exported (1 to " +
+                std::to_string(kMaxLevels) + ")");
+  const WeightParts& parts = bake.weight_parts;
+  if (!parts.magnificationForm())
+    throw Error("the bake's weight parts are not of the adaptive style's form");
+  const Mesh& mesh = bake.mesh;
+  const size_t vertices = mesh.vertexCount();
+  const bool compress = params.compress;
+  Builder b(compress);
+  b.setVertexCount(vertices);
+  Json attributes;
+
+  // POSITION: quantised to 16 bits over the box's largest side, one scale for all three axes so
+  // that the node's transform leaves normals alone.
+  Json node = {{"mesh", 0}, {"name", params.name}};
+  {
+    const BoundingBox box = boundingBox(mesh);
+    Json accessor = {{"componentType", kFloat}, {"count", vertices}, {"type", "VEC3"}};
+    std::vector<uint8_t> raw;
+    size_t stride = 12;
+    if (compress) {
+      const glm::vec3 extent = box.max - box.min;
+      const float side = std::max({extent.x, extent.y, extent.z});
+      const float scale = side > 0.0f ? side / 65535.0f : 1.0f;
+      stride = 8;
+      raw.resize(8 * vertices);
+      std::array<uint16_t, 3> lo{65535, 65535, 65535}, hi{0, 0, 0};
+      for (size_t v = 0; v < vertices; ++v) {
+        uint16_t q[4] = {0, 0, 0, 0};
+        for (int c = 0; c < 3; ++c) {
+          const float t = (mesh.positions[3 * v + c] - box.min[c]) / scale;
+          q[c] = uint16_t(std::clamp(std::lround(t), 0L, 65535L));
+          lo[c] = std::min(lo[c], q[c]);
+          hi[c] = std::max(hi[c], q[c]);
+        }
+        std::memcpy(raw.data() + 8 * v, q, 8);
+      }
+      accessor["componentType"] = kUnsignedShort;
+      accessor["min"] = Json::array({lo[0], lo[1], lo[2]});
+      accessor["max"] = Json::array({hi[0], hi[1], hi[2]});
+      node["translation"] = vec3Json(box.min);
+      node["scale"] = Json::array({scale, scale, scale});
+    } else {
+      raw.resize(mesh.positions.size() * sizeof(float));
+      std::memcpy(raw.data(), mesh.positions.data(), raw.size());
+      accessor["min"] = vec3Json(box.min);
+      accessor["max"] = vec3Json(box.max);
+    }
+    Json full = {{"bufferView", b.vertexView(raw, vertices, stride, nullptr)}};
+    full.update(accessor);
+    attributes["POSITION"] = b.accessor(full);
+  }
+  const char* oct = compress ? "OCTAHEDRAL" : nullptr;
+  const size_t normal_stride = compress ? 8 : 12;
+  attributes["NORMAL"] = b.accessor(normalAccessor(
+      b.vertexView(normalStream(bake.vertex_normals, compress), vertices, normal_stride, oct),
+      vertices, compress));
+  // SPEC §8.4: the view light's far-away normal, as the renderer uploads it.
+  const std::vector<float> smooth =
+      smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+  attributes["_AER_SMOOTH_NORMAL"] = b.accessor(
+      normalAccessor(b.vertexView(normalStream(smooth, compress), vertices, normal_stride, oct),
+                     vertices, compress));
+  // The levels' bytes, four per attribute, level 4 w + c in component c of _AER_LEVELS_w.
+  Json level_names = Json::array();
+  for (uint32_t w = 0; w < (levels + 3) / 4; ++w) {
+    std::vector<uint8_t> raw(4 * vertices, 0);
+    for (uint32_t c = 0; c < 4 && 4 * w + c < levels; ++c) {
+      const std::vector<uint8_t>& value = bake.shading[4 * w + c].value;
+      for (size_t v = 0; v < vertices; ++v) raw[4 * v + c] = value[v];
+    }
+    const std::string name = "_AER_LEVELS_" + std::to_string(w);
+    attributes[name] = b.accessor({{"bufferView", b.vertexView(raw, vertices, 4, nullptr)},
+                                   {"componentType", kUnsignedByte},
+                                   {"normalized", true},
+                                   {"count", vertices},
+                                   {"type", "VEC4"}});
+    level_names.push_back(name);
+  }
+  const int indices = b.accessor({{"bufferView", b.indexView(mesh.indices)},
+                                  {"componentType", kUnsignedInt},
+                                  {"count", mesh.indices.size()},
+                                  {"type", "SCALAR"}});
+
+  // SPEC §8.4's weight parts: centroid and vector area (VEC3), world area, face count.
+  const uint32_t part_count = parts.partCount();
+  std::vector<uint8_t> part_bytes;
+  const auto addFloats = [&](const std::vector<float>& v, const char* type, size_t n) {
+    const int view = b.dataView(v.data(), v.size() * sizeof(float));
+    return b.accessor(
+        {{"bufferView", view}, {"componentType", kFloat}, {"count", n}, {"type", type}});
+  };
+  Json part_json = {{"count", part_count},
+                    {"centroid", addFloats(parts.centroid, "VEC3", part_count)},
+                    {"vector_area", addFloats(parts.vector_area, "VEC3", part_count)},
+                    {"area", addFloats(parts.area, "SCALAR", part_count)}};
+  part_json["face_count"] =
+      b.accessor({{"bufferView", b.dataView(parts.face_count.data(), part_count * 4)},
+                  {"componentType", kUnsignedInt},
+                  {"count", part_count},
+                  {"type", "SCALAR"}});
+  part_json["level_area"] = parts.level_area;
+
+  const WeightParams& w = params.weights;
+  Json home = {{"azimuth_deg", params.home.azimuth_deg},
+               {"elevation_deg", params.home.elevation_deg},
+               {"distance", params.home.distance},
+               {"fov_deg", params.home.fov_deg},
+               {"projection", projectionName(params.home.projection)}};
+  Json aer = {
+      {"format", 1},
+      {"style", styleName(bake.params.style)},
+      {"levels", levels},
+      {"level_attributes", level_names},
+      {"smooth_normal_attribute", "_AER_SMOOTH_NORMAL"},
+      {"modulation_mid", bake.params.adaptive.mid},
+      {"mean_face_area", bake.mean_face_area},
+      {"sphere", {{"center", vec3Json(bake.sphere.center)}, {"radius", bake.sphere.radius}}},
+      {"up", vec3Json(bake.params.up)},
+      {"weights",
+       {{"scale", weightScaleName(w.scale)},
+        {"view_floor", w.view_floor},
+        {"band_target", w.band_target},
+        {"band_view_target", w.band_view_target},
+        {"band_width", w.band_width}}},
+      {"parts", part_json},
+      {"home", home},
+      {"camera", params.camera ? Json::parse(cameraPoseToJson(*params.camera)) : Json(nullptr)},
+      {"albedo", vec3Json(params.albedo)},
+      {"background", vec3Json(params.background)},
+  };
+
+  Json root;
+  root["asset"] = {{"version", "2.0"}, {"generator", std::string("aer ") + kVersion}};
+  if (compress) {
+    root["extensionsUsed"] = {"KHR_mesh_quantization", "EXT_meshopt_compression"};
+    root["extensionsRequired"] = {"KHR_mesh_quantization", "EXT_meshopt_compression"};
+  }
+  root["scene"] = 0;
+  root["scenes"] = Json::array({{{"nodes", {0}}}});
+  root["nodes"] = Json::array({node});
+  root["materials"] = Json::array(
+      {{{"name", "aer albedo"},
+        {"pbrMetallicRoughness",
+         {{"baseColorFactor", {params.albedo.x, params.albedo.y, params.albedo.z, 1.0f}},
+          {"metallicFactor", 0.0f},
+          {"roughnessFactor", 1.0f}}}}});
+  root["meshes"] = Json::array({{{"name", params.name},
+                                 {"primitives", Json::array({{{"attributes", attributes},
+                                                              {"indices", indices},
+                                                              {"material", 0},
+                                                              {"mode", kTriangles}}})},
+                                 {"extras", {{"aer", aer}}}}});
+  b.finish(root);
+
+  const std::string json = root.dump();
+  const std::vector<uint8_t>& bin = b.bin();
+  std::vector<uint8_t> out(12);
+  appendChunk(out, 0x4E4F534Au /* JSON */, reinterpret_cast<const uint8_t*>(json.data()),
+              json.size(), ' ');
+  appendChunk(out, 0x004E4942u /* BIN */, bin.data(), bin.size(), 0);
+  const uint32_t header[3] = {0x46546C67u /* glTF */, 2, uint32_t(out.size())};
+  std::memcpy(out.data(), header, 12);
+  return out;
+}
+
+std::string base64Encode(std::span<const uint8_t> bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 3 <= bytes.size(); i += 3) {
+    const uint32_t n = uint32_t(bytes[i]) << 16 | uint32_t(bytes[i + 1]) << 8 | bytes[i + 2];
+    out += kAlphabet[n >> 18];
+    out += kAlphabet[(n >> 12) & 63];
+    out += kAlphabet[(n >> 6) & 63];
+    out += kAlphabet[n & 63];
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const uint32_t n = uint32_t(bytes[i]) << 16 | (two ? uint32_t(bytes[i + 1]) << 8 : 0u);
+    out += kAlphabet[n >> 18];
+    out += kAlphabet[(n >> 12) & 63];
+    out += two ? kAlphabet[(n >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+}  // namespace aer

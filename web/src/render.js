@@ -1,0 +1,178 @@
+// WebGL2 drawing of aer's web viewer: the adaptive style's frame (src/gl/shaders/aer.vert.glsl
+// and aer.frag.glsl with AER_PER_VERTEX 1, in GLSL ES 3.00) and the Lambert headlight
+// (lambert.frag.glsl), from the attributes of glb.js, with the uniforms renderer.cpp sets.
+import { eyeHomogeneous, multiply, projectionMatrix, viewMatrix } from "./camera.js";
+import { viewLightUniforms } from "./weights.js";
+
+const kVertexShader = `#version 300 es
+// aer.vert.glsl (AER_PER_VERTEX 1): e = sum_l w_l E_l / mid, interpolated; the view light's
+// normal moves toward the smoothed one where faces shrink below the view light's target.
+uniform mat4 u_view_projection;
+uniform vec3 u_position_offset;  // dequantisation: p = offset + scale * q
+uniform float u_position_scale;
+uniform vec4 u_level_blend[2];   // blend of level 4 i + c in component c, divided by mid
+uniform vec4 u_depth_axis;       // z = dot(p, xyz) + w
+uniform float u_face_depth;      // where a face spans the view light's target
+uniform bool u_mix_normals;      // aer: true; Lambert: the vertex normal alone
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_levels0;
+layout(location = 3) in vec4 a_levels1;  // (0, 0, 0, 1) when absent: u_level_blend[1] is 0
+layout(location = 4) in vec3 a_smooth_normal;
+out vec3 v_position;
+out vec3 v_normal;
+out float v_enhancement;
+void main() {
+  vec3 p = u_position_offset + u_position_scale * a_position;
+  v_position = p;
+  float z = max(dot(p, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
+  v_normal = u_mix_normals
+      ? mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0))
+      : a_normal;
+  v_enhancement = dot(a_levels0, u_level_blend[0]) + dot(a_levels1, u_level_blend[1]);
+  gl_Position = u_view_projection * vec4(p, 1.0);
+}`;
+
+const kAerFragment = `#version 300 es
+// aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * (w_v + e)),
+// V = max(|n . v|, |n_face . v| / 2).
+precision highp float;
+uniform vec4 u_eye;
+uniform vec3 u_albedo;
+uniform float u_view_blend;
+in vec3 v_position;
+in vec3 v_normal;
+in float v_enhancement;
+out vec4 o_color;
+const float kFaceLightShare = 0.5;
+void main() {
+  vec3 n = normalize(v_normal);
+  vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
+  vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
+  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
+  o_color = vec4(u_albedo * min(1.0, view * (u_view_blend + v_enhancement)), 1.0);
+}`;
+
+const kLambertFragment = `#version 300 es
+// lambert.frag.glsl: I = albedo * max(0, n . v).
+precision highp float;
+uniform vec4 u_eye;
+uniform vec3 u_albedo;
+in vec3 v_position;
+in vec3 v_normal;
+in float v_enhancement;
+out vec4 o_color;
+void main() {
+  vec3 n = normalize(v_normal);
+  vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
+  o_color = vec4(u_albedo * max(0.0, dot(n, v)), 1.0);
+}`;
+
+function compile(gl, type, source) {
+  const shader = gl.createShader(type);
+  gl.shaderSource(shader, source);
+  gl.compileShader(shader);
+  if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS))
+    throw new Error("shader: " + gl.getShaderInfoLog(shader));
+  return shader;
+}
+
+function program(gl, fragment) {
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, kVertexShader));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fragment));
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error("program: " + gl.getProgramInfoLog(p));
+  const uniforms = {};
+  const n = gl.getProgramParameter(p, gl.ACTIVE_UNIFORMS);
+  for (let i = 0; i < n; ++i) {
+    const name = gl.getActiveUniform(p, i).name.replace(/\[0\]$/, "");
+    uniforms[name] = gl.getUniformLocation(p, name);
+  }
+  return { program: p, uniforms };
+}
+
+export class Renderer {
+  // canvas: an HTMLCanvasElement; model: glb.js readGlb's. Throws Error without WebGL2.
+  constructor(canvas, model) {
+    const gl = canvas.getContext("webgl2", {
+      antialias: false, alpha: false, depth: true, premultipliedAlpha: false,
+      preserveDrawingBuffer: false, powerPreference: "high-performance",
+    });
+    if (!gl) throw new Error("this browser has no WebGL2");
+    this.gl = gl;
+    this.model = model;
+    this.programs = { aer: program(gl, kAerFragment), lambert: program(gl, kLambertFragment) };
+    this.vao = gl.createVertexArray();
+    gl.bindVertexArray(this.vao);
+    const attribute = (location, acc) => {
+      const buffer = gl.createBuffer();
+      gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+      gl.bufferData(gl.ARRAY_BUFFER, acc.bytes, gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(location);
+      gl.vertexAttribPointer(location, acc.components, acc.componentType, acc.normalized, acc.stride, 0);
+    };
+    const a = model.attributes, aer = model.aer;
+    attribute(0, a.POSITION);
+    attribute(1, a.NORMAL);
+    attribute(2, a[aer.level_attributes[0]]);
+    if (aer.level_attributes.length > 1) attribute(3, a[aer.level_attributes[1]]);
+    else gl.vertexAttrib4f(3, 0, 0, 0, 1);
+    attribute(4, a[aer.smooth_normal_attribute]);
+    const index = gl.createBuffer();
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, index);
+    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, model.indices, gl.STATIC_DRAW);
+    gl.bindVertexArray(null);
+  }
+
+  // One frame into the canvas's drawing buffer. method: "aer" | "lambert"; weights: weights.js
+  // frameWeights for this camera and size; params: the weight params (band_view_target);
+  // solo: a level index to show alone (aer), or -1.
+  draw(camera, weights, options) {
+    const gl = this.gl, model = this.model;
+    const width = gl.drawingBufferWidth, height = gl.drawingBufferHeight;
+    const { method, albedo, background, params, solo } = options;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, width, height);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.CULL_FACE);
+    gl.disable(gl.DITHER);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    gl.depthMask(true);
+    gl.clearColor(background[0], background[1], background[2], 1);
+    gl.clearDepth(1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    const vp = multiply(projectionMatrix(camera, width / height), viewMatrix(camera));
+    const { program: p, uniforms: u } = this.programs[method === "lambert" ? "lambert" : "aer"];
+    gl.useProgram(p);
+    gl.uniformMatrix4fv(u.u_view_projection, false, vp);
+    gl.uniform3fv(u.u_position_offset, model.positionOffset);
+    gl.uniform1f(u.u_position_scale, model.positionScale);
+    gl.uniform4fv(u.u_eye, eyeHomogeneous(camera));
+    gl.uniform3fv(u.u_albedo, albedo);
+    if (method === "lambert") {
+      gl.uniform1i(u.u_mix_normals, 0);
+    } else {
+      const blend = new Float32Array(8);
+      let viewBlend = weights.view_blend;
+      if (solo >= 0) {
+        blend[solo] = 1;
+        viewBlend = 0;
+      } else {
+        for (let l = 0; l < weights.level_blend.length && l < 8; ++l) blend[l] = weights.level_blend[l];
+      }
+      // SPEC §8.4: the levels modulate the view light relative to their reference value.
+      for (let l = 0; l < 8; ++l) blend[l] /= model.aer.modulation_mid;
+      const light = viewLightUniforms(model, camera, height, params);
+      gl.uniform4fv(u.u_level_blend, blend);
+      gl.uniform1f(u.u_view_blend, viewBlend);
+      gl.uniform4fv(u.u_depth_axis, light.depthAxis);
+      gl.uniform1f(u.u_face_depth, light.faceDepth);
+      gl.uniform1i(u.u_mix_normals, 1);
+    }
+    gl.bindVertexArray(this.vao);
+    gl.drawElements(gl.TRIANGLES, model.indices.length, gl.UNSIGNED_INT, 0);
+    gl.bindVertexArray(null);
+  }
+}

@@ -1,0 +1,140 @@
+// One frame's weights, as src/render/weights.cpp computes them for the adaptive style's weight
+// parts (SPEC §8.4, the magnification form of include/aer/weights.hpp WeightParts): each level's
+// typical patch at the visible surface's mean magnification, the view light's face and object
+// terms, the curve of the weight scale (band by default; linear and log are eq. 2's), the
+// normalisation and the view floor. tests/data/weight_vectors.json holds cases that both this
+// file (web/test/weights.test.mjs) and the C++ (tests/test_web.cpp) must reproduce.
+import { focalPixels, multiply, projectedArea, projectionMatrix, viewMatrix } from "./camera.js";
+
+// SPEC §5 eq. 2 with the corrected a: 4 (s - 1)(S_c - s) / (S_c - 1)^2 on [1, S_c], else 0.
+export function areaWeight(s, sc) {
+  if (!(sc > 1) || !(s >= 1) || s > sc) return 0;
+  return Math.min(Math.max((4 * (s - 1) * (sc - s)) / ((sc - 1) * (sc - 1)), 0), 1);
+}
+
+// The same parabola over log s.
+export function areaWeightLog(s, sc) {
+  if (!(sc > 1) || !(s >= 1) || s > sc) return 0;
+  const t = Math.log(s), top = Math.log(sc);
+  return Math.min(Math.max((4 * t * (top - t)) / (top * top), 0), 1);
+}
+
+// SPEC §8.4: exp(-(log2(d / d_star))^2 / (2 width^2)).
+export function bandWeight(d, dStar, widthOctaves) {
+  if (!(d > 0) || !(dStar > 0) || !(widthOctaves > 0)) return 0;
+  const octaves = Math.log2(d / dStar);
+  return Math.exp(-(octaves * octaves) / (2 * widthOctaves * widthOctaves));
+}
+
+// Whether the sphere (p, r) reaches inside the frustum of the view-projection matrix m
+// (column-major): the six clip planes, each normalised.
+function sphereTouchesFrustum(m, p, r) {
+  const row = (i) => [m[i], m[4 + i], m[8 + i], m[12 + i]];
+  const r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
+  const planes = [];
+  for (const q of [r0, r1, r2]) {
+    planes.push(r3.map((v, k) => v + q[k]));
+    planes.push(r3.map((v, k) => v - q[k]));
+  }
+  for (const pl of planes) {
+    const len = Math.hypot(pl[0], pl[1], pl[2]);
+    if (!(len > 0)) continue;
+    if ((pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3]) / len < -r) return false;
+  }
+  return true;
+}
+
+// model: {parts: {count, centroid: Float32Array(3n), vector_area, area, face_count, level_area},
+//         mean_face_area, sphere: {center, radius}}
+// camera: makeCamera's; width, height: the viewport in pixels.
+// params: {scale: "default" | "band" | "linear" | "log", view_floor, band_target,
+//          band_view_target, band_width}.
+// Returns weights.hpp FrameWeights' fields: level_area, level_visible, level_weight, view_area,
+// object_area, view_weight, level_blend, view_blend, all_zero.
+export function frameWeights(model, camera, width, height, params) {
+  const parts = model.parts;
+  const levels = parts.level_area.length;
+  const n = parts.count;
+  const sc = width * height;
+  const scale = params.scale === "default" ? "band" : params.scale;
+  const weightAt = (s, target) => {
+    if (scale === "log") return areaWeightLog(s, sc);
+    if (scale === "band")
+      return bandWeight(2 * Math.sqrt(Math.max(s, 0) / Math.PI), target * height, params.band_width);
+    return areaWeight(s, sc);
+  };
+  const weight = (s) => weightAt(s, params.band_target);
+  const vp = multiply(projectionMatrix(camera, width / height), viewMatrix(camera));
+
+  let viewAreaSum = 0, viewFaceSum = 0, worldAreaSum = 0, visibleParts = 0;
+  for (let p = 0; p < n; ++p) {
+    const c = [parts.centroid[3 * p], parts.centroid[3 * p + 1], parts.centroid[3 * p + 2]];
+    const va = [parts.vector_area[3 * p], parts.vector_area[3 * p + 1], parts.vector_area[3 * p + 2]];
+    const a = projectedArea(camera, va, c, height);
+    if (a > 0 && sphereTouchesFrustum(vp, c, Math.sqrt(parts.area[p] / Math.PI))) {
+      viewAreaSum += a;
+      viewFaceSum += parts.face_count[p];
+      worldAreaSum += parts.area[p];
+      ++visibleParts;
+    }
+  }
+  const out = {
+    level_area: [], level_visible: [], level_weight: [], level_blend: [],
+    view_area: 0, object_area: 0, view_weight: 0, view_blend: 1, all_zero: true,
+  };
+  const magnification = worldAreaSum > 0 ? viewAreaSum / worldAreaSum : 0;
+  for (let l = 0; l < levels; ++l) {
+    out.level_visible.push(visibleParts);
+    out.level_area.push(parts.level_area[l] * magnification);
+    out.level_weight.push(visibleParts > 0 ? weight(out.level_area[l]) : 0);
+    out.level_blend.push(0);
+  }
+  if (viewFaceSum > 0) {
+    out.view_area = viewAreaSum / viewFaceSum;
+  } else {
+    const f = camera.forward;
+    const va = [-model.mean_face_area * f[0], -model.mean_face_area * f[1], -model.mean_face_area * f[2]];
+    out.view_area = Math.max(0, projectedArea(camera, va, model.sphere.center, height));
+  }
+  if (scale === "band") {
+    const viewTarget = params.band_view_target * height;
+    const faceDiameter = 2 * Math.sqrt(Math.max(out.view_area, 0) / Math.PI);
+    out.view_weight = faceDiameter >= viewTarget
+      ? Math.sqrt(faceDiameter / viewTarget)
+      : weightAt(out.view_area, params.band_view_target);
+    if (worldAreaSum > 0) {
+      const r = model.sphere.radius;
+      out.object_area = (Math.PI * r * r * viewAreaSum) / worldAreaSum;
+      out.view_weight += weight(out.object_area);
+    }
+  } else {
+    out.view_weight = weight(out.view_area);
+  }
+  let total = out.view_weight;
+  for (const w of out.level_weight) total += w;
+  out.all_zero = !(total > 0);
+  if (out.all_zero) return out;
+  for (let l = 0; l < levels; ++l) out.level_blend[l] = out.level_weight[l] / total;
+  out.view_blend = out.view_weight / total;
+  const floor = Math.min(Math.max(params.view_floor, 0), 1);
+  if (out.view_blend < floor) {
+    const down = (1 - floor) / (1 - out.view_blend);
+    for (let l = 0; l < levels; ++l) out.level_blend[l] *= down;
+    out.view_blend = floor;
+  }
+  return out;
+}
+
+// renderer.cpp's uniforms of the adaptive view light (aer.vert.glsl): the depth axis
+// z = dot(p, xyz) + w, and the depth at which a typical face spans the view light's target.
+export function viewLightUniforms(model, camera, height, params) {
+  const target = params.band_view_target * height;
+  const faceWorld = 2 * Math.sqrt(model.mean_face_area / Math.PI);
+  const faceDepth = (faceWorld * focalPixels(camera, height)) / target;
+  const f = camera.forward;
+  const e = camera.pose.eye;
+  const axis = camera.pose.projection === "ortho"
+    ? [0, 0, 0, 1]
+    : [f[0], f[1], f[2], -(f[0] * e[0] + f[1] * e[1] + f[2] * e[2])];
+  return { depthAxis: axis, faceDepth };
+}
