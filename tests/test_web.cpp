@@ -38,6 +38,22 @@ const Bake& sphereBake() {
   return bake;
 }
 
+// The relief sphere with its faces in a scattered order (face f moves to 7919 f mod F), as a scan's
+// may come: meshoptimizer's cache order then encodes smaller than the file's own.
+const Bake& scatteredBake() {
+  static const Bake bake = [] {
+    const Mesh source = generateReliefSphere({.faces = 4000});
+    Mesh m = source;
+    m.face_feature.clear();
+    const size_t faces = source.faceCount();
+    for (size_t f = 0; f < faces; ++f)
+      for (int k = 0; k < 3; ++k)
+        m.indices[3 * ((f * 7919) % faces) + k] = source.indices[3 * f + k];
+    return bakeMesh(m, BakeParams{});
+  }();
+  return bake;
+}
+
 struct Glb {
   json doc;
   std::vector<uint8_t> bin;
@@ -128,11 +144,43 @@ std::vector<glm::vec3> normalsOf(const std::vector<uint8_t>& bytes, bool compres
   return out;
 }
 
-void expectRoundTrip(const Bake& bake, bool compress) {
+// own_order: whether the file keeps the mesh's own vertex order.
+void expectRoundTrip(const Bake& bake, bool compress, bool* own_order = nullptr) {
   SCOPED_TRACE(compress ? "compressed" : "uncompressed");
   WebExportParams params;
   params.compress = compress;
-  const Glb glb = parseGlb(encodeGlb(bake, params));
+  GlbOrder order;
+  const Glb glb = parseGlb(encodeGlb(bake, params, &order));
+  // The file's order: a permutation of the vertices, and the mesh's triangles (rotated to start at
+  // their smallest corner, sorted), uncompressed in the mesh's own order.
+  const uint32_t vertex_count = bake.mesh.vertexCount();
+  ASSERT_EQ(order.new_vertex.size(), vertex_count);
+  std::vector<uint32_t> old_vertex(vertex_count, kInvalid);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    ASSERT_LT(order.new_vertex[v], vertex_count);
+    ASSERT_EQ(old_vertex[order.new_vertex[v]], kInvalid) << "not a permutation";
+    old_vertex[order.new_vertex[v]] = v;
+  }
+  const auto rotated = [](const uint32_t* t) {
+    const int k = t[0] <= std::min(t[1], t[2]) ? 0 : t[1] <= t[2] ? 1 : 2;
+    return std::array<uint32_t, 3>{t[k], t[(k + 1) % 3], t[(k + 2) % 3]};
+  };
+  {
+    ASSERT_EQ(order.indices.size(), bake.mesh.indices.size());
+    std::vector<std::array<uint32_t, 3>> mine, theirs;
+    for (size_t f = 0; f < order.indices.size(); f += 3) {
+      const uint32_t back[3] = {old_vertex[order.indices[f]], old_vertex[order.indices[f + 1]],
+                                old_vertex[order.indices[f + 2]]};
+      mine.push_back(rotated(back));
+      theirs.push_back(rotated(&bake.mesh.indices[f]));
+    }
+    std::sort(mine.begin(), mine.end());
+    std::sort(theirs.begin(), theirs.end());
+    EXPECT_EQ(mine, theirs);
+    if (!compress) {
+      EXPECT_EQ(order.indices, bake.mesh.indices);
+    }
+  }
   const json& doc = glb.doc;
   EXPECT_EQ(doc["asset"]["version"], "2.0");
   if (compress) {
@@ -163,7 +211,8 @@ void expectRoundTrip(const Bake& bake, bool compress) {
     float worst = 0.0f;
     for (uint32_t v = 0; v < vertices; ++v)
       for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::abs(t[c] + s * q[4 * v + c] - bake.mesh.positions[3 * v + c]));
+        worst = std::max(worst, std::abs(t[c] + s * q[4 * size_t(order.new_vertex[v]) + c] -
+                                         bake.mesh.positions[3 * v + c]));
     EXPECT_LE(worst, 0.5f * s * 1.001f + 1e-6f);
   } else {
     EXPECT_EQ(asArray<float>(pos), bake.mesh.positions);
@@ -185,7 +234,8 @@ void expectRoundTrip(const Bake& bake, bool compress) {
     double worst = 0.0;
     for (uint32_t v = 0; v < vertices; ++v) {
       const glm::vec3 want((*source)[3 * v], (*source)[3 * v + 1], (*source)[3 * v + 2]);
-      worst = std::max(worst, std::acos(std::clamp(double(glm::dot(n[v], want)), -1.0, 1.0)));
+      const glm::vec3 got = n[order.new_vertex[v]];
+      worst = std::max(worst, std::acos(std::clamp(double(glm::dot(got, want)), -1.0, 1.0)));
     }
     EXPECT_LE(worst * 180.0 / 3.14159265358979, 0.1) << name;
   }
@@ -197,20 +247,17 @@ void expectRoundTrip(const Bake& bake, bool compress) {
     ASSERT_EQ(bytes.size(), 4 * size_t(vertices));
     for (uint32_t c = 0; c < 4; ++c)
       for (uint32_t v = 0; v < vertices; ++v) {
-        ASSERT_EQ(bytes[4 * v + c], 4 * w + c < levels ? bake.shading[4 * w + c].value[v] : 0)
+        ASSERT_EQ(bytes[4 * size_t(order.new_vertex[v]) + c],
+                  4 * w + c < levels ? bake.shading[4 * w + c].value[v] : 0)
             << "level " << 4 * w + c + 1 << " vertex " << v;
       }
   }
-  // The same triangles in the same order; the index codec may start a triangle at another of its
+  // The triangles of the file's order; the index codec may start a triangle at another of its
   // corners (the winding stays).
   const std::vector<uint32_t> indices = asArray<uint32_t>(viewBytes(glb, primitive["indices"]));
-  ASSERT_EQ(indices.size(), bake.mesh.indices.size());
-  const auto rotated = [](const uint32_t* t) {
-    const int k = t[0] <= std::min(t[1], t[2]) ? 0 : t[1] <= t[2] ? 1 : 2;
-    return std::array<uint32_t, 3>{t[k], t[(k + 1) % 3], t[(k + 2) % 3]};
-  };
+  ASSERT_EQ(indices.size(), order.indices.size());
   for (size_t f = 0; f < indices.size(); f += 3) {
-    ASSERT_EQ(rotated(&indices[f]), rotated(&bake.mesh.indices[f])) << "face " << f / 3;
+    ASSERT_EQ(rotated(&indices[f]), rotated(&order.indices[f])) << "face " << f / 3;
   }
   if (!compress) {
     EXPECT_EQ(indices, bake.mesh.indices);
@@ -226,12 +273,24 @@ void expectRoundTrip(const Bake& bake, bool compress) {
   EXPECT_EQ(parts["level_area"].get<std::vector<float>>(), wp.level_area);
   EXPECT_EQ(aer["mean_face_area"].get<float>(), bake.mean_face_area);
   EXPECT_EQ(aer["modulation_mid"].get<float>(), bake.params.adaptive.mid);
+  if (own_order) {
+    *own_order = true;
+    for (uint32_t v = 0; v < vertex_count; ++v) *own_order &= order.new_vertex[v] == v;
+  }
 }
 
 TEST(Glb, DecodesToTheBake) {
-  expectRoundTrip(terrainBake(), true);
-  expectRoundTrip(terrainBake(), false);
+  // The height field's rows encode smaller than the cache order; the scattered faces do not.
+  bool own = false;
+  expectRoundTrip(terrainBake(), true, &own);
+  EXPECT_TRUE(own);
+  expectRoundTrip(terrainBake(), false, &own);
+  EXPECT_TRUE(own);
   expectRoundTrip(sphereBake(), true);
+  expectRoundTrip(scatteredBake(), true, &own);
+  EXPECT_FALSE(own);
+  expectRoundTrip(scatteredBake(), false, &own);
+  EXPECT_TRUE(own);
 }
 
 TEST(Glb, SameBytesEveryTime) {

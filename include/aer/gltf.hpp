@@ -46,8 +46,20 @@ struct WebExportParams {
   std::string name = "aer mesh";  // the mesh's and the page's name
 };
 
-// The whole .glb file. Deterministic: the same bake and params give the same bytes.
-std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params);
+// The order a .glb stores the mesh in: indices (3 * faces, in the file's vertex numbering, faces
+// in the file's order) and new_vertex (one per vertex of the mesh: its number in the file, a
+// permutation).
+struct GlbOrder {
+  std::vector<uint32_t> indices;
+  std::vector<uint32_t> new_vertex;
+};
+
+// The whole .glb file. Deterministic: the same bake and params give the same bytes. Uncompressed,
+// the mesh keeps its order; compressed, it is stored in its own order or in meshoptimizer's vertex
+// cache order (faces; then vertices as the faces first use them), whichever encodes smaller.
+// order_out, when given, receives the order used.
+std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
+                               GlbOrder* order_out = nullptr);
 
 // One HTML page holding aer's web viewer (web/src, embedded at build time), meshoptimizer's
 // decoder and the .glb (base64). title: the page's title while it loads.

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -170,6 +171,15 @@ Json normalAccessor(int view, size_t count, bool compress) {
   return {{"bufferView", view}, {"componentType", kFloat}, {"count", count}, {"type", "VEC3"}};
 }
 
+// A vertex stream in the file's order: element v of `in` (stride bytes) goes to new_vertex[v].
+std::vector<uint8_t> permuted(const std::vector<uint8_t>& in, size_t stride,
+                              const std::vector<uint32_t>& new_vertex) {
+  std::vector<uint8_t> out(in.size());
+  for (size_t v = 0; v < new_vertex.size(); ++v)
+    std::memcpy(out.data() + new_vertex[v] * stride, in.data() + v * stride, stride);
+  return out;
+}
+
 void appendChunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* data, size_t size,
                  uint8_t pad) {
   const uint32_t padded = uint32_t((size + 3) & ~size_t(3));
@@ -182,7 +192,40 @@ void appendChunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* data, 
 
 }  // namespace
 
-std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) {
+namespace {
+
+GlbOrder identityOrder(const Mesh& mesh) {
+  GlbOrder order;
+  order.indices = mesh.indices;
+  order.new_vertex.resize(mesh.vertexCount());
+  for (uint32_t v = 0; v < mesh.vertexCount(); ++v) order.new_vertex[v] = v;
+  return order;
+}
+
+// meshoptimizer's vertex cache order of the faces, then the vertices in the order the faces first
+// use them (kept as they are when some vertex is used by no face).
+GlbOrder cacheOrder(const Mesh& mesh) {
+  GlbOrder order = identityOrder(mesh);
+  const size_t vertices = mesh.vertexCount();
+  meshopt_optimizeVertexCache(order.indices.data(), mesh.indices.data(), mesh.indices.size(),
+                              vertices);
+  std::vector<uint32_t> remap(vertices);
+  if (meshopt_optimizeVertexFetchRemap(remap.data(), order.indices.data(), order.indices.size(),
+                                       vertices) == vertices) {
+    meshopt_remapIndexBuffer(order.indices.data(), order.indices.data(), order.indices.size(),
+                             remap.data());
+    order.new_vertex = std::move(remap);
+  }
+  return order;
+}
+
+std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& params,
+                                   const GlbOrder& order);
+
+}  // namespace
+
+std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
+                               GlbOrder* order_out) {
   if (!bake.perVertex())
     throw Error(
         "the web export carries the adaptive style (per-vertex values); this bake is the "
@@ -191,14 +234,46 @@ std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) 
   if (levels == 0 || levels > kMaxLevels)
     throw Error("a bake of " + std::to_string(levels) + " levels cannot be exported (1 to " +
                 std::to_string(kMaxLevels) + ")");
-  const WeightParts& parts = bake.weight_parts;
-  if (!parts.magnificationForm())
+  if (!bake.weight_parts.magnificationForm())
     throw Error("the bake's weight parts are not of the adaptive style's form");
+  GlbOrder order = identityOrder(bake.mesh);
+  if (!params.compress || bake.mesh.indices.empty()) {
+    std::vector<uint8_t> out = encodeInOrder(bake, params, order);
+    if (order_out) *order_out = std::move(order);
+    return out;
+  }
+  // The codecs' best order differs by mesh: a scan's faces come in scan order (the cache order
+  // saves 20-40%), a height field's in rows (its own order is 6% smaller). Both, on two threads;
+  // the smaller wins (the mesh's own on a tie).
+  GlbOrder cache;
+  std::future<std::vector<uint8_t>> reordered = std::async(std::launch::async, [&] {
+    cache = cacheOrder(bake.mesh);
+    return encodeInOrder(bake, params, cache);
+  });
+  std::vector<uint8_t> out = encodeInOrder(bake, params, order);
+  std::vector<uint8_t> other = reordered.get();
+  if (other.size() < out.size()) {
+    out = std::move(other);
+    order = std::move(cache);
+  }
+  if (order_out) *order_out = std::move(order);
+  return out;
+}
+
+namespace {
+
+std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& params,
+                                   const GlbOrder& order) {
+  const uint32_t levels = bake.levelCount();
+  const WeightParts& parts = bake.weight_parts;
   const Mesh& mesh = bake.mesh;
   const size_t vertices = mesh.vertexCount();
   const bool compress = params.compress;
   Builder b(compress);
   b.setVertexCount(vertices);
+  const auto inOrder = [&](const std::vector<uint8_t>& raw, size_t stride) {
+    return permuted(raw, stride, order.new_vertex);
+  };
   Json attributes;
 
   // POSITION: quantised to 16 bits over the box's largest side, one scale for all three axes so
@@ -237,21 +312,23 @@ std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) 
       accessor["min"] = vec3Json(box.min);
       accessor["max"] = vec3Json(box.max);
     }
-    Json full = {{"bufferView", b.vertexView(raw, vertices, stride, nullptr)}};
+    Json full = {{"bufferView", b.vertexView(inOrder(raw, stride), vertices, stride, nullptr)}};
     full.update(accessor);
     attributes["POSITION"] = b.accessor(full);
   }
   const char* oct = compress ? "OCTAHEDRAL" : nullptr;
   const size_t normal_stride = compress ? 8 : 12;
   attributes["NORMAL"] = b.accessor(normalAccessor(
-      b.vertexView(normalStream(bake.vertex_normals, compress), vertices, normal_stride, oct),
+      b.vertexView(inOrder(normalStream(bake.vertex_normals, compress), normal_stride), vertices,
+                   normal_stride, oct),
       vertices, compress));
   // SPEC §8.4: the view light's far-away normal, as the renderer uploads it.
   const std::vector<float> smooth =
       smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
-  attributes["_AER_SMOOTH_NORMAL"] = b.accessor(
-      normalAccessor(b.vertexView(normalStream(smooth, compress), vertices, normal_stride, oct),
-                     vertices, compress));
+  attributes["_AER_SMOOTH_NORMAL"] =
+      b.accessor(normalAccessor(b.vertexView(inOrder(normalStream(smooth, compress), normal_stride),
+                                             vertices, normal_stride, oct),
+                                vertices, compress));
   // The levels' bytes, four per attribute, level 4 w + c in component c of _AER_LEVELS_w.
   Json level_names = Json::array();
   for (uint32_t w = 0; w < (levels + 3) / 4; ++w) {
@@ -261,14 +338,15 @@ std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) 
       for (size_t v = 0; v < vertices; ++v) raw[4 * v + c] = value[v];
     }
     const std::string name = "_AER_LEVELS_" + std::to_string(w);
-    attributes[name] = b.accessor({{"bufferView", b.vertexView(raw, vertices, 4, nullptr)},
-                                   {"componentType", kUnsignedByte},
-                                   {"normalized", true},
-                                   {"count", vertices},
-                                   {"type", "VEC4"}});
+    attributes[name] =
+        b.accessor({{"bufferView", b.vertexView(inOrder(raw, 4), vertices, 4, nullptr)},
+                    {"componentType", kUnsignedByte},
+                    {"normalized", true},
+                    {"count", vertices},
+                    {"type", "VEC4"}});
     level_names.push_back(name);
   }
-  const int indices = b.accessor({{"bufferView", b.indexView(mesh.indices)},
+  const int indices = b.accessor({{"bufferView", b.indexView(order.indices)},
                                   {"componentType", kUnsignedInt},
                                   {"count", mesh.indices.size()},
                                   {"type", "SCALAR"}});
@@ -354,6 +432,8 @@ std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params) 
   std::memcpy(out.data(), header, 12);
   return out;
 }
+
+}  // namespace
 
 std::string base64Encode(std::span<const uint8_t> bytes) {
   static constexpr char kAlphabet[] =
