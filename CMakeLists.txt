@@ -90,6 +90,7 @@ add_library(aer_core STATIC
   src/io/load.cpp
   src/io/ply_write.cpp
   src/io/file_util.cpp
+  src/io/gltf_read.cpp
   src/io/gltf_write.cpp
   src/io/web_viewer.cpp
   ${AER_WEB_CPP}

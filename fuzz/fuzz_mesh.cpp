@@ -2,8 +2,9 @@
 // whatever it accepts.
 //
 // The extension follows the content: "ply" at the start goes to aer's PLY reader, "OFF" to its
-// OFF reader, "solid" or an 84-byte-plus binary to assimp's STL reader (from memory), anything
-// else to aer's OBJ reader. A loaded mesh must pass Mesh::validate, bake without error and
+// OFF reader, "glTF" to its glTF binary reader (quantised and meshopt-compressed files), "solid"
+// or an 84-byte-plus binary to assimp's STL reader (from memory), anything else to aer's OBJ
+// reader. A loaded mesh must pass Mesh::validate, bake without error and
 // survive the .aer round trip; meshes beyond kMaxBakeFaces are only validated, so that every
 // input stays cheap (issue 15: at least 200 inputs a second). Anything but aer::Error is a
 // finding.
@@ -29,6 +30,7 @@ const char* extensionFor(std::string_view bytes) {
   };
   if (starts("ply")) return ".ply";
   if (starts("OFF") || starts("COFF") || starts("NOFF") || starts("STOFF")) return ".off";
+  if (starts("glTF")) return ".glb";
   if (starts("solid")) return ".stl";
   if (bytes.size() >= 84 && bytes.find('\0') != std::string_view::npos) return ".stl";
   return ".obj";

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets for a bounded time, both at once (one core each):
 #   fuzz/run.sh FUZZ_BUILD_DIR AER_BINARY [SECONDS]   (default 60 s each)
-# aer_fuzz_mesh starts from tests/data/bad; aer_fuzz_aer from .aer files that AER_BINARY (any aer
-# build) bakes from that corpus. New inputs go to a temporary directory, crashes to
+# aer_fuzz_mesh starts from tests/data/bad and .glb files that AER_BINARY (any aer build) exports
+# from it; aer_fuzz_aer from .aer files that it bakes from that corpus. New inputs go to a temporary directory, crashes to
 # FUZZ_BUILD_DIR/fuzz-artifacts/ (reproduce with: FUZZ_BUILD_DIR/fuzz/aer_fuzz_<name> FILE).
 # Leaks are checked (no GL here), except assimp's on its error paths (fuzz/lsan-suppressions.txt).
 set -euo pipefail
@@ -13,13 +13,18 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 artifacts=$build/fuzz-artifacts
-mkdir -p "$artifacts" "$work/aer-seeds" "$work/aer-new" "$work/mesh-new"
+mkdir -p "$artifacts" "$work/aer-seeds" "$work/aer-new" "$work/mesh-new" "$work/mesh-seeds"
+cp "$src"/tests/data/bad/* "$work/mesh-seeds/"
 
 for mesh in one_triangle.ply one_triangle.off mixed_polygons.ply nonmanifold_fan.obj \
             duplicate_faces.obj index_negative_relative.obj; do
   # Both styles: the file formats differ (version 3 per face, 5 per vertex).
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}.aer" >/dev/null
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}-paper.aer" --style paper >/dev/null
+done
+for mesh in one_triangle.ply mixed_polygons.ply nonmanifold_fan.obj; do
+  "$aer" export "$src/tests/data/bad/$mesh" -o "$work/mesh-seeds/${mesh%.*}.glb" >/dev/null
+  "$aer" export "$src/tests/data/bad/$mesh" -o "$work/mesh-seeds/${mesh%.*}-plain.glb" --no-compress >/dev/null
 done
 
 export OMP_NUM_THREADS=1
@@ -32,7 +37,7 @@ fuzz() {  # fuzz NAME NEW_DIR SEED_DIR: one target, its log in $work/NAME.log
 }
 fuzz aer "$work/aer-new" "$work/aer-seeds" &
 aer_pid=$!
-fuzz mesh "$work/mesh-new" "$src/tests/data/bad" &
+fuzz mesh "$work/mesh-new" "$work/mesh-seeds" &
 mesh_pid=$!
 status=0
 for name in aer mesh; do

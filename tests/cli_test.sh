@@ -449,7 +449,8 @@ expect_ok "export glb from mesh" "$aer" export "$tmp/t1.ply" -o "$tmp/w2.glb"
 cmp -s "$tmp/w1.glb" "$tmp/w2.glb" && ok || bad "export .glb of a mesh and of its .aer differ"
 expect_ok "export glb plain" "$aer" export "$tmp/t1.aer" -o "$tmp/w3.glb" --no-compress --json
 grep -q '"compressed": false' "$tmp/out" && ok || bad "export --no-compress --json: $(head -c 300 "$tmp/out")"
-expect_error "export glb reload" "w1.glb: needs the glTF extension (KHR_mesh_quantization|EXT_meshopt_compression), which aer's glTF reader [(]assimp[)] lacks" "$aer" info "$tmp/w1.glb"
+expect_ok "export glb reload" "$aer" info "$tmp/w1.glb"
+grep -q "faces *$faces" "$tmp/out" && ok || bad "the compressed .glb reads back another face count: $(head -5 "$tmp/out")"
 expect_ok "export glb plain reload" "$aer" info "$tmp/w3.glb"
 grep -q "faces *$faces" "$tmp/out" && ok || bad "assimp reads another face count from the plain .glb: $(head -5 "$tmp/out")"
 expect_ok "export html" "$aer" export "$tmp/t1.aer" -o "$tmp/w1.html" --azimuth 60

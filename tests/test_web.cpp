@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include "aer/error.hpp"
 #include "aer/generate.hpp"
 #include "aer/gltf.hpp"
+#include "aer/io.hpp"
 #include "aer/weights.hpp"
 
 namespace aer {
@@ -52,6 +54,13 @@ const Bake& scatteredBake() {
     return bakeMesh(m, BakeParams{});
   }();
   return bake;
+}
+
+// A triangle started at its smallest corner: the index codec may start one at another corner
+// (the winding stays).
+std::array<uint32_t, 3> rotated(const uint32_t* t) {
+  const int k = t[0] <= std::min(t[1], t[2]) ? 0 : t[1] <= t[2] ? 1 : 2;
+  return {t[k], t[(k + 1) % 3], t[(k + 2) % 3]};
 }
 
 struct Glb {
@@ -161,10 +170,6 @@ void expectRoundTrip(const Bake& bake, bool compress, bool* own_order = nullptr)
     ASSERT_EQ(old_vertex[order.new_vertex[v]], kInvalid) << "not a permutation";
     old_vertex[order.new_vertex[v]] = v;
   }
-  const auto rotated = [](const uint32_t* t) {
-    const int k = t[0] <= std::min(t[1], t[2]) ? 0 : t[1] <= t[2] ? 1 : 2;
-    return std::array<uint32_t, 3>{t[k], t[(k + 1) % 3], t[(k + 2) % 3]};
-  };
   {
     ASSERT_EQ(order.indices.size(), bake.mesh.indices.size());
     std::vector<std::array<uint32_t, 3>> mine, theirs;
@@ -291,6 +296,89 @@ TEST(Glb, DecodesToTheBake) {
   EXPECT_FALSE(own);
   expectRoundTrip(scatteredBake(), false, &own);
   EXPECT_TRUE(own);
+}
+
+// aer reads its own .glb back (its glTF reader: assimp reads neither extension): the same
+// triangles, positions within half a quantisation step; uncompressed, exactly what assimp reads.
+TEST(Glb, LoadsBack) {
+  for (const Bake* bake : {&terrainBake(), &scatteredBake()}) {
+    GlbOrder order;
+    const std::vector<uint8_t> glb = encodeGlb(*bake, {}, &order);
+    const Mesh back = loadMeshFromMemory(
+        std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()), ".glb", "glb");
+    const Mesh& mesh = bake->mesh;
+    ASSERT_EQ(back.vertexCount(), mesh.vertexCount());
+    ASSERT_EQ(back.faceCount(), mesh.faceCount());
+    const json node = parseGlb(glb).doc["nodes"][0];
+    const float step = node["scale"][0];
+    float worst = 0.0f;
+    for (uint32_t v = 0; v < mesh.vertexCount(); ++v)
+      worst = std::max(worst, glm::length(back.position(order.new_vertex[v]) - mesh.position(v)));
+    EXPECT_LE(worst, 0.5f * std::sqrt(3.0f) * step * 1.01f);
+    // The triangles, in the file's order and numbering.
+    ASSERT_EQ(back.indices.size(), order.indices.size());
+    for (size_t f = 0; f < back.indices.size(); f += 3) {
+      ASSERT_EQ(rotated(&back.indices[f]), rotated(&order.indices[f])) << "face " << f / 3;
+    }
+  }
+  const std::vector<uint8_t> plain = encodeGlb(terrainBake(), {.compress = false});
+  const std::string path = ::testing::TempDir() + "aer-plain.glb";
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(plain.data()), std::streamsize(plain.size()));
+  const Mesh by_assimp = loadMesh(path);
+  const Mesh by_aer = loadMeshFromMemory(
+      std::string_view(reinterpret_cast<const char*>(plain.data()), plain.size()), ".glb", "glb");
+  EXPECT_EQ(by_assimp.positions, by_aer.positions);
+  EXPECT_EQ(by_assimp.indices, by_aer.indices);
+  EXPECT_EQ(by_aer.positions, terrainBake().mesh.positions);
+  std::remove(path.c_str());
+}
+
+// Damaged files: every cut and many flipped bytes give aer::Error or a valid mesh, never a crash
+// (the sanitizer build and the fuzzer check memory too).
+TEST(Glb, DamagedFilesFailCleanly) {
+  const std::vector<uint8_t> glb = encodeGlb(bakeMesh(generateTerrain({.faces = 200}), {}), {});
+  const auto load = [](const std::vector<uint8_t>& bytes) {
+    try {
+      loadMeshFromMemory(
+          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), ".glb",
+          "damaged")
+          .validate();
+      return true;
+    } catch (const Error&) {
+      return false;
+    }
+  };
+  uint32_t refused = 0, cases = 0;
+  for (size_t cut = 0; cut < glb.size(); cut += 7, ++cases)
+    refused += !load(std::vector<uint8_t>(glb.begin(), glb.begin() + long(cut)));
+  uint32_t state = 12345;
+  for (int trial = 0; trial < 400; ++trial, ++cases) {
+    std::vector<uint8_t> bytes = glb;
+    for (int k = 0; k < 4; ++k) {
+      state = state * 1664525u + 1013904223u;
+      bytes[state % bytes.size()] ^= uint8_t(1u << (state >> 29));
+    }
+    refused += !load(bytes);
+  }
+  EXPECT_GT(refused, cases / 4);  // most cuts end inside the data
+  // Extensions aer does not read are named.
+  const std::string text =
+      R"({"asset":{"version":"2.0"},"extensionsRequired":["KHR_draco_mesh_compression"]})";
+  std::vector<uint8_t> draco(20 + (text.size() + 3) / 4 * 4, ' ');
+  const uint32_t header[5] = {0x46546C67u, 2, uint32_t(draco.size()), uint32_t(draco.size() - 20),
+                              0x4E4F534Au};
+  std::memcpy(draco.data(), header, 20);
+  std::memcpy(draco.data() + 20, text.data(), text.size());
+  try {
+    loadMeshFromMemory(std::string_view(reinterpret_cast<const char*>(draco.data()), draco.size()),
+                       ".glb", "draco.glb");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "draco.glb: requires the glTF extension KHR_draco_mesh_compression, which aer does "
+              "not read");
+  }
 }
 
 TEST(Glb, SameBytesEveryTime) {

@@ -24,24 +24,26 @@ struct LoadStats {
 };
 
 // Loads PLY (ascii, binary), OBJ, OFF, STL (ascii, binary), glTF/GLB and anything else assimp
-// reads. All meshes of the scene are merged (their node transforms applied), polygons are
-// fan-triangulated, identical positions welded, unreferenced vertices dropped. A PLY face property
-// `feature` (uint8) is read into Mesh::face_feature. A PLY header line of no known keyword is
-// skipped with a warning; PLY triangle strips (element tristrips, -1 ending a strip) are read as
-// their triangles. Throws aer::Error on a missing or unreadable
-// file, unknown format, parse error, empty mesh, non-finite coordinates or any beyond +-1e9
-// (single-precision geometry would overflow), out-of-range indices (in every format: a glTF
-// triangle that names a vertex out of range, which assimp drops silently, is found by counting).
-// progress (progress.hpp): ("reading", share) as the file is parsed (by bytes for PLY and OFF;
-// once for the formats assimp reads), ("checking", ...), ("welding", ...), then ("done", 1).
+// reads; a .glb that requires KHR_mesh_quantization or EXT_meshopt_compression (`aer export`'s,
+// gltfpack's), which assimp cannot read, through aer's own glTF reader. All meshes of the scene are
+// merged (their node transforms applied), polygons are fan-triangulated, identical positions
+// welded, unreferenced vertices dropped. A PLY face property `feature` (uint8) is read into
+// Mesh::face_feature. A PLY header line of no known keyword is skipped with a warning; PLY triangle
+// strips (element tristrips, -1 ending a strip) are read as their triangles. Throws aer::Error on a
+// missing or unreadable file, unknown format, parse error, empty mesh, non-finite coordinates or
+// any beyond +-1e9 (single-precision geometry would overflow), out-of-range indices (in every
+// format: a glTF triangle that names a vertex out of range, which assimp drops silently, is found
+// by counting). progress (progress.hpp): ("reading", share) as the file is parsed (by bytes for PLY
+// and OFF; once for the formats assimp reads), ("checking", ...), ("welding", ...), then ("done",
+// 1).
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr,
               const ProgressCallback& progress = {});
 
 // loadMesh of a file's bytes already in memory (no file is read or written): the format is named
-// by `extension` (".ply" or "ply", ".off", ".obj", ".stl"; PLY is also recognised by its first
-// bytes) and `name` stands for the file in messages. Throws aer::Error as loadMesh does, and for
-// formats read through assimp other than STL ("cannot read '.gltf' from memory ...": a glTF may
-// name files beside it).
+// by `extension` (".ply" or "ply", ".off", ".obj", ".stl", ".glb": aer's own glTF reader for any
+// .glb; PLY is also recognised by its first bytes) and `name` stands for the file in messages.
+// Throws aer::Error as loadMesh does, and for formats read through assimp other than STL ("cannot
+// read '.gltf' from memory ...": a glTF may name files beside it).
 Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
                         const std::string& name, LoadStats* stats = nullptr);
 

@@ -33,6 +33,7 @@
 #include "../common/mapped_file.hpp"
 #include "aer/error.hpp"
 #include "aer/io.hpp"
+#include "gltf_read.hpp"
 
 namespace aer {
 
@@ -1106,8 +1107,7 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
       const std::string extension = unreadableGltfExtension(path, file_size);
       if (!extension.empty())
         fail(path, "needs the glTF extension " + extension +
-                       ", which aer's glTF reader (assimp) lacks: write it without (aer export "
-                       "--no-compress)");
+                       ", which aer reads only in a .glb that holds its data (not Draco)");
     }
     fail(path, "cannot parse: " + (message.empty() ? std::string("unknown error") : message));
   }
@@ -1378,6 +1378,16 @@ Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats,
 
 }  // namespace
 
+// The triangles of io::readGlb as the other readers give them.
+RawMesh fromGltf(io::GltfTriangles&& t) {
+  RawMesh raw;
+  raw.positions = std::move(t.positions);
+  raw.indices = std::move(t.indices);
+  raw.polygon_count = t.polygon_count;
+  raw.point_line_count = t.point_line_count;
+  return raw;
+}
+
 Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback& progress) {
   const uintmax_t file_size = checkReadableFile(path);
   report(progress, "reading", 0.0f);
@@ -1393,6 +1403,14 @@ Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback&
     const FileBytes file(path, file_size);
     return finishLoad(path, readOwnFormat(path, file.view(), ext, progress), stats, progress);
   }
+  // assimp 5.2 reads neither quantised nor meshopt-compressed glTF (aer export's, gltfpack's).
+  if (ext == ".glb") {
+    const std::string needs = unreadableGltfExtension(path, file_size);
+    if (needs == "EXT_meshopt_compression" || needs == "KHR_mesh_quantization") {
+      const FileBytes file(path, file_size);
+      return finishLoad(path, fromGltf(io::readGlb(path, file.view())), stats, progress);
+    }
+  }
   return finishLoad(path, readWithAssimp(path, file_size, nullptr), stats, progress);
 }
 
@@ -1404,8 +1422,9 @@ Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
   if (ownFormat(ext, bytes.substr(0, kMaxPlyHeaderBytes)))
     return finishLoad(name, readOwnFormat(name, bytes, ext, {}), stats, {});
   if (ext == ".stl") return finishLoad(name, readWithAssimp(name, bytes.size(), &bytes), stats, {});
+  if (ext == ".glb") return finishLoad(name, fromGltf(io::readGlb(name, bytes)), stats, {});
   fail(name, "cannot read '" + ext +
-                 "' from memory (PLY, OFF, OBJ and STL can be; load the file instead)");
+                 "' from memory (PLY, OFF, OBJ, STL and GLB can be; load the file instead)");
 }
 
 }  // namespace aer

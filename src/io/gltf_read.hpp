@@ -1,0 +1,26 @@
+#pragma once
+// aer's own reader of glTF binaries (.glb), for the files assimp 5.2 cannot read: those that
+// require KHR_mesh_quantization or EXT_meshopt_compression (what `aer export -o model.glb` and
+// gltfpack write). The triangles of every mesh the default scene instances, node transforms
+// applied (mirroring ones with the winding kept), as load.cpp's other readers give them to its
+// welding. Internal to src/io.
+// Errors: aer::Error "<name>: <why>" for anything malformed, out of range or not supported
+// (sparse accessors, external buffers, other required extensions); nothing else but bad_alloc.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace aer::io {
+
+struct GltfTriangles {
+  std::vector<float> positions;   // xyz per vertex, transformed to the scene's frame
+  std::vector<uint32_t> indices;  // three per triangle
+  uint64_t polygon_count = 0;     // primitives' faces, of any kind
+  uint64_t point_line_count = 0;  // of them points and lines (no surface)
+};
+
+// bytes: the whole .glb.
+GltfTriangles readGlb(const std::string& name, std::string_view bytes);
+
+}  // namespace aer::io
