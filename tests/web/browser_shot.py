@@ -70,40 +70,43 @@ class Browser:
                 raise RuntimeError("the browser exited")
             self.buffer += chunk
 
-    def shoot(self, url, width, height, timeout=60.0):
-        """Opens url in a new tab of width x height CSS pixels at a device pixel ratio of 1, waits
-        for the page's title to say ready or error, and returns (title, seconds from navigation
-        to ready, PNG bytes of the view or None on an error title). Raises RuntimeError on a
-        timeout."""
+    def open(self, url, width, height, timeout=60.0):
+        """Opens url in a new tab of width x height CSS pixels at a device pixel ratio of 1 and
+        waits for the page's title to say ready or error: a Page (its .title, and .seconds from
+        navigation to that title). Raises RuntimeError on a timeout."""
         target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+        page = Page(self, target, width, height)
         try:
-            session = self.call("Target.attachToTarget",
-                                {"targetId": target, "flatten": True})["sessionId"]
-            self.call("Emulation.setDeviceMetricsOverride",
+            page.session = self.call("Target.attachToTarget",
+                                     {"targetId": target, "flatten": True})["sessionId"]
+            page.call("Emulation.setDeviceMetricsOverride",
                       {"width": width, "height": height, "deviceScaleFactor": 1,
-                       "mobile": False}, session)
+                       "mobile": False})
             start = time.monotonic()
-            self.call("Page.navigate", {"url": url}, session)
+            page.call("Page.navigate", {"url": url})
             while True:
-                title = self.call("Runtime.evaluate",
-                                  {"expression": "document.title", "returnByValue": True},
-                                  session)["result"].get("value", "")
-                if title.startswith("aer: ready") or title.startswith("aer: error"):
+                page.title = page.evaluate("document.title")
+                if page.title.startswith("aer: ready") or page.title.startswith("aer: error"):
                     break
                 if time.monotonic() - start > timeout:
                     raise RuntimeError(f"the page is not ready after {timeout:.0f} s "
-                                       f"(title \"{title}\")")
+                                       f"(title \"{page.title}\")")
                 time.sleep(0.05)
-            seconds = time.monotonic() - start
-            if not title.startswith("aer: ready"):
-                return title, seconds, None
-            shot = self.call("Page.captureScreenshot",
-                             {"format": "png", "clip": {"x": 0, "y": 0, "width": width,
-                                                        "height": height, "scale": 1}},
-                             session)
-            return title, seconds, base64.b64decode(shot["data"])
+            page.seconds = time.monotonic() - start
+            return page
+        except Exception:
+            page.close()
+            raise
+
+    def shoot(self, url, width, height, timeout=60.0):
+        """open(), then (title, seconds to ready, PNG bytes of the view or None on an error
+        title); the tab is closed."""
+        page = self.open(url, width, height, timeout)
+        try:
+            ready = page.title.startswith("aer: ready")
+            return page.title, page.seconds, page.screenshot() if ready else None
         finally:
-            self.call("Target.closeTarget", {"targetId": target})
+            page.close()
 
     def close(self):
         try:
@@ -115,6 +118,53 @@ class Browser:
         except subprocess.TimeoutExpired:
             self.process.kill()
             self.process.wait()
+
+
+class Page:
+    """One tab of a Browser: DevTools calls in its session, input events, screenshots."""
+
+    def __init__(self, browser, target, width, height):
+        self.browser, self.target, self.width, self.height = browser, target, width, height
+        self.session, self.title, self.seconds = None, "", 0.0
+
+    def call(self, method, params=None):
+        return self.browser.call(method, params, self.session)
+
+    def evaluate(self, expression):
+        result = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True,
+                                                "awaitPromise": True})
+        return result["result"].get("value")
+
+    def screenshot(self):
+        shot = self.call("Page.captureScreenshot",
+                         {"format": "png", "clip": {"x": 0, "y": 0, "width": self.width,
+                                                    "height": self.height, "scale": 1}})
+        return base64.b64decode(shot["data"])
+
+    def mouse(self, kind, x, y, button="none", modifiers=0, buttons=0):
+        self.call("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y, "button": button,
+                                               "buttons": buttons, "modifiers": modifiers,
+                                               "clickCount": 1 if kind != "mouseMoved" else 0})
+
+    def drag(self, x0, y0, x1, y1, steps=8, modifiers=0):
+        self.mouse("mouseMoved", x0, y0)
+        self.mouse("mousePressed", x0, y0, "left", modifiers, 1)
+        for i in range(1, steps + 1):
+            self.mouse("mouseMoved", x0 + (x1 - x0) * i / steps, y0 + (y1 - y0) * i / steps,
+                       "left", modifiers, 1)
+        self.mouse("mouseReleased", x1, y1, "left", modifiers, 0)
+
+    def wheel(self, x, y, delta_y):
+        self.call("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": x, "y": y,
+                                               "deltaX": 0, "deltaY": delta_y})
+
+    def key(self, text):
+        for kind in ("keyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", {"type": kind, "key": text, "text": text,
+                                                 "code": "Key" + text.upper()})
+
+    def close(self):
+        self.browser.call("Target.closeTarget", {"targetId": self.target})
 
 
 def main():

@@ -14,6 +14,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import urllib.parse
 
 import numpy as np
@@ -48,6 +49,74 @@ def compare(reference, shot):
     obj = (np.abs(a - BACKGROUND).max(axis=2) > 0) | (np.abs(b - BACKGROUND).max(axis=2) > 0)
     within = float((diff.max(axis=2)[obj] <= 8).mean()) if obj.any() else 0.0
     return float(diff.mean()), within, int(obj.sum())
+
+
+def horizontal_angle(a, b, up):
+    """Signed angle in degrees from a to b about up (counter-clockwise seen from up's tip)."""
+    a, b, up = (np.asarray(v, float) for v in (a, b, up))
+    a = a - a.dot(up) * up
+    b = b - b.dot(up) * up
+    return float(np.degrees(np.arctan2(np.cross(a, b).dot(up), a.dot(b))))
+
+
+def interaction(browser, page_url, p):
+    """Orbit, pan, zoom, reset and the method switch, through real input events; each must move
+    the camera as camera_controller.hpp says (left drag: 0.3 degrees per pixel, the model turning
+    with the cursor; shift+drag: pan; a wheel step: distance x 0.9; R: home)."""
+    failures = []
+    page = browser.open(page_url + "#size=320x240", 320, 240)
+    try:
+        def frames():
+            return page.evaluate("window.aerViewer.frames")
+
+        def after(action):
+            before = frames()
+            action()
+            for _ in range(200):
+                if frames() > before:
+                    return page.evaluate("window.aerViewer.pose()")
+                time.sleep(0.02)
+            raise RuntimeError("the page drew no new frame after an input event")
+
+        def distance(pose):
+            return float(np.linalg.norm(np.subtract(pose["eye"], pose["target"])))
+
+        home = page.evaluate("window.aerViewer.pose()")
+        open(p("interaction-home.png"), "wb").write(page.screenshot())
+        up = home["up"]
+        turned = after(lambda: page.drag(100, 120, 200, 120))
+        angle = horizontal_angle(np.subtract(home["eye"], home["target"]),
+                                 np.subtract(turned["eye"], turned["target"]), up)
+        if abs(angle + 30.0) > 0.5 or abs(distance(turned) - distance(home)) > 1e-4 * distance(home):
+            failures.append(f"orbit: a 100 px drag turned the eye {angle:.2f} degrees, not -30")
+        panned = after(lambda: page.drag(160, 120, 160, 60, modifiers=8))  # shift
+        moved = np.subtract(panned["target"], turned["target"])
+        if np.linalg.norm(moved) < 1e-3 or abs(distance(panned) - distance(turned)) > 1e-4:
+            failures.append(f"pan: target moved by {moved}, distance {distance(panned)}")
+        zoomed = after(lambda: page.wheel(160, 120, -100))
+        if abs(distance(zoomed) / distance(panned) - 0.9) > 1e-4:
+            failures.append(f"zoom: one wheel step scaled the distance by "
+                            f"{distance(zoomed) / distance(panned):.4f}, not 0.9")
+        reset = after(lambda: page.key("r"))
+        if reset != home:
+            failures.append(f"reset: {reset} is not the home pose {home}")
+        open(p("interaction-reset.png"), "wb").write(page.screenshot())
+        if not np.array_equal(read_png(p("interaction-home.png")),
+                              read_png(p("interaction-reset.png"))):
+            failures.append("reset: the image differs from the first one")
+        after(lambda: page.evaluate(
+            "(() => { const s = document.getElementById('aer-method'); s.value = 'lambert';"
+            " s.dispatchEvent(new Event('change')); return 1; })()"))
+        open(p("interaction-lambert.png"), "wb").write(page.screenshot())
+        mean, _, _ = compare(p("interaction-home.png"), p("interaction-lambert.png"))
+        if mean < 1.0:
+            failures.append(f"method switch: Lambert differs from aer by only {mean:.2f}/255")
+        print(f"{'interaction':24s} orbit {angle:.2f} deg, pan, zoom x"
+              f"{distance(zoomed) / distance(panned):.3f}, reset, method switch "
+              f"({mean:.1f}/255 from aer)  {'ok' if not failures else 'FAIL'}")
+    finally:
+        page.close()
+    return failures
 
 
 def main():
@@ -97,6 +166,8 @@ def main():
                           f"  {'ok' if ok else 'FAIL'}")
                     if not ok:
                         failures.append(f"{tag}: mean {mean:.2f}, within 8: {100 * within:.2f}%")
+
+            failures += interaction(browser, "file://" + p("sphere.html"), p)
 
             # The contract's errors, and the page as a user opens it.
             sphere_page = "file://" + p("sphere.html")

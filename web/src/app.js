@@ -6,7 +6,9 @@
 //   #camera=<JSON of a camera file, URI-encoded>&size=WxH[&method=aer|lambert]
 // draws at exactly W x H pixels with that camera (device pixel ratio 1, no panel, no margins);
 // document.title becomes "aer: ready" once the first full frame is on screen, or
-// "aer: error: <why>" when the page cannot draw (no WebGL2, a damaged model).
+// "aer: error: <why>" when the page cannot draw (no WebGL2, a damaged model). window.aerViewer
+// tells scripts and tests what is shown: frames (drawn so far), pose() (the camera, as a camera
+// file holds it), weights (the last frame's blend).
 import { CameraController, framingDistance, makeCamera, orbitPose, poseFromJson, poseToJson } from "./camera.js";
 import { frameWeights } from "./weights.js";
 import { readGlb } from "./glb.js";
@@ -146,6 +148,8 @@ async function main() {
   };
 
   let pending = false, firstFrame = true, captureNext = null;
+  const status = { frames: 0, weights: null, pose: () => poseToJson(controller.pose) };
+  window.aerViewer = status;
   const draw = () => {
     pending = false;
     const camera = makeCamera(controller.pose, model.sphere);
@@ -154,6 +158,8 @@ async function main() {
       method: state.method, albedo: aer.albedo, background: aer.background, params, solo: state.solo,
     });
     if (!fixed) showBlend(weights);
+    status.weights = weights;
+    ++status.frames;
     if (captureNext) {
       canvas.toBlob((blob) => download("aer.png", blob), "image/png");
       captureNext = null;
