@@ -29,7 +29,7 @@ struct Bake;
 //    inside the frustum; its projected area is the sum over its parts of max(0, projected area of
 //    the part) (SPEC: "full (unclipped)", front-facing). level_patch and dominant_count are set.
 //  - SPEC §8.4 (the adaptive style): the parts are the patches of the finest level that has at
-//    most max(256, F / 256) of them (a few hundred bytes per thousand faces), with their world
+//    most max(256, F / 64) of them (about 500 bytes per thousand faces), with their world
 //    area; level_area holds each level's mean dominant patch area. A level's typical patch then
 //    covers level_area[l] * mu^2 pixels, mu^2 = sum of the visible parts' projected areas / sum of
 //    their world areas (the visible surface's mean magnification). area and level_area are set.
