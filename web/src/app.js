@@ -15,6 +15,8 @@ import { readGlb } from "./glb.js";
 import { Renderer } from "./render.js";
 
 function fail(error) {
+  const loading = document.getElementById("aer-loading");
+  if (loading) loading.hidden = true;
   const why = String(error && error.message ? error.message : error).replace(/\s+/g, " ");
   document.title = "aer: error: " + why;
   const box = document.getElementById("aer-error");
@@ -166,6 +168,7 @@ async function main() {
     }
     if (firstFrame) {
       firstFrame = false;
+      document.getElementById("aer-loading").hidden = true;
       renderer.gl.finish();
       // The frame drawn in this callback is on screen by the next one.
       requestAnimationFrame(() => { document.title = "aer: ready"; });
