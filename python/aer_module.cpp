@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <filesystem>
 #include <glm/geometric.hpp>
 #include <memory>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "aer/bake.hpp"
 #include "aer/camera.hpp"
 #include "aer/error.hpp"
+#include "aer/gltf.hpp"
 #include "aer/image.hpp"
 #include "aer/io.hpp"
 #include "aer/render.hpp"
@@ -389,6 +391,28 @@ PYBIND11_MODULE(aer, m) {
             aer::writeAer(path, b);
           },
           py::arg("path"), "Writes the .aer file (atomically), as aer bake does.")
+      .def(
+          "export",
+          [](const aer::Bake& b, const std::string& path, bool compress) {
+            const std::string ext = aer::lowerExtension(path);
+            if (ext != ".glb" && ext != ".html" && ext != ".htm")
+              throw py::value_error(path + ": export writes .glb (glTF) or .html (web viewer)");
+            py::gil_scoped_release release;
+            aer::WebExportParams params;
+            params.compress = compress;
+            params.name = std::filesystem::path(path).stem().string();
+            const std::vector<uint8_t> glb = aer::encodeGlb(b, params);
+            if (ext == ".glb") {
+              aer::writeFileAtomic(path, glb.data(), glb.size());
+            } else {
+              const std::string html = aer::viewerHtml(glb, params.name + " - aer");
+              aer::writeFileAtomic(path, html.data(), html.size());
+            }
+          },
+          py::arg("path"), py::kw_only(), py::arg("compress") = true,
+          "Writes the bake for the web, as aer export does: a glTF binary (.glb; compress=False "
+          "for plain floats) or a self-contained WebGL2 viewer page (.html). The adaptive style "
+          "only (aer.Error for the paper style).")
       .def("__repr__", [](const aer::Bake& b) {
         return "<aer.Bake " + std::string(aer::styleName(b.params.style)) + ", " +
                std::to_string(b.mesh.faceCount()) + " faces, " + std::to_string(b.levelCount()) +

@@ -173,3 +173,24 @@ def test_the_readme_example_runs(tmp_path, monkeypatch):
     exec(compile(code, "README.md", "exec"), {})
     assert read_png(tmp_path / "distances.png").shape == (320, 960, 4)
     assert aer.open(str(tmp_path / "wave.aer")).stats["faces"] == 80000
+
+
+def test_export_for_the_web(tmp_path, sphere):
+    bake = aer.bake(aer.load(str(sphere)))
+    (tmp_path / "py").mkdir()
+    bake.export(str(tmp_path / "py" / "sphere.glb"))
+    run("export", sphere, "-o", tmp_path / "cli.glb")
+    # The same file as the command line writes (which names the mesh after its input, Bake.export
+    # after its output: "sphere" both).
+    glb = (tmp_path / "py" / "sphere.glb").read_bytes()
+    assert glb[:4] == b"glTF"
+    assert glb == (tmp_path / "cli.glb").read_bytes()
+    assert aer.load(str(tmp_path / "py" / "sphere.glb")).faces.shape == bake.faces.shape
+    bake.export(str(tmp_path / "plain.glb"), compress=False)
+    assert len((tmp_path / "plain.glb").read_bytes()) > 2 * len(glb)
+    bake.export(str(tmp_path / "view.html"))
+    assert b'<script id="aer-model"' in (tmp_path / "view.html").read_bytes()
+    with pytest.raises(ValueError, match="export writes .glb"):
+        bake.export(str(tmp_path / "model.obj"))
+    with pytest.raises(aer.Error, match="--style adaptive"):
+        aer.bake(aer.load(str(sphere)), style="paper").export(str(tmp_path / "paper.glb"))
