@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a generated default model: generate the terrain, describe it, bake it, and render
-# it near, mid and far (aer render --distances, in bounding-sphere radii), compare the methods and
-# export aer's shading as PLY colours, into out/.
+# it near, mid and far (aer render --distances, in bounding-sphere radii), compare the methods,
+# export aer's shading as PLY colours and the bake as a web page, into out/.
 set -euo pipefail
 build=${1:-build}
 aer="$build/aer"
@@ -16,8 +16,11 @@ mkdir -p out
 "$aer" compare out/terrain.aer -o out/terrain-compare.png --distances 1.5,2.5,5
 # aer's mid view in the colours of a PLY, for MeshLab, Blender and the like.
 "$aer" export out/terrain.aer -o out/terrain-shaded.ply --distance 2.5
+# The bake in one self-contained page: open out/terrain.html in a browser (WebGL2), offline.
+"$aer" export out/terrain.aer -o out/terrain.html
 echo "demo: outputs"
-for f in out/terrain-d1.5.png out/terrain-d2.5.png out/terrain-d5.png out/terrain-compare.png out/terrain-shaded.ply; do
+for f in out/terrain-d1.5.png out/terrain-d2.5.png out/terrain-d5.png out/terrain-compare.png \
+         out/terrain-shaded.ply out/terrain.html; do
   [ -s "$f" ] || { echo "demo: $f was not written" >&2; exit 1; }
   echo "  $f"
 done
