@@ -158,6 +158,11 @@ class Page:
         self.call("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": x, "y": y,
                                                "deltaX": 0, "deltaY": delta_y})
 
+    def touch(self, kind, points):
+        """kind: touchStart, touchMove, touchEnd; points: [(x, y), ...], one per finger."""
+        self.call("Input.dispatchTouchEvent", {
+            "type": kind, "touchPoints": [{"x": x, "y": y, "id": i} for i, (x, y) in enumerate(points)]})
+
     def key(self, text):
         for kind in ("keyDown", "keyUp"):
             self.call("Input.dispatchKeyEvent", {"type": kind, "key": text, "text": text,

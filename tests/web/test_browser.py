@@ -104,6 +104,21 @@ def interaction(browser, page_url, p):
         if not np.array_equal(read_png(p("interaction-home.png")),
                               read_png(p("interaction-reset.png"))):
             failures.append("reset: the image differs from the first one")
+        # Two fingers moving apart from 40 to 80 px: the distance halves (pinch zoom).
+        page.call("Emulation.setTouchEmulationEnabled", {"enabled": True, "maxTouchPoints": 2})
+
+        def pinch_out():
+            page.touch("touchStart", [(140, 120), (180, 120)])
+            for spread in range(25, 41, 5):
+                page.touch("touchMove", [(160 - spread, 120), (160 + spread, 120)])
+            page.touch("touchEnd", [])
+        pinched = after(pinch_out)
+        pinch_ratio = distance(pinched) / distance(reset)
+        if abs(pinch_ratio - 0.5) > 0.01:
+            failures.append(f"pinch: fingers 40 -> 80 px apart scaled the distance by "
+                            f"{pinch_ratio:.3f}, not 0.5")
+        page.call("Emulation.setTouchEmulationEnabled", {"enabled": False})
+        after(lambda: page.key("r"))
         after(lambda: page.evaluate(
             "(() => { const s = document.getElementById('aer-method'); s.value = 'lambert';"
             " s.dispatchEvent(new Event('change')); return 1; })()"))
@@ -112,7 +127,8 @@ def interaction(browser, page_url, p):
         if mean < 1.0:
             failures.append(f"method switch: Lambert differs from aer by only {mean:.2f}/255")
         print(f"{'interaction':24s} orbit {angle:.2f} deg, pan, zoom x"
-              f"{distance(zoomed) / distance(panned):.3f}, reset, method switch "
+              f"{distance(zoomed) / distance(panned):.3f}, reset, pinch x{pinch_ratio:.3f}, "
+              f"method switch "
               f"({mean:.1f}/255 from aer)  {'ok' if not failures else 'FAIL'}")
     finally:
         page.close()

@@ -1,6 +1,7 @@
 // The page of `aer export -o view.html`: reads the model inlined in it, draws it with aer's
-// shading, and lets one orbit (left drag), pan (middle or shift+left drag), zoom (wheel), reset
-// (R or the button), switch the method and save a screenshot or the camera.
+// shading, and lets one orbit (left drag, one finger), pan (middle or shift+left drag, two
+// fingers), zoom (wheel, pinch), reset (R or the button), switch the method and save a screenshot
+// or the camera.
 //
 // The contract for tests (and for links to a view): the URL fragment
 //   #camera=<JSON of a camera file, URI-encoded>&size=WxH[&method=aer|lambert]
@@ -188,17 +189,53 @@ async function main() {
                                      { type: "application/json" }));
   });
   canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+  // Mouse and one finger drive the controller; two fingers pinch to zoom and move to pan (the
+  // distance between them scales the camera's, their midpoint's motion pans).
+  const touches = new Map();
+  let pinch = null;
+  const midpoint = () => {
+    const [a, b] = [...touches.values()];
+    return { x: (a.x + b.x) / 2, y: (a.y + b.y) / 2, d: Math.hypot(a.x - b.x, a.y - b.y) };
+  };
   canvas.addEventListener("pointerdown", (e) => {
     canvas.setPointerCapture(e.pointerId);
-    controller.pointerDown(e.button, e.shiftKey, e.clientX, e.clientY);
     e.preventDefault();
+    if (e.pointerType === "touch") {
+      touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (touches.size === 2) {
+        controller.pointerUp(0);  // the first finger's orbit ends
+        pinch = midpoint();
+        return;
+      }
+      if (touches.size > 2) return;
+    }
+    controller.pointerDown(e.button, e.shiftKey, e.clientX, e.clientY);
   });
   canvas.addEventListener("pointermove", (e) => {
+    if (e.pointerType === "touch" && touches.has(e.pointerId)) {
+      touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (pinch && touches.size === 2) {
+        const now = midpoint();
+        if (pinch.d > 0 && now.d > 0) controller.zoom(Math.log(now.d / pinch.d) / -Math.log(controller.params.zoomPerStep));
+        controller.pan(now.x - pinch.x, now.y - pinch.y, canvas.clientHeight);
+        pinch = now;
+        redraw();
+        return;
+      }
+    }
     if (!controller.drag) return;
     controller.pointerMove(e.clientX, e.clientY, canvas.clientHeight);
     redraw();
   });
-  canvas.addEventListener("pointerup", (e) => controller.pointerUp(e.button));
+  const release = (e) => {
+    if (e.pointerType === "touch") {
+      touches.delete(e.pointerId);
+      if (touches.size < 2) pinch = null;
+    }
+    controller.pointerUp(e.button);
+  };
+  canvas.addEventListener("pointerup", release);
+  canvas.addEventListener("pointercancel", release);
   canvas.addEventListener("wheel", (e) => {
     e.preventDefault();
     const lines = e.deltaMode === 1 ? e.deltaY / 3 : e.deltaMode === 2 ? e.deltaY * 10 : e.deltaY / 100;
