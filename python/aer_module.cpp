@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <filesystem>
 #include <glm/geometric.hpp>
@@ -221,8 +222,9 @@ aer::Camera cameraOf(const aer::Bake& bake, const py::object& camera, uint32_t w
       orbit.up = up.is_none() ? bake.params.up : upOf(up);
       orbit.projection = aer::parseProjection(projection);
       pose = aer::orbitPose(bake.sphere, orbit);
-    } else if (py::isinstance<py::str>(camera)) {
-      pose = aer::loadCameraPose(camera.cast<std::string>());
+    } else if (py::isinstance<py::str>(camera) || py::hasattr(camera, "__fspath__")) {
+      pose =
+          aer::loadCameraPose(py::module_::import("os").attr("fspath")(camera).cast<std::string>());
     } else if (py::isinstance<py::dict>(camera)) {
       const std::string json =
           py::module_::import("json").attr("dumps")(camera).cast<std::string>();
@@ -386,14 +388,16 @@ PYBIND11_MODULE(aer, m) {
           "'adaptive' or 'paper'")
       .def(
           "save",
-          [](const aer::Bake& b, const std::string& path) {
+          [](const aer::Bake& b, const std::filesystem::path& file) {
+            const std::string path = file.string();
             py::gil_scoped_release release;
             aer::writeAer(path, b);
           },
           py::arg("path"), "Writes the .aer file (atomically), as aer bake does.")
       .def(
           "export",
-          [](const aer::Bake& b, const std::string& path, bool compress) {
+          [](const aer::Bake& b, const std::filesystem::path& file, bool compress) {
+            const std::string path = file.string();
             const std::string ext = aer::lowerExtension(path);
             if (ext != ".glb" && ext != ".html" && ext != ".htm")
               throw py::value_error(path + ": export writes .glb (glTF) or .html (web viewer)");
@@ -421,7 +425,8 @@ PYBIND11_MODULE(aer, m) {
 
   m.def(
       "load",
-      [](const std::string& path) {
+      [](const std::filesystem::path& file) {
+        const std::string path = file.string();
         auto mesh = std::make_shared<aer::Mesh>();
         py::gil_scoped_release release;
         *mesh = aer::loadMesh(path);
@@ -455,7 +460,8 @@ PYBIND11_MODULE(aer, m) {
 
   m.def(
       "open",
-      [](const std::string& path) {
+      [](const std::filesystem::path& file) {
+        const std::string path = file.string();
         auto bake = std::make_shared<aer::Bake>();
         py::gil_scoped_release release;
         *bake = aer::readAer(path);
@@ -539,7 +545,8 @@ PYBIND11_MODULE(aer, m) {
 
   m.def(
       "save_image",
-      [](const std::string& path, const py::array& image) {
+      [](const std::filesystem::path& file, const py::array& image) {
+        const std::string path = file.string();
         const auto rgb = py::array_t<uint8_t, py::array::c_style>::ensure(image);
         if (!rgb || rgb.ndim() != 3 || rgb.shape(2) != 3 || image.dtype().kind() != 'u' ||
             image.itemsize() != 1)

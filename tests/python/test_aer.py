@@ -194,3 +194,22 @@ def test_export_for_the_web(tmp_path, sphere):
         bake.export(str(tmp_path / "model.obj"))
     with pytest.raises(aer.Error, match="--style adaptive"):
         aer.bake(aer.load(str(sphere)), style="paper").export(str(tmp_path / "paper.glb"))
+
+
+def test_paths_may_be_path_objects(tmp_path, sphere):
+    """Every path argument takes a str or an os.PathLike (pathlib.Path), as open() does."""
+    mesh = aer.load(sphere)  # a pathlib.Path from the fixture
+    assert mesh.faces.shape == aer.load(str(sphere)).faces.shape
+    bake = aer.bake(mesh)
+    bake.save(tmp_path / "s.aer")
+    assert aer.open(tmp_path / "s.aer").faces.shape == bake.faces.shape
+    bake.export(tmp_path / "s.glb")
+    assert (tmp_path / "s.glb").read_bytes()[:4] == b"glTF"
+    run("render", tmp_path / "s.aer", "-o", tmp_path / "c.png", "--size", "32x32",
+        "--save-camera", tmp_path / "cam.json")
+    image = aer.render(bake, camera=tmp_path / "cam.json", size=(32, 32))
+    assert np.array_equal(image, aer.render(bake, camera=str(tmp_path / "cam.json"), size=(32, 32)))
+    aer.save_image(tmp_path / "i.png", image)
+    assert (tmp_path / "i.png").exists()
+    with pytest.raises(TypeError):
+        aer.load(3)
