@@ -10,7 +10,6 @@
 #include <future>
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,22 +46,22 @@ class Builder {
       encoded.resize(
           meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), raw.data(), count, stride));
       view = fallbackView(raw.size(), encoded, stride, count, "ATTRIBUTES", filter);
-      view["byteStride"] = stride;
     } else {
       view = plainView(raw.data(), raw.size());
-      view["byteStride"] = stride;
     }
+    view["byteStride"] = stride;
     view["target"] = kArrayBuffer;
     views_.push_back(std::move(view));
     return int(views_.size()) - 1;
   }
 
-  int indexView(const std::vector<uint32_t>& indices) {
+  // Triangles of vertices numbered below vertex_count. The index codec's version is set once by
+  // encodeGlb (meshoptimizer keeps it in a global).
+  int indexView(const std::vector<uint32_t>& indices, size_t vertex_count) {
     const size_t bytes = indices.size() * sizeof(uint32_t);
     Json view;
     if (compress_) {
-      meshopt_encodeIndexVersion(1);
-      std::vector<uint8_t> encoded(meshopt_encodeIndexBufferBound(indices.size(), vertex_count_));
+      std::vector<uint8_t> encoded(meshopt_encodeIndexBufferBound(indices.size(), vertex_count));
       encoded.resize(meshopt_encodeIndexBuffer(encoded.data(), encoded.size(), indices.data(),
                                                indices.size()));
       view = fallbackView(bytes, encoded, sizeof(uint32_t), indices.size(), "TRIANGLES", nullptr);
@@ -84,8 +83,6 @@ class Builder {
     accessors_.push_back(std::move(a));
     return int(accessors_.size()) - 1;
   }
-
-  void setVertexCount(size_t n) { vertex_count_ = n; }
 
   void finish(Json& root) {
     root["accessors"] = accessors_;
@@ -130,7 +127,6 @@ class Builder {
   }
 
   bool compress_;
-  size_t vertex_count_ = 0;
   size_t fallback_size_ = 0;
   std::vector<uint8_t> bin_;
   Json views_ = Json::array();
@@ -190,10 +186,6 @@ void appendChunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* data, 
   if (size > 0) std::memcpy(out.data() + at + 8, data, size);
 }
 
-}  // namespace
-
-namespace {
-
 GlbOrder identityOrder(const Mesh& mesh) {
   GlbOrder order;
   order.indices = mesh.indices;
@@ -219,141 +211,118 @@ GlbOrder cacheOrder(const Mesh& mesh) {
   return order;
 }
 
-std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& params,
-                                   const GlbOrder& order);
+// The vertex streams in the mesh's own order, and what describes them: everything that does not
+// depend on the order the file stores the mesh in, made once for both orders encodeGlb tries.
+struct Streams {
+  std::vector<uint8_t> position;
+  size_t position_stride = 12;
+  Json position_accessor;  // componentType, count, type, min, max
+  Json node;               // the mesh's node, with the dequantising transform when compressed
+  std::vector<uint8_t> normal, smooth;
+  size_t normal_stride = 12;
+  std::vector<std::vector<uint8_t>> levels;  // 4 bytes per vertex: levels 4 w + 0..3 of word w
+};
 
-}  // namespace
-
-std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
-                               GlbOrder* order_out) {
-  if (!bake.perVertex())
-    throw Error(
-        "the web export carries the adaptive style (per-vertex values); this bake is the "
-        "paper style: bake it with --style adaptive");
-  const uint32_t levels = bake.levelCount();
-  if (levels == 0 || levels > kMaxLevels)
-    throw Error("a bake of " + std::to_string(levels) + " levels cannot be exported (1 to " +
-                std::to_string(kMaxLevels) + ")");
-  if (!bake.weight_parts.magnificationForm())
-    throw Error("the bake's weight parts are not of the adaptive style's form");
-  GlbOrder order = identityOrder(bake.mesh);
-  if (!params.compress || bake.mesh.indices.empty()) {
-    std::vector<uint8_t> out = encodeInOrder(bake, params, order);
-    if (order_out) *order_out = std::move(order);
-    return out;
-  }
-  // The codecs' best order differs by mesh: a scan's faces come in scan order (the cache order
-  // saves 20-40%), a height field's in rows (its own order is 6% smaller). Both, on two threads;
-  // the smaller wins (the mesh's own on a tie).
-  GlbOrder cache;
-  std::future<std::vector<uint8_t>> reordered = std::async(std::launch::async, [&] {
-    cache = cacheOrder(bake.mesh);
-    return encodeInOrder(bake, params, cache);
-  });
-  std::vector<uint8_t> out = encodeInOrder(bake, params, order);
-  std::vector<uint8_t> other = reordered.get();
-  if (other.size() < out.size()) {
-    out = std::move(other);
-    order = std::move(cache);
-  }
-  if (order_out) *order_out = std::move(order);
-  return out;
-}
-
-namespace {
-
-std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& params,
-                                   const GlbOrder& order) {
-  const uint32_t levels = bake.levelCount();
-  const WeightParts& parts = bake.weight_parts;
+Streams makeStreams(const Bake& bake, const WebExportParams& params) {
   const Mesh& mesh = bake.mesh;
   const size_t vertices = mesh.vertexCount();
   const bool compress = params.compress;
-  Builder b(compress);
-  b.setVertexCount(vertices);
-  const auto inOrder = [&](const std::vector<uint8_t>& raw, size_t stride) {
-    return permuted(raw, stride, order.new_vertex);
-  };
-  Json attributes;
-
+  Streams s;
+  s.node = {{"mesh", 0}, {"name", params.name}};
   // POSITION: quantised to 16 bits over the box's largest side, one scale for all three axes so
   // that the node's transform leaves normals alone.
-  Json node = {{"mesh", 0}, {"name", params.name}};
-  {
-    const BoundingBox box = boundingBox(mesh);
-    Json accessor = {{"componentType", kFloat}, {"count", vertices}, {"type", "VEC3"}};
-    std::vector<uint8_t> raw;
-    size_t stride = 12;
-    if (compress) {
-      const glm::vec3 extent = box.max - box.min;
-      const float side = std::max({extent.x, extent.y, extent.z});
-      const float scale = side > 0.0f ? side / 65535.0f : 1.0f;
-      stride = 8;
-      raw.resize(8 * vertices);
-      std::array<uint16_t, 3> lo{65535, 65535, 65535}, hi{0, 0, 0};
-      for (size_t v = 0; v < vertices; ++v) {
-        uint16_t q[4] = {0, 0, 0, 0};
-        for (int c = 0; c < 3; ++c) {
-          const float t = (mesh.positions[3 * v + c] - box.min[c]) / scale;
-          q[c] = uint16_t(std::clamp(std::lround(t), 0L, 65535L));
-          lo[c] = std::min(lo[c], q[c]);
-          hi[c] = std::max(hi[c], q[c]);
-        }
-        std::memcpy(raw.data() + 8 * v, q, 8);
+  const BoundingBox box = boundingBox(mesh);
+  s.position_accessor = {{"componentType", kFloat}, {"count", vertices}, {"type", "VEC3"}};
+  if (compress) {
+    const glm::vec3 extent = box.max - box.min;
+    const float side = std::max({extent.x, extent.y, extent.z});
+    const float scale = side > 0.0f ? side / 65535.0f : 1.0f;
+    s.position_stride = 8;
+    s.position.resize(8 * vertices);
+    std::array<uint16_t, 3> lo{65535, 65535, 65535}, hi{0, 0, 0};
+    for (size_t v = 0; v < vertices; ++v) {
+      uint16_t q[4] = {0, 0, 0, 0};
+      for (int c = 0; c < 3; ++c) {
+        const float t = (mesh.positions[3 * v + c] - box.min[c]) / scale;
+        q[c] = uint16_t(std::clamp(std::lround(t), 0L, 65535L));
+        lo[c] = std::min(lo[c], q[c]);
+        hi[c] = std::max(hi[c], q[c]);
       }
-      accessor["componentType"] = kUnsignedShort;
-      accessor["min"] = Json::array({lo[0], lo[1], lo[2]});
-      accessor["max"] = Json::array({hi[0], hi[1], hi[2]});
-      node["translation"] = vec3Json(box.min);
-      node["scale"] = Json::array({scale, scale, scale});
-    } else {
-      raw.resize(mesh.positions.size() * sizeof(float));
-      std::memcpy(raw.data(), mesh.positions.data(), raw.size());
-      accessor["min"] = vec3Json(box.min);
-      accessor["max"] = vec3Json(box.max);
+      std::memcpy(s.position.data() + 8 * v, q, 8);
     }
-    Json full = {{"bufferView", b.vertexView(inOrder(raw, stride), vertices, stride, nullptr)}};
-    full.update(accessor);
-    attributes["POSITION"] = b.accessor(full);
+    s.position_accessor["componentType"] = kUnsignedShort;
+    s.position_accessor["min"] = Json::array({lo[0], lo[1], lo[2]});
+    s.position_accessor["max"] = Json::array({hi[0], hi[1], hi[2]});
+    s.node["translation"] = vec3Json(box.min);
+    s.node["scale"] = Json::array({scale, scale, scale});
+  } else {
+    s.position.resize(mesh.positions.size() * sizeof(float));
+    std::memcpy(s.position.data(), mesh.positions.data(), s.position.size());
+    s.position_accessor["min"] = vec3Json(box.min);
+    s.position_accessor["max"] = vec3Json(box.max);
   }
-  const char* oct = compress ? "OCTAHEDRAL" : nullptr;
-  const size_t normal_stride = compress ? 8 : 12;
-  attributes["NORMAL"] = b.accessor(normalAccessor(
-      b.vertexView(inOrder(normalStream(bake.vertex_normals, compress), normal_stride), vertices,
-                   normal_stride, oct),
-      vertices, compress));
+  s.normal_stride = compress ? 8 : 12;
+  s.normal = normalStream(bake.vertex_normals, compress);
   // SPEC §8.4: the view light's far-away normal, as the renderer uploads it.
-  const std::vector<float> smooth =
-      smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
-  attributes["_AER_SMOOTH_NORMAL"] =
-      b.accessor(normalAccessor(b.vertexView(inOrder(normalStream(smooth, compress), normal_stride),
-                                             vertices, normal_stride, oct),
-                                vertices, compress));
-  // The levels' bytes, four per attribute, level 4 w + c in component c of _AER_LEVELS_w.
-  Json level_names = Json::array();
+  s.smooth = normalStream(smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses),
+                          compress);
+  const uint32_t levels = bake.levelCount();
   for (uint32_t w = 0; w < (levels + 3) / 4; ++w) {
-    std::vector<uint8_t> raw(4 * vertices, 0);
+    std::vector<uint8_t>& raw = s.levels.emplace_back(4 * vertices, 0);
     for (uint32_t c = 0; c < 4 && 4 * w + c < levels; ++c) {
       const std::vector<uint8_t>& value = bake.shading[4 * w + c].value;
       for (size_t v = 0; v < vertices; ++v) raw[4 * v + c] = value[v];
     }
+  }
+  return s;
+}
+
+// The whole file for the streams stored in `order` (own_order: the identity).
+std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& params,
+                                   const Streams& s, const GlbOrder& order, bool own_order) {
+  const uint32_t levels = bake.levelCount();
+  const WeightParts& parts = bake.weight_parts;
+  const size_t vertices = bake.mesh.vertexCount();
+  const bool compress = params.compress;
+  Builder b(compress);
+  std::vector<uint8_t> scratch;
+  const auto inOrder = [&](const std::vector<uint8_t>& raw,
+                           size_t stride) -> const std::vector<uint8_t>& {
+    if (own_order) return raw;
+    scratch = permuted(raw, stride, order.new_vertex);
+    return scratch;
+  };
+  Json attributes;
+  Json position = {{"bufferView", b.vertexView(inOrder(s.position, s.position_stride), vertices,
+                                               s.position_stride, nullptr)}};
+  position.update(s.position_accessor);
+  attributes["POSITION"] = b.accessor(position);
+  const char* oct = compress ? "OCTAHEDRAL" : nullptr;
+  attributes["NORMAL"] = b.accessor(normalAccessor(
+      b.vertexView(inOrder(s.normal, s.normal_stride), vertices, s.normal_stride, oct), vertices,
+      compress));
+  attributes["_AER_SMOOTH_NORMAL"] = b.accessor(normalAccessor(
+      b.vertexView(inOrder(s.smooth, s.normal_stride), vertices, s.normal_stride, oct), vertices,
+      compress));
+  // The levels' bytes, four per attribute, level 4 w + c in component c of _AER_LEVELS_w.
+  Json level_names = Json::array();
+  for (size_t w = 0; w < s.levels.size(); ++w) {
     const std::string name = "_AER_LEVELS_" + std::to_string(w);
     attributes[name] =
-        b.accessor({{"bufferView", b.vertexView(inOrder(raw, 4), vertices, 4, nullptr)},
+        b.accessor({{"bufferView", b.vertexView(inOrder(s.levels[w], 4), vertices, 4, nullptr)},
                     {"componentType", kUnsignedByte},
                     {"normalized", true},
                     {"count", vertices},
                     {"type", "VEC4"}});
     level_names.push_back(name);
   }
-  const int indices = b.accessor({{"bufferView", b.indexView(order.indices)},
+  const int indices = b.accessor({{"bufferView", b.indexView(order.indices, vertices)},
                                   {"componentType", kUnsignedInt},
-                                  {"count", mesh.indices.size()},
+                                  {"count", order.indices.size()},
                                   {"type", "SCALAR"}});
 
   // SPEC §8.4's weight parts: centroid and vector area (VEC3), world area, face count.
   const uint32_t part_count = parts.partCount();
-  std::vector<uint8_t> part_bytes;
   const auto addFloats = [&](const std::vector<float>& v, const char* type, size_t n) {
     const int view = b.dataView(v.data(), v.size() * sizeof(float));
     return b.accessor(
@@ -369,7 +338,6 @@ std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& para
                   {"count", part_count},
                   {"type", "SCALAR"}});
   part_json["level_area"] = parts.level_area;
-
   const WeightParams& w = params.weights;
   Json home = {{"azimuth_deg", params.home.azimuth_deg},
                {"elevation_deg", params.home.elevation_deg},
@@ -407,7 +375,7 @@ std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& para
   }
   root["scene"] = 0;
   root["scenes"] = Json::array({{{"nodes", {0}}}});
-  root["nodes"] = Json::array({node});
+  root["nodes"] = Json::array({s.node});
   root["materials"] = Json::array(
       {{{"name", "aer albedo"},
         {"pbrMetallicRoughness",
@@ -434,6 +402,44 @@ std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& para
 }
 
 }  // namespace
+
+std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
+                               GlbOrder* order_out) {
+  if (!bake.perVertex())
+    throw Error(
+        "the web export carries the adaptive style (per-vertex values); this bake is the "
+        "paper style: bake it with --style adaptive");
+  const uint32_t levels = bake.levelCount();
+  if (levels == 0 || levels > kMaxLevels)
+    throw Error("a bake of " + std::to_string(levels) + " levels cannot be exported (1 to " +
+                std::to_string(kMaxLevels) + ")");
+  if (!bake.weight_parts.magnificationForm())
+    throw Error("the bake's weight parts are not of the adaptive style's form");
+  const Streams streams = makeStreams(bake, params);
+  GlbOrder order = identityOrder(bake.mesh);
+  if (!params.compress || bake.mesh.indices.empty()) {
+    std::vector<uint8_t> out = encodeInOrder(bake, params, streams, order, true);
+    if (order_out) *order_out = std::move(order);
+    return out;
+  }
+  meshopt_encodeIndexVersion(1);  // decodable by meshoptimizer 0.14 and later, as glTF asks
+  // The codecs' best order differs by mesh: a scan's faces come in scan order (the cache order
+  // saves 20-40%), a height field's in rows (its own order is 6% smaller). Both, on two threads;
+  // the smaller wins (the mesh's own on a tie).
+  GlbOrder cache;
+  std::future<std::vector<uint8_t>> reordered = std::async(std::launch::async, [&] {
+    cache = cacheOrder(bake.mesh);
+    return encodeInOrder(bake, params, streams, cache, false);
+  });
+  std::vector<uint8_t> out = encodeInOrder(bake, params, streams, order, true);
+  std::vector<uint8_t> other = reordered.get();
+  if (other.size() < out.size()) {
+    out = std::move(other);
+    order = std::move(cache);
+  }
+  if (order_out) *order_out = std::move(order);
+  return out;
+}
 
 std::string base64Encode(std::span<const uint8_t> bytes) {
   static constexpr char kAlphabet[] =
