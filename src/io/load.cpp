@@ -1019,12 +1019,6 @@ std::string trimmed(std::string s) {
   return s.substr(start);
 }
 
-// glTF: the triangles each primitive declares, in the order assimp makes one aiMesh per primitive
-// (meshes in order, their primitives in order): indices count / 3 (or, without indices, the
-// POSITION count / 3) for triangles, count - 2 for strips and fans, 0 for points and lines. Assimp
-// 5.2 drops a triangle that names a vertex out of range without a word; comparing with what it
-// kept finds them. Empty when the JSON cannot be read (assimp has read it, so that does not
-// happen for a file it accepted, but nothing here may fail on its own).
 // A glTF's JSON (a .glb's first chunk, or the whole .gltf); discarded when it cannot be read.
 nlohmann::json gltfJson(const std::string& path, uintmax_t file_size) {
   // A .glb's JSON chunk comes first, after 20 bytes of headers: read only that.
@@ -1059,6 +1053,12 @@ std::string unreadableGltfExtension(const std::string& path, uintmax_t file_size
   return "";
 }
 
+// glTF: the triangles each primitive declares, in the order assimp makes one aiMesh per primitive
+// (meshes in order, their primitives in order): indices count / 3 (or, without indices, the
+// POSITION count / 3) for triangles, count - 2 for strips and fans, 0 for points and lines. Assimp
+// 5.2 drops a triangle that names a vertex out of range without a word; comparing with what it
+// kept finds them. Empty when the JSON cannot be read (assimp has read it, so that does not
+// happen for a file it accepted, but nothing here may fail on its own).
 std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
   const nlohmann::json j = gltfJson(path, file_size);
   std::vector<uint64_t> out;
@@ -1105,9 +1105,11 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
     const std::string ext = lowerExtension(path);
     if (memory == nullptr && (ext == ".gltf" || ext == ".glb")) {
       const std::string extension = unreadableGltfExtension(path, file_size);
+      if (extension == "KHR_draco_mesh_compression")
+        fail(path, "needs the glTF extension " + extension + ", which aer does not read");
       if (!extension.empty())
         fail(path, "needs the glTF extension " + extension +
-                       ", which aer reads only in a .glb that holds its data (not Draco)");
+                       ", which aer reads only in a .glb that holds its data");
     }
     fail(path, "cannot parse: " + (message.empty() ? std::string("unknown error") : message));
   }
@@ -1376,8 +1378,6 @@ Mesh finishLoad(const std::string& path, RawMesh&& raw, LoadStats* stats,
   return mesh;
 }
 
-}  // namespace
-
 // The triangles of io::readGlb as the other readers give them.
 RawMesh fromGltf(io::GltfTriangles&& t) {
   RawMesh raw;
@@ -1387,6 +1387,8 @@ RawMesh fromGltf(io::GltfTriangles&& t) {
   raw.point_line_count = t.point_line_count;
   return raw;
 }
+
+}  // namespace
 
 Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback& progress) {
   const uintmax_t file_size = checkReadableFile(path);
