@@ -405,13 +405,7 @@ PYBIND11_MODULE(aer, m) {
             aer::WebExportParams params;
             params.compress = compress;
             params.name = std::filesystem::path(path).stem().string();
-            const std::vector<uint8_t> glb = aer::encodeGlb(b, params);
-            if (ext == ".glb") {
-              aer::writeFileAtomic(path, glb.data(), glb.size());
-            } else {
-              const std::string html = aer::viewerHtml(glb, params.name + " - aer");
-              aer::writeFileAtomic(path, html.data(), html.size());
-            }
+            aer::writeWebExport(path, b, params);
           },
           py::arg("path"), py::kw_only(), py::arg("compress") = true,
           "Writes the bake for the web, as aer export does: a glTF binary (.glb; compress=False "

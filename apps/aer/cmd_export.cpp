@@ -75,9 +75,7 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
   for (const char* ply_only : {"--colours", "--size"})
     if (sub.count(ply_only) > 0)
       throw Error(std::string(ply_only) +
-                  " applies to a PLY output; the web viewer measures its own"
-                  " window");
-  if (kind == Output::kPly) return;
+                  " applies to a PLY output; the web viewer measures its own window");
   WebExportParams params;
   params.compress = !o.no_compress;
   params.weights = weightParams(o.weights);
@@ -96,28 +94,16 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
                  .up = viewUp(o.up, bake),
                  .projection = app::parseOption("--projection", o.projection, parseProjection)};
   params.name = std::filesystem::path(o.input).stem().string();
-  std::vector<uint8_t> glb;
-  try {
-    glb = encodeGlb(bake, params);
-  } catch (const Error& e) {
-    throw Error(o.output + ": " + e.what());
-  }
-  const size_t glb_bytes = glb.size();
-  if (kind == Output::kGlb) {
-    writeFileAtomic(o.output, glb.data(), glb.size());
-  } else {
-    const std::string html = viewerHtml(glb, params.name + " - aer");
-    glb = {};
-    writeFileAtomic(o.output, html.data(), html.size());
-  }
+  const size_t glb_bytes = writeWebExport(o.output, bake, params);
   const uint64_t bytes = std::filesystem::file_size(o.output);
   const uint32_t faces = bake.mesh.faceCount();
+  const double per_face = double(glb_bytes) / double(std::max<uint32_t>(faces, 1));
   if (o.json) {
     nlohmann::json j = exportJson(o, from_aer, bake);
     j["compressed"] = params.compress;
     j["bytes"] = bytes;
     j["glb_bytes"] = glb_bytes;
-    j["glb_bytes_per_face"] = double(glb_bytes) / double(std::max<uint32_t>(faces, 1));
+    j["glb_bytes_per_face"] = per_face;
     j["seconds"] = {{"load", load_s}, {"total", clock.seconds()}};
     std::cout << j.dump(2) << "\n";
     return;
@@ -126,7 +112,7 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
               kind == Output::kGlb ? (params.compress ? "glTF binary, meshopt-compressed"
                                                       : "glTF binary, uncompressed")
                                    : "web viewer",
-              double(bytes) / 1e6, double(glb_bytes) / double(std::max<uint32_t>(faces, 1)));
+              double(bytes) / 1e6, per_face);
 }
 
 void run(const ExportOptions& o, const CLI::App& sub) {

@@ -19,7 +19,8 @@
 // extensions). Uncompressed: float positions and normals, 32-bit indices, no extension.
 // Only the adaptive style (per-vertex values) travels: the paper style's per-face values would
 // need every face's own vertices.
-// Errors (error.hpp): aer::Error for a bake of the paper style or of more levels than kMaxLevels;
+// Errors (error.hpp): aer::Error for a bake of the paper style or of more levels than kMaxLevels,
+// and writeWebExport's for its path; std::logic_error when the build lacks the embedded page;
 // nothing else but std::bad_alloc.
 #include <cstdint>
 #include <optional>
@@ -60,6 +61,12 @@ struct GlbOrder {
 // order_out, when given, receives the order used.
 std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
                                GlbOrder* order_out = nullptr);
+
+// Writes the bake for the web atomically (writeFileAtomic), by the path's extension: the .glb of
+// encodeGlb, or (.html, .htm) the page of viewerHtml titled "<params.name> - aer". Returns the
+// .glb's size in bytes. Throws aer::Error "<path>: <why>" for another extension and for what
+// encodeGlb refuses, and as writeFileAtomic does.
+size_t writeWebExport(const std::string& path, const Bake& bake, const WebExportParams& params);
 
 // One HTML page holding aer's web viewer (web/src, embedded at build time), meshoptimizer's
 // decoder and the .glb (base64). title: the page's title while it loads.

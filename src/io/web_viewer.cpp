@@ -11,7 +11,9 @@
 #include <utility>
 #include <vector>
 
+#include "aer/error.hpp"
 #include "aer/gltf.hpp"
+#include "aer/io.hpp"
 
 namespace aer {
 
@@ -115,6 +117,29 @@ std::string viewerHtml(std::span<const uint8_t> glb, std::string_view title) {
   return fill(asset("index.html"), {{"AER_TITLE", escapeHtml(title)},
                                     {"AER_MODEL_BASE64", base64Encode(glb)},
                                     {"/* AER_SCRIPT */", viewerScript()}});
+}
+
+size_t writeWebExport(const std::string& path, const Bake& bake, const WebExportParams& params) {
+  const std::string ext = lowerExtension(path);
+  const bool page = ext == ".html" || ext == ".htm";
+  if (!page && ext != ".glb")
+    throw Error(path + ": the web export writes .glb (glTF) or .html (web viewer), not '" + ext +
+                "'");
+  std::vector<uint8_t> glb;
+  try {
+    glb = encodeGlb(bake, params);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+  const size_t glb_bytes = glb.size();
+  if (!page) {
+    writeFileAtomic(path, glb.data(), glb.size());
+    return glb_bytes;
+  }
+  const std::string html = viewerHtml(glb, params.name + " - aer");
+  glb = {};  // the page holds it, in base64
+  writeFileAtomic(path, html.data(), html.size());
+  return glb_bytes;
 }
 
 }  // namespace aer
