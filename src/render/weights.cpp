@@ -77,22 +77,31 @@ double projectedArea(double area, glm::vec3 n, glm::vec3 p, const Camera& camera
 namespace {
 
 struct Frustum {
+  // The six clip planes, each normalised (Gribb and Hartmann's extraction from the matrix), once
+  // per frame: touches() runs for every part.
+  explicit Frustum(const glm::mat4& vp) : view_projection(vp) {
+    const glm::mat4 m = glm::transpose(view_projection);  // rows of view_projection
+    const glm::vec4 rows[4] = {m[0], m[1], m[2], m[3]};
+    const glm::vec4 raw[6] = {rows[3] + rows[0], rows[3] - rows[0], rows[3] + rows[1],
+                              rows[3] - rows[1], rows[3] + rows[2], rows[3] - rows[2]};
+    for (int i = 0; i < 6; ++i) {
+      planes[i] = raw[i];
+      plane_length[i] = glm::length(glm::vec3(raw[i]));
+    }
+  }
   glm::mat4 view_projection;
+  glm::vec4 planes[6];
+  float plane_length[6];
+
   bool contains(glm::vec3 p) const {
     const glm::vec4 c = view_projection * glm::vec4(p, 1.0f);
     return c.w > 0.0f && std::abs(c.x) <= c.w && std::abs(c.y) <= c.w && std::abs(c.z) <= c.w;
   }
-  // Whether the sphere (p, r) reaches inside: tested against the six clip planes, each
-  // normalised (Gribb and Hartmann's extraction from the matrix).
+  // Whether the sphere (p, r) reaches inside.
   bool touches(glm::vec3 p, float r) const {
-    const glm::mat4 m = glm::transpose(view_projection);  // rows of view_projection
-    const glm::vec4 rows[4] = {m[0], m[1], m[2], m[3]};
-    const glm::vec4 planes[6] = {rows[3] + rows[0], rows[3] - rows[0], rows[3] + rows[1],
-                                 rows[3] - rows[1], rows[3] + rows[2], rows[3] - rows[2]};
-    for (const glm::vec4& plane : planes) {
-      const float len = glm::length(glm::vec3(plane));
-      if (!(len > 0.0f)) continue;
-      if ((glm::dot(glm::vec3(plane), p) + plane.w) / len < -r) return false;
+    for (int i = 0; i < 6; ++i) {
+      if (!(plane_length[i] > 0.0f)) continue;
+      if ((glm::dot(glm::vec3(planes[i]), p) + planes[i].w) / plane_length[i] < -r) return false;
     }
     return true;
   }

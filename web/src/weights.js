@@ -26,9 +26,9 @@ export function bandWeight(d, dStar, widthOctaves) {
   return Math.exp(-(octaves * octaves) / (2 * widthOctaves * widthOctaves));
 }
 
-// Whether the sphere (p, r) reaches inside the frustum of the view-projection matrix m
-// (column-major): the six clip planes, each normalised.
-function sphereTouchesFrustum(m, p, r) {
+// The six clip planes of the view-projection matrix m (column-major), with their normals'
+// lengths (Gribb and Hartmann), once per frame.
+function frustumPlanes(m) {
   const row = (i) => [m[i], m[4 + i], m[8 + i], m[12 + i]];
   const r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
   const planes = [];
@@ -36,8 +36,12 @@ function sphereTouchesFrustum(m, p, r) {
     planes.push(r3.map((v, k) => v + q[k]));
     planes.push(r3.map((v, k) => v - q[k]));
   }
-  for (const pl of planes) {
-    const len = Math.hypot(pl[0], pl[1], pl[2]);
+  return planes.map((pl) => ({ pl, len: Math.hypot(pl[0], pl[1], pl[2]) }));
+}
+
+// Whether the sphere (p, r) reaches inside the frustum of those planes.
+function sphereTouchesFrustum(planes, p, r) {
+  for (const { pl, len } of planes) {
     if (!(len > 0)) continue;
     if ((pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3]) / len < -r) return false;
   }
@@ -64,14 +68,14 @@ export function frameWeights(model, camera, width, height, params) {
     return areaWeight(s, sc);
   };
   const weight = (s) => weightAt(s, params.band_target);
-  const vp = multiply(projectionMatrix(camera, width / height), viewMatrix(camera));
+  const planes = frustumPlanes(multiply(projectionMatrix(camera, width / height), viewMatrix(camera)));
 
   let viewAreaSum = 0, viewFaceSum = 0, worldAreaSum = 0, visibleParts = 0;
   for (let p = 0; p < n; ++p) {
     const c = [parts.centroid[3 * p], parts.centroid[3 * p + 1], parts.centroid[3 * p + 2]];
     const va = [parts.vector_area[3 * p], parts.vector_area[3 * p + 1], parts.vector_area[3 * p + 2]];
     const a = projectedArea(camera, va, c, height);
-    if (a > 0 && sphereTouchesFrustum(vp, c, Math.sqrt(parts.area[p] / Math.PI))) {
+    if (a > 0 && sphereTouchesFrustum(planes, c, Math.sqrt(parts.area[p] / Math.PI))) {
       viewAreaSum += a;
       viewFaceSum += parts.face_count[p];
       worldAreaSum += parts.area[p];
