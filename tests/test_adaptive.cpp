@@ -123,6 +123,51 @@ TEST(SpanLevels, TenMillionFaces) {
 #endif
 }
 
+TEST(SpanLevels, UpperLevelsBuiltWithoutTheirFacesAreTheSameLevels) {
+  // Issue 15 (a 10M-face bake within 1 GB): the bake builds the levels above the base without
+  // face_patch and patch_faces; everything else is the same, validate() still checks them, and
+  // restoring gives back the arrays a full build makes.
+  for (const Mesh& mesh : {generateTerrain({.faces = 30000}), test::uvSphere(60, 80)}) {
+    Built full = build(mesh);
+    HierarchyParams params = BakeParams::spanningHierarchyDefaults();
+    params.keep_upper_level_faces = false;
+    Hierarchy compact = buildHierarchy(full.mesh, full.geometry, full.adjacency, params);
+    ASSERT_EQ(compact.levels.size(), full.hierarchy.levels.size());
+    ASSERT_GE(compact.levels.size(), 3u);
+    EXPECT_NO_THROW(compact.validate(full.mesh, full.adjacency));
+    for (size_t l = 0; l < compact.levels.size(); ++l) {
+      SCOPED_TRACE("level " + std::to_string(l + 1));
+      const Level& a = full.hierarchy.levels[l];
+      const Level& b = compact.levels[l];
+      EXPECT_EQ(b.hasFaces(), l == 0);
+      EXPECT_EQ(a.patch_parent, b.patch_parent);
+      EXPECT_EQ(a.patch_size, b.patch_size);
+      EXPECT_EQ(a.patch_sn, b.patch_sn);
+      EXPECT_EQ(a.patch_pn, b.patch_pn);
+      EXPECT_EQ(a.patch_centroid, b.patch_centroid);
+      EXPECT_EQ(a.patch_area, b.patch_area);
+      EXPECT_EQ(a.adj_offsets, b.adj_offsets);
+      EXPECT_EQ(a.adj_data, b.adj_data);
+      EXPECT_EQ(a.dominant_min, b.dominant_min);
+      // baseAncestors: each base patch's patch in this level, as the full level's faces say.
+      const std::vector<uint32_t> ancestor = compact.baseAncestors(uint32_t(l));
+      const Level& base = full.hierarchy.levels[0];
+      for (uint32_t p = 0; p < base.patchCount(); ++p)
+        ASSERT_EQ(ancestor[p], a.face_patch[base.faces(p)[0]]);
+    }
+    compact.restoreUpperLevelFaces();
+    for (size_t l = 0; l < compact.levels.size(); ++l) {
+      EXPECT_EQ(compact.levels[l].face_patch, full.hierarchy.levels[l].face_patch);
+      EXPECT_EQ(compact.levels[l].patch_faces, full.hierarchy.levels[l].patch_faces);
+      EXPECT_EQ(compact.levels[l].patch_offsets, full.hierarchy.levels[l].patch_offsets);
+    }
+    full.hierarchy.dropUpperLevelFaces();
+    for (size_t l = 1; l < full.hierarchy.levels.size(); ++l)
+      EXPECT_FALSE(full.hierarchy.levels[l].hasFaces());
+    EXPECT_NO_THROW(full.hierarchy.validate(full.mesh, full.adjacency));
+  }
+}
+
 TEST(SpanLevels, SmallMeshesStillGetAValidHierarchy) {
   // Below the range of the claim: whatever the size, a valid hierarchy whose levels coarsen.
   for (const test::NamedMesh& m : test::allKinds()) {
@@ -174,17 +219,23 @@ glm::dvec3 bruteForceField(const Built& b, glm::dvec3 p, double sigma) {
 }
 
 TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
-  // Fields 2 and up sum over patches with moment corrections (src/bake/adaptive.cpp): against the
+  // Field 1 sums over the faces, fields 2 and up over patches with moment corrections, the
+  // coarse ones of the larger terrain at a grid's corners (src/bake/adaptive.cpp): against the
   // sum over every face, at 300 vertices spread over the mesh.
-  for (int k = 0; k < 2; ++k) {
-    const std::string name = k == 0 ? "terrain" : "relief sphere";
+  uint32_t interpolated = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = k == 0 ? "terrain" : k == 1 ? "relief sphere" : "terrain 160k";
     SCOPED_TRACE(name);
-    const Built b =
-        build(k == 0 ? generateTerrain({.faces = 40000}) : generateReliefSphere({.faces = 40000}));
+    const Built b = build(k == 0   ? generateTerrain({.faces = 40000})
+                          : k == 1 ? generateReliefSphere({.faces = 40000})
+                                   : generateTerrain({.faces = 160000}));
     const NormalFields fields = levelNormalFields(b.mesh, b.geometry, b.adjacency, b.hierarchy);
     ASSERT_EQ(fields.field_count, b.hierarchy.levels.size() + 1);
     ASSERT_EQ(fields.vertex_count, b.mesh.vertexCount());
-    for (uint32_t j = 2; j < fields.field_count; ++j) {
+    ASSERT_EQ(fields.interpolated.size(), fields.field_count);
+    for (uint32_t j = 1; j < fields.field_count; ++j) {
+      if (k == 2 && !fields.interpolated[j]) continue;  // the larger mesh for the grid alone
+      interpolated += fields.interpolated[j];
       EXPECT_GE(fields.sigma[j], fields.sigma[j - 1]) << "field " << j;  // equal once capped
       double sum = 0.0, worst = 0.0;
       uint32_t count = 0;
@@ -197,13 +248,18 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
         ++count;
       }
       std::printf(
-          "[ fields   ] %-13s field %u (sigma %.4f): mean %.3f deg, worst %.3f deg over %u "
+          "[ fields   ] %-13s field %u (sigma %.4f%s): mean %.3f deg, worst %.3f deg over %u "
           "vertices\n",
-          name.c_str(), j, fields.sigma[j], sum / count, worst, count);
-      EXPECT_LT(sum / count, 0.15) << "field " << j;
-      EXPECT_LT(worst, 0.5) << "field " << j;
+          name.c_str(), j, fields.sigma[j], fields.interpolated[j] ? ", grid" : "", sum / count,
+          worst, count);
+      EXPECT_LT(sum / count, 0.1) << "field " << j;
+      EXPECT_LT(worst, 0.4) << "field " << j;
+      if (j == 1) {
+        EXPECT_LT(worst, 0.005) << "field 1 is the sum over the faces (to 16 bits)";
+      }
     }
   }
+  EXPECT_GE(interpolated, 2u) << "the grid was not tried";
 }
 
 TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
@@ -275,6 +331,32 @@ TEST(AdaptiveShading, TheSameBytesWithOneThreadOrTwo) {
     const std::vector<uint8_t> two = serializeAer(bakeMesh(mesh, defaultBakeParams(style)));
     omp_set_num_threads(threads);
     EXPECT_TRUE(one == two);
+  }
+}
+
+TEST(AdaptiveShading, TheBakeShadesEachLevelAsItsFieldsComeAndMatchesTheWholeFields) {
+  // bakeMesh keeps a few fields at a time and builds the upper levels without their faces
+  // (issue 15); the values must be those of bakeAdaptiveShading over every field of the full
+  // hierarchy, and asking for the hierarchy must not change the bake.
+  for (const Mesh& mesh :
+       {generateTerrain({.faces = 60000}), generateReliefSphere({.faces = 30000})}) {
+    const BakeParams params = adaptiveParams();
+    Hierarchy kept;
+    const Bake with = bakeMesh(mesh, params, nullptr, &kept);
+    const Bake without = bakeMesh(mesh, params);
+    EXPECT_TRUE(serializeAer(with) == serializeAer(without));
+    ASSERT_GE(kept.levels.size(), 4u);
+    for (const Level& level : kept.levels) EXPECT_TRUE(level.hasFaces());
+    const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
+    const Geometry geometry = computeGeometry(mesh, adjacency);
+    const std::vector<LevelShading> whole =
+        bakeAdaptiveShading(mesh, levelNormalFields(mesh, geometry, adjacency, kept), params);
+    ASSERT_EQ(whole.size(), without.shading.size());
+    for (size_t l = 0; l < whole.size(); ++l) {
+      EXPECT_EQ(whole[l].value, without.shading[l].value) << "level " << l + 1;
+      EXPECT_EQ(whole[l].exposure, without.shading[l].exposure);
+      EXPECT_EQ(whole[l].shadow_fraction, without.shading[l].shadow_fraction);
+    }
   }
 }
 

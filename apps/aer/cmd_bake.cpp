@@ -11,6 +11,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "../common/load_mesh.hpp"
 #include "../common/output_guard.hpp"
@@ -169,11 +170,12 @@ void runBake(const BakeOptions& options) {
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
 
   Stopwatch load_clock;
-  const Mesh mesh = app::loadMeshWarning(options.input);
-  requireSurface(mesh, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
+  Mesh loaded = app::loadMeshWarning(options.input);
+  requireSurface(loaded, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;
-  const Bake bake = bakeWithProgress(mesh, params, &t);
+  const Bake bake = bakeWithProgress(std::move(loaded), params, &t);  // one copy of the mesh
+  const Mesh& mesh = bake.mesh;
   Stopwatch write_clock;
   uint64_t file_bytes = 0;
   {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../common/cli_checks.hpp"
@@ -110,11 +111,11 @@ void run(const RenderOptions& o) {
     if (!o.check_source.empty()) checkSource(bake, o.input, o.check_source);
   } else {
     const BakeParams bake_params = bakeParams(o.bake, bake_up);
-    const Mesh mesh = app::loadMeshWarning(o.input);
+    Mesh mesh = app::loadMeshWarning(o.input);
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
-    bake = bakeWithProgress(mesh,
-                            bake_params);  // the same Bake as `aer bake --up` writes: same images
+    // The same Bake as `aer bake --up` writes: same images.
+    bake = bakeWithProgress(std::move(mesh), bake_params);
     bake_s = bake_clock.seconds();
   }
   const double load_s = load_clock.seconds();

@@ -321,14 +321,19 @@ Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::ve
     return readAer(input);
   }
   const BakeParams params = bakeParams(options, up);
-  const Mesh mesh = app::loadMeshWarning(input);
+  Mesh mesh = app::loadMeshWarning(input);
   requireSurface(mesh, input);
-  return bakeWithProgress(mesh, params);
+  return bakeWithProgress(std::move(mesh), params);
 }
 
 Bake bakeWithProgress(const Mesh& mesh, const BakeParams& params, BakeTimings* timings) {
   Progress progress;
   return bakeMesh(mesh, params, timings, nullptr, progress.callback("bake"));
+}
+
+Bake bakeWithProgress(Mesh&& mesh, const BakeParams& params, BakeTimings* timings) {
+  Progress progress;
+  return bakeMesh(std::move(mesh), params, timings, nullptr, progress.callback("bake"));
 }
 
 void printLevelsTable(const nlohmann::json& levels) {

@@ -99,6 +99,8 @@ void addFrameWeightsJson(nlohmann::json& j, const FrameWeights& weights);
 Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::vec3 up);
 // bakeMesh with progress, "bake: <stage> (NN%)".
 Bake bakeWithProgress(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr);
+// The same, moving the mesh into the Bake (no second copy of a large mesh).
+Bake bakeWithProgress(Mesh&& mesh, const BakeParams& params, BakeTimings* timings = nullptr);
 
 // The levels as a text table; shadow_fraction and exposure columns when the entries have them.
 void printLevelsTable(const nlohmann::json& levels);

@@ -185,22 +185,28 @@ using BakeProgress = ProgressCallback;
 // thread count. progress may be empty; an exception it throws ends the bake (and propagates).
 Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
               Hierarchy* hierarchy_out = nullptr, const BakeProgress& progress = {});
+// The same, moving the mesh into the Bake instead of copying it (a 10M-face mesh is 180 MB).
+Bake bakeMesh(Mesh&& mesh, const BakeParams& params, BakeTimings* timings = nullptr,
+              Hierarchy* hierarchy_out = nullptr, const BakeProgress& progress = {});
 
 // SPEC §8.2 (the adaptive style): the normal fields the levels shade with, per vertex. Field 0 is
 // the mesh's vertex normals (SPEC §1); field j (1..K) is the face normals' kernel average at the
 // scale of level j's patches: N_j(p) = normalise(sum over faces of K(|c_f - p| / S_j) a_f n_f),
 // K(t) = (1 - t^2)^3 for t < 1, S_j = 2.5 sigma_j, sigma_j = sqrt(A_j / pi) with A_j the mean area
-// of level j's patches, at most a quarter of the bounding radius. The sum runs over the patches
-// of a level at most 0.6 sigma_j wide (level 1's for j = 1), long ones cut into pieces, with a
-// second-order correction for the kernel's variation across each (src/bake/adaptive.cpp): within
-// 0.2 degrees of the sum over faces, in O(V K) kernel terms of 100-200 samples each. With a
-// single level, field 1 is smoothVertexNormals instead.
+// of level j's patches, at most a quarter of the bounding radius. Field 1 sums over the faces
+// themselves; field j > 1 over the patches of a level at most 0.6 sigma_j wide, long ones cut
+// into pieces, with a second-order correction for the kernel's variation across each, and where
+// a grid of side 0.15 sigma_j has many vertices to a cell, at the grid's corners, interpolated
+// trilinearly (src/bake/adaptive.cpp): within about 0.2 degrees of the sum over faces, in
+// 100-200 sample terms a vertex (or a corner). With a single level, field 1 is
+// smoothVertexNormals instead.
 struct NormalFields {
   uint32_t vertex_count = 0;
-  uint32_t field_count = 0;    // K + 1
-  std::vector<float> normals;  // field_count * vertex_count * 3: field j of vertex v at
-                               // [(j * vertex_count + v) * 3 + xyz], unit
-  std::vector<float> sigma;    // field_count: sigma_j in model units (0 for field 0)
+  uint32_t field_count = 0;           // K + 1
+  std::vector<float> normals;         // field_count * vertex_count * 3: field j of vertex v at
+                                      // [(j * vertex_count + v) * 3 + xyz], unit
+  std::vector<float> sigma;           // field_count: sigma_j in model units (0 for field 0)
+  std::vector<uint8_t> interpolated;  // field_count: 1 where field j was made on the grid
   glm::vec3 normal(uint32_t field, uint32_t v) const {
     const size_t o = (static_cast<size_t>(field) * vertex_count + v) * 3;
     return {normals[o], normals[o + 1], normals[o + 2]};

@@ -35,6 +35,10 @@ struct HierarchyParams {
   LevelRule rule = LevelRule::kPaper;
   uint32_t span_base_faces = 32;   // kSpan: level-1 patches stop growing at this many faces
   uint32_t span_top_patches = 16;  // kSpan: the top level holds at most this many patches
+  // kSpan: false builds the levels above the base without face_patch and patch_faces (as if
+  // Hierarchy::dropUpperLevelFaces ran as each was made), so that a large mesh's hierarchy never
+  // holds them all (8 bytes a face a level). The bake sets it; the levels are the same.
+  bool keep_upper_level_faces = true;
 };
 
 // One level of patches. Level index 0 is the paper's level 1 (base patches). Arrays:
@@ -57,6 +61,9 @@ struct Level {
   float dominant_fraction = 0.0f;  // share of patches inside it (>= params.dominant_fraction)
 
   uint32_t patchCount() const { return static_cast<uint32_t>(patch_size.size()); }
+  // False for a level above the base whose face_patch and patch_faces were dropped
+  // (Hierarchy::dropUpperLevelFaces): faces() is then not to be called.
+  bool hasFaces() const { return face_patch.size() == patch_faces.size() && !face_patch.empty(); }
   std::span<const uint32_t> faces(uint32_t p) const {
     return {patch_faces.data() + patch_offsets[p], patch_faces.data() + patch_offsets[p + 1]};
   }
@@ -89,9 +96,16 @@ struct Hierarchy {
   SmoothRegions smooth;       // empty for LevelRule::kSpan (the adaptive style has no smooth rule)
   uint32_t component_count = 0;        // edge-connected components of the mesh (§2.4 early stop)
   LevelRule rule = LevelRule::kPaper;  // how the levels were built (HierarchyParams::rule)
-  // Throws aer::Error naming the first broken invariant: every face in exactly one patch per
-  // level, CSR consistent, parents consistent (each level-(l+1) patch is a union of level-l
-  // patches), sizes and areas match, normals unit.
+  // Frees face_patch and patch_faces of every level above the base; the per-patch data stays.
+  // A level's faces then follow from the base's and baseAncestors.
+  void dropUpperLevelFaces();
+  // Rebuilds the arrays dropUpperLevelFaces freed, equal to those buildHierarchy makes.
+  void restoreUpperLevelFaces();
+  // For every base patch, its patch in level l (patch_parent composed; the identity for l = 0).
+  std::vector<uint32_t> baseAncestors(uint32_t l) const;
+  // Throws aer::Error naming the first broken invariant (checking dropped levels as restored):
+  // every face in exactly one patch per level, CSR consistent, parents consistent (each
+  // level-(l+1) patch is a union of level-l patches), sizes and areas match, normals unit.
   void validate(const Mesh& mesh, const FaceAdjacency& adjacency) const;
 };
 

@@ -5,26 +5,34 @@
 //
 // Contents:
 //   [Samples]  patches (or pieces of long ones) as quadrature samples: centroid, vector area,
-//              moments
-//   [Fields]   levelNormalFields: kernel sums over the samples, per owner patch
-//   [Shading]  bakeAdaptiveShading: lights, tilts, exposure, tone
+//              moments, merged level by level (Piece, LevelPieces); the faces as points
+//   [Fields]   forEachNormalField / levelNormalFields: kernel sums over the samples, per owner
+//              patch, at the vertices or at a grid's corners (Lattice)
+//   [Shading]  bakeAdaptiveShading / bakeAdaptive: lights, tilts, exposure, tone
 //
 // Why kernel sums over patches: the smoothed normal field of scale sigma is the Gaussian-like
 // average N(p) = normalise(sum over the surface of K(|x - p| / sigma) n(x) dA). Summed over faces
 // it costs pi (2.5 sigma / e)^2 faces per vertex (Exaggerated Shading's smoothing,
 // src/baselines/exaggerated.cpp, pays that: about 3200 at 12.8 edges), which at the top levels
-// (hundreds of edges) would take minutes. The patches of the level below sigma's level are a
-// sampling of the surface at half sigma, so the sum runs over them: 100-200 samples per vertex
-// at every level. A patch is not a point, and the kernel varies across it, so each sample
+// (hundreds of edges) would take minutes. Only the finest field, whose sigma is level 1's, sums
+// over the faces (about 300 a vertex). The patches of the level below sigma's level are a
+// sampling of the surface at half sigma, so the other fields sum over them: 100-200 samples per
+// vertex at every level. A patch is not a point, and the kernel varies across it, so each sample
 // carries its first and second moments and contributes the second-order Taylor expansion of the
-// kernel over it, which holds only while the patch is small against sigma: the merges leave a
-// few long ones (a ring of slivers round a UV sphere's pole, a strip along a boundary), and
-// those are cut into pieces (patchSamples). Against a sum over every face, on 40k-face models,
-// every field is within 0.17 degrees at 300 vertices (mean 0.01-0.04); without the pieces the
-// worst was 4.9 degrees, without pieces or moments 5.6 on a UV sphere, and since a level's gain
-// reaches 20 on smooth surfaces, 5 degrees showed as blotches of 45/255 (tests/test_adaptive.cpp).
+// kernel over it, which holds only while the patch is small against sigma: the merges leave
+// long ones (a ring of slivers round a UV sphere's pole, a strip along a boundary, and at the
+// finest levels most patches against twice their own sigma), and those are cut into pieces of
+// their children (patchSamples). Against a sum over every face, on 40k-face models, every field
+// is within 0.13 degrees at 300 vertices (mean 0.01-0.02); without the pieces the worst was 4.9
+// degrees, without pieces or moments 5.6 on a UV sphere, and since a level's gain reaches 20 on
+// smooth surfaces, 5 degrees showed as blotches of 45/255 (tests/test_adaptive.cpp).
 // The kernel K(t) = (1 - t^2 / 2.5^2)^3 is C2 at the edge of its support, so the corrections
-// vanish there too and the field has no step where a sample enters or leaves it.
+// vanish there too and the field has no step where a sample enters or leaves it. A coarse field
+// varies over thousands of vertices; it is summed at the corners of a grid of side 0.15 sigma
+// and interpolated (Lattice: mean 0.04 degrees), which makes the coarse half of a 10M-face bake's
+// fields nearly free.
+#include "adaptive.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -32,6 +40,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -55,6 +64,10 @@ constexpr double kMaxSigmaRadii = 0.25;
 // for the kernel's expansion over it and is replaced by its parts (measured on a UV sphere: a
 // level whose longest patches reach 2.4 sigma erred by 5.6 degrees, its parts by 0.04).
 constexpr double kMaxSampleExtentSigmas = 0.75;
+// A coarse field is evaluated at the corners of a grid of this side (in sigmas) and interpolated
+// (Lattice), once a cell's face holds this many vertices on average.
+constexpr double kGridSigmas = 0.15;
+constexpr double kGridVerticesPerCell = 12.0;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 
@@ -66,14 +79,21 @@ constexpr double kMinKeyTangent = 0.25;
 // patches whose faces all lie within max_extent of the patch's centroid is one sample; a longer
 // one (merges make a few: a ring of slivers round a pole, a strip along a boundary) is cut by a
 // grid of cubes into pieces, one sample each, so that the kernel's expansion holds over every
-// sample. Samples of patch p: [patch_offsets[p], patch_offsets[p + 1]).
+// sample. Samples of patch p: [patch_offsets[p], patch_offsets[p + 1]). The finest field's
+// samples are the faces themselves, as points (m, c and inv_area empty): the field's definition.
 struct Samples {
   std::vector<float> x, y, z, nx, ny, nz;
   std::vector<float> m;  // 9 per sample: M row-major, M_ij at [9 s + 3 i + j]
   std::vector<float> c;  // 6 per sample: C xx, yy, zz, xy, xz, yz
   std::vector<float> inv_area;
   std::vector<uint32_t> patch_offsets;  // patches + 1
-  std::vector<float> patch_extent;      // patches: the farthest face centroid from the patch's
+  std::vector<float> patch_extent;      // patches: at least the farthest face centroid from the
+                                        // patch's centroid
+  bool points = false;                  // faces as points: no moments
+  // Points only: their faces (level 0's patch_faces) and the mesh whose triangles give their
+  // vector areas a_f n_f (nx, ny, nz empty: not held, 12 bytes a face).
+  const uint32_t* point_faces = nullptr;
+  const Mesh* point_mesh = nullptr;
   size_t size() const { return x.size(); }
 };
 
@@ -83,114 +103,338 @@ dvec3 faceCentroid(const Mesh& mesh, uint32_t f) {
          3.0;
 }
 
-// Appends one sample: the faces [begin, end), moments about their own centroid. centroids:
-// every face's (faceCentroid), computed once for all the fields.
-void addSample(Samples& s, const std::vector<dvec3>& centroids, const Geometry& geometry,
-               const uint32_t* begin, const uint32_t* end) {
-  double area = 0.0;
-  dvec3 centroid(0.0), va(0.0);
-  for (const uint32_t* f = begin; f != end; ++f) {
-    const double a = geometry.face_areas[*f];
-    if (!(a > 0.0)) continue;
-    area += a;
-    centroid += a * centroids[*f];
-    va += a * dvec3(geometry.faceNormal(*f));
-  }
-  if (area > 0.0) centroid /= area;
-  double moments[15] = {};  // M (9), C (6)
-  for (const uint32_t* f = begin; f != end; ++f) {
-    const double a = geometry.face_areas[*f];
-    if (!(a > 0.0)) continue;
-    const dvec3 n(geometry.faceNormal(*f));
-    const dvec3 d = centroids[*f] - centroid;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) moments[3 * i + j] += a * n[i] * d[j];
-    moments[9] += a * d.x * d.x, moments[10] += a * d.y * d.y, moments[11] += a * d.z * d.z;
-    moments[12] += a * d.x * d.y, moments[13] += a * d.x * d.z, moments[14] += a * d.y * d.z;
-  }
-  s.x.push_back(float(centroid.x)), s.y.push_back(float(centroid.y)),
-      s.z.push_back(float(centroid.z));
-  s.nx.push_back(float(va.x)), s.ny.push_back(float(va.y)), s.nz.push_back(float(va.z));
-  for (int k = 0; k < 9; ++k) s.m.push_back(float(moments[k]));
-  for (int k = 0; k < 6; ++k) s.c.push_back(float(moments[9 + k]));
-  s.inv_area.push_back(area > 0.0 ? float(1.0 / area) : 0.0f);
+// a_f n_f, half the cross product of two edges: the geometry's face area times its normal (0 for
+// a degenerate face) without the geometry's face arrays, which the bake frees before the fields.
+dvec3 faceVectorArea(const Mesh& mesh, uint32_t f) {
+  const uint32_t* t = mesh.indices.data() + 3 * size_t{f};
+  const dvec3 a(mesh.position(t[0]));
+  return 0.5 * glm::cross(dvec3(mesh.position(t[1])) - a, dvec3(mesh.position(t[2])) - a);
 }
 
-Samples patchSamples(const std::vector<dvec3>& centroids, const Geometry& geometry,
-                     const Level& level, double max_extent) {
-  const uint32_t patches = level.patchCount();
-  Samples s;
-  s.patch_offsets.assign(size_t{patches} + 1, 0);
-  s.patch_extent.assign(patches, 0.0f);
-  // A cube of side 2 e / sqrt(3) holds no point farther than e from its centre.
-  const double cell = 2.0 * max_extent / std::sqrt(3.0);
-  std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, face) of one long patch
-  std::vector<uint32_t> run;
-  for (uint32_t p = 0; p < patches; ++p) {
-    const std::span<const uint32_t> faces = level.faces(p);
-    const dvec3 cp(level.centroid(p));
-    double extent = 0.0;
-    for (const uint32_t f : faces) {
-      const dvec3 d = centroids[f] - cp;
-      extent = std::max(extent, glm::dot(d, d));
+// The moments of a piece of surface about its own centroid, in double, and a bound on the
+// distance of its faces' centroids from its centroid. Pieces merge exactly (the parallel-axis
+// rule), so a level's patches get theirs from their children's, not from their faces: a field's
+// samples cost its sample level's patches, not a pass over every face of the mesh (at 10M faces
+// that pass was 0.3-2 s a field).
+struct Piece {
+  double area = 0.0;
+  dvec3 centroid{0.0}, va{0.0};
+  double m[9] = {};   // sum a n (c_f - c)^T, row-major
+  double cc[6] = {};  // sum a (c_f - c)(c_f - c)^T: xx, yy, zz, xy, xz, yz
+  double extent = 0.0;
+};
+
+// The piece made of parts(0), ..., parts(n - 1).
+template <typename Part>
+Piece mergePieces(size_t n, const Part& parts) {
+  Piece out;
+  dvec3 sum(0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const Piece& q = parts(i);
+    out.area += q.area;
+    sum += q.area * q.centroid;
+    out.va += q.va;
+  }
+  // A piece of no area (degenerate faces only) sits at its first part and contributes nothing.
+  out.centroid = out.area > 0.0 ? sum / out.area : (n > 0 ? parts(0).centroid : dvec3(0.0));
+  for (size_t i = 0; i < n; ++i) {
+    const Piece& q = parts(i);
+    const dvec3 d = q.centroid - out.centroid;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) out.m[3 * r + k] += q.m[3 * r + k] + q.va[r] * d[k];
+    out.cc[0] += q.cc[0] + q.area * d.x * d.x, out.cc[1] += q.cc[1] + q.area * d.y * d.y;
+    out.cc[2] += q.cc[2] + q.area * d.z * d.z, out.cc[3] += q.cc[3] + q.area * d.x * d.y;
+    out.cc[4] += q.cc[4] + q.area * d.x * d.z, out.cc[5] += q.cc[5] + q.area * d.y * d.z;
+    out.extent = std::max(out.extent, glm::length(d) + q.extent);
+  }
+  return out;
+}
+
+void addSample(Samples& s, const Piece& p) {
+  s.x.push_back(float(p.centroid.x)), s.y.push_back(float(p.centroid.y)),
+      s.z.push_back(float(p.centroid.z));
+  s.nx.push_back(float(p.va.x)), s.ny.push_back(float(p.va.y)), s.nz.push_back(float(p.va.z));
+  for (int k = 0; k < 9; ++k) s.m.push_back(float(p.m[k]));
+  for (int k = 0; k < 6; ++k) s.c.push_back(float(p.cc[k]));
+  s.inv_area.push_back(p.area > 0.0 ? float(1.0 / p.area) : 0.0f);
+}
+
+// A piece as a level keeps it: float (92 bytes, not 184: at 10M faces the base level's pieces
+// took 105 MB), merged in double. extent rounds up, so that it stays a bound.
+struct PackedPiece {
+  float area, centroid[3], va[3], m[9], cc[6], extent;
+};
+
+PackedPiece pack(const Piece& p) {
+  PackedPiece out;
+  out.area = float(p.area);
+  for (int k = 0; k < 3; ++k) out.centroid[k] = float(p.centroid[k]), out.va[k] = float(p.va[k]);
+  for (int k = 0; k < 9; ++k) out.m[k] = float(p.m[k]);
+  for (int k = 0; k < 6; ++k) out.cc[k] = float(p.cc[k]);
+  out.extent = std::nextafter(float(p.extent), std::numeric_limits<float>::infinity());
+  return out;
+}
+
+Piece unpack(const PackedPiece& p) {
+  Piece out;
+  out.area = p.area;
+  out.centroid = dvec3(p.centroid[0], p.centroid[1], p.centroid[2]);
+  out.va = dvec3(p.va[0], p.va[1], p.va[2]);
+  for (int k = 0; k < 9; ++k) out.m[k] = p.m[k];
+  for (int k = 0; k < 6; ++k) out.cc[k] = p.cc[k];
+  out.extent = p.extent;
+  return out;
+}
+
+// The patches of `finer` grouped by their parent in the next level (parents patches), CSR.
+void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& offsets,
+                std::vector<uint32_t>& ids) {
+  const uint32_t count = finer.patchCount();
+  offsets.assign(size_t{parents} + 1, 0);
+  ids.resize(count);
+  for (uint32_t q = 0; q < count; ++q) ++offsets[finer.patch_parent[q] + 1];
+  for (uint32_t p = 0; p < parents; ++p) offsets[p + 1] += offsets[p];
+  std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  for (uint32_t q = 0; q < count; ++q) ids[cursor[finer.patch_parent[q]]++] = q;
+}
+
+// Every level's patches as pieces, made once for all the fields, each level from the one below
+// (level 0 from its faces), with each level's children lists; and the faces themselves as point
+// samples in level 0's patch order (the finest field's samples, and the atoms of level 0's long
+// patches), made in one pass over the mesh.
+class LevelPieces {
+ public:
+  LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy) : mesh_(mesh), hierarchy_(hierarchy) {
+    const Level& level0 = hierarchy.levels[0];
+    const size_t n = level0.patch_faces.size();
+    faces_.points = true;
+    faces_.point_faces = level0.patch_faces.data();
+    faces_.point_mesh = &mesh;
+    for (std::vector<float>* v : {&faces_.x, &faces_.y, &faces_.z}) v->resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const glm::vec3 c = glm::vec3(faceCentroid(mesh, level0.patch_faces[i]));
+      faces_.x[i] = c.x, faces_.y[i] = c.y, faces_.z[i] = c.z;
     }
-    extent = std::sqrt(extent);
-    s.patch_extent[p] = float(extent);
-    if (extent <= max_extent || !(cell > 0.0)) {
-      addSample(s, centroids, geometry, faces.data(), faces.data() + faces.size());
+    faces_.patch_offsets = level0.patch_offsets;
+    faces_.patch_extent.resize(level0.patchCount());
+    for (uint32_t p = 0; p < level0.patchCount(); ++p) faces_.patch_extent[p] = level(0)[p].extent;
+  }
+
+  // The faces as point samples, grouped by level 0's patches (valid until releaseFaces).
+  const Samples& faces() const { return faces_; }
+  // The faces' centroids (at 10M faces, 120 MB) once the fields left need only those of the
+  // base patches wider than `wider` (atoms cuts no narrower one into faces).
+  void releaseFaces(double wider) {
+    Samples kept;
+    kept.points = true;
+    kept.point_mesh = faces_.point_mesh;
+    kept.patch_offsets.assign(faces_.patch_offsets.size(), 0);
+    const uint32_t patches = static_cast<uint32_t>(faces_.patch_extent.size());
+    for (uint32_t p = 0; p < patches; ++p) {
+      if (pieces_[0][p].extent > wider)
+        for (uint32_t i = faces_.patch_offsets[p]; i < faces_.patch_offsets[p + 1]; ++i) {
+          kept.x.push_back(faces_.x[i]), kept.y.push_back(faces_.y[i]),
+              kept.z.push_back(faces_.z[i]);
+          kept_faces_.push_back(faces_.point_faces[i]);
+        }
+      kept.patch_offsets[p + 1] = static_cast<uint32_t>(kept.x.size());
+    }
+    kept.point_faces = kept_faces_.data();
+    faces_ = std::move(kept);
+    released_ = true;
+  }
+
+  // Level s's pieces, made (with those below) on first use.
+  const std::vector<PackedPiece>& level(uint32_t s) {
+    while (pieces_.size() <= s) {
+      const uint32_t l = static_cast<uint32_t>(pieces_.size());
+      const Level& level = hierarchy_.levels[l];
+      std::vector<PackedPiece> out(level.patchCount());
+      if (l == 0) {
+        for (uint32_t p = 0; p < level.patchCount(); ++p) {
+          const uint32_t first = level.patch_offsets[p];
+          out[p] = pack(mergePieces(level.patch_offsets[p + 1] - first,
+                                    [&](size_t i) { return facePiece(first + uint32_t(i)); }));
+        }
+      } else {
+        Children& children = children_.emplace_back();
+        childLists(hierarchy_.levels[l - 1], level.patchCount(), children.offsets, children.ids);
+        const std::vector<PackedPiece>& below = pieces_[l - 1];
+        for (uint32_t p = 0; p < level.patchCount(); ++p) {
+          const uint32_t* child = children.ids.data() + children.offsets[p];
+          out[p] = pack(mergePieces(children.offsets[p + 1] - children.offsets[p],
+                                    [&](size_t i) { return unpack(below[child[i]]); }));
+        }
+      }
+      pieces_.push_back(std::move(out));
+    }
+    return pieces_[s];
+  }
+
+  // Appends the pieces that make patch p of level s (made by level()), none wider than `limit`:
+  // its children, or theirs where a child is wider, down to its faces.
+  void atoms(uint32_t s, uint32_t p, double limit, std::vector<Piece>& out) const {
+    if (s == 0) {
+      if (released_ && faces_.patch_offsets[p] == faces_.patch_offsets[p + 1])
+        out.push_back(unpack(pieces_[0][p]));  // released: narrow enough whole
+      else
+        for (uint32_t i = faces_.patch_offsets[p]; i < faces_.patch_offsets[p + 1]; ++i)
+          out.push_back(facePiece(i));
+      return;
+    }
+    const Children& children = children_[s - 1];
+    for (uint32_t i = children.offsets[p]; i < children.offsets[p + 1]; ++i) {
+      const uint32_t c = children.ids[i];
+      if (pieces_[s - 1][c].extent <= limit)
+        out.push_back(unpack(pieces_[s - 1][c]));
+      else
+        atoms(s - 1, c, limit, out);
+    }
+  }
+
+ private:
+  struct Children {
+    std::vector<uint32_t> offsets, ids;  // CSR
+  };
+  // The i-th face in level 0's patch order (of the kept ones, once released) as a piece.
+  Piece facePiece(uint32_t i) const {
+    Piece p;
+    p.centroid = dvec3(faces_.x[i], faces_.y[i], faces_.z[i]);
+    p.va = faceVectorArea(mesh_, faces_.point_faces[i]);
+    p.area = glm::length(p.va);
+    return p;
+  }
+  const Mesh& mesh_;
+  const Hierarchy& hierarchy_;
+  Samples faces_;                     // points, in level 0's patch order
+  std::vector<uint32_t> kept_faces_;  // once released: the kept faces' ids
+  bool released_ = false;
+  std::vector<std::vector<PackedPiece>> pieces_;  // per level, per patch
+  std::vector<Children> children_;  // [s - 1]: level s's patches' children in level s - 1
+};
+
+Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double max_extent) {
+  const std::vector<PackedPiece>& whole = pieces.level(s);
+  const uint32_t patches = level.patchCount();
+  Samples out;
+  out.patch_offsets.assign(size_t{patches} + 1, 0);
+  out.patch_extent.assign(patches, 0.0f);
+  // A long patch's atoms (at most half of max_extent e wide) whose centroids share a cube of
+  // side 2 e / sqrt(3) (no point farther than e from its centre) make one piece. Tried on the
+  // 40k test meshes: atoms of a quarter and cubes of 1.5 e / sqrt(3) erred half as much (mean
+  // 0.01-0.02 degrees) for 1.3-1.5x the samples; e = 1.0 sigma, 3-6x the error.
+  const double limit = 0.5 * max_extent;
+  const double cell = 2.0 * max_extent / std::sqrt(3.0);
+  std::vector<Piece> atoms;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, atom) of one long patch
+  for (uint32_t p = 0; p < patches; ++p) {
+    const Piece piece = unpack(whole[p]);
+    out.patch_extent[p] = whole[p].extent;
+    if (piece.extent <= max_extent || !(cell > 0.0)) {
+      addSample(out, piece);
     } else {
+      atoms.clear();
+      pieces.atoms(s, p, limit, atoms);
       keyed.clear();
-      for (const uint32_t f : faces) {
-        const dvec3 q = (centroids[f] - cp) / cell + 1048576.0;  // 2^20 cells each way
+      for (uint32_t i = 0; i < atoms.size(); ++i) {
+        const dvec3 q = (atoms[i].centroid - piece.centroid) / cell + 1048576.0;  // 2^20 each way
         const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
-        keyed.push_back({coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z), f});
+        keyed.push_back({coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z), i});
       }
       std::sort(keyed.begin(), keyed.end());
       for (size_t i = 0; i < keyed.size();) {
         size_t j = i;
-        run.clear();
-        while (j < keyed.size() && keyed[j].first == keyed[i].first)
-          run.push_back(keyed[j++].second);
-        addSample(s, centroids, geometry, run.data(), run.data() + run.size());
+        while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
+        addSample(out, mergePieces(j - i, [&](size_t k) -> const Piece& {
+                    return atoms[keyed[i + k].second];
+                  }));
         i = j;
       }
     }
-    s.patch_offsets[p + 1] = static_cast<uint32_t>(s.size());
+    out.patch_offsets[p + 1] = static_cast<uint32_t>(out.size());
   }
-  return s;
+  return out;
 }
 
 // ------------------------------------------------------------------------------------------------
 // [Fields]
 
 // The samples one owner patch gathers, copied contiguous so that the kernel loop vectorises.
+// The arrays only grow (to the most any owner gathered), and count says how much of them holds
+// this owner's samples: resizing them to each owner's count zero-filled them over and over.
 struct Gathered {
   std::vector<float> x, y, z, nx, ny, nz, inv_area, m[9], c[6];
-  std::vector<uint32_t> picked;  // the samples' indices, collected first
-  size_t size() const { return x.size(); }
+  std::vector<uint32_t> picked;  // the samples' indices, collected first: picked_count of them
+  size_t picked_count = 0;
+  size_t count = 0;
+  size_t size() const { return count; }
+  // Room for `more` picks past picked_count.
+  uint32_t* reserve(size_t more) {
+    if (picked.size() < picked_count + more)
+      picked.resize(std::max(2 * picked.size(), picked_count + more));
+    return picked.data();
+  }
   // Copies the picked samples, one component at a time (22 short loops beat 22 push_backs a
   // sample by a factor of several: this copy was most of the fields' time).
   void fill(const Samples& s) {
-    const size_t n = picked.size();
+    const size_t n = picked_count;
+    count = n;
     const uint32_t* idx = picked.data();
     const auto copy = [&](std::vector<float>& to, const float* from, size_t stride, size_t offset) {
-      to.resize(n);
+      if (to.size() < n) to.resize(std::max(2 * to.size(), n));
       float* out = to.data();
       for (size_t k = 0; k < n; ++k) out[k] = from[stride * idx[k] + offset];
     };
     copy(x, s.x.data(), 1, 0), copy(y, s.y.data(), 1, 0), copy(z, s.z.data(), 1, 0);
+    points = s.points;
+    if (points) {
+      for (std::vector<float>* v : {&nx, &ny, &nz})
+        if (v->size() < n) v->resize(std::max(2 * v->size(), n));
+      for (size_t k = 0; k < n; ++k) {
+        const glm::vec3 va(faceVectorArea(*s.point_mesh, s.point_faces[idx[k]]));
+        nx[k] = va.x, ny[k] = va.y, nz[k] = va.z;
+      }
+      return;
+    }
     copy(nx, s.nx.data(), 1, 0), copy(ny, s.ny.data(), 1, 0), copy(nz, s.nz.data(), 1, 0);
     copy(inv_area, s.inv_area.data(), 1, 0);
     for (size_t k = 0; k < 9; ++k) copy(m[k], s.m.data(), 9, k);
     for (size_t k = 0; k < 6; ++k) copy(c[k], s.c.data(), 6, k);
   }
+  bool points = false;  // the samples are points (Samples::points)
 };
+
+// The kernel loops are most of the bake's time and vectorise 8 wide with AVX2 and FMA; the
+// clone is picked once at load time by the CPU, so a machine gives the same bytes every run.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AER_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define AER_KERNEL_CLONES
+#endif
+
+// sum over the gathered point samples of K(|c - p|) va (the field's definition, for faces).
+AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+  const size_t n = g.size();
+  const float *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
+  const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data();
+  float sx = 0.0f, sy = 0.0f, sz = 0.0f;
+#pragma omp simd reduction(+ : sx, sy, sz)
+  for (size_t i = 0; i < n; ++i) {
+    const float dx = x[i] - p.x, dy = y[i] - p.y, dz = z[i] - p.z;
+    const float t = std::max(0.0f, 1.0f - (dx * dx + dy * dy + dz * dz) * inv_s2);
+    const float w = t * t * t;
+    sx += w * nx[i];
+    sy += w * ny[i];
+    sz += w * nz[i];
+  }
+  return {sx, sy, sz};
+}
 
 // sum over the gathered samples of the kernel's second-order expansion over each, at p:
 // d = c - p, t = 1 - |d|^2 / S^2 (inv_s2 = 1 / S^2); K = t^3, grad_c K = -6 t^2 d / S^2,
 // H = 24 t d d^T / S^4 - 6 t^2 I / S^2; a sample contributes K va + M grad K + tr(H C) va / 2a.
 // Every term has a factor t, so clamping t at 0 drops the samples out of reach.
-glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
   const float *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
   const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data(),
@@ -219,6 +463,91 @@ glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
     sz += w * nz[i] + g1 * md_z;
   }
   return {sx, sy, sz};
+}
+
+// A coarse field's sums at the corners of a grid of side `side` round one group's vertices,
+// interpolated trilinearly: the interpolant is continuous across cells, and with a side of a
+// quarter sigma it stays within a few hundredths of a degree of the sums at the vertices
+// (tests/test_adaptive.cpp) while a group of thousands of vertices needs some tens of sums.
+class Lattice {
+ public:
+  explicit Lattice(double side) : side_(side) {}
+
+  // The sums at the corners of the cells of members' vertices.
+  void evaluate(const Gathered& g, const Mesh& mesh, const uint32_t* members, uint32_t count,
+                float inv_s2) {
+    for (int k = 0; k < 3; ++k) lo_[k] = INT64_MAX, hi_[k] = INT64_MIN;
+    for (uint32_t i = 0; i < count; ++i) {
+      const glm::vec3 p = mesh.position(members[i]);
+      for (int k = 0; k < 3; ++k) {
+        const int64_t c = cell(p[k]);
+        lo_[k] = std::min(lo_[k], c), hi_[k] = std::max(hi_[k], c + 1);
+      }
+    }
+    for (int k = 0; k < 3; ++k) dims_[k] = hi_[k] - lo_[k] + 1;
+    const size_t corners = size_t(dims_[0] * dims_[1] * dims_[2]);
+    needed_.assign(corners, 0);
+    sums_.resize(corners);
+    for (uint32_t i = 0; i < count; ++i) {
+      const glm::vec3 p = mesh.position(members[i]);
+      const size_t base = index(cell(p.x), cell(p.y), cell(p.z));
+      for (int k = 0; k < 8; ++k) needed_[base + offset(k)] = 1;
+    }
+    for (int64_t z = 0; z < dims_[2]; ++z)
+      for (int64_t y = 0; y < dims_[1]; ++y)
+        for (int64_t x = 0; x < dims_[0]; ++x) {
+          const size_t i = size_t((z * dims_[1] + y) * dims_[0] + x);
+          if (!needed_[i]) continue;
+          const glm::vec3 corner(float(double(lo_[0] + x) * side_),
+                                 float(double(lo_[1] + y) * side_),
+                                 float(double(lo_[2] + z) * side_));
+          sums_[i] = g.points ? pointKernelSum(g, corner, inv_s2) : kernelSum(g, corner, inv_s2);
+        }
+  }
+
+  // The interpolated sum at p, a position of one of the members.
+  glm::vec3 at(glm::vec3 p) const {
+    const double u[3] = {double(p.x) / side_, double(p.y) / side_, double(p.z) / side_};
+    const int64_t c[3] = {cell(p.x), cell(p.y), cell(p.z)};
+    double f[3];
+    for (int k = 0; k < 3; ++k) f[k] = std::clamp(u[k] - double(c[k]), 0.0, 1.0);
+    const size_t base = index(c[0], c[1], c[2]);
+    glm::dvec3 sum(0.0);
+    for (int k = 0; k < 8; ++k) {
+      const double w =
+          (k & 1 ? f[0] : 1.0 - f[0]) * (k & 2 ? f[1] : 1.0 - f[1]) * (k & 4 ? f[2] : 1.0 - f[2]);
+      sum += w * glm::dvec3(sums_[base + offset(k)]);
+    }
+    return glm::vec3(sum);
+  }
+
+ private:
+  int64_t cell(float x) const { return int64_t(std::floor(double(x) / side_)); }
+  size_t index(int64_t x, int64_t y, int64_t z) const {
+    return size_t(((z - lo_[2]) * dims_[1] + (y - lo_[1])) * dims_[0] + (x - lo_[0]));
+  }
+  // Corner k (bits x, y, z) of a cell, as an index step.
+  size_t offset(int k) const {
+    return size_t(((k >> 2 & 1) * dims_[1] + (k >> 1 & 1)) * dims_[0] + (k & 1));
+  }
+  double side_;
+  int64_t lo_[3] = {}, hi_[3] = {}, dims_[3] = {};
+  std::vector<uint8_t> needed_;
+  std::vector<glm::vec3> sums_;
+};
+
+// Fields are made at 16 bits a component, snorm (SPEC §8.2's fields need no more: 0.002 degrees):
+// at 10M faces a field is 30 MB, not 60, and the bake holds up to four.
+constexpr float kFieldScale = 32767.0f;
+
+int16_t packComponent(float x) {
+  return static_cast<int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * kFieldScale));
+}
+
+std::vector<int16_t> pack(const std::vector<float>& normals) {
+  std::vector<int16_t> out(normals.size());
+  for (size_t i = 0; i < normals.size(); ++i) out[i] = packComponent(normals[i]);
+  return out;
 }
 
 }  // namespace
@@ -278,18 +607,6 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
 
 namespace {
 
-// The patches of `finer` grouped by their parent in the next level (parents patches), CSR.
-void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& offsets,
-                std::vector<uint32_t>& ids) {
-  const uint32_t count = finer.patchCount();
-  offsets.assign(size_t{parents} + 1, 0);
-  ids.resize(count);
-  for (uint32_t q = 0; q < count; ++q) ++offsets[finer.patch_parent[q] + 1];
-  for (uint32_t p = 0; p < parents; ++p) offsets[p + 1] += offsets[p];
-  std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-  for (uint32_t q = 0; q < count; ++q) ids[cursor[finer.patch_parent[q]]++] = q;
-}
-
 // The patches of a level in Morton (Z) order of their centroids. Patch ids follow the region
 // growing's seed order, which is spatially scattered; a field visits its vertex groups in this
 // order instead, so that neighbouring groups, which gather mostly the same samples, run one after
@@ -332,28 +649,25 @@ std::vector<uint32_t> mortonOrder(const Level& level) {
 
 }  // namespace
 
-NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
-                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy,
-                               const ProgressCallback& progress) {
+void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
+                        const ProgressCallback& progress, const FieldConsumer& consume) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
-  if (geometry.vertex_normals.size() != 3 * size_t{vertex_count} ||
-      geometry.face_areas.size() != face_count || adjacency.faceCount() != face_count)
-    throw std::invalid_argument(
-        "levelNormalFields: geometry and adjacency do not belong to the mesh");
-  NormalFields out;
-  out.vertex_count = vertex_count;
-  out.field_count = levels + 1;
-  out.normals.resize(size_t{out.field_count} * vertex_count * 3);
-  std::copy(geometry.vertex_normals.begin(), geometry.vertex_normals.end(), out.normals.begin());
-  out.sigma.assign(out.field_count, 0.0f);
-  if (levels == 0 || face_count == 0) return out;
+  if (geometry.vertex_normals.size() != 3 * size_t{vertex_count})
+    throw std::invalid_argument("levelNormalFields: the geometry does not belong to the mesh");
+  if (levels == 0 || face_count == 0) return;
 
-  const VertexFaces vertex_faces = buildVertexFaces(mesh);
+  // Each vertex's lowest-numbered face (kInvalid where unreferenced).
+  std::vector<uint32_t> first_face(vertex_count, kInvalid);
+  for (uint32_t f = face_count; f-- > 0;)
+    for (int k = 0; k < 3; ++k) first_face[mesh.indices[3 * size_t{f} + k]] = f;
   const float bound_radius = boundingSphere(mesh).radius;
-  std::vector<double> level_radius(levels);
-  std::vector<dvec3> centroids;  // of the faces, when a field first needs them
+  double total_area = 0.0;
+  for (const float a : hierarchy.levels[0].patch_area) total_area += a;
+  const double vertex_area = total_area / std::max<uint32_t>(vertex_count, 1);
+  std::vector<double> level_radius(levels), sigmas(levels);
+  std::vector<uint32_t> sample_levels(levels);
   for (uint32_t h = 0; h < levels; ++h) {
     double area = 0.0;
     for (float a : hierarchy.levels[h].patch_area) area += a;
@@ -361,39 +675,54 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
         std::sqrt(area / std::max<uint32_t>(hierarchy.levels[h].patchCount(), 1) / kPi);
   }
   for (uint32_t h = 0; h < levels; ++h) {
-    if (progress)
-      progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
-               float(h) / float(levels));
     // sigma: the radius of the level's mean patch (SPEC §8.2: the level's own scale). The mean
     // over all patches, not the dominant ones: §2.3's interval starts at the most frequent size,
     // which on these levels is often a leftover of a few faces.
     // At most a quarter of the bounding radius: wider, the kernel reaches round a closed surface
     // onto its far side, where the normals cancel, and the field loses its sense (and accuracy).
-    const double sigma = std::min(level_radius[h], kMaxSigmaRadii * double(bound_radius));
-    out.sigma[h + 1] = static_cast<float>(sigma);
+    sigmas[h] = std::min(level_radius[h], kMaxSigmaRadii * double(bound_radius));
+    // The samples: the coarsest level whose patches are at most 0.6 as wide as sigma (the one
+    // below, unless sigma was capped), its longer patches in pieces (patchSamples), so that the
+    // kernel's expansion over each holds. The finest field sums over the faces themselves.
+    uint32_t sample_level = h > 0 ? h - 1 : 0;
+    while (sample_level > 0 && level_radius[sample_level] > 0.6 * sigmas[h]) --sample_level;
+    sample_levels[h] = sample_level;
+  }
+  std::optional<LevelPieces> pieces;  // not for one level
+  for (uint32_t h = 0; h < levels; ++h) {
+    if (progress)
+      progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
+               float(h) / float(levels));
+    const double sigma = sigmas[h];
     const double support = kSupportSigmas * sigma;
     const float inv_s2 = support > 0.0 ? float(1.0 / (support * support)) : 0.0f;
-    float* field = out.normals.data() + (size_t{h} + 1) * vertex_count * 3;
     if (h == 0 && levels == 1) {
       // One level: no coarser level to search by; passes of the one-ring mean reach about the
       // same spread (one-sided where the triangles are, e.g. round a UV sphere's pole).
-      const std::vector<float> smoothed =
-          smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma));
-      std::copy(smoothed.begin(), smoothed.end(), field);
+      consume(
+          1, float(sigma), false,
+          pack(smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma))));
       continue;
     }
-    // The samples: the coarsest level whose patches are at most 0.6 as wide as sigma (the one
-    // below, unless sigma was capped), its longer patches in pieces (patchSamples), so that the
-    // kernel's expansion over each holds. The finest field (sigma: level 1's patches) sums over
-    // level 1's patches, which are about as wide as sigma: mostly in pieces of a few faces.
-    uint32_t sample_level = h > 0 ? h - 1 : 0;
-    while (sample_level > 0 && level_radius[sample_level] > 0.6 * sigma) --sample_level;
-    if (centroids.empty()) {
-      centroids.resize(face_count);
-      for (uint32_t f = 0; f < face_count; ++f) centroids[f] = faceCentroid(mesh, f);
+    std::vector<int16_t> field_normals(3 * size_t{vertex_count});
+    int16_t* field = field_normals.data();
+    const uint32_t sample_level = sample_levels[h];
+    if (!pieces) pieces.emplace(mesh, hierarchy);
+    Samples cut;  // the field's own samples, unless they are the faces
+    if (h > 0)
+      cut = patchSamples(*pieces, hierarchy.levels[sample_level], sample_level,
+                         kMaxSampleExtentSigmas * sigma);
+    if (h == std::min(2u, levels - 1)) {
+      // A field cuts a base patch into its faces where the patch is wider than its sample extent
+      // (sampling level 0) or its atoms' limit: up to field 3 nearly every base patch, after it
+      // the few wider than twice as much.
+      double wider = std::numeric_limits<double>::infinity();
+      for (uint32_t k = h + 1; k < levels; ++k)
+        wider = std::min(wider,
+                         (sample_levels[k] == 0 ? 1.0 : 0.5) * kMaxSampleExtentSigmas * sigmas[k]);
+      pieces->releaseFaces(wider);
     }
-    const Samples finer = patchSamples(centroids, geometry, hierarchy.levels[sample_level],
-                                       kMaxSampleExtentSigmas * sigma);
+    const Samples& finer = h == 0 ? pieces->faces() : cut;
 
     // The finer samples (the level below's patches) grouped by their level-h parent, CSR: the
     // breadth-first search below walks level h and collects its patches' children.
@@ -413,21 +742,22 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
               child_reach[r], glm::length(glm::vec3(finer.x[k], finer.y[k], finer.z[k]) - cr));
       }
     }
-    // Vertices in groups by the level-(h-1) patch of their first face, CSR: a group gathers the
+    // Vertices in groups by the sample level's patch of their first face, CSR: a group gathers the
     // samples once for all its vertices, and being smaller than a level-h patch, it gathers
     // fewer that lie out of every vertex's reach.
-    std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count),
-        group_of(vertex_count, kInvalid);
+    std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count);
+    // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
+    const std::vector<uint32_t> ancestor = hierarchy.baseAncestors(sample_level);
+    const std::vector<uint32_t>& base_patch = hierarchy.levels[0].face_patch;
     for (uint32_t v = 0; v < vertex_count; ++v) {
-      if (vertex_faces.offsets[v] == vertex_faces.offsets[v + 1]) continue;  // unreferenced
-      group_of[v] = below.face_patch[vertex_faces.data[vertex_faces.offsets[v]]];
-      ++group_offsets[group_of[v] + 1];
+      if (first_face[v] == kInvalid) continue;  // unreferenced
+      ++group_offsets[ancestor[base_patch[first_face[v]]] + 1];
     }
     for (uint32_t q = 0; q < groups; ++q) group_offsets[q + 1] += group_offsets[q];
     {
       std::vector<uint32_t> cursor(group_offsets.begin(), group_offsets.end() - 1);
       for (uint32_t v = 0; v < vertex_count; ++v)
-        if (group_of[v] != kInvalid) grouped[cursor[group_of[v]]++] = v;
+        if (first_face[v] != kInvalid) grouped[cursor[ancestor[base_patch[first_face[v]]]]++] = v;
     }
     std::vector<float> vertex_reach(groups,
                                     0.0f);  // each group's farthest vertex from its centroid
@@ -438,9 +768,16 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
     }
 
     const std::vector<uint32_t> group_order = mortonOrder(below);
+    // Coarse fields are smooth over many vertices: their sums are made at the corners of a grid
+    // of side kGridSigmas sigma and interpolated trilinearly to the vertices (Lattice), once the
+    // grid's cells hold several vertices each.
+    const double grid_side = kGridSigmas * sigma;
+    const bool on_grid = grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
+    const float corner_reach = on_grid ? float(std::sqrt(3.0) * grid_side) : 0.0f;
 #pragma omp parallel if (vertex_count > 65536)
     {
       Gathered gathered;
+      Lattice lattice(grid_side);
       std::vector<uint32_t> queue, mark(walked, kInvalid);
 #pragma omp for schedule(dynamic, 64)
       for (int64_t gi = 0; gi < int64_t(groups); ++gi) {
@@ -449,10 +786,10 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
         // Every finer sample within the support of one of the group's vertices: breadth first
         // over level h's patches whose children can reach that far, from the group's parent.
         const glm::vec3 cg = below.centroid(group);
-        const float reach = float(support) + vertex_reach[group];
+        const float reach = float(support) + vertex_reach[group] + corner_reach;
         const float reach2 = reach * reach;
         const uint32_t start = below.patch_parent[group];
-        gathered.picked.clear();
+        gathered.picked_count = 0;
         queue.clear();
         queue.push_back(start);
         mark[start] = group;
@@ -461,14 +798,20 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
           for (uint32_t i = child_offsets[q]; i < child_offsets[q + 1]; ++i) {
             const uint32_t c = children[i];
             const uint32_t first = finer.patch_offsets[c], last = finer.patch_offsets[c + 1];
-            if (last - first > 1) {  // a long patch in pieces: all of them out of reach?
-              const glm::vec3 d = below.centroid(c) - cg;
-              const float margin = reach + finer.patch_extent[c];
-              if (glm::dot(d, d) >= margin * margin) continue;
+            uint32_t* picked = gathered.reserve(last - first);
+            size_t& count = gathered.picked_count;
+            if (last - first > 1) {  // several samples: all out of reach, or all within?
+              const float d = glm::length(below.centroid(c) - cg);
+              if (d >= reach + finer.patch_extent[c]) continue;
+              if (d + finer.patch_extent[c] < reach) {
+                for (uint32_t k = first; k < last; ++k) picked[count++] = k;
+                continue;
+              }
             }
-            for (uint32_t k = first; k < last; ++k) {
+            for (uint32_t k = first; k < last; ++k) {  // without a branch to mispredict
               const float dx = finer.x[k] - cg.x, dy = finer.y[k] - cg.y, dz = finer.z[k] - cg.z;
-              if (dx * dx + dy * dy + dz * dz < reach2) gathered.picked.push_back(k);
+              picked[count] = k;
+              count += dx * dx + dy * dy + dz * dz < reach2 ? 1 : 0;
             }
           }
           for (const uint32_t n : walk.neighbours(q)) {
@@ -480,83 +823,177 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
           }
         }
         gathered.fill(finer);
-        for (uint32_t i = group_offsets[group]; i < group_offsets[group + 1]; ++i) {
-          const uint32_t v = grouped[i];
-          const glm::vec3 sum = kernelSum(gathered, mesh.position(v), inv_s2);
+        const uint32_t* members = grouped.data() + group_offsets[group];
+        const uint32_t member_count = group_offsets[group + 1] - group_offsets[group];
+        if (on_grid) lattice.evaluate(gathered, mesh, members, member_count, inv_s2);
+        for (uint32_t i = 0; i < member_count; ++i) {
+          const uint32_t v = members[i];
+          const glm::vec3 sum = on_grid ? lattice.at(mesh.position(v))
+                                : gathered.points
+                                    ? pointKernelSum(gathered, mesh.position(v), inv_s2)
+                                    : kernelSum(gathered, mesh.position(v), inv_s2);
           const float len = glm::length(sum);
           const glm::vec3 n =
               len > 1e-20f && std::isfinite(len) ? sum / len : geometry.vertexNormal(v);
-          field[3 * size_t{v}] = n.x, field[3 * size_t{v} + 1] = n.y,
-                    field[3 * size_t{v} + 2] = n.z;
+          for (int k = 0; k < 3; ++k) field[3 * size_t{v} + k] = packComponent(n[k]);
         }
       }
     }
     // Unreferenced vertices keep their own normal.
     for (uint32_t v = 0; v < vertex_count; ++v)
-      if (group_of[v] == kInvalid)
+      if (first_face[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
-          field[3 * size_t{v} + k] = geometry.vertex_normals[3 * size_t{v} + k];
+          field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
+    consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
+}
+
+NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
+                               const FaceAdjacency& adjacency, const Hierarchy& hierarchy,
+                               const ProgressCallback& progress) {
+  const uint32_t vertex_count = mesh.vertexCount();
+  const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
+  if (adjacency.faceCount() != mesh.faceCount())
+    throw std::invalid_argument("levelNormalFields: the adjacency does not belong to the mesh");
+  NormalFields out;
+  out.vertex_count = vertex_count;
+  out.field_count = levels + 1;
+  out.normals.resize(size_t{out.field_count} * vertex_count * 3);
+  out.sigma.assign(out.field_count, 0.0f);
+  out.interpolated.assign(out.field_count, 0);
+  std::copy(geometry.vertex_normals.begin(), geometry.vertex_normals.end(), out.normals.begin());
+  forEachNormalField(mesh, geometry, hierarchy, progress,
+                     [&](uint32_t j, float sigma, bool interpolated, std::vector<int16_t> field) {
+                       out.sigma[j] = sigma;
+                       out.interpolated[j] = interpolated ? 1 : 0;
+                       float* to = out.normals.data() + size_t{j} * field.size();
+                       for (size_t i = 0; i < field.size(); ++i)
+                         to[i] = float(field[i]) / kFieldScale;
+                     });
   return out;
 }
 
 // ------------------------------------------------------------------------------------------------
 // [Shading]
 
-std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
-                                              const BakeParams& params) {
-  const uint32_t vertex_count = mesh.vertexCount();
-  if (fields.vertex_count != vertex_count || fields.field_count < 2)
-    throw std::invalid_argument("bakeAdaptiveShading: the normal fields do not belong to the mesh");
+namespace {
+
+// Component i of a field held as floats (the vertex normals) or as snorm16 (the fields).
+inline double component(const float* normals, size_t i) {
+  return normals[i];
+}
+inline double component(const int16_t* normals, size_t i) {
+  return double(float(normals[i]) / kFieldScale);
+}
+
+// SPEC §8.3 for level l (0-based) of `levels`: reference and detail are its fields' normals
+// (3 per vertex). tilt and magnitude: scratch of vertex_count floats.
+template <typename Reference, typename Detail>
+LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_normals,
+                        const Detail* detail_normals, uint32_t vertex_count,
+                        const BakeParams& params, std::vector<float>& tilt,
+                        std::vector<float>& magnitude) {
   const AdaptiveParams& a = params.adaptive;
-  const uint32_t levels = fields.field_count - 1;
   const double zenith = double(params.zenith_deg) * (kPi / 180.0);
   const double cos_z = std::cos(zenith), sin_z = std::sin(zenith);
   const double floor = a.floor;
   const double mid_tone = (double(a.mid) - floor) / (1.0 - floor);
   const double logit_mid = std::log(mid_tone / (1.0 - mid_tone));
   const dvec3 key = glm::normalize(dvec3(params.key_light));
-
-  std::vector<LevelShading> out(levels);
-  std::vector<float> tilt(vertex_count), magnitude(vertex_count);
-  for (uint32_t l = 0; l < levels; ++l) {
-    LevelShading& level = out[l];
-    level.value.resize(vertex_count);
-    const uint32_t detail_field = l + 1 >= a.detail_lag ? l + 1 - a.detail_lag : 0;
-    uint64_t shadowed = 0;
+  tilt.resize(vertex_count);
+  magnitude.resize(vertex_count);
+  LevelShading level;
+  level.value.resize(vertex_count);
+  uint64_t shadowed = 0;
 #pragma omp parallel for schedule(static) reduction(+ : shadowed) if (vertex_count > 65536)
-    for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
-      const uint32_t v = static_cast<uint32_t>(vi);
-      const dvec3 reference(fields.normal(l + 1, v));
-      const dvec3 detail(fields.normal(detail_field, v));
-      // The light of SPEC §3.3 on the reference normal, its azimuth from the key direction's
-      // tangent part; where the key faces along the normal the tangent part shrinks and the
-      // light turns toward the normal instead of swinging round.
-      const dvec3 t = key - glm::dot(key, reference) * reference;
-      const dvec3 light =
-          glm::normalize(cos_z * reference + sin_z * t / std::max(glm::length(t), kMinKeyTangent));
-      const double x = glm::dot(detail, light);
-      if (x <= 0.0) ++shadowed;
-      // Against the reference's own light term: the reference surface is at 0 everywhere.
-      tilt[v] = static_cast<float>((x - glm::dot(reference, light)) / sin_z);
-    }
-    // Exposure: the level's 90th percentile of |tilt| maps to its contrast in logit units.
-    for (uint32_t v = 0; v < vertex_count; ++v) magnitude[v] = std::abs(tilt[v]);
-    const size_t k90 = (9 * size_t{vertex_count}) / 10;
-    std::nth_element(magnitude.begin(), magnitude.begin() + std::ptrdiff_t(k90), magnitude.end());
-    const double p90 = magnitude[k90];
-    const double contrast =
-        levels > 1 ? a.contrast + (a.contrast_top - a.contrast) * double(l) / double(levels - 1)
-                   : a.contrast;
-    const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
-    level.exposure = static_cast<float>(gain);
-    for (uint32_t v = 0; v < vertex_count; ++v) {
-      const double tone = 1.0 / (1.0 + std::exp(-(gain * tilt[v] + logit_mid)));
-      const double value = floor + (1.0 - floor) * tone;
-      level.value[v] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
-    }
-    level.shadow_fraction = float(double(shadowed) / vertex_count);
+  for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
+    const size_t v = static_cast<size_t>(vi);
+    const dvec3 reference(component(reference_normals, 3 * v),
+                          component(reference_normals, 3 * v + 1),
+                          component(reference_normals, 3 * v + 2));
+    const dvec3 detail(component(detail_normals, 3 * v), component(detail_normals, 3 * v + 1),
+                       component(detail_normals, 3 * v + 2));
+    // The light of SPEC §3.3 on the reference normal, its azimuth from the key direction's
+    // tangent part; where the key faces along the normal the tangent part shrinks and the
+    // light turns toward the normal instead of swinging round.
+    const dvec3 t = key - glm::dot(key, reference) * reference;
+    const dvec3 light =
+        glm::normalize(cos_z * reference + sin_z * t / std::max(glm::length(t), kMinKeyTangent));
+    const double x = glm::dot(detail, light);
+    if (x <= 0.0) ++shadowed;
+    // Against the reference's own light term: the reference surface is at 0 everywhere.
+    tilt[v] = static_cast<float>((x - glm::dot(reference, light)) / sin_z);
   }
+  // Exposure: the level's 90th percentile of |tilt| maps to its contrast in logit units.
+  for (uint32_t v = 0; v < vertex_count; ++v) magnitude[v] = std::abs(tilt[v]);
+  const size_t k90 = (9 * size_t{vertex_count}) / 10;
+  std::nth_element(magnitude.begin(), magnitude.begin() + std::ptrdiff_t(k90), magnitude.end());
+  const double p90 = magnitude[k90];
+  const double contrast =
+      levels > 1 ? a.contrast + (a.contrast_top - a.contrast) * double(l) / double(levels - 1)
+                 : a.contrast;
+  const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
+  level.exposure = static_cast<float>(gain);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    const double tone = 1.0 / (1.0 + std::exp(-(gain * tilt[v] + logit_mid)));
+    const double value = floor + (1.0 - floor) * tone;
+    level.value[v] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
+  }
+  level.shadow_fraction = float(double(shadowed) / vertex_count);
+  return level;
+}
+
+uint32_t detailField(uint32_t l, const AdaptiveParams& a) {
+  return l + 1 >= a.detail_lag ? l + 1 - a.detail_lag : 0;
+}
+
+}  // namespace
+
+std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
+                                              const BakeParams& params) {
+  const uint32_t vertex_count = mesh.vertexCount();
+  if (fields.vertex_count != vertex_count || fields.field_count < 2)
+    throw std::invalid_argument("bakeAdaptiveShading: the normal fields do not belong to the mesh");
+  const uint32_t levels = fields.field_count - 1;
+  std::vector<LevelShading> out(levels);
+  std::vector<float> tilt, magnitude;
+  const size_t stride = 3 * size_t{vertex_count};
+  for (uint32_t l = 0; l < levels; ++l)
+    out[l] = shadeLevel(l, levels, fields.normals.data() + (l + 1) * stride,
+                        fields.normals.data() + detailField(l, params.adaptive) * stride,
+                        vertex_count, params, tilt, magnitude);
+  return out;
+}
+
+std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometry,
+                                       const Hierarchy& hierarchy, const BakeParams& params,
+                                       const ProgressCallback& progress) {
+  const uint32_t vertex_count = mesh.vertexCount();
+  const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
+  std::vector<LevelShading> out(levels);
+  if (levels == 0 || mesh.faceCount() == 0) return out;
+  // Level l needs fields l + 1 and detailField(l) <= l + 1: each field is kept only until the last
+  // level that uses it is shaded (detail_lag fields at a time, not all K + 1).
+  std::vector<uint32_t> last_use(levels + 1, 0);
+  for (uint32_t l = 0; l < levels; ++l) {
+    last_use[l + 1] = std::max(last_use[l + 1], l);
+    last_use[detailField(l, params.adaptive)] =
+        std::max(last_use[detailField(l, params.adaptive)], l);
+  }
+  std::vector<std::vector<int16_t>> kept(levels + 1);  // the fields still to be used as detail
+  std::vector<float> tilt, magnitude;
+  const auto consume = [&](uint32_t j, float, bool, std::vector<int16_t> normals) {
+    const uint32_t l = j - 1;  // the level this field completes
+    const uint32_t d = detailField(l, params.adaptive);
+    out[l] = d == 0 ? shadeLevel(l, levels, normals.data(), geometry.vertex_normals.data(),
+                                 vertex_count, params, tilt, magnitude)
+                    : shadeLevel(l, levels, normals.data(), kept[d].data(), vertex_count, params,
+                                 tilt, magnitude);
+    for (uint32_t k = 1; k < j; ++k)
+      if (last_use[k] <= l) kept[k] = std::vector<int16_t>();
+    if (last_use[j] > l) kept[j] = std::move(normals);
+  };
+  forEachNormalField(mesh, geometry, hierarchy, progress, consume);
   return out;
 }
 

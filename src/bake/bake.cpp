@@ -7,8 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <string>
 
+#include "adaptive.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/error.hpp"
 #include "aer/weights.hpp"
@@ -16,6 +20,15 @@
 namespace aer {
 
 namespace {
+
+// The hierarchy's scratch (per-patch graphs, cluster lists: each under malloc's mmap threshold)
+// leaves freed pages in the heap; handing them back keeps a 10M-face bake's peak at what it
+// holds (about 60 MB less), not at what it once held.
+void releaseFreedMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
 
 class Clock {
  public:
@@ -195,8 +208,11 @@ void validateBakeParams(const BakeParams& params) {
     fail("cast shadows are not built in (this aer was built without Embree 3)");
 }
 
-Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
-              Hierarchy* hierarchy_out, const BakeProgress& progress) {
+namespace {
+
+// bakeMesh but for bake.mesh, which the caller copies or moves in.
+Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
+                     Hierarchy* hierarchy_out, const BakeProgress& progress) {
   validateBakeParams(params);
   mesh.validate();
   Clock clock;
@@ -210,30 +226,44 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
   };
 
   report("adjacency", kBefore[0]);
-  const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
+  FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   t.adjacency = clock.lap();
   report("geometry", kBefore[1]);
-  const Geometry geometry = computeGeometry(mesh, adjacency);
+  Geometry geometry = computeGeometry(mesh, adjacency);
   t.geometry = clock.lap();
   report("hierarchy", kBefore[2]);
-  Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
+  // Memory (issue 15: a 10M-face bake within 1 GB): the levels above the base need not hold
+  // their faces unless the caller wants the hierarchy, and nothing after it needs the adjacency.
+  HierarchyParams hierarchy_params = params.hierarchy;
+  hierarchy_params.keep_upper_level_faces = hierarchy_out != nullptr;
+  Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, hierarchy_params);
+  adjacency = FaceAdjacency();
+  releaseFreedMemory();
   t.hierarchy = clock.lap();
   report("lights", kBefore[3]);
   const Lights lights = computeLights(mesh, hierarchy, params);
   t.lights = clock.lap();
 
   Bake bake;
+  // Before the shading, after which the adaptive style has freed the geometry's face arrays.
+  bake.weight_parts = weightPartsFromHierarchy(geometry, hierarchy);
+  double area = 0.0;
+  for (float a : geometry.face_areas) area += a;
+  bake.mean_face_area = static_cast<float>(area / static_cast<double>(mesh.faceCount()));
   if (params.style == Style::kAdaptive) {
+    // The fields read the geometry's vertex normals only: its face arrays go (170 MB at 10M
+    // faces).
+    geometry.face_normals = std::vector<float>();
+    geometry.face_areas = std::vector<float>();
+    geometry.degenerate = std::vector<uint8_t>();
     // SPEC §8.2-8.3: per-vertex values from the level normal fields.
     report("shading", kBefore[4]);
     // The fields are nearly all of the shading's time.
     const auto field_report = [&](const std::string& stage, float done) {
       report("shading: " + stage, kBefore[4] + done * (kBefore[5] - kBefore[4]));
     };
-    const NormalFields fields =
-        levelNormalFields(mesh, geometry, adjacency, hierarchy,
-                          progress ? ProgressCallback(field_report) : ProgressCallback());
-    bake.shading = bakeAdaptiveShading(mesh, fields, params);
+    bake.shading = bakeAdaptive(mesh, geometry, hierarchy, params,
+                                progress ? ProgressCallback(field_report) : ProgressCallback());
   } else {
     bake.shading =
         paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);
@@ -243,19 +273,30 @@ Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
 
   bake.params = params;
   bake.source_hash = hashMesh(mesh);
-  bake.mesh = mesh;
-  bake.vertex_normals = geometry.vertex_normals;
   bake.summary.reserve(hierarchy.levels.size());
   for (const Level& level : hierarchy.levels) bake.summary.push_back(summarise(level));
-  bake.weight_parts = weightPartsFromHierarchy(geometry, hierarchy);
-  double area = 0.0;
-  for (float a : geometry.face_areas) area += a;
-  bake.mean_face_area = static_cast<float>(area / static_cast<double>(mesh.faceCount()));
   bake.sphere = BoundingSphere{lights.sphere_center, lights.sphere_radius};
+  bake.vertex_normals = std::move(geometry.vertex_normals);  // the geometry's last use
   t.total = clock.since_start();
   if (timings != nullptr) *timings = t;
   if (hierarchy_out != nullptr) *hierarchy_out = std::move(hierarchy);
   report("done", 1.0f);
+  return bake;
+}
+
+}  // namespace
+
+Bake bakeMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
+              Hierarchy* hierarchy_out, const BakeProgress& progress) {
+  Bake bake = bakeWithoutMesh(mesh, params, timings, hierarchy_out, progress);
+  bake.mesh = mesh;
+  return bake;
+}
+
+Bake bakeMesh(Mesh&& mesh, const BakeParams& params, BakeTimings* timings, Hierarchy* hierarchy_out,
+              const BakeProgress& progress) {
+  Bake bake = bakeWithoutMesh(mesh, params, timings, hierarchy_out, progress);
+  bake.mesh = std::move(mesh);
   return bake;
 }
 

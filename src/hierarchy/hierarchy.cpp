@@ -126,7 +126,9 @@ void faceSums(const Mesh& mesh, const Geometry& geometry, const Level& level, Pa
 // patch_centroid (area weighted; the plain mean of face centroids when the area is 0).
 // A mean normal that vanishes (a closed patch) falls back to the normal of the patch's
 // lowest-numbered face, so every sn is unit.
-void patchGeometry(Level& level, const PatchSums& sums, const Geometry& geometry) {
+// first_face: each patch's lowest-numbered face, or null to read it from patch_faces.
+void patchGeometry(Level& level, const PatchSums& sums, const Geometry& geometry,
+                   const uint32_t* first_face = nullptr) {
   const uint32_t patch_count = level.patchCount();
   level.patch_sn.resize(3 * size_t{patch_count});
   level.patch_area.resize(patch_count);
@@ -138,7 +140,8 @@ void patchGeometry(Level& level, const PatchSums& sums, const Geometry& geometry
     if (len > 1e-5 * level.patch_size[p]) {
       for (int k = 0; k < 3; ++k) sn[k] = static_cast<float>(n[k] / len);
     } else {
-      const uint32_t first = level.patch_faces[level.patch_offsets[p]];
+      const uint32_t first =
+          first_face != nullptr ? first_face[p] : level.patch_faces[level.patch_offsets[p]];
       for (int k = 0; k < 3; ++k) sn[k] = geometry.face_normals[3 * size_t{first} + k];
     }
     const double area = sums.area[p];
@@ -609,14 +612,35 @@ uint32_t clusterLevel(Level& level, const HierarchyParams& params, uint32_t stre
 }
 
 // Level l + 1 from level l and its patch_parent: faces, sums, geometry, adjacency, eq. 1, §2.3.
-Level buildNextLevel(const Level& prev, uint32_t cluster_count, const Geometry& geometry,
-                     const HierarchyParams& params, PatchSums& sums, Scratch& s) {
+// Without params.keep_upper_level_faces (kSpan only) the new level gets no face_patch and
+// patch_faces: its sizes and offsets come from its children's, its patches' lowest faces from
+// the base's, through base_to_prev (each base patch's patch in prev).
+Level buildNextLevel(const Level& prev, const Level& base,
+                     const std::vector<uint32_t>& base_to_prev, uint32_t cluster_count,
+                     const Geometry& geometry, const HierarchyParams& params, PatchSums& sums,
+                     Scratch& s) {
   Level next;
-  const uint32_t face_count = static_cast<uint32_t>(prev.face_patch.size());
-  next.face_patch.resize(face_count);
-  for (uint32_t f = 0; f < face_count; ++f)
-    next.face_patch[f] = prev.patch_parent[prev.face_patch[f]];
-  buildPatchFaces(next, cluster_count, s);
+  const bool keep_faces = params.keep_upper_level_faces || params.rule != LevelRule::kSpan;
+  std::vector<uint32_t> first_face;  // without faces: each patch's lowest face
+  if (keep_faces) {
+    const uint32_t face_count = static_cast<uint32_t>(prev.face_patch.size());
+    next.face_patch.resize(face_count);
+    for (uint32_t f = 0; f < face_count; ++f)
+      next.face_patch[f] = prev.patch_parent[prev.face_patch[f]];
+    buildPatchFaces(next, cluster_count, s);
+  } else {
+    next.patch_size.assign(cluster_count, 0);
+    for (uint32_t p = 0; p < prev.patchCount(); ++p)
+      next.patch_size[prev.patch_parent[p]] += prev.patch_size[p];
+    next.patch_offsets.assign(size_t{cluster_count} + 1, 0);
+    for (uint32_t c = 0; c < cluster_count; ++c)
+      next.patch_offsets[c + 1] = next.patch_offsets[c] + next.patch_size[c];
+    first_face.assign(cluster_count, kInvalid);
+    for (uint32_t b = 0; b < base.patchCount(); ++b) {
+      uint32_t& first = first_face[prev.patch_parent[base_to_prev[b]]];
+      first = std::min(first, base.patch_faces[base.patch_offsets[b]]);
+    }
+  }
 
   // cluster -> children CSR
   const uint32_t prev_count = prev.patchCount();
@@ -639,7 +663,7 @@ Level buildNextLevel(const Level& prev, uint32_t cluster_count, const Geometry& 
     }
   }
   sums = std::move(next_sums);
-  patchGeometry(next, sums, geometry);
+  patchGeometry(next, sums, geometry, first_face.empty() ? nullptr : first_face.data());
   adjacencyFromChildren(next, prev, s);
   computeRepresentativeNormals(next);  // SPEC §2.4 step 5
   computeDominantScale(next, params.dominant_fraction);
@@ -845,6 +869,8 @@ void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
   const double span = faces / (double(std::max<uint32_t>(params.span_base_faces, 1)) * top);
   const double growth = std::max(4.0, std::pow(std::max(span, 1.0), 1.0 / steps));
   WeightedGraph graph = weightedFromFaces(hierarchy.levels[0], adjacency, s);
+  std::vector<uint32_t> base_to_prev(hierarchy.levels[0].patchCount());  // base patch -> prev's
+  for (uint32_t p = 0; p < base_to_prev.size(); ++p) base_to_prev[p] = p;
   std::vector<uint32_t> label, round_label, size;
   std::vector<double> normal;
   while (hierarchy.levels.size() < max_levels) {
@@ -891,7 +917,9 @@ void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
       prev.patch_parent[p] = c;
     }
     graph = coarsenGraph(graph, prev.patch_parent, count, s);
-    Level next = buildNextLevel(prev, count, geometry, params, sums, s);
+    Level next =
+        buildNextLevel(prev, hierarchy.levels[0], base_to_prev, count, geometry, params, sums, s);
+    for (uint32_t& a : base_to_prev) a = prev.patch_parent[a];
     hierarchy.levels.push_back(std::move(next));
   }
 }
@@ -920,6 +948,7 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
     const bool span = params.rule == LevelRule::kSpan;
     const uint32_t max_faces = span ? std::max<uint32_t>(params.span_base_faces, 1) : UINT32_MAX;
     growBasePatches(geometry, adjacency, params, max_faces, base, s);  // SPEC §2.1 (§8.1)
+    s = Scratch();  // its per-face arrays (160 MB at 10M faces); the rest is per patch
     buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
     faceSums(mesh, geometry, base, sums);
     patchGeometry(base, sums, geometry);
@@ -945,11 +974,48 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
       prev.patch_parent.assign(prev.patchCount(), kInvalid);
       break;
     }
-    Level next = buildNextLevel(prev, cluster_count, geometry, params, sums, s);
+    HierarchyParams paper = params;
+    paper.keep_upper_level_faces = true;  // the paper's rule keeps every level's faces
+    Level next =
+        buildNextLevel(prev, hierarchy.levels[0], {}, cluster_count, geometry, paper, sums, s);
     hierarchy.levels.push_back(std::move(next));
   }
   hierarchy.smooth = buildSmoothRegions(geometry, adjacency, params.smooth_angle_deg);  // §2.5
   return hierarchy;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] dropped faces
+
+std::vector<uint32_t> Hierarchy::baseAncestors(uint32_t l) const {
+  if (levels.empty()) return {};
+  std::vector<uint32_t> ancestor(levels[0].patchCount());
+  for (uint32_t p = 0; p < ancestor.size(); ++p) ancestor[p] = p;
+  for (uint32_t k = 0; k < l && k + 1 < levels.size(); ++k)
+    for (uint32_t& a : ancestor) a = levels[k].patch_parent[a];
+  return ancestor;
+}
+
+void Hierarchy::dropUpperLevelFaces() {
+  for (size_t l = 1; l < levels.size(); ++l) {
+    levels[l].face_patch = std::vector<uint32_t>();
+    levels[l].patch_faces = std::vector<uint32_t>();
+  }
+}
+
+void Hierarchy::restoreUpperLevelFaces() {
+  if (levels.empty()) return;
+  const std::vector<uint32_t>& base = levels[0].face_patch;
+  std::vector<uint32_t> ancestor = baseAncestors(0);
+  Scratch s;
+  for (size_t l = 1; l < levels.size(); ++l) {
+    for (uint32_t& a : ancestor) a = levels[l - 1].patch_parent[a];
+    Level& level = levels[l];
+    if (level.hasFaces()) continue;
+    level.face_patch.resize(base.size());
+    for (size_t f = 0; f < base.size(); ++f) level.face_patch[f] = ancestor[base[f]];
+    buildPatchFaces(level, level.patchCount(), s);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -963,6 +1029,14 @@ bool isUnit(const float* v) {
 }  // namespace
 
 void Hierarchy::validate(const Mesh& mesh, const FaceAdjacency& adjacency) const {
+  for (size_t l = 1; l < levels.size(); ++l)
+    if (levels[l].face_patch.empty() && levels[l].patch_faces.empty() &&
+        !levels[l].patch_size.empty() && levels[0].hasFaces()) {
+      Hierarchy restored = *this;
+      restored.restoreUpperLevelFaces();
+      restored.validate(mesh, adjacency);
+      return;
+    }
   const uint32_t face_count = mesh.faceCount();
   if (adjacency.faceCount() != face_count)
     throw Error("hierarchy: adjacency has " + std::to_string(adjacency.faceCount()) +

@@ -169,18 +169,30 @@ void WeightParts::validate(uint32_t mesh_face_count) const {
 
 namespace {
 
-// Centroid, vector area and face count of every patch of `level`, as parts.
-void partsOfLevel(const Geometry& geometry, const Level& level, WeightParts& out) {
+// Centroid, vector area and face count of every patch of level l, as parts. A level without its
+// faces (Hierarchy::dropUpperLevelFaces) finds them through the base level, in the same
+// ascending order per patch, so the sums are the same.
+void partsOfLevel(const Geometry& geometry, const Hierarchy& hierarchy, uint32_t l,
+                  WeightParts& out) {
+  const Level& level = hierarchy.levels[l];
   const uint32_t parts = level.patchCount();
   out.centroid = level.patch_centroid;
   out.vector_area.assign(size_t(3) * parts, 0.0f);
   out.face_count = level.patch_size;
-  for (uint32_t p = 0; p < parts; ++p) {
-    glm::dvec3 va(0.0);
-    for (uint32_t f : level.faces(p))
-      va += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
-    for (int k = 0; k < 3; ++k) out.vector_area[3 * size_t(p) + k] = static_cast<float>(va[k]);
+  std::vector<glm::dvec3> va(parts, glm::dvec3(0.0));
+  const auto add = [&](uint32_t p, uint32_t f) {
+    va[p] += double(geometry.face_areas[f]) * glm::dvec3(geometry.faceNormal(f));
+  };
+  if (level.hasFaces()) {
+    for (uint32_t p = 0; p < parts; ++p)
+      for (uint32_t f : level.faces(p)) add(p, f);
+  } else {
+    const std::vector<uint32_t> ancestor = hierarchy.baseAncestors(l);
+    const std::vector<uint32_t>& base = hierarchy.levels[0].face_patch;
+    for (uint32_t f = 0; f < base.size(); ++f) add(ancestor[base[f]], f);
   }
+  for (uint32_t p = 0; p < parts; ++p)
+    for (int k = 0; k < 3; ++k) out.vector_area[3 * size_t(p) + k] = static_cast<float>(va[p][k]);
 }
 
 // SPEC §8.4: the magnification form (weights.hpp WeightParts).
@@ -195,7 +207,7 @@ WeightParts magnificationParts(const Geometry& geometry, const Hierarchy& hierar
       break;
     }
   const Level& parts = hierarchy.levels[part_level];
-  partsOfLevel(geometry, parts, out);
+  partsOfLevel(geometry, hierarchy, static_cast<uint32_t>(part_level), out);
   out.area = parts.patch_area;
   out.level_count = static_cast<uint32_t>(hierarchy.levels.size());
   out.level_area.assign(out.level_count, 0.0f);
@@ -221,7 +233,7 @@ WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& 
   if (hierarchy.rule == LevelRule::kSpan) return magnificationParts(geometry, hierarchy);
   const Level& base = hierarchy.levels[0];
   const uint32_t parts = base.patchCount();
-  partsOfLevel(geometry, base, out);
+  partsOfLevel(geometry, hierarchy, 0, out);
   out.level_count = static_cast<uint32_t>(hierarchy.levels.size());
   out.level_patch.assign(size_t(out.level_count) * parts, kInvalid);
   out.dominant_count.assign(out.level_count, 0);
