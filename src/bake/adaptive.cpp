@@ -772,7 +772,10 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // of side kGridSigmas sigma and interpolated trilinearly to the vertices (Lattice), once the
     // grid's cells hold several vertices each.
     const double grid_side = kGridSigmas * sigma;
-    const bool on_grid = grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
+    // (A grid of over a million cells across the model never has many vertices to a cell; the
+    // bound keeps cell indices far from overflow on any finite mesh.)
+    const bool on_grid = grid_side > 0.0 && double(bound_radius) < 1e6 * grid_side &&
+                         grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
     const float corner_reach = on_grid ? float(std::sqrt(3.0) * grid_side) : 0.0f;
 #pragma omp parallel if (vertex_count > 65536)
     {
