@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <glm/geometric.hpp>
 #include <map>
 #include <numbers>
@@ -932,18 +933,26 @@ TEST(AerFile, SameInputGivesIdenticalBytes) {
 }
 
 TEST(AerFile, WriteReadRoundTrip) {
+  // writeAer streams the file (two passes: lengths, then bytes and checksum as they go):
+  // the same bytes as serializeAer, for both styles.
   for (const Bake& bake :
-       {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), paperParams())}) {
+       {smallBake(), bakeMesh(generateTerrain({.faces = 5000}), paperParams()),
+        bakeMesh(generateTerrain({.faces = 5000}), defaultBakeParams(Style::kAdaptive))}) {
     const std::string path = (std::filesystem::temp_directory_path() /
                               ("aer-test-" + std::to_string(::getpid()) + ".aer"))
                                  .string();
-    writeAer(path, bake);
+    const uint64_t written = writeAer(path, bake);
     EXPECT_TRUE(isAerFile(path));
     const Bake back = readAer(path);
     expectSameBake(bake, back);
     const std::vector<uint8_t> bytes = serializeAer(bake);
     EXPECT_EQ(serializeAer(back), bytes);
     EXPECT_EQ(std::filesystem::file_size(path), bytes.size());
+    EXPECT_EQ(written, bytes.size());
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<uint8_t> on_disk((std::istreambuf_iterator<char>(in)),
+                                       std::istreambuf_iterator<char>());
+    EXPECT_TRUE(on_disk == bytes);
     std::filesystem::remove(path);
   }
 }

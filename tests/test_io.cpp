@@ -991,6 +991,44 @@ TEST_F(IoAtomic, ReplacesTheTargetAndLeavesNoTemporary) {
   EXPECT_EQ(fs::file_size(path("empty.bin")), 0u);
 }
 
+TEST_F(IoAtomic, AStreamedWriteIsItsPiecesInOrderAndAFailureLeavesNothing) {
+  // writeFileAtomicStreamed (writeAer streams a bake: no second copy of a 295 MB file).
+  const std::string p = path("streamed.bin");
+  const std::string big(20u << 20, 'y');  // more than one 16 MB chunk in one piece
+  std::vector<float> shares;
+  writeFileAtomicStreamed(
+      p, 3 + big.size() + 4,
+      [&](const ChunkWriter& write) {
+        write("abc", 3);
+        write(big.data(), big.size());
+        write("wxyz", 4);
+      },
+      [&](const std::string& stage, float done) {
+        if (stage == "writing") shares.push_back(done);
+      });
+  EXPECT_EQ(readBytes(p), "abc" + big + "wxyz");
+  ASSERT_EQ(shares.size(), 4u);  // before each piece, and before the big one's second chunk
+  for (size_t i = 1; i < shares.size(); ++i) EXPECT_GE(shares[i], shares[i - 1]);
+  // A producer that fails half way, and a progress that stops it: nothing left, the old file
+  // untouched, the exception passed on.
+  EXPECT_THROW(writeFileAtomicStreamed(p, 10,
+                                       [&](const ChunkWriter& write) {
+                                         write("12345", 5);
+                                         throw std::runtime_error("half way");
+                                       }),
+               std::runtime_error);
+  for (const char* when : {"writing", "syncing"})
+    EXPECT_THROW(writeFileAtomicStreamed(
+                     p, 3, [&](const ChunkWriter& write) { write("new", 3); },
+                     [&](const std::string& stage, float) {
+                       if (stage == when) throw Error("stop");
+                     }),
+                 Error)
+        << when;
+  EXPECT_EQ(readBytes(p), "abc" + big + "wxyz");
+  EXPECT_EQ(listing(), std::vector<std::string>{"streamed.bin"});
+}
+
 // In a child process: optionally the cleanup handlers, then a write that SIGTERM interrupts at its
 // fsync. Returns the child's wait status.
 int writeUnderSigterm(const std::string& target, bool handlers) {

@@ -181,10 +181,7 @@ void runBake(const BakeOptions& options) {
   {
     Progress progress;
     const ProgressCallback report = progress.callback("writing " + options.output);
-    if (report) report("serialising", 0.0f);
-    const std::vector<uint8_t> bytes = serializeAer(bake);
-    file_bytes = bytes.size();
-    writeFileAtomic(options.output, bytes.data(), bytes.size(), report);
+    file_bytes = writeAer(options.output, bake, report);
   }
   const double write_s = write_clock.seconds();
 

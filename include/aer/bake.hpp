@@ -313,9 +313,10 @@ struct EnhancementBytes {
 };
 EnhancementBytes enhancementBytes(const Bake& bake);
 
-// The .aer file (docs/file-format.md). write is atomic; read throws aer::Error "<path>: <why>"
-// on a missing, truncated, corrupted (checksum) or wrong-version file.
-void writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress = {});
+// The .aer file (docs/file-format.md). write is atomic and streamed (no second copy of the file
+// in memory) and returns the file's size; read throws aer::Error "<path>: <why>" on a missing,
+// truncated, corrupted (checksum) or wrong-version file.
+uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress = {});
 Bake readAer(const std::string& path);
 // The serialised bytes (what writeAer writes), for tests and size reports.
 std::vector<uint8_t> serializeAer(const Bake& bake);

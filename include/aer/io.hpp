@@ -3,6 +3,7 @@
 // Errors (error.hpp): aer::Error "<path>: <why>" for every problem with a file or its contents;
 // nothing else but std::bad_alloc.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,6 +69,14 @@ void requirePlyName(const std::string& path);
 // before the fsync and ("done", 1).
 void writeFileAtomic(const std::string& path, const void* data, size_t size,
                      const ProgressCallback& progress = {});
+
+// writeFileAtomic for bytes made as they are written: produce calls write(data, n) for each piece
+// in order (size: their total, for progress). The same guarantees: an exception from produce or
+// progress, or a failed write, leaves nothing behind (and propagates, or becomes the aer::Error).
+using ChunkWriter = std::function<void(const void* data, size_t size)>;
+void writeFileAtomicStreamed(const std::string& path, uint64_t size,
+                             const std::function<void(const ChunkWriter&)>& produce,
+                             const ProgressCallback& progress = {});
 
 // A signal that ends the process in the middle of writeFileAtomic would leave its temporary file.
 // While a write is in progress its name is kept where removePendingTempFile() finds it (one write

@@ -16,6 +16,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,21 +37,70 @@ constexpr size_t kTrailerBytes = 8;
 // ---------------------------------------------------------------------------------------------
 // Writing.
 
+// Where a Writer's bytes go: counted only (the first of the two passes, which learns every
+// section's length), or handed on in order with their FNV-1a 64 running. Large arrays go on as
+// they are (no copy); small values gather in a buffer first.
+class Sink {
+ public:
+  using Out = std::function<void(const void*, size_t)>;
+  Sink() = default;  // counts only
+  explicit Sink(Out out) : out_(std::move(out)) { buffer_.reserve(kBuffer); }
+  bool counting() const { return !out_; }
+  uint64_t size() const { return size_; }
+  uint64_t hash() const { return hash_; }
+  void put(const void* data, size_t n) {
+    size_ += n;
+    if (counting()) return;
+    hash_ = fnv1a64(data, n, hash_);
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    if (n >= kBuffer) {
+      flush();
+      out_(p, n);
+    } else {
+      if (buffer_.size() + n > kBuffer) flush();
+      buffer_.insert(buffer_.end(), p, p + n);
+    }
+  }
+  // Bytes past the hash (the trailer).
+  void putUnhashed(const void* data, size_t n) {
+    const uint64_t hash = hash_;
+    put(data, n);
+    hash_ = hash;
+  }
+  void flush() {
+    if (!buffer_.empty()) out_(buffer_.data(), buffer_.size());
+    buffer_.clear();
+  }
+
+ private:
+  static constexpr size_t kBuffer = size_t{1} << 20;
+  Out out_;
+  std::vector<uint8_t> buffer_;
+  uint64_t size_ = 0;
+  uint64_t hash_ = 0xcbf29ce484222325ull;
+};
+
+// The file's values, little-endian, into a Sink. Sections: tag, u64 payload length, payload; the
+// lengths come from a counting pass over the same bake (lengths()), so that nothing written is
+// patched afterwards and the checksum can run as the bytes go.
 class Writer {
  public:
-  void u8(uint8_t v) { out_.push_back(v); }
+  Writer(Sink& sink, std::vector<uint64_t> lengths = {})
+      : sink_(sink), lengths_(std::move(lengths)) {}
+  void u8(uint8_t v) { sink_.put(&v, 1); }
   void u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) out_.push_back(static_cast<uint8_t>(v >> (8 * i)));
+    uint8_t b[4];
+    for (int i = 0; i < 4; ++i) b[i] = static_cast<uint8_t>(v >> (8 * i));
+    sink_.put(b, 4);
   }
   void u64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) out_.push_back(static_cast<uint8_t>(v >> (8 * i)));
+    uint8_t b[8];
+    for (int i = 0; i < 8; ++i) b[i] = static_cast<uint8_t>(v >> (8 * i));
+    sink_.put(b, 8);
   }
   void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
-  void bytes(const void* data, size_t n) {
-    const uint8_t* p = static_cast<const uint8_t*>(data);
-    out_.insert(out_.end(), p, p + n);
-  }
-  // Arrays of 4-byte scalars: one copy on a little-endian host, byte by byte otherwise.
+  void bytes(const void* data, size_t n) { sink_.put(data, n); }
+  // Arrays of 4-byte scalars: as they are on a little-endian host, byte by byte otherwise.
   template <typename T>
   void array32(const std::vector<T>& v) {
     static_assert(sizeof(T) == 4);
@@ -65,24 +116,26 @@ class Writer {
     f32(v.z);
   }
 
-  // Sections: tag and a length patched in at end().
+  // Sections: tag, then the payload's length (counted: 0 now, learnt at end()).
   void begin(const char (&tag)[5]) {
     bytes(tag, 4);
-    length_at_ = out_.size();
-    u64(0);
+    if (sink_.counting()) {
+      u64(0);
+      start_ = sink_.size();
+    } else {
+      u64(lengths_.at(section_++));
+    }
   }
   void end() {
-    const uint64_t length = out_.size() - length_at_ - 8;
-    for (int i = 0; i < 8; ++i) out_[length_at_ + i] = static_cast<uint8_t>(length >> (8 * i));
+    if (sink_.counting()) lengths_.push_back(sink_.size() - start_);
   }
-  void patchU64(size_t at, uint64_t v) {
-    for (int i = 0; i < 8; ++i) out_[at + i] = static_cast<uint8_t>(v >> (8 * i));
-  }
-  std::vector<uint8_t>& data() { return out_; }
+  const std::vector<uint64_t>& lengths() const { return lengths_; }
 
  private:
-  std::vector<uint8_t> out_;
-  size_t length_at_ = 0;
+  Sink& sink_;
+  std::vector<uint64_t> lengths_;
+  size_t section_ = 0;
+  uint64_t start_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -260,18 +313,17 @@ uint32_t aerFormatVersion(const Bake& bake) {
   return plain_paper ? kAerFormatVersionPaper : kAerFormatVersion;
 }
 
-std::vector<uint8_t> serializeAer(const Bake& bake) {
+namespace {
+
+// The file's bytes but the trailer, into w; file_size: the whole file's (0 while counting).
+void writeBake(Writer& w, const Bake& bake, uint64_t file_size) {
   const Mesh& mesh = bake.mesh;
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
-  Writer w;
-  w.data().reserve(kHeaderBytes + kTrailerBytes + 256 + 24 * static_cast<size_t>(vertex_count) +
-                   (13 + bake.levelCount()) * static_cast<size_t>(face_count));
   const uint32_t version = aerFormatVersion(bake);
   w.bytes(kMagic, sizeof kMagic);
   w.u32(version);
-  const size_t size_at = w.data().size();
-  w.u64(0);  // file size, patched below
+  w.u64(file_size);
 
   w.begin("PARM");
   writeParams(w, bake.params, version);
@@ -336,11 +388,39 @@ std::vector<uint8_t> serializeAer(const Bake& bake) {
   w.f32(bake.sphere.radius);
   w.f32(bake.mean_face_area);
   w.end();
+}
 
-  w.patchU64(size_at, w.data().size() + kTrailerBytes);
-  const uint64_t checksum = fnv1a64(w.data().data(), w.data().size());
-  w.u64(checksum);
-  return std::move(w.data());
+// Writes the whole file into out: a counting pass for the section lengths and the size, then the
+// bytes, then the checksum. Returns the file's size.
+uint64_t streamAer(const Bake& bake, const Sink::Out& out) {
+  Sink counter;
+  Writer count(counter);
+  writeBake(count, bake, 0);
+  const uint64_t file_size = counter.size() + kTrailerBytes;
+  Sink sink(out);
+  Writer w(sink, count.lengths());
+  writeBake(w, bake, file_size);
+  const uint64_t checksum = sink.hash();
+  uint8_t trailer[8];
+  for (int i = 0; i < 8; ++i) trailer[i] = static_cast<uint8_t>(checksum >> (8 * i));
+  sink.putUnhashed(trailer, 8);
+  sink.flush();
+  return file_size;
+}
+
+}  // namespace
+
+std::vector<uint8_t> serializeAer(const Bake& bake) {
+  Sink counter;
+  Writer count(counter);
+  writeBake(count, bake, 0);
+  std::vector<uint8_t> bytes;
+  bytes.reserve(counter.size() + kTrailerBytes);
+  streamAer(bake, [&](const void* data, size_t n) {
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    bytes.insert(bytes.end(), p, p + n);
+  });
+  return bytes;
 }
 
 Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
@@ -501,10 +581,23 @@ EnhancementBytes enhancementBytes(const Bake& bake) {
   return b;
 }
 
-void writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress) {
-  if (progress) progress("serialising", 0.0f);
-  const std::vector<uint8_t> bytes = serializeAer(bake);
-  writeFileAtomic(path, bytes.data(), bytes.size(), progress);
+uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress) {
+  // Streamed: a 10M-face bake's file is 295 MB, which a buffer would hold a second time (and
+  // fault in page by page) only to copy it out again.
+  Sink counter;
+  Writer count(counter);
+  writeBake(count, bake, 0);
+  const uint64_t size = counter.size() + kTrailerBytes;
+  writeFileAtomicStreamed(
+      path, size,
+      [&](const ChunkWriter& write) {
+        const uint64_t written = streamAer(bake, write);
+        if (written != size)
+          throw std::logic_error("writeAer: " + std::to_string(written) + " bytes, not " +
+                                 std::to_string(size));
+      },
+      progress);
+  return size;
 }
 
 Bake readAer(const std::string& path) {

@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -91,6 +93,13 @@ std::string lowerExtension(const std::string& path) {
 
 void writeFileAtomic(const std::string& path, const void* data, size_t size,
                      const ProgressCallback& progress) {
+  writeFileAtomicStreamed(
+      path, size, [&](const ChunkWriter& write) { write(data, size); }, progress);
+}
+
+void writeFileAtomicStreamed(const std::string& path, uint64_t size,
+                             const std::function<void(const ChunkWriter&)>& produce,
+                             const ProgressCallback& progress) {
   if (path.empty()) throw Error("cannot write: empty output path");
 
   // A missing directory is the common user mistake; name it rather than report mkstemp's ENOENT.
@@ -128,31 +137,41 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size,
     fail(path, error_number);
   };
 
-  const char* bytes = static_cast<const char*>(data);
-  size_t written = 0;
+  uint64_t written = 0;
   // Large sequential writes; chunked only so that progress can be reported between them.
   constexpr size_t kChunk = size_t{16} << 20;
   auto tell = [&](const char* stage, float done) {
     if (!progress) return;
-    try {
-      progress(stage, done);
-    } catch (...) {
-      ::close(fd);  // the callback ends the write: nothing of it is left
-      ::unlink(temp_name.c_str());
-      untrack();
-      throw;
+    progress(stage, done);
+  };
+  // A failed write() or an exception from produce or progress (which ends the write): nothing
+  // of the file is left.
+  int write_error = 0;
+  const ChunkWriter write = [&](const void* data, size_t n) {
+    const char* bytes = static_cast<const char*>(data);
+    size_t done = 0;
+    while (done < n) {
+      tell("writing", size > 0 ? float(double(written) / double(size)) : 0.0f);
+      const ssize_t k = ::write(fd, bytes + done, std::min(kChunk, n - done));
+      if (k < 0) {
+        if (errno == EINTR) continue;
+        write_error = errno;
+        throw std::runtime_error("write");
+      }
+      done += static_cast<size_t>(k);
+      written += static_cast<uint64_t>(k);
     }
   };
-  while (written < size) {
-    tell("writing", float(double(written) / double(size)));
-    const ssize_t n = ::write(fd, bytes + written, std::min(kChunk, size - written));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon(errno);
-    }
-    written += static_cast<size_t>(n);
+  try {
+    produce(write);
+    tell("syncing", 1.0f);
+  } catch (...) {
+    if (write_error != 0) abandon(write_error);
+    ::close(fd);
+    ::unlink(temp_name.c_str());
+    untrack();
+    throw;
   }
-  tell("syncing", 1.0f);
   // mkstemp creates 0600; output files are ordinary user files, so give them the umask's mode.
   if (::fchmod(fd, 0666 & ~processUmask()) != 0) abandon(errno);
   // Without fsync a crash after rename can leave an empty file under the final name.
