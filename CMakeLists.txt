@@ -82,6 +82,8 @@ set(AER_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
 aer_embed_text(${AER_WEB_CPP} aer::web webAsset "Embedding the web viewer" ${AER_WEB_FILES})
 # glTF export compression (EXT_meshopt_compression): Debian's libmeshoptimizer-dev.
 find_package(meshoptimizer REQUIRED)
+# The .aer's packed shading values (format 6): deflate, Debian's zlib1g-dev.
+find_package(ZLIB REQUIRED)
 
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
 add_library(aer_core STATIC
@@ -133,7 +135,7 @@ else()
   message(STATUS "aer: Embree 3 not found, building without cast shadows")
 endif()
 target_link_libraries(aer_core PUBLIC glm::glm PRIVATE assimp::assimp OpenMP::OpenMP_CXX
-                      nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
+                      nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer ZLIB::ZLIB)
 
 # The renderer (OpenGL 4.5 core through libepoxy; headless contexts through EGL). Shaders are the
 # files under src/gl/shaders, embedded into a generated source at build time. libEGL is loaded by

@@ -15,6 +15,7 @@ packages=(
   xvfb xauth
   python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
   libmeshoptimizer-dev  # glTF export (EXT_meshopt_compression)
+  zlib1g-dev            # the .aer's packed shading values (format 6)
   chromium              # the web viewer's tests in a real browser (tests/web)
 )
 # node and npm run the web viewer's own tests and the Khronos glTF validator; a machine that has

@@ -1,5 +1,5 @@
 // The adaptive style (SPEC §8): spanning levels, normal fields against brute-force sums, the
-// shading's invariants, determinism, the .aer version 5, magnification weights (resizing,
+// shading's invariants, determinism, the .aer version 6, magnification weights (resizing,
 // orthographic cameras) and the images (no faceting, no black).
 //
 // Suites: SpanLevels (§8.1, no GL), NormalFields (§8.2), AdaptiveShading (§8.3),
@@ -404,7 +404,7 @@ TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
 // ------------------------------------------------------------------------------------------------
 // [AdaptiveFile]
 
-TEST(AdaptiveFile, Version5RoundTripsAndIsDeterministic) {
+TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
   const Mesh mesh = generateReliefSphere({.faces = 20000});
   BakeParams params = adaptiveParams();
   params.adaptive.contrast = 3.5f;  // every field of PARM away from its default
@@ -417,7 +417,7 @@ TEST(AdaptiveFile, Version5RoundTripsAndIsDeterministic) {
   params.up = glm::vec3(-1.0f, 0.0f, 0.0f);
   const Bake bake = bakeMesh(mesh, params);
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  EXPECT_EQ(bytes[8], 5);
+  EXPECT_EQ(bytes[8], 6);
   EXPECT_EQ(serializeAer(bakeMesh(mesh, params)), bytes);
   const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
   EXPECT_EQ(serializeAer(back), bytes);
@@ -436,9 +436,18 @@ TEST(AdaptiveFile, Version5RoundTripsAndIsDeterministic) {
     EXPECT_EQ(back.shading[l].value, bake.shading[l].value);
   EXPECT_TRUE(back.weight_parts.magnificationForm());
   EXPECT_EQ(back.weight_parts.level_area, bake.weight_parts.level_area);
-  // Storage (issue 14's budget): at most 4 bytes per face with the summaries.
+  // Storage (issue 14's budget): at most 4 bytes per face with the summaries, as written.
   const EnhancementBytes b = enhancementBytes(bake);
   EXPECT_LE(double(b.shading + b.summaries) / mesh.faceCount(), 4.0);
+  const auto tag =
+      std::search(bytes.begin(), bytes.end(), std::begin("SHAD"), std::begin("SHAD") + 4);
+  ASSERT_NE(tag, bytes.end());
+  uint64_t shad = 0;
+  for (int i = 0; i < 8; ++i) shad |= uint64_t(tag[4 + i]) << (8 * i);
+  EXPECT_EQ(shad, 4 + 8 * bake.levelCount() + b.shading) << "SHAD's payload";
+  // Packed (format 6): under the level bytes themselves (0.65 of them on this small sphere, 0.28
+  // on the 2M terrain).
+  EXPECT_LT(b.shading, size_t{bake.levelCount()} * mesh.vertexCount() * 4 / 5);
   // Another seed, other bytes.
   params.hierarchy.seed = 78;
   EXPECT_NE(serializeAer(bakeMesh(mesh, params)), bytes);
@@ -456,6 +465,42 @@ std::string errorOf(const std::vector<uint8_t>& bytes) {
     return e.what();
   }
   return "";
+}
+
+TEST(AdaptiveFile, DamagedPackedValuesAreCorruptNotACrash) {
+  // Format 6's deflated values, damaged and resealed (a crafted file): every change to the
+  // packed bytes, their length or the codec byte is an error, never a crash or a wrong bake
+  // read as right.
+  const Bake bake = bakeMesh(generateTerrain({.faces = 5000}), adaptiveParams());
+  const std::vector<uint8_t> bytes = serializeAer(bake);
+  const auto tag =
+      std::search(bytes.begin(), bytes.end(), std::begin("SHAD"), std::begin("SHAD") + 4);
+  ASSERT_NE(tag, bytes.end());
+  const size_t codec = static_cast<size_t>(tag - bytes.begin()) + 12 + 4 + 8 * bake.levelCount();
+  uint64_t packed = 0;
+  for (int i = 0; i < 8; ++i) packed |= uint64_t(bytes[codec + 1 + i]) << (8 * i);
+  ASSERT_GT(packed, 100u);
+  size_t caught = 0, tried = 0;
+  for (size_t at = codec; at < codec + 9 + packed; at += (at < codec + 9 ? 1 : 7)) {
+    for (uint8_t flip : {uint8_t{0x01}, uint8_t{0x80}, uint8_t{0xff}}) {
+      std::vector<uint8_t> bad = bytes;
+      bad[at] ^= flip;
+      reseal(bad);
+      ++tried;
+      try {
+        const Bake back = deserializeAer(bad.data(), bad.size(), "x.aer");
+        bool same = true;
+        for (uint32_t l = 0; l < bake.levelCount(); ++l)
+          same = same && back.shading[l].value == bake.shading[l].value;
+        EXPECT_FALSE(same) << "a change at byte " << at << " read as the same bake";
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("x.aer: corrupted"), std::string::npos) << e.what();
+        ++caught;
+      }
+    }
+  }
+  // zlib's own checksum (Adler-32) catches nearly every change in the stream.
+  EXPECT_GE(caught, tried - tried / 50) << caught << " of " << tried;
 }
 
 TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {

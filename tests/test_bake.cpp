@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <random>
@@ -999,36 +1000,37 @@ void reseal(std::vector<uint8_t>& bytes) {
 }
 
 TEST(AerFile, OtherVersionIsNamed) {
-  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 5;
-  // this aer reads 3, 4 and 5.
+  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 6;
+  // this aer reads 3 to 6.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
   ASSERT_EQ(kAerFormatVersionPaper, 3u);
   ASSERT_EQ(kAerFormatVersionNoUp, 4u);
-  ASSERT_EQ(kAerFormatVersion, 5u);
+  ASSERT_EQ(kAerFormatVersionUnpacked, 5u);
+  ASSERT_EQ(kAerFormatVersion, 6u);
   EXPECT_EQ(bytes[8], 3);
-  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 5);
+  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 6);
   // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
   for (uint8_t old : {1, 2}) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 to 5 (bake the mesh again)");
+                                  ", this aer reads 3 to 6 (bake the mesh again)");
   }
-  bytes[8] = 6;
+  bytes[8] = 7;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 6, this aer reads 3 to 5");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 7, this aer reads 3 to 6");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 5");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 6");
   // A file labelled with another version does not parse as that layout.
-  for (uint8_t other : {4, 5}) {
+  for (uint8_t other : {4, 5, 6}) {
     bytes = serializeAer(smallBake());
     bytes[8] = other;
     reseal(bytes);
     EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
   }
-  for (uint8_t other : {3, 4}) {
+  for (uint8_t other : {3, 4, 5}) {
     bytes = serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)));
     bytes[8] = other;
     reseal(bytes);
@@ -1036,8 +1038,9 @@ TEST(AerFile, OtherVersionIsNamed) {
   }
 }
 
-// Issue 15: the up axis travels in the file (version 5), for both styles; a paper bake about +z
-// stays version 3, and a version 4 file (written before the up axis was stored) reads as up +z.
+// Issue 15: the up axis travels in the file (version 5 on), for both styles; a paper bake about
+// +z stays version 3, and a version 4 file (written before the up axis was stored) reads as up
+// +z. A version 5 file (values unpacked) reads as it was written, and writes again as 6.
 TEST(AerFile, UpAxisIsStored) {
   for (Style style : {Style::kAdaptive, Style::kPaper}) {
     BakeParams params = defaultBakeParams(style);
@@ -1045,8 +1048,8 @@ TEST(AerFile, UpAxisIsStored) {
     params.key_light = keyLightForUp(params.up);
     const Bake bake = bakeMesh(test::cube(), params);
     const std::vector<uint8_t> bytes = serializeAer(bake);
-    EXPECT_EQ(bytes[8], 5) << styleName(style);
-    EXPECT_EQ(aerFormatVersion(bake), 5u);
+    EXPECT_EQ(bytes[8], 6) << styleName(style);
+    EXPECT_EQ(aerFormatVersion(bake), 6u);
     const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
     EXPECT_EQ(back.params.up, glm::vec3(0.0f, -1.0f, 0.0f)) << styleName(style);
     EXPECT_EQ(serializeAer(back), bytes);
@@ -1059,7 +1062,33 @@ TEST(AerFile, UpAxisIsStored) {
   EXPECT_EQ(v4.params.style, Style::kAdaptive);
   EXPECT_EQ(v4.mesh.faceCount(), 4032u);
   EXPECT_EQ(v4.levelCount(), 4u);
-  EXPECT_EQ(aerFormatVersion(v4), 5u);  // written again, it is version 5
+  EXPECT_EQ(aerFormatVersion(v4), 6u);  // written again, it is version 6
+  const std::string v5_path = std::string(AER_TEST_DATA) + "/compat/relief-sphere-4k-v5.aer";
+  const Bake v5 = readAer(v5_path);
+  EXPECT_EQ(v5.mesh.faceCount(), 4032u);
+  EXPECT_EQ(v5.levelCount(), 4u);
+  // Its values are the file's own bytes, level after level, after each level's exposure and
+  // shadow share (the unpacked layout).
+  {
+    std::ifstream in(v5_path, std::ios::binary);
+    const std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+    const auto tag =
+        std::search(file.begin(), file.end(), std::begin("SHAD"), std::begin("SHAD") + 4);
+    ASSERT_NE(tag, file.end());
+    size_t at = static_cast<size_t>(tag - file.begin()) + 12 + 4;
+    for (const LevelShading& level : v5.shading) {
+      at += 8;
+      ASSERT_LE(at + level.value.size(), file.size());
+      EXPECT_TRUE(std::equal(level.value.begin(), level.value.end(), file.begin() + long(at)));
+      at += level.value.size();
+    }
+  }
+  const std::vector<uint8_t> v6 = serializeAer(v5);
+  EXPECT_EQ(v6[8], 6);
+  const Bake again = deserializeAer(v6.data(), v6.size(), "x.aer");
+  for (uint32_t l = 0; l < v5.levelCount(); ++l)
+    EXPECT_EQ(again.shading[l].value, v5.shading[l].value);
 }
 
 TEST(AerFile, CraftedCountsAreBoundsChecked) {

@@ -291,23 +291,26 @@ uint64_t hashMesh(const Mesh& mesh);
 // FNV-1a 64 of bytes, continuing from state (the offset basis by default); the .aer checksum.
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222325ull);
 
-// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion (5: the
-// style and the up axis stored) except for a paper-style bake whose up is +z, which it writes as
-// kAerFormatVersionPaper (3, the layout it has always had, so such a bake stays byte for byte
-// what it was). It reads 3, 4 (the adaptive style before the up axis was stored) and 5; a file
-// of version 3 or 4 reads as up +z, the axis every command assumed then.
-inline constexpr uint32_t kAerFormatVersion = 5;
+// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion (6: the
+// style and the up axis stored, the shading values packed) except for a paper-style bake whose
+// up is +z, which it writes as kAerFormatVersionPaper (3, the layout it has always had, so such a
+// bake stays byte for byte what it was). It reads 3, 4 (the adaptive style before the up axis
+// was stored), 5 (values unpacked) and 6; a file of version 3 or 4 reads as up +z, the axis
+// every command assumed then.
+inline constexpr uint32_t kAerFormatVersion = 6;
+inline constexpr uint32_t kAerFormatVersionUnpacked = 5;
 inline constexpr uint32_t kAerFormatVersionPaper = 3;
 inline constexpr uint32_t kAerFormatVersionNoUp = 4;
-// The version serializeAer writes for this bake (3 or 5, as above).
+// The version serializeAer writes for this bake (3 or 6, as above).
 uint32_t aerFormatVersion(const Bake& bake);
 // True when the file exists and starts with the .aer magic "AERBAKE\0" (the extension is not
 // looked at). Never throws.
 bool isAerFile(const std::string& path);
 
 // What a bake stores beyond its mesh and vertex normals (the paper's "precompute space", SPEC
-// §7), as the .aer file holds it: the shading values (SHAD's values) and the summaries (SHAD's
-// per-level header, SUMM, PART).
+// §7), as the .aer file holds it: the shading values (SHAD's values; packed in format 6, so
+// enhancementBytes compresses them to know) and the summaries (SHAD's per-level header, SUMM,
+// PART).
 struct EnhancementBytes {
   uint64_t shading = 0, summaries = 0;
 };
@@ -316,7 +319,10 @@ EnhancementBytes enhancementBytes(const Bake& bake);
 // The .aer file (docs/file-format.md). write is atomic and streamed (no second copy of the file
 // in memory) and returns the file's size; read throws aer::Error "<path>: <why>" on a missing,
 // truncated, corrupted (checksum) or wrong-version file.
-uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress = {});
+// stored, when given, gets the enhancement data's bytes as written (enhancementBytes, without
+// packing the values a second time).
+uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress = {},
+                  EnhancementBytes* stored = nullptr);
 Bake readAer(const std::string& path);
 // The serialised bytes (what writeAer writes), for tests and size reports.
 std::vector<uint8_t> serializeAer(const Bake& bake);

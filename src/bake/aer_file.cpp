@@ -9,6 +9,8 @@
 // real one ("truncated"), checksum ("corrupted (checksum mismatch)"), then parses every section
 // with a bounds check before each read: no count is trusted before the bytes it needs are known to
 // be there, so even a file crafted with a valid checksum cannot make it read out of bounds.
+#include <zlib.h>
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
@@ -304,6 +306,34 @@ bool allFinite(const std::vector<float>& v) {
   return true;
 }
 
+// Version 6's SHAD values: every level's values, one level after another, each as the
+// differences of consecutive values (mod 256), deflated (zlib format, level 1). Neighbouring
+// vertices (or faces) mostly come one after another in a mesh's order and their values are
+// close, so the differences are mostly small: the 2M terrain's 8 levels take 1.1 bytes a face
+// instead of 4.0 (deflate's level 6 would take 0.8, at 4.5x the time).
+constexpr uint8_t kShadingRaw = 0, kShadingDeflate = 1;
+
+std::vector<uint8_t> packShading(const Bake& bake) {
+  std::vector<uint8_t> deltas;
+  size_t total = 0;
+  for (const LevelShading& level : bake.shading) total += level.value.size();
+  deltas.reserve(total);
+  for (const LevelShading& level : bake.shading) {
+    uint8_t previous = 0;
+    for (const uint8_t v : level.value) {
+      deltas.push_back(static_cast<uint8_t>(v - previous));
+      previous = v;
+    }
+  }
+  uLongf packed_size = compressBound(static_cast<uLong>(deltas.size()));
+  std::vector<uint8_t> packed(packed_size);
+  if (compress2(packed.data(), &packed_size, deltas.data(), static_cast<uLong>(deltas.size()), 1) !=
+      Z_OK)
+    throw Error("cannot compress the shading values");
+  packed.resize(packed_size);
+  return packed;
+}
+
 }  // namespace
 
 uint32_t aerFormatVersion(const Bake& bake) {
@@ -315,8 +345,10 @@ uint32_t aerFormatVersion(const Bake& bake) {
 
 namespace {
 
-// The file's bytes but the trailer, into w; file_size: the whole file's (0 while counting).
-void writeBake(Writer& w, const Bake& bake, uint64_t file_size) {
+// The file's bytes but the trailer, into w; file_size: the whole file's (0 while counting);
+// packed: packShading(bake) for version 6.
+void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
+               const std::vector<uint8_t>& packed) {
   const Mesh& mesh = bake.mesh;
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
@@ -349,10 +381,20 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size) {
 
   w.begin("SHAD");
   w.u32(bake.levelCount());
-  for (const LevelShading& s : bake.shading) {
-    w.f32(s.exposure);
-    w.f32(s.shadow_fraction);
-    w.bytes(s.value.data(), s.value.size());  // faces (paper) or vertices (adaptive)
+  if (version >= 6) {
+    for (const LevelShading& s : bake.shading) {
+      w.f32(s.exposure);
+      w.f32(s.shadow_fraction);
+    }
+    w.u8(kShadingDeflate);
+    w.u64(packed.size());
+    w.bytes(packed.data(), packed.size());
+  } else {
+    for (const LevelShading& s : bake.shading) {
+      w.f32(s.exposure);
+      w.f32(s.shadow_fraction);
+      w.bytes(s.value.data(), s.value.size());  // faces (paper) or vertices (adaptive)
+    }
   }
   w.end();
 
@@ -392,14 +434,14 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size) {
 
 // Writes the whole file into out: a counting pass for the section lengths and the size, then the
 // bytes, then the checksum. Returns the file's size.
-uint64_t streamAer(const Bake& bake, const Sink::Out& out) {
+uint64_t streamAer(const Bake& bake, const std::vector<uint8_t>& packed, const Sink::Out& out) {
   Sink counter;
   Writer count(counter);
-  writeBake(count, bake, 0);
+  writeBake(count, bake, 0, packed);
   const uint64_t file_size = counter.size() + kTrailerBytes;
   Sink sink(out);
   Writer w(sink, count.lengths());
-  writeBake(w, bake, file_size);
+  writeBake(w, bake, file_size, packed);
   const uint64_t checksum = sink.hash();
   uint8_t trailer[8];
   for (int i = 0; i < 8; ++i) trailer[i] = static_cast<uint8_t>(checksum >> (8 * i));
@@ -408,15 +450,21 @@ uint64_t streamAer(const Bake& bake, const Sink::Out& out) {
   return file_size;
 }
 
+// packShading's bytes where the bake's version packs its values, else none.
+std::vector<uint8_t> packedShading(const Bake& bake) {
+  return aerFormatVersion(bake) >= 6 ? packShading(bake) : std::vector<uint8_t>();
+}
+
 }  // namespace
 
 std::vector<uint8_t> serializeAer(const Bake& bake) {
+  const std::vector<uint8_t> packed = packedShading(bake);
   Sink counter;
   Writer count(counter);
-  writeBake(count, bake, 0);
+  writeBake(count, bake, 0, packed);
   std::vector<uint8_t> bytes;
   bytes.reserve(counter.size() + kTrailerBytes);
-  streamAer(bake, [&](const void* data, size_t n) {
+  streamAer(bake, packed, [&](const void* data, size_t n) {
     const uint8_t* p = static_cast<const uint8_t*>(data);
     bytes.insert(bytes.end(), p, p + n);
   });
@@ -494,7 +542,34 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
       if (!(level.exposure > 0.0f) || !std::isfinite(level.exposure) ||
           !(level.shadow_fraction >= 0.0f && level.shadow_fraction <= 1.0f))
         s.corrupt("exposure or shadow fraction out of range");
-      s.array8(level.value, values, "shading values");
+      if (version < 6) s.array8(level.value, values, "shading values");
+    }
+    if (version >= 6) {
+      const uint8_t codec = s.u8("shading codec");
+      if (codec != kShadingDeflate && codec != kShadingRaw)
+        s.corrupt("shading codec " + std::to_string(codec));
+      const uint64_t packed_size = s.u64("packed shading length");
+      std::vector<uint8_t> packed;
+      s.array8(packed, packed_size, "packed shading values");
+      const size_t total = size_t{levels} * values;
+      std::vector<uint8_t> deltas(total);
+      if (codec == kShadingRaw) {
+        if (packed.size() != total) s.corrupt("shading values");
+        deltas = std::move(packed);
+      } else {
+        uLongf out_size = static_cast<uLongf>(total);
+        uLong in_size = static_cast<uLong>(packed.size());
+        if (uncompress2(deltas.data(), &out_size, packed.data(), &in_size) != Z_OK ||
+            out_size != total || in_size != packed.size())
+          s.corrupt("packed shading values");
+      }
+      for (uint32_t l = 0; l < levels; ++l) {
+        std::vector<uint8_t>& value = bake.shading[l].value;
+        value.resize(values);
+        uint8_t previous = 0;
+        for (uint32_t i = 0; i < values; ++i)
+          value[i] = previous = static_cast<uint8_t>(previous + deltas[size_t{l} * values + i]);
+      }
     }
     s.finish();
   }
@@ -567,11 +642,17 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   return bake;
 }
 
-EnhancementBytes enhancementBytes(const Bake& bake) {
+namespace {
+
+EnhancementBytes storedBytes(const Bake& bake, const std::vector<uint8_t>& packed) {
   EnhancementBytes b;
-  for (const LevelShading& s : bake.shading) b.shading += s.value.size();
+  if (aerFormatVersion(bake) >= 6) {
+    b.shading = 1 + 8 + packed.size();  // codec, length, bytes
+  } else {
+    for (const LevelShading& s : bake.shading) b.shading += s.value.size();
+  }
   const WeightParts& p = bake.weight_parts;
-  const bool v4 = bake.params.style != Style::kPaper;
+  const bool v4 = aerFormatVersion(bake) >= 4;
   b.summaries =
       4 + 8ull * bake.levelCount()       // SHAD: level count, exposure, shadow share
       + 4 + 16ull * bake.summary.size()  // SUMM
@@ -581,17 +662,26 @@ EnhancementBytes enhancementBytes(const Bake& bake) {
   return b;
 }
 
-uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress) {
+}  // namespace
+
+EnhancementBytes enhancementBytes(const Bake& bake) {
+  return storedBytes(bake, packedShading(bake));
+}
+
+uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallback& progress,
+                  EnhancementBytes* stored) {
   // Streamed: a 10M-face bake's file is 295 MB, which a buffer would hold a second time (and
   // fault in page by page) only to copy it out again.
+  const std::vector<uint8_t> packed = packedShading(bake);
+  if (stored != nullptr) *stored = storedBytes(bake, packed);
   Sink counter;
   Writer count(counter);
-  writeBake(count, bake, 0);
+  writeBake(count, bake, 0, packed);
   const uint64_t size = counter.size() + kTrailerBytes;
   writeFileAtomicStreamed(
       path, size,
       [&](const ChunkWriter& write) {
-        const uint64_t written = streamAer(bake, write);
+        const uint64_t written = streamAer(bake, packed, write);
         if (written != size)
           throw std::logic_error("writeAer: " + std::to_string(written) + " bytes, not " +
                                  std::to_string(size));
