@@ -404,6 +404,16 @@ TEST(AdaptiveShading, ParametersOutOfRangeAreNamed) {
 // ------------------------------------------------------------------------------------------------
 // [AdaptiveFile]
 
+// Where the payload of the section `tag` starts in a .aer's bytes (after its tag and length), and
+// the length; the tags are fixed and in order (docs/file-format.md).
+std::pair<size_t, uint64_t> sectionOf(const std::vector<uint8_t>& bytes, const char (&tag)[5]) {
+  const auto at = std::search(bytes.begin(), bytes.end(), std::begin(tag), std::begin(tag) + 4);
+  if (at == bytes.end() || size_t(bytes.end() - at) < 12) return {0, 0};
+  uint64_t length = 0;
+  for (int i = 0; i < 8; ++i) length |= uint64_t(at[4 + i]) << (8 * i);
+  return {static_cast<size_t>(at - bytes.begin()) + 12, length};
+}
+
 TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
   const Mesh mesh = generateReliefSphere({.faces = 20000});
   BakeParams params = adaptiveParams();
@@ -439,12 +449,8 @@ TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
   // Storage (issue 14's budget): at most 4 bytes per face with the summaries, as written.
   const EnhancementBytes b = enhancementBytes(bake);
   EXPECT_LE(double(b.shading + b.summaries) / mesh.faceCount(), 4.0);
-  const auto tag =
-      std::search(bytes.begin(), bytes.end(), std::begin("SHAD"), std::begin("SHAD") + 4);
-  ASSERT_NE(tag, bytes.end());
-  uint64_t shad = 0;
-  for (int i = 0; i < 8; ++i) shad |= uint64_t(tag[4 + i]) << (8 * i);
-  EXPECT_EQ(shad, 4 + 8 * bake.levelCount() + b.shading) << "SHAD's payload";
+  EXPECT_EQ(sectionOf(bytes, "SHAD").second, 4 + 8 * bake.levelCount() + b.shading)
+      << "SHAD's payload";
   // Packed (format 6): under the level bytes themselves (0.65 of them on this small sphere, 0.28
   // on the 2M terrain).
   EXPECT_LT(b.shading, size_t{bake.levelCount()} * mesh.vertexCount() * 4 / 5);
@@ -473,10 +479,9 @@ TEST(AdaptiveFile, DamagedPackedValuesAreCorruptNotACrash) {
   // read as right.
   const Bake bake = bakeMesh(generateTerrain({.faces = 5000}), adaptiveParams());
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  const auto tag =
-      std::search(bytes.begin(), bytes.end(), std::begin("SHAD"), std::begin("SHAD") + 4);
-  ASSERT_NE(tag, bytes.end());
-  const size_t codec = static_cast<size_t>(tag - bytes.begin()) + 12 + 4 + 8 * bake.levelCount();
+  const size_t shad = sectionOf(bytes, "SHAD").first;
+  ASSERT_GT(shad, 0u);
+  const size_t codec = shad + 4 + 8 * bake.levelCount();
   uint64_t packed = 0;
   for (int i = 0; i < 8; ++i) packed |= uint64_t(bytes[codec + 1 + i]) << (8 * i);
   ASSERT_GT(packed, 100u);
@@ -508,10 +513,8 @@ TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {
   // counts, areas, level areas (docs/file-format.md).
   const Bake bake = bakeMesh(generateTerrain({.faces = 5000}), adaptiveParams());
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  const auto tag =
-      std::search(bytes.begin(), bytes.end(), std::begin("PART"), std::begin("PART") + 4);
-  ASSERT_NE(tag, bytes.end());
-  const size_t at = static_cast<size_t>(tag - bytes.begin()) + 12;
+  const size_t at = sectionOf(bytes, "PART").first;
+  ASSERT_GT(at, 0u);
   const uint32_t parts = bake.weight_parts.partCount(), levels = bake.levelCount();
   const size_t form = at + 8;
   const size_t areas = form + 1 + 28 * size_t(parts);
