@@ -306,31 +306,41 @@ bool allFinite(const std::vector<float>& v) {
   return true;
 }
 
-// Version 6's SHAD values: every level's values, one level after another, each as the
-// differences of consecutive values (mod 256), deflated (zlib format, level 1). Neighbouring
-// vertices (or faces) mostly come one after another in a mesh's order and their values are
-// close, so the differences are mostly small: the 2M terrain's 8 levels take 1.1 bytes a face
-// instead of 4.0 (deflate's level 6 would take 0.8, at 4.5x the time).
+// Version 6's SHAD values: each level's values as the differences of consecutive values (mod
+// 256, the first from 0), deflated (zlib format, level 1), one stream a level, so that the levels
+// pack and unpack on all threads. Neighbouring vertices (or faces) mostly come one after another
+// in a mesh's order and their values are close, so the differences are mostly small: the 2M
+// terrain's 8 levels take 1.1 bytes a face instead of 4.0 (deflate's level 6 would take 0.8, at
+// 4.5x the time). Returned as written: per level, u64 length and the stream.
 constexpr uint8_t kShadingRaw = 0, kShadingDeflate = 1;
 
 std::vector<uint8_t> packShading(const Bake& bake) {
-  std::vector<uint8_t> deltas;
-  size_t total = 0;
-  for (const LevelShading& level : bake.shading) total += level.value.size();
-  deltas.reserve(total);
-  for (const LevelShading& level : bake.shading) {
+  const int levels = static_cast<int>(bake.levelCount());
+  std::vector<std::vector<uint8_t>> streams(levels);
+  bool failed = false;
+#pragma omp parallel for schedule(dynamic, 1) reduction(|| : failed)
+  for (int l = 0; l < levels; ++l) {
+    const std::vector<uint8_t>& value = bake.shading[size_t(l)].value;
+    std::vector<uint8_t> deltas(value.size());
     uint8_t previous = 0;
-    for (const uint8_t v : level.value) {
-      deltas.push_back(static_cast<uint8_t>(v - previous));
-      previous = v;
+    for (size_t i = 0; i < value.size(); ++i) {
+      deltas[i] = static_cast<uint8_t>(value[i] - previous);
+      previous = value[i];
     }
+    uLongf size = compressBound(static_cast<uLong>(deltas.size()));
+    std::vector<uint8_t>& stream = streams[size_t(l)];
+    stream.resize(size);
+    failed = failed || compress2(stream.data(), &size, deltas.data(),
+                                 static_cast<uLong>(deltas.size()), 1) != Z_OK;
+    stream.resize(size);
   }
-  uLongf packed_size = compressBound(static_cast<uLong>(deltas.size()));
-  std::vector<uint8_t> packed(packed_size);
-  if (compress2(packed.data(), &packed_size, deltas.data(), static_cast<uLong>(deltas.size()), 1) !=
-      Z_OK)
-    throw Error("cannot compress the shading values");
-  packed.resize(packed_size);
+  if (failed) throw Error("cannot compress the shading values");
+  std::vector<uint8_t> packed;
+  for (const std::vector<uint8_t>& stream : streams) {
+    for (int i = 0; i < 8; ++i)
+      packed.push_back(static_cast<uint8_t>(uint64_t{stream.size()} >> (8 * i)));
+    packed.insert(packed.end(), stream.begin(), stream.end());
+  }
   return packed;
 }
 
@@ -387,7 +397,6 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
       w.f32(s.shadow_fraction);
     }
     w.u8(kShadingDeflate);
-    w.u64(packed.size());
     w.bytes(packed.data(), packed.size());
   } else {
     for (const LevelShading& s : bake.shading) {
@@ -548,28 +557,31 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
       const uint8_t codec = s.u8("shading codec");
       if (codec != kShadingDeflate && codec != kShadingRaw)
         s.corrupt("shading codec " + std::to_string(codec));
-      const uint64_t packed_size = s.u64("packed shading length");
-      std::vector<uint8_t> packed;
-      s.array8(packed, packed_size, "packed shading values");
-      const size_t total = size_t{levels} * values;
-      std::vector<uint8_t> deltas(total);
-      if (codec == kShadingRaw) {
-        if (packed.size() != total) s.corrupt("shading values");
-        deltas = std::move(packed);
-      } else {
-        uLongf out_size = static_cast<uLongf>(total);
-        uLong in_size = static_cast<uLong>(packed.size());
-        if (uncompress2(deltas.data(), &out_size, packed.data(), &in_size) != Z_OK ||
-            out_size != total || in_size != packed.size())
-          s.corrupt("packed shading values");
+      std::vector<std::vector<uint8_t>> streams(levels);
+      for (std::vector<uint8_t>& stream : streams) {
+        const uint64_t length = s.u64("packed level length");
+        s.array8(stream, length, "packed shading values");
       }
-      for (uint32_t l = 0; l < levels; ++l) {
-        std::vector<uint8_t>& value = bake.shading[l].value;
-        value.resize(values);
+      bool bad = false;
+#pragma omp parallel for schedule(dynamic, 1) reduction(|| : bad)
+      for (int l = 0; l < int(levels); ++l) {
+        const std::vector<uint8_t>& stream = streams[size_t(l)];
+        std::vector<uint8_t>& value = bake.shading[size_t(l)].value;
+        if (codec == kShadingRaw) {
+          bad = bad || stream.size() != values;
+          if (!bad) value = stream;
+        } else {
+          value.resize(values);
+          uLongf out_size = static_cast<uLongf>(values);
+          uLong in_size = static_cast<uLong>(stream.size());
+          bad = bad || uncompress2(value.data(), &out_size, stream.data(), &in_size) != Z_OK ||
+                out_size != values || in_size != stream.size();
+        }
+        if (bad) continue;
         uint8_t previous = 0;
-        for (uint32_t i = 0; i < values; ++i)
-          value[i] = previous = static_cast<uint8_t>(previous + deltas[size_t{l} * values + i]);
+        for (uint8_t& v : value) v = previous = static_cast<uint8_t>(previous + v);
       }
+      if (bad) s.corrupt("packed shading values");
     }
     s.finish();
   }
@@ -647,7 +659,7 @@ namespace {
 EnhancementBytes storedBytes(const Bake& bake, const std::vector<uint8_t>& packed) {
   EnhancementBytes b;
   if (aerFormatVersion(bake) >= 6) {
-    b.shading = 1 + 8 + packed.size();  // codec, length, bytes
+    b.shading = 1 + packed.size();  // codec, per level length and stream
   } else {
     for (const LevelShading& s : bake.shading) b.shading += s.value.size();
   }
