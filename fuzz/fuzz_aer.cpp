@@ -5,8 +5,8 @@
 // and checksum checks), once "repaired" with the size field and checksum recomputed, so that the
 // bytes in between are what gets parsed. Whatever the reader accepts must survive what
 // `aer render` and `aer export` do with it on the CPU (camera, per-frame weights, colours) and
-// serialise back to the same bytes (DESIGN: .aer files are deterministic). Anything but aer::Error
-// is a finding.
+// serialise back to the same bytes (DESIGN: .aer files are deterministic; a version-6 file, one
+// round later). Anything but aer::Error is a finding.
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -29,7 +29,16 @@ void readAndUse(const uint8_t* data, size_t size) {
     return;
   }
   const std::vector<uint8_t> again = aer::serializeAer(bake);
-  if (again.size() != size || std::memcmp(again.data(), data, size) != 0) __builtin_trap();
+  if (again.size() != size || std::memcmp(again.data(), data, size) != 0) {
+    // A file of the version aer writes for this bake must be aer's own bytes, but for version
+    // 6, whose deflate streams take more than one form (a stream's last byte's padding bits, the
+    // raw codec, another deflater's choices): one round later the bytes are aer's own, and stay.
+    uint32_t version = 0;
+    for (int i = 0; i < 4; ++i) version |= uint32_t{data[8 + i]} << (8 * i);
+    if (version == aer::aerFormatVersion(bake) && version != 6) __builtin_trap();
+    const aer::Bake back = aer::deserializeAer(again.data(), again.size(), "again.aer");
+    if (aer::serializeAer(back) != again) __builtin_trap();
+  }
   try {
     const aer::CameraPose pose = aer::orbitPose(bake.sphere, aer::OrbitParams{});
     const aer::Camera camera = aer::makeCamera(pose, bake.sphere);
