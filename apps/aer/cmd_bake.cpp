@@ -108,9 +108,9 @@ nlohmann::json levelsJson(const Bake& bake) {
 
 // Sizes: the shading is one byte per level per face (paper, SPEC §4) or per vertex (adaptive,
 // §8.3); the summaries are the weight parts and the level summaries; the file holds the mesh too.
-nlohmann::json sizesJson(const Bake& bake, uint64_t file_bytes) {
+// b: enhancementBytes(bake), or what writeAer reported (format 6 packs the values to know).
+nlohmann::json sizesJson(const Bake& bake, const EnhancementBytes& b, uint64_t file_bytes) {
   const double faces = bake.mesh.faceCount();
-  const EnhancementBytes b = enhancementBytes(bake);
   return {
       {"values_per", bake.perVertex() ? "vertex" : "face"},
       {"bytes_per_face", double(b.shading) / faces},
@@ -150,8 +150,7 @@ void printParams(const BakeParams& p) {
               smoothRuleName(p.smooth_rule));
 }
 
-void printSizes(const Bake& bake, uint64_t file_bytes) {
-  const EnhancementBytes b = enhancementBytes(bake);
+void printSizes(const Bake& bake, const EnhancementBytes& b, uint64_t file_bytes) {
   const double faces = bake.mesh.faceCount();
   std::printf("  file                %" PRIu64 " bytes (%.2f MB)\n", file_bytes, file_bytes / 1e6);
   std::printf("  shading             %" PRIu64
@@ -178,10 +177,11 @@ void runBake(const BakeOptions& options) {
   const Mesh& mesh = bake.mesh;
   Stopwatch write_clock;
   uint64_t file_bytes = 0;
+  EnhancementBytes stored;
   {
     Progress progress;
     const ProgressCallback report = progress.callback("writing " + options.output);
-    file_bytes = writeAer(options.output, bake, report);
+    file_bytes = writeAer(options.output, bake, report, &stored);
   }
   const double write_s = write_clock.seconds();
 
@@ -190,7 +190,7 @@ void runBake(const BakeOptions& options) {
   j["output"] = options.output;
   j["mesh"] = {{"vertices", mesh.vertexCount()}, {"faces", mesh.faceCount()}};
   j["params"] = paramsJson(params);
-  j["bake"] = sizesJson(bake, file_bytes);
+  j["bake"] = sizesJson(bake, stored, file_bytes);
   // total: everything bakeMesh does after loading (adjacency, geometry, hierarchy, lights,
   // shading, summaries); load and write are outside it.
   j["bake"]["seconds"] = {
@@ -206,7 +206,7 @@ void runBake(const BakeOptions& options) {
   std::printf("%s -> %s: %u vertices, %u faces, %u levels\n", options.input.c_str(),
               options.output.c_str(), mesh.vertexCount(), mesh.faceCount(), bake.levelCount());
   printLevelsTable(levelsJson(bake));
-  printSizes(bake, file_bytes);
+  printSizes(bake, stored, file_bytes);
   std::printf("  stage         seconds\n");
   const auto& s = j["bake"]["seconds"];
   for (const char* stage : {"load", "adjacency", "geometry", "hierarchy", "lights", "shading"})
@@ -237,6 +237,7 @@ void printAerInfo(const std::string& path, bool json) {
   const double read_s = clock.seconds();
   std::error_code ec;
   const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  const EnhancementBytes stored = enhancementBytes(bake);  // as this aer would write it
   char hash[24];
   std::snprintf(hash, sizeof hash, "%016" PRIx64, bake.source_hash);
 
@@ -252,7 +253,7 @@ void printAerInfo(const std::string& path, bool json) {
       {"bounding_sphere", {{"center", vec(bake.sphere.center)}, {"radius", bake.sphere.radius}}},
   };
   j["params"] = paramsJson(bake.params);
-  j["bake"] = sizesJson(bake, file_bytes);
+  j["bake"] = sizesJson(bake, stored, file_bytes);
   j["levels"] = levelsJson(bake);
   j["seconds"] = {{"read", read_s}};
   if (json) {
@@ -267,7 +268,7 @@ void printAerInfo(const std::string& path, bool json) {
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", bake.sphere.center.x,
               bake.sphere.center.y, bake.sphere.center.z, bake.sphere.radius);
   printParams(bake.params);
-  printSizes(bake, file_bytes);
+  printSizes(bake, stored, file_bytes);
   std::printf("  levels              %u\n", bake.levelCount());
   printLevelsTable(levelsJson(bake));
   std::printf("  read                %.3f s\n", read_s);

@@ -441,39 +441,52 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
   w.end();
 }
 
-// Writes the whole file into out: a counting pass for the section lengths and the size, then the
-// bytes, then the checksum. Returns the file's size.
-uint64_t streamAer(const Bake& bake, const std::vector<uint8_t>& packed, const Sink::Out& out) {
-  Sink counter;
-  Writer count(counter);
-  writeBake(count, bake, 0, packed);
-  const uint64_t file_size = counter.size() + kTrailerBytes;
-  Sink sink(out);
-  Writer w(sink, count.lengths());
-  writeBake(w, bake, file_size, packed);
-  const uint64_t checksum = sink.hash();
-  uint8_t trailer[8];
-  for (int i = 0; i < 8; ++i) trailer[i] = static_cast<uint8_t>(checksum >> (8 * i));
-  sink.putUnhashed(trailer, 8);
-  sink.flush();
-  return file_size;
-}
-
 // packShading's bytes where the bake's version packs its values, else none.
 std::vector<uint8_t> packedShading(const Bake& bake) {
   return aerFormatVersion(bake) >= 6 ? packShading(bake) : std::vector<uint8_t>();
 }
 
+// A bake's file before it is written: its packed values, and from a pass that only counts, its
+// sections' lengths and its size.
+struct Layout {
+  std::vector<uint8_t> packed;
+  std::vector<uint64_t> lengths;
+  uint64_t size = 0;
+};
+
+Layout layoutOf(const Bake& bake) {
+  Layout layout;
+  layout.packed = packedShading(bake);
+  Sink counter;
+  Writer count(counter);
+  writeBake(count, bake, 0, layout.packed);
+  layout.lengths = count.lengths();
+  layout.size = counter.size() + kTrailerBytes;
+  return layout;
+}
+
+// Writes the whole file into out, as layout says: the bytes, then the checksum.
+void streamAer(const Bake& bake, const Layout& layout, const Sink::Out& out) {
+  Sink sink(out);
+  Writer w(sink, layout.lengths);
+  writeBake(w, bake, layout.size, layout.packed);
+  const uint64_t checksum = sink.hash();
+  uint8_t trailer[8];
+  for (int i = 0; i < 8; ++i) trailer[i] = static_cast<uint8_t>(checksum >> (8 * i));
+  sink.putUnhashed(trailer, 8);
+  sink.flush();
+  if (sink.size() != layout.size)
+    throw std::logic_error("the .aer writer wrote " + std::to_string(sink.size()) + " bytes, not " +
+                           std::to_string(layout.size));
+}
+
 }  // namespace
 
 std::vector<uint8_t> serializeAer(const Bake& bake) {
-  const std::vector<uint8_t> packed = packedShading(bake);
-  Sink counter;
-  Writer count(counter);
-  writeBake(count, bake, 0, packed);
+  const Layout layout = layoutOf(bake);
   std::vector<uint8_t> bytes;
-  bytes.reserve(counter.size() + kTrailerBytes);
-  streamAer(bake, packed, [&](const void* data, size_t n) {
+  bytes.reserve(layout.size);
+  streamAer(bake, layout, [&](const void* data, size_t n) {
     const uint8_t* p = static_cast<const uint8_t*>(data);
     bytes.insert(bytes.end(), p, p + n);
   });
@@ -684,22 +697,12 @@ uint64_t writeAer(const std::string& path, const Bake& bake, const ProgressCallb
                   EnhancementBytes* stored) {
   // Streamed: a 10M-face bake's file is 295 MB, which a buffer would hold a second time (and
   // fault in page by page) only to copy it out again.
-  const std::vector<uint8_t> packed = packedShading(bake);
-  if (stored != nullptr) *stored = storedBytes(bake, packed);
-  Sink counter;
-  Writer count(counter);
-  writeBake(count, bake, 0, packed);
-  const uint64_t size = counter.size() + kTrailerBytes;
+  const Layout layout = layoutOf(bake);
+  if (stored != nullptr) *stored = storedBytes(bake, layout.packed);
   writeFileAtomicStreamed(
-      path, size,
-      [&](const ChunkWriter& write) {
-        const uint64_t written = streamAer(bake, packed, write);
-        if (written != size)
-          throw std::logic_error("writeAer: " + std::to_string(written) + " bytes, not " +
-                                 std::to_string(size));
-      },
+      path, layout.size, [&](const ChunkWriter& write) { streamAer(bake, layout, write); },
       progress);
-  return size;
+  return layout.size;
 }
 
 Bake readAer(const std::string& path) {
