@@ -79,22 +79,37 @@ constexpr double kMinKeyTangent = 0.25;
 // patches whose faces all lie within max_extent of the patch's centroid is one sample; a longer
 // one (merges make a few: a ring of slivers round a pole, a strip along a boundary) is cut by a
 // grid of cubes into pieces, one sample each, so that the kernel's expansion holds over every
-// sample. Samples of patch p: [patch_offsets[p], patch_offsets[p + 1]). The finest field's
-// samples are the faces themselves, as points (m, c and inv_area empty): the field's definition.
+// sample. The patches are laid out in a SearchOrder: the samples of the patch in slot i are
+// [patch_offsets[i], patch_offsets[i + 1]), and patch_extent[i] is its. The finest field's
+// samples are the faces themselves, as points (no moments): the field's definition.
+//
+// A sample's floats lie together (kMomentStride of them, or for points their position alone),
+// not in one array a component: a field gathers each sample for some 7-40 vertex groups and
+// copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
+enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kInvArea = 6, kMoment = 7, kCov = 16 };
+// kMoment: M row-major, M_ij at kMoment + 3 i + j; kCov: C xx, yy, zz, xy, xz, yz.
+constexpr size_t kMomentStride = 22, kPositionStride = 3;
 struct Samples {
-  std::vector<float> x, y, z, nx, ny, nz;
-  std::vector<float> m;  // 9 per sample: M row-major, M_ij at [9 s + 3 i + j]
-  std::vector<float> c;  // 6 per sample: C xx, yy, zz, xy, xz, yz
-  std::vector<float> inv_area;
-  std::vector<uint32_t> patch_offsets;  // patches + 1
-  std::vector<float> patch_extent;      // patches: at least the farthest face centroid from the
+  std::vector<float> data;  // stride floats a sample
+  size_t stride = kMomentStride;
+  std::vector<uint32_t> patch_offsets;  // slots + 1
+  std::vector<float> patch_extent;      // slots: at least the farthest face centroid from the
                                         // patch's centroid
-  bool points = false;                  // faces as points: no moments
-  // Points only: their faces (level 0's patch_faces) and the mesh whose triangles give their
-  // vector areas a_f n_f (nx, ny, nz empty: not held, 12 bytes a face).
+  // Points only: the mesh whose triangles give their vector areas a_f n_f, which point_va holds
+  // (3 a sample) while the finest fields need them, and once that is dropped, their faces:
+  // each face is gathered by some 40 vertex groups and cut into pieces for two fields, and its
+  // cross product made anew each time was a fifth of the finest field. Dropped with the faces'
+  // centroids (LevelPieces::releaseFaces; at 10M faces, 120 MB).
   const uint32_t* point_faces = nullptr;
   const Mesh* point_mesh = nullptr;
-  size_t size() const { return x.size(); }
+  std::vector<float> point_va;
+  bool points() const { return stride != kMomentStride; }
+  const float* sample(size_t k) const { return data.data() + stride * k; }
+  glm::vec3 position(size_t k) const {
+    const float* p = sample(k) + kPosition;
+    return {p[0], p[1], p[2]};
+  }
+  size_t size() const { return data.size() / stride; }
 };
 
 dvec3 faceCentroid(const Mesh& mesh, uint32_t f) {
@@ -151,12 +166,13 @@ Piece mergePieces(size_t n, const Part& parts) {
 }
 
 void addSample(Samples& s, const Piece& p) {
-  s.x.push_back(float(p.centroid.x)), s.y.push_back(float(p.centroid.y)),
-      s.z.push_back(float(p.centroid.z));
-  s.nx.push_back(float(p.va.x)), s.ny.push_back(float(p.va.y)), s.nz.push_back(float(p.va.z));
-  for (int k = 0; k < 9; ++k) s.m.push_back(float(p.m[k]));
-  for (int k = 0; k < 6; ++k) s.c.push_back(float(p.cc[k]));
-  s.inv_area.push_back(p.area > 0.0 ? float(1.0 / p.area) : 0.0f);
+  float v[kMomentStride];
+  for (int k = 0; k < 3; ++k)
+    v[kPosition + k] = float(p.centroid[k]), v[kVectorArea + k] = float(p.va[k]);
+  v[kInvArea] = p.area > 0.0 ? float(1.0 / p.area) : 0.0f;
+  for (int k = 0; k < 9; ++k) v[kMoment + k] = float(p.m[k]);
+  for (int k = 0; k < 6; ++k) v[kCov + k] = float(p.cc[k]);
+  s.data.insert(s.data.end(), v, v + kMomentStride);
 }
 
 // A piece as a level keeps it: float (92 bytes, not 184: at 10M faces the base level's pieces
@@ -186,6 +202,46 @@ Piece unpack(const PackedPiece& p) {
   return out;
 }
 
+// The patches of a level in Morton (Z) order of their centroids. Patch ids follow the region
+// growing's seed order, which is spatially scattered; a field visits its vertex groups in this
+// order instead, so that neighbouring groups, which gather mostly the same samples, run one after
+// the other and find them in cache (at 2M faces the finest level's samples are 70 MB, and in id
+// order the kernel sums cost 1.75x as much per vertex as at 161k). The sums themselves do not
+// depend on the order.
+std::vector<uint32_t> mortonOrder(const Level& level) {
+  const uint32_t n = level.patchCount();
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  for (uint32_t q = 0; q < n; ++q) {
+    lo = glm::min(lo, level.centroid(q));
+    hi = glm::max(hi, level.centroid(q));
+  }
+  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
+  // 21 bits per axis, interleaved into 63.
+  auto spread = [](uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  for (uint32_t q = 0; q < n; ++q) {
+    const glm::vec3 t = (level.centroid(q) - lo) / extent;
+    uint64_t key = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double u = std::clamp(double(t[axis]), 0.0, 1.0);
+      key |= spread(static_cast<uint64_t>(u * 2097151.0)) << axis;
+    }
+    keyed[q] = {key, q};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(n);
+  for (uint32_t q = 0; q < n; ++q) order[q] = keyed[q].second;
+  return order;
+}
+
 // The patches of `finer` grouped by their parent in the next level (parents patches), CSR.
 void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& offsets,
                 std::vector<uint32_t>& ids) {
@@ -198,46 +254,100 @@ void childLists(const Level& finer, uint32_t parents, std::vector<uint32_t>& off
   for (uint32_t q = 0; q < count; ++q) ids[cursor[finer.patch_parent[q]]++] = q;
 }
 
+// The order in which a field lays out its samples and searches them: the walked level's patches
+// in Morton order (their ranks), each followed by its children, the sample level's patches (their
+// slots). A field's breadth-first search goes from a patch to its neighbours, which in this
+// order lie close in memory with their children and their samples: in patch id order (the
+// region growing's seed order, spatially scattered) every child and sample it touched was
+// another cache line, and the search cost twice the sums of the finest fields.
+struct SearchOrder {
+  std::vector<uint32_t> walk_order;     // rank -> walked patch
+  std::vector<uint32_t> rank;           // walked patch -> rank
+  std::vector<uint32_t> child_offsets;  // ranks + 1: rank r's children at slots [r], [r + 1])
+  std::vector<uint32_t> children;       // slot -> patch of the sample level
+  std::vector<uint32_t> slot;           // patch of the sample level -> slot
+};
+
+SearchOrder searchOrder(const Level& below, const Level& walk) {
+  SearchOrder out;
+  out.walk_order = mortonOrder(walk);
+  const uint32_t walked = walk.patchCount(), count = below.patchCount();
+  out.rank.resize(walked);
+  for (uint32_t r = 0; r < walked; ++r) out.rank[out.walk_order[r]] = r;
+  out.child_offsets.assign(size_t{walked} + 1, 0);
+  for (uint32_t c = 0; c < count; ++c) ++out.child_offsets[out.rank[below.patch_parent[c]] + 1];
+  for (uint32_t r = 0; r < walked; ++r) out.child_offsets[r + 1] += out.child_offsets[r];
+  out.children.resize(count);
+  out.slot.resize(count);
+  std::vector<uint32_t> cursor(out.child_offsets.begin(), out.child_offsets.end() - 1);
+  for (uint32_t c = 0; c < count; ++c) {
+    const uint32_t at = cursor[out.rank[below.patch_parent[c]]]++;
+    out.children[at] = c;
+    out.slot[c] = at;
+  }
+  return out;
+}
+
 // Every level's patches as pieces, made once for all the fields, each level from the one below
 // (level 0 from its faces), with each level's children lists; and the faces themselves as point
-// samples in level 0's patch order (the finest field's samples, and the atoms of level 0's long
-// patches), made in one pass over the mesh.
+// samples grouped by level 0's patches in the finest field's search order (its samples, and the
+// atoms of level 0's long patches), made in one pass over the mesh. For two levels or more.
 class LevelPieces {
  public:
-  LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy) : mesh_(mesh), hierarchy_(hierarchy) {
+  LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy)
+      : mesh_(mesh),
+        hierarchy_(hierarchy),
+        face_order_(searchOrder(hierarchy.levels[0], hierarchy.levels[1])) {
     const Level& level0 = hierarchy.levels[0];
     const size_t n = level0.patch_faces.size();
-    faces_.points = true;
-    faces_.point_faces = level0.patch_faces.data();
+    const uint32_t patches = level0.patchCount();
+    faces_.stride = kPositionStride;
     faces_.point_mesh = &mesh;
-    for (std::vector<float>* v : {&faces_.x, &faces_.y, &faces_.z}) v->resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      const glm::vec3 c = glm::vec3(faceCentroid(mesh, level0.patch_faces[i]));
-      faces_.x[i] = c.x, faces_.y[i] = c.y, faces_.z[i] = c.z;
+    faces_.data.resize(kPositionStride * n);
+    faces_.point_va.resize(3 * n);
+    faces_.patch_offsets.assign(size_t{patches} + 1, 0);
+    size_t i = 0;
+    for (uint32_t slot = 0; slot < patches; ++slot) {
+      for (const uint32_t f : level0.faces(face_order_.children[slot])) {
+        const glm::vec3 c = glm::vec3(faceCentroid(mesh, f));
+        const glm::vec3 va = glm::vec3(faceVectorArea(mesh, f));
+        for (int k = 0; k < 3; ++k)
+          faces_.data[3 * i + k] = c[k], faces_.point_va[3 * i + k] = va[k];
+        ++i;
+      }
+      faces_.patch_offsets[slot + 1] = static_cast<uint32_t>(i);
     }
-    faces_.patch_offsets = level0.patch_offsets;
-    faces_.patch_extent.resize(level0.patchCount());
-    for (uint32_t p = 0; p < level0.patchCount(); ++p) faces_.patch_extent[p] = level(0)[p].extent;
+    faces_.patch_extent.resize(patches);
+    const std::vector<PackedPiece>& base = level(0);
+    for (uint32_t slot = 0; slot < patches; ++slot)
+      faces_.patch_extent[slot] = base[face_order_.children[slot]].extent;
   }
 
-  // The faces as point samples, grouped by level 0's patches (valid until releaseFaces).
+  // The faces as point samples in faceOrder() (valid until releaseFaces).
   const Samples& faces() const { return faces_; }
-  // The faces' centroids (at 10M faces, 120 MB) once the fields left need only those of the
-  // base patches wider than `wider` (atoms cuts no narrower one into faces).
+  const SearchOrder& faceOrder() const { return face_order_; }
+  // The faces' centroids and vector areas (at 10M faces, 240 MB) once the fields left need only
+  // those of the base patches wider than `wider` (atoms cuts no narrower one into faces): the
+  // faces kept get their vector areas from the mesh.
   void releaseFaces(double wider) {
     Samples kept;
-    kept.points = true;
+    kept.stride = kPositionStride;
     kept.point_mesh = faces_.point_mesh;
     kept.patch_offsets.assign(faces_.patch_offsets.size(), 0);
+    const Level& level0 = hierarchy_.levels[0];
     const uint32_t patches = static_cast<uint32_t>(faces_.patch_extent.size());
-    for (uint32_t p = 0; p < patches; ++p) {
-      if (pieces_[0][p].extent > wider)
-        for (uint32_t i = faces_.patch_offsets[p]; i < faces_.patch_offsets[p + 1]; ++i) {
-          kept.x.push_back(faces_.x[i]), kept.y.push_back(faces_.y[i]),
-              kept.z.push_back(faces_.z[i]);
-          kept_faces_.push_back(faces_.point_faces[i]);
+    for (uint32_t slot = 0; slot < patches; ++slot) {
+      const uint32_t p = face_order_.children[slot];
+      if (pieces_[0][p].extent > wider) {
+        // A patch's faces keep their order in level 0's patch_faces.
+        const uint32_t* face = level0.patch_faces.data() + level0.patch_offsets[p];
+        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
+          const float* q = faces_.sample(i) + kPosition;
+          kept.data.insert(kept.data.end(), q, q + kPositionStride);
+          kept_faces_.push_back(*face++);
         }
-      kept.patch_offsets[p + 1] = static_cast<uint32_t>(kept.x.size());
+      }
+      kept.patch_offsets[slot + 1] = static_cast<uint32_t>(kept.size());
     }
     kept.point_faces = kept_faces_.data();
     faces_ = std::move(kept);
@@ -252,8 +362,9 @@ class LevelPieces {
       std::vector<PackedPiece> out(level.patchCount());
       if (l == 0) {
         for (uint32_t p = 0; p < level.patchCount(); ++p) {
-          const uint32_t first = level.patch_offsets[p];
-          out[p] = pack(mergePieces(level.patch_offsets[p + 1] - first,
+          const uint32_t slot = face_order_.slot[p];
+          const uint32_t first = faces_.patch_offsets[slot];
+          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first,
                                     [&](size_t i) { return facePiece(first + uint32_t(i)); }));
         }
       } else {
@@ -275,10 +386,11 @@ class LevelPieces {
   // its children, or theirs where a child is wider, down to its faces.
   void atoms(uint32_t s, uint32_t p, double limit, std::vector<Piece>& out) const {
     if (s == 0) {
-      if (released_ && faces_.patch_offsets[p] == faces_.patch_offsets[p + 1])
+      const uint32_t slot = face_order_.slot[p];
+      if (released_ && faces_.patch_offsets[slot] == faces_.patch_offsets[slot + 1])
         out.push_back(unpack(pieces_[0][p]));  // released: narrow enough whole
       else
-        for (uint32_t i = faces_.patch_offsets[p]; i < faces_.patch_offsets[p + 1]; ++i)
+        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
           out.push_back(facePiece(i));
       return;
     }
@@ -296,24 +408,31 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
-  // The i-th face in level 0's patch order (of the kept ones, once released) as a piece.
+  // The i-th face of faces_ (of the kept ones, once released) as a piece.
   Piece facePiece(uint32_t i) const {
     Piece p;
-    p.centroid = dvec3(faces_.x[i], faces_.y[i], faces_.z[i]);
-    p.va = faceVectorArea(mesh_, faces_.point_faces[i]);
+    p.centroid = dvec3(faces_.position(i));
+    // Rounded to float as point_va holds it, so that a piece is the same before and after.
+    p.va = faces_.point_va.empty()
+               ? dvec3(glm::vec3(faceVectorArea(mesh_, faces_.point_faces[i])))
+               : dvec3(faces_.point_va[3 * size_t{i}], faces_.point_va[3 * size_t{i} + 1],
+                       faces_.point_va[3 * size_t{i} + 2]);
     p.area = glm::length(p.va);
     return p;
   }
   const Mesh& mesh_;
   const Hierarchy& hierarchy_;
-  Samples faces_;                     // points, in level 0's patch order
+  SearchOrder face_order_;            // level 0's patches by their parents in level 1
+  Samples faces_;                     // points, in face_order_
   std::vector<uint32_t> kept_faces_;  // once released: the kept faces' ids
   bool released_ = false;
   std::vector<std::vector<PackedPiece>> pieces_;  // per level, per patch
   std::vector<Children> children_;  // [s - 1]: level s's patches' children in level s - 1
 };
 
-Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double max_extent) {
+// Level s's patches as samples, laid out in `order` (its slots are level s's patches).
+Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double max_extent,
+                     const SearchOrder& order) {
   const std::vector<PackedPiece>& whole = pieces.level(s);
   const uint32_t patches = level.patchCount();
   Samples out;
@@ -327,9 +446,10 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
   const double cell = 2.0 * max_extent / std::sqrt(3.0);
   std::vector<Piece> atoms;
   std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, atom) of one long patch
-  for (uint32_t p = 0; p < patches; ++p) {
+  for (uint32_t slot = 0; slot < patches; ++slot) {
+    const uint32_t p = order.children[slot];
     const Piece piece = unpack(whole[p]);
-    out.patch_extent[p] = whole[p].extent;
+    out.patch_extent[slot] = whole[p].extent;
     if (piece.extent <= max_extent || !(cell > 0.0)) {
       addSample(out, piece);
     } else {
@@ -351,7 +471,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
         i = j;
       }
     }
-    out.patch_offsets[p + 1] = static_cast<uint32_t>(out.size());
+    out.patch_offsets[slot + 1] = static_cast<uint32_t>(out.size());
   }
   return out;
 }
@@ -359,49 +479,62 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
 // ------------------------------------------------------------------------------------------------
 // [Fields]
 
-// The samples one owner patch gathers, copied contiguous so that the kernel loop vectorises.
-// The arrays only grow (to the most any owner gathered), and count says how much of them holds
-// this owner's samples: resizing them to each owner's count zero-filled them over and over.
+// The samples one owner patch gathers, copied contiguous, one array a component (the
+// components of sample slot j from component(j)), so that the kernel loop vectorises. The buffer
+// only grows (to the most any owner gathered), and count says how much of it holds this owner's
+// samples: resizing to each owner's count zero-filled it over and over.
 struct Gathered {
-  std::vector<float> x, y, z, nx, ny, nz, inv_area, m[9], c[6];
   std::vector<uint32_t> picked;  // the samples' indices, collected first: picked_count of them
   size_t picked_count = 0;
   size_t count = 0;
+  bool points = false;  // the samples are points (Samples::points)
   size_t size() const { return count; }
+  const float* component(size_t j) const { return buffer_.data() + j * capacity_; }
   // Room for `more` picks past picked_count.
   uint32_t* reserve(size_t more) {
     if (picked.size() < picked_count + more)
       picked.resize(std::max(2 * picked.size(), picked_count + more));
     return picked.data();
   }
-  // Copies the picked samples, one component at a time (22 short loops beat 22 push_backs a
-  // sample by a factor of several: this copy was most of the fields' time).
+  // Copies the picked samples out, each sample's floats read together.
+  // The count is padded to a whole number of 8-wide vectors with samples of no area and no
+  // moments, which add exactly zero: the kernel loops then have no scalar remainder, which on
+  // 100-200 samples a sum was a seventh of their time.
   void fill(const Samples& s) {
-    const size_t n = picked_count;
-    count = n;
-    const uint32_t* idx = picked.data();
-    const auto copy = [&](std::vector<float>& to, const float* from, size_t stride, size_t offset) {
-      if (to.size() < n) to.resize(std::max(2 * to.size(), n));
-      float* out = to.data();
-      for (size_t k = 0; k < n; ++k) out[k] = from[stride * idx[k] + offset];
-    };
-    copy(x, s.x.data(), 1, 0), copy(y, s.y.data(), 1, 0), copy(z, s.z.data(), 1, 0);
-    points = s.points;
-    if (points) {
-      for (std::vector<float>* v : {&nx, &ny, &nz})
-        if (v->size() < n) v->resize(std::max(2 * v->size(), n));
-      for (size_t k = 0; k < n; ++k) {
-        const glm::vec3 va(faceVectorArea(*s.point_mesh, s.point_faces[idx[k]]));
-        nx[k] = va.x, ny[k] = va.y, nz[k] = va.z;
-      }
-      return;
+    count = picked_count;
+    points = s.points();
+    const size_t padded = (count + kLanes - 1) / kLanes * kLanes;
+    if (capacity_ < padded) {
+      capacity_ = std::max(2 * capacity_, padded);
+      buffer_.resize(kMomentStride * capacity_);
     }
-    copy(nx, s.nx.data(), 1, 0), copy(ny, s.ny.data(), 1, 0), copy(nz, s.nz.data(), 1, 0);
-    copy(inv_area, s.inv_area.data(), 1, 0);
-    for (size_t k = 0; k < 9; ++k) copy(m[k], s.m.data(), 9, k);
-    for (size_t k = 0; k < 6; ++k) copy(c[k], s.c.data(), 6, k);
+    if (points) {
+      copyPicked<kPositionStride>(s.data.data(), kPosition);
+      copyPicked<3>(s.point_va.data(), kVectorArea);
+    } else {
+      copyPicked<kMomentStride>(s.data.data(), 0);
+    }
+    for (size_t j = 0; j < (points ? kVectorArea + 3 : kMomentStride); ++j)
+      std::fill(buffer_.data() + j * capacity_ + count, buffer_.data() + j * capacity_ + padded,
+                0.0f);
+    count = padded;
   }
-  bool points = false;  // the samples are points (Samples::points)
+
+ private:
+  // Components [first, first + Stride) from samples of Stride floats each.
+  template <size_t Stride>
+  void copyPicked(const float* from, size_t first) {
+    float* out = buffer_.data() + first * capacity_;
+    const size_t capacity = capacity_;
+    const uint32_t* idx = picked.data();
+    for (size_t k = 0; k < count; ++k) {
+      const float* sample = from + Stride * size_t{idx[k]};
+      for (size_t j = 0; j < Stride; ++j) out[j * capacity + k] = sample[j];
+    }
+  }
+  static constexpr size_t kLanes = 8;
+  std::vector<float> buffer_;  // kMomentStride components of capacity_ floats
+  size_t capacity_ = 0;
 };
 
 // The kernel loops are most of the bake's time and vectorise 8 wide with AVX2 and FMA; the
@@ -415,8 +548,10 @@ struct Gathered {
 // sum over the gathered point samples of K(|c - p|) va (the field's definition, for faces).
 AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
-  const float *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
-  const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data();
+  const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
+              *z = g.component(kPosition + 2);
+  const float *nx = g.component(kVectorArea), *ny = g.component(kVectorArea + 1),
+              *nz = g.component(kVectorArea + 2);
   float sx = 0.0f, sy = 0.0f, sz = 0.0f;
 #pragma omp simd reduction(+ : sx, sy, sz)
   for (size_t i = 0; i < n; ++i) {
@@ -436,14 +571,19 @@ AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float
 // Every term has a factor t, so clamping t at 0 drops the samples out of reach.
 AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
-  const float *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
-  const float *nx = g.nx.data(), *ny = g.ny.data(), *nz = g.nz.data(),
-              *inv_area = g.inv_area.data();
-  const float *m0 = g.m[0].data(), *m1 = g.m[1].data(), *m2 = g.m[2].data();
-  const float *m3 = g.m[3].data(), *m4 = g.m[4].data(), *m5 = g.m[5].data();
-  const float *m6 = g.m[6].data(), *m7 = g.m[7].data(), *m8 = g.m[8].data();
-  const float *cxx = g.c[0].data(), *cyy = g.c[1].data(), *czz = g.c[2].data();
-  const float *cxy = g.c[3].data(), *cxz = g.c[4].data(), *cyz = g.c[5].data();
+  const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
+              *z = g.component(kPosition + 2);
+  const float *nx = g.component(kVectorArea), *ny = g.component(kVectorArea + 1),
+              *nz = g.component(kVectorArea + 2), *inv_area = g.component(kInvArea);
+  const float *m0 = g.component(kMoment), *m1 = g.component(kMoment + 1),
+              *m2 = g.component(kMoment + 2);
+  const float *m3 = g.component(kMoment + 3), *m4 = g.component(kMoment + 4),
+              *m5 = g.component(kMoment + 5);
+  const float *m6 = g.component(kMoment + 6), *m7 = g.component(kMoment + 7),
+              *m8 = g.component(kMoment + 8);
+  const float *cxx = g.component(kCov), *cyy = g.component(kCov + 1), *czz = g.component(kCov + 2);
+  const float *cxy = g.component(kCov + 3), *cxz = g.component(kCov + 4),
+              *cyz = g.component(kCov + 5);
   float sx = 0.0f, sy = 0.0f, sz = 0.0f;
 #pragma omp simd reduction(+ : sx, sy, sz)
   for (size_t i = 0; i < n; ++i) {
@@ -605,49 +745,7 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
   return current;
 }
 
-namespace {
-
-// The patches of a level in Morton (Z) order of their centroids. Patch ids follow the region
-// growing's seed order, which is spatially scattered; a field visits its vertex groups in this
-// order instead, so that neighbouring groups, which gather mostly the same samples, run one after
-// the other and find them in cache (at 2M faces the finest level's samples are 70 MB, and in id
-// order the kernel sums cost 1.75x as much per vertex as at 161k). The sums themselves do not
-// depend on the order.
-std::vector<uint32_t> mortonOrder(const Level& level) {
-  const uint32_t n = level.patchCount();
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
-  for (uint32_t q = 0; q < n; ++q) {
-    lo = glm::min(lo, level.centroid(q));
-    hi = glm::max(hi, level.centroid(q));
-  }
-  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
-  // 21 bits per axis, interleaved into 63.
-  auto spread = [](uint64_t x) {
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffull;
-    x = (x | x << 16) & 0x1f0000ff0000ffull;
-    x = (x | x << 8) & 0x100f00f00f00f00full;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-  };
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
-  for (uint32_t q = 0; q < n; ++q) {
-    const glm::vec3 t = (level.centroid(q) - lo) / extent;
-    uint64_t key = 0;
-    for (int axis = 0; axis < 3; ++axis) {
-      const double u = std::clamp(double(t[axis]), 0.0, 1.0);
-      key |= spread(static_cast<uint64_t>(u * 2097151.0)) << axis;
-    }
-    keyed[q] = {key, q};
-  }
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<uint32_t> order(n);
-  for (uint32_t q = 0; q < n; ++q) order[q] = keyed[q].second;
-  return order;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
                         const ProgressCallback& progress, const FieldConsumer& consume) {
@@ -708,10 +806,16 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     int16_t* field = field_normals.data();
     const uint32_t sample_level = sample_levels[h];
     if (!pieces) pieces.emplace(mesh, hierarchy);
+    const Level& below = hierarchy.levels[sample_level];
+    const Level& walk = hierarchy.levels[sample_level + 1];  // searched breadth first
+    // The samples and the levels searched, in search order (the faces are laid out in the
+    // finest field's).
+    SearchOrder own_order;
+    if (h > 0) own_order = searchOrder(below, walk);
+    const SearchOrder& order = h == 0 ? pieces->faceOrder() : own_order;
     Samples cut;  // the field's own samples, unless they are the faces
     if (h > 0)
-      cut = patchSamples(*pieces, hierarchy.levels[sample_level], sample_level,
-                         kMaxSampleExtentSigmas * sigma);
+      cut = patchSamples(*pieces, below, sample_level, kMaxSampleExtentSigmas * sigma, order);
     if (h == std::min(2u, levels - 1)) {
       // A field cuts a base patch into its faces where the patch is wider than its sample extent
       // (sampling level 0) or its atoms' limit: up to field 3 nearly every base patch, after it
@@ -724,23 +828,41 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     }
     const Samples& finer = h == 0 ? pieces->faces() : cut;
 
-    // The finer samples (the level below's patches) grouped by their level-h parent, CSR: the
-    // breadth-first search below walks level h and collects its patches' children.
-    const Level& below = hierarchy.levels[sample_level];
-    const Level& walk = hierarchy.levels[sample_level + 1];  // searched breadth first
+    // What the breadth-first search below reads, by rank and slot (SearchOrder): the walked
+    // level's patches with their neighbours, and its children, the sample level's patches, with
+    // their samples.
     const uint32_t walked = walk.patchCount();
     const uint32_t groups = below.patchCount();
-    std::vector<uint32_t> child_offsets, children;
-    childLists(below, walked, child_offsets, children);
-    std::vector<float> child_reach(walked, 0.0f);  // each walked patch's farthest child sample
+    struct Walked {
+      glm::vec3 centroid;
+      float reach;  // the farthest of its children's samples from its centroid
+      uint32_t child_begin, child_end, neighbour_begin, neighbour_end;
+      uint32_t first, last;  // its children's samples, which lie together
+    };
+    struct Child {
+      glm::vec3 centroid;
+      float extent;
+      uint32_t first, last;  // its samples
+    };
+    std::vector<Walked> walked_nodes(walked);
+    std::vector<Child> child_nodes(groups);
+    std::vector<uint32_t> neighbour_ranks;
+    for (uint32_t slot = 0; slot < groups; ++slot)
+      child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
+                           finer.patch_offsets[slot], finer.patch_offsets[slot + 1]};
     for (uint32_t r = 0; r < walked; ++r) {
-      const glm::vec3 cr = walk.centroid(r);
-      for (uint32_t i = child_offsets[r]; i < child_offsets[r + 1]; ++i) {
-        const uint32_t c = children[i];
-        for (uint32_t k = finer.patch_offsets[c]; k < finer.patch_offsets[c + 1]; ++k)
-          child_reach[r] = std::max(
-              child_reach[r], glm::length(glm::vec3(finer.x[k], finer.y[k], finer.z[k]) - cr));
-      }
+      const uint32_t q = order.walk_order[r];
+      Walked& node = walked_nodes[r];
+      node.centroid = walk.centroid(q);
+      node.reach = 0.0f;
+      node.child_begin = order.child_offsets[r], node.child_end = order.child_offsets[r + 1];
+      node.first = finer.patch_offsets[node.child_begin];
+      node.last = finer.patch_offsets[node.child_end];
+      for (uint32_t k = node.first; k < node.last; ++k)
+        node.reach = std::max(node.reach, glm::length(finer.position(k) - node.centroid));
+      node.neighbour_begin = static_cast<uint32_t>(neighbour_ranks.size());
+      for (const uint32_t n : walk.neighbours(q)) neighbour_ranks.push_back(order.rank[n]);
+      node.neighbour_end = static_cast<uint32_t>(neighbour_ranks.size());
     }
     // Vertices in groups by the sample level's patch of their first face, CSR: a group gathers the
     // samples once for all its vertices, and being smaller than a level-h patch, it gathers
@@ -791,37 +913,45 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         const glm::vec3 cg = below.centroid(group);
         const float reach = float(support) + vertex_reach[group] + corner_reach;
         const float reach2 = reach * reach;
-        const uint32_t start = below.patch_parent[group];
+        const uint32_t start = order.rank[below.patch_parent[group]];
         gathered.picked_count = 0;
         queue.clear();
         queue.push_back(start);
         mark[start] = group;
         for (size_t head = 0; head < queue.size(); ++head) {
-          const uint32_t q = queue[head];
-          for (uint32_t i = child_offsets[q]; i < child_offsets[q + 1]; ++i) {
-            const uint32_t c = children[i];
-            const uint32_t first = finer.patch_offsets[c], last = finer.patch_offsets[c + 1];
-            uint32_t* picked = gathered.reserve(last - first);
+          const Walked& node = walked_nodes[queue[head]];
+          if (glm::length(node.centroid - cg) + node.reach < reach) {  // all its samples
+            uint32_t* picked = gathered.reserve(node.last - node.first);
             size_t& count = gathered.picked_count;
-            if (last - first > 1) {  // several samples: all out of reach, or all within?
-              const float d = glm::length(below.centroid(c) - cg);
-              if (d >= reach + finer.patch_extent[c]) continue;
-              if (d + finer.patch_extent[c] < reach) {
-                for (uint32_t k = first; k < last; ++k) picked[count++] = k;
-                continue;
+            for (uint32_t k = node.first; k < node.last; ++k) picked[count++] = k;
+          } else {
+            for (uint32_t i = node.child_begin; i < node.child_end; ++i) {
+              const Child& child = child_nodes[i];
+              const uint32_t first = child.first, last = child.last;
+              uint32_t* picked = gathered.reserve(last - first);
+              size_t& count = gathered.picked_count;
+              if (last - first > 1) {  // several samples: all out of reach, or all within?
+                const float d = glm::length(child.centroid - cg);
+                if (d >= reach + child.extent) continue;
+                if (d + child.extent < reach) {
+                  for (uint32_t k = first; k < last; ++k) picked[count++] = k;
+                  continue;
+                }
+              }
+              for (uint32_t k = first; k < last; ++k) {  // without a branch to mispredict
+                const float* at = finer.sample(k) + kPosition;
+                const float dx = at[0] - cg.x, dy = at[1] - cg.y, dz = at[2] - cg.z;
+                picked[count] = k;
+                count += dx * dx + dy * dy + dz * dz < reach2 ? 1 : 0;
               }
             }
-            for (uint32_t k = first; k < last; ++k) {  // without a branch to mispredict
-              const float dx = finer.x[k] - cg.x, dy = finer.y[k] - cg.y, dz = finer.z[k] - cg.z;
-              picked[count] = k;
-              count += dx * dx + dy * dy + dz * dz < reach2 ? 1 : 0;
-            }
           }
-          for (const uint32_t n : walk.neighbours(q)) {
+          for (uint32_t i = node.neighbour_begin; i < node.neighbour_end; ++i) {
+            const uint32_t n = neighbour_ranks[i];
             if (mark[n] == group) continue;
             mark[n] = group;
-            const glm::vec3 d = walk.centroid(n) - cg;
-            const float limit = reach + child_reach[n];
+            const glm::vec3 d = walked_nodes[n].centroid - cg;
+            const float limit = reach + walked_nodes[n].reach;
             if (glm::dot(d, d) < limit * limit) queue.push_back(n);
           }
         }
