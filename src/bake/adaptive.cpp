@@ -36,10 +36,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <limits>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -86,21 +88,65 @@ constexpr double kMinKeyTangent = 0.25;
 // A sample's floats lie together (kMomentStride of them, or for points their position alone),
 // not in one array a component: a field gathers each sample for some 7-40 vertex groups and
 // copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
+// A growing array of floats whose growth does not copy: realloc moves a large block's pages
+// (mremap) where a std::vector copies them, and a 10M-face field's 170 MB of samples, grown by
+// appending, then needed a second copy beside the first at its last growth.
+class FloatArray {
+ public:
+  FloatArray() = default;
+  FloatArray(const FloatArray&) = delete;
+  FloatArray& operator=(const FloatArray&) = delete;
+  FloatArray(FloatArray&& other) noexcept { swap(other); }
+  FloatArray& operator=(FloatArray&& other) noexcept {
+    FloatArray gone(std::move(*this));
+    swap(other);
+    return *this;
+  }
+  ~FloatArray() { std::free(data_); }
+  float* data() { return data_; }
+  const float* data() const { return data_; }
+  size_t size() const { return size_; }
+  float& operator[](size_t i) { return data_[i]; }
+  void append(const float* values, size_t n) {
+    reserve(size_ + n);
+    std::copy(values, values + n, data_ + size_);
+    size_ += n;
+  }
+  void resize(size_t n) {  // new elements zero
+    reserve(n);
+    if (n > size_) std::fill(data_ + size_, data_ + n, 0.0f);
+    size_ = n;
+  }
+
+ private:
+  void reserve(size_t n) {
+    if (n <= capacity_) return;
+    const size_t capacity = std::max(n, capacity_ + capacity_ / 2);
+    void* grown = std::realloc(data_, capacity * sizeof(float));
+    if (grown == nullptr) throw std::bad_alloc();
+    data_ = static_cast<float*>(grown);
+    capacity_ = capacity;
+  }
+  void swap(FloatArray& other) noexcept {
+    std::swap(data_, other.data_), std::swap(size_, other.size_);
+    std::swap(capacity_, other.capacity_);
+  }
+  float* data_ = nullptr;
+  size_t size_ = 0, capacity_ = 0;
+};
+
 enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kInvArea = 6, kMoment = 7, kCov = 16 };
 // kMoment: M row-major, M_ij at kMoment + 3 i + j; kCov: C xx, yy, zz, xy, xz, yz.
 constexpr size_t kMomentStride = 22, kPositionStride = 3;
 struct Samples {
-  std::vector<float> data;  // stride floats a sample
+  FloatArray data;  // stride floats a sample
   size_t stride = kMomentStride;
   std::vector<uint32_t> patch_offsets;  // slots + 1
   std::vector<float> patch_extent;      // slots: at least the farthest face centroid from the
                                         // patch's centroid
   // Points only: the mesh whose triangles give their vector areas a_f n_f, which point_va holds
-  // (3 a sample) while the finest fields need them, and once that is dropped, their faces:
-  // each face is gathered by some 40 vertex groups and cut into pieces for two fields, and its
-  // cross product made anew each time was a fifth of the finest field. Dropped with the faces'
-  // centroids (LevelPieces::releaseFaces; at 10M faces, 120 MB).
-  const uint32_t* point_faces = nullptr;
+  // (3 a sample) for the finest field (each face is gathered by some 40 vertex groups, and its
+  // cross product made anew each time was a fifth of the field).
   const Mesh* point_mesh = nullptr;
   std::vector<float> point_va;
   bool points() const { return stride != kMomentStride; }
@@ -172,7 +218,7 @@ void addSample(Samples& s, const Piece& p) {
   v[kInvArea] = p.area > 0.0 ? float(1.0 / p.area) : 0.0f;
   for (int k = 0; k < 9; ++k) v[kMoment + k] = float(p.m[k]);
   for (int k = 0; k < 6; ++k) v[kCov + k] = float(p.cc[k]);
-  s.data.insert(s.data.end(), v, v + kMomentStride);
+  s.data.append(v, kMomentStride);
 }
 
 // A piece as a level keeps it: float (92 bytes, not 184: at 10M faces the base level's pieces
@@ -323,12 +369,14 @@ class LevelPieces {
       faces_.patch_extent[slot] = base[face_order_.children[slot]].extent;
   }
 
+  // The faces' vector areas, once the finest field is made (at 10M faces, 120 MB: the next field's
+  // samples are the largest, and with them the bake's peak); pieces then take theirs from the mesh.
+  void releaseFaceAreas() { faces_.point_va = std::vector<float>(); }
   // The faces as point samples in faceOrder() (valid until releaseFaces).
   const Samples& faces() const { return faces_; }
   const SearchOrder& faceOrder() const { return face_order_; }
-  // The faces' centroids and vector areas (at 10M faces, 240 MB) once the fields left need only
-  // those of the base patches wider than `wider` (atoms cuts no narrower one into faces): the
-  // faces kept get their vector areas from the mesh.
+  // The faces' centroids (at 10M faces, 120 MB) once the fields left need only those of the base
+  // patches wider than `wider` (atoms cuts no narrower one into faces).
   void releaseFaces(double wider) {
     Samples kept;
     kept.stride = kPositionStride;
@@ -343,13 +391,12 @@ class LevelPieces {
         const uint32_t* face = level0.patch_faces.data() + level0.patch_offsets[p];
         for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
           const float* q = faces_.sample(i) + kPosition;
-          kept.data.insert(kept.data.end(), q, q + kPositionStride);
+          kept.data.append(q, kPositionStride);
           kept_faces_.push_back(*face++);
         }
       }
       kept.patch_offsets[slot + 1] = static_cast<uint32_t>(kept.size());
     }
-    kept.point_faces = kept_faces_.data();
     faces_ = std::move(kept);
     released_ = true;
   }
@@ -364,8 +411,9 @@ class LevelPieces {
         for (uint32_t p = 0; p < level.patchCount(); ++p) {
           const uint32_t slot = face_order_.slot[p];
           const uint32_t first = faces_.patch_offsets[slot];
-          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first,
-                                    [&](size_t i) { return facePiece(first + uint32_t(i)); }));
+          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first, [&](size_t i) {
+            return facePiece(first + uint32_t(i), level.patch_faces[level.patch_offsets[p] + i]);
+          }));
         }
       } else {
         Children& children = children_.emplace_back();
@@ -390,8 +438,14 @@ class LevelPieces {
       if (released_ && faces_.patch_offsets[slot] == faces_.patch_offsets[slot + 1])
         out.push_back(unpack(pieces_[0][p]));  // released: narrow enough whole
       else
-        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
-          out.push_back(facePiece(i));
+        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
+          const Level& level0 = hierarchy_.levels[0];
+          out.push_back(facePiece(
+              i,
+              released_
+                  ? kept_faces_[i]
+                  : level0.patch_faces[level0.patch_offsets[p] + i - faces_.patch_offsets[slot]]));
+        }
       return;
     }
     const Children& children = children_[s - 1];
@@ -408,13 +462,13 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
-  // The i-th face of faces_ (of the kept ones, once released) as a piece.
-  Piece facePiece(uint32_t i) const {
+  // The i-th face of faces_ (of the kept ones, once released), mesh face `face`, as a piece.
+  Piece facePiece(uint32_t i, uint32_t face) const {
     Piece p;
     p.centroid = dvec3(faces_.position(i));
     // Rounded to float as point_va holds it, so that a piece is the same before and after.
     p.va = faces_.point_va.empty()
-               ? dvec3(glm::vec3(faceVectorArea(mesh_, faces_.point_faces[i])))
+               ? dvec3(glm::vec3(faceVectorArea(mesh_, face)))
                : dvec3(faces_.point_va[3 * size_t{i}], faces_.point_va[3 * size_t{i} + 1],
                        faces_.point_va[3 * size_t{i} + 2]);
     p.area = glm::length(p.va);
@@ -977,6 +1031,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       if (first_face[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
           field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
+    if (h == 0) pieces->releaseFaceAreas();
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
 }
