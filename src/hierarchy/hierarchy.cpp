@@ -214,6 +214,8 @@ void adjacencyFromChildren(Level& next, const Level& prev, Scratch& s) {
 // (its recorded seed is its lowest face id, though it was never drawn as a seed).
 // max_faces (LevelRule::kSpan, SPEC §8.1) stops a patch's growth once it has that many faces;
 // the paper's rule has no such limit (UINT32_MAX).
+constexpr uint32_t kSeedLookahead = 16;
+
 void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
                      const HierarchyParams& params, uint32_t max_faces, Level& level, Scratch& s) {
   const uint32_t face_count = adjacency.faceCount();
@@ -226,7 +228,12 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
   SplitMix64 rng = orderStream(params.seed, 0);
   shuffledIds(face_count, rng, s.order);
   s.queue.resize(face_count);
-  for (const uint32_t seed : s.order) {
+  for (uint32_t i = 0; i < face_count; ++i) {
+    // Seeds come in random order, and most are taken already: the test of each is a cache miss
+    // unless it is asked for ahead (at 2M faces, most of this loop's time).
+    if (i + kSeedLookahead < face_count)
+      __builtin_prefetch(face_patch.data() + s.order[i + kSeedLookahead]);
+    const uint32_t seed = s.order[i];
     if (face_patch[seed] != kInvalid || geometry.degenerate[seed]) continue;
     const uint32_t p = static_cast<uint32_t>(level.patch_seed.size());
     level.patch_seed.push_back(seed);
@@ -717,40 +724,29 @@ struct WeightedGraph {
   uint32_t nodeCount() const { return static_cast<uint32_t>(offsets.size() - 1); }
 };
 
-// The weighted adjacency of a base level, from face adjacency.
-WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency, Scratch& s) {
+// The weighted adjacency of a base level, from face adjacency: its rows are the level's adjacency
+// (adjacencyFromFaces's), with the number of face pairs across each shared border.
+WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency) {
   const uint32_t patch_count = level.patchCount();
   WeightedGraph g;
   g.offsets.assign(size_t{patch_count} + 1, 0);
-  s.mark.assign(patch_count, kInvalid);
-  s.cursor.assign(patch_count, 0);  // slot of each neighbour in the row being built
+  // A row's neighbours, one entry a face pair, sorted and counted: no per-patch marks (patch ids
+  // are in seed order, scattered, and marks indexed by them missed the cache at every entry).
+  std::vector<uint32_t> row;
   for (uint32_t p = 0; p < patch_count; ++p) {
-    const size_t begin = g.nbr.size();
+    row.clear();
     for (const uint32_t f : level.faces(p))
       for (const uint32_t h : adjacency.neighbours(f)) {
         const uint32_t q = level.face_patch[h];
-        if (q == p) continue;
-        if (s.mark[q] != p) {
-          s.mark[q] = p;
-          s.cursor[q] = static_cast<uint32_t>(g.nbr.size());
-          g.nbr.push_back(q);
-          g.weight.push_back(0);
-        }
-        ++g.weight[s.cursor[q]];
+        if (q != p) row.push_back(q);
       }
-    // Rows ascending by neighbour id, as Level::adj_data.
-    s.queue.resize(g.nbr.size() - begin);
-    for (size_t i = begin; i < g.nbr.size(); ++i) s.queue[i - begin] = static_cast<uint32_t>(i);
-    std::sort(s.queue.begin(), s.queue.end(),
-              [&](uint32_t a, uint32_t b) { return g.nbr[a] < g.nbr[b]; });
-    s.next.resize(2 * s.queue.size());
-    for (size_t i = 0; i < s.queue.size(); ++i) {
-      s.next[2 * i] = g.nbr[s.queue[i]];
-      s.next[2 * i + 1] = g.weight[s.queue[i]];
-    }
-    for (size_t i = 0; i < s.queue.size(); ++i) {
-      g.nbr[begin + i] = s.next[2 * i];
-      g.weight[begin + i] = s.next[2 * i + 1];
+    std::sort(row.begin(), row.end());  // rows ascending by neighbour id, as Level::adj_data
+    for (size_t i = 0; i < row.size();) {
+      size_t k = i;
+      while (k < row.size() && row[k] == row[i]) ++k;
+      g.nbr.push_back(row[i]);
+      g.weight.push_back(static_cast<uint32_t>(k - i));
+      i = k;
     }
     g.offsets[p + 1] = static_cast<uint32_t>(g.nbr.size());
   }
@@ -859,16 +855,14 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
 
 // The levels above the capped base level (SPEC §8.1). hierarchy holds the base level; sums are
 // its patch sums (buildNextLevel keeps them current).
-void buildSpanningLevels(Hierarchy& hierarchy, const FaceAdjacency& adjacency,
-                         const Geometry& geometry, const HierarchyParams& params, PatchSums& sums,
-                         Scratch& s) {
+void buildSpanningLevels(Hierarchy& hierarchy, WeightedGraph graph, const Geometry& geometry,
+                         const HierarchyParams& params, PatchSums& sums, Scratch& s) {
   const uint32_t max_levels = std::clamp<uint32_t>(params.levels, 1, kMaxLevels);
   const uint32_t top = std::max<uint32_t>(params.span_top_patches, 1);
   const double faces = static_cast<double>(hierarchy.levels[0].face_patch.size());
   const double steps = std::max(1.0, static_cast<double>(max_levels) - 1.0);
   const double span = faces / (double(std::max<uint32_t>(params.span_base_faces, 1)) * top);
   const double growth = std::max(4.0, std::pow(std::max(span, 1.0), 1.0 / steps));
-  WeightedGraph graph = weightedFromFaces(hierarchy.levels[0], adjacency, s);
   std::vector<uint32_t> base_to_prev(hierarchy.levels[0].patchCount());  // base patch -> prev's
   for (uint32_t p = 0; p < base_to_prev.size(); ++p) base_to_prev[p] = p;
   std::vector<uint32_t> label, round_label, size;
@@ -943,6 +937,7 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
 
   Scratch s;
   PatchSums sums;
+  WeightedGraph base_graph;  // the span rule's
   {
     Level base;
     const bool span = params.rule == LevelRule::kSpan;
@@ -952,7 +947,13 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
     buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
     faceSums(mesh, geometry, base, sums);
     patchGeometry(base, sums, geometry);
-    adjacencyFromFaces(base, adjacency, s);
+    if (span) {  // one pass over the faces' neighbours for the adjacency and the graph
+      base_graph = weightedFromFaces(base, adjacency);
+      base.adj_offsets = base_graph.offsets;
+      base.adj_data = base_graph.nbr;
+    } else {
+      adjacencyFromFaces(base, adjacency, s);
+    }
     computeRepresentativeNormals(base);                    // SPEC §2.2
     computeDominantScale(base, params.dominant_fraction);  // SPEC §2.3
     base.patch_parent.assign(base.patchCount(), kInvalid);
@@ -961,7 +962,7 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
   }
   hierarchy.rule = params.rule;
   if (params.rule == LevelRule::kSpan) {
-    buildSpanningLevels(hierarchy, adjacency, geometry, params, sums, s);  // SPEC §8.1
+    buildSpanningLevels(hierarchy, std::move(base_graph), geometry, params, sums, s);  // §8.1
     return hierarchy;
   }
   // SPEC §2.4: K levels, or fewer when a level has one patch per connected component.
