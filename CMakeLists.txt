@@ -14,6 +14,9 @@ option(AER_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(AER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
+# Math functions need not set errno (nothing reads it): sqrt and the like then inline and their
+# loops vectorise (the adaptive bake 2-3% faster), with the same results.
+add_compile_options(-fno-math-errno)
 if(AER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -34,9 +34,11 @@
 #include "adaptive.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -207,6 +209,39 @@ Piece mergePieces(size_t n, const Part& parts) {
     out.cc[2] += q.cc[2] + q.area * d.z * d.z, out.cc[3] += q.cc[3] + q.area * d.x * d.y;
     out.cc[4] += q.cc[4] + q.area * d.x * d.z, out.cc[5] += q.cc[5] + q.area * d.y * d.z;
     out.extent = std::max(out.extent, glm::length(d) + q.extent);
+  }
+  return out;
+}
+
+// A face as a part of a piece: no moments of its own, no extent.
+struct PointPart {
+  dvec3 centroid, va;
+  double area;
+};
+
+// mergePieces of parts that are points: the same sums without the parts' zero moments (a long
+// base patch is cut into its faces for the second and third fields: at 10M faces, building them
+// as whole pieces cost a second).
+template <typename Part>
+Piece mergePoints(size_t n, const Part& parts) {
+  Piece out;
+  dvec3 sum(0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const PointPart& q = parts(i);
+    out.area += q.area;
+    sum += q.area * q.centroid;
+    out.va += q.va;
+  }
+  out.centroid = out.area > 0.0 ? sum / out.area : (n > 0 ? parts(0).centroid : dvec3(0.0));
+  for (size_t i = 0; i < n; ++i) {
+    const PointPart& q = parts(i);
+    const dvec3 d = q.centroid - out.centroid;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) out.m[3 * r + k] += q.va[r] * d[k];
+    out.cc[0] += q.area * d.x * d.x, out.cc[1] += q.area * d.y * d.y;
+    out.cc[2] += q.area * d.z * d.z, out.cc[3] += q.area * d.x * d.y;
+    out.cc[4] += q.area * d.x * d.z, out.cc[5] += q.area * d.y * d.z;
+    out.extent = std::max(out.extent, glm::length(d));
   }
   return out;
 }
@@ -430,6 +465,18 @@ class LevelPieces {
     return pieces_[s];
   }
 
+  // Whether the faces are held as points (releaseFaces not yet called).
+  bool holdsFaces() const { return !released_; }
+  // Appends base patch p's faces as points (while holdsFaces()): atoms(0, p, ...) without moments.
+  void facePoints(uint32_t p, std::vector<PointPart>& out) const {
+    const Level& level0 = hierarchy_.levels[0];
+    const uint32_t slot = face_order_.slot[p];
+    const uint32_t* face = level0.patch_faces.data() + level0.patch_offsets[p];
+    for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
+      const Piece piece = facePiece(i, *face++);
+      out.push_back({piece.centroid, piece.va, piece.area});
+    }
+  }
   // Appends the pieces that make patch p of level s (made by level()), none wider than `limit`:
   // its children, or theirs where a child is wider, down to its faces.
   void atoms(uint32_t s, uint32_t p, double limit, std::vector<Piece>& out) const {
@@ -499,31 +546,48 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
   const double limit = 0.5 * max_extent;
   const double cell = 2.0 * max_extent / std::sqrt(3.0);
   std::vector<Piece> atoms;
+  std::vector<PointPart> points;                     // atoms that are faces
   std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, atom) of one long patch
+  const auto key = [&](const dvec3& centroid, const dvec3& origin) {
+    const dvec3 q = (centroid - origin) / cell + 1048576.0;  // 2^20 each way
+    const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
+    return coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z);
+  };
+  // The atoms cell by cell (keyed sorted), each cell's merged by `merge`.
+  const auto addCells = [&](const auto& merge) {
+    std::sort(keyed.begin(), keyed.end());
+    for (size_t i = 0; i < keyed.size();) {
+      size_t j = i;
+      while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
+      addSample(out, merge(i, j - i));
+      i = j;
+    }
+  };
   for (uint32_t slot = 0; slot < patches; ++slot) {
     const uint32_t p = order.children[slot];
     const Piece piece = unpack(whole[p]);
     out.patch_extent[slot] = whole[p].extent;
+    keyed.clear();
     if (piece.extent <= max_extent || !(cell > 0.0)) {
       addSample(out, piece);
+    } else if (s == 0 && pieces.holdsFaces()) {  // the atoms are the faces
+      points.clear();
+      pieces.facePoints(p, points);
+      for (uint32_t i = 0; i < points.size(); ++i)
+        keyed.push_back({key(points[i].centroid, piece.centroid), i});
+      addCells([&](size_t first, size_t n) {
+        return mergePoints(
+            n, [&](size_t k) -> const PointPart& { return points[keyed[first + k].second]; });
+      });
     } else {
       atoms.clear();
       pieces.atoms(s, p, limit, atoms);
-      keyed.clear();
-      for (uint32_t i = 0; i < atoms.size(); ++i) {
-        const dvec3 q = (atoms[i].centroid - piece.centroid) / cell + 1048576.0;  // 2^20 each way
-        const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
-        keyed.push_back({coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z), i});
-      }
-      std::sort(keyed.begin(), keyed.end());
-      for (size_t i = 0; i < keyed.size();) {
-        size_t j = i;
-        while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
-        addSample(out, mergePieces(j - i, [&](size_t k) -> const Piece& {
-                    return atoms[keyed[i + k].second];
-                  }));
-        i = j;
-      }
+      for (uint32_t i = 0; i < atoms.size(); ++i)
+        keyed.push_back({key(atoms[i].centroid, piece.centroid), i});
+      addCells([&](size_t first, size_t n) {
+        return mergePieces(
+            n, [&](size_t k) -> const Piece& { return atoms[keyed[first + k].second]; });
+      });
     }
     out.patch_offsets[slot + 1] = static_cast<uint32_t>(out.size());
   }
@@ -1074,6 +1138,54 @@ inline double component(const int16_t* normals, size_t i) {
   return double(float(normals[i]) / kFieldScale);
 }
 
+// A non-decreasing map from float to byte, f, as the 255 least floats where it steps up: an
+// exponential a vertex (at 10M vertices and 8 levels, about a second) becomes a binary search of
+// 8 steps, with f's own values (each step is found by bisection over the floats' order, with f
+// itself). Non-finite arguments go to f.
+class ToneSteps {
+ public:
+  template <typename F>
+  explicit ToneSteps(const F& f) : f_(f) {
+    // Floats as unsigned keys in their numeric order, finite ones only.
+    const auto key = [](float x) {
+      const uint32_t u = std::bit_cast<uint32_t>(x);
+      return u & 0x80000000u ? ~u : u | 0x80000000u;
+    };
+    const auto value = [](uint32_t k) {
+      return std::bit_cast<float>(k & 0x80000000u ? k & 0x7fffffffu : ~k);
+    };
+    const uint32_t lo = key(-std::numeric_limits<float>::max());
+    const uint32_t hi = key(std::numeric_limits<float>::max());
+    step_[0] = -std::numeric_limits<float>::infinity();
+    for (uint32_t b = 1; b < 256; ++b) {
+      // The least finite x with f(x) >= b, or +infinity where there is none.
+      if (f(value(hi)) < b) {
+        step_[b] = std::numeric_limits<float>::infinity();
+        continue;
+      }
+      uint32_t l = lo, h = hi;  // f(value(h)) >= b
+      while (l < h) {
+        const uint32_t m = l + (h - l) / 2;
+        if (f(value(m)) >= b)
+          h = m;
+        else
+          l = m + 1;
+      }
+      step_[b] = value(l);
+    }
+  }
+  uint8_t operator()(float x) const {
+    if (!std::isfinite(x)) return f_(x);
+    uint32_t at = 0;  // the last step at or below x
+    for (uint32_t half = 128; half > 0; half /= 2) at += step_[at + half] <= x ? half : 0;
+    return static_cast<uint8_t>(at);
+  }
+
+ private:
+  std::function<uint8_t(float)> f_;
+  float step_[256];
+};
+
 // SPEC §8.3 for level l (0-based) of `levels`: reference and detail are its fields' normals
 // (3 per vertex). tilt and magnitude: scratch of vertex_count floats.
 template <typename Reference, typename Detail>
@@ -1122,11 +1234,13 @@ LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_
                  : a.contrast;
   const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
   level.exposure = static_cast<float>(gain);
-  for (uint32_t v = 0; v < vertex_count; ++v) {
-    const double tone = 1.0 / (1.0 + std::exp(-(gain * tilt[v] + logit_mid)));
+  const auto value_of = [&](float t) {
+    const double tone = 1.0 / (1.0 + std::exp(-(gain * t + logit_mid)));
     const double value = floor + (1.0 - floor) * tone;
-    level.value[v] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
-  }
+    return static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
+  };
+  const ToneSteps steps(value_of);
+  for (uint32_t v = 0; v < vertex_count; ++v) level.value[v] = steps(tilt[v]);
   level.shadow_fraction = float(double(shadowed) / vertex_count);
   return level;
 }

@@ -322,7 +322,17 @@ void computeRepresentativeNormals(Level& level) {
   const uint32_t patch_count = level.patchCount();
   level.patch_pn.resize(3 * size_t{patch_count});
   std::vector<uint32_t> stamp(patch_count, kInvalid);
-  for (uint32_t k = 0; k < patch_count; ++k) {
+  // Base patches are visited in the order of their seed faces, which lie close where their ids do:
+  // neighbouring patches, which share most of their two rings, then come one after the other (in
+  // id order, the seed order, each ring was a new set of cache misses). Each patch's sum is the
+  // same in any order.
+  std::vector<uint64_t> visit(patch_count);
+  const bool by_seed = level.patch_seed.size() == patch_count;
+  for (uint32_t k = 0; k < patch_count; ++k)
+    visit[k] = (by_seed ? uint64_t{level.patch_seed[k]} << 32 : 0) | k;
+  if (by_seed) std::sort(visit.begin(), visit.end());
+  for (const uint64_t key : visit) {
+    const uint32_t k = static_cast<uint32_t>(key);
     double sum[3] = {0.0, 0.0, 0.0};
     double faces = 0.0;
     auto add = [&](uint32_t i) {
@@ -728,22 +738,36 @@ struct WeightedGraph {
 // (adjacencyFromFaces's), with the number of face pairs across each shared border.
 WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency) {
   const uint32_t patch_count = level.patchCount();
+  const uint32_t face_count = adjacency.faceCount();
+  const uint32_t* face_patch = level.face_patch.data();
+  // The face pairs across patch borders, one entry each, bucketed by the first face's patch in
+  // two passes over the faces in id order, then each row sorted and counted. In face order a
+  // face's neighbours and their patches lie close in memory; by patch (ids in seed order,
+  // scattered) every face was a few cache misses, 1.1 s at 10M faces.
+  std::vector<uint32_t> offsets(size_t{patch_count} + 1, 0);
+  for (uint32_t f = 0; f < face_count; ++f) {
+    const uint32_t p = face_patch[f];
+    for (const uint32_t h : adjacency.neighbours(f)) offsets[p + 1] += face_patch[h] != p ? 1 : 0;
+  }
+  for (uint32_t p = 0; p < patch_count; ++p) offsets[p + 1] += offsets[p];
+  std::vector<uint32_t> pairs(offsets[patch_count]);
+  {
+    std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+    for (uint32_t f = 0; f < face_count; ++f) {
+      const uint32_t p = face_patch[f];
+      for (const uint32_t h : adjacency.neighbours(f))
+        if (face_patch[h] != p) pairs[cursor[p]++] = face_patch[h];
+    }
+  }
   WeightedGraph g;
   g.offsets.assign(size_t{patch_count} + 1, 0);
-  // A row's neighbours, one entry a face pair, sorted and counted: no per-patch marks (patch ids
-  // are in seed order, scattered, and marks indexed by them missed the cache at every entry).
-  std::vector<uint32_t> row;
   for (uint32_t p = 0; p < patch_count; ++p) {
-    row.clear();
-    for (const uint32_t f : level.faces(p))
-      for (const uint32_t h : adjacency.neighbours(f)) {
-        const uint32_t q = level.face_patch[h];
-        if (q != p) row.push_back(q);
-      }
-    std::sort(row.begin(), row.end());  // rows ascending by neighbour id, as Level::adj_data
-    for (size_t i = 0; i < row.size();) {
+    uint32_t* row = pairs.data() + offsets[p];
+    const size_t n = offsets[p + 1] - offsets[p];
+    std::sort(row, row + n);  // rows ascending by neighbour id, as Level::adj_data
+    for (size_t i = 0; i < n;) {
       size_t k = i;
-      while (k < row.size() && row[k] == row[i]) ++k;
+      while (k < n && row[k] == row[i]) ++k;
       g.nbr.push_back(row[i]);
       g.weight.push_back(static_cast<uint32_t>(k - i));
       i = k;
