@@ -47,6 +47,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -92,7 +93,9 @@ constexpr double kMinKeyTangent = 0.25;
 // copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
 // A growing array of floats whose growth does not copy: realloc moves a large block's pages
 // (mremap) where a std::vector copies them, and a 10M-face field's 170 MB of samples, grown by
-// appending, then needed a second copy beside the first at its last growth.
+// appending, then needed a second copy beside the first at its last growth. Not marked for huge
+// pages as the apps' large arrays are (apps/common/large_pages.cpp): that raised the 10M bake's
+// peak by 100 MB for no measurable time.
 class FloatArray {
  public:
   FloatArray() = default;
@@ -187,13 +190,24 @@ struct Piece {
   double extent = 0.0;
 };
 
-// The piece made of parts(0), ..., parts(n - 1).
-template <typename Part>
-Piece mergePieces(size_t n, const Part& parts) {
+// A face as a part of a piece: no moments of its own, no extent.
+struct PointPart {
+  dvec3 centroid, va;
+  double area;
+};
+
+// The piece made of parts(0), ..., parts(n - 1), each a Piece or a PointPart. Points add no
+// moments of their own (a long base patch is cut into its faces for the second and third fields:
+// at 10M faces, merging them as whole pieces with zero moments cost a second); the sums are the
+// same.
+template <typename Parts>
+Piece mergePieces(size_t n, const Parts& parts) {
+  using Part = std::decay_t<decltype(parts(0))>;
+  static_assert(std::is_same_v<Part, Piece> || std::is_same_v<Part, PointPart>);
   Piece out;
   dvec3 sum(0.0);
   for (size_t i = 0; i < n; ++i) {
-    const Piece& q = parts(i);
+    const Part& q = parts(i);
     out.area += q.area;
     sum += q.area * q.centroid;
     out.va += q.va;
@@ -201,47 +215,22 @@ Piece mergePieces(size_t n, const Part& parts) {
   // A piece of no area (degenerate faces only) sits at its first part and contributes nothing.
   out.centroid = out.area > 0.0 ? sum / out.area : (n > 0 ? parts(0).centroid : dvec3(0.0));
   for (size_t i = 0; i < n; ++i) {
-    const Piece& q = parts(i);
+    const Part& q = parts(i);
     const dvec3 d = q.centroid - out.centroid;
+    double m[9], cc[6];
     for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) out.m[3 * r + k] += q.m[3 * r + k] + q.va[r] * d[k];
-    out.cc[0] += q.cc[0] + q.area * d.x * d.x, out.cc[1] += q.cc[1] + q.area * d.y * d.y;
-    out.cc[2] += q.cc[2] + q.area * d.z * d.z, out.cc[3] += q.cc[3] + q.area * d.x * d.y;
-    out.cc[4] += q.cc[4] + q.area * d.x * d.z, out.cc[5] += q.cc[5] + q.area * d.y * d.z;
-    out.extent = std::max(out.extent, glm::length(d) + q.extent);
-  }
-  return out;
-}
-
-// A face as a part of a piece: no moments of its own, no extent.
-struct PointPart {
-  dvec3 centroid, va;
-  double area;
-};
-
-// mergePieces of parts that are points: the same sums without the parts' zero moments (a long
-// base patch is cut into its faces for the second and third fields: at 10M faces, building them
-// as whole pieces cost a second).
-template <typename Part>
-Piece mergePoints(size_t n, const Part& parts) {
-  Piece out;
-  dvec3 sum(0.0);
-  for (size_t i = 0; i < n; ++i) {
-    const PointPart& q = parts(i);
-    out.area += q.area;
-    sum += q.area * q.centroid;
-    out.va += q.va;
-  }
-  out.centroid = out.area > 0.0 ? sum / out.area : (n > 0 ? parts(0).centroid : dvec3(0.0));
-  for (size_t i = 0; i < n; ++i) {
-    const PointPart& q = parts(i);
-    const dvec3 d = q.centroid - out.centroid;
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) out.m[3 * r + k] += q.va[r] * d[k];
-    out.cc[0] += q.area * d.x * d.x, out.cc[1] += q.area * d.y * d.y;
-    out.cc[2] += q.area * d.z * d.z, out.cc[3] += q.area * d.x * d.y;
-    out.cc[4] += q.area * d.x * d.z, out.cc[5] += q.area * d.y * d.z;
-    out.extent = std::max(out.extent, glm::length(d));
+      for (int k = 0; k < 3; ++k) m[3 * r + k] = q.va[r] * d[k];
+    cc[0] = q.area * d.x * d.x, cc[1] = q.area * d.y * d.y, cc[2] = q.area * d.z * d.z;
+    cc[3] = q.area * d.x * d.y, cc[4] = q.area * d.x * d.z, cc[5] = q.area * d.y * d.z;
+    double extent = glm::length(d);
+    if constexpr (std::is_same_v<Part, Piece>) {
+      for (int k = 0; k < 9; ++k) m[k] = q.m[k] + m[k];
+      for (int k = 0; k < 6; ++k) cc[k] = q.cc[k] + cc[k];
+      extent += q.extent;
+    }
+    for (int k = 0; k < 9; ++k) out.m[k] += m[k];
+    for (int k = 0; k < 6; ++k) out.cc[k] += cc[k];
+    out.extent = std::max(out.extent, extent);
   }
   return out;
 }
@@ -576,7 +565,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
       for (uint32_t i = 0; i < points.size(); ++i)
         keyed.push_back({key(points[i].centroid, piece.centroid), i});
       addCells([&](size_t first, size_t n) {
-        return mergePoints(
+        return mergePieces(
             n, [&](size_t k) -> const PointPart& { return points[keyed[first + k].second]; });
       });
     } else {
