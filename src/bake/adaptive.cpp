@@ -77,20 +77,6 @@ constexpr double kGridVerticesPerCell = 12.0;
 constexpr double kMinKeyTangent = 0.25;
 
 // ------------------------------------------------------------------------------------------------
-// [Samples]
-// A sample stands for a piece of surface: area-weighted centroid c, vector area va = sum of
-// a_f n_f, and the moments M = sum a_f n_f (c_f - c)^T and C = sum a_f (c_f - c)(c_f - c)^T over
-// its faces. Structure of arrays, float. The samples of a level for one field: each of its
-// patches whose faces all lie within max_extent of the patch's centroid is one sample; a longer
-// one (merges make a few: a ring of slivers round a pole, a strip along a boundary) is cut by a
-// grid of cubes into pieces, one sample each, so that the kernel's expansion holds over every
-// sample. The patches are laid out in a SearchOrder: the samples of the patch in slot i are
-// [patch_offsets[i], patch_offsets[i + 1]), and patch_extent[i] is its. The finest field's
-// samples are the faces themselves, as points (no moments): the field's definition.
-//
-// A sample's floats lie together (kMomentStride of them, or for points their position alone),
-// not in one array a component: a field gathers each sample for some 7-40 vertex groups and
-// copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
 // A growing array of floats whose growth does not copy: realloc moves a large block's pages
 // (mremap) where a std::vector copies them, and a 10M-face field's 170 MB of samples, grown by
 // appending, then needed a second copy beside the first at its last growth. Not marked for huge
@@ -140,6 +126,20 @@ class FloatArray {
   size_t size_ = 0, capacity_ = 0;
 };
 
+// [Samples]
+// A sample stands for a piece of surface: area-weighted centroid c, vector area va = sum of
+// a_f n_f, and the moments M = sum a_f n_f (c_f - c)^T and C = sum a_f (c_f - c)(c_f - c)^T over
+// its faces, in float. The samples of a level for one field: each of its
+// patches whose faces all lie within max_extent of the patch's centroid is one sample; a longer
+// one (merges make a few: a ring of slivers round a pole, a strip along a boundary) is cut by a
+// grid of cubes into pieces, one sample each, so that the kernel's expansion holds over every
+// sample. The patches are laid out in a SearchOrder: the samples of the patch in slot i are
+// [patch_offsets[i], patch_offsets[i + 1]), and patch_extent[i] is its. The finest field's
+// samples are the faces themselves, as points (no moments): the field's definition.
+//
+// A sample's floats lie together (kMomentStride of them, or for points their position alone),
+// not in one array a component: a field gathers each sample for some 7-40 vertex groups and
+// copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
 enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kInvArea = 6, kMoment = 7, kCov = 16 };
 // kMoment: M row-major, M_ij at kMoment + 3 i + j; kCov: C xx, yy, zz, xy, xz, yz.
 constexpr size_t kMomentStride = 22, kPositionStride = 3;
@@ -458,11 +458,9 @@ class LevelPieces {
   bool holdsFaces() const { return !released_; }
   // Appends base patch p's faces as points (while holdsFaces()): atoms(0, p, ...) without moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
-    const Level& level0 = hierarchy_.levels[0];
     const uint32_t slot = face_order_.slot[p];
-    const uint32_t* face = level0.patch_faces.data() + level0.patch_offsets[p];
     for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
-      const Piece piece = facePiece(i, *face++);
+      const Piece piece = facePiece(i, faceOf(p, slot, i));
       out.push_back({piece.centroid, piece.va, piece.area});
     }
   }
@@ -474,14 +472,8 @@ class LevelPieces {
       if (released_ && faces_.patch_offsets[slot] == faces_.patch_offsets[slot + 1])
         out.push_back(unpack(pieces_[0][p]));  // released: narrow enough whole
       else
-        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
-          const Level& level0 = hierarchy_.levels[0];
-          out.push_back(facePiece(
-              i,
-              released_
-                  ? kept_faces_[i]
-                  : level0.patch_faces[level0.patch_offsets[p] + i - faces_.patch_offsets[slot]]));
-        }
+        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
+          out.push_back(facePiece(i, faceOf(p, slot, i)));
       return;
     }
     const Children& children = children_[s - 1];
@@ -498,6 +490,13 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
+  // The mesh face of faces_'s i-th point, one of base patch p's (at `slot`): a patch's faces
+  // keep their order in level 0's patch_faces; once released, kept_faces_ says.
+  uint32_t faceOf(uint32_t p, uint32_t slot, uint32_t i) const {
+    if (released_) return kept_faces_[i];
+    const Level& level0 = hierarchy_.levels[0];
+    return level0.patch_faces[level0.patch_offsets[p] + (i - faces_.patch_offsets[slot])];
+  }
   // The i-th face of faces_ (of the kept ones, once released), mesh face `face`, as a piece.
   Piece facePiece(uint32_t i, uint32_t face) const {
     Piece p;
@@ -851,8 +850,6 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
   }
   return current;
 }
-
-namespace {}  // namespace
 
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
                         const ProgressCallback& progress, const FieldConsumer& consume) {

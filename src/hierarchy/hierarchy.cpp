@@ -153,28 +153,6 @@ void patchGeometry(Level& level, const PatchSums& sums, const Geometry& geometry
   }
 }
 
-// Patch adjacency of a base level, from face adjacency: for each patch, the patches of its
-// faces' neighbours, deduplicated with a stamp array (one pass over 3F neighbour entries).
-void adjacencyFromFaces(Level& level, const FaceAdjacency& adjacency, Scratch& s) {
-  const uint32_t patch_count = level.patchCount();
-  level.adj_offsets.assign(size_t{patch_count} + 1, 0);
-  level.adj_data.clear();
-  s.mark.assign(patch_count, kInvalid);
-  for (uint32_t p = 0; p < patch_count; ++p) {
-    const size_t begin = level.adj_data.size();
-    for (const uint32_t f : level.faces(p))
-      for (const uint32_t g : adjacency.neighbours(f)) {
-        const uint32_t q = level.face_patch[g];
-        if (q != p && s.mark[q] != p) {
-          s.mark[q] = p;
-          level.adj_data.push_back(q);
-        }
-      }
-    std::sort(level.adj_data.begin() + static_cast<std::ptrdiff_t>(begin), level.adj_data.end());
-    level.adj_offsets[p + 1] = static_cast<uint32_t>(level.adj_data.size());
-  }
-}
-
 // Patch adjacency of level l+1 from level l's: cluster c is adjacent to the clusters of its
 // children's neighbours (level-l adjacency is a coarsening of face adjacency, so this is exact).
 void adjacencyFromChildren(Level& next, const Level& prev, Scratch& s) {
@@ -735,7 +713,7 @@ struct WeightedGraph {
 };
 
 // The weighted adjacency of a base level, from face adjacency: its rows are the level's adjacency
-// (adjacencyFromFaces's), with the number of face pairs across each shared border.
+// (each patch's neighbours, ascending), with the number of face pairs across each shared border.
 WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency) {
   const uint32_t patch_count = level.patchCount();
   const uint32_t face_count = adjacency.faceCount();
@@ -961,7 +939,7 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
 
   Scratch s;
   PatchSums sums;
-  WeightedGraph base_graph;  // the span rule's
+  WeightedGraph base_graph;  // the base level's, for the span rule
   {
     Level base;
     const bool span = params.rule == LevelRule::kSpan;
@@ -971,13 +949,11 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
     buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
     faceSums(mesh, geometry, base, sums);
     patchGeometry(base, sums, geometry);
-    if (span) {  // one pass over the faces' neighbours for the adjacency and the graph
-      base_graph = weightedFromFaces(base, adjacency);
-      base.adj_offsets = base_graph.offsets;
-      base.adj_data = base_graph.nbr;
-    } else {
-      adjacencyFromFaces(base, adjacency, s);
-    }
+    // One pass over the faces' neighbours for the adjacency and (the span rule's) graph.
+    base_graph = weightedFromFaces(base, adjacency);
+    base.adj_offsets = base_graph.offsets;
+    base.adj_data = base_graph.nbr;
+    if (!span) base_graph = WeightedGraph();
     computeRepresentativeNormals(base);                    // SPEC §2.2
     computeDominantScale(base, params.dominant_fraction);  // SPEC §2.3
     base.patch_parent.assign(base.patchCount(), kInvalid);
