@@ -73,6 +73,8 @@ constexpr double kMaxSampleExtentSigmas = 0.75;
 // (Lattice), once a cell's face holds this many vertices on average.
 constexpr double kGridSigmas = 0.15;
 constexpr double kGridVerticesPerCell = 12.0;
+// A field gathers its samples for groups of vertices of at least about this many (on average).
+constexpr double kMinGroupVertices = 16.0;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 
@@ -936,7 +938,17 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // level's patches with their neighbours, and its children, the sample level's patches, with
     // their samples.
     const uint32_t walked = walk.patchCount();
-    const uint32_t groups = below.patchCount();
+    const uint32_t children_count = below.patchCount();
+    // Vertices are gathered for in groups (below): by the sample level's patches, or where those
+    // hold only a few vertices each, by the walked level's. A group's gather (the search and the
+    // copy) is shared by its vertices, a sum is each vertex's own; the larger group gathers more
+    // samples out of its vertices' reach (1.3-1.7x), which the point sums of the finest field and
+    // the sums of the second, over patches of some 7 vertices, cost less than the gathers saved
+    // (161k terrain: those fields 20% faster), and the third field's, over patches of 28, more.
+    const bool walk_groups =
+        double(vertex_count) < kMinGroupVertices * double(std::max(children_count, 1u));
+    const Level& grouping = walk_groups ? walk : below;
+    const uint32_t groups = grouping.patchCount();
     struct Walked {
       glm::vec3 centroid;
       float reach;  // the farthest of its children's samples from its centroid
@@ -949,9 +961,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       uint32_t first, last;  // its samples
     };
     std::vector<Walked> walked_nodes(walked);
-    std::vector<Child> child_nodes(groups);
+    std::vector<Child> child_nodes(children_count);
     std::vector<uint32_t> neighbour_ranks;
-    for (uint32_t slot = 0; slot < groups; ++slot)
+    for (uint32_t slot = 0; slot < children_count; ++slot)
       child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
                            finer.patch_offsets[slot], finer.patch_offsets[slot + 1]};
     for (uint32_t r = 0; r < walked; ++r) {
@@ -968,12 +980,13 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       for (const uint32_t n : walk.neighbours(q)) neighbour_ranks.push_back(order.rank[n]);
       node.neighbour_end = static_cast<uint32_t>(neighbour_ranks.size());
     }
-    // Vertices in groups by the sample level's patch of their first face, CSR: a group gathers the
-    // samples once for all its vertices, and being smaller than a level-h patch, it gathers
-    // fewer that lie out of every vertex's reach.
+    // Vertices in groups by the grouping level's patch of their first face, CSR: a group gathers
+    // the samples once for all its vertices, and being no larger than a walked patch, it gathers
+    // few that lie out of every vertex's reach.
     std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count);
     // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
-    const std::vector<uint32_t> ancestor = hierarchy.baseAncestors(sample_level);
+    const std::vector<uint32_t> ancestor =
+        hierarchy.baseAncestors(walk_groups ? sample_level + 1 : sample_level);
     const std::vector<uint32_t>& base_patch = hierarchy.levels[0].face_patch;
     for (uint32_t v = 0; v < vertex_count; ++v) {
       if (first_face[v] == kInvalid) continue;  // unreferenced
@@ -988,12 +1001,12 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     std::vector<float> vertex_reach(groups,
                                     0.0f);  // each group's farthest vertex from its centroid
     for (uint32_t q = 0; q < groups; ++q) {
-      const glm::vec3 cq = below.centroid(q);
+      const glm::vec3 cq = grouping.centroid(q);
       for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
         vertex_reach[q] = std::max(vertex_reach[q], glm::length(mesh.position(grouped[i]) - cq));
     }
 
-    const std::vector<uint32_t> group_order = mortonOrder(below);
+    const std::vector<uint32_t> group_order = walk_groups ? order.walk_order : mortonOrder(below);
     // Coarse fields are smooth over many vertices: their sums are made at the corners of a grid
     // of side kGridSigmas sigma and interpolated trilinearly to the vertices (Lattice), once the
     // grid's cells hold several vertices each.
@@ -1014,10 +1027,11 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         if (group_offsets[group] == group_offsets[group + 1]) continue;
         // Every finer sample within the support of one of the group's vertices: breadth first
         // over level h's patches whose children can reach that far, from the group's parent.
-        const glm::vec3 cg = below.centroid(group);
+        const glm::vec3 cg = grouping.centroid(group);
         const float reach = float(support) + vertex_reach[group] + corner_reach;
         const float reach2 = reach * reach;
-        const uint32_t start = order.rank[below.patch_parent[group]];
+        const uint32_t start =
+            walk_groups ? order.rank[group] : order.rank[below.patch_parent[group]];
         gathered.picked_count = 0;
         queue.clear();
         queue.push_back(start);
