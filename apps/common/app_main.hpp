@@ -16,9 +16,15 @@
 
 namespace aer::app {
 
+// Starts the program again (same argv, same process) with glibc's heap in transparent huge pages
+// where the kernel's THP mode is "madvise" and the user has not set glibc.malloc.hugetlb; returns
+// where it does not (large_pages.cpp says why). Call first thing in main.
+void preferHugePages(char** argv);
+
 // Parses argv into app, then returns body()'s exit status; name prefixes command-line errors.
 template <class Body>
 int runMain(CLI::App& app, int argc, char** argv, const char* name, Body&& body) {
+  preferHugePages(argv);
   // A file-size limit (ulimit -f) would kill the process in the middle of a write, leaving the
   // temporary file behind and no message; ignored, the write fails with EFBIG instead and
   // writeFileAtomic removes the temporary and reports "<path>: cannot write: File too large".
