@@ -142,8 +142,11 @@ class FloatArray {
 // A sample's floats lie together (kMomentStride of them, or for points their position alone),
 // not in one array a component: a field gathers each sample for some 7-40 vertex groups and
 // copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
-enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kInvArea = 6, kMoment = 7, kCov = 16 };
-// kMoment: M row-major, M_ij at kMoment + 3 i + j; kCov: C xx, yy, zz, xy, xz, yz.
+// The moments are stored as kernelSum uses them, its constants and 1 / a folded in (a sample's
+// are made once, its sums some 100-200 times): -6 M, C' = 12 C / a with its off-diagonal
+// entries doubled (d^T C d = sum over the six of C'_ij d_i d_j, times a / 12), and 3 tr(C) / a.
+enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kTrace = 6, kMoment = 7, kCov = 16 };
+// kMoment: -6 M row-major, at kMoment + 3 i + j; kCov: C' xx, yy, zz, xy, xz, yz.
 constexpr size_t kMomentStride = 22, kPositionStride = 3;
 struct Samples {
   FloatArray data;  // stride floats a sample
@@ -241,9 +244,11 @@ void addSample(Samples& s, const Piece& p) {
   float v[kMomentStride];
   for (int k = 0; k < 3; ++k)
     v[kPosition + k] = float(p.centroid[k]), v[kVectorArea + k] = float(p.va[k]);
-  v[kInvArea] = p.area > 0.0 ? float(1.0 / p.area) : 0.0f;
-  for (int k = 0; k < 9; ++k) v[kMoment + k] = float(p.m[k]);
-  for (int k = 0; k < 6; ++k) v[kCov + k] = float(p.cc[k]);
+  // A sample of no area has no second-order term (its moments are zero too).
+  const double inv_area = p.area > 0.0 ? 1.0 / p.area : 0.0;
+  v[kTrace] = float(3.0 * (p.cc[0] + p.cc[1] + p.cc[2]) * inv_area);
+  for (int k = 0; k < 9; ++k) v[kMoment + k] = float(-6.0 * p.m[k]);
+  for (int k = 0; k < 6; ++k) v[kCov + k] = float((k < 3 ? 12.0 : 24.0) * p.cc[k] * inv_area);
   s.data.append(v, kMomentStride);
 }
 
@@ -675,14 +680,16 @@ AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float
 
 // sum over the gathered samples of the kernel's second-order expansion over each, at p:
 // d = c - p, t = 1 - |d|^2 / S^2 (inv_s2 = 1 / S^2); K = t^3, grad_c K = -6 t^2 d / S^2,
-// H = 24 t d d^T / S^4 - 6 t^2 I / S^2; a sample contributes K va + M grad K + tr(H C) va / 2a.
-// Every term has a factor t, so clamping t at 0 drops the samples out of reach.
+// H = 24 t d d^T / S^4 - 6 t^2 I / S^2; a sample contributes K va + M grad K + tr(H C) va / 2a,
+// i.e. (t^3 + (t d^T C' d / S^2 - t^2 3 tr(C) / a) / S^2) va + (t^2 / S^2) (-6 M) d with the
+// moments as stored (SampleSlot). Every term has a factor t, so clamping t at 0 drops the samples
+// out of reach.
 AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
   const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
               *z = g.component(kPosition + 2);
   const float *nx = g.component(kVectorArea), *ny = g.component(kVectorArea + 1),
-              *nz = g.component(kVectorArea + 2), *inv_area = g.component(kInvArea);
+              *nz = g.component(kVectorArea + 2), *trace = g.component(kTrace);
   const float *m0 = g.component(kMoment), *m1 = g.component(kMoment + 1),
               *m2 = g.component(kMoment + 2);
   const float *m3 = g.component(kMoment + 3), *m4 = g.component(kMoment + 4),
@@ -698,14 +705,14 @@ AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_
     const float dx = x[i] - p.x, dy = y[i] - p.y, dz = z[i] - p.z;
     const float t = std::max(0.0f, 1.0f - (dx * dx + dy * dy + dz * dz) * inv_s2);
     const float t2 = t * t;
-    const float g1 = -6.0f * t2 * inv_s2;
+    const float g1 = t2 * inv_s2;
     const float md_x = m0[i] * dx + m1[i] * dy + m2[i] * dz;
     const float md_y = m3[i] * dx + m4[i] * dy + m5[i] * dz;
     const float md_z = m6[i] * dx + m7[i] * dy + m8[i] * dz;
-    const float dcd = cxx[i] * dx * dx + cyy[i] * dy * dy + czz[i] * dz * dz +
-                      2.0f * (cxy[i] * dx * dy + cxz[i] * dx * dz + cyz[i] * dy * dz);
-    const float w = t2 * t + (12.0f * t * dcd * inv_s2 - 3.0f * t2 * (cxx[i] + cyy[i] + czz[i])) *
-                                 inv_s2 * inv_area[i];
+    // d^T C' d, C' symmetric with its off-diagonal entries doubled: row by row.
+    const float dcd = dx * (cxx[i] * dx + cxy[i] * dy + cxz[i] * dz) +
+                      dy * (cyy[i] * dy + cyz[i] * dz) + dz * (czz[i] * dz);
+    const float w = t2 * t + (t * dcd * inv_s2 - t2 * trace[i]) * inv_s2;
     sx += w * nx[i] + g1 * md_x;
     sy += w * ny[i] + g1 * md_y;
     sz += w * nz[i] + g1 * md_z;
