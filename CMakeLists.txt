@@ -87,6 +87,8 @@ aer_embed_text(${AER_WEB_CPP} aer::web webAsset "Embedding the web viewer" ${AER
 find_package(meshoptimizer REQUIRED)
 # The .aer's packed shading values (format 6): deflate, Debian's zlib1g-dev.
 find_package(ZLIB REQUIRED)
+# The .aer's checksum (format 7): XXH3, Debian's libxxhash-dev, used header-only.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
 add_library(aer_core STATIC
@@ -120,7 +122,7 @@ add_library(aer_core STATIC
 target_include_directories(aer_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-                           PRIVATE src)
+                           PRIVATE src ${XXHASH_INCLUDE_DIR})
 # Position-independent, so that the installed static libraries also link into shared objects
 # (the Python module, a consumer's plugin).
 set_target_properties(aer_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)

@@ -30,12 +30,13 @@ void readAndUse(const uint8_t* data, size_t size) {
   }
   const std::vector<uint8_t> again = aer::serializeAer(bake);
   if (again.size() != size || std::memcmp(again.data(), data, size) != 0) {
-    // A file of the version aer writes for this bake must be aer's own bytes, but for version
-    // 6, whose deflate streams take more than one form (a stream's last byte's padding bits, the
-    // raw codec, another deflater's choices): one round later the bytes are aer's own, and stay.
+    // A file of the version aer writes for this bake must be aer's own bytes, but for versions
+    // 6 and 7, whose deflate streams take more than one form (a stream's last byte's padding
+    // bits, the raw codec, another deflater's choices): one round later the bytes are aer's own,
+    // and stay.
     uint32_t version = 0;
     for (int i = 0; i < 4; ++i) version |= uint32_t{data[8 + i]} << (8 * i);
-    if (version == aer::aerFormatVersion(bake) && version != 6) __builtin_trap();
+    if (version == aer::aerFormatVersion(bake) && version < 6) __builtin_trap();
     const aer::Bake back = aer::deserializeAer(again.data(), again.size(), "again.aer");
     if (aer::serializeAer(back) != again) __builtin_trap();
   }
@@ -56,7 +57,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < kHeaderBytes + kTrailerBytes) return 0;
   std::vector<uint8_t> repaired(data, data + size);
   for (int i = 0; i < 8; ++i) repaired[12 + i] = static_cast<uint8_t>(uint64_t{size} >> (8 * i));
-  const uint64_t checksum = aer::fnv1a64(repaired.data(), size - kTrailerBytes);
+  uint32_t version = 0;
+  for (int i = 0; i < 4; ++i) version |= uint32_t{repaired[8 + i]} << (8 * i);
+  const uint64_t checksum = aer::aerChecksum(version, repaired.data(), size - kTrailerBytes);
   for (int i = 0; i < 8; ++i)
     repaired[size - kTrailerBytes + i] = static_cast<uint8_t>(checksum >> (8 * i));
   readAndUse(repaired.data(), repaired.size());

@@ -16,6 +16,7 @@ packages=(
   python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
   libmeshoptimizer-dev  # glTF export (EXT_meshopt_compression)
   zlib1g-dev            # the .aer's packed shading values (format 6)
+  libxxhash-dev         # the .aer's checksum (format 7), header-only
   chromium              # the web viewer's tests in a real browser (tests/web)
 )
 # node and npm run the web viewer's own tests and the Khronos glTF validator; a machine that has

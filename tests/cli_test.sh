@@ -102,7 +102,7 @@ cmp -s "$tmp/t1.aer" "$tmp/t3.aer" && ok || bad "bake --json wrote other bytes"
 expect_ok "bake options" "$aer" bake "$tmp/r.ply" -o "$tmp/r.aer" --style paper --zenith 60 --levels 2 --seed 3 \
   --key-light 0,1,0 --base-angle 12 --level-angle 20 --smooth-angle 8
 expect_ok "info aer" "$aer" info "$tmp/t1.aer"
-grep -q "format version 6" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
+grep -q "format version 7" "$tmp/out" && ok || bad "info on .aer lacks the format version: $(cat "$tmp/out")"
 grep -q "style adaptive" "$tmp/out" && ok || bad "info on .aer lacks the style: $(cat "$tmp/out")"
 grep -qE "levels per vertex, [0-9.]+ bytes per face" "$tmp/out" && ok || bad "info on .aer lacks the sizes"
 expect_ok "info paper aer" "$aer" info "$tmp/r.aer"
@@ -363,7 +363,7 @@ expect_ok "compare up y" "$aer" compare "$tmp/up.aer" -o "$tmp/up-grid.png" --si
 # The .aer remembers its up axis (format version 5 on): every command orbits about it without --up,
 # and an explicit --up still wins.
 expect_ok "info up y" "$aer" info "$tmp/up.aer" --json
-tr -d ' \n' <"$tmp/out" | grep -q '"format_version":6' && ok || bad "bake --up y: not format version 6"
+tr -d ' \n' <"$tmp/out" | grep -q '"format_version":7' && ok || bad "bake --up y: not format version 7"
 tr -d ' \n' <"$tmp/out" | grep -q '"up":"y"' && ok || bad "info of a bake --up y does not say up y"
 expect_ok "render stored up" "$aer" render "$tmp/up.aer" -o "$tmp/up-s.png" --size 96x64
 cmp -s "$tmp/up-m.png" "$tmp/up-s.png" && ok || bad "render of a .aer baked --up y ignored its stored up"
@@ -380,7 +380,7 @@ for style in adaptive paper; do
   expect_ok "export given up $style" "$aer" export "$tmp/up-$style.aer" -o "$tmp/up-eg.ply" --size 64x64 --up y
   cmp -s "$tmp/up-es.ply" "$tmp/up-eg.ply" && ok || bad "export of a $style .aer baked --up y ignored its up"
 done
-"$aer" info "$tmp/up-paper.aer" | grep -q "format version 6" && ok || bad "a paper bake --up y is not version 6"
+"$aer" info "$tmp/up-paper.aer" | grep -q "format version 7" && ok || bad "a paper bake --up y is not version 7"
 "$aer" info "$tmp/tp.aer" | grep -q "format version 3" && ok || bad "a paper bake about z is not version 3"
 # A version 4 file (written before the up axis was stored) still reads, as up z.
 v4="$(dirname "$0")/data/compat/relief-sphere-4k-v4.aer"

@@ -414,7 +414,7 @@ std::pair<size_t, uint64_t> sectionOf(const std::vector<uint8_t>& bytes, const c
   return {static_cast<size_t>(at - bytes.begin()) + 12, length};
 }
 
-TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
+TEST(AdaptiveFile, Version7RoundTripsAndIsDeterministic) {
   const Mesh mesh = generateReliefSphere({.faces = 20000});
   BakeParams params = adaptiveParams();
   params.adaptive.contrast = 3.5f;  // every field of PARM away from its default
@@ -427,8 +427,13 @@ TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
   params.up = glm::vec3(-1.0f, 0.0f, 0.0f);
   const Bake bake = bakeMesh(mesh, params);
   const std::vector<uint8_t> bytes = serializeAer(bake);
-  EXPECT_EQ(bytes[8], 6);
+  EXPECT_EQ(bytes[8], 7);
   EXPECT_EQ(serializeAer(bakeMesh(mesh, params)), bytes);
+  // The checksum (version 7): XXH3-64 of every byte before it.
+  uint64_t stored = 0;
+  for (int i = 0; i < 8; ++i) stored |= uint64_t(bytes[bytes.size() - 8 + i]) << (8 * i);
+  EXPECT_EQ(stored, aerChecksum(7, bytes.data(), bytes.size() - 8));
+  EXPECT_NE(stored, fnv1a64(bytes.data(), bytes.size() - 8));
   const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
   EXPECT_EQ(serializeAer(back), bytes);
   EXPECT_EQ(back.params.style, Style::kAdaptive);
@@ -460,7 +465,9 @@ TEST(AdaptiveFile, Version6RoundTripsAndIsDeterministic) {
 }
 
 void reseal(std::vector<uint8_t>& bytes) {
-  const uint64_t h = fnv1a64(bytes.data(), bytes.size() - 8);
+  const uint32_t version = uint32_t(bytes[8]) | uint32_t(bytes[9]) << 8 |
+                           uint32_t(bytes[10]) << 16 | uint32_t(bytes[11]) << 24;
+  const uint64_t h = aerChecksum(version, bytes.data(), bytes.size() - 8);
   for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
 }
 

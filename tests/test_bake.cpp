@@ -995,36 +995,39 @@ TEST(AerFile, FlippedBytesAreDetected) {
 
 // Rewrites the checksum after an edit, as a crafted (not merely damaged) file would.
 void reseal(std::vector<uint8_t>& bytes) {
-  const uint64_t h = fnv1a64(bytes.data(), bytes.size() - 8);
+  const uint32_t version = uint32_t(bytes[8]) | uint32_t(bytes[9]) << 8 |
+                           uint32_t(bytes[10]) << 16 | uint32_t(bytes[11]) << 24;
+  const uint64_t h = aerChecksum(version, bytes.data(), bytes.size() - 8);
   for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
 }
 
 TEST(AerFile, OtherVersionIsNamed) {
-  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 6;
-  // this aer reads 3 to 6.
+  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 7;
+  // this aer reads 3 to 7.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
   ASSERT_EQ(kAerFormatVersionPaper, 3u);
   ASSERT_EQ(kAerFormatVersionNoUp, 4u);
   ASSERT_EQ(kAerFormatVersionUnpacked, 5u);
-  ASSERT_EQ(kAerFormatVersion, 6u);
+  ASSERT_EQ(kAerFormatVersionFnv, 6u);
+  ASSERT_EQ(kAerFormatVersion, 7u);
   EXPECT_EQ(bytes[8], 3);
-  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 6);
+  EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 7);
   // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
   for (uint8_t old : {1, 2}) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 to 6 (bake the mesh again)");
+                                  ", this aer reads 3 to 7 (bake the mesh again)");
   }
-  bytes[8] = 7;
+  bytes[8] = 8;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 7, this aer reads 3 to 6");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 8, this aer reads 3 to 7");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 6");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 7");
   // A file labelled with another version does not parse as that layout.
-  for (uint8_t other : {4, 5, 6}) {
+  for (uint8_t other : {4, 5, 6, 7}) {
     bytes = serializeAer(smallBake());
     bytes[8] = other;
     reseal(bytes);
@@ -1036,11 +1039,20 @@ TEST(AerFile, OtherVersionIsNamed) {
     reseal(bytes);
     EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
   }
+  // Versions 6 and 7 differ in the checksum alone: relabelled but not resealed, the file is
+  // corrupt; resealed, it is the same bake.
+  const Bake cube = bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive));
+  bytes = serializeAer(cube);
+  bytes[8] = 6;
+  EXPECT_EQ(errorOf(bytes), "x.aer: corrupted (checksum mismatch)");
+  reseal(bytes);
+  EXPECT_EQ(errorOf(bytes), "");
+  EXPECT_EQ(serializeAer(deserializeAer(bytes.data(), bytes.size(), "x.aer")), serializeAer(cube));
 }
 
 // Issue 15: the up axis travels in the file (version 5 on), for both styles; a paper bake about
 // +z stays version 3, and a version 4 file (written before the up axis was stored) reads as up
-// +z. A version 5 file (values unpacked) reads as it was written, and writes again as 6.
+// +z. A version 5 file (values unpacked) reads as it was written, and writes again as 7.
 TEST(AerFile, UpAxisIsStored) {
   for (Style style : {Style::kAdaptive, Style::kPaper}) {
     BakeParams params = defaultBakeParams(style);
@@ -1048,8 +1060,8 @@ TEST(AerFile, UpAxisIsStored) {
     params.key_light = keyLightForUp(params.up);
     const Bake bake = bakeMesh(test::cube(), params);
     const std::vector<uint8_t> bytes = serializeAer(bake);
-    EXPECT_EQ(bytes[8], 6) << styleName(style);
-    EXPECT_EQ(aerFormatVersion(bake), 6u);
+    EXPECT_EQ(bytes[8], 7) << styleName(style);
+    EXPECT_EQ(aerFormatVersion(bake), 7u);
     const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
     EXPECT_EQ(back.params.up, glm::vec3(0.0f, -1.0f, 0.0f)) << styleName(style);
     EXPECT_EQ(serializeAer(back), bytes);
@@ -1062,7 +1074,7 @@ TEST(AerFile, UpAxisIsStored) {
   EXPECT_EQ(v4.params.style, Style::kAdaptive);
   EXPECT_EQ(v4.mesh.faceCount(), 4032u);
   EXPECT_EQ(v4.levelCount(), 4u);
-  EXPECT_EQ(aerFormatVersion(v4), 6u);  // written again, it is version 6
+  EXPECT_EQ(aerFormatVersion(v4), 7u);  // written again, it is version 7
   const std::string v5_path = std::string(AER_TEST_DATA) + "/compat/relief-sphere-4k-v5.aer";
   const Bake v5 = readAer(v5_path);
   EXPECT_EQ(v5.mesh.faceCount(), 4032u);
@@ -1084,11 +1096,39 @@ TEST(AerFile, UpAxisIsStored) {
       at += level.value.size();
     }
   }
-  const std::vector<uint8_t> v6 = serializeAer(v5);
-  EXPECT_EQ(v6[8], 6);
-  const Bake again = deserializeAer(v6.data(), v6.size(), "x.aer");
+  const std::vector<uint8_t> v7 = serializeAer(v5);
+  EXPECT_EQ(v7[8], 7);
+  const Bake again = deserializeAer(v7.data(), v7.size(), "x.aer");
   for (uint32_t l = 0; l < v5.levelCount(); ++l)
     EXPECT_EQ(again.shading[l].value, v5.shading[l].value);
+}
+
+// Issue 15: version 7 changed only the checksum (XXH3-64 for FNV-1a 64, a third of a second on a
+// 10M-face bake's file); a version 6 file, written by the aer before, still reads, its checksum
+// still checked, and writes again as 7 with the same values.
+TEST(AerFile, Version6FilesStillRead) {
+  const std::string path = std::string(AER_TEST_DATA) + "/compat/relief-sphere-4k-v6.aer";
+  std::ifstream in(path, std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 28u);
+  EXPECT_EQ(bytes[8], 6);
+  uint64_t stored = 0;
+  for (int i = 0; i < 8; ++i) stored |= uint64_t(bytes[bytes.size() - 8 + i]) << (8 * i);
+  EXPECT_EQ(stored, fnv1a64(bytes.data(), bytes.size() - 8));
+  EXPECT_EQ(aerChecksum(6, bytes.data(), bytes.size() - 8), stored);
+  const Bake v6 = deserializeAer(bytes.data(), bytes.size(), "x.aer");
+  EXPECT_EQ(v6.params.style, Style::kAdaptive);
+  EXPECT_EQ(v6.mesh.faceCount(), 4032u);
+  EXPECT_EQ(v6.levelCount(), 4u);
+  const std::vector<uint8_t> v7 = serializeAer(v6);
+  EXPECT_EQ(v7[8], 7);
+  const Bake again = deserializeAer(v7.data(), v7.size(), "x.aer");
+  for (uint32_t l = 0; l < v6.levelCount(); ++l)
+    EXPECT_EQ(again.shading[l].value, v6.shading[l].value);
+  // Its own checksum is still the one checked: one byte changed, the file is corrupt.
+  bytes[40] ^= 1;
+  EXPECT_EQ(errorOf(bytes), "x.aer: corrupted (checksum mismatch)");
 }
 
 TEST(AerFile, CraftedCountsAreBoundsChecked) {

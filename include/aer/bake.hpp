@@ -288,21 +288,26 @@ std::vector<LevelShading> bakeShading(const Mesh& mesh, const Geometry& geometry
 // FNV-1a 64 over the mesh's vertex count, face count (u32), positions (f32) and indices (u32),
 // as little-endian bytes. face_feature is not hashed (it does not change the bake's geometry).
 uint64_t hashMesh(const Mesh& mesh);
-// FNV-1a 64 of bytes, continuing from state (the offset basis by default); the .aer checksum.
+// FNV-1a 64 of bytes, continuing from state (the offset basis by default); the source hash, and
+// the .aer checksum up to version 6.
 uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222325ull);
 
-// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion (6: the
-// style and the up axis stored, the shading values packed) except for a paper-style bake whose
-// up is +z, which it writes as kAerFormatVersionPaper (3, the layout it has always had, so such a
-// bake stays byte for byte what it was). It reads 3, 4 (the adaptive style before the up axis
-// was stored), 5 (values unpacked) and 6; a file of version 3 or 4 reads as up +z, the axis
-// every command assumed then.
-inline constexpr uint32_t kAerFormatVersion = 6;
+// Versions of the .aer layout (docs/file-format.md). This build writes kAerFormatVersion (7: the
+// style and the up axis stored, the shading values packed, the checksum XXH3-64) except for a
+// paper-style bake whose up is +z, which it writes as kAerFormatVersionPaper (3, the layout it has
+// always had, so such a bake stays byte for byte what it was). It reads 3, 4 (the adaptive style
+// before the up axis was stored), 5 (values unpacked), 6 (the checksum FNV-1a 64) and 7; a file
+// of version 3 or 4 reads as up +z, the axis every command assumed then.
+inline constexpr uint32_t kAerFormatVersion = 7;
+inline constexpr uint32_t kAerFormatVersionFnv = 6;  // the last whose checksum is FNV-1a 64
 inline constexpr uint32_t kAerFormatVersionUnpacked = 5;
 inline constexpr uint32_t kAerFormatVersionPaper = 3;
 inline constexpr uint32_t kAerFormatVersionNoUp = 4;
-// The version serializeAer writes for this bake (3 or 6, as above).
+// The version serializeAer writes for this bake (3 or 7, as above).
 uint32_t aerFormatVersion(const Bake& bake);
+// The checksum that ends a file of this version, of its size bytes before the trailer: FNV-1a 64
+// up to version 6, XXH3-64 (seed 0) from 7.
+uint64_t aerChecksum(uint32_t version, const void* data, size_t size);
 // True when the file exists and starts with the .aer magic "AERBAKE\0" (the extension is not
 // looked at). Never throws.
 bool isAerFile(const std::string& path);

@@ -3,13 +3,17 @@
 //   header   magic "AERBAKE\0", u32 format version, u64 file size (all bytes, checksum included)
 //   sections PARM SRCH MESH VNRM SHAD SUMM PART GEOM, in this order, each a 4-byte tag, a u64
 //            payload length and the payload
-//   trailer  u64 FNV-1a 64 of every byte before it
+//   trailer  u64 checksum of every byte before it: XXH3-64 (seed 0) from version 7, FNV-1a 64
+//            before (aerChecksum)
 //
 // The reader checks, in this order: magic ("not an aer file"), version, declared size against the
 // real one ("truncated"), checksum ("corrupted (checksum mismatch)"), then parses every section
 // with a bounds check before each read: no count is trusted before the bytes it needs are known to
 // be there, so even a file crafted with a valid checksum cannot make it read out of bounds.
 #include <zlib.h>
+// Header-only (inlined here): no library to link or to ship beside the binaries.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 #include <algorithm>
 #include <bit>
@@ -40,20 +44,23 @@ constexpr size_t kTrailerBytes = 8;
 // Writing.
 
 // Where a Writer's bytes go: counted only (the first of the two passes, which learns every
-// section's length), or handed on in order with their FNV-1a 64 running. Large arrays go on as
-// they are (no copy); small values gather in a buffer first.
+// section's length), or handed on in order with their checksum running (the version's:
+// aerChecksum). Large arrays go on as they are (no copy); small values gather in a buffer first.
 class Sink {
  public:
   using Out = std::function<void(const void*, size_t)>;
   Sink() = default;  // counts only
-  explicit Sink(Out out) : out_(std::move(out)) { buffer_.reserve(kBuffer); }
+  Sink(Out out, uint32_t version) : out_(std::move(out)), xxh3_(version > kAerFormatVersionFnv) {
+    buffer_.reserve(kBuffer);
+    XXH3_64bits_reset(&state_);
+  }
   bool counting() const { return !out_; }
   uint64_t size() const { return size_; }
-  uint64_t hash() const { return hash_; }
+  uint64_t hash() const { return xxh3_ ? XXH3_64bits_digest(&state_) : hash_; }
   void put(const void* data, size_t n) {
     size_ += n;
     if (counting()) return;
-    hash_ = fnv1a64(data, n, hash_);
+    hash(data, n);
     const uint8_t* p = static_cast<const uint8_t*>(data);
     if (n >= kBuffer) {
       flush();
@@ -63,11 +70,13 @@ class Sink {
       buffer_.insert(buffer_.end(), p, p + n);
     }
   }
-  // Bytes past the hash (the trailer).
+  // Bytes past the checksum (the trailer).
   void putUnhashed(const void* data, size_t n) {
-    const uint64_t hash = hash_;
-    put(data, n);
-    hash_ = hash;
+    size_ += n;
+    if (counting()) return;
+    if (buffer_.size() + n > kBuffer) flush();
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    buffer_.insert(buffer_.end(), p, p + n);
   }
   void flush() {
     if (!buffer_.empty()) out_(buffer_.data(), buffer_.size());
@@ -75,10 +84,18 @@ class Sink {
   }
 
  private:
+  void hash(const void* data, size_t n) {
+    if (xxh3_)
+      XXH3_64bits_update(&state_, data, n);
+    else
+      hash_ = fnv1a64(data, n, hash_);
+  }
   static constexpr size_t kBuffer = size_t{1} << 20;
   Out out_;
   std::vector<uint8_t> buffer_;
   uint64_t size_ = 0;
+  bool xxh3_ = false;
+  XXH3_state_t state_;
   uint64_t hash_ = 0xcbf29ce484222325ull;
 };
 
@@ -346,6 +363,12 @@ std::vector<uint8_t> packShading(const Bake& bake) {
 
 }  // namespace
 
+uint64_t aerChecksum(uint32_t version, const void* data, size_t size) {
+  // FNV-1a a byte at a time ran at 0.8 GB/s, a third of a second on a 10M-face bake's 262 MB
+  // file, written or read; XXH3 at some 15 GB/s.
+  return version > kAerFormatVersionFnv ? XXH3_64bits(data, size) : fnv1a64(data, size);
+}
+
 uint32_t aerFormatVersion(const Bake& bake) {
   // A paper bake about aer's own up keeps the layout it has always had (version 3), byte for byte.
   const bool plain_paper =
@@ -356,7 +379,7 @@ uint32_t aerFormatVersion(const Bake& bake) {
 namespace {
 
 // The file's bytes but the trailer, into w; file_size: the whole file's (0 while counting);
-// packed: packShading(bake) for version 6.
+// packed: packShading(bake) for versions 6 and 7.
 void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
                const std::vector<uint8_t>& packed) {
   const Mesh& mesh = bake.mesh;
@@ -467,7 +490,7 @@ Layout layoutOf(const Bake& bake) {
 
 // Writes the whole file into out, as layout says: the bytes, then the checksum.
 void streamAer(const Bake& bake, const Layout& layout, const Sink::Out& out) {
-  Sink sink(out);
+  Sink sink(out, aerFormatVersion(bake));
   Writer w(sink, layout.lengths);
   writeBake(w, bake, layout.size, layout.packed);
   const uint64_t checksum = sink.hash();
@@ -514,7 +537,8 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (size < kHeaderBytes + kTrailerBytes) fail("corrupted (file size field)");
   uint64_t stored = 0;
   for (int i = 0; i < 8; ++i) stored |= static_cast<uint64_t>(data[size - 8 + i]) << (8 * i);
-  if (fnv1a64(data, size - kTrailerBytes) != stored) fail("corrupted (checksum mismatch)");
+  if (aerChecksum(version, data, size - kTrailerBytes) != stored)
+    fail("corrupted (checksum mismatch)");
 
   Reader r(data + kHeaderBytes, size - kHeaderBytes - kTrailerBytes, name);
   Bake bake;
