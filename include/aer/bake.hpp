@@ -61,7 +61,7 @@ struct AdaptiveParams {
   float mid = 0.72f;          // value on the level's reference surface, in (floor, 1)
   float contrast = 4.0f;      // c_1: logit units at the finest level's P90 tilt, > 0
   float contrast_top = 4.0f;  // c_K at the top level, > 0
-  float gain_max = 20.0f;     // the most gain per unit tilt (smooth surfaces: no amplified noise)
+  float gain_max = 25.0f;     // the most gain per unit tilt (smooth surfaces: no amplified noise)
   uint32_t detail_lag = 3;    // levels between a level's reference and its detail normal, >= 1
 };
 
@@ -224,7 +224,9 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
 // everywhere and varies smoothly). The vertex's tilt u = (n.L - N.L) / sin(zenith) (about the
 // sine of n's lean toward the light; 0 on the reference). Each level is exposed on its own: gain
 // G_l = min(gain_max, c_l / P90(|u|)), c_l running from `contrast` at level 1 to `contrast_top`
-// at the top; value = floor + (1 - floor) logistic(G_l u + logit((mid - floor) / (1 - floor))).
+// at the top; value = floor + (1 - floor) logistic(core_l(G_l u) + logit((mid - floor) /
+// (1 - floor))), core_l(x) = sign(x) max(|x| - c_l, 0) with c_l = max(0.3, 1.4 / 2^(l - 1))
+// logit units (small tilts are the reference surface: no tessellation, no halos).
 // exposure = G_l; shadow_fraction = share of vertices with n.L <= 0.
 std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
                                               const BakeParams& params);

@@ -75,6 +75,14 @@ constexpr double kGridSigmas = 0.15;
 constexpr double kGridVerticesPerCell = 12.0;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
+// Coring of a level's exposed tilt x = G t (logit units) before the tone: x shrinks toward 0 by
+// c_l, c_l = max(kCoreMin, kCoreFinest / 2^l) for level l (0-based), and |x| <= c_l is the
+// reference surface itself. At the gain cap (25) the finest levels turn sub-degree leanings of
+// the vertex normals (a mesh's tessellation, the halo a feature's smoothed normal leaves on the
+// flat round it) into visible shading: 1.4 logit units is 3.2 degrees of tilt at level 1 at the
+// cap, 0.7 at level 2 1.6 degrees, 0.3 at the others 0.7 (docs/adaptive.md §3).
+constexpr double kCoreFinest = 1.4;
+constexpr double kCoreMin = 0.3;
 
 // ------------------------------------------------------------------------------------------------
 // A growing array of floats whose growth does not copy: realloc moves a large block's pages
@@ -1220,8 +1228,11 @@ LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_
                  : a.contrast;
   const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
   level.exposure = static_cast<float>(gain);
+  const double core = std::max(kCoreMin, kCoreFinest / std::ldexp(1.0, int(std::min(l, 60u))));
   const auto value_of = [&](float t) {
-    const double tone = 1.0 / (1.0 + std::exp(-(gain * t + logit_mid)));
+    const double x = gain * t;
+    const double cored = std::copysign(std::max(std::abs(x) - core, 0.0), x);
+    const double tone = 1.0 / (1.0 + std::exp(-(cored + logit_mid)));
     const double value = floor + (1.0 - floor) * tone;
     return static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
   };
