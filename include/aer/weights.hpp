@@ -90,7 +90,7 @@ struct WeightParams {
   // (2 sqrt(s_l / pi)), the view light's that of a face's; the levels peak at
   // d_star = band_target * viewport height, the view light at band_view_target * height (a face
   // spanning about two pixels at 512: where the mesh's own finest shape starts to be resolved).
-  float band_target = 0.08f;        // in (0, 1]
+  float band_target = 0.09f;        // in (0, 1]
   float band_view_target = 0.004f;  // in (0, 1]
   float band_width = 0.8f;          // beta, octaves, > 0
 };
@@ -149,11 +149,14 @@ glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level
 
 // SPEC §8.4, the adaptive style's view light: its normal at a vertex at p is
 // mix(n_v, smoothed n_v, viewNormalMix(...)), the smoothed normals those of smoothVertexNormals
-// (kViewLightSmoothingPasses): 0 where a face spans the view light's target on screen
-// (band_view_target of the height) or more, rising to 1 as the face shrinks toward nothing, so
-// that features the pixels cannot resolve leave the image instead of aliasing. A face's size at p
+// (kViewLightSmoothingPasses): 0 where a face spans kViewNormalMixTarget times the view light's
+// target on screen (band_view_target of the height) or more, rising to 1 as the face shrinks
+// toward nothing, so that features the pixels cannot resolve leave the image instead of aliasing
+// (1.5 times the target: a face of one to two pixels still aliases the vertex normals' relief
+// into the plain surface around it, docs/adaptive.md §3). A face's size at p
 // is the diameter of a disc of mean_face_area at p's depth (perspective), or anywhere
 // (orthographic). aer.vert.glsl evaluates the same per vertex.
+inline constexpr float kViewNormalMixTarget = 1.5f;
 float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
                     const WeightParams& params = {});
 
@@ -163,7 +166,8 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 // gives it, n the vertex normal (the adaptive style: mixed as viewNormalMix says); the renderer
 // evaluates it per pixel from the interpolated normal;
 // everything else is the frame: paper (SPEC §5) e + w_v V, adaptive (SPEC §8.4)
-// min(1, V (w_v + e / mid)).
+// min(1, V (1 + (w_v + e / mid - 1) smoothstep(0, 0.7, V_v))) (the levels fade toward
+// occluding contours; V_v before the face floor).
 // Face colours (3 * faces bytes): round(255 clamp(blendPixel(weights, E(f), mean of f's three
 // V_v, albedo))) (the adaptive style: the mean of its vertices' colours, or where the face looks
 // at the eye more than that mean V, the frame with half its own light, as the renderer's floor

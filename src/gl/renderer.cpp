@@ -426,9 +426,11 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     glUniform4fv(aer_u.level_blend, kMaxLevels / 4, blend.data());  // u_level_blend[2]
     glUniform1f(aer_u.view_blend, view_blend);
     if (aer_per_vertex) {
-      // Where a face spans the view light's target: its depth (perspective), or for an
-      // orthographic camera, where depth does not matter, the face's size over the target.
-      const float target = params.weights.band_view_target * float(params.height);
+      // Where a face spans the view normal's mix target (kViewNormalMixTarget times the view
+      // light's): its depth (perspective), or for an orthographic camera, where depth does not
+      // matter, the face's size over the target.
+      const float target =
+          kViewNormalMixTarget * params.weights.band_view_target * float(params.height);
       const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
       const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
       const glm::vec3 fwd = camera.forward();

@@ -408,7 +408,8 @@ uint8_t toByte(float v) {
 
 float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
                     const WeightParams& params) {
-  const double target = double(params.band_view_target) * double(height);
+  const double target =
+      double(kViewNormalMixTarget) * double(params.band_view_target) * double(height);
   const double face_world = 2.0 * std::sqrt(std::max(double(mean_face_area), 0.0) / kPi);
   double face_px = face_world * camera.focalPixels(float(height));
   if (!camera.orthographic())
@@ -418,6 +419,16 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 
 // The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
 constexpr float kFaceLightShare = 0.5f;
+// The adaptive levels' modulation fades out where |n . v| falls below this (aer.frag.glsl).
+constexpr float kGrazingFade = 0.7f;
+
+namespace {
+// GLSL's smoothstep(0, edge, x).
+float smoothstep0(float edge, float x) {
+  const float t = std::clamp(x / edge, 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+}  // namespace
 
 std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
                                   const Camera& camera, uint32_t height, glm::vec3 albedo,
@@ -460,8 +471,12 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     // a face's the mean of its three vertices' (the image at its centroid).
     const float inv_mid = 1.0f / bake.params.adaptive.mid;
     std::vector<float> value(vertices);
+    // aer.frag.glsl's modulation, faded toward occluding contours.
+    auto modulation = [&](float n_dot_v, float e) {
+      return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
+    };
     for (uint32_t v = 0; v < vertices; ++v)
-      value[v] = std::min(1.0f, view[v] * (weights.view_blend + enhancement(v) * inv_mid));
+      value[v] = std::min(1.0f, view[v] * modulation(view[v], enhancement(v)));
     if (at == ColourAt::kVertex) {
       std::vector<uint8_t> rgb(3 * size_t(vertices));
       for (uint32_t v = 0; v < vertices; ++v)
@@ -483,7 +498,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
         const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
         if (face_view > mean_view) {
           const float e = (enhancement(idx[0]) + enhancement(idx[1]) + enhancement(idx[2])) / 3.0f;
-          v = std::max(v, std::min(1.0f, face_view * (weights.view_blend + e * inv_mid)));
+          v = std::max(v, std::min(1.0f, face_view * modulation(mean_view, e)));
         }
       }
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);

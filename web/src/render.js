@@ -34,7 +34,8 @@ void main() {
 }`;
 
 const kAerFragment = `#version 300 es
-// aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * (w_v + e)),
+// aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
+// M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|),
 // V = max(|n . v|, |n_face . v| / 2).
 precision highp float;
 uniform vec4 u_eye;
@@ -45,12 +46,16 @@ in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
 const float kFaceLightShare = 0.5;
+const float kGrazingFade = 0.7;
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
   vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
-  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
-  o_color = vec4(u_albedo * min(1.0, view * (u_view_blend + v_enhancement)), 1.0);
+  float n_dot_v = abs(dot(n, v));
+  float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
+  float modulation =
+      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kGrazingFade, n_dot_v);
+  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
 }`;
 
 const kLambertFragment = `#version 300 es

@@ -130,9 +130,11 @@ export function frameWeights(model, camera, width, height, params) {
 }
 
 // renderer.cpp's uniforms of the adaptive view light (aer.vert.glsl): the depth axis
-// z = dot(p, xyz) + w, and the depth at which a typical face spans the view light's target.
+// z = dot(p, xyz) + w, and the depth at which a typical face spans the view normal's mix
+// target (kViewNormalMixTarget times the view light's, weights.hpp).
+const kViewNormalMixTarget = 1.5;
 export function viewLightUniforms(model, camera, height, params) {
-  const target = params.band_view_target * height;
+  const target = kViewNormalMixTarget * params.band_view_target * height;
   const faceWorld = 2 * Math.sqrt(model.mean_face_area / Math.PI);
   const faceDepth = (faceWorld * focalPixels(camera, height)) / target;
   const f = camera.forward;

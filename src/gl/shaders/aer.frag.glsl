@@ -5,11 +5,12 @@
 // style: |n . v|).
 //   AER_PER_VERTEX 0, the paper style (SPEC §5): I = albedo * (e + w_v V), e = sum_l w_l E_l
 //     flat per face.
-//   AER_PER_VERTEX 1, the adaptive style (SPEC §8.4): I = albedo * min(1, V * (w_v + e)),
+//   AER_PER_VERTEX 1, the adaptive style (SPEC §8.4): I = albedo * min(1, V * M),
 //     V = max(|n . v|, |n_face . v| / 2) (two-sided, and never far below the face's own),
-//     e = sum_l w_l E_l / mid interpolated: the view light gives the form, and each level
-//     modulates it by its value relative to its reference surface's (the renderer divides the
-//     blend factors by mid).
+//     M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), e = sum_l w_l E_l / mid interpolated:
+//     the view light gives the form, and each level modulates it by its value relative to its
+//     reference surface's (the renderer divides the blend factors by mid), less where the
+//     surface turns edge-on, toward an occluding contour, where the view light says it all.
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
@@ -28,7 +29,8 @@ flat in float v_enhancement;
 layout(location = 0) out vec4 o_color;
 
 #if AER_PER_VERTEX
-const float kFaceLightShare = 0.5;  // weights.cpp kFaceLightShare
+const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
+const float kGrazingFade = 0.7;      // weights.cpp kGrazingFade
 #endif
 
 void main() {
@@ -41,8 +43,13 @@ void main() {
   // (a welded cube's corners, a coarse tetrahedron) the interpolated normal turns edge-on in
   // the middle of a face that looks at the camera, and a black band would cross it.
   vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
-  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
-  o_color = vec4(u_albedo * min(1.0, view * (u_view_blend + v_enhancement)), 1.0);
+  float n_dot_v = abs(dot(n, v));
+  float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
+  // Toward an occluding contour the levels fade out: there they would only steepen the step to
+  // the surface behind, the one thing a pixel there shows.
+  float modulation =
+      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kGrazingFade, n_dot_v);
+  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
 #else
   float view = max(0.0, dot(n, v));
   o_color = vec4(u_albedo * (v_enhancement + u_view_blend * view), 1.0);

@@ -22,7 +22,7 @@ uniform mat4 u_view_projection;  // projection * view (the model is drawn in wor
 uniform vec4 u_level_blend[2];   // blend factor of level 4 i + c in component c; 0 past the levels
 #if AER_PER_VERTEX
 uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 0, 1) orthographic
-uniform float u_face_depth; // the z at which a face spans the view light's target
+uniform float u_face_depth; // the z at which a face spans the view normal mix target
 #endif
 
 layout(location = 0) in vec3 a_position;
