@@ -485,7 +485,7 @@ TEST(AdaptiveFile, DamagedPackedValuesAreCorruptNotACrash) {
   uint64_t packed = 0;
   for (int i = 0; i < 8; ++i) packed |= uint64_t(bytes[codec + 1 + i]) << (8 * i);
   ASSERT_GT(packed, 100u);
-  size_t caught = 0, tried = 0;
+  size_t caught = 0, tried = 0, same = 0;
   for (size_t at = codec; at < codec + 9 + packed; at += (at < codec + 9 ? 1 : 7)) {
     for (uint8_t flip : {uint8_t{0x01}, uint8_t{0x80}, uint8_t{0xff}}) {
       std::vector<uint8_t> bad = bytes;
@@ -493,15 +493,24 @@ TEST(AdaptiveFile, DamagedPackedValuesAreCorruptNotACrash) {
       reseal(bad);
       ++tried;
       try {
-        deserializeAer(bad.data(), bad.size(), "x.aer");
+        const Bake read = deserializeAer(bad.data(), bad.size(), "x.aer");
+        // Read without complaint: then the change was to bits the stream does not use.
+        bool equal = read.levelCount() == bake.levelCount();
+        for (uint32_t l = 0; equal && l < bake.levelCount(); ++l)
+          equal = read.shading[l].value == bake.shading[l].value;
+        EXPECT_TRUE(equal) << "a change at byte " << at - codec << " of the values read back";
+        same += equal;
       } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("x.aer: corrupted"), std::string::npos) << e.what();
         ++caught;
       }
     }
   }
-  // zlib's own checksum (Adler-32) catches nearly every change in the stream.
-  EXPECT_GE(caught, tried - tried / 50) << caught << " of " << tried;
+  // zlib's own checksum (Adler-32) catches nearly every change in the stream; the rest change
+  // nothing that is read.
+  std::printf("[ damaged  ] %zu of %zu changes caught, %zu read back the same values\n", caught,
+              tried, same);
+  EXPECT_GE(caught, tried - tried / 25) << caught << " of " << tried;
 }
 
 TEST(AdaptiveFile, CraftedMagnificationPartsAreRejected) {

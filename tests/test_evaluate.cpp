@@ -649,12 +649,10 @@ TEST(EvaluateAdaptive, ThePapersClaimsHold) {
 
 TEST(EvaluateAdaptive, CleanImages) {
   // Issue 14, 4: no black (below 3/255 at most 1% of the object), brightness at least 0.8 of
-  // Lambert's, and noise off the features against Radiance Scaling's. The issue asks for noise no
-  // higher than Radiance Scaling's at every distance; it holds from 6 radii on (on the terrain
-  // from 2). Nearer, both are at about Lambert's own (the view light is Lambert's headlight
-  // there), and aer's levels add 12% on the terrain at 1.2 radii, whose plain pixels there are
-  // few (7k) and dominated by occlusion edges, and 1-4% on the relief sphere up to 3.5
-  // (docs/evaluation.md).
+  // Lambert's, and noise off the features no higher than Radiance Scaling's at every distance.
+  // Close up both are at about Lambert's own (the view light is Lambert's headlight there): on
+  // the terrain at 1.2 radii aer is at 0.995 of it, on the relief sphere, whose plain pixels'
+  // Laplacian is 8-bit rounding there, at 0.997 (docs/adaptive.md §3, "Noise off the features").
   for (const char* model : {"terrain", "relief-sphere"}) {
     SCOPED_TRACE(model);
     const nlohmann::json& j = adaptiveEval(model);
@@ -667,11 +665,7 @@ TEST(EvaluateAdaptive, CleanImages) {
       const double noise = j["noise"]["aer"][d], rs = j["noise"]["radiance-scaling"][d];
       std::printf("[ adaptive ] %s at %.1f: noise %.4f, radiance scaling %.4f (%.2fx)\n", model,
                   distances[d], noise, rs, noise / rs);
-      if (distances[d] >= 6.0) {
-        EXPECT_LE(noise, rs);
-      } else {
-        EXPECT_LE(noise, 1.15 * rs);
-      }
+      EXPECT_LE(noise, rs);
     }
   }
 }
