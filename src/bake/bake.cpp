@@ -23,10 +23,13 @@ namespace {
 
 // The hierarchy's scratch (per-patch graphs, cluster lists: each under malloc's mmap threshold)
 // leaves freed pages in the heap; handing them back keeps a 10M-face bake's peak at what it
-// holds (about 60 MB less), not at what it once held.
+// holds (about 60 MB less), not at what it once held. Pages handed back are faulted in (and
+// zeroed) again by the stages after, which at 161k faces cost a tenth of the bake (page faults
+// 3,261 -> 1,865 without the trim, the peak the same): so only where the freed memory is large.
+constexpr size_t kTrimFreedBytes = size_t{64} << 20;
 void releaseFreedMemory() {
 #if defined(__GLIBC__)
-  malloc_trim(0);
+  if (mallinfo2().fordblks >= kTrimFreedBytes) malloc_trim(0);
 #endif
 }
 
