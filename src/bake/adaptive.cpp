@@ -113,6 +113,15 @@ class FloatArray {
     std::copy(values, values + n, data_ + size_);
     size_ += n;
   }
+  // The first n elements kept, the rest handed back (realloc shrinks in place).
+  void shrink(size_t n) {
+    if (n >= size_) return;
+    size_ = n;
+    if (void* smaller = std::realloc(data_, std::max<size_t>(n, 1) * sizeof(float))) {
+      data_ = static_cast<float*>(smaller);
+      capacity_ = std::max<size_t>(n, 1);
+    }
+  }
   void resize(size_t n) {  // new elements zero
     reserve(n);
     if (n > size_) std::fill(data_ + size_, data_ + n, 0.0f);
@@ -156,18 +165,20 @@ class FloatArray {
 enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kTrace = 6, kMoment = 7, kCov = 16 };
 // kMoment: -6 M row-major, at kMoment + 3 i + j; kCov: C' xx, yy, zz, xy, xz, yz.
 constexpr size_t kMomentStride = 22, kPositionStride = 3;
+// The faces as points while the finest field sums over them: position and vector area together
+// (one stream to copy for each of the ~40 gathers of a face, not two).
+constexpr size_t kPointStride = 6;
 struct Samples {
   FloatArray data;  // stride floats a sample
   size_t stride = kMomentStride;
   std::vector<uint32_t> patch_offsets;  // slots + 1
   std::vector<float> patch_extent;      // slots: at least the farthest face centroid from the
                                         // patch's centroid
-  // Points only: the mesh whose triangles give their vector areas a_f n_f, which point_va holds
-  // (3 a sample) for the finest field (each face is gathered by some 40 vertex groups, and its
-  // cross product made anew each time was a fifth of the field).
-  const Mesh* point_mesh = nullptr;
-  std::vector<float> point_va;
+  // Points only (stride kPointStride or kPositionStride): whether each holds its vector area
+  // a_f n_f after its position, as it does for the finest field (each face is gathered by some
+  // 40 vertex groups, and its cross product made anew each time was a fifth of the field).
   bool points() const { return stride != kMomentStride; }
+  bool pointAreas() const { return stride == kPointStride; }
   const float* sample(size_t k) const { return data.data() + stride * k; }
   glm::vec3 position(size_t k) const {
     const float* p = sample(k) + kPosition;
@@ -386,10 +397,8 @@ class LevelPieces {
     const Level& level0 = hierarchy.levels[0];
     const size_t n = level0.patch_faces.size();
     const uint32_t patches = level0.patchCount();
-    faces_.stride = kPositionStride;
-    faces_.point_mesh = &mesh;
-    faces_.data.resize(kPositionStride * n);
-    faces_.point_va.resize(3 * n);
+    faces_.stride = kPointStride;
+    faces_.data.resize(kPointStride * n);
     faces_.patch_offsets.assign(size_t{patches} + 1, 0);
     size_t i = 0;
     for (uint32_t slot = 0; slot < patches; ++slot) {
@@ -397,7 +406,7 @@ class LevelPieces {
         const glm::vec3 c = glm::vec3(faceCentroid(mesh, f));
         const glm::vec3 va = glm::vec3(faceVectorArea(mesh, f));
         for (int k = 0; k < 3; ++k)
-          faces_.data[3 * i + k] = c[k], faces_.point_va[3 * i + k] = va[k];
+          faces_.data[kPointStride * i + k] = c[k], faces_.data[kPointStride * i + 3 + k] = va[k];
         ++i;
       }
       faces_.patch_offsets[slot + 1] = static_cast<uint32_t>(i);
@@ -410,7 +419,15 @@ class LevelPieces {
 
   // The faces' vector areas, once the finest field is made (at 10M faces, 120 MB: the next field's
   // samples are the largest, and with them the bake's peak); pieces then take theirs from the mesh.
-  void releaseFaceAreas() { faces_.point_va = std::vector<float>(); }
+  void releaseFaceAreas() {
+    const size_t n = faces_.size();
+    float* data = faces_.data.data();
+    for (size_t i = 0; i < n; ++i)
+      for (size_t k = 0; k < kPositionStride; ++k)
+        data[kPositionStride * i + k] = data[kPointStride * i + k];
+    faces_.stride = kPositionStride;
+    faces_.data.shrink(kPositionStride * n);
+  }
   // The faces as point samples in faceOrder() (valid until releaseFaces).
   const Samples& faces() const { return faces_; }
   const SearchOrder& faceOrder() const { return face_order_; }
@@ -419,7 +436,6 @@ class LevelPieces {
   void releaseFaces(double wider) {
     Samples kept;
     kept.stride = kPositionStride;
-    kept.point_mesh = faces_.point_mesh;
     kept.patch_offsets.assign(faces_.patch_offsets.size(), 0);
     const Level& level0 = hierarchy_.levels[0];
     const uint32_t patches = static_cast<uint32_t>(faces_.patch_extent.size());
@@ -516,11 +532,10 @@ class LevelPieces {
   Piece facePiece(uint32_t i, uint32_t face) const {
     Piece p;
     p.centroid = dvec3(faces_.position(i));
-    // Rounded to float as point_va holds it, so that a piece is the same before and after.
-    p.va = faces_.point_va.empty()
-               ? dvec3(glm::vec3(faceVectorArea(mesh_, face)))
-               : dvec3(faces_.point_va[3 * size_t{i}], faces_.point_va[3 * size_t{i} + 1],
-                       faces_.point_va[3 * size_t{i} + 2]);
+    // Rounded to float as the points hold it, so that a piece is the same before and after.
+    const float* held = faces_.sample(i) + kVectorArea;
+    p.va = faces_.pointAreas() ? dvec3(held[0], held[1], held[2])
+                               : dvec3(glm::vec3(faceVectorArea(mesh_, face)));
     p.area = glm::length(p.va);
     return p;
   }
@@ -630,8 +645,9 @@ struct Gathered {
       buffer_.resize(kMomentStride * capacity_);
     }
     if (points) {
-      copyPicked<kPositionStride>(s.data.data(), kPosition);
-      copyPicked<3>(s.point_va.data(), kVectorArea);
+      if (!s.pointAreas())
+        throw std::logic_error("Gathered::fill: point samples without their vector areas");
+      copyPicked<kPointStride>(s.data.data(), kPosition);
     } else {
       copyPicked<kMomentStride>(s.data.data(), 0);
     }
