@@ -975,7 +975,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // copy) is shared by its vertices, a sum is each vertex's own; the larger group gathers more
     // samples out of its vertices' reach (1.3-1.7x), which the point sums of the finest field and
     // the sums of the second, over patches of some 7 vertices, cost less than the gathers saved
-    // (161k terrain: those fields 20% faster), and the third field's, over patches of 28, more.
+    // (161k terrain: those fields 16-18% faster), and the third field's, over patches of 28, more.
     const bool walk_groups =
         double(vertex_count) < kMinGroupVertices * double(std::max(children_count, 1u));
     const Level& grouping = walk_groups ? walk : below;
