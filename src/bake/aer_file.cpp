@@ -58,9 +58,13 @@ class Sink {
   uint64_t size() const { return size_; }
   uint64_t hash() const { return xxh3_ ? XXH3_64bits_digest(&state_) : hash_; }
   void put(const void* data, size_t n) {
+    if (!counting()) hash(data, n);
+    putUnhashed(data, n);
+  }
+  // Bytes past the checksum (the trailer).
+  void putUnhashed(const void* data, size_t n) {
     size_ += n;
     if (counting()) return;
-    hash(data, n);
     const uint8_t* p = static_cast<const uint8_t*>(data);
     if (n >= kBuffer) {
       flush();
@@ -69,14 +73,6 @@ class Sink {
       if (buffer_.size() + n > kBuffer) flush();
       buffer_.insert(buffer_.end(), p, p + n);
     }
-  }
-  // Bytes past the checksum (the trailer).
-  void putUnhashed(const void* data, size_t n) {
-    size_ += n;
-    if (counting()) return;
-    if (buffer_.size() + n > kBuffer) flush();
-    const uint8_t* p = static_cast<const uint8_t*>(data);
-    buffer_.insert(buffer_.end(), p, p + n);
   }
   void flush() {
     if (!buffer_.empty()) out_(buffer_.data(), buffer_.size());
