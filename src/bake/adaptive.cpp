@@ -156,12 +156,13 @@ class FloatArray {
 // [patch_offsets[i], patch_offsets[i + 1]), and patch_extent[i] is its. The finest field's
 // samples are the faces themselves, as points (no moments): the field's definition.
 //
-// A sample's floats lie together (kMomentStride of them, or for points their position alone),
-// not in one array a component: a field gathers each sample for some 7-40 vertex groups and
-// copies it out (Gathered::fill), and 22 arrays cost 22 cache lines a sample where this costs two.
-// The moments are stored as kernelSum uses them, its constants and 1 / a folded in (a sample's
-// are made once, its sums some 100-200 times): -6 M, C' = 12 C / a with its off-diagonal
-// entries doubled (d^T C d = sum over the six of C'_ij d_i d_j, times a / 12), and 3 tr(C) / a.
+// A sample's floats lie together (kMomentStride of them; for points their position, and while
+// the finest field runs their vector area after it), not in one array a component: a field gathers
+// each sample for some 7-40 vertex groups and copies it out (Gathered::fill), and 22 arrays cost 22
+// cache lines a sample where this costs two. The moments are stored as kernelSum uses them, its
+// constants and 1 / a folded in (a sample's are made once, its sums some 100-200 times): -6 M, C' =
+// 12 C / a with its off-diagonal entries doubled (d^T C d = sum over the six of C'_ij d_i d_j,
+// times a / 12), and 3 tr(C) / a.
 enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kTrace = 6, kMoment = 7, kCov = 16 };
 // kMoment: -6 M row-major, at kMoment + 3 i + j; kCov: C' xx, yy, zz, xy, xz, yz.
 constexpr size_t kMomentStride = 22, kPositionStride = 3;
@@ -1057,7 +1058,8 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         const uint32_t group = group_order[size_t(gi)];
         if (group_offsets[group] == group_offsets[group + 1]) continue;
         // Every finer sample within the support of one of the group's vertices: breadth first
-        // over level h's patches whose children can reach that far, from the group's parent.
+        // over the walked level's patches whose children can reach that far, from the group
+        // itself (walk_groups) or its parent.
         const glm::vec3 cg = grouping.centroid(group);
         const float reach = float(support) + vertex_reach[group] + corner_reach;
         const float reach2 = reach * reach;
