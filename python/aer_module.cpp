@@ -266,6 +266,7 @@ py::dict weightsDict(const aer::FrameWeights& w) {
   d["level_areas"] = w.level_area;
   d["view_area"] = w.view_area;
   d["all_zero"] = w.all_zero;
+  d["gains"] = w.gains;
   return d;
 }
 
@@ -532,10 +533,10 @@ PYBIND11_MODULE(aer, m) {
       py::arg("azimuth") = 30.0f, py::arg("elevation") = 30.0f, py::arg("distance") = py::none(),
       py::arg("fov") = 40.0f, py::arg("up") = py::none(), py::arg("projection") = "perspective",
       py::arg("weight") = "default",
-      "The frame's blend (SPEC §5, §8.4) for a camera as render takes it: {'levels': [share per "
-      "level], 'view': "
-      "share of the view light, 'level_weights', 'view_weight', 'level_areas', 'view_area', "
-      "'all_zero'}.");
+      "The frame's blend (SPEC §5, §8.4, §9) for a camera as render takes it: {'levels': [factor "
+      "per level: a share (paper style, weight band) or a gain times its level constant (the "
+      "adaptive style, SPEC §9)], 'view': the view light's share (1 with gains), "
+      "'level_weights', 'view_weight', 'level_areas', 'view_area', 'all_zero', 'gains'}.");
 
   m.def(
       "save_image",

@@ -329,7 +329,7 @@ expect_ok "compare log" "$aer" compare "$tmp/t1.aer" -o "$tmp/gl.png" --size 64x
 cmp -s "$tmp/gl.png" "$tmp/go.png" && bad "compare --weight log drew the linear blend" || ok
 expect_ok "compare floor 0" "$aer" compare "$tmp/t1.aer" -o "$tmp/gf.png" --size 64x48 --methods lambert,aer --distances 2 --view-floor 0
 cmp -s "$tmp/gf.png" "$tmp/go.png" && ok || bad "compare --view-floor 0 differs from the default"
-expect_error "compare bad weight" "not default, linear, log or band" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
+expect_error "compare bad weight" "not default, linear, log, band or resolve" "$aer" compare "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 [ ! -e "$tmp/x.png" ] && ok || bad "a failed compare left $tmp/x.png"
 # --smooth-rule: stored in the .aer, reported, and it changes the shading (not the mesh).
 expect_ok "bake smooth off" "$aer" bake "$tmp/t1.ply" -o "$tmp/off.aer" --style paper --smooth-rule off --json
@@ -391,7 +391,7 @@ expect_ok "render v4" "$aer" render "$v4" -o "$tmp/v4.png" --size 64x64
 
 # Housekeeping of issue 17: options that do not apply are errors; one set of limits, in --help.
 expect_error "info aer with bake option" "^aer: --base-angle: .* is baked already" "$aer" info "$tmp/t1.aer" --base-angle 12
-expect_error "bad weight" '^aer: --weight: "cubic" is not default, linear, log or band$' "$aer" render "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
+expect_error "bad weight" '^aer: --weight: "cubic" is not default, linear, log, band or resolve$' "$aer" render "$tmp/t1.aer" -o "$tmp/x.png" --weight cubic
 expect_error "bench warmup 0" "^aer: --warmup: must be in \[1, 1000000\], got 0$" "$aer" bench "$tmp/t1.aer" --warmup 0
 expect_ok "gen smallest terrain" "$aer" gen terrain --faces 2 -o "$tmp/g2.ply"
 grep -q "2 faces" "$tmp/out" && ok || bad "gen terrain --faces 2: $(cat "$tmp/out")"

@@ -564,25 +564,117 @@ float largestDifference(const FrameWeights& a, const FrameWeights& b) {
   return d;
 }
 
-TEST(AdaptiveWeights, ResizingTheWindowWithTheSameFramingKeepsTheBlend) {
-  // The magnification weights measure sizes against the window's height (SPEC §8.4): a bigger
-  // window of the same vertical framing, or a wider one, must not move the blend.
+WeightParams bandParams() {
+  WeightParams p;
+  p.scale = WeightScale::kBand;
+  return p;
+}
+
+// The orbit of these tests: 30 degrees of azimuth and elevation.
+Camera orbitCamera(const Bake& bake, float distance, Projection projection) {
+  return makeCamera(
+      orbitPose(
+          bake.sphere,
+          {.azimuth_deg = 30, .elevation_deg = 30, .distance = distance, .projection = projection}),
+      bake.sphere);
+}
+
+TEST(AdaptiveWeights, ResizingTheWindowWithTheSameFramingKeepsTheBandsBlend) {
+  // SPEC §8.4's band measures sizes against the window's height: a bigger window of the same
+  // vertical framing, or a wider one, must not move the blend.
   const Bake& bake = terrainBake();
   for (Projection projection : {Projection::kPerspective, Projection::kOrthographic}) {
     for (float distance : {1.2f, 3.0f, 9.0f}) {
       SCOPED_TRACE(std::string(projectionName(projection)) + " at " + std::to_string(distance));
-      const Camera camera = makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 30,
-                                                               .elevation_deg = 30,
-                                                               .distance = distance,
-                                                               .projection = projection}),
-                                       bake.sphere);
-      const FrameWeights base = computeFrameWeights(bake, camera, 512, 512);
+      const Camera camera = orbitCamera(bake, distance, projection);
+      const FrameWeights base = computeFrameWeights(bake, camera, 512, 512, bandParams());
       for (auto [w, h] : {std::pair{256u, 256u}, {1024u, 1024u}, {683u, 512u}, {2048u, 1536u}}) {
-        const FrameWeights other = computeFrameWeights(bake, camera, w, h);
+        const FrameWeights other = computeFrameWeights(bake, camera, w, h, bandParams());
         EXPECT_LE(largestDifference(base, other), 0.02f) << w << "x" << h;
       }
     }
   }
+}
+
+double diameterPx(double area_px) {
+  return 2.0 * std::sqrt(std::max(area_px, 0.0) / 3.14159265358979);
+}
+
+// weights.hpp's close-up factor of a frame, from its typical face's on-screen size.
+double closeUp(const FrameWeights& w) {
+  const double face = diameterPx(w.view_area);
+  return 1.0 / (1.0 + (face / kCloseUpFacePx) * (face / kCloseUpFacePx));
+}
+
+TEST(AdaptiveWeights, GainsFollowWhatThePixelsResolve) {
+  // SPEC §9: a level's gain is resolveGain of its typical patch's on-screen diameter in pixels,
+  // times the close-up factor of a typical face's, not a share: no level dilutes another. The
+  // same framing at another window size gives the same sizes in units of the height, so a level
+  // resolved in both keeps its gain (within 0.02) wherever faces are small; one that is
+  // sub-pixel in the smaller window gains as the window grows.
+  const Bake& bake = terrainBake();
+  const WeightParams params;
+  for (Projection projection : {Projection::kPerspective, Projection::kOrthographic}) {
+    for (float distance : {1.2f, 3.0f, 9.0f, 30.0f}) {
+      SCOPED_TRACE(std::string(projectionName(projection)) + " at " + std::to_string(distance));
+      const Camera camera = orbitCamera(bake, distance, projection);
+      const FrameWeights base = computeFrameWeights(bake, camera, 512, 512);
+      ASSERT_TRUE(base.gains);
+      EXPECT_EQ(base.view_blend, 1.0f);
+      for (auto [w, h] :
+           {std::pair{512u, 512u}, {256u, 256u}, {1024u, 1024u}, {683u, 512u}, {2048u, 1536u}}) {
+        SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+        const FrameWeights other = computeFrameWeights(bake, camera, w, h);
+        const double face = diameterPx(other.view_area), close_up = closeUp(other);
+        for (size_t l = 0; l < other.level_weight.size(); ++l) {
+          const double d = diameterPx(other.level_area[l]), d0 = diameterPx(base.level_area[l]);
+          EXPECT_NEAR(d / double(h), d0 / 512.0, 0.03 * d0 / 512.0) << "level " << l + 1;
+          const double want = resolveGain(d, h, params) * close_up;
+          EXPECT_NEAR(other.level_weight[l], want, 1e-5) << "level " << l + 1;
+          EXPECT_NEAR(other.level_blend[l],
+                      resolveLevelShare(uint32_t(l)) * params.resolve_contrast * want, 1e-5);
+          if (d < params.resolve_low) EXPECT_EQ(other.level_weight[l], 0.0f);
+          const bool resolved_in_both =
+              std::min(d, d0) >= params.resolve_high && std::max(d / h, d0 / 512.0) <= 0.6;
+          if (resolved_in_both && face < 1.5 && diameterPx(base.view_area) < 1.5)
+            EXPECT_NEAR(other.level_weight[l], base.level_weight[l], 0.02) << "level " << l + 1;
+        }
+      }
+    }
+  }
+  // Far away the finest level is sub-pixel at 512 and resolved at 2048: its gain grows.
+  const Camera far = makeCamera(orbitPose(bake.sphere, {.distance = 12.0f}), bake.sphere);
+  const FrameWeights small = computeFrameWeights(bake, far, 512, 512),
+                     large = computeFrameWeights(bake, far, 2048, 2048);
+  EXPECT_LT(small.level_weight[0], 0.05f);
+  EXPECT_GT(large.level_weight[0], small.level_weight[0] + 0.5f);
+}
+
+TEST(AdaptiveWeights, ResolveGainCurve) {
+  const WeightParams p;  // 1.5 .. 4 px
+  EXPECT_EQ(resolveGain(0.0, 512, p), 0.0f);
+  EXPECT_EQ(resolveGain(1.5, 512, p), 0.0f);
+  EXPECT_NEAR(resolveGain(2.75, 512, p), 0.5f, 1e-6f);
+  EXPECT_EQ(resolveGain(4.0, 512, p), 1.0f);
+  EXPECT_EQ(resolveGain(300.0, 512, p), 1.0f);  // below 0.6 H
+  EXPECT_NEAR(resolveGain(0.9 * 512, 512, p), 0.5f, 1e-6f);
+  EXPECT_EQ(resolveGain(1.2 * 512, 512, p), 0.0f);  // larger than the view
+  // The tone's logit: 0 at mid, symmetric, finite at both ends.
+  EXPECT_NEAR(toneLogit(0.72f, 0.2f, 0.72f), 0.0f, 1e-6f);
+  EXPECT_TRUE(std::isfinite(toneLogit(0.0f, 0.2f, 0.72f)));
+  EXPECT_TRUE(std::isfinite(toneLogit(1.0f, 0.2f, 0.72f)));
+  const float lo = toneLogit(0.2f + 0.8f * 0.3f, 0.2f, 0.72f),
+              hi = toneLogit(0.2f + 0.8f * 0.7f, 0.2f, 0.72f),
+              m = toneLogit(0.2f + 0.8f * 0.5f, 0.2f, 0.72f);
+  EXPECT_NEAR(hi - m, m - lo, 1e-4f);
+  // The bound and the shoulder: never past B, never past 1, the identity below the shoulder.
+  EXPECT_LE(std::abs(modulationExponent(50.0f, 1.0f, 1.0f)), 1.0f);
+  EXPECT_EQ(modulationExponent(3.0f, 0.0f, 1.0f), 0.0f);
+  EXPECT_EQ(frameShoulder(0.5f), 0.5f);
+  EXPECT_LE(frameShoulder(50.0f), 1.0f);
+  EXPECT_LT(frameShoulder(1.5f), 1.0f);
+  EXPECT_GT(frameShoulder(0.9f), 0.75f);
+  EXPECT_LT(frameShoulder(0.9f), 0.9f);
 }
 
 // The blend's mean level (1-based), weighted by the levels' shares alone.
@@ -597,10 +689,12 @@ double meanLevel(const FrameWeights& w) {
 
 TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAndZoomMovesThem) {
   // An orthographic view as high as the perspective one at the model's centre shows the model at
-  // about the same size: its blend is close to the perspective one's. Zooming in (a smaller
-  // view) moves the blend toward the finer levels, step by step.
+  // about the same size: its weights are close to the perspective one's. Zooming in (a smaller
+  // view) moves the band's blend toward the finer levels, step by step, and never lowers the
+  // gain of a level smaller than the view.
   const Bake& bake = terrainBake();
   double previous = 1e9;
+  std::vector<float> previous_gain(bake.levelCount(), -1.0f);
   for (float distance : {12.0f, 6.0f, 3.0f, 1.5f}) {
     SCOPED_TRACE(distance);
     const OrbitParams orbit{.azimuth_deg = 30, .elevation_deg = 30, .distance = distance};
@@ -609,8 +703,8 @@ TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAnd
     const Camera perspective = makeCamera(orbitPose(bake.sphere, orbit), bake.sphere);
     const Camera ortho = makeCamera(orbitPose(bake.sphere, ortho_orbit), bake.sphere);
     ASSERT_TRUE(ortho.orthographic());
-    const FrameWeights wp = computeFrameWeights(bake, perspective, 512, 512);
-    const FrameWeights wo = computeFrameWeights(bake, ortho, 512, 512);
+    const FrameWeights wp = computeFrameWeights(bake, perspective, 512, 512, bandParams());
+    const FrameWeights wo = computeFrameWeights(bake, ortho, 512, 512, bandParams());
     float sum = wo.view_blend;
     for (float b : wo.level_blend) sum += b;
     EXPECT_NEAR(sum, 1.0f, 1e-5f);
@@ -619,6 +713,17 @@ TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAnd
         << "mean level, orthographic against perspective";
     EXPECT_LT(meanLevel(wo), previous) << "zooming in moves the blend toward finer levels";
     previous = meanLevel(wo);
+    const FrameWeights gp = computeFrameWeights(bake, perspective, 512, 512),
+                       go = computeFrameWeights(bake, ortho, 512, 512);
+    EXPECT_FALSE(go.all_zero);
+    for (size_t l = 0; l < go.level_weight.size(); ++l) {
+      EXPECT_NEAR(go.level_weight[l], gp.level_weight[l], 0.15) << "level " << l + 1;
+      // The pixels' part of the gain, without the close-up factor (faces grow too).
+      const float gain = static_cast<float>(go.level_weight[l] / closeUp(go));
+      if (diameterPx(go.level_area[l]) < 0.6 * 512)
+        EXPECT_GE(gain, previous_gain[l] - 1e-5f) << "level " << l + 1;
+      previous_gain[l] = gain;
+    }
   }
 }
 

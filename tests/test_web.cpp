@@ -501,22 +501,34 @@ WeightParams paramsOf(const json& j) {
   w.band_target = j["band_target"];
   w.band_view_target = j["band_view_target"];
   w.band_width = j["band_width"];
+  w.resolve_low = j["resolve_low"];
+  w.resolve_high = j["resolve_high"];
+  w.resolve_contrast = j["resolve_contrast"];
+  w.resolve_bound = j["resolve_bound"];
+  w.view_mix_px = j["view_mix_px"];
   return w;
 }
 json paramsJson(const WeightParams& w) {
-  return {{"scale", weightScaleName(w.scale)},
-          {"view_floor", w.view_floor},
-          {"band_target", w.band_target},
-          {"band_view_target", w.band_view_target},
-          {"band_width", w.band_width}};
+  return {{"scale", weightScaleName(w.scale)}, {"view_floor", w.view_floor},
+          {"band_target", w.band_target},      {"band_view_target", w.band_view_target},
+          {"band_width", w.band_width},        {"resolve_low", w.resolve_low},
+          {"resolve_high", w.resolve_high},    {"resolve_contrast", w.resolve_contrast},
+          {"resolve_bound", w.resolve_bound},  {"view_mix_px", w.view_mix_px}};
 }
 
 json weightsJson(const FrameWeights& w) {
-  return {{"level_area", w.level_area},     {"level_visible", w.level_visible},
-          {"level_weight", w.level_weight}, {"level_blend", w.level_blend},
-          {"view_area", w.view_area},       {"object_area", w.object_area},
-          {"view_weight", w.view_weight},   {"view_blend", w.view_blend},
-          {"all_zero", w.all_zero}};
+  return {{"level_area", w.level_area},
+          {"level_visible", w.level_visible},
+          {"level_weight", w.level_weight},
+          {"level_blend", w.level_blend},
+          {"view_area", w.view_area},
+          {"object_area", w.object_area},
+          {"view_weight", w.view_weight},
+          {"view_blend", w.view_blend},
+          {"all_zero", w.all_zero},
+          {"gains", w.gains},
+          {"bound", w.bound},
+          {"view_mix_px", w.view_mix_px}};
 }
 
 json poseJson(const CameraPose& pose) {
@@ -537,7 +549,13 @@ json makeVectors() {
                    modelJson("relief sphere 4k", sphereBake())};
   json cases = json::array();
   const Bake* bakes[2] = {&terrainBake(), &sphereBake()};
-  WeightParams band, linear, log, floored;
+  // resolve: the default (SPEC §9); band: SPEC §8.4's, kept for comparison.
+  WeightParams resolve, band, linear, log, floored, resolve_wide;
+  band.scale = WeightScale::kBand;
+  floored.scale = WeightScale::kBand;
+  resolve_wide.resolve_low = 0.5f;
+  resolve_wide.resolve_high = 9.0f;
+  resolve_wide.resolve_contrast = 0.2f;
   linear.scale = WeightScale::kLinear;
   log.scale = WeightScale::kLog;
   floored.view_floor = 0.3f;
@@ -546,8 +564,11 @@ json makeVectors() {
     const Bake& bake = *bakes[m];
     for (float distance : {0.6f, 1.2f, 2.0f, 3.07f, 8.0f, 40.0f}) {
       for (const auto& [w, h] : sizes) {
-        for (const WeightParams* params : {&band, &linear, &log, &floored}) {
-          if (params != &band && (w != 256 || (distance != 1.2f && distance != 8.0f))) continue;
+        for (const WeightParams* params :
+             {&resolve, &band, &linear, &log, &floored, &resolve_wide}) {
+          if (params != &resolve && params != &band &&
+              (w != 256 || (distance != 1.2f && distance != 8.0f)))
+            continue;
           const CameraPose pose = orbitPose(bake.sphere, {.azimuth_deg = 30.0f + 20.0f * m,
                                                           .elevation_deg = 35.0f,
                                                           .distance = distance,
@@ -575,7 +596,7 @@ json makeVectors() {
                        {"camera", poseJson(pose)},
                        {"width", 300},
                        {"height", 200},
-                       {"params", paramsJson(band)},
+                       {"params", paramsJson(resolve)},
                        {"expected", weightsJson(computeFrameWeights(bake, camera, 300, 200))}});
     }
   }

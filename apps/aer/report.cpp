@@ -277,7 +277,7 @@ CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection) {
 void addWeightOptions(CLI::App* sub, WeightOptions& options) {
   sub->add_option("--weight", options.scale,
                   "default (the style's) | linear (SPEC eq. 2) | log (the parabola over log s) | "
-                  "band (SPEC §8.4)")
+                  "band (SPEC §8.4) | resolve (SPEC §9, the adaptive style's)")
       ->capture_default_str();
   sub->add_option("--view-floor", options.view_floor, "the view light's share never below this")
       ->capture_default_str()
@@ -290,6 +290,22 @@ void addWeightOptions(CLI::App* sub, WeightOptions& options) {
                   "band: the curve's width in octaves of diameter")
       ->capture_default_str()
       ->check(app::numberIn(0.05f, 8.0f));
+  sub->add_option("--resolve-low", options.resolve_low,
+                  "resolve: a level whose patches span fewer pixels than this has no gain")
+      ->capture_default_str()
+      ->check(app::numberIn(0.0f, 1000.0f));
+  sub->add_option("--resolve-high", options.resolve_high,
+                  "resolve: from this many pixels on a level's gain is full")
+      ->capture_default_str()
+      ->check(app::numberIn(0.01f, 1000.0f));
+  sub->add_option("--resolve-contrast", options.resolve_contrast,
+                  "resolve: log modulation per logit unit of a level's tilt")
+      ->capture_default_str()
+      ->check(app::numberIn(0.0f, 4.0f));
+  sub->add_option("--resolve-bound", options.resolve_bound,
+                  "resolve: the log modulation stays within this (soft, tanh)")
+      ->capture_default_str()
+      ->check(app::numberIn(0.01f, 8.0f));
 }
 
 WeightParams weightParams(const WeightOptions& options) {
@@ -298,6 +314,12 @@ WeightParams weightParams(const WeightOptions& options) {
   params.view_floor = options.view_floor;
   params.band_target = options.band_target;
   params.band_width = options.band_width;
+  if (!(options.resolve_high > options.resolve_low))
+    throw Error("--resolve-high must be above --resolve-low");
+  params.resolve_low = options.resolve_low;
+  params.resolve_high = options.resolve_high;
+  params.resolve_contrast = options.resolve_contrast;
+  params.resolve_bound = options.resolve_bound;
   return params;
 }
 

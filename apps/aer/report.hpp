@@ -75,15 +75,20 @@ void addOrbitOptions(CLI::App* sub, float& azimuth, float& elevation, float& fov
 // high as the perspective one at the model's centre. parseProjection reads the value.
 CLI::Option* addProjectionOption(CLI::App* sub, std::string& projection);
 
-// --weight default|linear|log|band, --view-floor F, --band-target T, --band-width B (SPEC §5,
-// §8.4), shared by the commands that draw aer's blend. default is the bake's style's curve (eq. 2
-// linear for the paper style, band for the adaptive style). weightParams throws aer::Error on a
-// --weight that is none of them.
+// --weight default|linear|log|band|resolve, --view-floor F, --band-target T, --band-width B,
+// --resolve-low/-high/-contrast/-bound (SPEC §5, §8.4, §9), shared by the commands that draw
+// aer's blend. default is the bake's style's curve (eq. 2 linear for the paper style, resolve for
+// the adaptive style). weightParams throws aer::Error on a --weight that is none of them, or a
+// --resolve-high not above --resolve-low.
 struct WeightOptions {
   std::string scale = "default";
   float view_floor = 0.0f;
   float band_target = WeightParams{}.band_target;
   float band_width = WeightParams{}.band_width;
+  float resolve_low = WeightParams{}.resolve_low;
+  float resolve_high = WeightParams{}.resolve_high;
+  float resolve_contrast = WeightParams{}.resolve_contrast;
+  float resolve_bound = WeightParams{}.resolve_bound;
 };
 void addWeightOptions(CLI::App* sub, WeightOptions& options);
 WeightParams weightParams(const WeightOptions& options);

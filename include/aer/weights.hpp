@@ -73,13 +73,16 @@ float areaWeightLog(double s, double viewport_area);
 float bandWeight(double d, double d_star, double width_octaves);
 
 // The weight curve. kDefault is the bake's style's: kLinear for the paper's (SPEC §5, eq. 2),
-// kBand for the adaptive style (SPEC §8.4).
-enum class WeightScale { kDefault, kLinear, kLog, kBand };
-const char* weightScaleName(WeightScale scale);  // "default", "linear", "log", "band"
-// The reverse of weightScaleName. Throws aer::Error "\"x\" is not default, linear, log or band"
-// (callers prefix what named it: "--weight: ..." on the command line).
+// kResolve for the adaptive style (SPEC §9). kBand is SPEC §8.4's band of shares, which §9
+// replaced; it stays for comparison (`--weight band`).
+enum class WeightScale { kDefault, kLinear, kLog, kBand, kResolve };
+// "default", "linear", "log", "band", "resolve"
+const char* weightScaleName(WeightScale scale);
+// The reverse of weightScaleName. Throws aer::Error
+// "\"x\" is not default, linear, log, band or resolve" (callers prefix what named it:
+// "--weight: ..." on the command line).
 WeightScale parseWeightScale(std::string_view name);
-// The curve a frame uses: scale itself, or for kDefault the style's (kBand for parts of the
+// The curve a frame uses: scale itself, or for kDefault the style's (kResolve for parts of the
 // SPEC §8.4 magnification form, kLinear otherwise).
 WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts);
 
@@ -93,7 +96,26 @@ struct WeightParams {
   float band_target = 0.09f;        // in (0, 1]
   float band_view_target = 0.004f;  // in (0, 1]
   float band_width = 0.8f;          // beta, octaves, > 0
+  // kResolve (SPEC §9): a level's gain is resolveGain of its typical patch's on-screen diameter,
+  // in output pixels (not a share of the height: what a pixel can show does not scale with the
+  // window), times resolve_contrast; the levels' signals are summed in the logit domain of the
+  // tone and the exponent bounded by resolve_bound (see FrameWeights::gains).
+  float resolve_low = 1.5f;         // px: below this a level's features alias; gain 0
+  float resolve_high = 4.0f;        // px: from this on the gain is full; > resolve_low
+  float resolve_contrast = 0.085f;  // C: log modulation per logit unit of a level's tilt
+  float resolve_bound = 1.0f;       // B: the exponent is B tanh(e / B), |log modulation| < B
+  float view_mix_px = 2.0f;  // kResolve: the view normal smooths where faces are under this (px)
 };
+
+// SPEC §9: the gain of a level whose typical patch spans d pixels on screen, in an image
+// `height` pixels high: smoothstep(low, high, d) (0 below low: sub-pixel features fade instead of
+// aliasing; 1 over the resolvable range) times 1 - smoothstep(0.6 height, 1.2 height, d) (a
+// level larger than the view is the form the view light already shows). In [0, 1]; 0 for d <= 0.
+float resolveGain(double d, uint32_t height, const WeightParams& params = {});
+// SPEC §9 close up: every gain is multiplied by 1 / (1 + (f / kCloseUpFacePx)^2), f the
+// on-screen diameter of a typical visible face (px): where faces span tens of pixels the
+// per-vertex values show the triangles, and the view light takes over (paper §3.2).
+inline constexpr double kCloseUpFacePx = 12.0;
 
 // The projected area in pixels of a small planar element (area in model units^2, unit normal n,
 // at point p) under a perspective camera with focal length focal_px (Camera::focalPixels):
@@ -114,10 +136,39 @@ struct FrameWeights {
   // Normalised: level_blend[l] = w_l / W, view_blend = w_v / W with W = sum_l w_l + w_v, so the
   // frame is I = albedo * (sum_l level_blend[l] E_l + view_blend V). When W = 0 every level_blend
   // is 0 and view_blend is 1 (SPEC: I = albedo * V). view_floor is applied after normalising.
+  // With gains (kResolve, SPEC §9) they are not shares: level_weight[l] = g_l (resolveGain and
+  // the close-up factor), level_blend[l] = resolveLevelShare(l) * resolve_contrast * g_l,
+  // view_blend = 1, and the frame is I = albedo * frameShoulder(V exp(B tanh(e fade / B))), fade =
+  // smoothstep(0, 0.9, |n . v|), e = sum_l level_blend[l] toneLogit(E_l) (modulationExponent);
+  // all_zero when every g_l is 0.
   std::vector<float> level_blend;
   float view_blend = 1.0f;
-  bool all_zero = true;  // W == 0
+  bool all_zero = true;      // W == 0
+  bool gains = false;        // level_blend are SPEC §9's independent gains (above)
+  float bound = 1.0f;        // gains: B
+  float view_mix_px = 0.0f;  // the adaptive view normal smooths where faces are under this (px)
 };
+
+// SPEC §9: a level's signal at a vertex, its baked value E (in [0, 1]) back in the logit domain
+// of the adaptive tone (bake.hpp AdaptiveParams floor, mid): logit((E - floor) / (1 - floor)) -
+// logit((mid - floor) / (1 - floor)), i.e. the cored exposed tilt: 0 on the reference surface,
+// symmetric about it (a log ratio E / mid would darken four times as far as it can lighten). E is
+// clamped half an 8-bit step inside (floor, 1) first, so the result is finite (about +-6).
+float toneLogit(float value, float floor, float mid);
+// The log modulation of SPEC §9 for a sum e of gained signals and the grazing fade:
+// B tanh(e fade / B).
+float modulationExponent(float e, float fade, float bound);
+// SPEC §9's per-level constant c_l / C for level index `level` (0 = level 1): 0.7 for levels
+// 1-3, whose detail field is the vertex normals alike (detail_lag 3), so that they overlap on the
+// finest features and together give about one level's contrast; times 1.45 a level above, at most
+// 3: coarse levels' tilts vary slowly across the pixels, and a large feature's local contrast
+// needs more of them (docs/adaptive.md §4).
+float resolveLevelShare(uint32_t level);
+// SPEC §9's soft shoulder on the frame's value x = V M: x up to kShoulderStart, then
+// s + (1 - s) tanh((x - s) / (1 - s)), below 1 however large x is, so that lightened parts keep
+// their shape instead of clipping to flat white. aer.frag.glsl computes the same.
+inline constexpr float kShoulderStart = 0.75f;
+float frameShoulder(float x);
 
 // Why parts and not per-level summaries (each dominant patch as one part of vector area
 // area * pn): pn is eq. 1's normal smoothed over two rings of neighbours, which on coarse curved
@@ -156,7 +207,13 @@ glm::vec3 blendPixel(const FrameWeights& weights, std::span<const uint8_t> level
 // into the plain surface around it, docs/adaptive.md §3). A face's size at p
 // is the diameter of a disc of mean_face_area at p's depth (perspective), or anywhere
 // (orthographic). aer.vert.glsl evaluates the same per vertex.
+// With kResolve (SPEC §9) the target is WeightParams::view_mix_px alone (2 px): only faces of
+// about a pixel and less smooth, since the levels' gains already fade what the pixels cannot
+// show (a target of 1 px left 3% more noise off the features close up, docs/adaptive.md).
 inline constexpr float kViewNormalMixTarget = 1.5f;
+// The face size (px) below which the view normal smooths: view_mix_px for kResolve and kDefault
+// (the adaptive style's), kViewNormalMixTarget * band_view_target * height for the others.
+float viewNormalMixTargetPx(const WeightParams& params, uint32_t height);
 float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
                     const WeightParams& params = {});
 

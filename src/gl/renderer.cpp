@@ -76,6 +76,7 @@ struct Renderer::Impl {
   } lambert_u{};
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
+    GLint gains, tone, bound;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -92,6 +93,7 @@ struct Renderer::Impl {
   uint32_t level_count = 0;
   uint32_t duplicated_vertices = 0;
   float modulation_mid = 1.0f;  // adaptive style: a level's value on its reference surface
+  float tone_floor = 0.0f;      // adaptive style: the tone's floor (SPEC §9's logits)
   WeightParts parts;
   float mean_face_area = 0.0f;
   BoundingSphere sphere;
@@ -147,7 +149,10 @@ struct Renderer::Impl {
              aer.uniform("u_level_blend"),
              aer.uniform("u_view_blend"),
              per_vertex ? aer.uniform("u_depth_axis") : -1,
-             per_vertex ? aer.uniform("u_face_depth") : -1};
+             per_vertex ? aer.uniform("u_face_depth") : -1,
+             per_vertex ? aer.uniform("u_gains") : -1,
+             per_vertex ? aer.uniform("u_tone") : -1,
+             per_vertex ? aer.uniform("u_bound") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
   }
@@ -354,6 +359,7 @@ void Renderer::upload(const Bake& bake) {
   r.index_count = GLsizei(mesh.indices.size());
   r.level_count = levels;
   r.modulation_mid = bake.params.adaptive.mid;
+  r.tone_floor = bake.params.adaptive.floor;
   r.parts = bake.weight_parts;
   r.mean_face_area = bake.mean_face_area;
   r.sphere = bake.sphere;
@@ -416,7 +422,9 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     }
     // SPEC §8.4 (adaptive): the levels modulate the view light, each relative to its value on
     // the reference surface, so their blend factors come divided by it.
-    if (aer_per_vertex) {
+    // With gains (SPEC §9) the levels' logits are taken about mid in the vertex stage instead.
+    const bool gains = weights.gains && params.solo_level < 0;  // a level alone: as before
+    if (aer_per_vertex && !gains) {
       for (float& b : blend) b /= modulation_mid;
     }
     glUseProgram(aer.id());
@@ -429,8 +437,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       // Where a face spans the view normal's mix target (kViewNormalMixTarget times the view
       // light's): its depth (perspective), or for an orthographic camera, where depth does not
       // matter, the face's size over the target.
-      const float target =
-          kViewNormalMixTarget * params.weights.band_view_target * float(params.height);
+      const float target = weights.view_mix_px;
       const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
       const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
       const glm::vec3 fwd = camera.forward();
@@ -439,6 +446,10 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
                                  : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
       glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
       glUniform1f(aer_u.face_depth, face_scale);
+      glUniform1i(aer_u.gains, gains ? 1 : 0);
+      const float mid_share = (modulation_mid - tone_floor) / (1.0f - tone_floor);
+      glUniform2f(aer_u.tone, tone_floor, std::log(mid_share / (1.0f - mid_share)));
+      glUniform1f(aer_u.bound, weights.bound);
     }
   }
   glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);

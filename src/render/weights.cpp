@@ -47,15 +47,53 @@ const char* weightScaleName(WeightScale scale) {
       return "log";
     case WeightScale::kBand:
       return "band";
+    case WeightScale::kResolve:
+      return "resolve";
   }
   return "?";
 }
 
 WeightScale parseWeightScale(std::string_view name) {
-  for (WeightScale s :
-       {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog, WeightScale::kBand})
+  for (WeightScale s : {WeightScale::kDefault, WeightScale::kLinear, WeightScale::kLog,
+                        WeightScale::kBand, WeightScale::kResolve})
     if (name == weightScaleName(s)) return s;
-  throw Error("\"" + std::string(name) + "\" is not default, linear, log or band");
+  throw Error("\"" + std::string(name) + "\" is not default, linear, log, band or resolve");
+}
+
+namespace {
+// GLSL's smoothstep(lo, hi, x).
+double smoothstep(double lo, double hi, double x) {
+  const double t = std::clamp((x - lo) / (hi - lo), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+}  // namespace
+
+float resolveGain(double d, uint32_t height, const WeightParams& params) {
+  if (!(d > 0.0)) return 0.0f;
+  const double h = double(height);
+  return static_cast<float>(smoothstep(params.resolve_low, params.resolve_high, d) *
+                            (1.0 - smoothstep(0.6 * h, 1.2 * h, d)));
+}
+
+float resolveLevelShare(uint32_t level) {
+  return std::min(3.0f, 0.7f * std::pow(1.45f, float(std::max(int(level) - 2, 0))));
+}
+
+float toneLogit(float value, float floor, float mid) {
+  constexpr float kHalfStep = 0.5f / 255.0f;
+  const float e = std::clamp(value, floor + kHalfStep, 1.0f - kHalfStep);
+  // logit((e - floor) / (1 - floor)) = log((e - floor) / (1 - e)).
+  return std::log((e - floor) / (1.0f - e)) - std::log((mid - floor) / (1.0f - mid));
+}
+
+float modulationExponent(float e, float fade, float bound) {
+  return bound * std::tanh(e * fade / bound);
+}
+
+float frameShoulder(float x) {
+  if (!(x > kShoulderStart)) return x;
+  return kShoulderStart +
+         (1.0f - kShoulderStart) * std::tanh((x - kShoulderStart) / (1.0f - kShoulderStart));
 }
 
 float areaWeightLog(double s, double viewport_area) {
@@ -259,7 +297,7 @@ WeightParts weightPartsFromHierarchy(const Geometry& geometry, const Hierarchy& 
 
 WeightScale resolvedWeightScale(WeightScale scale, const WeightParts& parts) {
   if (scale != WeightScale::kDefault) return scale;
-  return parts.magnificationForm() ? WeightScale::kBand : WeightScale::kLinear;
+  return parts.magnificationForm() ? WeightScale::kResolve : WeightScale::kLinear;
 }
 
 FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
@@ -283,6 +321,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
       case WeightScale::kBand:
         return bandWeight(2.0 * std::sqrt(std::max(s, 0.0) / kPi),
                           double(band_target) * double(height), params.band_width);
+      case WeightScale::kResolve:
+        return resolveGain(2.0 * std::sqrt(std::max(s, 0.0) / kPi), height, params);
       default:
         return areaWeight(s, sc);
     }
@@ -370,8 +410,28 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
                                            view_area_sum / world_area_sum);
       out.view_weight += weight(out.object_area);
     }
-  } else {
+  } else if (scale != WeightScale::kResolve) {
     out.view_weight = weight(out.view_area);
+  }
+  out.view_mix_px = viewNormalMixTargetPx(params, height);
+  if (scale == WeightScale::kResolve) {
+    // SPEC §9: independent gains, not shares; the view light is the frame's base, always whole.
+    out.gains = true;
+    out.bound = params.resolve_bound;
+    out.view_weight = 1.0f;
+    out.view_blend = 1.0f;
+    out.all_zero = true;
+    // Close up, where a face spans many pixels, the per-vertex values no longer resolve the
+    // surface (a level's interpolation shows the triangles): the view light takes over, as the
+    // paper §3.2 says it should.
+    const double face_px = 2.0 * std::sqrt(std::max(double(out.view_area), 0.0) / kPi);
+    const double close_up = 1.0 / (1.0 + (face_px / kCloseUpFacePx) * (face_px / kCloseUpFacePx));
+    for (uint32_t l = 0; l < levels; ++l) {
+      out.level_weight[l] = static_cast<float>(out.level_weight[l] * close_up);
+      out.level_blend[l] = resolveLevelShare(l) * params.resolve_contrast * out.level_weight[l];
+      if (out.level_weight[l] > 0.0f) out.all_zero = false;
+    }
+    return out;
   }
 
   double total = out.view_weight;
@@ -406,10 +466,16 @@ uint8_t toByte(float v) {
 }
 }  // namespace
 
+float viewNormalMixTargetPx(const WeightParams& params, uint32_t height) {
+  if (params.scale == WeightScale::kDefault || params.scale == WeightScale::kResolve) {
+    return params.view_mix_px;
+  }
+  return kViewNormalMixTarget * params.band_view_target * float(height);
+}
+
 float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
                     const WeightParams& params) {
-  const double target =
-      double(kViewNormalMixTarget) * double(params.band_view_target) * double(height);
+  const double target = double(viewNormalMixTargetPx(params, height));
   const double face_world = 2.0 * std::sqrt(std::max(double(mean_face_area), 0.0) / kPi);
   double face_px = face_world * camera.focalPixels(float(height));
   if (!camera.orthographic())
@@ -419,8 +485,10 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 
 // The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
 constexpr float kFaceLightShare = 0.5f;
-// The adaptive levels' modulation fades out where |n . v| falls below this (aer.frag.glsl).
+// The adaptive levels' modulation fades out where |n . v| falls below this (aer.frag.glsl);
+// with SPEC §9's gains, whose levels all take part at once, from further out.
 constexpr float kGrazingFade = 0.7f;
+constexpr float kGrazingFadeGains = 0.9f;
 
 namespace {
 // GLSL's smoothstep(0, edge, x).
@@ -460,10 +528,15 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   }
   // The enhancement term e = sum_l blend_l E_l / 255 of a face (paper) or vertex (adaptive), as
   // aer.vert.glsl forms it.
+  // With gains (SPEC §9) each level's value enters as its tone's logit instead.
+  const float tone_floor = bake.params.adaptive.floor, tone_mid = bake.params.adaptive.mid;
   auto enhancement = [&](uint32_t element) {
     float e = 0.0f;
-    for (uint32_t l = 0; l < levels; ++l)
-      e += weights.level_blend[l] * (float(bake.shading[l].value[element]) / 255.0f);
+    for (uint32_t l = 0; l < levels; ++l) {
+      const float value = float(bake.shading[l].value[element]) / 255.0f;
+      e +=
+          weights.level_blend[l] * (weights.gains ? toneLogit(value, tone_floor, tone_mid) : value);
+    }
     return e;
   };
   if (adaptive) {
@@ -473,10 +546,19 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     std::vector<float> value(vertices);
     // aer.frag.glsl's modulation, faded toward occluding contours.
     auto modulation = [&](float n_dot_v, float e) {
+      if (weights.gains)
+        return std::exp(
+            modulationExponent(e, smoothstep0(kGrazingFadeGains, n_dot_v), weights.bound));
       return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
     };
+    // The frame's value of the view light times the modulation: clipped, or with gains through
+    // the soft shoulder.
+    auto frame = [&](float x) {
+      if (weights.gains) x = frameShoulder(x);
+      return std::min(1.0f, x);
+    };
     for (uint32_t v = 0; v < vertices; ++v)
-      value[v] = std::min(1.0f, view[v] * modulation(view[v], enhancement(v)));
+      value[v] = frame(view[v] * modulation(view[v], enhancement(v)));
     if (at == ColourAt::kVertex) {
       std::vector<uint8_t> rgb(3 * size_t(vertices));
       for (uint32_t v = 0; v < vertices; ++v)
@@ -498,7 +580,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
         const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
         if (face_view > mean_view) {
           const float e = (enhancement(idx[0]) + enhancement(idx[1]) + enhancement(idx[2])) / 3.0f;
-          v = std::max(v, std::min(1.0f, face_view * modulation(mean_view, e)));
+          v = std::max(v, frame(face_view * modulation(mean_view, e)));
         }
       }
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);

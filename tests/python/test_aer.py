@@ -96,7 +96,9 @@ def test_files_and_images_equal_the_command_line(sphere, tmp_path):
     blend = json.loads(out.stdout)["blend"]
     weights = aer.weights(opened, camera=camera, size=(160, 120))
     assert weights["levels"] == pytest.approx(blend["levels"]) and weights["view"] == pytest.approx(blend["view"])
-    assert sum(weights["levels"]) + weights["view"] == pytest.approx(1.0)
+    # SPEC §9 (the adaptive style): independent gains on a whole view light, not shares.
+    assert weights["gains"] and weights["view"] == 1.0
+    assert all(0.0 <= g <= 1.0 for g in weights["level_weights"]) and max(weights["level_weights"]) > 0.0
 
 
 def test_bad_arguments_raise_value_error_and_bad_data_aer_error(sphere, tmp_path):

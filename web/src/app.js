@@ -92,7 +92,11 @@ async function main() {
   const aer = model.aer;
   document.getElementById("aer-name").textContent =
     `${model.name}: ${model.faceCount.toLocaleString("en")} faces, ${aer.levels} levels`;
-  const params = { ...aer.weights };
+  // A file written before SPEC §9 has no resolve fields: weights.hpp's defaults.
+  const params = {
+    resolve_low: 1.5, resolve_high: 4, resolve_contrast: 0.085, resolve_bound: 1, view_mix_px: 2,
+    ...aer.weights,
+  };
   const sizeCanvas = () => {
     if (fixed) {
       canvas.width = options.width;

@@ -5,8 +5,9 @@ import { eyeHomogeneous, multiply, projectionMatrix, viewMatrix } from "./camera
 import { viewLightUniforms } from "./weights.js";
 
 const kVertexShader = `#version 300 es
-// aer.vert.glsl (AER_PER_VERTEX 1): e = sum_l w_l E_l / mid, interpolated; the view light's
-// normal moves toward the smoothed one where faces shrink below the view light's target.
+// aer.vert.glsl (AER_PER_VERTEX 1): e = sum_l w_l E_l / mid, or with gains (SPEC §9)
+// e = sum_l g_l toneLogit(E_l), interpolated; the view light's normal moves toward the smoothed
+// one where faces shrink below the mix target.
 uniform mat4 u_view_projection;
 uniform vec3 u_position_offset;  // dequantisation: p = offset + scale * q
 uniform float u_position_scale;
@@ -14,6 +15,8 @@ uniform vec4 u_level_blend[2];   // blend of level 4 i + c in component c, divid
 uniform vec4 u_depth_axis;       // z = dot(p, xyz) + w
 uniform float u_face_depth;      // where a face spans the view light's target
 uniform bool u_mix_normals;      // aer: true; Lambert: the vertex normal alone
+uniform bool u_gains;            // SPEC §9
+uniform vec2 u_tone;             // (floor, logit((mid - floor) / (1 - floor)))
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_levels0;
@@ -22,6 +25,11 @@ layout(location = 4) in vec3 a_smooth_normal;
 out vec3 v_position;
 out vec3 v_normal;
 out float v_enhancement;
+vec4 toneLogit(vec4 value) {
+  const float kHalfStep = 0.5 / 255.0;
+  vec4 e = clamp(value, u_tone.x + kHalfStep, 1.0 - kHalfStep);
+  return log((e - u_tone.x) / (1.0 - e)) - u_tone.y;
+}
 void main() {
   vec3 p = u_position_offset + u_position_scale * a_position;
   v_position = p;
@@ -29,33 +37,49 @@ void main() {
   v_normal = u_mix_normals
       ? mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0))
       : a_normal;
-  v_enhancement = dot(a_levels0, u_level_blend[0]) + dot(a_levels1, u_level_blend[1]);
+  vec4 level0 = a_levels0, level1 = a_levels1;
+  if (u_gains) {
+    level0 = toneLogit(level0);
+    level1 = toneLogit(level1);
+  }
+  v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
 
 const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
-// M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|),
+// M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
+// I = albedo * shoulder(V * M), M = exp(B tanh(e smoothstep(0, 0.9, |n . v|) / B)),
 // V = max(|n . v|, |n_face . v| / 2).
 precision highp float;
 uniform vec4 u_eye;
 uniform vec3 u_albedo;
 uniform float u_view_blend;
+uniform bool u_gains;
+uniform float u_bound;
 in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
 const float kFaceLightShare = 0.5;
 const float kGrazingFade = 0.7;
+const float kGrazingFadeGains = 0.9;
+const float kShoulder = 0.75;
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
   vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
   float n_dot_v = abs(dot(n, v));
   float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
-  float modulation =
-      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kGrazingFade, n_dot_v);
-  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
+  float fade = smoothstep(0.0, u_gains ? kGrazingFadeGains : kGrazingFade, n_dot_v);
+  float modulation = u_gains ? exp(u_bound * tanh(v_enhancement * fade / u_bound))
+                             : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
+  float value = view * modulation;
+  if (u_gains) {
+    float over = max(value - kShoulder, 0.0);
+    value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
+  }
+  o_color = vec4(u_albedo * min(1.0, value), 1.0);
 }`;
 
 const kLambertFragment = `#version 300 es
@@ -167,8 +191,15 @@ export class Renderer {
       } else {
         for (let l = 0; l < weights.level_blend.length && l < 8; ++l) blend[l] = weights.level_blend[l];
       }
-      // SPEC §8.4: the levels modulate the view light relative to their reference value.
-      for (let l = 0; l < 8; ++l) blend[l] /= model.aer.modulation_mid;
+      // SPEC §8.4: the levels modulate the view light relative to their reference value; with
+      // gains (SPEC §9) the vertex stage takes their logits about it instead.
+      const gains = weights.gains && solo < 0;
+      if (!gains) for (let l = 0; l < 8; ++l) blend[l] /= model.aer.modulation_mid;
+      const floor = model.aer.tone_floor ?? 0.2, mid = model.aer.modulation_mid;
+      const midShare = (mid - floor) / (1 - floor);
+      gl.uniform1i(u.u_gains, gains ? 1 : 0);
+      gl.uniform2f(u.u_tone, floor, Math.log(midShare / (1 - midShare)));
+      gl.uniform1f(u.u_bound, weights.bound);
       const light = viewLightUniforms(model, camera, height, params);
       gl.uniform4fv(u.u_level_blend, blend);
       gl.uniform1f(u.u_view_blend, viewBlend);

@@ -48,21 +48,45 @@ function sphereTouchesFrustum(planes, p, r) {
   return true;
 }
 
+// SPEC §9 (weights.hpp resolveGain): smoothstep(low, high, d) (1 - smoothstep(0.6 H, 1.2 H, d)).
+function smoothstep(lo, hi, x) {
+  const t = Math.min(Math.max((x - lo) / (hi - lo), 0), 1);
+  return t * t * (3 - 2 * t);
+}
+export function resolveGain(d, height, params) {
+  if (!(d > 0)) return 0;
+  return smoothstep(params.resolve_low, params.resolve_high, d) *
+    (1 - smoothstep(0.6 * height, 1.2 * height, d));
+}
+// weights.hpp resolveLevelShare and kCloseUpFacePx.
+export function resolveLevelShare(level) {
+  return Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
+}
+const kCloseUpFacePx = 12;
+const kViewNormalMixTarget = 1.5;
+// weights.hpp viewNormalMixTargetPx.
+export function viewNormalMixTargetPx(params, height) {
+  if (params.scale === "default" || params.scale === "resolve") return params.view_mix_px;
+  return kViewNormalMixTarget * params.band_view_target * height;
+}
+
 // model: {parts: {count, centroid: Float32Array(3n), vector_area, area, face_count, level_area},
 //         mean_face_area, sphere: {center, radius}}
 // camera: makeCamera's; width, height: the viewport in pixels.
-// params: {scale: "default" | "band" | "linear" | "log", view_floor, band_target,
-//          band_view_target, band_width}.
+// params: {scale: "default" | "resolve" | "band" | "linear" | "log", view_floor, band_target,
+//          band_view_target, band_width, resolve_low, resolve_high, resolve_contrast,
+//          resolve_bound, view_mix_px}.
 // Returns weights.hpp FrameWeights' fields: level_area, level_visible, level_weight, view_area,
-// object_area, view_weight, level_blend, view_blend, all_zero.
+// object_area, view_weight, level_blend, view_blend, all_zero, gains, bound, view_mix_px.
 export function frameWeights(model, camera, width, height, params) {
   const parts = model.parts;
   const levels = parts.level_area.length;
   const n = parts.count;
   const sc = width * height;
-  const scale = params.scale === "default" ? "band" : params.scale;
+  const scale = params.scale === "default" ? "resolve" : params.scale;
   const weightAt = (s, target) => {
     if (scale === "log") return areaWeightLog(s, sc);
+    if (scale === "resolve") return resolveGain(2 * Math.sqrt(Math.max(s, 0) / Math.PI), height, params);
     if (scale === "band")
       return bandWeight(2 * Math.sqrt(Math.max(s, 0) / Math.PI), target * height, params.band_width);
     return areaWeight(s, sc);
@@ -85,6 +109,7 @@ export function frameWeights(model, camera, width, height, params) {
   const out = {
     level_area: [], level_visible: [], level_weight: [], level_blend: [],
     view_area: 0, object_area: 0, view_weight: 0, view_blend: 1, all_zero: true,
+    gains: false, bound: 1, view_mix_px: 0,
   };
   const magnification = worldAreaSum > 0 ? viewAreaSum / worldAreaSum : 0;
   for (let l = 0; l < levels; ++l) {
@@ -111,8 +136,23 @@ export function frameWeights(model, camera, width, height, params) {
       out.object_area = (Math.PI * r * r * viewAreaSum) / worldAreaSum;
       out.view_weight += weight(out.object_area);
     }
-  } else {
+  } else if (scale !== "resolve") {
     out.view_weight = weight(out.view_area);
+  }
+  out.view_mix_px = viewNormalMixTargetPx(params, height);
+  if (scale === "resolve") {
+    // SPEC §9: independent gains; close up the view light takes over.
+    out.gains = true;
+    out.bound = params.resolve_bound;
+    out.view_weight = 1;
+    const facePx = 2 * Math.sqrt(Math.max(out.view_area, 0) / Math.PI);
+    const closeUp = 1 / (1 + (facePx / kCloseUpFacePx) * (facePx / kCloseUpFacePx));
+    for (let l = 0; l < levels; ++l) {
+      out.level_weight[l] *= closeUp;
+      out.level_blend[l] = resolveLevelShare(l) * params.resolve_contrast * out.level_weight[l];
+      if (out.level_weight[l] > 0) out.all_zero = false;
+    }
+    return out;
   }
   let total = out.view_weight;
   for (const w of out.level_weight) total += w;
@@ -131,10 +171,9 @@ export function frameWeights(model, camera, width, height, params) {
 
 // renderer.cpp's uniforms of the adaptive view light (aer.vert.glsl): the depth axis
 // z = dot(p, xyz) + w, and the depth at which a typical face spans the view normal's mix
-// target (kViewNormalMixTarget times the view light's, weights.hpp).
-const kViewNormalMixTarget = 1.5;
+// target (viewNormalMixTargetPx).
 export function viewLightUniforms(model, camera, height, params) {
-  const target = kViewNormalMixTarget * params.band_view_target * height;
+  const target = viewNormalMixTargetPx(params, height);
   const faceWorld = 2 * Math.sqrt(model.mean_face_area / Math.PI);
   const faceDepth = (faceWorld * focalPixels(camera, height)) / target;
   const f = camera.forward;

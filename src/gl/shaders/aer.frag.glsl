@@ -11,6 +11,9 @@
 //     the view light gives the form, and each level modulates it by its value relative to its
 //     reference surface's (the renderer divides the blend factors by mid), less where the
 //     surface turns edge-on, toward an occluding contour, where the view light says it all.
+//     With gains (SPEC §9, u_gains): I = albedo * shoulder(V * M), M = exp(B tanh(e fade / B)),
+//     e the sum of the levels' gained logits, fade = smoothstep(0, 0.9, |n . v|), B = u_bound,
+//     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip.
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
@@ -18,6 +21,10 @@
 uniform vec4 u_eye;          // the camera, homogeneous: (eye, 1) perspective, (toward it, 0) ortho
 uniform vec3 u_albedo;       // linear RGB
 uniform float u_view_blend;  // blend factor of the view light V
+#if AER_PER_VERTEX
+uniform bool u_gains;        // SPEC §9 (aer.vert.glsl)
+uniform float u_bound;       // B of SPEC §9's bound
+#endif
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -30,7 +37,9 @@ layout(location = 0) out vec4 o_color;
 
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
-const float kGrazingFade = 0.7;      // weights.cpp kGrazingFade
+const float kGrazingFade = 0.7;       // weights.cpp kGrazingFade
+const float kGrazingFadeGains = 0.9;  // weights.cpp kGrazingFadeGains
+const float kShoulder = 0.75;         // weights.hpp kShoulderStart
 #endif
 
 void main() {
@@ -47,9 +56,16 @@ void main() {
   float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
   // Toward an occluding contour the levels fade out: there they would only steepen the step to
   // the surface behind, the one thing a pixel there shows.
-  float modulation =
-      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kGrazingFade, n_dot_v);
-  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
+  float fade = smoothstep(0.0, u_gains ? kGrazingFadeGains : kGrazingFade, n_dot_v);
+  float modulation = u_gains ? exp(u_bound * tanh(v_enhancement * fade / u_bound))
+                             : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
+  float value = view * modulation;
+  if (u_gains) {
+    // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape.
+    float over = max(value - kShoulder, 0.0);
+    value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
+  }
+  o_color = vec4(u_albedo * min(1.0, value), 1.0);
 #else
   float view = max(0.0, dot(n, v));
   o_color = vec4(u_albedo * (v_enhancement + u_view_blend * view), 1.0);

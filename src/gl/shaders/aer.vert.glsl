@@ -9,6 +9,8 @@
 //     The view light's normal moves from the vertex normal toward a smoothed one (attribute 3)
 //     where faces shrink on screen below the view light's target: features the pixels cannot
 //     resolve leave the image instead of aliasing (SPEC §8.4).
+//     With gains (SPEC §9, u_gains) each level enters as its tone's logit (weights.hpp
+//     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares.
 // The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
 // words in use are read.
 #ifndef AER_WORDS
@@ -23,6 +25,8 @@ uniform vec4 u_level_blend[2];   // blend factor of level 4 i + c in component c
 #if AER_PER_VERTEX
 uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 0, 1) orthographic
 uniform float u_face_depth; // the z at which a face spans the view normal mix target
+uniform bool u_gains;       // SPEC §9: the blend factors are gains of the levels' logits
+uniform vec2 u_tone;        // (floor, logit((mid - floor) / (1 - floor))) of the bake's tone
 #endif
 
 layout(location = 0) in vec3 a_position;
@@ -44,6 +48,15 @@ out float v_enhancement;
 flat out float v_enhancement;
 #endif
 
+#if AER_PER_VERTEX
+// weights.cpp toneLogit, four levels at once.
+vec4 toneLogit(vec4 value) {
+  const float kHalfStep = 0.5 / 255.0;
+  vec4 e = clamp(value, u_tone.x + kHalfStep, 1.0 - kHalfStep);
+  return log((e - u_tone.x) / (1.0 - e)) - u_tone.y;
+}
+#endif
+
 void main() {
   v_position = a_position;
 #if AER_PER_VERTEX
@@ -52,7 +65,18 @@ void main() {
 #else
   v_normal = a_normal;
 #endif
-#if AER_WORDS == 1
+#if AER_PER_VERTEX && AER_WORDS == 1
+  vec4 level0 = unpackUnorm4x8(a_shading);
+  if (u_gains) level0 = toneLogit(level0);
+  v_enhancement = dot(level0, u_level_blend[0]);
+#elif AER_PER_VERTEX
+  vec4 level0 = unpackUnorm4x8(a_shading.x), level1 = unpackUnorm4x8(a_shading.y);
+  if (u_gains) {
+    level0 = toneLogit(level0);
+    level1 = toneLogit(level1);
+  }
+  v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
+#elif AER_WORDS == 1
   v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
 #else
   v_enhancement = dot(unpackUnorm4x8(a_shading.x), u_level_blend[0]) +
