@@ -106,6 +106,7 @@ add_library(aer_core STATIC
   src/hierarchy/smooth_regions.cpp
   src/baselines/exaggerated.cpp
   src/baselines/radiance_scaling.cpp
+  src/baselines/hillshade.cpp
   src/bake/lights.cpp
   src/bake/shading.cpp
   src/bake/adaptive.cpp
@@ -118,6 +119,7 @@ add_library(aer_core STATIC
   src/render/weights.cpp
   src/render/image.cpp
   src/render/evaluate.cpp
+  src/render/band_tags.cpp
 )
 target_include_directories(aer_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
@@ -149,6 +151,7 @@ target_link_libraries(aer_core PUBLIC glm::glm PRIVATE assimp::assimp OpenMP::Op
 set(AER_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/mesh.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/lambert.frag.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/hillshade.frag.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/aer.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/aer.frag.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/face_id.frag.glsl

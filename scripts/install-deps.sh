@@ -18,6 +18,7 @@ packages=(
   zlib1g-dev            # the .aer's packed shading values (format 6)
   libxxhash-dev         # the .aer's checksum (format 7), header-only
   chromium              # the web viewer's tests in a real browser (tests/web)
+  gdal-bin python3-gdal  # DEM rasters: scripts/dem-to-ply.py, and gdaldem as the hillshade's anchor
 )
 # node and npm run the web viewer's own tests and the Khronos glTF validator; a machine that has
 # them from elsewhere (e.g. NodeSource, whose nodejs conflicts with Debian's npm) keeps its own.

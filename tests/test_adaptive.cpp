@@ -633,11 +633,14 @@ TEST(AdaptiveWeights, GainsFollowWhatThePixelsResolve) {
           EXPECT_NEAR(other.level_weight[l], want, 1e-5) << "level " << l + 1;
           EXPECT_NEAR(other.level_blend[l],
                       resolveLevelShare(uint32_t(l)) * params.resolve_contrast * want, 1e-5);
-          if (d < params.resolve_low) EXPECT_EQ(other.level_weight[l], 0.0f);
+          if (d < params.resolve_low) {
+            EXPECT_EQ(other.level_weight[l], 0.0f);
+          }
           const bool resolved_in_both =
               std::min(d, d0) >= params.resolve_high && std::max(d / h, d0 / 512.0) <= 0.6;
-          if (resolved_in_both && face < 1.5 && diameterPx(base.view_area) < 1.5)
+          if (resolved_in_both && face < 1.5 && diameterPx(base.view_area) < 1.5) {
             EXPECT_NEAR(other.level_weight[l], base.level_weight[l], 0.02) << "level " << l + 1;
+          }
         }
       }
     }
@@ -720,8 +723,9 @@ TEST(AdaptiveWeights, AnOrthographicViewGetsThePerspectiveWeightsOfItsFramingAnd
       EXPECT_NEAR(go.level_weight[l], gp.level_weight[l], 0.15) << "level " << l + 1;
       // The pixels' part of the gain, without the close-up factor (faces grow too).
       const float gain = static_cast<float>(go.level_weight[l] / closeUp(go));
-      if (diameterPx(go.level_area[l]) < 0.6 * 512)
+      if (diameterPx(go.level_area[l]) < 0.6 * 512) {
         EXPECT_GE(gain, previous_gain[l] - 1e-5f) << "level " << l + 1;
+      }
       previous_gain[l] = gain;
     }
   }

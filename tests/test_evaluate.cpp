@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -318,6 +319,78 @@ TEST(EvaluateLayout, IdsBeyondTheTagsAreErrors) {
   EXPECT_NO_THROW(evalLayout(ids, 2, 2, std::vector<uint8_t>{0, 1, 2}));
 }
 
+TEST(EvaluateBandTags, EachRegionOfAHeightFieldTakesTheBandOfItsFeatures) {
+  // SPEC §9: band tags for any height field. A height field made in code with three regions side
+  // by side: bumps 0.04 across (x < -1/3), hills 0.24 across (-1/3 .. 1/3), one ridge 0.8 wide
+  // (x > 1/3). With those widths, most faces of each region's features that get a class get
+  // their own, and every class is found.
+  const auto bump = [](float dx, float dy, float s) {
+    return std::exp(-(dx * dx + dy * dy) / (2.0f * s * s));
+  };
+  const auto height = [&](float x, float y) {
+    if (x < -1.0f / 3.0f) {  // bumps on a 0.08 lattice
+      const float cx = std::round(x / 0.08f) * 0.08f, cy = std::round(y / 0.08f) * 0.08f;
+      return 0.01f * bump(x - cx, y - cy, 0.01f);
+    }
+    if (x < 1.0f / 3.0f) {  // hills on a 0.3 lattice
+      const float cy = std::round(y / 0.3f) * 0.3f;
+      return 0.06f * bump(x, y - cy, 0.06f);
+    }
+    return 0.2f * std::exp(-(x - 0.67f) * (x - 0.67f) / (2.0f * 0.2f * 0.2f));
+  };
+  const Mesh mesh = test::heightGrid(256, height);
+  ASSERT_TRUE(isHeightField(mesh, {0, 0, 1}));
+  const std::vector<uint8_t> tags = heightBandTags(mesh, {0, 0, 1}, {0.04f, 0.24f, 0.8f});
+  ASSERT_EQ(tags.size(), mesh.faceCount());
+  uint32_t counts[3][4] = {};
+  for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
+    float x = 0.0f;
+    for (int k = 0; k < 3; ++k) x += mesh.positions[3 * size_t(mesh.indices[3 * size_t(f) + k])];
+    x /= 3.0f;
+    if (std::abs(x + 1.0f / 3.0f) < 0.1f || std::abs(x - 1.0f / 3.0f) < 0.1f) continue;  // seams
+    const int region = x < -1.0f / 3.0f ? 0 : x < 1.0f / 3.0f ? 1 : 2;
+    ++counts[region][tags[f]];
+  }
+  for (int region = 0; region < 3; ++region) {
+    const uint32_t* c = counts[region];
+    const uint32_t tagged = c[1] + c[2] + c[3];
+    std::printf("[ bands ] region %d: none %u small %u mid %u large %u\n", region, c[0], c[1], c[2],
+                c[3]);
+    EXPECT_GT(tagged, 0u);
+    EXPECT_GT(double(c[region + 1]), 0.5 * tagged) << "region " << region;
+  }
+  // The generated terrain (its bumps 6-9 cells across at the default size): every class is
+  // found on a share of the faces, the bumps' faces that get a class are small on 3 in 4 of
+  // them, and where both the generator and the bands give a class they agree on 2 in 5 (chance
+  // 1 in 3). Not on most faces, as issue 26 asks: the generator tags a face by the finest
+  // feature it lies in and calls large every face where the ridges alone slope by 8 degrees,
+  // while a band tag is the band that stands out most (docs/evaluation.md).
+  const Mesh terrain = generateTerrain({});
+  const std::vector<uint8_t> t = heightBandTags(terrain, {0, 0, 1}, {0.05f, 0.34f, 0.75f});
+  uint32_t confusion[4][4] = {};
+  for (uint32_t f = 0; f < terrain.faceCount(); ++f) ++confusion[terrain.face_feature[f]][t[f]];
+  uint32_t both = 0, agree = 0;
+  for (int g = 1; g <= 3; ++g) {
+    std::printf("[ bands ] terrain, generator class %d: none %u small %u mid %u large %u\n", g,
+                confusion[g][0], confusion[g][1], confusion[g][2], confusion[g][3]);
+    for (int b = 1; b <= 3; ++b) both += confusion[g][b];
+    agree += confusion[g][g];
+  }
+  EXPECT_GT(double(agree), 0.4 * both);
+  const uint32_t bumps = confusion[1][1] + confusion[1][2] + confusion[1][3];
+  EXPECT_GT(double(confusion[1][1]), 0.75 * bumps);
+  for (uint8_t c = 1; c <= 3; ++c)
+    EXPECT_GT(std::count(t.begin(), t.end(), c), long(terrain.faceCount() / 20)) << int(c);
+  // A plane has no band above another: nothing stands out.
+  const Mesh plane = test::heightGrid(32, [](float, float) { return 0.0f; });
+  const std::vector<uint8_t> flat = heightBandTags(plane, {0, 0, 1}, defaultBandWidths(plane));
+  EXPECT_TRUE(std::all_of(flat.begin(), flat.end(), [](uint8_t v) { return v == 0; }));
+  // Not a height field: a closed sphere has faces looking down.
+  EXPECT_FALSE(isHeightField(generateReliefSphere({.faces = 4000}), {0, 0, 1}));
+  EXPECT_THROW(heightBandTags(terrain, {0, 0, 1}, {0.3f, 0.1f, 0.5f}), Error);
+  EXPECT_THROW(heightBandTags(terrain, {0, 0, 1}, {0.0f, 0.1f, 0.5f}), Error);
+}
+
 TEST(EvaluateLayout, GreyAndSilhouetteOfAnImage) {
   Image image{3, 1, {255, 0, 0, 255, 30, 60, 90, 255, 255, 255, 255, 255}};
   const GreyImage g = greyImage(image);
@@ -624,7 +697,9 @@ TEST(EvaluateAdaptive, EveryFeatureThePixelsResolveIsEnhancedAtLeastAsRadianceSc
         if (!std::isfinite(aer[d]) || window < 5.0) continue;
         EXPECT_GE(aer[d], std::max(1.15, rs[d])) << cls << " at " << distances[d];
         ++checked;
-        if (std::string(cls) == "large" && distances[d] >= 6.0) EXPECT_GE(aer[d], 1.15);
+        if (std::string(cls) == "large" && distances[d] >= 6.0) {
+          EXPECT_GE(aer[d], 1.15);
+        }
       }
     }
     EXPECT_GE(checked, 12);

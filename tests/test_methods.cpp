@@ -3,7 +3,8 @@
 // side (headless, same silhouette, different images).
 //
 // Suites: MethodsSigma (RS scaling function, no GL), MethodsLight (ES light, no GL),
-// MethodsExaggerated, MethodsRadianceScaling, MethodsAll (EGL context).
+// MethodsHillshadeFormula (no GL), MethodsExaggerated, MethodsRadianceScaling, MethodsHillshade,
+// MethodsAll (EGL context).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -366,6 +367,88 @@ TEST(MethodsAll, RenderHeadlessDifferFromEachOtherAndShareTheSilhouette) {
         differing += images[a].rgba[4 * i] != images[b].rgba[4 * i];
       EXPECT_GT(differing, ids.size() / 20) << kMethods[a].name << " vs " << kMethods[b].name;
     }
+}
+
+// ------------------------------------------------------------------------------------------------
+// [MethodsHillshadeFormula], [MethodsHillshade]
+
+TEST(MethodsHillshadeFormula, GdaldemsValuesOnPlanesAndFrames) {
+  const GroundFrame z = groundFrame({0, 0, 1});
+  EXPECT_EQ(z.east, glm::vec3(1, 0, 0));
+  EXPECT_EQ(z.north, glm::vec3(0, 1, 0));
+  const GroundFrame y = groundFrame({0, 1, 0});
+  EXPECT_NEAR(glm::distance(y.east, glm::vec3(1, 0, 0)), 0.0f, 1e-6f);
+  EXPECT_NEAR(glm::distance(y.north, glm::vec3(0, 0, -1)), 0.0f, 1e-6f);
+  const HillshadeParams p;  // azimuth 315, altitude 45
+  // Flat ground: sin(45 degrees) for both forms, as gdaldem gives 1 + 254 sin(alt) = 181.
+  EXPECT_NEAR(hillshadeValue({0, 0, 1}, z, p, false), std::sqrt(0.5f), 1e-6f);
+  EXPECT_NEAR(hillshadeValue({0, 0, 1}, z, p, true), std::sqrt(0.5f), 1e-6f);
+  // A slope facing the light (north-west, tilted 45 degrees): fully lit; facing away: 0.
+  const glm::vec3 nw = glm::normalize(glm::vec3(-0.5f, 0.5f, std::sqrt(0.5f)));
+  EXPECT_NEAR(hillshadeValue(nw, z, p, false), 1.0f, 1e-5f);
+  EXPECT_EQ(hillshadeValue(-nw * glm::vec3(1, 1, -1), z, p, false), 0.0f);
+  // The multidirectional form on a west-facing slope weighs the 270-degree light alone
+  // (w270 = a^2 / (2 a^2) = 1/2 with the 225 and 315 lights at 1/4 each).
+  const glm::vec3 w = glm::normalize(glm::vec3(-1, 0, 1));
+  const float l225 = glm::dot(w, hillshadeLight(z, 225, 45)),
+              l270 = glm::dot(w, hillshadeLight(z, 270, 45)),
+              l315 = glm::dot(w, hillshadeLight(z, 315, 45));
+  EXPECT_NEAR(hillshadeValue(w, z, p, true), 0.25f * l225 + 0.5f * l270 + 0.25f * l315, 1e-6f);
+}
+
+TEST(MethodsHillshade, TopDownImageOfAHeightFieldIsTheFormulaOnItsGrid) {
+  // Issue 26: a height field seen straight down through an orthographic camera, against the
+  // hillshade formula evaluated in code with the surface's own normal at each pixel's ground
+  // point: mean |difference| at most 2/255, for both forms and two lights.
+  const auto height = [](float x, float y) {
+    return 0.2f * std::sin(2.5f * x + 0.3f) * std::cos(1.7f * y) + 0.05f * std::sin(6.0f * y);
+  };
+  const auto normal = [](float x, float y) {
+    const float dx = 0.2f * 2.5f * std::cos(2.5f * x + 0.3f) * std::cos(1.7f * y);
+    const float dy = -0.2f * 1.7f * std::sin(2.5f * x + 0.3f) * std::sin(1.7f * y) +
+                     0.05f * 6.0f * std::cos(6.0f * y);
+    return glm::normalize(glm::vec3(-dx, -dy, 1.0f));
+  };
+  const Mesh mesh = heightGrid(128, height);
+  const Bake bake = bakeOf(mesh);
+  Renderer renderer(methodsContext());
+  renderer.upload(bake);
+  const uint32_t side = 200;
+  CameraPose pose = orbitPose(
+      bake.sphere,
+      {.elevation_deg = 90.0f, .distance = 3.0f, .projection = Projection::kOrthographic});
+  pose.ortho_height = 2.0f;  // the grid's [-1, 1] square fills the image
+  pose.target = glm::vec3(0.0f, 0.0f, bake.sphere.center.z);
+  pose.eye = pose.target + glm::vec3(0.0f, 0.0f, 3.0f);
+  const Camera camera = makeCamera(pose, bake.sphere);
+  EXPECT_NEAR(glm::distance(camera.pose.up, glm::vec3(0, 1, 0)), 0.0f, 1e-6f) << "north up";
+  const GroundFrame frame = groundFrame(bake.params.up);
+  for (bool multi : {false, true}) {
+    for (float azimuth : {315.0f, 100.0f}) {
+      SCOPED_TRACE(std::string(multi ? "multi" : "single") + " at " + std::to_string(azimuth));
+      RenderParams params{.method = multi ? Method::kHillshadeMulti : Method::kHillshade,
+                          .width = side,
+                          .height = side};
+      params.hillshade.azimuth_deg = azimuth;
+      const Image image = renderer.render(camera, params);
+      double sum = 0.0;
+      uint32_t count = 0;
+      for (uint32_t py = 1; py + 1 < side; ++py) {
+        for (uint32_t px = 1; px + 1 < side; ++px) {
+          // Pixel centres to the ground: x right, y (north) up.
+          const float x = -1.0f + 2.0f * (float(px) + 0.5f) / float(side);
+          const float y = 1.0f - 2.0f * (float(py) + 0.5f) / float(side);
+          const float want = hillshadeValue(normal(x, y), frame, params.hillshade, multi);
+          sum += std::abs(double(image.pixel(px, py)[1]) / 255.0 - double(want));
+          ++count;
+        }
+      }
+      const double mean = sum / count;
+      std::printf("[ hillshade ] %s azimuth %.0f: mean |image - formula| %.2f/255\n",
+                  multi ? "multi" : "single", double(azimuth), 255.0 * mean);
+      EXPECT_LE(mean, 2.0 / 255.0);
+    }
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 // --methods all (the default) evaluates every method the renderer can draw and lists the others
 // as unavailable; a method named explicitly that cannot be drawn is an error.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -52,6 +53,7 @@ struct EvalOptions {
   BakeCliOptions bake;
   MethodOptions method_options;
   std::string save_images;
+  std::vector<float> tag_bands;  // model units: band tags (evaluate.hpp heightBandTags)
   bool levels_alone = false;
   bool json = false;
 };
@@ -93,7 +95,8 @@ void run(const EvalOptions& o) {
   for (const std::string& name : o.methods) {
     if (name == "all") {
       explicit_methods = false;
-      for (Method m : {Method::kAer, Method::kExaggerated, Method::kRadianceScaling})
+      for (Method m : {Method::kAer, Method::kExaggerated, Method::kRadianceScaling,
+                       Method::kHillshade, Method::kHillshadeMulti})
         methods.push_back(m);
       continue;
     }
@@ -104,10 +107,29 @@ void run(const EvalOptions& o) {
 
   const bool from_aer = isAerFile(o.input);
   Bake bake = loadOrBake(o.input, o.bake, up);
-  if (bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
-    throw Error(o.input +
-                ": no per-face feature tags (the `feature` face property `aer gen` writes); "
-                "eval needs them to know which pixels show which feature scale");
+  // The classes: the generators' tags, or (SPEC §9) the height's band energies of any height
+  // field, or of any mesh with --tag-bands.
+  std::string tags = "feature";
+  std::array<float, 3> band_widths{};
+  const glm::vec3 ground_up = viewUp(o.up, bake);
+  if (!o.tag_bands.empty() || bake.mesh.face_feature.size() != bake.mesh.faceCount()) {
+    if (!o.tag_bands.empty()) {
+      if (o.tag_bands.size() != 3) throw Error("--tag-bands: give three widths, A,B,C");
+      band_widths = {o.tag_bands[0], o.tag_bands[1], o.tag_bands[2]};
+    } else if (isHeightField(bake.mesh, ground_up)) {
+      band_widths = defaultBandWidths(bake.mesh);
+    } else {
+      throw Error(o.input +
+                  ": no per-face feature tags (the `feature` face property `aer gen` writes) "
+                  "and not a height field along the up axis; give --tag-bands A,B,C (model "
+                  "units) to tag it by the height's band energies");
+    }
+    try {
+      bake.mesh.face_feature = heightBandTags(bake.mesh, ground_up, band_widths);
+    } catch (const Error& e) {
+      throw Error(std::string("--tag-bands: ") + e.what());
+    }
+    tags = "bands";
   }
   const std::vector<uint32_t> components =
       featureComponents(bake.mesh, buildFaceAdjacency(bake.mesh));
@@ -244,6 +266,8 @@ void run(const EvalOptions& o) {
     j["camera"] = {{"azimuth_deg", o.azimuth}, {"elevation_deg", o.elevation}, {"fov_deg", o.fov}};
     j["distances"] = o.distances;
     j["weight_scale"] = weight_scale;
+    j["tags"] = tags;
+    if (tags == "bands") j["band_widths"] = band_widths;
     j["view_floor"] = o.weights.view_floor;
     j["methods"] = nlohmann::json::array();
     for (const MethodResult& r : results) j["methods"].push_back(r.name);
@@ -311,6 +335,9 @@ void run(const EvalOptions& o) {
       o.input.c_str(), styleName(bake.params.style), bake.mesh.faceCount(), bake.levelCount(),
       width, height, o.ssaa, double(o.azimuth), double(o.elevation), double(o.fov),
       weight_scale.c_str(), double(o.weights.view_floor));
+  if (tags == "bands")
+    std::printf("  classes: the height's band energies at widths %g, %g, %g (SPEC §9)\n",
+                double(band_widths[0]), double(band_widths[1]), double(band_widths[2]));
   for (const std::string& u : unavailable) std::printf("  unavailable: %s\n", u.c_str());
   // One row per quantity, one column per distance, with `decimals` decimals (0 for counts).
   auto row = [&](const std::string& label, int decimals, auto value) {
@@ -387,6 +414,12 @@ void registerEval(CLI::App& app) {
   addProjectionOption(sub, o.projection);
   sub->add_option("--save-images", o.save_images,
                   "also write every image as DIR/<method>-d<D>.png");
+  sub->add_option("--tag-bands", o.tag_bands,
+                  "classes from the height's band energies at these feature widths (model units, "
+                  "three, increasing; default for a height field without feature tags: 2, 10 and "
+                  "50 median edges)")
+      ->delimiter(',')
+      ->expected(3);
   sub->add_flag("--levels-alone", o.levels_alone,
                 "also evaluate each baked level's shading alone (rows level1, level2, ...)");
   sub->add_flag("--json", o.json, "print the tables as JSON");

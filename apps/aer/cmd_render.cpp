@@ -51,6 +51,7 @@ struct RenderOptions {
   BakeCliOptions bake;  // mesh input: --style and the shading's options
   std::string up;       // "": the .aer's, else z (report.hpp viewUp)
   std::string projection = "perspective";
+  bool projection_given = false;  // --projection on the command line (it then applies to --camera)
   uint32_t ssaa = 1;
   uint32_t frames = 5;
   bool json = false;
@@ -128,7 +129,17 @@ void run(const RenderOptions& o) {
   };
   std::vector<Frame> frames;
   if (!o.camera.empty()) {
-    frames.push_back({o.output, loadCameraPose(o.camera), 0.0f});
+    bool says_projection = false;
+    CameraPose pose = loadCameraPose(o.camera, &says_projection);
+    // --projection applies to a camera file that does not name its own.
+    if (o.projection_given) {
+      const Projection projection = app::parseOption("--projection", o.projection, parseProjection);
+      if (says_projection && projection != pose.projection)
+        throw Error("--projection " + o.projection + ": " + o.camera + " names its projection (" +
+                    projectionName(pose.projection) + ")");
+      pose = withProjection(pose, projection);
+    }
+    frames.push_back({o.output, pose, 0.0f});
   } else {
     const float distance = orbitDistance(o.distance, o.fov, params.width, params.height);
     OrbitParams orbit{
@@ -277,8 +288,10 @@ void registerRender(CLI::App& app) {
   distance->excludes(distances);
   camera->excludes(distances);
   camera->excludes(distance);
-  camera->excludes(projection);
-  sub->callback([] { run(o); });
+  sub->callback([projection] {
+    o.projection_given = projection->count() > 0;
+    run(o);
+  });
 }
 
 }  // namespace aer::cli

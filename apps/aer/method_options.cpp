@@ -34,11 +34,20 @@ void addMethodOptions(CLI::App* sub, MethodOptions& o) {
       ->check(app::numberIn(0.0f, 1.0f));
   sub->add_flag("--rs-invert", rs.invert,
                 "radiance-scaling: brighten concave parts, darken convex ones");
+  sub->add_option("--hs-azimuth", o.hillshade.azimuth_deg,
+                  "hillshade: the light's azimuth, degrees clockwise from north (gdaldem -az)")
+      ->capture_default_str()
+      ->check(app::numberIn(-360.0f, 720.0f));
+  sub->add_option("--hs-altitude", o.hillshade.altitude_deg,
+                  "hillshade, hillshade-multi: the light's altitude in degrees (gdaldem -alt)")
+      ->capture_default_str()
+      ->check(app::numberIn(0.0f, 90.0f));
 }
 
 void applyMethodOptions(const MethodOptions& o, RenderParams& params) {
   params.exaggerated = o.exaggerated;
   params.radiance_scaling = o.radiance_scaling;
+  params.hillshade = o.hillshade;
 }
 
 nlohmann::json methodParamsJson(const MethodOptions& o) {
@@ -55,7 +64,9 @@ nlohmann::json methodParamsJson(const MethodOptions& o) {
            {{"enhancement", rs.enhancement},
             {"invert", rs.invert},
             {"alpha", rs.alpha},
-            {"foreshortening", rs.foreshortening}}}};
+            {"foreshortening", rs.foreshortening}}},
+          {"hillshade",
+           {{"azimuth_deg", o.hillshade.azimuth_deg}, {"altitude_deg", o.hillshade.altitude_deg}}}};
 }
 
 std::vector<Method> parseMethodList(const std::string& text) {

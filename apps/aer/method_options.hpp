@@ -1,8 +1,9 @@
 #pragma once
-// Options of the methods the paper compares against (SPEC §6), shared by every subcommand that
-// can name a method (`aer render`, `aer compare`): --es-* for Exaggerated Shading, --rs-* for
-// Radiance Scaling (definitions and defaults in include/aer/baselines.hpp), and the parsing of
-// --methods lists, sizes and colours.
+// Options of the methods aer is compared against (SPEC §6, the hillshades), shared by every
+// subcommand that can name a method (`aer render`, `aer compare`, `aer eval`, `aer bench`):
+// --es-* for Exaggerated Shading, --rs-* for Radiance Scaling, --hs-* for the hillshades
+// (definitions and defaults in include/aer/baselines.hpp), and the parsing of --methods lists,
+// sizes and colours.
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <glm/vec3.hpp>
@@ -19,13 +20,15 @@ namespace aer::cli {
 struct MethodOptions {
   ExaggeratedParams exaggerated;
   RadianceScalingParams radiance_scaling;
+  HillshadeParams hillshade;
 };
 
-// --es-contrast, --es-scales, --es-falloff, --es-light-angle, --rs-enhancement, --rs-invert.
+// --es-contrast, --es-scales, --es-falloff, --es-light-angle, --rs-enhancement, --rs-invert,
+// --hs-azimuth, --hs-altitude.
 void addMethodOptions(CLI::App* sub, MethodOptions& options);
-// Copies them into params.exaggerated and params.radiance_scaling.
+// Copies them into params.exaggerated, params.radiance_scaling and params.hillshade.
 void applyMethodOptions(const MethodOptions& options, RenderParams& params);
-// {"exaggerated": {...}, "radiance_scaling": {...}} for --json.
+// {"exaggerated": {...}, "radiance_scaling": {...}, "hillshade": {...}} for --json.
 nlohmann::json methodParamsJson(const MethodOptions& options);
 
 // "lambert,aer,exaggerated,radiance-scaling" -> methods, in the given order; throws aer::Error

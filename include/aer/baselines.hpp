@@ -5,6 +5,7 @@
 // Index
 //   [SECTION] Exaggerated Shading   Rusinkiewicz, Burns, DeCarlo, SIGGRAPH 2006 (paper ref. [13])
 //   [SECTION] Radiance Scaling      Vergne et al. 2010 (paper ref. [6]); screen space
+//   [SECTION] Hillshade             gdaldem hillshade and its -multidirectional form (issue 26)
 // Errors (error.hpp): aer::Error for parameters out of range (each function says which);
 // std::invalid_argument for a geometry of another mesh.
 #include <cstddef>
@@ -180,5 +181,36 @@ struct RadianceScalingParams {
 float radianceScalingSigma(float delta, float c, float alpha = 0.1f);
 // κ before the silhouette weight and the sign of invert: tanh(-divergence * 15 γ / 3.11622).
 float radianceScalingCurvature(float divergence, float enhancement);
+
+//-------------------------------------------------------------------------------------------------
+// [SECTION] Hillshade
+//-------------------------------------------------------------------------------------------------
+// The terrain users' reference: a fixed directional light in the model's frame, Lambertian, as
+// `gdaldem hillshade` computes it (there from the DEM's Horn gradient, here from the vertex
+// normal). The light at azimuth az (degrees clockwise from north) and altitude alt (degrees above
+// the ground) is L = cos(alt) (sin(az) east + cos(az) north) + sin(alt) up, in the ground frame
+// of the model's up axis (groundFrame: for up +z, east +x and north +y, the DEM convention).
+//   hillshade:       I = albedo * max(0, n . L)       (gdaldem: 1 + 254 max(0, n . L))
+//   hillshade-multi: gdaldem -multidirectional's four lights at 225, 270, 315 and 360 degrees
+//     (the azimuth is not used), weighted by the aspect (Mark 1992): with a = n . east,
+//     b = n . north, w = ((a^2+b^2)/2 + ab, a^2, (a^2+b^2)/2 - ab, b^2) / (2 (a^2+b^2)),
+//     I = albedo * sum_k w_k max(0, n . L_k); on flat ground (a = b = 0) sin(alt).
+struct HillshadeParams {
+  float azimuth_deg = 315.0f;  // gdaldem -az; any value (wrapped)
+  float altitude_deg = 45.0f;  // gdaldem -alt, in [0, 90]
+};
+
+// The east and north of a model whose up axis is `up` (unit): north is +y made orthogonal to up
+// (-z when up is +-y), east = north x up, so that (east, north, up) is right-handed and up +z
+// gives +x, +y.
+struct GroundFrame {
+  glm::vec3 east, north, up;
+};
+GroundFrame groundFrame(glm::vec3 up);
+// L above, unit.
+glm::vec3 hillshadeLight(const GroundFrame& frame, float azimuth_deg, float altitude_deg);
+// I / albedo above for a unit normal n: the CPU reference the renderer's shader is tested against.
+float hillshadeValue(glm::vec3 n, const GroundFrame& frame, const HillshadeParams& params,
+                     bool multidirectional);
 
 }  // namespace aer

@@ -108,8 +108,16 @@ struct Camera {
 };
 
 // The orbit's pose; throws aer::Error on a non-positive distance, fov outside (0, 180) or a
-// zero up vector. Elevation is clamped to [-89.9, 89.9] so that up stays meaningful.
+// zero up vector. Elevation is clamped to [-90, 90]. At +-90 the camera looks along the up axis
+// (straight down at 90, a map view: SPEC §10) and the image's top is north, -front (+y for up
+// +z, as a DEM's rows run), whatever the azimuth: a map is north-up, and the azimuth of an orbit
+// has no direction left to turn there.
 CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params);
+
+// The pose with `projection`: a perspective pose made orthographic is as high as its view at the
+// target, ortho_height = 2 |target - eye| tan(fov / 2) (orbitPose's rule at the model's centre);
+// an orthographic one made perspective keeps eye, target and fov. The same pose when it has it.
+CameraPose withProjection(const CameraPose& pose, Projection projection);
 
 // A camera for a pose, with near/far fitted to the sphere. Throws aer::Error when the pose is
 // unusable (eye == target, up parallel to the view direction, fov outside (0, 180), non-finite,
@@ -119,8 +127,10 @@ Camera makeCamera(const CameraPose& pose, const BoundingSphere& sphere);
 // Camera files (JSON, see CameraPose). parse throws aer::Error "<name>: <why>" naming the missing
 // or malformed key; save is atomic.
 std::string cameraPoseToJson(const CameraPose& pose);
-CameraPose cameraPoseFromJson(const std::string& text, const std::string& name);
-CameraPose loadCameraPose(const std::string& path);
+// says_projection (when not null) is set to whether the file names its "projection".
+CameraPose cameraPoseFromJson(const std::string& text, const std::string& name,
+                              bool* says_projection = nullptr);
+CameraPose loadCameraPose(const std::string& path, bool* says_projection = nullptr);
 void saveCameraPose(const std::string& path, const CameraPose& pose);
 
 }  // namespace aer

@@ -42,6 +42,7 @@
 // handed in do not match in size; no aer::Error (nothing here reads user input).
 #include <array>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <span>
 #include <vector>
 
@@ -132,5 +133,30 @@ ImageMetrics evaluateImage(const GreyImage& image, const EvalLayout& layout);
 // drawn over a background colour no shaded pixel can have (`aer eval` draws over pure red; every
 // method shades grey when the albedo is white). One byte per pixel, 1 covered.
 std::vector<uint8_t> silhouetteMask(const Image& image, const uint8_t background_rgb[3]);
+
+// Band tags for any height field (SPEC §9; `aer eval` on a mesh without feature tags): the
+// class of each face from the height's band energies, so that the per-class measures run on real
+// DEMs too. The surface is seen as z = up . p over the ground plane (groundFrame(up)), rasterised
+// over its triangles at a cell of the median edge length (coarser where that would pass 16M
+// cells; cells no triangle covers are left out of every sum). With widths w_1 < w_2 < w_3 (model
+// units; features about that wide), band k's energy at a cell is the slope of a difference of
+// Gaussians of the height, |grad (G(w_k / 6) - G(w_k / 3)) * z| (G(s): a Gaussian of standard
+// deviation s, as three box passes), its local RMS over G(w_k / 3), divided by its own 80th
+// percentile over the covered cells. A face takes the band of the largest of the three at its
+// centroid's cell, Feature kSmall, kMid, kLarge for bands 1-3, or kNone where that is under 1.
+// (The slope, not the height itself: taller, larger features leak into every finer band of the
+// height and win it; the slope makes features of equal steepness equal. docs/evaluation.md.)
+// Throws aer::Error on widths that are not positive, finite and increasing, or a mesh without
+// faces.
+std::vector<uint8_t> heightBandTags(const Mesh& mesh, glm::vec3 up,
+                                    const std::array<float, 3>& widths);
+
+// Whether the mesh is a height field seen along up: every face of positive area faces up
+// (normal . up > 0), so that no two sheets lie over the same ground point.
+bool isHeightField(const Mesh& mesh, glm::vec3 up);
+
+// The default widths of heightBandTags: 2, 10 and 50 median edge lengths (SPEC §9: cells of a
+// DEM's grid).
+std::array<float, 3> defaultBandWidths(const Mesh& mesh);
 
 }  // namespace aer

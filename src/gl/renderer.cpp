@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/type_ptr.hpp>
+#include <glm/trigonometric.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,10 +71,14 @@ Method parseMethod(std::string_view name) {
 // [Impl]
 struct Renderer::Impl {
   GlContext& context;
-  gl::Program lambert, aer, face_id;
+  gl::Program lambert, aer, face_id, hillshade;
   struct {
     GLint view_projection, eye, albedo;
   } lambert_u{};
+  struct {
+    GLint view_projection, albedo, multi, light, east, north, sin_altitude;
+  } hillshade_u{};
+  glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
     GLint gains, tone, bound;
@@ -172,6 +177,14 @@ Renderer::Renderer(GlContext& context) : impl_(std::make_unique<Impl>(context)) 
   r.lambert = gl::Program("mesh.vert.glsl", "lambert.frag.glsl");
   r.lambert_u = {r.lambert.uniform("u_view_projection"), r.lambert.uniform("u_eye"),
                  r.lambert.uniform("u_albedo")};
+  r.hillshade = gl::Program("mesh.vert.glsl", "hillshade.frag.glsl");
+  r.hillshade_u = {r.hillshade.uniform("u_view_projection"),
+                   r.hillshade.uniform("u_albedo"),
+                   r.hillshade.uniform("u_multi"),
+                   r.hillshade.uniform("u_light"),
+                   r.hillshade.uniform("u_east"),
+                   r.hillshade.uniform("u_north"),
+                   r.hillshade.uniform("u_sin_altitude")};
   r.buildAerProgram(1, false);
   r.face_id = gl::Program("mesh.vert.glsl", "face_id.frag.glsl");
   r.face_id_view_projection = r.face_id.uniform("u_view_projection");
@@ -360,6 +373,7 @@ void Renderer::upload(const Bake& bake) {
   r.level_count = levels;
   r.modulation_mid = bake.params.adaptive.mid;
   r.tone_floor = bake.params.adaptive.floor;
+  r.up = bake.params.up;
   r.parts = bake.weight_parts;
   r.mean_face_area = bake.mean_face_area;
   r.sphere = bake.sphere;
@@ -402,7 +416,26 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     }
     return weights;
   }
-  if (params.method == Method::kLambert) {
+  if (params.method == Method::kHillshade || params.method == Method::kHillshadeMulti) {
+    const GroundFrame frame = groundFrame(up);
+    const bool multi = params.method == Method::kHillshadeMulti;
+    const float altitude = params.hillshade.altitude_deg;
+    std::array<glm::vec3, 4> lights{};
+    if (multi) {
+      const float azimuths[4] = {225.0f, 270.0f, 315.0f, 360.0f};
+      for (int k = 0; k < 4; ++k) lights[size_t(k)] = hillshadeLight(frame, azimuths[k], altitude);
+    } else {
+      lights[0] = hillshadeLight(frame, params.hillshade.azimuth_deg, altitude);
+    }
+    glUseProgram(hillshade.id());
+    glUniformMatrix4fv(hillshade_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+    glUniform3fv(hillshade_u.albedo, 1, glm::value_ptr(params.albedo));
+    glUniform1i(hillshade_u.multi, multi ? 1 : 0);
+    glUniform3fv(hillshade_u.light, 4, glm::value_ptr(lights[0]));
+    glUniform3fv(hillshade_u.east, 1, glm::value_ptr(frame.east));
+    glUniform3fv(hillshade_u.north, 1, glm::value_ptr(frame.north));
+    glUniform1f(hillshade_u.sin_altitude, std::sin(glm::radians(altitude)));
+  } else if (params.method == Method::kLambert) {
     glUseProgram(lambert.id());
     glUniformMatrix4fv(lambert_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
     glUniform4fv(lambert_u.eye, 1, glm::value_ptr(eye));

@@ -143,19 +143,35 @@ CameraPose orbitPose(const BoundingSphere& sphere, const OrbitParams& params) {
   const OrbitFrame frame = orbitFrame(params.up);
   const glm::vec3 up = frame.up, front = frame.front, side = frame.side;
   const float az = radians(params.azimuth_deg);
-  const float el = radians(std::clamp(params.elevation_deg, -89.9f, 89.9f));
+  const float elevation = std::clamp(params.elevation_deg, -90.0f, 90.0f);
+  const bool along_up = std::abs(elevation) == 90.0f;
+  const float el = radians(elevation);
   const glm::vec3 dir =
-      std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
+      along_up ? std::copysign(1.0f, elevation) * up
+               : std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
   const float radius = sphere.radius > 0.0f ? sphere.radius : 1.0f;
   CameraPose pose;
   pose.target = sphere.center;
   pose.eye = sphere.center + params.distance * radius * dir;
-  pose.up = up;
+  pose.up = along_up ? -front : up;  // straight down: north at the top
   pose.fov_deg = params.fov_deg;
   pose.projection = params.projection;
   if (params.projection == Projection::kOrthographic)
     pose.ortho_height = 2.0f * params.distance * radius * std::tan(0.5f * radians(params.fov_deg));
   return pose;
+}
+
+CameraPose withProjection(const CameraPose& pose, Projection projection) {
+  if (pose.projection == projection) return pose;
+  CameraPose out = pose;
+  out.projection = projection;
+  out.ortho_height = 0.0f;
+  if (projection == Projection::kOrthographic) {
+    checkFov(pose.fov_deg);
+    out.ortho_height =
+        2.0f * glm::length(pose.target - pose.eye) * std::tan(0.5f * radians(pose.fov_deg));
+  }
+  return out;
 }
 
 Camera makeCamera(const CameraPose& pose, const BoundingSphere& sphere) {

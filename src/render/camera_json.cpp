@@ -43,7 +43,8 @@ std::string cameraPoseToJson(const CameraPose& pose) {
   return j.dump(2) + "\n";
 }
 
-CameraPose cameraPoseFromJson(const std::string& text, const std::string& name) {
+CameraPose cameraPoseFromJson(const std::string& text, const std::string& name,
+                              bool* says_projection) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -62,6 +63,7 @@ CameraPose cameraPoseFromJson(const std::string& text, const std::string& name) 
   if (!(pose.fov_deg > 0.0f && pose.fov_deg < 180.0f)) {
     throw Error(name + ": camera \"fov_deg\" must be between 0 and 180");
   }
+  if (says_projection != nullptr) *says_projection = j.contains("projection");
   if (j.contains("projection")) {
     if (!j["projection"].is_string())
       throw Error(name + ": camera \"projection\" must be a string");
@@ -83,12 +85,12 @@ CameraPose cameraPoseFromJson(const std::string& text, const std::string& name) 
   return pose;
 }
 
-CameraPose loadCameraPose(const std::string& path) {
+CameraPose loadCameraPose(const std::string& path, bool* says_projection) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open camera file");
   std::ostringstream text;
   text << in.rdbuf();
-  return cameraPoseFromJson(text.str(), path);
+  return cameraPoseFromJson(text.str(), path, says_projection);
 }
 
 void saveCameraPose(const std::string& path, const CameraPose& pose) {

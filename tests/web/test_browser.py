@@ -154,6 +154,8 @@ def main():
         ("sphere", "ortho", (256, 256), ["--projection", "ortho", "--elevation", 60], ["aer"]),
         ("sphere", "far", (256, 256), ["--distance", 12], ["aer"]),
         ("terrain", "home", (256, 256), [], ["aer", "lambert"]),
+        ("terrain", "top", (256, 256), ["--elevation", 90, "--projection", "ortho"],
+         ["aer", "hillshade", "hillshade-multi"]),
         ("terrain", "grazing", (300, 200), ["--elevation", 12, "--azimuth", 120], ["aer"]),
     ]
     failures = []

@@ -4,7 +4,8 @@
 // or the camera.
 //
 // The contract for tests (and for links to a view): the URL fragment
-//   #camera=<JSON of a camera file, URI-encoded>&size=WxH[&method=aer|lambert]
+//   #camera=<JSON of a camera file, URI-encoded>&size=WxH
+//   [&method=aer|lambert|hillshade|hillshade-multi]
 // draws at exactly W x H pixels with that camera (device pixel ratio 1, no panel, no margins);
 // document.title becomes "aer: ready" once the first full frame is on screen, or
 // "aer: error: <why>" when the page cannot draw (no WebGL2, a damaged model). window.aerViewer
@@ -52,8 +53,9 @@ function fragmentOptions() {
     }
     out.pose = poseFromJson(json);
   }
-  if (out.method !== undefined && out.method !== "aer" && out.method !== "lambert")
-    throw new Error(`method "${out.method}" is not aer or lambert`);
+  const methods = ["aer", "lambert", "hillshade", "hillshade-multi"];
+  if (out.method !== undefined && !methods.includes(out.method))
+    throw new Error(`method "${out.method}" is not aer, lambert, hillshade or hillshade-multi`);
   return out;
 }
 
@@ -133,7 +135,7 @@ async function main() {
   methodSelect.value = state.method;
   methodSelect.addEventListener("change", () => {
     const v = methodSelect.value;
-    state.method = v === "lambert" ? "lambert" : "aer";
+    state.method = ["lambert", "hillshade", "hillshade-multi"].includes(v) ? v : "aer";
     state.solo = v.startsWith("level") ? +v.slice(5) : -1;
     redraw();
   });

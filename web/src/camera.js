@@ -47,14 +47,18 @@ export function framingDistance(fovDeg, aspect) {
 export function orbitPose(sphere, params) {
   const f = orbitFrame(params.up);
   const az = radians(params.azimuth_deg);
-  const el = radians(Math.min(Math.max(params.elevation_deg, -89.9), 89.9));
+  const elevation = Math.min(Math.max(params.elevation_deg, -90), 90);
+  const alongUp = Math.abs(elevation) === 90;  // straight down: north (-front) at the top
+  const el = radians(elevation);
   const horizontal = vec.add(vec.scale(f.front, Math.cos(az)), vec.scale(f.side, Math.sin(az)));
-  const dir = vec.add(vec.scale(horizontal, Math.cos(el)), vec.scale(f.up, Math.sin(el)));
+  const dir = alongUp
+    ? vec.scale(f.up, Math.sign(elevation))
+    : vec.add(vec.scale(horizontal, Math.cos(el)), vec.scale(f.up, Math.sin(el)));
   const radius = sphere.radius > 0 ? sphere.radius : 1;
   const pose = {
     eye: vec.add(sphere.center, vec.scale(dir, params.distance * radius)),
     target: sphere.center.slice(),
-    up: f.up,
+    up: alongUp ? vec.scale(f.front, -1) : f.up,
     fov_deg: params.fov_deg,
     projection: params.projection === "ortho" ? "ortho" : "perspective",
   };

@@ -97,6 +97,61 @@ void main() {
   o_color = vec4(u_albedo * max(0.0, dot(n, v)), 1.0);
 }`;
 
+const kHillshadeFragment = `#version 300 es
+// hillshade.frag.glsl: gdaldem hillshade (one light) or -multidirectional (four, by aspect).
+precision highp float;
+uniform vec3 u_albedo;
+uniform bool u_multi;
+uniform vec3 u_light[4];
+uniform vec3 u_east;
+uniform vec3 u_north;
+uniform float u_sin_altitude;
+in vec3 v_position;
+in vec3 v_normal;
+in float v_enhancement;
+out vec4 o_color;
+void main() {
+  vec3 n = normalize(v_normal);
+  float value;
+  if (!u_multi) {
+    value = max(0.0, dot(n, u_light[0]));
+  } else {
+    float a = dot(n, u_east), b = dot(n, u_north);
+    float g2 = a * a + b * b;
+    if (g2 < 1e-12) {
+      value = u_sin_altitude;
+    } else {
+      vec4 w = vec4(0.5 * g2 + a * b, a * a, 0.5 * g2 - a * b, b * b);
+      vec4 shade = max(vec4(dot(n, u_light[0]), dot(n, u_light[1]), dot(n, u_light[2]),
+                            dot(n, u_light[3])), 0.0);
+      value = dot(w, shade) / (2.0 * g2);
+    }
+  }
+  o_color = vec4(u_albedo * value, 1.0);
+}`;
+
+// baselines.hpp groundFrame and hillshadeLight: east, north, up of the model's up axis, and the
+// light at an azimuth (degrees clockwise from north) and altitude.
+function normalize3(v) {
+  const l = Math.hypot(v[0], v[1], v[2]);
+  return [v[0] / l, v[1] / l, v[2] / l];
+}
+export function groundFrame(upIn) {
+  const up = normalize3(upIn);
+  const pref = Math.abs(up[1]) > 0.9 ? [0, 0, -1] : [0, 1, 0];
+  const d = pref[0] * up[0] + pref[1] * up[1] + pref[2] * up[2];
+  const north = normalize3([pref[0] - d * up[0], pref[1] - d * up[1], pref[2] - d * up[2]]);
+  const east = [north[1] * up[2] - north[2] * up[1], north[2] * up[0] - north[0] * up[2],
+    north[0] * up[1] - north[1] * up[0]];
+  return { east, north, up };
+}
+export function hillshadeLight(frame, azimuthDeg, altitudeDeg) {
+  const az = (azimuthDeg * Math.PI) / 180, alt = (altitudeDeg * Math.PI) / 180;
+  const h = Math.cos(alt);
+  return normalize3([0, 1, 2].map((k) =>
+    h * (Math.sin(az) * frame.east[k] + Math.cos(az) * frame.north[k]) + Math.sin(alt) * frame.up[k]));
+}
+
 function compile(gl, type, source) {
   const shader = gl.createShader(type);
   gl.shaderSource(shader, source);
@@ -131,7 +186,10 @@ export class Renderer {
     if (!gl) throw new Error("this browser has no WebGL2");
     this.gl = gl;
     this.model = model;
-    this.programs = { aer: program(gl, kAerFragment), lambert: program(gl, kLambertFragment) };
+    this.programs = {
+      aer: program(gl, kAerFragment), lambert: program(gl, kLambertFragment),
+      hillshade: program(gl, kHillshadeFragment),
+    };
     this.vao = gl.createVertexArray();
     gl.bindVertexArray(this.vao);
     const attribute = (location, acc) => {
@@ -154,7 +212,8 @@ export class Renderer {
     gl.bindVertexArray(null);
   }
 
-  // One frame into the canvas's drawing buffer. method: "aer" | "lambert"; weights: weights.js
+  // One frame into the canvas's drawing buffer. method: "aer" | "lambert" | "hillshade" |
+  // "hillshade-multi" (gdaldem's azimuth 315 and altitude 45); weights: weights.js
   // frameWeights for this camera and size; params: the weight params (band_view_target);
   // solo: a level index to show alone (aer), or -1.
   draw(camera, weights, options) {
@@ -173,14 +232,27 @@ export class Renderer {
     gl.clearDepth(1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     const vp = multiply(projectionMatrix(camera, width / height), viewMatrix(camera));
-    const { program: p, uniforms: u } = this.programs[method === "lambert" ? "lambert" : "aer"];
+    const hillshade = method === "hillshade" || method === "hillshade-multi";
+    const { program: p, uniforms: u } =
+      this.programs[method === "lambert" || hillshade ? (hillshade ? "hillshade" : "lambert") : "aer"];
     gl.useProgram(p);
     gl.uniformMatrix4fv(u.u_view_projection, false, vp);
     gl.uniform3fv(u.u_position_offset, model.positionOffset);
     gl.uniform1f(u.u_position_scale, model.positionScale);
     gl.uniform4fv(u.u_eye, eyeHomogeneous(camera));
     gl.uniform3fv(u.u_albedo, albedo);
-    if (method === "lambert") {
+    if (hillshade) {
+      const frame = groundFrame(model.aer.up ?? [0, 0, 1]);
+      const multi = method === "hillshade-multi";
+      const lights = multi ? [225, 270, 315, 360].map((az) => hillshadeLight(frame, az, 45))
+        : [hillshadeLight(frame, 315, 45), [0, 0, 1], [0, 0, 1], [0, 0, 1]];
+      gl.uniform1i(u.u_mix_normals, 0);
+      gl.uniform1i(u.u_multi, multi ? 1 : 0);
+      gl.uniform3fv(u.u_light, new Float32Array(lights.flat()));
+      gl.uniform3fv(u.u_east, frame.east);
+      gl.uniform3fv(u.u_north, frame.north);
+      gl.uniform1f(u.u_sin_altitude, Math.sin(Math.PI / 4));
+    } else if (method === "lambert") {
       gl.uniform1i(u.u_mix_normals, 0);
     } else {
       const blend = new Float32Array(8);

@@ -51,6 +51,8 @@ enum class Method {
   kAer,              // SPEC §5 / §8: the weighted blend of the baked levels and the view light
   kExaggerated,      // SPEC §6 Exaggerated Shading (baselines.hpp); needs prepareMethod
   kRadianceScaling,  // SPEC §6 Radiance Scaling, screen space (baselines.hpp)
+  kHillshade,        // gdaldem hillshade: a fixed light in the model's frame (baselines.hpp)
+  kHillshadeMulti,   // gdaldem hillshade -multidirectional (baselines.hpp)
 };
 // The registry of methods: every list of them (parsing, --help, aer compare's default rows, the
 // viewer's keys and notes, the benches) iterates kMethods, in the order of the paper's figures;
@@ -65,12 +67,14 @@ inline constexpr MethodInfo kMethods[] = {
     {Method::kAer, "aer", "the baked levels blended by on-screen size (SPEC §5, §8)"},
     {Method::kExaggerated, "exaggerated", "Exaggerated Shading (Rusinkiewicz et al. 2006)"},
     {Method::kRadianceScaling, "radiance-scaling", "Radiance Scaling (Vergne et al. 2010)"},
+    {Method::kHillshade, "hillshade", "gdaldem hillshade: one light, azimuth 315, altitude 45"},
+    {Method::kHillshadeMulti, "hillshade-multi", "gdaldem hillshade -multidirectional"},
 };
 inline constexpr size_t kMethodCount = std::size(kMethods);
 // The most smoothed normal fields the renderer's Exaggerated Shading takes
 // (ExaggeratedParams::scales).
 inline constexpr uint32_t kMaxExaggeratedScales = 32;
-const char* methodName(Method method);  // "lambert", "aer", "exaggerated", "radiance-scaling"
+const char* methodName(Method method);  // "lambert", "aer", "exaggerated", "radiance-scaling", ...
 size_t methodIndex(Method method);      // its place in kMethods
 // Throws aer::Error "unknown method \"x\" (choose lambert, aer, ...)".
 Method parseMethod(std::string_view name);
@@ -92,6 +96,8 @@ struct RenderParams {
   // scales are those of the uploaded normals (prepareMethod / uploadSmoothedNormals).
   ExaggeratedParams exaggerated;
   RadianceScalingParams radiance_scaling;  // method radiance-scaling
+  HillshadeParams hillshade;               // methods hillshade, hillshade-multi (in the bake's
+                                           // ground frame: groundFrame(bake.params.up))
 };
 
 // Draws Bakes. Colours are written as they are computed (no sRGB encoding), as the paper does.
