@@ -143,9 +143,12 @@ struct FrameWeights {
   // all_zero when every g_l is 0.
   std::vector<float> level_blend;
   float view_blend = 1.0f;
-  bool all_zero = true;      // W == 0
-  bool gains = false;        // level_blend are SPEC §9's independent gains (above)
-  float bound = 1.0f;        // gains: B
+  bool all_zero = true;  // W == 0
+  bool gains = false;    // level_blend are SPEC §9's independent gains (above)
+  float bound = 1.0f;    // gains: B
+  // gains: the frame's exposure, min(1, kHeadroom / mean n . v over the visible surface), a
+  // factor on V M before the shoulder (1 for the band and the paper's curves).
+  float exposure = 1.0f;
   float view_mix_px = 0.0f;  // the adaptive view normal smooths where faces are under this (px)
 };
 
@@ -168,6 +171,10 @@ float resolveLevelShare(uint32_t level);
 // s + (1 - s) tanh((x - s) / (1 - s)), below 1 however large x is, so that lightened parts keep
 // their shape instead of clipping to flat white. aer.frag.glsl computes the same.
 inline constexpr float kShoulderStart = 0.75f;
+// SPEC §9: the mean view light above which a frame is exposed down (FrameWeights::exposure), so
+// that the levels can lighten as well as darken a surface that faces the view (a DEM from above
+// is about 0.99; a terrain seen from 30 degrees about 0.65, which keeps exposure 1).
+inline constexpr float kHeadroom = 0.85f;
 float frameShoulder(float x);
 
 // Why parts and not per-level summaries (each dominant patch as one part of vector area

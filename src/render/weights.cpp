@@ -334,6 +334,7 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   std::vector<float> part_area(n);
   std::vector<uint8_t> part_visible(n);
   double view_area_sum = 0.0, view_face_sum = 0.0, world_area_sum = 0.0;
+  double view_light_sum = 0.0;  // magnification form: sum over visible parts of va . v
   uint32_t visible_parts = 0;
   for (uint32_t p = 0; p < n; ++p) {
     const glm::vec3 c = at(parts.centroid, p), va = at(parts.vector_area, p);
@@ -346,6 +347,13 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
                                       ? frustum.touches(c, std::sqrt(parts.area[p] / float(kPi)))
                                       : frustum.contains(c));
     if (part_visible[p]) {
+      if (parts.magnificationForm()) {
+        // The view light's mean over the part, (sum_f a_f n_f . v) of its faces.
+        const glm::vec4 eye = camera.eyeHomogeneous();
+        const glm::vec3 to_eye = glm::vec3(eye) - c * eye.w;
+        const float len = glm::length(to_eye);
+        if (len > 0.0f) view_light_sum += std::max(0.0, double(glm::dot(va, to_eye / len)));
+      }
       view_area_sum += a;
       view_face_sum += parts.face_count[p];
       if (parts.magnificationForm()) world_area_sum += parts.area[p];
@@ -418,6 +426,11 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     // SPEC §9: independent gains, not shares; the view light is the frame's base, always whole.
     out.gains = true;
     out.bound = params.resolve_bound;
+    // Headroom: where the visible surface faces the view on average more than kHeadroom (terrain
+    // from above, a relief face-on), the view light would leave the levels room only to darken;
+    // the frame is exposed down to that mean.
+    const double mean_view = world_area_sum > 0.0 ? view_light_sum / world_area_sum : 0.0;
+    out.exposure = mean_view > double(kHeadroom) ? float(double(kHeadroom) / mean_view) : 1.0f;
     out.view_weight = 1.0f;
     out.view_blend = 1.0f;
     out.all_zero = true;
@@ -554,7 +567,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     // The frame's value of the view light times the modulation: clipped, or with gains through
     // the soft shoulder.
     auto frame = [&](float x) {
-      if (weights.gains) x = frameShoulder(x);
+      if (weights.gains) x = frameShoulder(weights.exposure * x);
       return std::min(1.0f, x);
     };
     for (uint32_t v = 0; v < vertices; ++v)

@@ -49,7 +49,7 @@ void main() {
 const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
 // M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
-// I = albedo * shoulder(V * M), M = exp(B tanh(e smoothstep(0, 0.9, |n . v|) / B)),
+// I = albedo * shoulder(exposure V M), M = exp(B tanh(e smoothstep(0, 0.9, |n . v|) / B)),
 // V = max(|n . v|, |n_face . v| / 2).
 precision highp float;
 uniform vec4 u_eye;
@@ -57,6 +57,7 @@ uniform vec3 u_albedo;
 uniform float u_view_blend;
 uniform bool u_gains;
 uniform float u_bound;
+uniform float u_exposure;
 in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
@@ -76,6 +77,7 @@ void main() {
                              : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
   float value = view * modulation;
   if (u_gains) {
+    value *= u_exposure;
     float over = max(value - kShoulder, 0.0);
     value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
   }
@@ -272,6 +274,7 @@ export class Renderer {
       gl.uniform1i(u.u_gains, gains ? 1 : 0);
       gl.uniform2f(u.u_tone, floor, Math.log(midShare / (1 - midShare)));
       gl.uniform1f(u.u_bound, weights.bound);
+      gl.uniform1f(u.u_exposure, gains ? weights.exposure : 1);
       const light = viewLightUniforms(model, camera, height, params);
       gl.uniform4fv(u.u_level_blend, blend);
       gl.uniform1f(u.u_view_blend, viewBlend);

@@ -1,10 +1,12 @@
 // One frame's weights, as src/render/weights.cpp computes them for the adaptive style's weight
 // parts (SPEC §8.4, the magnification form of include/aer/weights.hpp WeightParts): each level's
 // typical patch at the visible surface's mean magnification, the view light's face and object
-// terms, the curve of the weight scale (band by default; linear and log are eq. 2's), the
+// terms, the curve of the weight scale (resolve by default, SPEC §9: independent gains, the
+// close-up factor and the exposure; band SPEC §8.4's; linear and log are eq. 2's), the
 // normalisation and the view floor. tests/data/weight_vectors.json holds cases that both this
 // file (web/test/weights.test.mjs) and the C++ (tests/test_web.cpp) must reproduce.
-import { focalPixels, multiply, projectedArea, projectionMatrix, viewMatrix } from "./camera.js";
+// One line: the page's bundler (src/io/web_viewer.cpp) drops import lines.
+import { eyeHomogeneous, focalPixels, multiply, projectedArea, projectionMatrix, viewMatrix } from "./camera.js";
 
 // SPEC §5 eq. 2 with the corrected a: 4 (s - 1)(S_c - s) / (S_c - 1)^2 on [1, S_c], else 0.
 export function areaWeight(s, sc) {
@@ -63,6 +65,7 @@ export function resolveLevelShare(level) {
   return Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
 }
 const kCloseUpFacePx = 12;
+const kHeadroom = 0.85;  // weights.hpp kHeadroom
 const kViewNormalMixTarget = 1.5;
 // weights.hpp viewNormalMixTargetPx.
 export function viewNormalMixTargetPx(params, height) {
@@ -77,7 +80,8 @@ export function viewNormalMixTargetPx(params, height) {
 //          band_view_target, band_width, resolve_low, resolve_high, resolve_contrast,
 //          resolve_bound, view_mix_px}.
 // Returns weights.hpp FrameWeights' fields: level_area, level_visible, level_weight, view_area,
-// object_area, view_weight, level_blend, view_blend, all_zero, gains, bound, view_mix_px.
+// object_area, view_weight, level_blend, view_blend, all_zero, gains, bound, exposure,
+// view_mix_px.
 export function frameWeights(model, camera, width, height, params) {
   const parts = model.parts;
   const levels = parts.level_area.length;
@@ -94,12 +98,16 @@ export function frameWeights(model, camera, width, height, params) {
   const weight = (s) => weightAt(s, params.band_target);
   const planes = frustumPlanes(multiply(projectionMatrix(camera, width / height), viewMatrix(camera)));
 
-  let viewAreaSum = 0, viewFaceSum = 0, worldAreaSum = 0, visibleParts = 0;
+  let viewAreaSum = 0, viewFaceSum = 0, worldAreaSum = 0, visibleParts = 0, viewLightSum = 0;
+  const eyeH = eyeHomogeneous(camera);
   for (let p = 0; p < n; ++p) {
     const c = [parts.centroid[3 * p], parts.centroid[3 * p + 1], parts.centroid[3 * p + 2]];
     const va = [parts.vector_area[3 * p], parts.vector_area[3 * p + 1], parts.vector_area[3 * p + 2]];
     const a = projectedArea(camera, va, c, height);
     if (a > 0 && sphereTouchesFrustum(planes, c, Math.sqrt(parts.area[p] / Math.PI))) {
+      const te = [eyeH[0] - c[0] * eyeH[3], eyeH[1] - c[1] * eyeH[3], eyeH[2] - c[2] * eyeH[3]];
+      const tl = Math.hypot(te[0], te[1], te[2]);
+      if (tl > 0) viewLightSum += Math.max(0, (va[0] * te[0] + va[1] * te[1] + va[2] * te[2]) / tl);
       viewAreaSum += a;
       viewFaceSum += parts.face_count[p];
       worldAreaSum += parts.area[p];
@@ -109,7 +117,7 @@ export function frameWeights(model, camera, width, height, params) {
   const out = {
     level_area: [], level_visible: [], level_weight: [], level_blend: [],
     view_area: 0, object_area: 0, view_weight: 0, view_blend: 1, all_zero: true,
-    gains: false, bound: 1, view_mix_px: 0,
+    gains: false, bound: 1, exposure: 1, view_mix_px: 0,
   };
   const magnification = worldAreaSum > 0 ? viewAreaSum / worldAreaSum : 0;
   for (let l = 0; l < levels; ++l) {
@@ -144,6 +152,8 @@ export function frameWeights(model, camera, width, height, params) {
     // SPEC §9: independent gains; close up the view light takes over.
     out.gains = true;
     out.bound = params.resolve_bound;
+    const meanView = worldAreaSum > 0 ? viewLightSum / worldAreaSum : 0;
+    out.exposure = meanView > kHeadroom ? kHeadroom / meanView : 1;
     out.view_weight = 1;
     const facePx = 2 * Math.sqrt(Math.max(out.view_area, 0) / Math.PI);
     const closeUp = 1 / (1 + (facePx / kCloseUpFacePx) * (facePx / kCloseUpFacePx));

@@ -13,7 +13,8 @@
 //     surface turns edge-on, toward an occluding contour, where the view light says it all.
 //     With gains (SPEC §9, u_gains): I = albedo * shoulder(V * M), M = exp(B tanh(e fade / B)),
 //     e the sum of the levels' gained logits, fade = smoothstep(0, 0.9, |n . v|), B = u_bound,
-//     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip.
+//     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip, of V M times the
+//     frame's exposure (u_exposure: below 1 where the view looks at the surface face-on).
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
@@ -24,6 +25,7 @@ uniform float u_view_blend;  // blend factor of the view light V
 #if AER_PER_VERTEX
 uniform bool u_gains;        // SPEC §9 (aer.vert.glsl)
 uniform float u_bound;       // B of SPEC §9's bound
+uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure
 #endif
 
 in vec3 v_position;
@@ -61,6 +63,7 @@ void main() {
                              : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
   float value = view * modulation;
   if (u_gains) {
+    value *= u_exposure;
     // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape.
     float over = max(value - kShoulder, 0.0);
     value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
