@@ -671,8 +671,9 @@ TEST(AdaptiveWeights, ResolveGainCurve) {
               m = toneLogit(0.2f + 0.8f * 0.5f, 0.2f, 0.72f);
   EXPECT_NEAR(hi - m, m - lo, 1e-4f);
   // The bound and the shoulder: never past B, never past 1, the identity below the shoulder.
-  EXPECT_LE(std::abs(modulationExponent(50.0f, 1.0f, 1.0f)), 1.0f);
-  EXPECT_EQ(modulationExponent(3.0f, 0.0f, 1.0f), 0.0f);
+  EXPECT_LE(std::abs(modulationExponent(50.0f, 1.0f)), 1.0f);
+  EXPECT_LE(std::abs(modulationExponent(-50.0f, 0.5f)), 0.5f);
+  EXPECT_EQ(modulationExponent(0.0f, 1.0f), 0.0f);
   EXPECT_EQ(frameShoulder(0.5f), 0.5f);
   EXPECT_LE(frameShoulder(50.0f), 1.0f);
   EXPECT_LT(frameShoulder(1.5f), 1.0f);

@@ -360,11 +360,11 @@ TEST(EvaluateBandTags, EachRegionOfAHeightFieldTakesTheBandOfItsFeatures) {
     EXPECT_GT(double(c[region + 1]), 0.5 * tagged) << "region " << region;
   }
   // The generated terrain (its bumps 6-9 cells across at the default size): every class is
-  // found on a share of the faces, the bumps' faces that get a class are small on 3 in 4 of
-  // them, and where both the generator and the bands give a class they agree on 2 in 5 (chance
-  // 1 in 3). Not on most faces, as issue 26 asks: the generator tags a face by the finest
-  // feature it lies in and calls large every face where the ridges alone slope by 8 degrees,
-  // while a band tag is the band that stands out most (docs/evaluation.md).
+  // found on a share of the faces, the bumps' faces that get a class are small on 9 in 10 of
+  // them, and where both the generator and the bands give a class they agree on half (52%;
+  // chance: a third). The generator tags a face by the finest feature it lies in and calls large
+  // every face where the ridges alone slope by 8 degrees, while a band tag is the band that
+  // stands out most there (docs/evaluation.md, "Band tags").
   const Mesh terrain = generateTerrain({});
   const std::vector<uint8_t> t = heightBandTags(terrain, {0, 0, 1}, {0.05f, 0.34f, 0.75f});
   uint32_t confusion[4][4] = {};
@@ -376,9 +376,9 @@ TEST(EvaluateBandTags, EachRegionOfAHeightFieldTakesTheBandOfItsFeatures) {
     for (int b = 1; b <= 3; ++b) both += confusion[g][b];
     agree += confusion[g][g];
   }
-  EXPECT_GT(double(agree), 0.4 * both);
+  EXPECT_GT(double(agree), 0.5 * both);
   const uint32_t bumps = confusion[1][1] + confusion[1][2] + confusion[1][3];
-  EXPECT_GT(double(confusion[1][1]), 0.75 * bumps);
+  EXPECT_GT(double(confusion[1][1]), 0.9 * bumps);
   for (uint8_t c = 1; c <= 3; ++c)
     EXPECT_GT(std::count(t.begin(), t.end(), c), long(terrain.faceCount() / 20)) << int(c);
   // A plane has no band above another: nothing stands out.

@@ -100,10 +100,10 @@ struct WeightParams {
   // in output pixels (not a share of the height: what a pixel can show does not scale with the
   // window), times resolve_contrast; the levels' signals are summed in the logit domain of the
   // tone and the exponent bounded by resolve_bound (see FrameWeights::gains).
-  float resolve_low = 1.5f;         // px: below this a level's features alias; gain 0
-  float resolve_high = 4.0f;        // px: from this on the gain is full; > resolve_low
-  float resolve_contrast = 0.085f;  // C: log modulation per logit unit of a level's tilt
-  float resolve_bound = 1.0f;       // B: the exponent is B tanh(e / B), |log modulation| < B
+  float resolve_low = 1.5f;        // px: below this a level's features alias; gain 0
+  float resolve_high = 4.0f;       // px: from this on the gain is full; > resolve_low
+  float resolve_contrast = 0.09f;  // C: log modulation per logit unit of a level's tilt
+  float resolve_bound = 1.0f;      // B: the exponent is B tanh(e / B), |log modulation| < B
   float view_mix_px = 2.0f;  // kResolve: the view normal smooths where faces are under this (px)
 };
 
@@ -138,9 +138,10 @@ struct FrameWeights {
   // is 0 and view_blend is 1 (SPEC: I = albedo * V). view_floor is applied after normalising.
   // With gains (kResolve, SPEC §9) they are not shares: level_weight[l] = g_l (resolveGain and
   // the close-up factor), level_blend[l] = resolveLevelShare(l) * resolve_contrast * g_l,
-  // view_blend = 1, and the frame is I = albedo * frameShoulder(V exp(B tanh(e fade / B))), fade =
-  // smoothstep(0, 0.9, |n . v|), e = sum_l level_blend[l] toneLogit(E_l) (modulationExponent);
-  // all_zero when every g_l is 0.
+  // view_blend = 1, and the frame is
+  // I = albedo * frameShoulder(exposure V (1 + (exp(B tanh(e / B)) - 1) fade)),
+  // fade = smoothstep(0, 0.9, |n . v|), e = sum_l level_blend[l] toneLogit(E_l)
+  // (modulationExponent); all_zero when every g_l is 0.
   std::vector<float> level_blend;
   float view_blend = 1.0f;
   bool all_zero = true;  // W == 0
@@ -158,18 +159,26 @@ struct FrameWeights {
 // symmetric about it (a log ratio E / mid would darken four times as far as it can lighten). E is
 // clamped half an 8-bit step inside (floor, 1) first, so the result is finite (about +-6).
 float toneLogit(float value, float floor, float mid);
-// The log modulation of SPEC §9 for a sum e of gained signals and the grazing fade:
-// B tanh(e fade / B).
-float modulationExponent(float e, float fade, float bound);
+// The log modulation of SPEC §9 for a sum e of gained signals at a vertex: B tanh(e / B). The
+// frame's modulation is M = 1 + (exp(it) - 1) fade, faded toward occluding contours by
+// fade = smoothstep(0, kGrazingFadeGains, |n . v|) as the band's is (aer.vert.glsl forms exp(it)
+// - 1 per vertex, the fragments fade it: no transcendental per pixel).
+float modulationExponent(float e, float bound);
+// The adaptive levels' modulation fades out where |n . v| falls below this: the band's
+// (SPEC §8.4), and SPEC §9's gains, whose levels all take part at once, from further out.
+inline constexpr float kGrazingFade = 0.7f;
+inline constexpr float kGrazingFadeGains = 0.9f;
 // SPEC §9's per-level constant c_l / C for level index `level` (0 = level 1): 0.7 for levels
 // 1-3, whose detail field is the vertex normals alike (detail_lag 3), so that they overlap on the
 // finest features and together give about one level's contrast; times 1.45 a level above, at most
 // 3: coarse levels' tilts vary slowly across the pixels, and a large feature's local contrast
 // needs more of them (docs/adaptive.md §4).
 float resolveLevelShare(uint32_t level);
-// SPEC §9's soft shoulder on the frame's value x = V M: x up to kShoulderStart, then
-// s + (1 - s) tanh((x - s) / (1 - s)), below 1 however large x is, so that lightened parts keep
-// their shape instead of clipping to flat white. aer.frag.glsl computes the same.
+// SPEC §9's soft shoulder on the frame's value x = exposure V M: x up to s = kShoulderStart,
+// then s + (1 - s) tanh((x - s) / (1 - s)): continuous in value and slope, below 1 however large
+// x is, so that lightened parts keep their shape instead of clipping to flat white (the rational
+// s + (1 - s) t / (1 + t) cost 5% of the large features' contrast for no time: the shoulder runs
+// on the bright pixels alone). aer.frag.glsl computes the same.
 inline constexpr float kShoulderStart = 0.75f;
 // SPEC §9: the mean view light above which a frame is exposed down (FrameWeights::exposure), so
 // that the levels can lighten as well as darken a surface that faces the view (a DEM from above

@@ -81,7 +81,7 @@ struct Renderer::Impl {
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
-    GLint gains, tone, bound, exposure;
+    GLint gains, tone, bound, exposure, fade_edge;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -158,7 +158,8 @@ struct Renderer::Impl {
              per_vertex ? aer.uniform("u_gains") : -1,
              per_vertex ? aer.uniform("u_tone") : -1,
              per_vertex ? aer.uniform("u_bound") : -1,
-             per_vertex ? aer.uniform("u_exposure") : -1};
+             per_vertex ? aer.uniform("u_exposure") : -1,
+             per_vertex ? aer.uniform("u_fade_edge") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
   }
@@ -485,6 +486,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       glUniform2f(aer_u.tone, tone_floor, std::log(mid_share / (1.0f - mid_share)));
       glUniform1f(aer_u.bound, weights.bound);
       glUniform1f(aer_u.exposure, gains ? weights.exposure : 1.0f);
+      glUniform1f(aer_u.fade_edge, gains ? kGrazingFadeGains : kGrazingFade);
     }
   }
   glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);

@@ -86,8 +86,8 @@ float toneLogit(float value, float floor, float mid) {
   return std::log((e - floor) / (1.0f - e)) - std::log((mid - floor) / (1.0f - mid));
 }
 
-float modulationExponent(float e, float fade, float bound) {
-  return bound * std::tanh(e * fade / bound);
+float modulationExponent(float e, float bound) {
+  return bound * std::tanh(e / bound);
 }
 
 float frameShoulder(float x) {
@@ -498,10 +498,6 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 
 // The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
 constexpr float kFaceLightShare = 0.5f;
-// The adaptive levels' modulation fades out where |n . v| falls below this (aer.frag.glsl);
-// with SPEC §9's gains, whose levels all take part at once, from further out.
-constexpr float kGrazingFade = 0.7f;
-constexpr float kGrazingFadeGains = 0.9f;
 
 namespace {
 // GLSL's smoothstep(0, edge, x).
@@ -550,7 +546,8 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
       e +=
           weights.level_blend[l] * (weights.gains ? toneLogit(value, tone_floor, tone_mid) : value);
     }
-    return e;
+    // With gains the vertex's term is m - 1, m = exp(B tanh(e / B)), as aer.vert.glsl passes it.
+    return weights.gains ? std::exp(modulationExponent(e, weights.bound)) - 1.0f : e;
   };
   if (adaptive) {
     // The renderer interpolates the vertices' own values: a vertex's colour is the frame there;
@@ -559,9 +556,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     std::vector<float> value(vertices);
     // aer.frag.glsl's modulation, faded toward occluding contours.
     auto modulation = [&](float n_dot_v, float e) {
-      if (weights.gains)
-        return std::exp(
-            modulationExponent(e, smoothstep0(kGrazingFadeGains, n_dot_v), weights.bound));
+      if (weights.gains) return 1.0f + e * smoothstep0(kGrazingFadeGains, n_dot_v);
       return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
     };
     // The frame's value of the view light times the modulation: clipped, or with gains through

@@ -96,7 +96,7 @@ async function main() {
     `${model.name}: ${model.faceCount.toLocaleString("en")} faces, ${aer.levels} levels`;
   // A file written before SPEC §9 has no resolve fields: weights.hpp's defaults.
   const params = {
-    resolve_low: 1.5, resolve_high: 4, resolve_contrast: 0.085, resolve_bound: 1, view_mix_px: 2,
+    resolve_low: 1.5, resolve_high: 4, resolve_contrast: 0.09, resolve_bound: 1, view_mix_px: 2,
     ...aer.weights,
   };
   const sizeCanvas = () => {

@@ -17,6 +17,7 @@ uniform float u_face_depth;      // where a face spans the view light's target
 uniform bool u_mix_normals;      // aer: true; Lambert: the vertex normal alone
 uniform bool u_gains;            // SPEC §9
 uniform vec2 u_tone;             // (floor, logit((mid - floor) / (1 - floor)))
+uniform float u_bound;           // SPEC §9's B
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_levels0;
@@ -43,28 +44,28 @@ void main() {
     level1 = toneLogit(level1);
   }
   v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
+  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
 
 const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
 // M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
-// I = albedo * shoulder(exposure V M), M = exp(B tanh(e smoothstep(0, 0.9, |n . v|) / B)),
+// I = albedo * shoulder(exposure V M), M = 1 + (m - 1) smoothstep(0, 0.9, |n . v|), m formed
+// per vertex,
 // V = max(|n . v|, |n_face . v| / 2).
 precision highp float;
 uniform vec4 u_eye;
 uniform vec3 u_albedo;
 uniform float u_view_blend;
 uniform bool u_gains;
-uniform float u_bound;
 uniform float u_exposure;
+uniform float u_fade_edge;
 in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
 const float kFaceLightShare = 0.5;
-const float kGrazingFade = 0.7;
-const float kGrazingFadeGains = 0.9;
 const float kShoulder = 0.75;
 void main() {
   vec3 n = normalize(v_normal);
@@ -72,14 +73,11 @@ void main() {
   vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
   float n_dot_v = abs(dot(n, v));
   float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
-  float fade = smoothstep(0.0, u_gains ? kGrazingFadeGains : kGrazingFade, n_dot_v);
-  float modulation = u_gains ? exp(u_bound * tanh(v_enhancement * fade / u_bound))
-                             : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
-  float value = view * modulation;
-  if (u_gains) {
-    value *= u_exposure;
-    float over = max(value - kShoulder, 0.0);
-    value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
+  float modulation =
+      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, u_fade_edge, n_dot_v);
+  float value = u_exposure * view * modulation;
+  if (u_gains && value > kShoulder) {
+    value = kShoulder + (1.0 - kShoulder) * tanh((value - kShoulder) / (1.0 - kShoulder));
   }
   o_color = vec4(u_albedo * min(1.0, value), 1.0);
 }`;
@@ -275,6 +273,7 @@ export class Renderer {
       gl.uniform2f(u.u_tone, floor, Math.log(midShare / (1 - midShare)));
       gl.uniform1f(u.u_bound, weights.bound);
       gl.uniform1f(u.u_exposure, gains ? weights.exposure : 1);
+      gl.uniform1f(u.u_fade_edge, gains ? 0.9 : 0.7);  // weights.hpp kGrazingFade(Gains)
       const light = viewLightUniforms(model, camera, height, params);
       gl.uniform4fv(u.u_level_blend, blend);
       gl.uniform1f(u.u_view_blend, viewBlend);

@@ -11,8 +11,9 @@
 //     the view light gives the form, and each level modulates it by its value relative to its
 //     reference surface's (the renderer divides the blend factors by mid), less where the
 //     surface turns edge-on, toward an occluding contour, where the view light says it all.
-//     With gains (SPEC §9, u_gains): I = albedo * shoulder(V * M), M = exp(B tanh(e fade / B)),
-//     e the sum of the levels' gained logits, fade = smoothstep(0, 0.9, |n . v|), B = u_bound,
+//     With gains (SPEC §9, u_gains): I = albedo * shoulder(exposure V M), M = 1 + (m - 1) fade,
+//     m = exp(B tanh(e / B)) formed per vertex from the levels' gained logits (aer.vert.glsl,
+//     u_view_blend 1), fade = smoothstep(0, 0.9, |n . v|) (u_fade_edge),
 //     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip, of V M times the
 //     frame's exposure (u_exposure: below 1 where the view looks at the surface face-on).
 #ifndef AER_PER_VERTEX
@@ -23,9 +24,9 @@ uniform vec4 u_eye;          // the camera, homogeneous: (eye, 1) perspective, (
 uniform vec3 u_albedo;       // linear RGB
 uniform float u_view_blend;  // blend factor of the view light V
 #if AER_PER_VERTEX
-uniform bool u_gains;        // SPEC §9 (aer.vert.glsl)
-uniform float u_bound;       // B of SPEC §9's bound
-uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure
+uniform bool u_gains;        // SPEC §9 (aer.vert.glsl): the soft shoulder
+uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure; 1 for the band
+uniform float u_fade_edge;   // |n . v| from which the levels fade: 0.7 (band), 0.9 (gains)
 #endif
 
 in vec3 v_position;
@@ -39,8 +40,6 @@ layout(location = 0) out vec4 o_color;
 
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
-const float kGrazingFade = 0.7;       // weights.cpp kGrazingFade
-const float kGrazingFadeGains = 0.9;  // weights.cpp kGrazingFadeGains
 const float kShoulder = 0.75;         // weights.hpp kShoulderStart
 #endif
 
@@ -58,15 +57,12 @@ void main() {
   float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
   // Toward an occluding contour the levels fade out: there they would only steepen the step to
   // the surface behind, the one thing a pixel there shows.
-  float fade = smoothstep(0.0, u_gains ? kGrazingFadeGains : kGrazingFade, n_dot_v);
-  float modulation = u_gains ? exp(u_bound * tanh(v_enhancement * fade / u_bound))
-                             : 1.0 + (u_view_blend + v_enhancement - 1.0) * fade;
-  float value = view * modulation;
-  if (u_gains) {
-    value *= u_exposure;
+  float modulation =
+      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, u_fade_edge, n_dot_v);
+  float value = u_exposure * view * modulation;
+  if (u_gains && value > kShoulder) {
     // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape.
-    float over = max(value - kShoulder, 0.0);
-    value = min(value, kShoulder) + (1.0 - kShoulder) * tanh(over / (1.0 - kShoulder));
+    value = kShoulder + (1.0 - kShoulder) * tanh((value - kShoulder) / (1.0 - kShoulder));
   }
   o_color = vec4(u_albedo * min(1.0, value), 1.0);
 #else

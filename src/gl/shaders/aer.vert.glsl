@@ -10,7 +10,9 @@
 //     where faces shrink on screen below the view light's target: features the pixels cannot
 //     resolve leave the image instead of aliasing (SPEC §8.4).
 //     With gains (SPEC §9, u_gains) each level enters as its tone's logit (weights.hpp
-//     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares.
+//     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the vertex
+//     passes m - 1, m = exp(B tanh(e / B)) the bounded modulation (weights.hpp
+//     modulationExponent), which the fragments fade toward contours as they fade the band's.
 // The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
 // words in use are read.
 #ifndef AER_WORDS
@@ -27,6 +29,7 @@ uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 
 uniform float u_face_depth; // the z at which a face spans the view normal mix target
 uniform bool u_gains;       // SPEC §9: the blend factors are gains of the levels' logits
 uniform vec2 u_tone;        // (floor, logit((mid - floor) / (1 - floor))) of the bake's tone
+uniform float u_bound;      // B of SPEC §9's bound
 #endif
 
 layout(location = 0) in vec3 a_position;
@@ -69,6 +72,7 @@ void main() {
   vec4 level0 = unpackUnorm4x8(a_shading);
   if (u_gains) level0 = toneLogit(level0);
   v_enhancement = dot(level0, u_level_blend[0]);
+  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
 #elif AER_PER_VERTEX
   vec4 level0 = unpackUnorm4x8(a_shading.x), level1 = unpackUnorm4x8(a_shading.y);
   if (u_gains) {
@@ -76,6 +80,7 @@ void main() {
     level1 = toneLogit(level1);
   }
   v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
+  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
 #elif AER_WORDS == 1
   v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
 #else
