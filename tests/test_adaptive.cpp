@@ -675,8 +675,13 @@ TEST(AdaptiveWeights, ResolveGainCurve) {
   EXPECT_LE(std::abs(modulationExponent(-50.0f, 0.5f)), 0.5f);
   EXPECT_EQ(modulationExponent(0.0f, 1.0f), 0.0f);
   EXPECT_EQ(frameShoulder(0.5f), 0.5f);
-  EXPECT_LE(frameShoulder(50.0f), 1.0f);
-  EXPECT_LT(frameShoulder(1.5f), 1.0f);
+  EXPECT_EQ(frameShoulder(50.0f), 1.0f);
+  EXPECT_EQ(frameShoulder(1.25f), 1.0f);  // the knee reaches 1 at s + 2 (1 - s)
+  EXPECT_LT(frameShoulder(1.2f), 1.0f);
+  EXPECT_GT(frameShoulder(1.2f), frameShoulder(1.1f));
+  EXPECT_NEAR(tanhPade(0.5f), std::tanh(0.5f), 0.025f);
+  EXPECT_EQ(tanhPade(3.0f), 1.0f);
+  EXPECT_EQ(tanhPade(-7.0f), -1.0f);
   EXPECT_GT(frameShoulder(0.9f), 0.75f);
   EXPECT_LT(frameShoulder(0.9f), 0.9f);
 }

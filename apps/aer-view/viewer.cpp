@@ -807,10 +807,14 @@ void Viewer::drawWeightsSection() {
   if (params_.method != Method::kAer || mode_ != DisplayMode::kFinal) {
     ImGui::TextDisabled("(what method aer would use for this view)");
   }
-  ImGui::TextDisabled("bar: w(s); text: blend share, s = projected area");
+  // SPEC §9's gains are not shares: the text says which the frame has.
+  const char* factor = w.gains ? "factor" : "share";
+  ImGui::TextDisabled(w.gains ? "bar: gain by what the pixels resolve (SPEC §9); text: gain x "
+                                "level constant, s = projected area"
+                              : "bar: w(s); text: blend share, s = projected area");
   char overlay[128];
   for (size_t l = 0; l < w.level_weight.size(); ++l) {
-    std::snprintf(overlay, sizeof overlay, "w %.3f  share %.3f  s %.4g px", w.level_weight[l],
+    std::snprintf(overlay, sizeof overlay, "w %.3f  %s %.3f  s %.4g px", w.level_weight[l], factor,
                   l < w.level_blend.size() ? w.level_blend[l] : 0.0f, double(w.level_area[l]));
     ImGui::Text("L%zu", l + 1);
     ImGui::SameLine(ImGui::GetFontSize() * 3.0f);
@@ -821,7 +825,7 @@ void Viewer::drawWeightsSection() {
                         double(w.level_area[l]));
     }
   }
-  std::snprintf(overlay, sizeof overlay, "w %.3f  share %.3f  s %.4g px", w.view_weight,
+  std::snprintf(overlay, sizeof overlay, "w %.3f  %s %.3f  s %.4g px", w.view_weight, factor,
                 w.view_blend, double(w.view_area));
   ImGui::Text("view");
   ImGui::SameLine(ImGui::GetFontSize() * 3.0f);

@@ -159,7 +159,10 @@ struct FrameWeights {
 // symmetric about it (a log ratio E / mid would darken four times as far as it can lighten). E is
 // clamped half an 8-bit step inside (floor, 1) first, so the result is finite (about +-6).
 float toneLogit(float value, float floor, float mid);
-// The log modulation of SPEC §9 for a sum e of gained signals at a vertex: B tanh(e / B). The
+// tanh by its Pade form t (27 + t^2) / (27 + 9 t^2) on t in [-3, 3], +-1 beyond: within 2.5% of
+// it, monotone, continuous, and no exp in the shaders (aer.*.glsl compute the same).
+float tanhPade(float t);
+// The log modulation of SPEC §9 for a sum e of gained signals at a vertex: B tanhPade(e / B). The
 // frame's modulation is M = 1 + (exp(it) - 1) fade, faded toward occluding contours by
 // fade = smoothstep(0, kGrazingFadeGains, |n . v|) as the band's is (aer.vert.glsl forms exp(it)
 // - 1 per vertex, the fragments fade it: no transcendental per pixel).
@@ -175,10 +178,11 @@ inline constexpr float kGrazingFadeGains = 0.9f;
 // needs more of them (docs/adaptive.md §4).
 float resolveLevelShare(uint32_t level);
 // SPEC §9's soft shoulder on the frame's value x = exposure V M: x up to s = kShoulderStart,
-// then s + (1 - s) tanh((x - s) / (1 - s)): continuous in value and slope, below 1 however large
-// x is, so that lightened parts keep their shape instead of clipping to flat white (the rational
-// s + (1 - s) t / (1 + t) cost 5% of the large features' contrast for no time: the shoulder runs
-// on the bright pixels alone). aer.frag.glsl computes the same.
+// then s + (1 - s) (t - t^2 / 4), t = min((x - s) / (1 - s), 2): a quadratic knee, continuous
+// in value and slope, reaching 1 at x = s + 2 (1 - s) (1.25), so that lightened parts keep their
+// shape instead of clipping to flat white at 1. Within 0.03 of a tanh shoulder at a few
+// multiplies a pixel (the tanh cost llvmpipe 3% of the frame; the rational s + (1 - s) t / (1 +
+// t) 5-20% of the contrast). aer.frag.glsl computes the same.
 inline constexpr float kShoulderStart = 0.75f;
 // SPEC §9: the mean view light above which a frame is exposed down (FrameWeights::exposure), so
 // that the levels can lighten as well as darken a surface that faces the view (a DEM from above

@@ -81,7 +81,7 @@ struct Renderer::Impl {
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
-    GLint gains, tone, bound, exposure, fade_edge;
+    GLint logit, bound, exposure;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -140,14 +140,19 @@ struct Renderer::Impl {
   }
 
   // aer.vert.glsl reads `words` words per face or vertex (AER_WORDS, AER_PER_VERTEX); rebuilt
-  // when a bake needs another layout.
+  // when a bake needs another layout, or a frame the other composite (AER_GAINS: SPEC §9's gains
+  // or the band's shares; compiled apart, since a branch on a uniform cost llvmpipe 10% of the
+  // frame, both sides evaluated).
   uint32_t aer_words = 0;
-  bool aer_per_vertex = false;
-  void buildAerProgram(uint32_t words, bool per_vertex) {
-    if (words == aer_words && per_vertex == aer_per_vertex) return;
+  bool aer_per_vertex = false, aer_gains = false;
+  void buildAerProgram(uint32_t words, bool per_vertex, bool gains = false) {
+    gains = gains && per_vertex;
+    if (words == aer_words && per_vertex == aer_per_vertex && gains == aer_gains && aer.id() != 0)
+      return;
     aer = gl::Program("aer.vert.glsl", "aer.frag.glsl",
                       "#define AER_WORDS " + std::to_string(words) + "\n#define AER_PER_VERTEX " +
-                          (per_vertex ? "1" : "0") + "\n");
+                          (per_vertex ? "1" : "0") + "\n#define AER_GAINS " + (gains ? "1" : "0") +
+                          "\n");
     aer_u = {aer.uniform("u_view_projection"),
              aer.uniform("u_eye"),
              aer.uniform("u_albedo"),
@@ -155,13 +160,12 @@ struct Renderer::Impl {
              aer.uniform("u_view_blend"),
              per_vertex ? aer.uniform("u_depth_axis") : -1,
              per_vertex ? aer.uniform("u_face_depth") : -1,
-             per_vertex ? aer.uniform("u_gains") : -1,
-             per_vertex ? aer.uniform("u_tone") : -1,
-             per_vertex ? aer.uniform("u_bound") : -1,
-             per_vertex ? aer.uniform("u_exposure") : -1,
-             per_vertex ? aer.uniform("u_fade_edge") : -1};
+             gains ? aer.uniform("u_logit") : -1,
+             gains ? aer.uniform("u_bound") : -1,
+             gains ? aer.uniform("u_exposure") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
+    aer_gains = gains;
   }
 
   FrameWeights drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -462,6 +466,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     if (aer_per_vertex && !gains) {
       for (float& b : blend) b /= modulation_mid;
     }
+    buildAerProgram(aer_words, aer_per_vertex, gains);
     glUseProgram(aer.id());
     glUniformMatrix4fv(aer_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
     glUniform4fv(aer_u.eye, 1, glm::value_ptr(eye));
@@ -481,12 +486,14 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
                                  : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
       glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
       glUniform1f(aer_u.face_depth, face_scale);
-      glUniform1i(aer_u.gains, gains ? 1 : 0);
-      const float mid_share = (modulation_mid - tone_floor) / (1.0f - tone_floor);
-      glUniform2f(aer_u.tone, tone_floor, std::log(mid_share / (1.0f - mid_share)));
-      glUniform1f(aer_u.bound, weights.bound);
-      glUniform1f(aer_u.exposure, gains ? weights.exposure : 1.0f);
-      glUniform1f(aer_u.fade_edge, gains ? kGrazingFadeGains : kGrazingFade);
+      if (gains) {
+        std::array<float, 256> logit;
+        for (int i = 0; i < 256; ++i)
+          logit[size_t(i)] = toneLogit(float(i) / 255.0f, tone_floor, modulation_mid);
+        glUniform1fv(aer_u.logit, 256, logit.data());
+        glUniform1f(aer_u.bound, weights.bound);
+        glUniform1f(aer_u.exposure, weights.exposure);
+      }
     }
   }
   glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);

@@ -86,14 +86,19 @@ float toneLogit(float value, float floor, float mid) {
   return std::log((e - floor) / (1.0f - e)) - std::log((mid - floor) / (1.0f - mid));
 }
 
+float tanhPade(float t) {
+  const float c = std::clamp(t, -3.0f, 3.0f);
+  return c * (27.0f + c * c) / (27.0f + 9.0f * c * c);
+}
+
 float modulationExponent(float e, float bound) {
-  return bound * std::tanh(e / bound);
+  return bound * tanhPade(e / bound);
 }
 
 float frameShoulder(float x) {
   if (!(x > kShoulderStart)) return x;
-  return kShoulderStart +
-         (1.0f - kShoulderStart) * std::tanh((x - kShoulderStart) / (1.0f - kShoulderStart));
+  const float t = std::min((x - kShoulderStart) / (1.0f - kShoulderStart), 2.0f);
+  return kShoulderStart + (1.0f - kShoulderStart) * (t - 0.25f * t * t);
 }
 
 float areaWeightLog(double s, double viewport_area) {

@@ -44,7 +44,10 @@ void main() {
     level1 = toneLogit(level1);
   }
   v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
-  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
+  if (u_gains) {
+    float t = clamp(v_enhancement / u_bound, -3.0, 3.0);  // weights.hpp tanhPade
+    v_enhancement = exp(u_bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;
+  }
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
 
@@ -77,7 +80,8 @@ void main() {
       1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, u_fade_edge, n_dot_v);
   float value = u_exposure * view * modulation;
   if (u_gains && value > kShoulder) {
-    value = kShoulder + (1.0 - kShoulder) * tanh((value - kShoulder) / (1.0 - kShoulder));
+    float over = min((value - kShoulder) / (1.0 - kShoulder), 2.0);
+    value = kShoulder + (1.0 - kShoulder) * (over - 0.25 * over * over);
   }
   o_color = vec4(u_albedo * min(1.0, value), 1.0);
 }`;

@@ -11,9 +11,9 @@
 //     the view light gives the form, and each level modulates it by its value relative to its
 //     reference surface's (the renderer divides the blend factors by mid), less where the
 //     surface turns edge-on, toward an occluding contour, where the view light says it all.
-//     With gains (SPEC §9, u_gains): I = albedo * shoulder(exposure V M), M = 1 + (m - 1) fade,
-//     m = exp(B tanh(e / B)) formed per vertex from the levels' gained logits (aer.vert.glsl,
-//     u_view_blend 1), fade = smoothstep(0, 0.9, |n . v|) (u_fade_edge),
+//     With gains (SPEC §9, AER_GAINS 1): I = albedo * shoulder(exposure V M), M = 1 + (m - 1) fade,
+//     m = exp(B tanhPade(e / B)) formed per vertex from the levels' gained logits (aer.vert.glsl,
+//     u_view_blend 1), fade = smoothstep(0, 0.9, |n . v|) (AER_GAINS 1),
 //     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip, of V M times the
 //     frame's exposure (u_exposure: below 1 where the view looks at the surface face-on).
 #ifndef AER_PER_VERTEX
@@ -23,10 +23,11 @@
 uniform vec4 u_eye;          // the camera, homogeneous: (eye, 1) perspective, (toward it, 0) ortho
 uniform vec3 u_albedo;       // linear RGB
 uniform float u_view_blend;  // blend factor of the view light V
-#if AER_PER_VERTEX
-uniform bool u_gains;        // SPEC §9 (aer.vert.glsl): the soft shoulder
-uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure; 1 for the band
-uniform float u_fade_edge;   // |n . v| from which the levels fade: 0.7 (band), 0.9 (gains)
+#ifndef AER_GAINS
+#define AER_GAINS 0
+#endif
+#if AER_PER_VERTEX && AER_GAINS
+uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure
 #endif
 
 in vec3 v_position;
@@ -40,7 +41,12 @@ layout(location = 0) out vec4 o_color;
 
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
-const float kShoulder = 0.75;         // weights.hpp kShoulderStart
+#if AER_GAINS
+const float kFadeEdge = 0.9;   // weights.hpp kGrazingFadeGains
+const float kShoulder = 0.75;  // weights.hpp kShoulderStart
+#else
+const float kFadeEdge = 0.7;   // weights.hpp kGrazingFade
+#endif
 #endif
 
 void main() {
@@ -58,13 +64,17 @@ void main() {
   // Toward an occluding contour the levels fade out: there they would only steepen the step to
   // the surface behind, the one thing a pixel there shows.
   float modulation =
-      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, u_fade_edge, n_dot_v);
+      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kFadeEdge, n_dot_v);
+#if AER_GAINS
+  // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape
+  // (weights.hpp frameShoulder: a quadratic knee, a few multiplies a pixel).
   float value = u_exposure * view * modulation;
-  if (u_gains && value > kShoulder) {
-    // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape.
-    value = kShoulder + (1.0 - kShoulder) * tanh((value - kShoulder) / (1.0 - kShoulder));
-  }
-  o_color = vec4(u_albedo * min(1.0, value), 1.0);
+  float over = clamp((value - kShoulder) / (1.0 - kShoulder), 0.0, 2.0);
+  value = min(value, kShoulder) + (1.0 - kShoulder) * (over - 0.25 * over * over);
+  o_color = vec4(u_albedo * value, 1.0);
+#else
+  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
+#endif
 #else
   float view = max(0.0, dot(n, v));
   o_color = vec4(u_albedo * (v_enhancement + u_view_blend * view), 1.0);

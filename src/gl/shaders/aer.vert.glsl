@@ -9,9 +9,9 @@
 //     The view light's normal moves from the vertex normal toward a smoothed one (attribute 3)
 //     where faces shrink on screen below the view light's target: features the pixels cannot
 //     resolve leave the image instead of aliasing (SPEC §8.4).
-//     With gains (SPEC §9, u_gains) each level enters as its tone's logit (weights.hpp
+//     With gains (SPEC §9, AER_GAINS 1) each level enters as its tone's logit (weights.hpp
 //     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the vertex
-//     passes m - 1, m = exp(B tanh(e / B)) the bounded modulation (weights.hpp
+//     passes m - 1, m = exp(B tanhPade(e / B)) the bounded modulation (weights.hpp
 //     modulationExponent), which the fragments fade toward contours as they fade the band's.
 // The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
 // words in use are read.
@@ -21,14 +21,19 @@
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
+// AER_GAINS 1 (with AER_PER_VERTEX 1): SPEC §9's gains; 0: the band's shares (SPEC §8.4).
+#ifndef AER_GAINS
+#define AER_GAINS 0
+#endif
 // Uniforms:
 uniform mat4 u_view_projection;  // projection * view (the model is drawn in world space)
 uniform vec4 u_level_blend[2];   // blend factor of level 4 i + c in component c; 0 past the levels
 #if AER_PER_VERTEX
 uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 0, 1) orthographic
 uniform float u_face_depth; // the z at which a face spans the view normal mix target
-uniform bool u_gains;       // SPEC §9: the blend factors are gains of the levels' logits
-uniform vec2 u_tone;        // (floor, logit((mid - floor) / (1 - floor))) of the bake's tone
+#endif
+#if AER_PER_VERTEX && AER_GAINS
+uniform float u_logit[256]; // weights.hpp toneLogit of each byte value, for the bake's tone
 uniform float u_bound;      // B of SPEC §9's bound
 #endif
 
@@ -51,12 +56,16 @@ out float v_enhancement;
 flat out float v_enhancement;
 #endif
 
-#if AER_PER_VERTEX
-// weights.cpp toneLogit, four levels at once.
-vec4 toneLogit(vec4 value) {
-  const float kHalfStep = 0.5 / 255.0;
-  vec4 e = clamp(value, u_tone.x + kHalfStep, 1.0 - kHalfStep);
-  return log((e - u_tone.x) / (1.0 - e)) - u_tone.y;
+#if AER_PER_VERTEX && AER_GAINS
+// The logits of a word's four level bytes (least significant first), from the table.
+vec4 toneLogit(uint word) {
+  return vec4(u_logit[word & 255u], u_logit[(word >> 8) & 255u], u_logit[(word >> 16) & 255u],
+              u_logit[word >> 24]);
+}
+// weights.hpp tanhPade.
+float tanhPade(float t) {
+  float c = clamp(t, -3.0, 3.0);
+  return c * (27.0 + c * c) / (27.0 + 9.0 * c * c);
 }
 #endif
 
@@ -69,18 +78,21 @@ void main() {
   v_normal = a_normal;
 #endif
 #if AER_PER_VERTEX && AER_WORDS == 1
-  vec4 level0 = unpackUnorm4x8(a_shading);
-  if (u_gains) level0 = toneLogit(level0);
-  v_enhancement = dot(level0, u_level_blend[0]);
-  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
+#if AER_GAINS
+  float e = dot(toneLogit(a_shading), u_level_blend[0]);
+  v_enhancement = exp(u_bound * tanhPade(e / u_bound)) - 1.0;
+#else
+  v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
+#endif
 #elif AER_PER_VERTEX
-  vec4 level0 = unpackUnorm4x8(a_shading.x), level1 = unpackUnorm4x8(a_shading.y);
-  if (u_gains) {
-    level0 = toneLogit(level0);
-    level1 = toneLogit(level1);
-  }
-  v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
-  if (u_gains) v_enhancement = exp(u_bound * tanh(v_enhancement / u_bound)) - 1.0;
+#if AER_GAINS
+  float e = dot(toneLogit(a_shading.x), u_level_blend[0]) +
+            dot(toneLogit(a_shading.y), u_level_blend[1]);
+  v_enhancement = exp(u_bound * tanhPade(e / u_bound)) - 1.0;
+#else
+  v_enhancement = dot(unpackUnorm4x8(a_shading.x), u_level_blend[0]) +
+                  dot(unpackUnorm4x8(a_shading.y), u_level_blend[1]);
+#endif
 #elif AER_WORDS == 1
   v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
 #else
