@@ -1,7 +1,9 @@
 #pragma once
 // The per-frame weights of SPEC §5 (eq. 2 with the corrected a): one weight per level from the
 // on-screen size of its typical (dominant) patch, one for the view light from the on-screen size of
-// a typical face, and the normalised blend factors the renderer multiplies the baked shading with.
+// a typical face, and the normalised blend factors the renderer multiplies the baked shading with;
+// for the adaptive style SPEC §9's gains by what the pixels resolve instead (kResolve), or §8.4's
+// band (kBand).
 // O(parts x levels) on the CPU per frame (parts: see WeightParts); no OpenGL here.
 // Errors (error.hpp): WeightParts::validate throws aer::Error naming the broken invariant (readAer
 // reports it as a damaged file); the weight functions take a validated bake and do not throw.
@@ -200,7 +202,9 @@ float frameShoulder(float x);
 // parts' form, above) and the view light's s_v, the face-weighted mean projected area of the
 // visible parts (sum of their projected areas / sum of their face counts; with none visible,
 // mean_face_area projected at the sphere centre, facing the camera); then the curve of
-// params.scale (kDefault: kBand for parts of the magnification form, else kLinear) over them.
+// params.scale (kDefault: kResolve for parts of the magnification form, else kLinear) over them.
+// With kResolve (SPEC §9) the levels' weights are gains, not normalised (FrameWeights::gains),
+// times the close-up factor, and the frame's exposure comes from the visible parts' mean n . v.
 // With kBand the view light's weight is that of a face (the finest "level": full once a face spans
 // band_view_target of the height, growing with it beyond) plus that of the whole object as the
 // coarsest (a disc of the bounding radius), SPEC §8.4.
