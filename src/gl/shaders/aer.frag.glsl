@@ -67,11 +67,12 @@ void main() {
       1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kFadeEdge, n_dot_v);
 #if AER_GAINS
   // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape
-  // (weights.hpp frameShoulder: a quadratic knee, a few multiplies a pixel).
+  // (weights.hpp frameShoulder).
+  // With s = 0.75 the knee s + (1 - s)(t - t^2 / 4), t = (x - s) / (1 - s) <= 2, is x - d^2,
+  // d = x - s <= 0.5: five operations a pixel.
   float value = u_exposure * view * modulation;
-  float over = clamp((value - kShoulder) / (1.0 - kShoulder), 0.0, 2.0);
-  value = min(value, kShoulder) + (1.0 - kShoulder) * (over - 0.25 * over * over);
-  o_color = vec4(u_albedo * value, 1.0);
+  float over = clamp(value - kShoulder, 0.0, 2.0 * (1.0 - kShoulder));
+  o_color = vec4(u_albedo * min(1.0, value - over * over / (4.0 * (1.0 - kShoulder))), 1.0);
 #else
   o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
 #endif
