@@ -7,6 +7,7 @@
 // O(parts x levels) on the CPU per frame (parts: see WeightParts); no OpenGL here.
 // Errors (error.hpp): WeightParts::validate throws aer::Error naming the broken invariant (readAer
 // reports it as a damaged file); the weight functions take a validated bake and do not throw.
+#include <array>
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -161,6 +162,10 @@ struct FrameWeights {
 // symmetric about it (a log ratio E / mid would darken four times as far as it can lighten). E is
 // clamped half an 8-bit step inside (floor, 1) first, so the result is finite (about +-6).
 float toneLogit(float value, float floor, float mid);
+// toneLogit of every byte value i / 255, i = 0..255: what the renderer's vertex stage looks up
+// (u_logit) and frameColours indexes, so that both take the same logits without a log a level and
+// vertex.
+std::array<float, 256> toneLogitTable(float floor, float mid);
 // tanh by its Pade form t (27 + t^2) / (27 + 9 t^2) on t in [-3, 3], +-1 beyond: within 2.5% of
 // it, monotone, continuous, and no exp in the shaders (aer.*.glsl compute the same).
 float tanhPade(float t);

@@ -97,8 +97,8 @@ struct Renderer::Impl {
   GLsizei index_count = 0;
   uint32_t level_count = 0;
   uint32_t duplicated_vertices = 0;
-  float modulation_mid = 1.0f;  // adaptive style: a level's value on its reference surface
-  float tone_floor = 0.0f;      // adaptive style: the tone's floor (SPEC §9's logits)
+  float modulation_mid = 1.0f;          // adaptive style: a level's value on its reference surface
+  std::array<float, 256> tone_logit{};  // adaptive style: SPEC §9's logit of each byte value
   WeightParts parts;
   float mean_face_area = 0.0f;
   BoundingSphere sphere;
@@ -378,7 +378,7 @@ void Renderer::upload(const Bake& bake) {
   r.index_count = GLsizei(mesh.indices.size());
   r.level_count = levels;
   r.modulation_mid = bake.params.adaptive.mid;
-  r.tone_floor = bake.params.adaptive.floor;
+  r.tone_logit = toneLogitTable(bake.params.adaptive.floor, bake.params.adaptive.mid);
   r.up = bake.params.up;
   r.parts = bake.weight_parts;
   r.mean_face_area = bake.mean_face_area;
@@ -428,8 +428,8 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     const float altitude = params.hillshade.altitude_deg;
     std::array<glm::vec3, 4> lights{};
     if (multi) {
-      const float azimuths[4] = {225.0f, 270.0f, 315.0f, 360.0f};
-      for (int k = 0; k < 4; ++k) lights[size_t(k)] = hillshadeLight(frame, azimuths[k], altitude);
+      for (size_t k = 0; k < lights.size(); ++k)
+        lights[k] = hillshadeLight(frame, kMultiHillshadeAzimuths[k], altitude);
     } else {
       lights[0] = hillshadeLight(frame, params.hillshade.azimuth_deg, altitude);
     }
@@ -487,10 +487,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
       glUniform1f(aer_u.face_depth, face_scale);
       if (gains) {
-        std::array<float, 256> logit;
-        for (int i = 0; i < 256; ++i)
-          logit[size_t(i)] = toneLogit(float(i) / 255.0f, tone_floor, modulation_mid);
-        glUniform1fv(aer_u.logit, 256, logit.data());
+        glUniform1fv(aer_u.logit, GLsizei(tone_logit.size()), tone_logit.data());
         glUniform1f(aer_u.bound, weights.bound);
         glUniform1f(aer_u.exposure, weights.exposure);
       }

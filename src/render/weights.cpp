@@ -86,6 +86,12 @@ float toneLogit(float value, float floor, float mid) {
   return std::log((e - floor) / (1.0f - e)) - std::log((mid - floor) / (1.0f - mid));
 }
 
+std::array<float, 256> toneLogitTable(float floor, float mid) {
+  std::array<float, 256> table;
+  for (size_t i = 0; i < table.size(); ++i) table[i] = toneLogit(float(i) / 255.0f, floor, mid);
+  return table;
+}
+
 float tanhPade(float t) {
   const float c = std::clamp(t, -3.0f, 3.0f);
   return c * (27.0f + c * c) / (27.0f + 9.0f * c * c);
@@ -340,6 +346,7 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   std::vector<uint8_t> part_visible(n);
   double view_area_sum = 0.0, view_face_sum = 0.0, world_area_sum = 0.0;
   double view_light_sum = 0.0;  // magnification form: sum over visible parts of va . v
+  const glm::vec4 eye = camera.eyeHomogeneous();
   uint32_t visible_parts = 0;
   for (uint32_t p = 0; p < n; ++p) {
     const glm::vec3 c = at(parts.centroid, p), va = at(parts.vector_area, p);
@@ -354,7 +361,6 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     if (part_visible[p]) {
       if (parts.magnificationForm()) {
         // The view light's mean over the part, (sum_f a_f n_f . v) of its faces.
-        const glm::vec4 eye = camera.eyeHomogeneous();
         const glm::vec3 to_eye = glm::vec3(eye) - c * eye.w;
         const float len = glm::length(to_eye);
         if (len > 0.0f) view_light_sum += std::max(0.0, double(glm::dot(va, to_eye / len)));
@@ -543,13 +549,13 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   // The enhancement term e = sum_l blend_l E_l / 255 of a face (paper) or vertex (adaptive), as
   // aer.vert.glsl forms it.
   // With gains (SPEC §9) each level's value enters as its tone's logit instead.
-  const float tone_floor = bake.params.adaptive.floor, tone_mid = bake.params.adaptive.mid;
+  const std::array<float, 256> logit =
+      toneLogitTable(bake.params.adaptive.floor, bake.params.adaptive.mid);
   auto enhancement = [&](uint32_t element) {
     float e = 0.0f;
     for (uint32_t l = 0; l < levels; ++l) {
-      const float value = float(bake.shading[l].value[element]) / 255.0f;
-      e +=
-          weights.level_blend[l] * (weights.gains ? toneLogit(value, tone_floor, tone_mid) : value);
+      const uint8_t byte = bake.shading[l].value[element];
+      e += weights.level_blend[l] * (weights.gains ? logit[byte] : float(byte) / 255.0f);
     }
     // With gains the vertex's term is m - 1, m = exp(B tanh(e / B)), as aer.vert.glsl passes it.
     return weights.gains ? std::exp(modulationExponent(e, weights.bound)) - 1.0f : e;
