@@ -200,12 +200,16 @@ struct HillshadeParams {
   float altitude_deg = 45.0f;  // gdaldem -alt, in [0, 90]
 };
 
-// The east and north of a model whose up axis is `up` (unit): north is +y made orthogonal to up
-// (-z when up is +-y), east = north x up, so that (east, north, up) is right-handed and up +z
-// gives +x, +y.
+// The east and north of a model whose up axis is `up`: camera.hpp orbitFrame's side and -front,
+// so that north is what a view straight down shows at the top: +y made orthogonal to up (-z when
+// up is +-y), east = north x up, (east, north, up) right-handed; up +z gives +x, +y. Throws
+// aer::Error on a zero or non-finite up, as orbitFrame does.
 struct GroundFrame {
   glm::vec3 east, north, up;
 };
+// gdaldem -multidirectional's four lights (degrees clockwise from north), in the order of the
+// weights above.
+inline constexpr float kMultiHillshadeAzimuths[4] = {225.0f, 270.0f, 315.0f, 360.0f};
 GroundFrame groundFrame(glm::vec3 up);
 // L above, unit.
 glm::vec3 hillshadeLight(const GroundFrame& frame, float azimuth_deg, float altitude_deg);

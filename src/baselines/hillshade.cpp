@@ -9,10 +9,9 @@
 namespace aer {
 
 GroundFrame groundFrame(glm::vec3 up) {
-  up = glm::normalize(up);
-  const glm::vec3 preferred = std::abs(up.y) > 0.9f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
-  const glm::vec3 north = glm::normalize(preferred - glm::dot(preferred, up) * up);
-  return {glm::cross(north, up), north, up};
+  // The orbit's frame: north is what a view straight down shows at the top (orbitPose).
+  const OrbitFrame f = orbitFrame(up);
+  return {f.side, -f.front, f.up};
 }
 
 glm::vec3 hillshadeLight(const GroundFrame& frame, float azimuth_deg, float altitude_deg) {
@@ -33,11 +32,10 @@ float hillshadeValue(glm::vec3 n, const GroundFrame& frame, const HillshadeParam
   const float g2 = a * a + b * b;
   if (g2 < 1e-12f) return std::sin(params.altitude_deg * 3.14159265f / 180.0f);
   const float w[4] = {0.5f * g2 + a * b, a * a, 0.5f * g2 - a * b, b * b};
-  const float azimuths[4] = {225.0f, 270.0f, 315.0f, 360.0f};
   float sum = 0.0f;
   for (int k = 0; k < 4; ++k)
-    sum +=
-        w[k] * std::max(0.0f, glm::dot(n, hillshadeLight(frame, azimuths[k], params.altitude_deg)));
+    sum += w[k] * std::max(0.0f, glm::dot(n, hillshadeLight(frame, kMultiHillshadeAzimuths[k],
+                                                            params.altitude_deg)));
   return sum / (2.0f * g2);
 }
 

@@ -1,7 +1,7 @@
 // WebGL2 drawing of aer's web viewer: the adaptive style's frame (src/gl/shaders/aer.vert.glsl
 // and aer.frag.glsl with AER_PER_VERTEX 1, in GLSL ES 3.00) and the Lambert headlight
 // (lambert.frag.glsl), from the attributes of glb.js, with the uniforms renderer.cpp sets.
-import { eyeHomogeneous, multiply, projectionMatrix, viewMatrix } from "./camera.js";
+import { eyeHomogeneous, multiply, orbitFrame, projectionMatrix, viewMatrix } from "./camera.js";
 import { viewLightUniforms } from "./weights.js";
 
 const kVertexShader = `#version 300 es
@@ -134,20 +134,16 @@ void main() {
   o_color = vec4(u_albedo * value, 1.0);
 }`;
 
-// baselines.hpp groundFrame and hillshadeLight: east, north, up of the model's up axis, and the
-// light at an azimuth (degrees clockwise from north) and altitude.
+// baselines.hpp groundFrame and hillshadeLight: east, north, up of the model's up axis (the
+// orbit's side, -front, up), and the light at an azimuth (degrees clockwise from north) and
+// altitude.
 function normalize3(v) {
   const l = Math.hypot(v[0], v[1], v[2]);
   return [v[0] / l, v[1] / l, v[2] / l];
 }
 export function groundFrame(upIn) {
-  const up = normalize3(upIn);
-  const pref = Math.abs(up[1]) > 0.9 ? [0, 0, -1] : [0, 1, 0];
-  const d = pref[0] * up[0] + pref[1] * up[1] + pref[2] * up[2];
-  const north = normalize3([pref[0] - d * up[0], pref[1] - d * up[1], pref[2] - d * up[2]]);
-  const east = [north[1] * up[2] - north[2] * up[1], north[2] * up[0] - north[0] * up[2],
-    north[0] * up[1] - north[1] * up[0]];
-  return { east, north, up };
+  const f = orbitFrame(upIn);
+  return { east: f.side, north: f.front.map((c) => -c), up: f.up };
 }
 export function hillshadeLight(frame, azimuthDeg, altitudeDeg) {
   const az = (azimuthDeg * Math.PI) / 180, alt = (altitudeDeg * Math.PI) / 180;
