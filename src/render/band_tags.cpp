@@ -207,9 +207,9 @@ std::vector<uint8_t> heightBandTags(const Mesh& mesh, glm::vec3 up,
             r.weight[c + r.w] == 0.0f)
           continue;
         const auto band = [&](size_t q) { return double(fine[q]) - double(coarse[q]); };
-        const double gx = (band(c + 1) - band(c - 1)) / (2.0 * cell),
-                     gy = (band(c + r.w) - band(c - r.w)) / (2.0 * cell);
-        square[c] = float(gx * gx + gy * gy);
+        const double slope_x = (band(c + 1) - band(c - 1)) / (2.0 * cell),
+                     slope_y = (band(c + r.w) - band(c - r.w)) / (2.0 * cell);
+        square[c] = float(slope_x * slope_x + slope_y * slope_y);
       }
     std::vector<float> rms = blurred(r, square, sigma);
     std::vector<float> covered;
