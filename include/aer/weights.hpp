@@ -171,8 +171,9 @@ std::array<float, 256> toneLogitTable(float floor, float mid);
 float tanhPade(float t);
 // The log modulation of SPEC §9 for a sum e of gained signals at a vertex: B tanhPade(e / B). The
 // frame's modulation is M = 1 + (exp(it) - 1) fade, faded toward occluding contours by
-// fade = smoothstep(0, kGrazingFadeGains, |n . v|) as the band's is (aer.vert.glsl forms exp(it)
-// - 1 per vertex, the fragments fade it: no transcendental per pixel).
+// fade = smoothstep(0, kGrazingFadeGains, |n . v|) as the band's is, both at the vertex
+// (aer.vert.glsl forms M - 1 there, the fragments interpolate it: no transcendental and no fade
+// per pixel).
 float modulationExponent(float e, float bound);
 // The adaptive levels' modulation fades out where |n . v| falls below this: the band's
 // (SPEC §8.4), and SPEC §9's gains, whose levels all take part at once, from further out.

@@ -565,7 +565,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     // a face's the mean of its three vertices' (the image at its centroid).
     const float inv_mid = 1.0f / bake.params.adaptive.mid;
     std::vector<float> value(vertices);
-    // aer.frag.glsl's modulation, faded toward occluding contours.
+    // aer.vert.glsl's modulation, faded toward occluding contours by the vertex's |n . v|.
     auto modulation = [&](float n_dot_v, float e) {
       if (weights.gains) return 1.0f + e * smoothstep0(kGrazingFadeGains, n_dot_v);
       return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
@@ -576,8 +576,11 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
       if (weights.gains) x = frameShoulder(weights.exposure * x);
       return std::min(1.0f, x);
     };
-    for (uint32_t v = 0; v < vertices; ++v)
-      value[v] = frame(view[v] * modulation(view[v], enhancement(v)));
+    std::vector<float> vertex_modulation(vertices);
+    for (uint32_t v = 0; v < vertices; ++v) {
+      vertex_modulation[v] = modulation(view[v], enhancement(v));
+      value[v] = frame(view[v] * vertex_modulation[v]);
+    }
     if (at == ColourAt::kVertex) {
       std::vector<uint8_t> rgb(3 * size_t(vertices));
       for (uint32_t v = 0; v < vertices; ++v)
@@ -598,8 +601,11 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
         const float face_view = kFaceLightShare * std::abs(glm::dot(cross / lc, to_eye / le));
         const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
         if (face_view > mean_view) {
-          const float e = (enhancement(idx[0]) + enhancement(idx[1]) + enhancement(idx[2])) / 3.0f;
-          v = std::max(v, frame(face_view * modulation(mean_view, e)));
+          // The modulation the fragments interpolate, at the centroid.
+          const float m =
+              (vertex_modulation[idx[0]] + vertex_modulation[idx[1]] + vertex_modulation[idx[2]]) /
+              3.0f;
+          v = std::max(v, frame(face_view * m));
         }
       }
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);

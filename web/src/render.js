@@ -18,6 +18,10 @@ uniform bool u_mix_normals;      // aer: true; Lambert: the vertex normal alone
 uniform bool u_gains;            // SPEC §9
 uniform vec2 u_tone;             // (floor, logit((mid - floor) / (1 - floor)))
 uniform float u_bound;           // SPEC §9's B
+uniform vec4 u_eye;
+uniform float u_view_blend;
+uniform float u_exposure;        // 1 without gains
+uniform float u_fade_edge;
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_levels0;
@@ -47,23 +51,25 @@ void main() {
   if (u_gains) {
     float t = clamp(v_enhancement / u_bound, -3.0, 3.0);  // weights.hpp tanhPade
     v_enhancement = exp(u_bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;
+  } else {
+    v_enhancement += u_view_blend - 1.0;
   }
+  // The modulation's fade toward occluding contours, at the vertex (aer.vert.glsl).
+  float n_dot_v = abs(dot(normalize(v_normal), normalize(u_eye.xyz - p * u_eye.w)));
+  v_enhancement *= u_exposure * smoothstep(0.0, u_fade_edge, n_dot_v);
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
 
 const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
 // M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
-// I = albedo * shoulder(exposure V M), M = 1 + (m - 1) smoothstep(0, 0.9, |n . v|), m formed
-// per vertex,
-// V = max(|n . v|, |n_face . v| / 2).
+// I = albedo * shoulder(exposure V M), M = 1 + (m - 1) smoothstep(0, 0.9, |n . v|), M - 1
+// (times the exposure) formed per vertex, V = max(|n . v|, |n_face . v| / 2).
 precision highp float;
 uniform vec4 u_eye;
 uniform vec3 u_albedo;
-uniform float u_view_blend;
 uniform bool u_gains;
 uniform float u_exposure;
-uniform float u_fade_edge;
 in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
@@ -74,11 +80,8 @@ void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
   vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
-  float n_dot_v = abs(dot(n, v));
-  float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
-  float modulation =
-      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, u_fade_edge, n_dot_v);
-  float value = u_exposure * view * modulation;
+  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
+  float value = view * (u_exposure + v_enhancement);
   if (u_gains && value > kShoulder) {
     float over = min((value - kShoulder) / (1.0 - kShoulder), 2.0);
     value = kShoulder + (1.0 - kShoulder) * (over - 0.25 * over * over);

@@ -7,22 +7,25 @@
 //     flat per face.
 //   AER_PER_VERTEX 1, the adaptive style (SPEC §8.4): I = albedo * min(1, V * M),
 //     V = max(|n . v|, |n_face . v| / 2) (two-sided, and never far below the face's own),
-//     M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), e = sum_l w_l E_l / mid interpolated:
-//     the view light gives the form, and each level modulates it by its value relative to its
-//     reference surface's (the renderer divides the blend factors by mid), less where the
-//     surface turns edge-on, toward an occluding contour, where the view light says it all.
+//     M = 1 + (w_v + e - 1) fade, e = sum_l w_l E_l / mid, fade = smoothstep(0, 0.7, |n . v|)
+//     at the vertices, interpolated (aer.vert.glsl passes M - 1): the view light gives the form,
+//     and each level modulates it by its value relative to its reference surface's (the
+//     renderer divides the blend factors by mid), less where the surface turns edge-on, toward
+//     an occluding contour, where the view light says it all.
 //     With gains (SPEC §9, AER_GAINS 1): I = albedo * shoulder(exposure V M), M = 1 + (m - 1) fade,
-//     m = exp(B tanhPade(e / B)) formed per vertex from the levels' gained logits (aer.vert.glsl,
-//     u_view_blend 1), fade = smoothstep(0, 0.9, |n . v|) (AER_GAINS 1),
-//     shoulder (weights.hpp frameShoulder) soft above 0.75 instead of a clip, of V M times the
-//     frame's exposure (u_exposure: below 1 where the view looks at the surface face-on).
+//     m = exp(B tanhPade(e / B)) from the levels' gained logits, fade = smoothstep(0, 0.9,
+//     |n . v|) (aer.vert.glsl passes exposure (M - 1)), shoulder (weights.hpp frameShoulder)
+//     soft above 0.75 instead of a clip, of V M times the frame's exposure (u_exposure: below 1
+//     where the view looks at the surface face-on).
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
 // Uniforms:
 uniform vec4 u_eye;          // the camera, homogeneous: (eye, 1) perspective, (toward it, 0) ortho
 uniform vec3 u_albedo;       // linear RGB
+#if !AER_PER_VERTEX
 uniform float u_view_blend;  // blend factor of the view light V
+#endif
 #ifndef AER_GAINS
 #define AER_GAINS 0
 #endif
@@ -42,41 +45,38 @@ layout(location = 0) out vec4 o_color;
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
 #if AER_GAINS
-const float kFadeEdge = 0.9;   // weights.hpp kGrazingFadeGains
 const float kShoulder = 0.75;  // weights.hpp kShoulderStart
-#else
-const float kFadeEdge = 0.7;   // weights.hpp kGrazingFade
 #endif
 #endif
 
 void main() {
-  vec3 n = normalize(v_normal);
-  vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
 #if AER_PER_VERTEX
   // Two-sided: the back of an open surface (a scan's inside through a hole, a sheet) and the
   // pixels at a silhouette whose interpolated normal turns away are lit as seen, never black.
   // And never below half the face's own light: where vertex normals average faces far apart
   // (a welded cube's corners, a coarse tetrahedron) the interpolated normal turns edge-on in
   // the middle of a face that looks at the camera, and a black band would cross it.
-  vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
-  float n_dot_v = abs(dot(n, v));
-  float view = max(n_dot_v, kFaceLightShare * abs(dot(face_normal, v)));
-  // Toward an occluding contour the levels fade out: there they would only steepen the step to
-  // the surface behind, the one thing a pixel there shows.
-  float modulation =
-      1.0 + (u_view_blend + v_enhancement - 1.0) * smoothstep(0.0, kFadeEdge, n_dot_v);
+  // The three vectors unnormalised, their lengths divided out of the dot products at once.
+  vec3 to_eye = u_eye.xyz - v_position * u_eye.w;
+  vec3 face_normal = cross(dFdx(v_position), dFdy(v_position));
+  float view = max(abs(dot(v_normal, to_eye)) * inversesqrt(dot(v_normal, v_normal)),
+                   abs(dot(face_normal, to_eye)) *
+                       (kFaceLightShare * inversesqrt(dot(face_normal, face_normal)))) *
+               inversesqrt(dot(to_eye, to_eye));
 #if AER_GAINS
   // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape
   // (weights.hpp frameShoulder).
   // With s = 0.75 the knee s + (1 - s)(t - t^2 / 4), t = (x - s) / (1 - s) <= 2, is x - d^2,
   // d = x - s <= 0.5: five operations a pixel.
-  float value = u_exposure * view * modulation;
+  float value = view * (u_exposure + v_enhancement);
   float over = clamp(value - kShoulder, 0.0, 2.0 * (1.0 - kShoulder));
   o_color = vec4(u_albedo * min(1.0, value - over * over / (4.0 * (1.0 - kShoulder))), 1.0);
 #else
-  o_color = vec4(u_albedo * min(1.0, view * modulation), 1.0);
+  o_color = vec4(u_albedo * min(1.0, view * (1.0 + v_enhancement)), 1.0);
 #endif
 #else
+  vec3 n = normalize(v_normal);
+  vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
   float view = max(0.0, dot(n, v));
   o_color = vec4(u_albedo * (v_enhancement + u_view_blend * view), 1.0);
 #endif

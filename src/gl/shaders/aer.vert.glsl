@@ -10,9 +10,15 @@
 //     where faces shrink on screen below the view light's target: features the pixels cannot
 //     resolve leave the image instead of aliasing (SPEC §8.4).
 //     With gains (SPEC §9, AER_GAINS 1) each level enters as its tone's logit (weights.hpp
-//     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the vertex
-//     passes m - 1, m = exp(B tanhPade(e / B)) the bounded modulation (weights.hpp
-//     modulationExponent), which the fragments fade toward contours as they fade the band's.
+//     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the bounded
+//     modulation is m = exp(B tanhPade(e / B)) (weights.hpp modulationExponent).
+//     The modulation fades toward occluding contours by the vertex's fade = smoothstep(0, edge,
+//     |n . v|) (n the mixed normal, edge kGrazingFade, with gains kGrazingFadeGains), and the
+//     vertex passes what the fragments add to the view light's 1:
+//       band:  (w_v + e - 1) fade               (the fragments: V (1 + that))
+//       gains: exposure (m - 1) fade            (the fragments: V (exposure + that))
+//     Per vertex, not per pixel: the fade varies slowly across a face, and per pixel it cost
+//     llvmpipe a tenth of the frame's budget over Lambert's.
 // The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
 // words in use are read.
 #ifndef AER_WORDS
@@ -31,10 +37,16 @@ uniform vec4 u_level_blend[2];   // blend factor of level 4 i + c in component c
 #if AER_PER_VERTEX
 uniform vec4 u_depth_axis;  // z = dot(p, xyz) + w: depth (perspective); (0, 0, 0, 1) orthographic
 uniform float u_face_depth; // the z at which a face spans the view normal mix target
+uniform vec4 u_eye;         // as aer.frag.glsl's
 #endif
 #if AER_PER_VERTEX && AER_GAINS
 uniform float u_logit[256]; // weights.hpp toneLogit of each byte value, for the bake's tone
 uniform float u_bound;      // B of SPEC §9's bound
+uniform float u_exposure;   // weights.hpp FrameWeights::exposure
+const float kFadeEdge = 0.9;  // weights.hpp kGrazingFadeGains
+#elif AER_PER_VERTEX
+uniform float u_view_blend; // as aer.frag.glsl's
+const float kFadeEdge = 0.7;  // weights.hpp kGrazingFade
 #endif
 
 layout(location = 0) in vec3 a_position;
@@ -74,24 +86,28 @@ void main() {
 #if AER_PER_VERTEX
   float z = max(dot(a_position, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
   v_normal = mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0));
+  float fade = smoothstep(0.0, kFadeEdge,
+                          abs(dot(normalize(v_normal),
+                                  normalize(u_eye.xyz - a_position * u_eye.w))));
 #else
   v_normal = a_normal;
 #endif
-#if AER_PER_VERTEX && AER_WORDS == 1
-#if AER_GAINS
+#if AER_PER_VERTEX
+#if AER_WORDS == 1 && AER_GAINS
   float e = dot(toneLogit(a_shading), u_level_blend[0]);
-  v_enhancement = exp(u_bound * tanhPade(e / u_bound)) - 1.0;
-#else
-  v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
-#endif
-#elif AER_PER_VERTEX
-#if AER_GAINS
+#elif AER_GAINS
   float e = dot(toneLogit(a_shading.x), u_level_blend[0]) +
             dot(toneLogit(a_shading.y), u_level_blend[1]);
-  v_enhancement = exp(u_bound * tanhPade(e / u_bound)) - 1.0;
+#elif AER_WORDS == 1
+  float e = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
 #else
-  v_enhancement = dot(unpackUnorm4x8(a_shading.x), u_level_blend[0]) +
-                  dot(unpackUnorm4x8(a_shading.y), u_level_blend[1]);
+  float e = dot(unpackUnorm4x8(a_shading.x), u_level_blend[0]) +
+            dot(unpackUnorm4x8(a_shading.y), u_level_blend[1]);
+#endif
+#if AER_GAINS
+  v_enhancement = u_exposure * (exp(u_bound * tanhPade(e / u_bound)) - 1.0) * fade;
+#else
+  v_enhancement = (u_view_blend + e - 1.0) * fade;
 #endif
 #elif AER_WORDS == 1
   v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
