@@ -632,7 +632,9 @@ TEST(AdaptiveWeights, GainsFollowWhatThePixelsResolve) {
           const double want = resolveGain(d, h, params) * close_up;
           EXPECT_NEAR(other.level_weight[l], want, 1e-5) << "level " << l + 1;
           EXPECT_NEAR(other.level_blend[l],
-                      resolveLevelShare(uint32_t(l)) * params.resolve_contrast * want, 1e-5);
+                      resolveShareScale(uint32_t(l), uint32_t(other.level_blend.size())) *
+                          resolveLevelShare(uint32_t(l)) * params.resolve_contrast * want,
+                      1e-5);
           if (d < params.resolve_low) {
             EXPECT_EQ(other.level_weight[l], 0.0f);
           }
@@ -684,6 +686,102 @@ TEST(AdaptiveWeights, ResolveGainCurve) {
   EXPECT_EQ(tanhPade(-7.0f), -1.0f);
   EXPECT_GT(frameShoulder(0.9f), 0.75f);
   EXPECT_LT(frameShoulder(0.9f), 0.9f);
+}
+
+TEST(AdaptiveWeights, FacingFramesAreExposedTowardAHillshadesGroundAndBoundedBelowWhite) {
+  // Orbit views (the surface's mean view light at most kHeadroom) keep exposure 1 and B.
+  for (double v : {0.0, 0.3, 0.65, double(kHeadroom)}) {
+    EXPECT_EQ(frameExposure(v).exposure, 1.0f) << v;
+    EXPECT_EQ(frameExposure(v).bright_share, 0.0f) << v;
+  }
+  // Above it the exposed mean falls without a step from kHeadroom to kFacingBase, and the bright
+  // share rises to 1 by kFacingFull.
+  double last = double(kHeadroom);
+  for (int i = 1; i <= 150; ++i) {
+    const double v = double(kHeadroom) + (1.0 - double(kHeadroom)) * i / 150.0;
+    const FrameExposure e = frameExposure(v);
+    const double exposed = double(e.exposure) * v;
+    EXPECT_LE(exposed, last + 1e-6) << v;
+    EXPECT_GE(exposed, last - 0.002) << v;  // continuous: 0.13 over 150 steps
+    last = exposed;
+    EXPECT_GE(e.bright_share, 0.0f);
+    EXPECT_LE(e.bright_share, 1.0f);
+  }
+  EXPECT_NEAR(double(frameExposure(1.0).exposure), double(kFacingBase), 1e-6);
+  EXPECT_EQ(frameExposure(double(kFacingFull)).bright_share, 1.0f);
+  EXPECT_NEAR(double(frameExposure(0.9).bright_share), 0.5, 1e-6);  // smoothstep's middle
+  // The bright bound: B without the share, log(white / (exposure view)) with it, clamped.
+  EXPECT_EQ(brightBound(1.0f, 0.72f, 1.0f, 0.0f), 1.0f);
+  EXPECT_NEAR(brightBound(1.0f, 0.72f, 1.0f, 1.0f), std::log(kWhitePoint / 0.72f), 1e-6f);
+  EXPECT_NEAR(brightBound(1.0f, 0.72f, 1.0f, 0.5f), 0.5f * (1.0f + std::log(kWhitePoint / 0.72f)),
+              1e-6f);
+  EXPECT_EQ(brightBound(0.2f, 1.0f, 1.0f, 1.0f), 1.0f);  // a dim vertex keeps B
+  EXPECT_FLOAT_EQ(brightBound(1.0f, 2.0f, 1.0f, 1.0f), kBrightBoundMin);
+  // Lightening takes the bright bound, darkening B.
+  EXPECT_LE(modulationExponent(50.0f, 1.0f, 0.3f), 0.3f);
+  EXPECT_GT(modulationExponent(50.0f, 1.0f, 0.3f), 0.29f);
+  EXPECT_LT(modulationExponent(-50.0f, 1.0f, 0.3f), -0.99f);
+  // With the whole share, a level never lifts a vertex past the white point, however strong.
+  for (float view : {0.3f, 0.6f, 0.9f, 1.0f})
+    for (float exposure : {0.72f, 0.85f, 1.0f})
+      for (float e : {0.5f, 2.0f, 10.0f, 1000.0f}) {
+        const float bright = brightBound(view, exposure, 1.0f, 1.0f);
+        const float x = exposure * view * std::exp(modulationExponent(e, 1.0f, bright));
+        const float room = std::log(kWhitePoint / (exposure * view));
+        if (room >= kBrightBoundMin && room <= 1.0f) {
+          EXPECT_LE(x, kWhitePoint * 1.00001f) << view << " " << exposure << " " << e;
+        }
+      }
+  EXPECT_LT(frameShoulder(kWhitePoint), 0.98f);  // the white point is below 0.98 of white
+}
+
+TEST(AdaptiveWeights, SevenOrEightLevelsShareWhatSixGive) {
+  // The fine levels and bakes of up to six levels keep their shares.
+  for (uint32_t levels = 1; levels <= 8; ++levels)
+    for (uint32_t l = 0; l < levels; ++l)
+      if (l < kShareFineLevels || levels <= kShareLevels) {
+        EXPECT_EQ(resolveShareScale(l, levels), 1.0f) << l << " of " << levels;
+      }
+  // The coarse levels of seven or eight sum to what six levels' coarse ones do.
+  float six = 0.0f;
+  for (uint32_t l = kShareFineLevels; l < 6; ++l) six += resolveLevelShare(l);
+  for (uint32_t levels : {7u, 8u}) {
+    float sum = 0.0f;
+    for (uint32_t l = kShareFineLevels; l < levels; ++l)
+      sum += resolveShareScale(l, levels) * resolveLevelShare(l);
+    EXPECT_NEAR(sum, six, 1e-5f) << levels;
+    EXPECT_LT(resolveShareScale(kShareFineLevels, levels), 1.0f);
+  }
+}
+
+TEST(AdaptiveWeights, AHeightFieldFromAboveIsNeverLaidFlatWhite) {
+  // A gently rolling height field (the generated terrain at a fifth of its relief) seen from
+  // straight above: the surface faces the camera on the whole, the frame is exposed toward a
+  // hillshade's ground and the levels' bright side bounded, so no vertex reaches 0.98 of white
+  // (250 of 255); without the bright bound (the frame's weights with bright_share 0) the same
+  // frame has vertices at white: the bound is what keeps them below.
+  Mesh mesh = generateTerrain({.faces = 40000});
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) mesh.positions[3 * v + 2] *= 0.2f;
+  const Bake bake = bakeMesh(mesh, adaptiveParams());
+  const Camera camera = makeCamera(
+      orbitPose(
+          bake.sphere,
+          {.elevation_deg = 90.0f, .distance = 2.0f, .projection = Projection::kOrthographic}),
+      bake.sphere);
+  FrameWeights weights = computeFrameWeights(bake, camera, 512, 512);
+  ASSERT_TRUE(weights.gains);
+  EXPECT_EQ(weights.bright_share, 1.0f);
+  EXPECT_LT(weights.exposure, 0.85f);
+  const std::vector<uint8_t> bounded =
+      frameColours(bake, weights, camera, 512, glm::vec3(1.0f), ColourAt::kVertex);
+  const uint8_t brightest = *std::max_element(bounded.begin(), bounded.end());
+  EXPECT_LE(brightest, 250);
+  weights.bright_share = 0.0f;
+  const std::vector<uint8_t> unbounded =
+      frameColours(bake, weights, camera, 512, glm::vec3(1.0f), ColourAt::kVertex);
+  size_t white = 0;
+  for (uint8_t c : unbounded) white += c > 250 ? 1 : 0;
+  EXPECT_GT(white, unbounded.size() / 100) << "the bound never acted";
 }
 
 // The blend's mean level (1-based), weighted by the levels' shares alone.

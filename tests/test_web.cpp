@@ -35,6 +35,16 @@ const Bake& terrainBake() {
   static const Bake bake = bakeMesh(generateTerrain({.faces = 6000}), BakeParams{});
   return bake;
 }
+// The terrain at a fifth of its relief: seen from above its surface faces the camera on the whole
+// (weights.hpp frameExposure's exposed range and bright share).
+const Bake& flatTerrainBake() {
+  static const Bake bake = [] {
+    Mesh mesh = generateTerrain({.faces = 6000});
+    for (size_t v = 0; v < mesh.vertexCount(); ++v) mesh.positions[3 * v + 2] *= 0.2f;
+    return bakeMesh(mesh, BakeParams{});
+  }();
+  return bake;
+}
 const Bake& sphereBake() {
   static const Bake bake = bakeMesh(generateReliefSphere({.faces = 4000}), BakeParams{});
   return bake;
@@ -528,6 +538,8 @@ json weightsJson(const FrameWeights& w) {
           {"all_zero", w.all_zero},
           {"gains", w.gains},
           {"bound", w.bound},
+          {"exposure", w.exposure},
+          {"bright_share", w.bright_share},
           {"view_mix_px", w.view_mix_px}};
 }
 
@@ -546,9 +558,10 @@ json makeVectors() {
       "AER_WRITE_WEIGHT_VECTORS=tests/data/weight_vectors.json build/tests/aer_tests "
       "--gtest_filter=Web.WeightVectors.";
   out["models"] = {modelJson("terrain 6k", terrainBake()),
-                   modelJson("relief sphere 4k", sphereBake())};
+                   modelJson("relief sphere 4k", sphereBake()),
+                   modelJson("terrain 6k, a fifth of the relief", flatTerrainBake())};
   json cases = json::array();
-  const Bake* bakes[2] = {&terrainBake(), &sphereBake()};
+  const Bake* bakes[3] = {&terrainBake(), &sphereBake(), &flatTerrainBake()};
   // resolve: the default (SPEC §9); band: SPEC §8.4's, kept for comparison.
   WeightParams resolve, band, linear, log, floored, resolve_wide;
   band.scale = WeightScale::kBand;
@@ -560,7 +573,7 @@ json makeVectors() {
   log.scale = WeightScale::kLog;
   floored.view_floor = 0.3f;
   const std::pair<uint32_t, uint32_t> sizes[] = {{256, 256}, {640, 360}};
-  for (int m = 0; m < 2; ++m) {
+  for (int m = 0; m < 3; ++m) {
     const Bake& bake = *bakes[m];
     for (float distance : {0.6f, 1.2f, 2.0f, 3.07f, 8.0f, 40.0f}) {
       for (const auto& [w, h] : sizes) {
@@ -590,7 +603,15 @@ json makeVectors() {
         {.distance = 3.0f, .up = bake.params.up, .projection = Projection::kOrthographic});
     CameraPose away = orbitPose(bake.sphere, {.distance = 3.0f, .up = bake.params.up});
     away.target = away.eye + (away.eye - bake.sphere.center);
-    for (const CameraPose& pose : {ortho, away}) {
+    // From straight above, orthographic, and from 70 degrees: the surface faces the camera on the
+    // whole, where the exposure and the bright bound move (weights.hpp frameExposure).
+    const CameraPose top = orbitPose(bake.sphere, {.elevation_deg = 90.0f,
+                                                   .distance = 3.0f,
+                                                   .up = bake.params.up,
+                                                   .projection = Projection::kOrthographic});
+    const CameraPose steep =
+        orbitPose(bake.sphere, {.elevation_deg = 70.0f, .distance = 2.0f, .up = bake.params.up});
+    for (const CameraPose& pose : {ortho, away, top, steep}) {
       const Camera camera = makeCamera(pose, bake.sphere);
       cases.push_back({{"model", m},
                        {"camera", poseJson(pose)},

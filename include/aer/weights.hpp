@@ -150,9 +150,11 @@ struct FrameWeights {
   bool all_zero = true;  // W == 0
   bool gains = false;    // level_blend are SPEC §9's independent gains (above)
   float bound = 1.0f;    // gains: B
-  // gains: the frame's exposure, min(1, kHeadroom / mean n . v over the visible surface), a
-  // factor on V M before the shoulder (1 for the band and the paper's curves).
+  // gains: the frame's exposure (frameExposure of the mean n . v over the visible surface), a
+  // factor on V M before the shoulder (1 for the band and the paper's curves), and the share of
+  // brightBound's white point in the levels' bright bound (0 for the band and the curves).
   float exposure = 1.0f;
+  float bright_share = 0.0f;
   float view_mix_px = 0.0f;  // the adaptive view normal smooths where faces are under this (px)
 };
 
@@ -175,6 +177,19 @@ float tanhPade(float t);
 // (aer.vert.glsl forms M - 1 there, the fragments interpolate it: no transcendental and no fade
 // per pixel).
 float modulationExponent(float e, float bound);
+// SPEC §9's bound where a level lightens (e > 0) a vertex whose view light is `view`, in a frame
+// of exposure `exposure` and bright share t (FrameWeights::bright_share):
+// mix(bound, clamp(log(kWhitePoint / (exposure view)), min(kBrightBoundMin, bound), bound), t).
+// At t = 1 the brightest a level makes the vertex is kWhitePoint, below the shoulder's flat top,
+// so that where the levels saturate (a DEM from above, whose coarse levels' tilts sum past the
+// bound over much of the image) they keep their gradation instead of laying flat white; t = 0
+// (every orbit view whose surface does not face the camera on the whole) keeps B. Darkening
+// keeps B. aer.vert.glsl computes the same.
+inline constexpr float kWhitePoint = 1.1f;
+inline constexpr float kBrightBoundMin = 0.1f;
+float brightBound(float view, float exposure, float bound, float bright_share);
+// The exponent with the two bounds: modulationExponent(e, e > 0 ? bright : bound).
+float modulationExponent(float e, float bound, float bright);
 // The adaptive levels' modulation fades out where |n . v| falls below this: the band's
 // (SPEC §8.4), and SPEC §9's gains, whose levels all take part at once, from further out.
 inline constexpr float kGrazingFade = 0.7f;
@@ -185,6 +200,15 @@ inline constexpr float kGrazingFadeGains = 0.9f;
 // 3: coarse levels' tilts vary slowly across the pixels, and a large feature's local contrast
 // needs more of them (docs/adaptive.md §4).
 float resolveLevelShare(uint32_t level);
+// The factor on level index `level`'s share in a bake of `levels` levels: 1 for the fine levels
+// (index < kShareFineLevels, whose detail field is the vertex normals) and for bakes of up to
+// kShareLevels levels; else S(3, 6) / S(3, levels), S(a, b) the sum of resolveLevelShare over
+// indices a..b-1, so that seven or eight levels' coarse ones share what six levels' give instead
+// of adding to it (an 8-level DEM's coarse levels would otherwise hold the modulation at its
+// bound over much of the image, and lay it flat white and grey in patches).
+inline constexpr uint32_t kShareLevels = 6;
+inline constexpr uint32_t kShareFineLevels = 3;
+float resolveShareScale(uint32_t level, uint32_t levels);
 // SPEC §9's soft shoulder on the frame's value x = exposure V M: x up to s = kShoulderStart,
 // then s + (1 - s) (t - t^2 / 4), t = min((x - s) / (1 - s), 2): a quadratic knee, continuous
 // in value and slope, reaching 1 at x = s + 2 (1 - s) (1.25), so that lightened parts keep their
@@ -194,8 +218,19 @@ float resolveLevelShare(uint32_t level);
 inline constexpr float kShoulderStart = 0.75f;
 // SPEC §9: the mean view light above which a frame is exposed down (FrameWeights::exposure), so
 // that the levels can lighten as well as darken a surface that faces the view (a DEM from above
-// is about 0.99; a terrain seen from 30 degrees about 0.65, which keeps exposure 1).
+// is about 0.99; a terrain seen from 30 degrees about 0.65, which keeps exposure 1). Between
+// kHeadroom and 1 the exposed mean goes from kHeadroom down to kFacingBase (the adaptive tone's
+// default mid, where a hillshade puts flat ground: sin 45 = 0.71), and the bright share
+// (brightBound) from 0 to 1 by smoothstep(kHeadroom, kFacingFull, mean): where the view light
+// is flat the levels hold all the form, as a hillshade's light does. frameExposure gives both.
 inline constexpr float kHeadroom = 0.85f;
+inline constexpr float kFacingBase = 0.72f;
+inline constexpr float kFacingFull = 0.95f;
+struct FrameExposure {
+  float exposure = 1.0f;
+  float bright_share = 0.0f;
+};
+FrameExposure frameExposure(double mean_view);
 float frameShoulder(float x);
 
 // Why parts and not per-level summaries (each dominant patch as one part of vector area

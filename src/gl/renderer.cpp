@@ -81,7 +81,7 @@ struct Renderer::Impl {
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
-    GLint logit, bound, exposure;
+    GLint logit, bound, exposure, bright_share;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -162,7 +162,8 @@ struct Renderer::Impl {
              per_vertex ? aer.uniform("u_face_depth") : -1,
              gains ? aer.uniform("u_logit") : -1,
              gains ? aer.uniform("u_bound") : -1,
-             gains ? aer.uniform("u_exposure") : -1};
+             gains ? aer.uniform("u_exposure") : -1,
+             gains ? aer.uniform("u_bright_share") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
     aer_gains = gains;
@@ -490,6 +491,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
         glUniform1fv(aer_u.logit, GLsizei(tone_logit.size()), tone_logit.data());
         glUniform1f(aer_u.bound, weights.bound);
         glUniform1f(aer_u.exposure, weights.exposure);
+        glUniform1f(aer_u.bright_share, weights.bright_share);
       }
     }
   }

@@ -101,6 +101,36 @@ float modulationExponent(float e, float bound) {
   return bound * tanhPade(e / bound);
 }
 
+float brightBound(float view, float exposure, float bound, float bright_share) {
+  if (!(bright_share > 0.0f)) return bound;
+  const float white = std::clamp(std::log(kWhitePoint / std::max(exposure * view, 1e-3f)),
+                                 std::min(kBrightBoundMin, bound), bound);
+  return bound + (white - bound) * bright_share;
+}
+
+float modulationExponent(float e, float bound, float bright) {
+  return modulationExponent(e, e > 0.0f ? bright : bound);
+}
+
+float resolveShareScale(uint32_t level, uint32_t levels) {
+  if (level < kShareFineLevels || levels <= kShareLevels) return 1.0f;
+  float sum = 0.0f, six = 0.0f;
+  for (uint32_t l = kShareFineLevels; l < levels; ++l) sum += resolveLevelShare(l);
+  for (uint32_t l = kShareFineLevels; l < kShareLevels; ++l) six += resolveLevelShare(l);
+  return six / sum;
+}
+
+FrameExposure frameExposure(double mean_view) {
+  FrameExposure out;
+  if (!(mean_view > double(kHeadroom))) return out;
+  const double t = std::min(1.0, (mean_view - double(kHeadroom)) / (1.0 - double(kHeadroom)));
+  const double exposed = double(kHeadroom) + (double(kFacingBase) - double(kHeadroom)) * t;
+  out.exposure = static_cast<float>(exposed / mean_view);
+  out.bright_share =
+      static_cast<float>(smoothstep(double(kHeadroom), double(kFacingFull), mean_view));
+  return out;
+}
+
 float frameShoulder(float x) {
   if (!(x > kShoulderStart)) return x;
   const float t = std::min((x - kShoulderStart) / (1.0f - kShoulderStart), 2.0f);
@@ -441,7 +471,9 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     // from above, a relief face-on), the view light would leave the levels room only to darken;
     // the frame is exposed down to that mean.
     const double mean_view = world_area_sum > 0.0 ? view_light_sum / world_area_sum : 0.0;
-    out.exposure = mean_view > double(kHeadroom) ? float(double(kHeadroom) / mean_view) : 1.0f;
+    const FrameExposure exposure = frameExposure(mean_view);
+    out.exposure = exposure.exposure;
+    out.bright_share = exposure.bright_share;
     out.view_weight = 1.0f;
     out.view_blend = 1.0f;
     out.all_zero = true;
@@ -452,7 +484,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     const double close_up = 1.0 / (1.0 + (face_px / kCloseUpFacePx) * (face_px / kCloseUpFacePx));
     for (uint32_t l = 0; l < levels; ++l) {
       out.level_weight[l] = static_cast<float>(out.level_weight[l] * close_up);
-      out.level_blend[l] = resolveLevelShare(l) * params.resolve_contrast * out.level_weight[l];
+      out.level_blend[l] = resolveShareScale(l, levels) * resolveLevelShare(l) *
+                           params.resolve_contrast * out.level_weight[l];
       if (out.level_weight[l] > 0.0f) out.all_zero = false;
     }
     return out;
@@ -557,8 +590,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
       const uint8_t byte = bake.shading[l].value[element];
       e += weights.level_blend[l] * (weights.gains ? logit[byte] : float(byte) / 255.0f);
     }
-    // With gains the vertex's term is m - 1, m = exp(B tanh(e / B)), as aer.vert.glsl passes it.
-    return weights.gains ? std::exp(modulationExponent(e, weights.bound)) - 1.0f : e;
+    return e;
   };
   if (adaptive) {
     // The renderer interpolates the vertices' own values: a vertex's colour is the frame there;
@@ -567,7 +599,13 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     std::vector<float> value(vertices);
     // aer.vert.glsl's modulation, faded toward occluding contours by the vertex's |n . v|.
     auto modulation = [&](float n_dot_v, float e) {
-      if (weights.gains) return 1.0f + e * smoothstep0(kGrazingFadeGains, n_dot_v);
+      // With gains m = exp(B tanh(e / B)), its bright side bounded by the vertex's view light.
+      if (weights.gains) {
+        const float bright =
+            brightBound(n_dot_v, weights.exposure, weights.bound, weights.bright_share);
+        const float m = std::exp(modulationExponent(e, weights.bound, bright));
+        return 1.0f + (m - 1.0f) * smoothstep0(kGrazingFadeGains, n_dot_v);
+      }
       return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
     };
     // The frame's value of the view light times the modulation: clipped, or with gains through

@@ -21,6 +21,7 @@ uniform float u_bound;           // SPEC §9's B
 uniform vec4 u_eye;
 uniform float u_view_blend;
 uniform float u_exposure;        // 1 without gains
+uniform float u_bright_share;    // weights.hpp FrameWeights::bright_share
 uniform float u_fade_edge;
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -48,14 +49,17 @@ void main() {
     level1 = toneLogit(level1);
   }
   v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
+  float n_dot_v = abs(dot(normalize(v_normal), normalize(u_eye.xyz - p * u_eye.w)));
   if (u_gains) {
-    float t = clamp(v_enhancement / u_bound, -3.0, 3.0);  // weights.hpp tanhPade
-    v_enhancement = exp(u_bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;
+    // weights.hpp brightBound, then tanhPade.
+    float white = clamp(log(1.1 / max(u_exposure * n_dot_v, 1e-3)), min(0.1, u_bound), u_bound);
+    float bound = v_enhancement > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
+    float t = clamp(v_enhancement / bound, -3.0, 3.0);
+    v_enhancement = exp(bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;
   } else {
     v_enhancement += u_view_blend - 1.0;
   }
   // The modulation's fade toward occluding contours, at the vertex (aer.vert.glsl).
-  float n_dot_v = abs(dot(normalize(v_normal), normalize(u_eye.xyz - p * u_eye.w)));
   v_enhancement *= u_exposure * smoothstep(0.0, u_fade_edge, n_dot_v);
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
@@ -276,6 +280,7 @@ export class Renderer {
       gl.uniform2f(u.u_tone, floor, Math.log(midShare / (1 - midShare)));
       gl.uniform1f(u.u_bound, weights.bound);
       gl.uniform1f(u.u_exposure, gains ? weights.exposure : 1);
+      gl.uniform1f(u.u_bright_share, gains ? weights.bright_share : 0);
       gl.uniform1f(u.u_fade_edge, gains ? 0.9 : 0.7);  // weights.hpp kGrazingFade(Gains)
       const light = viewLightUniforms(model, camera, height, params);
       gl.uniform4fv(u.u_level_blend, blend);

@@ -65,7 +65,25 @@ export function resolveLevelShare(level) {
   return Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
 }
 const kCloseUpFacePx = 12;
-const kHeadroom = 0.85;  // weights.hpp kHeadroom
+// weights.hpp resolveShareScale: seven or eight levels' coarse ones share what six levels' give.
+export function resolveShareScale(level, levels) {
+  if (level < 3 || levels <= 6) return 1;
+  let sum = 0, six = 0;
+  for (let l = 3; l < levels; ++l) sum += resolveLevelShare(l);
+  for (let l = 3; l < 6; ++l) six += resolveLevelShare(l);
+  return six / sum;
+}
+// weights.hpp frameExposure: exposed down where the surface faces the view on the whole, toward
+// a hillshade's flat ground, with the levels' bright side bounded below white.
+const kHeadroom = 0.85, kFacingBase = 0.72, kFacingFull = 0.95;
+export function frameExposure(meanView) {
+  if (!(meanView > kHeadroom)) return { exposure: 1, bright_share: 0 };
+  const t = Math.min(1, (meanView - kHeadroom) / (1 - kHeadroom));
+  return {
+    exposure: (kHeadroom + (kFacingBase - kHeadroom) * t) / meanView,
+    bright_share: smoothstep(kHeadroom, kFacingFull, meanView),
+  };
+}
 const kViewNormalMixTarget = 1.5;
 // weights.hpp viewNormalMixTargetPx.
 export function viewNormalMixTargetPx(params, height) {
@@ -117,7 +135,7 @@ export function frameWeights(model, camera, width, height, params) {
   const out = {
     level_area: [], level_visible: [], level_weight: [], level_blend: [],
     view_area: 0, object_area: 0, view_weight: 0, view_blend: 1, all_zero: true,
-    gains: false, bound: 1, exposure: 1, view_mix_px: 0,
+    gains: false, bound: 1, exposure: 1, bright_share: 0, view_mix_px: 0,
   };
   const magnification = worldAreaSum > 0 ? viewAreaSum / worldAreaSum : 0;
   for (let l = 0; l < levels; ++l) {
@@ -153,13 +171,14 @@ export function frameWeights(model, camera, width, height, params) {
     out.gains = true;
     out.bound = params.resolve_bound;
     const meanView = worldAreaSum > 0 ? viewLightSum / worldAreaSum : 0;
-    out.exposure = meanView > kHeadroom ? kHeadroom / meanView : 1;
+    ({ exposure: out.exposure, bright_share: out.bright_share } = frameExposure(meanView));
     out.view_weight = 1;
     const facePx = 2 * Math.sqrt(Math.max(out.view_area, 0) / Math.PI);
     const closeUp = 1 / (1 + (facePx / kCloseUpFacePx) * (facePx / kCloseUpFacePx));
     for (let l = 0; l < levels; ++l) {
       out.level_weight[l] *= closeUp;
-      out.level_blend[l] = resolveLevelShare(l) * params.resolve_contrast * out.level_weight[l];
+      out.level_blend[l] =
+        resolveShareScale(l, levels) * resolveLevelShare(l) * params.resolve_contrast * out.level_weight[l];
       if (out.level_weight[l] > 0) out.all_zero = false;
     }
     return out;

@@ -11,7 +11,8 @@
 //     resolve leave the image instead of aliasing (SPEC §8.4).
 //     With gains (SPEC §9, AER_GAINS 1) each level enters as its tone's logit (weights.hpp
 //     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the bounded
-//     modulation is m = exp(B tanhPade(e / B)) (weights.hpp modulationExponent).
+//     modulation is m = exp(b tanhPade(e / b)) (weights.hpp modulationExponent), b = B where
+//     the levels darken and the vertex's bright bound where they lighten (brightBound).
 //     The modulation fades toward occluding contours by the vertex's fade = smoothstep(0, edge,
 //     |n . v|) (n the mixed normal, edge kGrazingFade, with gains kGrazingFadeGains), and the
 //     vertex passes what the fragments add to the view light's 1:
@@ -44,6 +45,9 @@ uniform float u_logit[256]; // weights.hpp toneLogit of each byte value, for the
 uniform float u_bound;      // B of SPEC §9's bound
 uniform float u_exposure;   // weights.hpp FrameWeights::exposure
 const float kFadeEdge = 0.9;  // weights.hpp kGrazingFadeGains
+uniform float u_bright_share;  // weights.hpp FrameWeights::bright_share
+const float kWhitePoint = 1.1;      // weights.hpp kWhitePoint
+const float kBrightBoundMin = 0.1;  // weights.hpp kBrightBoundMin
 #elif AER_PER_VERTEX
 uniform float u_view_blend; // as aer.frag.glsl's
 const float kFadeEdge = 0.7;  // weights.hpp kGrazingFade
@@ -86,9 +90,8 @@ void main() {
 #if AER_PER_VERTEX
   float z = max(dot(a_position, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
   v_normal = mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0));
-  float fade = smoothstep(0.0, kFadeEdge,
-                          abs(dot(normalize(v_normal),
-                                  normalize(u_eye.xyz - a_position * u_eye.w))));
+  float view = abs(dot(normalize(v_normal), normalize(u_eye.xyz - a_position * u_eye.w)));
+  float fade = smoothstep(0.0, kFadeEdge, view);
 #else
   v_normal = a_normal;
 #endif
@@ -105,7 +108,12 @@ void main() {
             dot(unpackUnorm4x8(a_shading.y), u_level_blend[1]);
 #endif
 #if AER_GAINS
-  v_enhancement = u_exposure * (exp(u_bound * tanhPade(e / u_bound)) - 1.0) * fade;
+  // weights.hpp brightBound: lightening bounded by what the vertex's light leaves below white,
+  // where the frame's surface faces the camera.
+  float white = clamp(log(kWhitePoint / max(u_exposure * view, 1e-3)),
+                      min(kBrightBoundMin, u_bound), u_bound);
+  float bound = e > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
+  v_enhancement = u_exposure * (exp(bound * tanhPade(e / bound)) - 1.0) * fade;
 #else
   v_enhancement = (u_view_blend + e - 1.0) * fade;
 #endif
