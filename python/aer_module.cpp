@@ -267,6 +267,9 @@ py::dict weightsDict(const aer::FrameWeights& w) {
   d["view_area"] = w.view_area;
   d["all_zero"] = w.all_zero;
   d["gains"] = w.gains;
+  d["bound"] = w.bound;
+  d["exposure"] = w.exposure;
+  d["bright_share"] = w.bright_share;
   return d;
 }
 
@@ -536,7 +539,9 @@ PYBIND11_MODULE(aer, m) {
       "The frame's blend (SPEC §5, §8.4, §9) for a camera as render takes it: {'levels': [factor "
       "per level: a share (paper style, weight band) or a gain times its level constant (the "
       "adaptive style, SPEC §9)], 'view': the view light's share (1 with gains), "
-      "'level_weights', 'view_weight', 'level_areas', 'view_area', 'all_zero', 'gains'}.");
+      "'level_weights', 'view_weight', 'level_areas', 'view_area', 'all_zero', 'gains', 'bound', "
+      "'exposure' and 'bright_share' (SPEC §9: below 1 and above 0 where the surface faces the "
+      "camera on the whole, as a DEM from above does)}.");
 
   m.def(
       "save_image",

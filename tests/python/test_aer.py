@@ -99,6 +99,14 @@ def test_files_and_images_equal_the_command_line(sphere, tmp_path):
     # SPEC §9 (the adaptive style): independent gains on a whole view light, not shares.
     assert weights["gains"] and weights["view"] == 1.0
     assert all(0.0 <= g <= 1.0 for g in weights["level_weights"]) and max(weights["level_weights"]) > 0.0
+    # The sphere seen from 30 degrees does not face the camera on the whole: exposure 1, B on
+    # both sides; a gently rolling height field from straight above does: exposed down toward a
+    # hillshade's ground (mean n . v near 1: exposure near 0.72), its lightening bounded below white.
+    assert weights["exposure"] == 1.0 and weights["bright_share"] == 0.0 and weights["bound"] == 1.0
+    vertices, faces = grid(40)
+    vertices[:, 2] *= 0.2
+    top = aer.weights(aer.bake(aer.Mesh(vertices, faces)), size=(160, 120), elevation=90.0, projection="ortho")
+    assert 0.72 <= top["exposure"] < 0.76 and top["bright_share"] == 1.0
 
 
 def test_bad_arguments_raise_value_error_and_bad_data_aer_error(sphere, tmp_path):
