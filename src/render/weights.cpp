@@ -469,7 +469,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     out.bound = params.resolve_bound;
     // Headroom: where the visible surface faces the view on average more than kHeadroom (terrain
     // from above, a relief face-on), the view light would leave the levels room only to darken;
-    // the frame is exposed down to that mean.
+    // the frame is exposed down, toward a hillshade's ground, and the levels' lightening bounded
+    // below white (frameExposure).
     const double mean_view = world_area_sum > 0.0 ? view_light_sum / world_area_sum : 0.0;
     const FrameExposure exposure = frameExposure(mean_view);
     out.exposure = exposure.exposure;
