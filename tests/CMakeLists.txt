@@ -61,6 +61,14 @@ if(TARGET aer_python)
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AER_BINARY=$<TARGET_FILE:aer>")
 endif()
 
+# DEM rasters (issue 26): scripts/dem-to-ply.py on GeoTIFFs made in the test, aer's hillshades
+# straight down against gdaldem's own output (Debian's gdal-bin and python3-gdal).
+if(PYTHON_EXECUTABLE)
+  add_test(NAME dem_gdaldem COMMAND ${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dem_test.py
+                                    $<TARGET_FILE:aer> ${PROJECT_SOURCE_DIR}/scripts/dem-to-ply.py)
+  set_tests_properties(dem_gdaldem PROPERTIES TIMEOUT 300)
+endif()
+
 # The web export (issue 16): the viewer's JavaScript against the C++ (shared weight vectors), the
 # .glb files through the Khronos validator, and the page in headless Chromium against aer render.
 # node, the npm packages of web/package.json and chromium come from scripts/install-deps.sh;
