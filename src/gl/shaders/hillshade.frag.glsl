@@ -12,7 +12,7 @@
 uniform vec3 u_albedo;   // linear RGB
 uniform bool u_multi;    // multidirectional
 uniform vec3 u_light[4]; // single: [0] is L; multi: the lights at 225, 270, 315, 360 degrees
-uniform vec3 u_east;     // the model's ground frame (weights.hpp groundFrame), unit
+uniform vec3 u_east;     // the model's ground frame (baselines.hpp groundFrame), unit
 uniform vec3 u_north;
 uniform float u_sin_altitude;
 
