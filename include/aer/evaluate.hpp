@@ -30,8 +30,11 @@
 //                to the image), from summed-area tables, so background never enters.
 //   contrast_c   sqrt( mean_{p in mask_c} (I_p - mu_c(p))^2 ) / mean_{p in mask_c} I_p;
 //                0 for a flat image; NaN when mask_c is empty or its mean brightness is 0.
-//   plain        interior pixels of class 0 whose 4 neighbours are of class 0 too (so the
-//                Laplacian's stencil sees no feature and no background).
+//   plain        interior pixels of class 0 whose 4 neighbours are interior and of class 0 too
+//                (so the Laplacian's stencil sees no feature and no background: in a
+//                supersampled image the pixels next to the silhouette are partly background
+//                although their centres are covered, and at 1.2 radii those few pixels made 80%
+//                of the generated terrain's noise figure for every method).
 //   noise        sqrt( mean_{p in plain} L_p^2 ) / mean_{p in plain} I_p, with the 5-point
 //                Laplacian L_p = 4 I_p - I_left - I_right - I_up - I_down: the RMS of the
 //                high-frequency part relative to the brightness there; noise_energy is the

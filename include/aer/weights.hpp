@@ -198,7 +198,13 @@ inline constexpr float kGrazingFadeGains = 0.9f;
 // 1-3, whose detail field is the vertex normals alike (detail_lag 3), so that they overlap on the
 // finest features and together give about one level's contrast; times 1.45 a level above, at most
 // 3: coarse levels' tilts vary slowly across the pixels, and a large feature's local contrast
-// needs more of them (docs/adaptive.md §4).
+// needs more of them (docs/adaptive.md §4). Except level 4 (kHaloLevel), the first whose detail
+// field is smoothed: kHaloLevelShare, half the rule's 1.015, since its reference field reaches
+// past the small features onto the flat ground round them, and that halo was the most of any
+// level's in the noise off the features (terrain 0.96-1.16x Radiance Scaling's with 1.015,
+// 0.93-1.14x with 0.5; the small features keep >= 1.05x their bar where resolved).
+inline constexpr uint32_t kHaloLevel = 3;
+inline constexpr float kHaloLevelShare = 0.5f;
 float resolveLevelShare(uint32_t level);
 // The factor on level index `level`'s share in a bake of `levels` levels: 1 for the fine levels
 // (index < kShareFineLevels, whose detail field is the vertex normals) and for bakes of up to

@@ -189,7 +189,6 @@ EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t he
     return x >= 0 && y >= 0 && x < long(width) && y < long(height) &&
            out.pixel_class[size_t(y) * width + x] != kBackground;
   };
-  auto classAt = [&](long x, long y) { return out.pixel_class[size_t(y) * width + x]; };
   out.interior.assign(n, 0);
   out.plain.assign(n, 0);
   for (uint32_t y = 0; y < height; ++y) {
@@ -199,9 +198,19 @@ EvalLayout evalLayout(std::span<const uint32_t> ids, uint32_t width, uint32_t he
         for (int dx = -1; dx <= 1 && inside; ++dx) inside = covered(long(x) + dx, long(y) + dy);
       const size_t i = size_t(y) * width + x;
       out.interior[i] = inside;
-      if (inside && classAt(x, y) == 0 && classAt(x - 1, y) == 0 && classAt(x + 1, y) == 0 &&
-          classAt(x, y - 1) == 0 && classAt(x, y + 1) == 0) {
-        out.plain[i] = 1;
+    }
+  }
+  // The Laplacian's stencil must see interior pixels only: a supersampled image's pixels next to
+  // the silhouette mix in the background although their centres are covered.
+  auto plainAt = [&](uint32_t x, uint32_t y) {
+    const size_t i = size_t(y) * width + x;
+    return out.interior[i] && out.pixel_class[i] == 0;
+  };
+  for (uint32_t y = 1; y + 1 < height; ++y) {
+    for (uint32_t x = 1; x + 1 < width; ++x) {
+      if (plainAt(x, y) && plainAt(x - 1, y) && plainAt(x + 1, y) && plainAt(x, y - 1) &&
+          plainAt(x, y + 1)) {
+        out.plain[size_t(y) * width + x] = 1;
         ++out.plain_pixels;
       }
     }

@@ -76,6 +76,7 @@ float resolveGain(double d, uint32_t height, const WeightParams& params) {
 }
 
 float resolveLevelShare(uint32_t level) {
+  if (level == kHaloLevel) return kHaloLevelShare;
   return std::min(3.0f, 0.7f * std::pow(1.45f, float(std::max(int(level) - 2, 0))));
 }
 

@@ -62,6 +62,7 @@ export function resolveGain(d, height, params) {
 }
 // weights.hpp resolveLevelShare and kCloseUpFacePx.
 export function resolveLevelShare(level) {
+  if (level === 3) return 0.5; // weights.hpp kHaloLevel, kHaloLevelShare
   return Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
 }
 const kCloseUpFacePx = 12;
