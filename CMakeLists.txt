@@ -95,6 +95,12 @@ add_library(aer_core STATIC
   src/mesh/mesh.cpp
   src/mesh/adjacency.cpp
   src/io/load.cpp
+  src/io/read_common.cpp
+  src/io/ply_read.cpp
+  src/io/off_read.cpp
+  src/io/obj_read.cpp
+  src/io/assimp_read.cpp
+  src/io/weld.cpp
   src/io/ply_write.cpp
   src/io/file_util.cpp
   src/io/gltf_read.cpp

@@ -2,7 +2,7 @@
 // A whole file, read-only, mapped rather than copied: a 300 MB file costs neither a copy nor the
 // zeroing and page faults of a fresh 300 MB buffer (MAP_POPULATE maps its page-cache pages at
 // once), and the caller's peak memory does not hold the file twice. Falls back to reading where
-// mapping fails. Used by the mesh readers (src/io/load.cpp) and readAer (src/bake/aer_file.cpp).
+// mapping fails. Used by the mesh readers (src/io/readers.hpp) and readAer (src/bake/aer_file.cpp).
 // The bytes are valid while the object lives; a file truncated by another process meanwhile is
 // outside what any reader can defend against (a mapped read past the new end faults).
 #include <fcntl.h>

@@ -2,8 +2,8 @@
 // aer's own reader of glTF binaries (.glb), for the files assimp 5.2 cannot read: those that
 // require KHR_mesh_quantization or EXT_meshopt_compression (what `aer export -o model.glb` and
 // gltfpack write). The triangles of every mesh the default scene instances, node transforms
-// applied (mirroring ones with the winding kept), as load.cpp's other readers give them to its
-// welding. Internal to src/io.
+// applied (mirroring ones with the winding kept), as the other readers (readers.hpp) give them to
+// load.cpp's checks and weld. Internal to src/io.
 // Errors: aer::Error "<name>: <why>" for anything malformed, out of range or not supported
 // (sparse accessors, external buffers, other required extensions); nothing else but bad_alloc.
 #include <cstdint>
