@@ -101,6 +101,8 @@ add_library(aer_core STATIC
   src/io/obj_read.cpp
   src/io/assimp_read.cpp
   src/io/weld.cpp
+  src/io/gdal_api.cpp
+  src/io/dem_read.cpp
   src/io/ply_write.cpp
   src/io/file_util.cpp
   src/io/gltf_read.cpp
@@ -148,7 +150,15 @@ else()
   message(STATUS "aer: Embree 3 not found, building without cast shadows")
 endif()
 target_link_libraries(aer_core PUBLIC glm::glm PRIVATE assimp::assimp OpenMP::OpenMP_CXX
-                      nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer ZLIB::ZLIB)
+                      nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer ZLIB::ZLIB
+                      ${CMAKE_DL_LIBS})
+# DEM rasters (SPEC §10) through GDAL's C API: its headers at build time, libgdal itself opened at
+# first use (src/io/gdal_api.hpp says why), so it is not linked.
+find_path(GDAL_INCLUDE_DIR gdal.h PATH_SUFFIXES gdal)
+if(NOT GDAL_INCLUDE_DIR)
+  message(FATAL_ERROR "aer: GDAL's headers (gdal.h) not found: scripts/install-deps.sh installs libgdal-dev")
+endif()
+target_include_directories(aer_core PRIVATE ${GDAL_INCLUDE_DIR})
 
 # The renderer (OpenGL 4.5 core through libepoxy; headless contexts through EGL). Shaders are the
 # files under src/gl/shaders, embedded into a generated source at build time. libEGL is loaded by

@@ -423,15 +423,16 @@ PYBIND11_MODULE(aer, m) {
 
   m.def(
       "load",
-      [](const std::filesystem::path& file) {
+      [](const std::filesystem::path& file, double z_scale) {
         const std::string path = file.string();
         auto mesh = std::make_shared<aer::Mesh>();
         py::gil_scoped_release release;
-        *mesh = aer::loadMesh(path);
+        *mesh = aer::loadMesh(path, aer::LoadOptions{.z_scale = z_scale});
         return mesh;
       },
-      py::arg("path"),
-      "Loads a mesh file (PLY, OBJ, OFF, STL, glTF, ...) as aer does. Raises aer.Error.");
+      py::arg("path"), py::kw_only(), py::arg("z_scale") = 1.0,
+      "Loads a mesh file (PLY, OBJ, OFF, STL, glTF, ...) or a DEM raster GDAL reads (GeoTIFF, "
+      "ASCII grid, ...: SPEC §10, heights times z_scale) as aer does. Raises aer.Error.");
 
   m.def(
       "bake",

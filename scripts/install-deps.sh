@@ -18,7 +18,8 @@ packages=(
   zlib1g-dev            # the .aer's packed shading values (format 6)
   libxxhash-dev         # the .aer's checksum (format 7), header-only
   chromium              # the web viewer's tests in a real browser (tests/web)
-  gdal-bin python3-gdal  # DEM rasters: scripts/dem-to-ply.py, and gdaldem as the hillshade's anchor
+  libgdal-dev           # DEM rasters read and maps written (SPEC §10; src/io/gdal_api.hpp)
+  gdal-bin python3-gdal  # gdaldem as the hillshade's anchor, GeoTIFFs made in the tests
 )
 # node and npm run the web viewer's own tests and the Khronos glTF validator; a machine that has
 # them from elsewhere (e.g. NodeSource, whose nodejs conflicts with Debian's npm) keeps its own.

@@ -61,11 +61,12 @@ if(TARGET aer_python)
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AER_BINARY=$<TARGET_FILE:aer>")
 endif()
 
-# DEM rasters (issue 26): scripts/dem-to-ply.py on GeoTIFFs made in the test, aer's hillshades
-# straight down against gdaldem's own output (Debian's gdal-bin and python3-gdal).
+# DEM rasters (issues 26, 27; SPEC §10): GeoTIFFs and others made in the test with GDAL, read by
+# aer itself; its hillshades straight down against gdaldem's own output, planes against the
+# formula, CRS handling, bad rasters (Debian's gdal-bin and python3-gdal).
 if(PYTHON_EXECUTABLE)
   add_test(NAME dem_gdaldem COMMAND ${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dem_test.py
-                                    $<TARGET_FILE:aer> ${PROJECT_SOURCE_DIR}/scripts/dem-to-ply.py)
+                                    $<TARGET_FILE:aer>)
   set_tests_properties(dem_gdaldem PROPERTIES TIMEOUT 300)
 endif()
 

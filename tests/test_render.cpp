@@ -396,6 +396,36 @@ TEST(CameraJson, RoundTripsAndNamesBadKeys) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CameraJson, AnOrthographicWidthGivesPixelsThatAreNotSquare) {
+  // aer map draws a geographic DEM's cells, which are not square in metres: the view is
+  // ortho_width x ortho_height whatever the viewport's aspect.
+  const CameraPose pose{.eye = {0, 0, 10},
+                        .target = {0, 0, 0},
+                        .up = {0, 1, 0},
+                        .projection = Projection::kOrthographic,
+                        .ortho_height = 4.0f,
+                        .ortho_width = 12.0f};
+  const CameraPose back = cameraPoseFromJson(cameraPoseToJson(pose), "cam.json");
+  EXPECT_EQ(back.ortho_width, 12.0f);
+  Camera camera;
+  camera.pose = back;
+  const glm::mat4 m = camera.projection(1.0f) * camera.view();  // a square viewport
+  const glm::vec4 corner = m * glm::vec4(6.0f, 2.0f, 0.0f, 1.0f);
+  EXPECT_NEAR(corner.x / corner.w, 1.0f, 1e-6f);
+  EXPECT_NEAR(corner.y / corner.w, 1.0f, 1e-6f);
+  camera.pose.ortho_width = 0.0f;  // not given: the height times the aspect
+  const glm::vec4 wide = camera.projection(2.0f) * camera.view() * glm::vec4(4, 2, 0, 1);
+  EXPECT_NEAR(wide.x / wide.w, 1.0f, 1e-6f);
+  EXPECT_THROW(cameraPoseFromJson(
+                   R"({"eye": [0,0,1], "target": [0,0,0], "projection": "ortho",
+                       "ortho_height": 2, "ortho_width": -1})",
+                   "cam.json"),
+               Error);
+  EXPECT_THROW(
+      cameraPoseFromJson(R"({"eye": [0,0,1], "target": [0,0,0], "ortho_width": 2})", "cam.json"),
+      Error);
+}
+
 TEST(WeightsImage, BoxFilterAveragesAndPngEncodes) {
   Image big{4, 2, std::vector<uint8_t>(32, 0)};
   for (int i = 0; i < 8; ++i) big.rgba[4 * i] = static_cast<uint8_t>(i * 10);  // R = 0..70

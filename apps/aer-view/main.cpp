@@ -1,5 +1,6 @@
 // aer-view MESH|FILE.aer: the interactive viewer (viewer.hpp). Scripted use:
 //   aer-view MESH --screenshot out.png [--frames N] [--camera cam.json] [--size WxH]
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -58,6 +59,9 @@ int main(int argc, char** argv) {
       "--up", up,
       "the model's up axis: x, y, z, -x, -y or -z (y for glTF and most scans); default: a "
       ".aer's own, else z");
+  app.add_option("--z-scale", o.z_scale,
+                 "a DEM raster's heights times this (vertical exaggeration), > 0")
+      ->capture_default_str();
   app.set_version_flag("--version", aer::versionText("aer-view"));
   app.add_flag("--progress", aer::app::progressForced(),
                "report loading on stderr even when it is not a terminal");
@@ -74,6 +78,8 @@ int main(int argc, char** argv) {
       o.up_given = true;
     }
     o.projection = aer::app::parseOption("--projection", projection, aer::parseProjection);
+    if (!(std::isfinite(o.z_scale) && o.z_scale > 0.0))
+      throw aer::Error("--z-scale: must be finite and above 0");
     try {
       aer::parseStyle(o.style);
     } catch (const aer::Error&) {

@@ -1139,7 +1139,7 @@ int runViewer(const ViewerOptions& options) {
   if (isAerFile(options.input))
     aer_bake = readAer(options.input);
   else
-    mesh = app::loadMeshWarning(options.input);
+    mesh = app::loadMeshWarning(options.input, nullptr, LoadOptions{.z_scale = options.z_scale});
   const BoundingSphere sphere = aer_bake ? aer_bake->sphere : boundingSphere(mesh);
   std::optional<CameraPose> pose;
   if (!options.camera.empty()) {

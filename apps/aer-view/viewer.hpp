@@ -27,6 +27,7 @@ struct ViewerOptions {
   bool up_given = false;
   std::string style = "adaptive";  // the style a mesh is baked in (aer bake --style)
   Projection projection = Projection::kPerspective;  // of the home orbit (aer render --projection)
+  double z_scale = 1.0;  // a DEM raster's heights times this (aer render --z-scale)
 };
 
 // The window system failed (no display, no OpenGL 4.5 core): main prints "aer-view: <what>".

@@ -169,7 +169,8 @@ void runBake(const BakeOptions& options) {
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");
 
   Stopwatch load_clock;
-  Mesh loaded = app::loadMeshWarning(options.input);
+  LoadStats load_stats;
+  Mesh loaded = app::loadMeshWarning(options.input, &load_stats, loadOptions(options.bake));
   requireSurface(loaded, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;

@@ -193,7 +193,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o,
     params = stored.params;
   } else {
     params = bakeParams(o.bake, bakeUp(o.up));
-    mesh = app::loadMeshWarning(path);
+    mesh = app::loadMeshWarning(path, nullptr, loadOptions(o.bake));
   }
   requireSurface(mesh, path);
   m.load_s = load_clock.seconds();

@@ -242,7 +242,7 @@ void run(const CompareOptions& o) {
           p.key_light = keyLightForUp(file.params.up);
         }
     } else {
-      mesh = app::loadMeshWarning(o.input);
+      mesh = app::loadMeshWarning(o.input, nullptr, loadOptions(o.bake));
       requireSurface(mesh, o.input);
     }
     for (size_t i = 0; i < styles.size(); ++i) {

@@ -60,7 +60,7 @@ void run(const DebugExportOptions& o) {
   app::refuseOverwritingInputs(o.output, {o.input});
   requirePlyName(o.output);
   const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
-  const Mesh mesh = app::loadMeshWarning(o.input);
+  const Mesh mesh = app::loadMeshWarning(o.input, nullptr, loadOptions(o.bake));
   const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   const Geometry geometry = computeGeometry(mesh, adjacency);
   const Hierarchy h = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);

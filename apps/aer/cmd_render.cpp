@@ -112,7 +112,7 @@ void run(const RenderOptions& o) {
     if (!o.check_source.empty()) checkSource(bake, o.input, o.check_source);
   } else {
     const BakeParams bake_params = bakeParams(o.bake, bake_up);
-    Mesh mesh = app::loadMeshWarning(o.input);
+    Mesh mesh = app::loadMeshWarning(o.input, nullptr, loadOptions(o.bake));
     requireSurface(mesh, o.input);  // issue 10: nothing to frame (a single point has no extent)
     Stopwatch bake_clock;
     // The same Bake as `aer bake --up` writes: same images.

@@ -55,6 +55,9 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
   };
   add(sub->add_option("--style", o.style, styles + " (SPEC §8; paper reproduces the article)")
           ->capture_default_str());
+  add(sub->add_option("--z-scale", o.z_scale,
+                      "a DEM raster's heights times this (vertical exaggeration), > 0")
+          ->capture_default_str());
   if (set != BakeOptionSet::kHierarchy) {
     add(sub->add_option(
         "--zenith", o.zenith,
@@ -238,6 +241,12 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
                   " is baked already (the option applies to a mesh input; bake the mesh again)");
 }
 
+LoadOptions loadOptions(const BakeCliOptions& o) {
+  if (!(std::isfinite(o.z_scale) && o.z_scale > 0.0))
+    throw Error("--z-scale: must be finite and above 0, got " + std::to_string(o.z_scale));
+  return LoadOptions{.z_scale = o.z_scale};
+}
+
 void addUpOption(CLI::App* sub, std::string& up) {
   sub->add_option(
       "--up", up,
@@ -343,7 +352,7 @@ Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::ve
     return readAer(input);
   }
   const BakeParams params = bakeParams(options, up);
-  Mesh mesh = app::loadMeshWarning(input);
+  Mesh mesh = app::loadMeshWarning(input, nullptr, loadOptions(options));
   requireSurface(mesh, input);
   return bakeWithProgress(std::move(mesh), params);
 }

@@ -9,6 +9,7 @@
 #include "../common/progress.hpp"
 #include "aer/bake.hpp"
 #include "aer/hierarchy.hpp"
+#include "aer/io.hpp"
 #include "aer/mesh.hpp"
 #include "aer/weights.hpp"
 
@@ -35,6 +36,7 @@ struct BakeCliOptions {
   bool cast_shadows = false;
   float tone_floor = 0.0f, tone_mid = 0.0f, contrast = 0.0f, contrast_top = 0.0f, gain_max = 0.0f;
   uint32_t base_faces = 0, top_patches = 0;
+  double z_scale = 1.0;  // --z-scale: a DEM's heights times this (SPEC §10)
   // Which were given (set by addBakeOptions; CLI11 counts them).
   std::vector<CLI::Option*> given;
   CLI::Option* find(const char* name) const;
@@ -51,6 +53,8 @@ BakeParams bakeParams(const BakeCliOptions& options, glm::vec3 up);
 bool anyBakeOptionGiven(const BakeCliOptions& options);
 // Throws aer::Error "<input>: is baked already; --style applies to a mesh input" when any was.
 void refuseBakeOptions(const BakeCliOptions& options, const std::string& input);
+// What loading a mesh input takes of the options (--z-scale).
+LoadOptions loadOptions(const BakeCliOptions& options);
 
 using app::Progress;  // ../common/progress.hpp
 

@@ -11,12 +11,13 @@
 
 namespace aer::app {
 
-inline Mesh loadMeshWarning(const std::string& path, LoadStats* stats = nullptr) {
+inline Mesh loadMeshWarning(const std::string& path, LoadStats* stats = nullptr,
+                            const LoadOptions& options = {}) {
   LoadStats local;
   Mesh mesh;
   {
     Progress progress;  // "loading <file>: reading (40%)" on a terminal or with --progress
-    mesh = loadMesh(path, &local, progress.callback("loading " + path));
+    mesh = loadMesh(path, options, &local, progress.callback("loading " + path));
   }
   for (const std::string& warning : local.warnings)
     std::fprintf(stderr, "aer: warning: %s: %s\n", path.c_str(), warning.c_str());

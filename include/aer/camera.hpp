@@ -33,6 +33,10 @@ struct CameraPose {
   float fov_deg = 40.0f;
   Projection projection = Projection::kPerspective;
   float ortho_height = 0.0f;  // orthographic only: > 0
+  // Orthographic only: the view's width in model units when > 0 (pixels then need not be square:
+  // the map of a geographic DEM, whose cells are not, aer map); 0: ortho_height times the
+  // viewport's aspect.
+  float ortho_width = 0.0f;
 };
 
 // The frame an orbit turns in, for a model whose up is `up`: `front` points from the model toward

@@ -13,6 +13,36 @@
 
 namespace aer {
 
+// SPEC §10: what a DEM raster read as a mesh was (LoadStats::dem). The mesh's x and y are metres
+// from the centre of the cells' centres, (origin_x, origin_y) in the CRS's units (degrees for a
+// geographic CRS, whose grid is laid on the tangent plane there); z is the cell's value times
+// z_scale (metres for a DEM in metres).
+struct DemInfo {
+  std::string driver;     // GDAL's short name: "GTiff", "AAIGrid", ...
+  std::string data_type;  // GDAL's: "Float32", "Int16", ...
+  std::string crs;        // the CRS's name ("ETRS89 / UTM zone 33N"); "" when the raster has none
+  std::string crs_authority;                    // "EPSG:25833", or "" when it has no authority code
+  bool geographic = false;                      // degrees, laid on the tangent plane (SPEC §10)
+  uint32_t width = 0, height = 0;               // cells
+  double geotransform[6] = {0, 1, 0, 0, 0, 1};  // GDAL's: x = g0 + col g1, y = g3 + row g5
+  double cell_x_m = 1.0, cell_y_m = 1.0;        // a cell's size in metres (at the centre)
+  double origin_x = 0.0, origin_y = 0.0;        // the mesh's (0, 0) in the CRS
+  double linear_unit_m = 1.0;                   // metres per CRS unit (projected)
+  bool has_nodata = false;
+  double nodata = 0.0;
+  uint64_t valid_cells = 0;         // cells with a value (not nodata, not NaN)
+  double min_z = 0.0, max_z = 0.0;  // of the valid cells, as stored (before z_scale)
+  double z_scale = 1.0;
+  double nodataShare() const {
+    const double cells = double(width) * double(height);
+    return cells > 0.0 ? 1.0 - double(valid_cells) / cells : 0.0;
+  }
+};
+
+struct LoadOptions {
+  double z_scale = 1.0;  // DEMs: heights times this (vertical exaggeration), > 0
+};
+
 struct LoadStats {
   uint32_t input_vertices = 0;   // as the file holds them, before welding
   uint32_t welded_vertices = 0;  // removed by welding identical positions
@@ -22,6 +52,8 @@ struct LoadStats {
   // path (e.g. a PLY header line of no known keyword, which was skipped). The
   // commands print them as "aer: warning: <file>: <text>".
   std::vector<std::string> warnings;
+  bool is_dem = false;  // read as a DEM raster (SPEC §10); dem is then set
+  DemInfo dem;
 };
 
 // Loads PLY (ascii, binary), OBJ, OFF, STL (ascii, binary), glTF/GLB and anything else assimp
@@ -37,7 +69,18 @@ struct LoadStats {
 // by counting). progress (progress.hpp): ("reading", share) as the file is parsed (by bytes for PLY
 // and OFF; once for the formats assimp reads), ("checking", ...), ("welding", ...), then ("done",
 // 1).
+// Any single-band raster GDAL opens (GeoTIFF, COG, ASCII grid, SRTM .hgt, VRT, ...; recognised
+// by GDAL from its content, whatever its name) is read as a DEM by SPEC §10 (dem_read.cpp): a
+// vertex per valid cell centre, two triangles per square of four valid cells split along the
+// diagonal of smaller height difference, nodata and NaN cells left out, north toward +y, up +z,
+// without welding (the cells are distinct). A raster of several bands, of complex values, of
+// fewer than 2 x 2 cells, with every cell nodata, with a rotated geotransform or a CRS that GDAL
+// cannot read throws aer::Error naming it. Files whose extension names a mesh format (.stl,
+// .gltf, .glb, .fbx, .dae, .3ds, ...) are not shown to GDAL.
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr,
+              const ProgressCallback& progress = {});
+// The same with options (LoadOptions::z_scale must be finite and > 0, else aer::Error).
+Mesh loadMesh(const std::string& path, const LoadOptions& options, LoadStats* stats = nullptr,
               const ProgressCallback& progress = {});
 
 // loadMesh of a file's bytes already in memory (no file is read or written): the format is named

@@ -114,7 +114,38 @@ RawMesh fromGltf(io::GltfTriangles&& t) {
 
 }  // namespace
 
+namespace {
+
+// Extensions of mesh formats that assimp reads and GDAL has no raster for: such files are not
+// shown to GDAL (loading libgdal and asking its drivers costs about 60 ms).
+bool meshExtension(const std::string& ext) {
+  static constexpr std::string_view kMesh[] = {
+      ".stl",     ".gltf", ".glb",     ".fbx", ".dae",  ".3ds", ".x",   ".x3d",
+      ".blend",   ".3mf",  ".amf",     ".ac",  ".ase",  ".b3d", ".cob", ".dxf",
+      ".ifc",     ".irr",  ".irrmesh", ".lwo", ".lws",  ".lxo", ".md2", ".md3",
+      ".md5mesh", ".mdl",  ".ms3d",    ".nff", ".ogex", ".q3o", ".smd", ".xgl"};
+  return std::find(std::begin(kMesh), std::end(kMesh), ext) != std::end(kMesh);
+}
+
+Mesh loadDem(const std::string& path, const LoadOptions& options, LoadStats* stats,
+             const ProgressCallback& progress) {
+  LoadStats local;
+  local.is_dem = true;
+  Mesh mesh = io::readDem(path, options.z_scale, local.dem, local.warnings, progress);
+  local.input_vertices = mesh.vertexCount();
+  if (stats != nullptr) *stats = std::move(local);
+  report(progress, "done", 1.0f);
+  return mesh;
+}
+
+}  // namespace
+
 Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback& progress) {
+  return loadMesh(path, LoadOptions{}, stats, progress);
+}
+
+Mesh loadMesh(const std::string& path, const LoadOptions& options, LoadStats* stats,
+              const ProgressCallback& progress) {
   const uintmax_t file_size = io::checkReadableFile(path);
   report(progress, "reading", 0.0f);
   const std::string ext = lowerExtension(path);
@@ -129,6 +160,8 @@ Mesh loadMesh(const std::string& path, LoadStats* stats, const ProgressCallback&
     const io::FileBytes file(path, file_size);
     return finishLoad(path, reader->read(path, file.view(), progress), stats, progress);
   }
+  // SPEC §10: a raster GDAL recognises by its content (GeoTIFF, ASCII grid, .hgt, VRT, ...).
+  if (!meshExtension(ext) && io::claimsRaster(path)) return loadDem(path, options, stats, progress);
   // assimp 5.2 reads neither quantised nor meshopt-compressed glTF (aer export's, gltfpack's).
   if (ext == ".glb") {
     const std::string needs = io::gltfExtensionAssimpLacks(path, file_size);

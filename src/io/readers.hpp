@@ -158,6 +158,13 @@ RawMesh readAssimp(const std::string& path, uintmax_t file_size, const std::stri
 // The glTF extension a .glb needs that assimp 5.2 cannot read, or "".
 std::string gltfExtensionAssimpLacks(const std::string& path, uintmax_t file_size);
 
+// DEM rasters (dem_read.cpp, SPEC §10): whether GDAL (when it can be loaded) recognises the file
+// as a raster, and the raster read as a height-field mesh (no weld needed: the cells are
+// distinct), info and warnings filled in.
+bool claimsRaster(const std::string& path);
+Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
+             std::vector<std::string>& warnings, const ProgressCallback& progress);
+
 // weld.cpp: identical positions merged, unreferenced vertices dropped; fills stats' counts.
 Mesh weldRaw(RawMesh&& raw, LoadStats& stats);
 

@@ -49,7 +49,8 @@ Projection parseProjection(const std::string& text) {
 
 glm::mat4 Camera::projection(float aspect) const {
   if (orthographic()) {
-    const float h = 0.5f * pose.ortho_height, w = h * aspect;
+    const float h = 0.5f * pose.ortho_height;
+    const float w = pose.ortho_width > 0.0f ? 0.5f * pose.ortho_width : h * aspect;
     return glm::ortho(-w, w, -h, h, near_plane, far_plane);
   }
   return glm::perspective(radians(pose.fov_deg), aspect, near_plane, far_plane);

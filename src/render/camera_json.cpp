@@ -39,6 +39,7 @@ std::string cameraPoseToJson(const CameraPose& pose) {
   if (pose.projection == Projection::kOrthographic) {
     j["projection"] = projectionName(pose.projection);
     j["ortho_height"] = pose.ortho_height;
+    if (pose.ortho_width > 0.0f) j["ortho_width"] = pose.ortho_width;
   }
   return j.dump(2) + "\n";
 }
@@ -79,8 +80,16 @@ CameraPose cameraPoseFromJson(const std::string& text, const std::string& name,
     pose.ortho_height = j["ortho_height"].get<float>();
     if (!(pose.ortho_height > 0.0f && std::isfinite(pose.ortho_height)))
       throw Error(name + ": camera \"ortho_height\" must be positive");
-  } else if (j.contains("ortho_height")) {
-    throw Error(name + ": camera \"ortho_height\" given for a perspective camera");
+    if (j.contains("ortho_width")) {
+      if (!j["ortho_width"].is_number())
+        throw Error(name + ": camera \"ortho_width\" must be a number");
+      pose.ortho_width = j["ortho_width"].get<float>();
+      if (!(pose.ortho_width > 0.0f && std::isfinite(pose.ortho_width)))
+        throw Error(name + ": camera \"ortho_width\" must be positive");
+    }
+  } else if (j.contains("ortho_height") || j.contains("ortho_width")) {
+    throw Error(name +
+                ": camera \"ortho_height\" or \"ortho_width\" given for a perspective camera");
   }
   return pose;
 }

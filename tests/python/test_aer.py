@@ -223,3 +223,26 @@ def test_paths_may_be_path_objects(tmp_path, sphere):
     assert (tmp_path / "i.png").exists()
     with pytest.raises(TypeError):
         aer.load(3)
+
+
+def test_a_dem_raster_loads_as_its_height_field(tmp_path):
+    # SPEC §10 through GDAL: a 4 x 3 GeoTIFF (10 m cells, one nodata cell) is 11 vertices and
+    # the squares of four valid cells, x east and y north from the centre, heights times z_scale.
+    gdal = pytest.importorskip("osgeo.gdal")
+    z = np.arange(12, dtype=np.float32).reshape(3, 4) * 2.0
+    z[0, 3] = -9999.0
+    ds = gdal.GetDriverByName("GTiff").Create(str(tmp_path / "dem.tif"), 4, 3, 1, gdal.GDT_Float32)
+    ds.SetGeoTransform((1000.0, 10.0, 0, 2000.0, 0, -10.0))
+    ds.GetRasterBand(1).SetNoDataValue(-9999.0)
+    ds.GetRasterBand(1).WriteArray(z)
+    ds = None
+    mesh = aer.load(tmp_path / "dem.tif", z_scale=2.0)
+    v = np.asarray(mesh.vertices)
+    assert v.shape == (11, 3)
+    assert np.asarray(mesh.faces).shape == (2 * 5, 3)  # 6 squares, one has the nodata corner
+    assert v[:, 0].min() == -15.0 and v[:, 0].max() == 15.0
+    assert v[:, 1].min() == -10.0 and v[:, 1].max() == 10.0
+    assert v[0].tolist() == [-15.0, 10.0, 0.0]  # north-west cell first
+    assert v[:, 2].max() == 2.0 * 22.0
+    with pytest.raises(aer.Error, match="z-scale"):
+        aer.load(tmp_path / "dem.tif", z_scale=0.0)

@@ -89,6 +89,11 @@ export function poseFromJson(j) {
     if (!(j.ortho_height > 0 && Number.isFinite(j.ortho_height)))
       throw new Error('an orthographic camera needs a positive "ortho_height"');
     pose.ortho_height = j.ortho_height;
+    if (j.ortho_width !== undefined) {
+      if (!(j.ortho_width > 0 && Number.isFinite(j.ortho_width)))
+        throw new Error('camera "ortho_width" must be positive');
+      pose.ortho_width = j.ortho_width;
+    }
   }
   return pose;
 }
@@ -98,6 +103,7 @@ export function poseToJson(pose) {
   if (pose.projection === "ortho") {
     j.projection = "ortho";
     j.ortho_height = pose.ortho_height;
+    if (pose.ortho_width > 0) j.ortho_width = pose.ortho_width;
   }
   return j;
 }
@@ -148,7 +154,8 @@ export function projectionMatrix(camera, aspect) {
   const m = new Float32Array(16);
   const n = camera.near, f = camera.far;
   if (isOrtho(camera)) {
-    const h = 0.5 * camera.pose.ortho_height, w = h * aspect;
+    const h = 0.5 * camera.pose.ortho_height;
+    const w = camera.pose.ortho_width > 0 ? 0.5 * camera.pose.ortho_width : h * aspect;
     m[0] = 1 / w;
     m[5] = 1 / h;
     m[10] = -2 / (f - n);
