@@ -103,6 +103,7 @@ add_library(aer_core STATIC
   src/io/weld.cpp
   src/io/gdal_api.cpp
   src/io/dem_read.cpp
+  src/io/map_write.cpp
   src/io/ply_write.cpp
   src/io/file_util.cpp
   src/io/gltf_read.cpp
@@ -184,6 +185,7 @@ add_library(aer_gl STATIC
   src/gl/context_egl.cpp
   src/gl/gl_program.cpp
   src/gl/renderer.cpp
+  src/gl/map.cpp
   src/gl/render_target.cpp
   src/gl/baseline_passes.cpp
   src/gl/prepare_method.cpp
@@ -204,6 +206,7 @@ add_executable(aer
   apps/aer/cmd_info.cpp
   apps/aer/cmd_bake.cpp
   apps/aer/cmd_render.cpp
+  apps/aer/cmd_map.cpp
   apps/aer/cmd_compare.cpp
   apps/aer/method_options.cpp
   apps/aer/cmd_debug_export.cpp

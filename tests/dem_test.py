@@ -166,7 +166,131 @@ def main(aer):
         if j:
             check(j.get("dem", {}).get("driver") == "GTiff", "a GeoTIFF named .dat is not read as a DEM")
 
-        # 7. Not DEMs: a clear message, exit 1, nothing written.
+        # 7. aer map: the DEM's own grid and CRS, the pixels aer render draws with the same
+        # orthographic camera, nodata transparent; PNG with its world file; --resolution.
+        def bands(path):
+            ds = gdal.Open(path)
+            return ds, ds.ReadAsArray().astype(float)
+
+        for method in ("aer", "hillshade"):
+            r = run("map", p("dem.tif"), "--method", method, "-o", p(f"map-{method}.tif"))
+            check(r.returncode == 0, f"map {method}: {r.stderr.strip()}")
+            if r.returncode != 0:
+                continue
+            ds, m = bands(p(f"map-{method}.tif"))
+            src = gdal.Open(p("dem.tif"))
+            check(ds.GetGeoTransform() == src.GetGeoTransform(), f"map geotransform {ds.GetGeoTransform()}")
+            check(ds.GetSpatialRef().IsSame(src.GetSpatialRef()) == 1, "map CRS differs from the DEM's")
+            check(m.shape == (2, H, W), f"map bands {m.shape}")
+            drawn = render(p("dem.tif"), method, f"render-{method}.png")
+            if drawn is not None:
+                # The outer rows and columns' centres lie on the mesh's edge, where the rasteriser
+                # draws some and not others: filled from their neighbours.
+                d = np.abs(m[0][1:-1, 1:-1] - drawn[1:-1, 1:-1])
+                check(d.max() == 0, f"map {method}: {int(d.max())}/255 off aer render's pixels")
+                for edge, inner in ((m[0][0], m[0][1]), (m[0][-1], m[0][-2]), (m[0][:, 0], m[0][:, 1]), (m[0][:, -1], m[0][:, -2])):
+                    check(np.abs(edge - inner).mean() < 12, f"map {method}: an outer row or column not filled")
+            check((m[1] == 255).all(), f"map {method}: alpha not opaque everywhere")
+        again = run("map", p("dem.tif"), "-o", p("map-again.tif"))
+        with open(p("map-aer.tif"), "rb") as f1, open(p("map-again.tif"), "rb") as f2:
+            check(again.returncode == 0 and f1.read() == f2.read(), "map: the same input gives other bytes")
+        # Geographic with nodata: cells not square in metres, nodata transparent.
+        r = run("map", p("geo.tif"), "--method", "hillshade", "-o", p("map-geo.tif"))
+        check(r.returncode == 0, f"map geo: {r.stderr.strip()}")
+        if r.returncode == 0:
+            ds, m = bands(p("map-geo.tif"))
+            valid = height() * 0 == 0
+            valid[5:12, 20:31] = False
+            check(((m[1] == 255) == valid).all(), f"map geo: alpha differs from the valid cells at {int(((m[1] == 255) != valid).sum())}")
+            lat0 = 46.05 - 0.0003 * H / 2
+            ex = R * math.cos(math.radians(lat0)) * math.radians(0.0003)
+            ey = R * math.radians(0.0003)
+            with open(p("geo-cam.json"), "w") as f:
+                json.dump({"eye": [0, 0, 5000], "target": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 40,
+                           "projection": "ortho", "ortho_height": H * ey, "ortho_width": W * ex}, f)
+            r = run("render", p("geo.tif"), "--method", "hillshade", "--camera", p("geo-cam.json"),
+                    "--size", f"{W}x{H}", "-o", p("geo-render.png"))
+            if r.returncode == 0:
+                drawn = grey(p("geo-render.png"))
+                inner = valid.copy()
+                inner[0, :] = inner[-1, :] = inner[:, 0] = inner[:, -1] = False
+                inner[4:13, 19:32] = False  # round the hole, its edge pixels are filled
+                d = np.abs(m[0] - drawn)[inner]
+                check(d.max() == 0, f"map geo: {int(d.max())}/255 off aer render's pixels (ortho_width)")
+        r = run("map", p("dem.tif"), "--resolution", "20", "-o", p("map-20.tif"))
+        if r.returncode == 0:
+            ds = gdal.Open(p("map-20.tif"))
+            check((ds.RasterXSize, ds.RasterYSize) == (W // 2, H // 2) and ds.GetGeoTransform() == (500000.0, 20.0, 0, 5100000.0, 0, -20.0),
+                  f"--resolution 20: {ds.RasterXSize} x {ds.RasterYSize}, {ds.GetGeoTransform()}")
+        else:
+            failures.append(f"--resolution 20: {r.stderr.strip()}")
+        r = run("map", p("dem.tif"), "-o", p("map.png"))
+        if r.returncode == 0:
+            world = [float(v) for v in open(p("map.pgw")).read().split()]
+            check(world == [CELL, 0, 0, -CELL, 500000.0 + CELL / 2, 5100000.0 - CELL / 2], f"world file {world}")
+            check(os.path.exists(p("map.prj")), "no .prj beside the PNG")
+            ds = gdal.Open(p("map.png"))
+            check(ds.RasterCount == 4 and ds.GetGeoTransform() == (500000.0, CELL, 0, 5100000.0, 0, -CELL),
+                  f"PNG map as GDAL reads it: {ds.RasterCount} bands, {ds.GetGeoTransform()}")
+        else:
+            failures.append(f"map png: {r.stderr.strip()}")
+        # A south-up DEM's map keeps its grid: its rows are the north-up map's, reversed.
+        r = run("map", p("south.tif"), "--method", "hillshade", "-o", p("map-south.tif"))
+        r2 = run("map", p("dem.tif"), "--method", "hillshade", "-o", p("map-north.tif"))
+        if r.returncode == 0 and r2.returncode == 0:
+            ds, south = bands(p("map-south.tif"))
+            _, north = bands(p("map-north.tif"))
+            check(ds.GetGeoTransform()[5] == CELL and np.abs(south[0][::-1] - north[0])[1:-1, 1:-1].max() <= 1,
+                  "south-up map is not the north-up one flipped")
+        # Overviews on a map large enough for them.
+        yb, xb = np.mgrid[0:600, 0:520].astype(float)
+        write(p("big.tif"), 20 * np.sin(xb / 40) * np.cos(yb / 30), 32633, (0, 1, 0, 600, 0, -1))
+        r = run("map", p("big.tif"), "--method", "hillshade", "--overviews", "-o", p("big-map.tif"))
+        if r.returncode == 0:
+            big = gdal.Open(p("big-map.tif"))  # kept: a band outlives no dataset
+            check(big.GetRasterBand(1).GetOverviewCount() >= 1, "--overviews: none")
+            big = None
+        else:
+            failures.append(f"map --overviews: {r.stderr.strip()}")
+        # 8. Real DEMs of the corpus (tests/data/dem/README.md): what aer info says, and the lidar's
+        # maps against gdaldem's own on the same grid.
+        data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "dem")
+        for name, authority, kind, share in (("lidar-slovenia-1m.tif", "EPSG:3794", "Float32", 46 / 65536),
+                                              ("srtm1-wuerzburg.tif", "EPSG:4326", "Float32", None),
+                                              ("srtm1-wuerzburg-int16.tif", "EPSG:4326", "Int16", None)):
+            j = info(os.path.join(data, name))
+            if not j:
+                continue
+            d = j["dem"]
+            ds = gdal.Open(os.path.join(data, name))
+            band = ds.ReadAsArray().astype(float)
+            nodata = ds.GetRasterBand(1).GetNoDataValue()
+            ds = None
+            invalid = ~np.isfinite(band) | (band == nodata)
+            check(d["crs_authority"] == authority and d["data_type"] == kind and d["geographic"] == (authority == "EPSG:4326"),
+                  f"{name}: {d['crs_authority']}, {d['data_type']}")
+            check(abs(d["nodata_share"] - invalid.mean()) < 1e-12, f"{name}: nodata share {d['nodata_share']} vs {invalid.mean()}")
+            check(abs(d["height_range"][0] - band[~invalid].min()) < 1e-3 and abs(d["height_range"][1] - band[~invalid].max()) < 1e-3,
+                  f"{name}: heights {d['height_range']}")
+        lidar = os.path.join(data, "lidar-slovenia-1m.tif")
+        for method, flags in (("hillshade", []), ("hillshade-multi", ["-multidirectional"])):
+            subprocess.run(["gdaldem", "hillshade", "-q", *flags, lidar, p("lidar-" + method + ".tif")], check=True)
+            r = run("map", lidar, "--method", method, "-o", p("lidar-map-" + method + ".tif"))
+            if r.returncode != 0:
+                failures.append(f"map lidar {method}: {r.stderr.strip()}")
+                continue
+            anchor = grey(p("lidar-" + method + ".tif"))
+            m = gdal.Open(p("lidar-map-" + method + ".tif")).ReadAsArray().astype(float)
+            inside = (anchor > 0) & (m[1] == 255)
+            inside[0, :] = inside[-1, :] = inside[:, 0] = inside[:, -1] = False
+            signed = (m[0] - (anchor - 1) / 254 * 255)[inside]
+            # Measured: mean |diff| 1.63 and 1.67/255, signed 0.07: on 1 m lidar the normals differ
+            # cell by cell (aer's vertex normal, gdaldem's Horn gradient; Horn against plain central
+            # differences differs by 2.2 on the same cells), with no bias and no shift.
+            check(np.abs(signed).mean() <= 2.0 and abs(signed.mean()) <= 0.5,
+                  f"lidar {method} map: mean |diff| {np.abs(signed).mean():.2f}, mean {signed.mean():.2f} of 255 against gdaldem")
+
+        # 9. Not DEMs: a clear message, exit 1, nothing written.
         rgb = gdal.GetDriverByName("GTiff").Create(p("rgb.tif"), 8, 8, 3, gdal.GDT_Byte)
         rgb = None
         mem = gdal.GetDriverByName("MEM").Create("", 16, 16, 3, gdal.GDT_Byte)
@@ -196,6 +320,12 @@ def main(aer):
             r = run("render", p(name), "-o", out)
             check(r.returncode == 1 and r.stderr.startswith("aer: ") and words in r.stderr and not os.path.exists(out),
                   f"{name}: exit {r.returncode}, {r.stderr.strip()!r}, output {'written' if os.path.exists(out) else 'absent'}")
+        subprocess.run([aer, "gen", "relief-sphere", "-o", p("sphere.ply")], check=True, capture_output=True)
+        for args, words in (((p("dem.tif"), "-o", p("m.jpg")), "GeoTIFF"), ((p("photo.png"), "-o", p("m2.tif")), "3 bands"),
+                            ((p("sphere.ply"), "-o", p("m3.tif")), "not a DEM")):
+            r = run("map", *args)
+            check(r.returncode == 1 and words in r.stderr and not os.path.exists(args[-1]),
+                  f"map {os.path.basename(args[0])} -o {os.path.basename(args[-1])}: exit {r.returncode}, {r.stderr.strip()!r}")
         r = run("info", p("dem.tif"), "--z-scale", "0")
         check(r.returncode == 1 and "--z-scale" in r.stderr, f"--z-scale 0: exit {r.returncode}, {r.stderr.strip()!r}")
 

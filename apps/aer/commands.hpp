@@ -16,6 +16,7 @@ void registerDebugExport(CLI::App& app);
 void registerExport(CLI::App& app);
 void registerEval(CLI::App& app);
 void registerBench(CLI::App& app);
+void registerMap(CLI::App& app);
 
 // `aer info` of a .aer file (cmd_bake.cpp): parameters, levels, sizes; JSON with json.
 void printAerInfo(const std::string& path, bool json);

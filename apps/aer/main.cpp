@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   aer::cli::registerInfo(app);
   aer::cli::registerBake(app);
   aer::cli::registerRender(app);
+  aer::cli::registerMap(app);
   aer::cli::registerCompare(app);
   aer::cli::registerExport(app);
   aer::cli::registerDebugExport(app);

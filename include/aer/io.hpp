@@ -22,6 +22,7 @@ struct DemInfo {
   std::string data_type;  // GDAL's: "Float32", "Int16", ...
   std::string crs;        // the CRS's name ("ETRS89 / UTM zone 33N"); "" when the raster has none
   std::string crs_authority;                    // "EPSG:25833", or "" when it has no authority code
+  std::string crs_wkt;                          // as GDAL gives it; "" when none
   bool geographic = false;                      // degrees, laid on the tangent plane (SPEC §10)
   uint32_t width = 0, height = 0;               // cells
   double geotransform[6] = {0, 1, 0, 0, 0, 1};  // GDAL's: x = g0 + col g1, y = g3 + row g5
@@ -90,6 +91,24 @@ Mesh loadMesh(const std::string& path, const LoadOptions& options, LoadStats* st
 // read '.gltf' from memory ...": a glTF may name files beside it).
 Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
                         const std::string& name, LoadStats* stats = nullptr);
+
+// SPEC §10: a map, an image on a raster grid. grey and alpha hold width * height bytes, rows
+// first (row 0 is the grid's row 0, at geotransform[3]); alpha 0 where there is no data.
+struct GeoGrid {
+  uint32_t width = 0, height = 0;
+  double geotransform[6] = {0, 1, 0, 0, 0, -1};
+  std::string crs_wkt;  // "" when the grid has no CRS
+};
+struct MapWriteOptions {
+  bool overviews = false;  // GeoTIFF: internal overviews (2, 4, 8, ... down to 256 pixels), mean
+};
+// Writes the map by the path's extension: .tif / .tiff a GeoTIFF through GDAL (two Byte bands,
+// grey and alpha, deflate-compressed, tiled 256 x 256, the grid's geotransform and CRS), .png a
+// PNG (grey and alpha as RGBA) with its world file (.pgw, pixel centres) and the CRS as WKT
+// (.prj) beside it. Atomically, every file: nothing is left of it on an error. Throws aer::Error
+// "<path>: <why>" (another extension, sizes that do not match, GDAL's failure).
+void writeMap(const std::string& path, const GeoGrid& grid, const std::vector<uint8_t>& grey,
+              const std::vector<uint8_t>& alpha, const MapWriteOptions& options = {});
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
 // property `feature` when mesh.face_feature is set, per-face colours when face_rgb has

@@ -109,6 +109,7 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
     fail(path, "its geotransform has a cell of zero or non-finite size");
 
   const char* wkt = api.GDALGetProjectionRef(ds.get());
+  info.crs_wkt = wkt != nullptr ? wkt : "";
   OGRSpatialReferenceH srs = api.GDALGetSpatialRef(ds.get());
   if (srs == nullptr && wkt != nullptr && *wkt != '\0')
     fail(path, "its CRS cannot be read by GDAL: " + std::string(wkt).substr(0, 80));

@@ -6,6 +6,7 @@
 // Errors: gdal() throws aer::Error "GDAL (libgdal) cannot be loaded: <why>" when the library or
 // one of its functions is missing; gdalAvailable() only answers.
 #include <cpl_error.h>
+#include <cpl_vsi.h>
 #include <gdal.h>
 #include <ogr_srs_api.h>
 
@@ -14,36 +15,46 @@
 namespace aer::io {
 
 struct GdalApi {
-#define AER_GDAL_FUNCTIONS(X) \
-  X(GDALAllRegister)          \
-  X(GDALIdentifyDriverEx)     \
-  X(GDALOpenEx)               \
-  X(GDALClose)                \
-  X(GDALGetDatasetDriver)     \
-  X(GDALGetDriverShortName)   \
-  X(GDALGetRasterCount)       \
-  X(GDALGetRasterXSize)       \
-  X(GDALGetRasterYSize)       \
-  X(GDALGetGeoTransform)      \
-  X(GDALGetProjectionRef)     \
-  X(GDALGetSpatialRef)        \
-  X(GDALGetRasterBand)        \
-  X(GDALGetRasterDataType)    \
-  X(GDALGetDataTypeName)      \
-  X(GDALDataTypeIsComplex)    \
-  X(GDALGetRasterNoDataValue) \
-  X(GDALGetBlockSize)         \
-  X(GDALRasterIO)             \
-  X(OSRGetName)               \
-  X(OSRIsGeographic)          \
-  X(OSRGetLinearUnits)        \
-  X(OSRGetAuthorityName)      \
-  X(OSRGetAuthorityCode)      \
-  X(CPLPushErrorHandler)      \
-  X(CPLPopErrorHandler)       \
-  X(CPLQuietErrorHandler)     \
-  X(CPLErrorReset)            \
-  X(CPLGetLastErrorMsg)
+#define AER_GDAL_FUNCTIONS(X)         \
+  X(GDALAllRegister)                  \
+  X(GDALIdentifyDriverEx)             \
+  X(GDALOpenEx)                       \
+  X(GDALClose)                        \
+  X(GDALGetDatasetDriver)             \
+  X(GDALGetDriverShortName)           \
+  X(GDALGetRasterCount)               \
+  X(GDALGetRasterXSize)               \
+  X(GDALGetRasterYSize)               \
+  X(GDALGetGeoTransform)              \
+  X(GDALGetProjectionRef)             \
+  X(GDALGetSpatialRef)                \
+  X(GDALGetRasterBand)                \
+  X(GDALGetRasterDataType)            \
+  X(GDALGetDataTypeName)              \
+  X(GDALDataTypeIsComplex)            \
+  X(GDALGetRasterNoDataValue)         \
+  X(GDALGetBlockSize)                 \
+  X(GDALRasterIO)                     \
+  X(OSRGetName)                       \
+  X(OSRIsGeographic)                  \
+  X(OSRGetLinearUnits)                \
+  X(OSRGetAuthorityName)              \
+  X(OSRGetAuthorityCode)              \
+  X(CPLPushErrorHandler)              \
+  X(CPLPopErrorHandler)               \
+  X(CPLQuietErrorHandler)             \
+  X(CPLErrorReset)                    \
+  X(CPLGetLastErrorMsg)               \
+  X(CPLGetLastErrorType)              \
+  X(GDALGetDriverByName)              \
+  X(GDALCreate)                       \
+  X(GDALSetGeoTransform)              \
+  X(GDALSetProjection)                \
+  X(GDALSetRasterColorInterpretation) \
+  X(GDALBuildOverviews)               \
+  X(GDALFlushCache)                   \
+  X(VSIGetMemFileBuffer)              \
+  X(VSIFree)
 #define AER_GDAL_MEMBER(name) decltype(&::name) name = nullptr;
   AER_GDAL_FUNCTIONS(AER_GDAL_MEMBER)
 #undef AER_GDAL_MEMBER

@@ -1,0 +1,136 @@
+// aer map DEM -o relief.tif: a DEM's relief map on its own grid (SPEC §10), any method, as a
+// GeoTIFF or a PNG with a world file that GIS software lays over the DEM pixel for pixel.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+
+#include "../common/cli_checks.hpp"
+#include "../common/load_mesh.hpp"
+#include "../common/output_guard.hpp"
+#include "aer/bake.hpp"
+#include "aer/error.hpp"
+#include "aer/io.hpp"
+#include "aer/map.hpp"
+#include "aer/render.hpp"
+#include "commands.hpp"
+#include "method_options.hpp"
+#include "report.hpp"
+
+namespace aer::cli {
+
+namespace {
+
+struct MapOptions {
+  std::string input;
+  std::string output;
+  std::string method = "aer";
+  double resolution = 0.0;  // 0: the DEM's cell
+  bool overviews = false;
+  uint32_t ssaa = 1;
+  bool json = false;
+  WeightOptions weights;
+  BakeCliOptions bake;  // --style, --z-scale and the shading's options
+  MethodOptions methods;
+};
+
+void run(const MapOptions& o) {
+  RenderParams params;
+  params.method = parseMethod(o.method);
+  params.ssaa = o.ssaa;
+  params.weights = weightParams(o.weights);
+  applyMethodOptions(o.methods, params);
+  app::refuseOverwritingInputs(o.output, {o.input});
+  {
+    const std::string ext = lowerExtension(o.output);
+    if (ext != ".tif" && ext != ".tiff" && ext != ".png")
+      throw Error(o.output + ": maps are written as GeoTIFF (.tif) or PNG with a world file " +
+                  "(.png), not '" + ext + "'");
+  }
+  if (isAerFile(o.input))
+    throw Error(o.input + ": is a .aer file; aer map takes the DEM raster itself (its grid and " +
+                "CRS are the map's)");
+  const BakeParams bake_params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
+  Stopwatch load_clock;
+  LoadStats stats;
+  Mesh mesh = app::loadMeshWarning(o.input, &stats, loadOptions(o.bake));
+  if (!stats.is_dem)
+    throw Error(o.input + ": not a DEM raster (aer map draws rasters GDAL reads; aer render " +
+                "draws meshes)");
+  const double load_s = load_clock.seconds();
+  const GeoGrid grid = mapGrid(stats.dem, o.resolution);
+  if (uint64_t(grid.width) * o.ssaa > 16384 || uint64_t(grid.height) * o.ssaa > 16384)
+    throw Error("a map of " + std::to_string(grid.width) + " x " + std::to_string(grid.height) +
+                " pixels at --ssaa " + std::to_string(o.ssaa) +
+                " is larger than one render (16384 a side): --resolution makes it smaller");
+  Stopwatch bake_clock;
+  const Bake bake = bakeWithProgress(std::move(mesh), bake_params);
+  const double bake_s = bake_clock.seconds();
+
+  Stopwatch draw_clock;
+  auto context = createHeadlessContext();
+  Renderer renderer(*context);
+  renderer.upload(bake);
+  {
+    Progress progress;
+    prepareMethod(renderer, bake, params.method, params.exaggerated, false,
+                  progress.callback("exaggerated shading precompute"));
+  }
+  const MapImage map = drawMap(renderer, bake, stats.dem, grid, params);
+  const double draw_s = draw_clock.seconds();
+  Stopwatch write_clock;
+  writeMap(o.output, grid, map.grey, map.alpha, MapWriteOptions{.overviews = o.overviews});
+  const double write_s = write_clock.seconds();
+
+  const double* g = grid.geotransform;
+  if (o.json) {
+    nlohmann::json j;
+    j["input"] = o.input;
+    j["output"] = o.output;
+    j["method"] = methodName(params.method);
+    j["size"] = {grid.width, grid.height};
+    j["geotransform"] = {g[0], g[1], g[2], g[3], g[4], g[5]};
+    j["crs"] = stats.dem.crs;
+    j["crs_authority"] = stats.dem.crs_authority;
+    j["faces"] = bake.mesh.faceCount();
+    j["levels"] = bake.levelCount();
+    addFrameWeightsJson(j, map.weights);
+    j["seconds"] = {{"load", load_s}, {"bake", bake_s}, {"draw", draw_s}, {"write", write_s}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf(
+      "%s: %u x %u %s map of %s (%s), cell %g x %g, %.2f s (load %.2f, bake %.2f, draw "
+      "%.2f, write %.2f)\n",
+      o.output.c_str(), grid.width, grid.height, methodName(params.method), o.input.c_str(),
+      stats.dem.crs.empty() ? "no CRS" : stats.dem.crs.c_str(), std::fabs(g[1]), std::fabs(g[5]),
+      load_s + bake_s + draw_s + write_s, load_s, bake_s, draw_s, write_s);
+}
+
+}  // namespace
+
+void registerMap(CLI::App& app) {
+  static MapOptions o;
+  CLI::App* sub = app.add_subcommand(
+      "map", "a DEM raster's relief map on its own grid, as a GeoTIFF or a PNG with a world file");
+  sub->add_option("dem", o.input, "DEM raster (any single-band raster GDAL reads)")->required();
+  sub->add_option("-o,--output", o.output, "map: .tif (GeoTIFF) or .png (with .pgw and .prj)")
+      ->required();
+  sub->add_option("--method", o.method, methodChoices())->capture_default_str();
+  sub->add_option("--resolution", o.resolution,
+                  "the map's cell in the DEM's CRS units (coarser: a smaller map); default the "
+                  "DEM's own")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--overviews", o.overviews, "GeoTIFF: internal overviews (2, 4, 8, ...)");
+  sub->add_option("--ssaa", o.ssaa, "supersampling of the map (1..8)")
+      ->check(app::numberIn(1u, 8u))
+      ->capture_default_str();
+  sub->add_flag("--json", o.json, "print what was written as JSON");
+  addWeightOptions(sub, o.weights);
+  addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
+  addMethodOptions(sub, o.methods);
+  sub->callback([] { run(o); });
+}
+
+}  // namespace aer::cli

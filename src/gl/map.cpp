@@ -1,0 +1,136 @@
+// map.hpp: a DEM's bake drawn straight down onto a raster grid (SPEC §10).
+#include "aer/map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "aer/error.hpp"
+
+namespace aer {
+
+namespace {
+
+// Metres per CRS unit along x and y at the DEM's centre (dem_read.cpp made the mesh so).
+double metresX(const DemInfo& dem) {
+  return dem.cell_x_m / std::fabs(dem.geotransform[1]);
+}
+double metresY(const DemInfo& dem) {
+  return dem.cell_y_m / std::fabs(dem.geotransform[5]);
+}
+
+}  // namespace
+
+GeoGrid mapGrid(const DemInfo& dem, double resolution) {
+  if (!(std::isfinite(resolution) && resolution >= 0.0))
+    throw Error("--resolution: must be a positive number of CRS units, got " +
+                std::to_string(resolution));
+  GeoGrid grid;
+  grid.crs_wkt = dem.crs_wkt;
+  std::copy(dem.geotransform, dem.geotransform + 6, grid.geotransform);
+  grid.width = dem.width;
+  grid.height = dem.height;
+  if (resolution > 0.0) {
+    const double* g = dem.geotransform;
+    const double w = std::fabs(g[1]) * dem.width / resolution;
+    const double h = std::fabs(g[5]) * dem.height / resolution;
+    if (w > 16384.0 || h > 16384.0)
+      throw Error("--resolution " + std::to_string(resolution) + " makes a map of " +
+                  std::to_string(w) + " x " + std::to_string(h) + " pixels (at most 16384 a side)");
+    grid.width = uint32_t(std::max(1.0, std::round(w)));
+    grid.height = uint32_t(std::max(1.0, std::round(h)));
+    grid.geotransform[1] = std::copysign(resolution, g[1]);
+    grid.geotransform[5] = std::copysign(resolution, g[5]);
+  }
+  return grid;
+}
+
+CameraPose mapCameraPose(const DemInfo& dem, const GeoGrid& grid, const BoundingSphere& sphere) {
+  const double* g = grid.geotransform;
+  const double sx = metresX(dem), sy = metresY(dem);
+  // The grid's extent in the mesh's coordinates.
+  const double x0 = (g[0] - dem.origin_x) * sx, x1 = (g[0] + grid.width * g[1] - dem.origin_x) * sx;
+  const double y0 = (g[3] - dem.origin_y) * sy,
+               y1 = (g[3] + grid.height * g[5] - dem.origin_y) * sy;
+  CameraPose pose;
+  pose.projection = Projection::kOrthographic;
+  pose.ortho_width = float(std::fabs(x1 - x0));
+  pose.ortho_height = float(std::fabs(y1 - y0));
+  const float cx = float(0.5 * (x0 + x1)), cy = float(0.5 * (y0 + y1));
+  pose.target = {cx, cy, sphere.center.z};
+  pose.eye = {cx, cy, sphere.center.z + 2.0f * std::max(sphere.radius, 1.0f)};
+  pose.up = {0.0f, 1.0f, 0.0f};
+  return pose;
+}
+
+MapImage drawMap(Renderer& renderer, const Bake& bake, const DemInfo& dem, const GeoGrid& grid,
+                 RenderParams params) {
+  const uint32_t w = grid.width, h = grid.height;
+  if (w == 0 || h == 0) throw Error("a map needs at least one pixel");
+  params.width = w;
+  params.height = h;
+  params.background = glm::vec3(0.0f);
+  const Camera camera = makeCamera(mapCameraPose(dem, grid, bake.sphere), bake.sphere);
+  MapImage out;
+  const Image image = renderer.render(camera, params, &out.weights);
+  const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, w, h);
+  const size_t n = size_t(w) * h;
+
+  // The image's rows run north to south and its columns west to east; the grid's run as its
+  // geotransform says.
+  const double* g = grid.geotransform;
+  const bool flip_rows = g[5] > 0.0, flip_cols = g[1] < 0.0;
+  auto imageIndex = [&](uint32_t col, uint32_t row) {
+    const uint32_t x = flip_cols ? w - 1 - col : col, y = flip_rows ? h - 1 - row : row;
+    return size_t(y) * w + x;
+  };
+  out.grey.assign(n, 0);
+  out.alpha.assign(n, 0);
+  std::vector<uint8_t> drawn(n, 0);
+  for (uint32_t row = 0; row < h; ++row) {
+    for (uint32_t col = 0; col < w; ++col) {
+      const size_t i = size_t(row) * w + col, k = imageIndex(col, row);
+      if (ids[k] == 0) continue;
+      drawn[i] = 1;
+      out.alpha[i] = 255;
+      const uint8_t* p = image.rgba.data() + 4 * k;
+      out.grey[i] = uint8_t((int(p[0]) + int(p[1]) + int(p[2]) + 1) / 3);
+    }
+  }
+  // Pixels that hold a valid cell: every vertex of the mesh is one cell centre.
+  const double sx = metresX(dem), sy = metresY(dem);
+  const Mesh& mesh = bake.mesh;
+  for (uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+    const double X = mesh.positions[3 * size_t(v)] / sx + dem.origin_x;
+    const double Y = mesh.positions[3 * size_t(v) + 1] / sy + dem.origin_y;
+    const double col = std::floor((X - g[0]) / g[1]), row = std::floor((Y - g[3]) / g[5]);
+    if (col < 0.0 || row < 0.0 || col >= double(w) || row >= double(h)) continue;
+    const size_t i = size_t(row) * w + size_t(col);
+    if (!drawn[i]) out.alpha[i] = 1;  // valid, not drawn: filled below
+  }
+  // Fill from drawn 8-neighbours; what has none stays transparent.
+  for (uint32_t row = 0; row < h; ++row) {
+    for (uint32_t col = 0; col < w; ++col) {
+      const size_t i = size_t(row) * w + col;
+      if (out.alpha[i] != 1) continue;
+      int sum = 0, count = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int64_t r = int64_t(row) + dy, c = int64_t(col) + dx;
+          if (r < 0 || c < 0 || r >= int64_t(h) || c >= int64_t(w)) continue;
+          const size_t j = size_t(r) * w + size_t(c);
+          if (!drawn[j]) continue;
+          sum += out.grey[j];
+          ++count;
+        }
+      }
+      out.grey[i] = count > 0 ? uint8_t((sum + count / 2) / count) : 0;
+      out.alpha[i] = count > 0 ? 255 : 0;
+    }
+  }
+  return out;
+}
+
+}  // namespace aer
