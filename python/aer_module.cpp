@@ -21,6 +21,7 @@
 #include "aer/gltf.hpp"
 #include "aer/image.hpp"
 #include "aer/io.hpp"
+#include "aer/map.hpp"
 #include "aer/render.hpp"
 #include "aer/version.hpp"
 #include "aer/weights.hpp"
@@ -520,6 +521,66 @@ PYBIND11_MODULE(aer, m) {
       "JSON path or a dict {eye, target, up, fov_deg}. A Mesh or (vertices, faces) is baked first "
       "in `style`. "
       "method: aer, lambert, exaggerated or radiance-scaling.");
+
+  m.def(
+      "map",
+      [](const std::filesystem::path& dem, const py::object& output, const std::string& method,
+         double resolution, bool overviews, double z_scale, const std::string& style, uint32_t ssaa,
+         const std::string& weight) {
+        aer::RenderParams params;
+        try {
+          params.method = aer::parseMethod(method);
+        } catch (const aer::Error& e) {
+          throw py::value_error(e.what());
+        }
+        if (ssaa < 1 || ssaa > 8) throw py::value_error("ssaa must be 1 to 8");
+        params.ssaa = ssaa;
+        params.weights = weightParamsOf(weight);
+        const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
+        const std::string out = output.is_none() ? "" : py::str(output).cast<std::string>();
+        aer::GeoGrid grid;
+        aer::MapImage map;
+        {
+          py::gil_scoped_release release;
+          aer::LoadStats stats;
+          aer::Mesh mesh =
+              aer::loadMesh(dem.string(), aer::LoadOptions{.z_scale = z_scale}, &stats);
+          if (!stats.is_dem) throw aer::Error(dem.string() + ": not a DEM raster");
+          grid = aer::mapGrid(stats.dem, resolution);
+          const aer::Bake bake = aer::bakeMesh(mesh, bake_params);
+          aer::GlContext& context = threadContext();
+          aer::Renderer renderer(context);
+          renderer.upload(bake);
+          aer::prepareMethod(renderer, bake, params.method, params.exaggerated);
+          map = aer::drawMap(renderer, bake, stats.dem, grid, params);
+          if (!out.empty())
+            aer::writeMap(out, grid, map.grey, map.alpha,
+                          aer::MapWriteOptions{.overviews = overviews});
+        }
+        const auto plane = [&](const std::vector<uint8_t>& v) {
+          py::array_t<uint8_t> a({py::ssize_t(grid.height), py::ssize_t(grid.width)});
+          std::copy(v.begin(), v.end(), a.mutable_data());
+          return a;
+        };
+        py::dict d;
+        d["grey"] = plane(map.grey);
+        d["alpha"] = plane(map.alpha);
+        const double* g = grid.geotransform;
+        d["geotransform"] = py::make_tuple(g[0], g[1], g[2], g[3], g[4], g[5]);
+        d["crs_wkt"] = grid.crs_wkt;
+        d["weights"] = weightsDict(map.weights);
+        return d;
+      },
+      py::arg("dem"), py::arg("output") = py::none(), py::kw_only(), py::arg("method") = "aer",
+      py::arg("resolution") = 0.0, py::arg("overviews") = false, py::arg("z_scale") = 1.0,
+      py::arg("style") = "adaptive", py::arg("ssaa") = 1, py::arg("weight") = "default",
+      "map(dem, output=None, *, method='aer', resolution=0, overviews=False, z_scale=1, ...) -> "
+      "dict.\n"
+      "The relief map aer map draws (SPEC §10): the DEM raster's top-down orthographic image on "
+      "its own grid (or cells of `resolution` CRS units), written to `output` (.tif GeoTIFF or "
+      ".png with a world file) when given. Returns {'grey', 'alpha': (height, width) uint8, "
+      "'geotransform', 'crs_wkt', 'weights'}. The GIL is released while it loads, bakes and "
+      "draws. Raises aer.Error for a file that is not a DEM.");
 
   m.def(
       "weights",

@@ -92,6 +92,20 @@ for model in terrain relief-sphere; do
   } > "$out/$model-paper-eval-options.txt"
 done
 rm -f "$out/terrain-eval-options.txt" "$out/relief-sphere-eval-options.txt"
+# Real DEMs of tests/data/dem/ straight down, one pixel per cell (the map's camera: aer map draws
+# the same pixels) and twice as near, aer against gdaldem's multidirectional hillshade and
+# Radiance Scaling. The SRTM cells, 19.9 x 30.9 m, are not square: the camera's ortho_width.
+dem=$root/tests/data/dem
+cam() {  # cam FILE ORTHO_WIDTH ORTHO_HEIGHT
+  printf '{"eye": [0, 0, 5000], "target": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 40, "projection": "ortho", "ortho_width": %s, "ortho_height": %s}\n' "$2" "$3" > "$1"
+}
+cam lidar-1.json 256 256
+cam lidar-2.json 128 128
+"$aer" compare "$dem/lidar-slovenia-1m.tif" -o "$out/dem-lidar.png" \
+  --methods aer,hillshade-multi,radiance-scaling --camera lidar-1.json,lidar-2.json --size 256x256 > /dev/null
+cam srtm-1.json 4781.3 4945.9
+"$aer" compare "$dem/srtm1-wuerzburg.tif" -o "$out/dem-srtm.png" \
+  --methods aer,hillshade-multi,radiance-scaling --camera srtm-1.json --size 240x160 > /dev/null
 # The tables of docs/evaluation.md, from the JSON above.
 if command -v python3 > /dev/null; then
   for model in terrain relief-sphere; do

@@ -246,3 +246,17 @@ def test_a_dem_raster_loads_as_its_height_field(tmp_path):
     assert v[:, 2].max() == 2.0 * 22.0
     with pytest.raises(aer.Error, match="z-scale"):
         aer.load(tmp_path / "dem.tif", z_scale=0.0)
+
+
+def test_map_gives_what_aer_map_writes(tmp_path):
+    # SPEC §10: aer.map draws and writes the same map as the command line, byte for byte.
+    dem = os.path.join(os.path.dirname(__file__), "..", "data", "dem", "srtm1-wuerzburg-int16.tif")
+    out = aer.map(dem, tmp_path / "py.tif", method="hillshade")
+    assert out["grey"].shape == (160, 240) and out["alpha"].dtype == np.uint8
+    assert 0.05 < (out["alpha"] == 0).mean() < 0.15  # the nodata cells, transparent
+    assert out["geotransform"][1] == pytest.approx(0.000278) and "WGS 84" in out["crs_wkt"]
+    subprocess.run([os.environ.get("AER_BINARY", "aer"), "map", dem, "--method", "hillshade",
+                    "-o", str(tmp_path / "cli.tif")], check=True, capture_output=True)
+    assert (tmp_path / "py.tif").read_bytes() == (tmp_path / "cli.tif").read_bytes()
+    with pytest.raises(aer.Error, match="not a DEM"):
+        aer.map(os.path.join(os.path.dirname(__file__), "..", "data", "odd", "ascii_odd_spacing.stl"))
