@@ -252,6 +252,23 @@ def main(aer):
             big = None
         else:
             failures.append(f"map --overviews: {r.stderr.strip()}")
+        # A DEM's .aer keeps its grid, CRS and --z-scale (format version 8): aer map draws it as it
+        # draws the raster, and --check-source reads the raster with the stored --z-scale.
+        r = run("bake", p("geo.tif"), "--z-scale", "2", "-o", p("geo.aer"))
+        j = info(p("geo.aer"))
+        if r.returncode == 0 and j:
+            check(j["format_version"] == 8 and j["dem"]["z_scale"] == 2 and j["dem"]["crs_authority"] == "EPSG:4326"
+                  and j["dem"]["size"] == [W, H], f"DEM .aer: version {j['format_version']}, dem {j.get('dem')}")
+            r1 = run("map", p("geo.aer"), "-o", p("map-aer1.tif"))
+            r2 = run("map", p("geo.tif"), "--z-scale", "2", "-o", p("map-aer2.tif"))
+            with open(p("map-aer1.tif"), "rb") as f1, open(p("map-aer2.tif"), "rb") as f2:
+                check(r1.returncode == 0 and r2.returncode == 0 and f1.read() == f2.read(),
+                      f"map of the DEM's .aer is not the raster's: {r1.stderr.strip()} {r2.stderr.strip()}")
+            r = run("info", p("geo.aer"), "--check-source", p("geo.tif"))
+            check(r.returncode == 0, f"--check-source of a DEM's .aer: {r.stderr.strip()}")
+        else:
+            failures.append(f"bake of a DEM: {r.stderr.strip()}")
+
         # 8. Real DEMs of the corpus (tests/data/dem/README.md): what aer info says, and the lidar's
         # maps against gdaldem's own on the same grid.
         data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "dem")
@@ -321,8 +338,10 @@ def main(aer):
             check(r.returncode == 1 and r.stderr.startswith("aer: ") and words in r.stderr and not os.path.exists(out),
                   f"{name}: exit {r.returncode}, {r.stderr.strip()!r}, output {'written' if os.path.exists(out) else 'absent'}")
         subprocess.run([aer, "gen", "relief-sphere", "-o", p("sphere.ply")], check=True, capture_output=True)
+        subprocess.run([aer, "bake", p("sphere.ply"), "-o", p("sphere.aer")], check=True, capture_output=True)
         for args, words in (((p("dem.tif"), "-o", p("m.jpg")), "GeoTIFF"), ((p("photo.png"), "-o", p("m2.tif")), "3 bands"),
-                            ((p("sphere.ply"), "-o", p("m3.tif")), "not a DEM")):
+                            ((p("sphere.ply"), "-o", p("m3.tif")), "not a DEM"),
+                            ((p("sphere.aer"), "-o", p("m4.tif")), "not baked from a DEM")):
             r = run("map", *args)
             check(r.returncode == 1 and words in r.stderr and not os.path.exists(args[-1]),
                   f"map {os.path.basename(args[0])} -o {os.path.basename(args[-1])}: exit {r.returncode}, {r.stderr.strip()!r}")

@@ -1001,9 +1001,65 @@ void reseal(std::vector<uint8_t>& bytes) {
   for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
 }
 
+TEST(AerFile, ADemsBakeKeepsItsGridAsVersion8) {
+  // SPEC §10: a bake of a DEM raster is version 7 with a GEOR section; every field comes back,
+  // and a crafted GEOR (resealed) with a grid out of range is named.
+  Bake bake = bakeMesh(generateTerrain({.faces = 5000}), defaultBakeParams(Style::kAdaptive));
+  ASSERT_EQ(aerFormatVersion(bake), kAerFormatVersion);
+  const std::vector<uint8_t> plain = serializeAer(bake);
+  bake.from_dem = true;
+  DemInfo& d = bake.dem;
+  d.driver = "GTiff";
+  d.data_type = "Int16";
+  d.crs = "WGS 84";
+  d.crs_authority = "EPSG:4326";
+  d.crs_wkt = "GEOGCRS[\"WGS 84\"]";
+  d.geographic = true;
+  d.width = 51;
+  d.height = 50;
+  const double g[6] = {9.75, 0.000277, 0.0, 49.9, 0.0, -0.000277};
+  std::copy(g, g + 6, d.geotransform);
+  d.cell_x_m = 19.9;
+  d.cell_y_m = 30.9;
+  d.origin_x = 9.757;
+  d.origin_y = 49.893;
+  d.has_nodata = true;
+  d.nodata = -32768.0;
+  d.valid_cells = 2500;
+  d.min_z = 140.0;
+  d.max_z = 379.5;
+  d.z_scale = 2.0;
+  EXPECT_EQ(aerFormatVersion(bake), kAerFormatVersionGeo);
+  const std::vector<uint8_t> bytes = serializeAer(bake);
+  EXPECT_GT(bytes.size(), plain.size());
+  const Bake back = deserializeAer(bytes.data(), bytes.size(), "x.aer");
+  expectSameBake(bake, back);
+  ASSERT_TRUE(back.from_dem);
+  const DemInfo& e = back.dem;
+  EXPECT_EQ(e.driver, d.driver);
+  EXPECT_EQ(e.data_type, d.data_type);
+  EXPECT_EQ(e.crs_authority, d.crs_authority);
+  EXPECT_EQ(e.crs_wkt, d.crs_wkt);
+  EXPECT_TRUE(e.geographic);
+  EXPECT_EQ(e.width, 51u);
+  EXPECT_EQ(e.height, 50u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(e.geotransform[i], g[i]);
+  EXPECT_EQ(e.cell_y_m, 30.9);
+  EXPECT_EQ(e.origin_x, 9.757);
+  EXPECT_TRUE(e.has_nodata);
+  EXPECT_EQ(e.nodata, -32768.0);
+  EXPECT_EQ(e.valid_cells, 2500u);
+  EXPECT_EQ(e.max_z, 379.5);
+  EXPECT_EQ(e.z_scale, 2.0);
+  EXPECT_EQ(serializeAer(back), bytes);
+  bake.dem.z_scale = 0.0;
+  const std::vector<uint8_t> bad = serializeAer(bake);
+  EXPECT_TRUE(contains(errorOf(bad), "DEM grid out of range")) << errorOf(bad);
+}
+
 TEST(AerFile, OtherVersionIsNamed) {
-  // The paper style about up +z writes version 3 (its bytes unchanged since), everything else 7;
-  // this aer reads 3 to 7.
+  // The paper style about up +z writes version 3 (its bytes unchanged since), a DEM's bake 8,
+  // everything else 7; this aer reads 3 to 8.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
   ASSERT_EQ(kAerFormatVersionPaper, 3u);
   ASSERT_EQ(kAerFormatVersionNoUp, 4u);
@@ -1017,17 +1073,17 @@ TEST(AerFile, OtherVersionIsNamed) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 to 7 (bake the mesh again)");
+                                  ", this aer reads 3 to 8 (bake the mesh again)");
   }
-  bytes[8] = 8;
+  bytes[8] = 9;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 8, this aer reads 3 to 7");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 9, this aer reads 3 to 8");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 7");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 8");
   // A file labelled with another version does not parse as that layout.
-  for (uint8_t other : {4, 5, 6, 7}) {
+  for (uint8_t other : {4, 5, 6, 7, 8}) {
     bytes = serializeAer(smallBake());
     bytes[8] = other;
     reseal(bytes);

@@ -174,7 +174,8 @@ void runBake(const BakeOptions& options) {
   requireSurface(loaded, options.input);  // issue 10: an all-degenerate mesh has nothing to bake
   const double load_s = load_clock.seconds();
   BakeTimings t;
-  const Bake bake = bakeWithProgress(std::move(loaded), params, &t);  // one copy of the mesh
+  Bake bake = bakeWithProgress(std::move(loaded), params, &t);  // one copy of the mesh
+  keepDem(bake, load_stats);
   const Mesh& mesh = bake.mesh;
   Stopwatch write_clock;
   uint64_t file_bytes = 0;
@@ -254,6 +255,7 @@ void printAerInfo(const std::string& path, bool json) {
       {"bounding_sphere", {{"center", vec(bake.sphere.center)}, {"radius", bake.sphere.radius}}},
   };
   j["params"] = paramsJson(bake.params);
+  if (bake.from_dem) j["dem"] = demJson(bake.dem);
   j["bake"] = sizesJson(bake, stored, file_bytes);
   j["levels"] = levelsJson(bake);
   j["seconds"] = {{"read", read_s}};
@@ -269,6 +271,7 @@ void printAerInfo(const std::string& path, bool json) {
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", bake.sphere.center.x,
               bake.sphere.center.y, bake.sphere.center.z, bake.sphere.radius);
   printParams(bake.params);
+  if (bake.from_dem) printDem(bake.dem);
   printSizes(bake, stored, file_bytes);
   std::printf("  levels              %u\n", bake.levelCount());
   printLevelsTable(levelsJson(bake));

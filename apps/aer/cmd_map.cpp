@@ -48,25 +48,33 @@ void run(const MapOptions& o) {
       throw Error(o.output + ": maps are written as GeoTIFF (.tif) or PNG with a world file " +
                   "(.png), not '" + ext + "'");
   }
-  if (isAerFile(o.input))
-    throw Error(o.input + ": is a .aer file; aer map takes the DEM raster itself (its grid and " +
-                "CRS are the map's)");
-  const BakeParams bake_params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
+  // A DEM raster, baked now, or the .aer of one (which keeps the raster's grid and CRS).
   Stopwatch load_clock;
+  Bake bake;
+  double bake_s = 0.0;
   LoadStats stats;
-  Mesh mesh = app::loadMeshWarning(o.input, &stats, loadOptions(o.bake));
-  if (!stats.is_dem)
-    throw Error(o.input + ": not a DEM raster (aer map draws rasters GDAL reads; aer render " +
-                "draws meshes)");
-  const double load_s = load_clock.seconds();
+  if (isAerFile(o.input)) {
+    refuseBakeOptions(o.bake, o.input);
+    bake = readAer(o.input);
+    if (!bake.from_dem)
+      throw Error(o.input + ": was not baked from a DEM raster (aer map draws a DEM's grid)");
+    stats.dem = bake.dem;
+  } else {
+    const BakeParams bake_params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
+    Mesh mesh = app::loadMeshWarning(o.input, &stats, loadOptions(o.bake));
+    if (!stats.is_dem)
+      throw Error(o.input + ": not a DEM raster (aer map draws rasters GDAL reads; aer render " +
+                  "draws meshes)");
+    Stopwatch bake_clock;
+    bake = bakeWithProgress(std::move(mesh), bake_params);
+    bake_s = bake_clock.seconds();
+  }
+  const double load_s = load_clock.seconds() - bake_s;
   const GeoGrid grid = mapGrid(stats.dem, o.resolution);
   if (uint64_t(grid.width) * o.ssaa > 16384 || uint64_t(grid.height) * o.ssaa > 16384)
     throw Error("a map of " + std::to_string(grid.width) + " x " + std::to_string(grid.height) +
                 " pixels at --ssaa " + std::to_string(o.ssaa) +
                 " is larger than one render (16384 a side): --resolution makes it smaller");
-  Stopwatch bake_clock;
-  const Bake bake = bakeWithProgress(std::move(mesh), bake_params);
-  const double bake_s = bake_clock.seconds();
 
   Stopwatch draw_clock;
   auto context = createHeadlessContext();
@@ -114,7 +122,9 @@ void registerMap(CLI::App& app) {
   static MapOptions o;
   CLI::App* sub = app.add_subcommand(
       "map", "a DEM raster's relief map on its own grid, as a GeoTIFF or a PNG with a world file");
-  sub->add_option("dem", o.input, "DEM raster (any single-band raster GDAL reads)")->required();
+  sub->add_option("dem", o.input,
+                  "DEM raster (any single-band raster GDAL reads), or the .aer of one")
+      ->required();
   sub->add_option("-o,--output", o.output, "map: .tif (GeoTIFF) or .png (with .pgw and .prj)")
       ->required();
   sub->add_option("--method", o.method, methodChoices())->capture_default_str();

@@ -241,6 +241,61 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
                   " is baked already (the option applies to a mesh input; bake the mesh again)");
 }
 
+// SPEC §10: what the raster was and how it became the mesh.
+nlohmann::json demJson(const DemInfo& d) {
+  const double* g = d.geotransform;
+  return {
+      {"driver", d.driver},
+      {"data_type", d.data_type},
+      {"crs", d.crs},
+      {"crs_authority", d.crs_authority},
+      {"geographic", d.geographic},
+      {"size", {d.width, d.height}},
+      {"geotransform", {g[0], g[1], g[2], g[3], g[4], g[5]}},
+      {"cell_m", {d.cell_x_m, d.cell_y_m}},
+      {"extent",
+       {{"min", {std::min(g[0], g[0] + d.width * g[1]), std::min(g[3], g[3] + d.height * g[5])}},
+        {"max", {std::max(g[0], g[0] + d.width * g[1]), std::max(g[3], g[3] + d.height * g[5])}}}},
+      {"origin", {d.origin_x, d.origin_y}},
+      {"nodata", d.has_nodata ? nlohmann::json(d.nodata) : nlohmann::json(nullptr)},
+      {"nodata_share", d.nodataShare()},
+      {"valid_cells", d.valid_cells},
+      {"height_range", {d.min_z, d.max_z}},
+      {"z_scale", d.z_scale}};
+}
+
+void printDem(const DemInfo& d) {
+  const double* g = d.geotransform;
+  std::printf("  DEM (SPEC §10)      %s, %u x %u cells of %s\n", d.driver.c_str(), d.width,
+              d.height, d.data_type.c_str());
+  std::printf("  CRS                 %s%s%s%s\n", d.crs.empty() ? "none" : d.crs.c_str(),
+              d.crs_authority.empty() ? "" : " (", d.crs_authority.c_str(),
+              d.crs_authority.empty() ? "" : ")");
+  if (d.geographic || d.linear_unit_m != 1.0)
+    std::printf("  cell                %g x %g %s (%.3f x %.3f m%s)\n", std::fabs(g[1]),
+                std::fabs(g[5]), d.geographic ? "degrees" : "CRS units", d.cell_x_m, d.cell_y_m,
+                d.geographic ? " at the centre, on its tangent plane" : "");
+  else
+    std::printf("  cell                %g x %g m\n", d.cell_x_m, d.cell_y_m);
+  std::printf("  extent              x %.10g to %.10g, y %.10g to %.10g\n",
+              std::min(g[0], g[0] + d.width * g[1]), std::max(g[0], g[0] + d.width * g[1]),
+              std::min(g[3], g[3] + d.height * g[5]), std::max(g[3], g[3] + d.height * g[5]));
+  std::printf("  mesh origin         (%.10g, %.10g) in the CRS, x east, y north, z up\n",
+              d.origin_x, d.origin_y);
+  if (d.has_nodata)
+    std::printf("  nodata              %.10g, %.2f%% of the cells left out\n", d.nodata,
+                100.0 * d.nodataShare());
+  else
+    std::printf("  nodata              none set, %.2f%% of the cells NaN\n",
+                100.0 * d.nodataShare());
+  std::printf("  heights             %.10g to %.10g, times %g\n", d.min_z, d.max_z, d.z_scale);
+}
+
+void keepDem(Bake& bake, const LoadStats& stats) {
+  bake.from_dem = stats.is_dem;
+  if (stats.is_dem) bake.dem = stats.dem;
+}
+
 LoadOptions loadOptions(const BakeCliOptions& o) {
   if (!(std::isfinite(o.z_scale) && o.z_scale > 0.0))
     throw Error("--z-scale: must be finite and above 0, got " + std::to_string(o.z_scale));
@@ -352,9 +407,12 @@ Bake loadOrBake(const std::string& input, const BakeCliOptions& options, glm::ve
     return readAer(input);
   }
   const BakeParams params = bakeParams(options, up);
-  Mesh mesh = app::loadMeshWarning(input, nullptr, loadOptions(options));
+  LoadStats stats;
+  Mesh mesh = app::loadMeshWarning(input, &stats, loadOptions(options));
   requireSurface(mesh, input);
-  return bakeWithProgress(std::move(mesh), params);
+  Bake bake = bakeWithProgress(std::move(mesh), params);
+  keepDem(bake, stats);
+  return bake;
 }
 
 Bake bakeWithProgress(const Mesh& mesh, const BakeParams& params, BakeTimings* timings) {
@@ -397,7 +455,9 @@ void requireSurface(const Mesh& mesh, const std::string& path) {
 }
 
 void checkSource(const Bake& bake, const std::string& aer_path, const std::string& mesh_path) {
-  const uint64_t now = hashMesh(app::loadMeshWarning(mesh_path));
+  // A DEM's bake was read with its --z-scale: the raster is read so again.
+  const LoadOptions options{.z_scale = bake.from_dem ? bake.dem.z_scale : 1.0};
+  const uint64_t now = hashMesh(app::loadMeshWarning(mesh_path, nullptr, options));
   if (now == bake.source_hash) return;
   const auto hex = [](uint64_t hash) {
     char text[24];

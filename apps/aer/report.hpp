@@ -55,6 +55,11 @@ bool anyBakeOptionGiven(const BakeCliOptions& options);
 void refuseBakeOptions(const BakeCliOptions& options, const std::string& input);
 // What loading a mesh input takes of the options (--z-scale).
 LoadOptions loadOptions(const BakeCliOptions& options);
+// SPEC §10: a bake of a DEM raster keeps what the raster was (Bake::dem, the .aer's GEOR).
+void keepDem(Bake& bake, const LoadStats& stats);
+// What a DEM raster was (aer info on the raster or on its .aer): JSON ("dem") and the table rows.
+nlohmann::json demJson(const DemInfo& dem);
+void printDem(const DemInfo& dem);
 
 using app::Progress;  // ../common/progress.hpp
 

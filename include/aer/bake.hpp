@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "aer/hierarchy.hpp"
+#include "aer/io.hpp"
 #include "aer/mesh.hpp"
 #include "aer/progress.hpp"
 #include "aer/weights.hpp"
@@ -161,6 +162,11 @@ struct Bake {
   WeightParts weight_parts;           // level_count == levelCount()
   float mean_face_area = 0.0f;        // for the view light's weight (SPEC §5)
   BoundingSphere sphere;
+  // SPEC §10: the DEM raster the mesh was read from (its grid, CRS, --z-scale), when it was one;
+  // the apps set it from LoadStats, and the .aer keeps it (format version 8), so that aer map
+  // draws a baked DEM on its grid.
+  bool from_dem = false;
+  DemInfo dem;
 
   uint32_t levelCount() const { return static_cast<uint32_t>(shading.size()); }
   // Whether LevelShading::value holds one value per vertex (the adaptive style) or per face.
@@ -301,11 +307,13 @@ uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222
 // before the up axis was stored), 5 (values unpacked), 6 (the checksum FNV-1a 64) and 7; a file
 // of version 3 or 4 reads as up +z, the axis every command assumed then.
 inline constexpr uint32_t kAerFormatVersion = 7;
+// A bake of a DEM raster (Bake::from_dem): version 7 and a last section GEOR with its DemInfo.
+inline constexpr uint32_t kAerFormatVersionGeo = 8;
 inline constexpr uint32_t kAerFormatVersionFnv = 6;  // the last whose checksum is FNV-1a 64
 inline constexpr uint32_t kAerFormatVersionUnpacked = 5;
 inline constexpr uint32_t kAerFormatVersionPaper = 3;
 inline constexpr uint32_t kAerFormatVersionNoUp = 4;
-// The version serializeAer writes for this bake (3 or 7, as above).
+// The version serializeAer writes for this bake (3 or 7, as above; 8 for a DEM's bake).
 uint32_t aerFormatVersion(const Bake& bake);
 // The checksum that ends a file of this version, of its size bytes before the trailer: FNV-1a 64
 // up to version 6, XXH3-64 (seed 0) from 7.

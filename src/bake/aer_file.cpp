@@ -1,8 +1,8 @@
 // The .aer file: a Bake as little-endian bytes (docs/file-format.md is the byte layout).
 //
 //   header   magic "AERBAKE\0", u32 format version, u64 file size (all bytes, checksum included)
-//   sections PARM SRCH MESH VNRM SHAD SUMM PART GEOM, in this order, each a 4-byte tag, a u64
-//            payload length and the payload
+//   sections PARM SRCH MESH VNRM SHAD SUMM PART GEOM (and GEOR in version 8, a DEM's bake), in
+//            this order, each a 4-byte tag, a u64 payload length and the payload
 //   trailer  u64 checksum of every byte before it: XXH3-64 (seed 0) from version 7, FNV-1a 64
 //            before (aerChecksum)
 //
@@ -114,6 +114,7 @@ class Writer {
     sink_.put(b, 8);
   }
   void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<uint64_t>(v)); }
   void bytes(const void* data, size_t n) { sink_.put(data, n); }
   // Arrays of 4-byte scalars: as they are on a little-endian host, byte by byte otherwise.
   template <typename T>
@@ -188,6 +189,14 @@ class Reader {
     return v;
   }
   float f32(const char* what) { return std::bit_cast<float>(u32(what)); }
+  double f64(const char* what) { return std::bit_cast<double>(u64(what)); }
+  std::string text(const char* what) {
+    const uint32_t n = u32(what);
+    need(n, what);
+    std::string s(reinterpret_cast<const char*>(p_), n);
+    p_ += n;
+    return s;
+  }
   glm::vec3 vec3(const char* what) {
     const float x = f32(what), y = f32(what), z = f32(what);
     return {x, y, z};
@@ -369,6 +378,7 @@ uint32_t aerFormatVersion(const Bake& bake) {
   // A paper bake about aer's own up keeps the layout it has always had (version 3), byte for byte.
   const bool plain_paper =
       bake.params.style == Style::kPaper && bake.params.up == glm::vec3(0, 0, 1);
+  if (bake.from_dem) return kAerFormatVersionGeo;
   return plain_paper ? kAerFormatVersionPaper : kAerFormatVersion;
 }
 
@@ -458,6 +468,25 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
   w.f32(bake.sphere.radius);
   w.f32(bake.mean_face_area);
   w.end();
+
+  if (version >= kAerFormatVersionGeo) {
+    const DemInfo& d = bake.dem;
+    w.begin("GEOR");
+    for (const std::string* s : {&d.driver, &d.data_type, &d.crs, &d.crs_authority, &d.crs_wkt}) {
+      w.u32(static_cast<uint32_t>(s->size()));
+      w.bytes(s->data(), s->size());
+    }
+    w.u8(d.geographic ? 1 : 0);
+    w.u32(d.width);
+    w.u32(d.height);
+    for (double g : d.geotransform) w.f64(g);
+    for (double v : {d.cell_x_m, d.cell_y_m, d.origin_x, d.origin_y, d.linear_unit_m}) w.f64(v);
+    w.u8(d.has_nodata ? 1 : 0);
+    w.f64(d.nodata);
+    w.u64(d.valid_cells);
+    for (double v : {d.min_z, d.max_z, d.z_scale}) w.f64(v);
+    w.end();
+  }
 }
 
 // packShading's bytes where the bake's version packs its values, else none.
@@ -520,9 +549,9 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (size < kHeaderBytes) fail("truncated (" + std::to_string(size) + " bytes)");
   uint32_t version = 0;
   for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(data[8 + i]) << (8 * i);
-  if (version < kAerFormatVersionPaper || version > kAerFormatVersion)
+  if (version < kAerFormatVersionPaper || version > kAerFormatVersionGeo)
     fail("format version " + std::to_string(version) + ", this aer reads " +
-         std::to_string(kAerFormatVersionPaper) + " to " + std::to_string(kAerFormatVersion) +
+         std::to_string(kAerFormatVersionPaper) + " to " + std::to_string(kAerFormatVersionGeo) +
          (version > 0 && version < kAerFormatVersionPaper ? " (bake the mesh again)" : ""));
   uint64_t declared = 0;
   for (int i = 0; i < 8; ++i) declared |= static_cast<uint64_t>(data[12 + i]) << (8 * i);
@@ -681,6 +710,35 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
     bake.sphere.radius = s.f32("sphere radius");
     bake.mean_face_area = s.f32("mean face area");
     s.finish();
+  }
+  if (version >= kAerFormatVersionGeo) {
+    Reader s = r.section("GEOR");
+    DemInfo& d = bake.dem;
+    for (std::string* t : {&d.driver, &d.data_type, &d.crs, &d.crs_authority, &d.crs_wkt})
+      *t = s.text("DEM text");
+    const uint8_t geographic = s.u8("geographic flag");
+    d.width = s.u32("DEM width");
+    d.height = s.u32("DEM height");
+    for (double& g : d.geotransform) g = s.f64("geotransform");
+    for (double* v : {&d.cell_x_m, &d.cell_y_m, &d.origin_x, &d.origin_y, &d.linear_unit_m})
+      *v = s.f64("DEM grid value");
+    const uint8_t has_nodata = s.u8("nodata flag");
+    d.nodata = s.f64("nodata");
+    d.valid_cells = s.u64("valid cells");
+    for (double* v : {&d.min_z, &d.max_z, &d.z_scale}) *v = s.f64("DEM height value");
+    s.finish();
+    d.geographic = geographic == 1;
+    d.has_nodata = has_nodata == 1;
+    const double* g = d.geotransform;
+    bool ok = geographic <= 1 && has_nodata <= 1 && d.width >= 2 && d.height >= 2 &&
+              d.valid_cells <= uint64_t(d.width) * d.height && g[1] != 0.0 && g[5] != 0.0 &&
+              g[2] == 0.0 && g[4] == 0.0 && d.cell_x_m > 0.0 && d.cell_y_m > 0.0 &&
+              d.linear_unit_m > 0.0 && d.z_scale > 0.0;
+    for (double v : {g[0], g[1], g[3], g[5], d.cell_x_m, d.cell_y_m, d.origin_x, d.origin_y,
+                     d.linear_unit_m, d.z_scale, d.min_z, d.max_z})
+      ok = ok && std::isfinite(v);
+    if (!ok) s.corrupt("DEM grid out of range");
+    bake.from_dem = true;
   }
   if (r.remaining() != 0)
     r.corrupt(std::to_string(r.remaining()) + " bytes after the last section");
