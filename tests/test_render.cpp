@@ -413,6 +413,10 @@ TEST(CameraJson, AnOrthographicWidthGivesPixelsThatAreNotSquare) {
   const glm::vec4 corner = m * glm::vec4(6.0f, 2.0f, 0.0f, 1.0f);
   EXPECT_NEAR(corner.x / corner.w, 1.0f, 1e-6f);
   EXPECT_NEAR(corner.y / corner.w, 1.0f, 1e-6f);
+  // A pixel is (64 / 12) x (32 / 4) of a unit on a 64 x 32 viewport: a unit square facing the
+  // camera covers their product.
+  EXPECT_NEAR(camera.projectedArea({0, 0, 1}, {0, 0, 0}, 32.0f, 64.0f), 64.0 / 12 * 32.0 / 4, 1e-4);
+  EXPECT_NEAR(camera.projectedArea({0, 0, 1}, {0, 0, 0}, 32.0f), 64.0, 1e-4);  // width unknown
   camera.pose.ortho_width = 0.0f;  // not given: the height times the aspect
   const glm::vec4 wide = camera.projection(2.0f) * camera.view() * glm::vec4(4, 2, 0, 1);
   EXPECT_NEAR(wide.x / wide.w, 1.0f, 1e-6f);

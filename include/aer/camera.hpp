@@ -107,8 +107,10 @@ struct Camera {
   // normal, model units^2) at point p, for a viewport `viewport_height` pixels high: the Jacobian
   // of the projection, f^2 (va . (eye - p)) / z^3 in perspective (z: depth of p, f: focalPixels),
   // s^2 (va . -forward) in orthographic (s: pixels per unit). Negative when the element faces
-  // away; 0 when p is not in front of a perspective eye.
-  double projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height) const;
+  // away; 0 when p is not in front of a perspective eye. An orthographic camera with an
+  // ortho_width and a viewport_width > 0 has pixels (viewport_width / ortho_width) x s of a unit.
+  double projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height,
+                       float viewport_width = 0.0f) const;
 };
 
 // The orbit's pose; throws aer::Error on a non-positive distance, fov outside (0, 180) or a

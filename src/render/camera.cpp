@@ -70,9 +70,15 @@ glm::vec4 Camera::eyeHomogeneous() const {
   return glm::vec4(pose.eye, 1.0f);
 }
 
-double Camera::projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height) const {
+double Camera::projectedArea(glm::vec3 va, glm::vec3 p, float viewport_height,
+                             float viewport_width) const {
   const double f = focalPixels(viewport_height);
-  if (orthographic()) return f * f * double(glm::dot(va, -forward()));
+  if (orthographic()) {
+    const double fx = pose.ortho_width > 0.0f && viewport_width > 0.0f
+                          ? double(viewport_width) / double(pose.ortho_width)
+                          : f;
+    return f * fx * double(glm::dot(va, -forward()));
+  }
   const glm::vec3 eye = pose.eye;
   const double z = glm::dot(p - eye, forward());
   if (!(z > 0.0)) return 0.0;

@@ -381,7 +381,7 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
   uint32_t visible_parts = 0;
   for (uint32_t p = 0; p < n; ++p) {
     const glm::vec3 c = at(parts.centroid, p), va = at(parts.vector_area, p);
-    const double a = camera.projectedArea(va, c, static_cast<float>(height));
+    const double a = camera.projectedArea(va, c, static_cast<float>(height), float(width));
     part_area[p] = static_cast<float>(std::max(0.0, a));
     // SPEC §5: a part is seen when its centroid is in the frustum. The §8.4 form's parts are
     // larger, so close up none may have its centroid in view: there a part counts when a sphere
@@ -439,8 +439,8 @@ FrameWeights computeFrameWeights(const WeightParts& parts, float mean_face_area,
     out.view_area = static_cast<float>(view_area_sum / view_face_sum);
   } else {
     // Nothing visible to measure a face by: a typical face at the sphere centre, facing us.
-    const double a =
-        camera.projectedArea(-mean_face_area * camera.forward(), sphere.center, float(height));
+    const double a = camera.projectedArea(-mean_face_area * camera.forward(), sphere.center,
+                                          float(height), float(width));
     out.view_area = static_cast<float>(std::max(0.0, a));
   }
   if (scale == WeightScale::kBand) {

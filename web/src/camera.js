@@ -196,9 +196,12 @@ export function eyeHomogeneous(camera) {
 }
 
 // camera.hpp Camera::projectedArea: pixels of a small element of vector area va at p.
-export function projectedArea(camera, va, p, viewportHeight) {
+export function projectedArea(camera, va, p, viewportHeight, viewportWidth = 0) {
   const f = focalPixels(camera, viewportHeight);
-  if (isOrtho(camera)) return f * f * -vec.dot(va, camera.forward);
+  if (isOrtho(camera)) {
+    const fx = camera.pose.ortho_width > 0 && viewportWidth > 0 ? viewportWidth / camera.pose.ortho_width : f;
+    return f * fx * -vec.dot(va, camera.forward);
+  }
   const z = vec.dot(vec.sub(p, camera.pose.eye), camera.forward);
   if (!(z > 0)) return 0;
   return (f * f * vec.dot(va, vec.sub(camera.pose.eye, p))) / (z * z * z);

@@ -122,7 +122,7 @@ export function frameWeights(model, camera, width, height, params) {
   for (let p = 0; p < n; ++p) {
     const c = [parts.centroid[3 * p], parts.centroid[3 * p + 1], parts.centroid[3 * p + 2]];
     const va = [parts.vector_area[3 * p], parts.vector_area[3 * p + 1], parts.vector_area[3 * p + 2]];
-    const a = projectedArea(camera, va, c, height);
+    const a = projectedArea(camera, va, c, height, width);
     if (a > 0 && sphereTouchesFrustum(planes, c, Math.sqrt(parts.area[p] / Math.PI))) {
       const te = [eyeH[0] - c[0] * eyeH[3], eyeH[1] - c[1] * eyeH[3], eyeH[2] - c[2] * eyeH[3]];
       const tl = Math.hypot(te[0], te[1], te[2]);
@@ -150,7 +150,7 @@ export function frameWeights(model, camera, width, height, params) {
   } else {
     const f = camera.forward;
     const va = [-model.mean_face_area * f[0], -model.mean_face_area * f[1], -model.mean_face_area * f[2]];
-    out.view_area = Math.max(0, projectedArea(camera, va, model.sphere.center, height));
+    out.view_area = Math.max(0, projectedArea(camera, va, model.sphere.center, height, width));
   }
   if (scale === "band") {
     const viewTarget = params.band_view_target * height;
