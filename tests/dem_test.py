@@ -289,6 +289,21 @@ def main(aer):
             check(abs(d["nodata_share"] - invalid.mean()) < 1e-12, f"{name}: nodata share {d['nodata_share']} vs {invalid.mean()}")
             check(abs(d["height_range"][0] - band[~invalid].min()) < 1e-3 and abs(d["height_range"][1] - band[~invalid].max()) < 1e-3,
                   f"{name}: heights {d['height_range']}")
+        # Every command that takes a mesh takes a DEM: eval tags its cells by the height's bands.
+        srtm = os.path.join(data, "srtm1-wuerzburg-int16.tif")
+        r = run("eval", srtm, "--elevation", "90", "--projection", "ortho", "--distances", "2", "--size", "240x160",
+                "--ssaa", "1", "--methods", "lambert,aer,hillshade", "--json")
+        if r.returncode == 0:
+            j = json.loads(r.stdout)
+            check(j["tags"] != "feature" and all(j["scale"][c]["mask_pixels"][0] > 0 for c in ("small", "mid", "large")),
+                  f"eval of a DEM: tags {j['tags']}, masks {[j['scale'][c]['mask_pixels'] for c in ('small', 'mid', 'large')]}")
+        else:
+            failures.append(f"eval of a DEM: {r.stderr.strip()}")
+        for args in (("export", srtm, "-o", p("srtm.glb")), ("compare", srtm, "-o", p("srtm-cmp.png"), "--distances", "2"),
+                     ("debug-export", srtm, "-o", p("srtm-patches.ply"))):
+            r = run(*args)
+            check(r.returncode == 0 and os.path.getsize(args[-1] if args[0] != "compare" else p("srtm-cmp.png")) > 0,
+                  f"aer {args[0]} of a DEM: {r.stderr.strip()}")
         lidar = os.path.join(data, "lidar-slovenia-1m.tif")
         for method, flags in (("hillshade", []), ("hillshade-multi", ["-multidirectional"])):
             subprocess.run(["gdaldem", "hillshade", "-q", *flags, lidar, p("lidar-" + method + ".tif")], check=True)
