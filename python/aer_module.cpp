@@ -3,6 +3,7 @@
 // Arrays handed out are views of the C++ objects' storage (kept alive by them), not copies; arrays
 // taken in are copied once into aer's flat layout (float32 positions, uint32 indices). The GIL is
 // released while a mesh loads, a bake runs or a frame renders.
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -256,6 +257,18 @@ aer::GlContext& threadContext() {
   if (!context) context = aer::createHeadlessContext();
   context->makeCurrent();
   return *context;
+}
+
+// aer.map's and aer.map_tile's method and weight curve; ValueError for a bad one.
+aer::RenderParams mapParamsOf(const std::string& method, const std::string& weight) {
+  aer::RenderParams params;
+  try {
+    params.method = aer::parseMethod(method);
+  } catch (const aer::Error& e) {
+    throw py::value_error(e.what());
+  }
+  params.weights = weightParamsOf(weight);
+  return params;
 }
 
 py::dict weightsDict(const aer::FrameWeights& w) {
@@ -527,15 +540,9 @@ PYBIND11_MODULE(aer, m) {
       [](const std::filesystem::path& dem, const py::object& output, const std::string& method,
          double resolution, bool overviews, double z_scale, const std::string& style, uint32_t ssaa,
          const std::string& weight) {
-        aer::RenderParams params;
-        try {
-          params.method = aer::parseMethod(method);
-        } catch (const aer::Error& e) {
-          throw py::value_error(e.what());
-        }
+        aer::RenderParams params = mapParamsOf(method, weight);
         if (ssaa < 1 || ssaa > 8) throw py::value_error("ssaa must be 1 to 8");
         params.ssaa = ssaa;
-        params.weights = weightParamsOf(weight);
         const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
         const std::string out = output.is_none() ? "" : py::str(output).cast<std::string>();
         aer::GeoGrid grid;
@@ -581,6 +588,120 @@ PYBIND11_MODULE(aer, m) {
       ".png with a world file) when given. Returns {'grey', 'alpha': (height, width) uint8, "
       "'geotransform', 'crs_wkt', 'weights'}. The GIL is released while it loads, bakes and "
       "draws. Raises aer.Error for a file that is not a DEM.");
+
+  // SPEC §10's tiles, for aer.map_tiles below: one tile's core, and the mosaic of the cores.
+  m.def(
+      "map_tile",
+      [](const std::string& dem, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
+         uint32_t overlap, const std::string& method, double z_scale, const std::string& style,
+         const std::string& weight) {
+        const aer::RenderParams params = mapParamsOf(method, weight);
+        const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
+        aer::MapImage tile;
+        {
+          py::gil_scoped_release release;
+          aer::GlContext& context = threadContext();
+          aer::Renderer renderer(context);
+          tile = aer::drawMapTile(renderer, dem, aer::MapTile{x0, y0, width, height}, overlap,
+                                  aer::LoadOptions{.z_scale = z_scale}, bake_params, params);
+        }
+        const auto plane = [&](const std::vector<uint8_t>& v) {
+          py::array_t<uint8_t> a({py::ssize_t(height), py::ssize_t(width)});
+          std::copy(v.begin(), v.end(), a.mutable_data());
+          return a;
+        };
+        return py::make_tuple(plane(tile.grey), plane(tile.alpha));
+      },
+      py::arg("dem"), py::arg("x0"), py::arg("y0"), py::arg("width"), py::arg("height"),
+      py::arg("overlap"), py::arg("method") = "aer", py::arg("z_scale") = 1.0,
+      py::arg("style") = "adaptive", py::arg("weight") = "default",
+      "map_tile(dem, x0, y0, width, height, overlap, method='aer', ...) -> (grey, alpha): the core "
+      "x0..x0+width, y0..y0+height (cells) of the DEM's map, its window (the core and `overlap` "
+      "cells round it) read, baked and drawn alone, as aer map --tile draws each tile.");
+  m.def(
+      "dem_info",
+      [](const std::filesystem::path& dem) {
+        const aer::DemInfo d = aer::readDemHeader(dem.string());
+        py::dict out;
+        out["width"] = d.width;
+        out["height"] = d.height;
+        const double* g = d.geotransform;
+        out["geotransform"] = py::make_tuple(g[0], g[1], g[2], g[3], g[4], g[5]);
+        out["crs"] = d.crs;
+        out["crs_authority"] = d.crs_authority;
+        out["crs_wkt"] = d.crs_wkt;
+        out["geographic"] = d.geographic;
+        return out;
+      },
+      py::arg("dem"),
+      "dem_info(dem) -> dict: the raster's size, geotransform and CRS (its header alone).");
+  m.def(
+      "write_map",
+      [](const std::filesystem::path& path, const py::array& grey, const py::array& alpha,
+         const py::tuple& geotransform, const std::string& crs_wkt, bool overviews) {
+        const auto g8 =
+            py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(grey);
+        const auto a8 =
+            py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(alpha);
+        if (!g8 || !a8 || g8.ndim() != 2 || a8.ndim() != 2 || g8.shape(0) != a8.shape(0) ||
+            g8.shape(1) != a8.shape(1) || geotransform.size() != 6)
+          throw py::value_error(
+              "write_map: grey and alpha are (height, width) arrays alike and "
+              "geotransform has 6 numbers");
+        aer::GeoGrid grid;
+        grid.height = uint32_t(g8.shape(0));
+        grid.width = uint32_t(g8.shape(1));
+        for (int i = 0; i < 6; ++i) grid.geotransform[i] = geotransform[size_t(i)].cast<double>();
+        grid.crs_wkt = crs_wkt;
+        std::vector<uint8_t> gv(g8.data(), g8.data() + g8.size()),
+            av(a8.data(), a8.data() + a8.size());
+        py::gil_scoped_release release;
+        aer::writeMap(path.string(), grid, gv, av, aer::MapWriteOptions{.overviews = overviews});
+      },
+      py::arg("path"), py::arg("grey"), py::arg("alpha"), py::arg("geotransform"),
+      py::arg("crs_wkt") = "", py::arg("overviews") = false,
+      "write_map(path, grey, alpha, geotransform, crs_wkt='', overviews=False): writes a map as "
+      "aer map does (.tif GeoTIFF, .png with a world file), atomically.");
+  // aer.map_tiles, in Python so that Dask can send its task to worker processes by reference
+  // (pybind11's functions do not pickle; a module-level Python function of aer does).
+  py::exec(R"(
+def _map_tile_task(args):
+    import aer
+    return aer.map_tile(*args)
+
+def map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method="aer",
+              z_scale=1.0, style="adaptive", weight="default", overviews=False):
+    """map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method='aer', ...)
+    -> dict: the map aer map --tile draws (SPEC §10): tiles of `tile` cells, each read with
+    `overlap` cells round it (default half a tile), baked and drawn alone, their cores written
+    into one map on the DEM's grid; `output` (.tif, .png) written when given. With a
+    dask.distributed Client the tiles run on its workers (processes or machines that can read
+    `dem` at the same path and import aer); the same bytes as without one. Returns {'grey',
+    'alpha', 'geotransform', 'crs_wkt', 'tiles'}."""
+    import aer
+    import numpy as np
+    info = aer.dem_info(dem)
+    w, h = info["width"], info["height"]
+    if tile < 2:
+        raise ValueError("tile must be at least 2 cells")
+    ov = tile // 2 if overlap is None else int(overlap)
+    cores = [(x, y, min(tile, w - x), min(tile, h - y)) for y in range(0, h, tile) for x in range(0, w, tile)]
+    tasks = [(str(dem), x, y, cw, ch, ov, method, float(z_scale), style, weight) for x, y, cw, ch in cores]
+    if client is None:
+        results = [_map_tile_task(t) for t in tasks]
+    else:
+        results = client.gather(client.map(_map_tile_task, tasks, pure=False))
+    grey = np.zeros((h, w), np.uint8)
+    alpha = np.zeros((h, w), np.uint8)
+    for (x, y, cw, ch), (g, a) in zip(cores, results):
+        grey[y:y + ch, x:x + cw] = g
+        alpha[y:y + ch, x:x + cw] = a
+    if output is not None:
+        aer.write_map(output, grey, alpha, info["geotransform"], info["crs_wkt"], overviews)
+    return {"grey": grey, "alpha": alpha, "geotransform": info["geotransform"],
+            "crs_wkt": info["crs_wkt"], "tiles": len(cores)}
+)",
+           m.attr("__dict__"));
 
   m.def(
       "weights",

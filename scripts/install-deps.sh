@@ -14,6 +14,7 @@ packages=(
   clang-format-14              # `make test-format`
   xvfb xauth
   python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module (python/) and its tests
+  python3-dask python3-distributed  # aer.map_tiles on a Dask cluster, and its LocalCluster test
   libmeshoptimizer-dev  # glTF export (EXT_meshopt_compression)
   zlib1g-dev            # the .aer's packed shading values (format 6)
   libxxhash-dev         # the .aer's checksum (format 7), header-only

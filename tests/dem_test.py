@@ -252,6 +252,35 @@ def main(aer):
             big = None
         else:
             failures.append(f"map --overviews: {r.stderr.strip()}")
+        # Tiles (SPEC §10): a method whose pixels depend on a few cells round them gives the whole
+        # map within 1/255 (the float rounding of another camera) with an overlap of 2 cells; aer's
+        # tiles are baked alone (seams), the same bytes every time, the same cells transparent.
+        for dem_name in ("dem.tif", "geo.tif"):
+            for method in ("hillshade", "hillshade-multi", "lambert", "aer"):
+                whole = p(f"whole-{method}-{dem_name}")
+                tiled = p(f"tiled-{method}-{dem_name}")
+                r1 = run("map", p(dem_name), "--method", method, "-o", whole)
+                r2 = run("map", p(dem_name), "--method", method, "--tile", "16", "--overlap",
+                         "8" if method == "aer" else "2", "-o", tiled)
+                if r1.returncode or r2.returncode:
+                    failures.append(f"tiles {method} {dem_name}: {r1.stderr.strip()} {r2.stderr.strip()}")
+                    continue
+                a = gdal.Open(whole).ReadAsArray().astype(int)
+                b = gdal.Open(tiled).ReadAsArray().astype(int)
+                check((a[1] == b[1]).all(), f"tiles {method} {dem_name}: other cells transparent")
+                d = np.abs(a[0] - b[0])[a[1] == 255]
+                if method == "aer":
+                    again = run("map", p(dem_name), "--tile", "16", "--overlap", "8", "-o", p("tiled-again.tif"))
+                    with open(tiled, "rb") as f1, open(p("tiled-again.tif"), "rb") as f2:
+                        check(again.returncode == 0 and f1.read() == f2.read(), "aer tiles: other bytes the second time")
+                    check(d.mean() < 20, f"aer tiles {dem_name}: mean {d.mean():.1f}/255 off the whole map")
+                else:
+                    check(d.max() <= 1, f"tiles {method} {dem_name}: {d.max()}/255 off the whole map")
+        for args, words in ((("--tile", "16", "--resolution", "20"), "--resolution"), (("--tile", "1"), "tile")):
+            r = run("map", p("dem.tif"), *args, "-o", p("bad-tile.tif"))
+            check(r.returncode != 0 and words in r.stderr and not os.path.exists(p("bad-tile.tif")),
+                  f"map {' '.join(args)}: exit {r.returncode}, {r.stderr.strip()!r}")
+
         # A DEM's .aer keeps its grid, CRS and --z-scale (format version 8): aer map draws it as it
         # draws the raster, and --check-source reads the raster with the stored --z-scale.
         r = run("bake", p("geo.tif"), "--z-scale", "2", "-o", p("geo.aer"))

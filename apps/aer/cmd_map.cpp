@@ -28,12 +28,64 @@ struct MapOptions {
   std::string method = "aer";
   double resolution = 0.0;  // 0: the DEM's cell
   bool overviews = false;
+  uint32_t tile = 0;     // cells a side of a tile's core; 0: the whole DEM in one bake
+  int64_t overlap = -1;  // cells round a core; -1: half a tile
   uint32_t ssaa = 1;
   bool json = false;
   WeightOptions weights;
   BakeCliOptions bake;  // --style, --z-scale and the shading's options
   MethodOptions methods;
 };
+
+// SPEC §10's tiles: each core and its overlap baked and drawn alone, the cores written into one
+// map.
+void runTiles(const MapOptions& o, const RenderParams& params) {
+  if (isAerFile(o.input))
+    throw Error("--tile: " + o.input + " is baked already; tiles read and bake the raster");
+  if (o.resolution > 0.0) throw Error("--tile draws the DEM's own grid; leave out --resolution");
+  const BakeParams bake_params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
+  const LoadOptions load = loadOptions(o.bake);
+  Stopwatch clock;
+  const DemInfo dem = readDemHeader(o.input);
+  const uint32_t overlap = o.overlap >= 0 ? uint32_t(o.overlap) : o.tile / 2;
+  const std::vector<MapTile> tiles = mapTiles(dem.width, dem.height, o.tile);
+  if (params.method == Method::kAer && !o.json)
+    std::fprintf(stderr,
+                 "aer: warning: --tile: each tile of method aer is baked alone (its levels and "
+                 "gains are the tile's), so tiles meet with seams (docs/terrain.md)\n");
+  GeoGrid grid = mapGrid(dem);
+  std::vector<uint8_t> grey(size_t(grid.width) * grid.height, 0), alpha(grey.size(), 0);
+  auto context = createHeadlessContext();
+  Renderer renderer(*context);
+  Progress progress;
+  const ProgressCallback report = progress.callback("map " + o.input);
+  for (size_t k = 0; k < tiles.size(); ++k) {
+    if (report)
+      report(("tile " + std::to_string(k + 1) + " of " + std::to_string(tiles.size())).c_str(),
+             float(k) / float(tiles.size()));
+    const MapImage tile =
+        drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params, params);
+    placeMapTile(tiles[k], tile, grid.width, grey, alpha);
+  }
+  if (report) report("done", 1.0f);
+  writeMap(o.output, grid, grey, alpha, MapWriteOptions{.overviews = o.overviews});
+  if (!o.json) {
+    std::printf("%s: %u x %u %s map of %s in %zu tiles of %u cells (overlap %u), %.2f s\n",
+                o.output.c_str(), grid.width, grid.height, methodName(params.method),
+                o.input.c_str(), tiles.size(), o.tile, overlap, clock.seconds());
+  } else {
+    nlohmann::json j;
+    j["input"] = o.input;
+    j["output"] = o.output;
+    j["method"] = methodName(params.method);
+    j["size"] = {grid.width, grid.height};
+    j["tiles"] = tiles.size();
+    j["tile"] = o.tile;
+    j["overlap"] = overlap;
+    j["seconds"] = clock.seconds();
+    std::cout << j.dump(2) << "\n";
+  }
+}
 
 void run(const MapOptions& o) {
   RenderParams params;
@@ -48,6 +100,7 @@ void run(const MapOptions& o) {
       throw Error(o.output + ": maps are written as GeoTIFF (.tif) or PNG with a world file " +
                   "(.png), not '" + ext + "'");
   }
+  if (o.tile > 0) return runTiles(o, params);
   // A DEM raster, baked now, or the .aer of one (which keeps the raster's grid and CRS).
   Stopwatch load_clock;
   Bake bake;
@@ -133,6 +186,13 @@ void registerMap(CLI::App& app) {
                   "DEM's own")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--overviews", o.overviews, "GeoTIFF: internal overviews (2, 4, 8, ...)");
+  sub->add_option("--tile", o.tile,
+                  "draw in tiles of this many cells a side, each baked alone (memory by the tile)")
+      ->check(CLI::Range(2u, 16384u));
+  sub->add_option("--overlap", o.overlap,
+                  "with --tile: cells read round each tile; default half "
+                  "a tile")
+      ->check(CLI::Range(int64_t(0), int64_t(16384)));
   sub->add_option("--ssaa", o.ssaa, "supersampling of the map (1..8)")
       ->check(app::numberIn(1u, 8u))
       ->capture_default_str();

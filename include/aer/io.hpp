@@ -42,6 +42,11 @@ struct DemInfo {
 
 struct LoadOptions {
   double z_scale = 1.0;  // DEMs: heights times this (vertical exaggeration), > 0
+  // DEMs: read only the cells [window_x, window_x + window_width) x [window_y, ...) (a tile), in
+  // the whole raster's frame (its centre's origin and tangent plane, so that a tile's vertices
+  // are the whole's, bit for bit); width 0: the whole raster. DemInfo then describes the window
+  // (its size and geotransform) with the whole raster's origin and cell metres.
+  uint32_t window_x = 0, window_y = 0, window_width = 0, window_height = 0;
 };
 
 struct LoadStats {
@@ -80,6 +85,9 @@ struct LoadStats {
 // .gltf, .glb, .fbx, .dae, .3ds, ...) are not shown to GDAL.
 Mesh loadMesh(const std::string& path, LoadStats* stats = nullptr,
               const ProgressCallback& progress = {});
+// What a DEM raster is (its DemInfo: size, grid, CRS; no cells read, so valid_cells and the
+// heights are 0). Throws aer::Error as loadMesh does for a raster that is not a DEM.
+DemInfo readDemHeader(const std::string& path);
 // The same with options (LoadOptions::z_scale must be finite and > 0, else aer::Error).
 Mesh loadMesh(const std::string& path, const LoadOptions& options, LoadStats* stats = nullptr,
               const ProgressCallback& progress = {});

@@ -133,4 +133,60 @@ MapImage drawMap(Renderer& renderer, const Bake& bake, const DemInfo& dem, const
   return out;
 }
 
+std::vector<MapTile> mapTiles(uint32_t width, uint32_t height, uint32_t tile) {
+  if (tile < 2) throw Error("--tile: a tile needs at least 2 x 2 cells");
+  std::vector<MapTile> out;
+  for (uint32_t y = 0; y < height; y += tile)
+    for (uint32_t x = 0; x < width; x += tile)
+      out.push_back({x, y, std::min(tile, width - x), std::min(tile, height - y)});
+  return out;
+}
+
+MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapTile& core,
+                     uint32_t overlap, LoadOptions load, const BakeParams& bake_params,
+                     const RenderParams& params) {
+  // The window: the core and the overlap round it, inside the raster.
+  const DemInfo whole = readDemHeader(dem_path);
+  const uint32_t x0 = core.x0 > overlap ? core.x0 - overlap : 0;
+  const uint32_t y0 = core.y0 > overlap ? core.y0 - overlap : 0;
+  const uint32_t x1 = std::min(whole.width, core.x0 + core.width + overlap);
+  const uint32_t y1 = std::min(whole.height, core.y0 + core.height + overlap);
+  load.window_x = x0;
+  load.window_y = y0;
+  load.window_width = x1 - x0;
+  load.window_height = y1 - y0;
+  LoadStats stats;
+  Mesh mesh = loadMesh(dem_path, load, &stats);
+  const Bake bake = bakeMesh(std::move(mesh), bake_params);
+  renderer.upload(bake);
+  prepareMethod(renderer, bake, params.method, params.exaggerated);
+  const GeoGrid grid = mapGrid(stats.dem);
+  const MapImage window = drawMap(renderer, bake, stats.dem, grid, params);
+  // The core's pixels of the window's map.
+  MapImage out;
+  out.weights = window.weights;
+  out.grey.resize(size_t(core.width) * core.height);
+  out.alpha.resize(out.grey.size());
+  const MapTile in_window{core.x0 - x0, core.y0 - y0, core.width, core.height};
+  for (uint32_t r = 0; r < core.height; ++r) {
+    const size_t from = size_t(in_window.y0 + r) * grid.width + in_window.x0;
+    std::copy_n(window.grey.begin() + std::ptrdiff_t(from), core.width,
+                out.grey.begin() + std::ptrdiff_t(size_t(r) * core.width));
+    std::copy_n(window.alpha.begin() + std::ptrdiff_t(from), core.width,
+                out.alpha.begin() + std::ptrdiff_t(size_t(r) * core.width));
+  }
+  return out;
+}
+
+void placeMapTile(const MapTile& core, const MapImage& tile, uint32_t width,
+                  std::vector<uint8_t>& grey, std::vector<uint8_t>& alpha) {
+  for (uint32_t r = 0; r < core.height; ++r) {
+    const size_t from = size_t(r) * core.width, to = size_t(core.y0 + r) * width + core.x0;
+    std::copy_n(tile.grey.begin() + std::ptrdiff_t(from), core.width,
+                grey.begin() + std::ptrdiff_t(to));
+    std::copy_n(tile.alpha.begin() + std::ptrdiff_t(from), core.width,
+                alpha.begin() + std::ptrdiff_t(to));
+  }
+}
+
 }  // namespace aer

@@ -56,8 +56,10 @@ bool claimsRaster(const std::string& path) {
   return api.GDALIdentifyDriverEx(path.c_str(), GDAL_OF_RASTER, nullptr, nullptr) != nullptr;
 }
 
-Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
-             std::vector<std::string>& warnings, const ProgressCallback& progress) {
+Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
+             std::vector<std::string>& warnings, const ProgressCallback& progress,
+             bool header_only) {
+  const double z_scale = options.z_scale;
   if (!(std::isfinite(z_scale) && z_scale > 0.0))
     fail(path, "--z-scale must be finite and above 0, got " + formatNumber(z_scale));
   const GdalApi& api = gdal();
@@ -77,7 +79,19 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
          std::to_string(bands) + " bands (" + info.driver +
              "): a DEM has one band of heights (an image or a multi-band raster is not a DEM)");
   }
-  const int w = api.GDALGetRasterXSize(ds.get()), h = api.GDALGetRasterYSize(ds.get());
+  const int whole_w = api.GDALGetRasterXSize(ds.get()), whole_h = api.GDALGetRasterYSize(ds.get());
+  int w = whole_w, h = whole_h, wx = 0, wy = 0;
+  if (options.window_width > 0) {
+    if (uint64_t(options.window_x) + options.window_width > uint64_t(whole_w) ||
+        uint64_t(options.window_y) + options.window_height > uint64_t(whole_h))
+      fail(path, "the window " + std::to_string(options.window_width) + " x " +
+                     std::to_string(options.window_height) + " at (" +
+                     std::to_string(options.window_x) + ", " + std::to_string(options.window_y) +
+                     ") is not inside its " + std::to_string(whole_w) + " x " +
+                     std::to_string(whole_h) + " cells");
+    wx = int(options.window_x), wy = int(options.window_y);
+    w = int(options.window_width), h = int(options.window_height);
+  }
   if (w < 2 || h < 2) {
     fail(path, std::to_string(w) + " x " + std::to_string(h) +
                    " cells: a DEM needs at least 2 x 2 (one square of four cells)");
@@ -136,9 +150,12 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
     if (georeferenced) warnings.push_back("no CRS: x and y taken as metres");
   }
 
-  // The cells' centres: column c at g0 + (c + 0.5) g1, row r at g3 + (r + 0.5) g5.
-  info.origin_x = g[0] + 0.5 * double(w) * g[1];
-  info.origin_y = g[3] + 0.5 * double(h) * g[5];
+  // The cells' centres: column c at g0 + (c + 0.5) g1, row r at g3 + (r + 0.5) g5. The origin
+  // and the tangent plane are the whole raster's, a window's geotransform its own.
+  info.origin_x = g[0] + 0.5 * double(whole_w) * g[1];
+  info.origin_y = g[3] + 0.5 * double(whole_h) * g[5];
+  g[0] += double(wx) * g[1];
+  g[3] += double(wy) * g[5];
   double sx, sy;  // metres per CRS unit along x and y
   if (info.geographic) {
     if (std::fabs(info.origin_y) >= 90.0) fail(path, "its centre is not a latitude");
@@ -149,6 +166,7 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
   }
   info.cell_x_m = std::fabs(g[1]) * sx;
   info.cell_y_m = std::fabs(g[5]) * sy;
+  if (header_only) return Mesh{};
   // Counter-clockwise seen from +z whatever the raster's orientation: rows run south and columns
   // east in a north-up raster (g1 > 0, g5 < 0); either sign flipped mirrors the grid.
   const bool mirrored = (g[1] > 0.0) == (g[5] > 0.0);
@@ -177,8 +195,8 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
 
   for (int r0 = 0; r0 < h; r0 += strip) {
     const int rows = std::min(strip, h - r0);
-    if (api.GDALRasterIO(band, GF_Read, 0, r0, w, rows, values.data(), w, rows, GDT_Float64, 0,
-                         0) != CE_None) {
+    if (api.GDALRasterIO(band, GF_Read, wx, wy + r0, w, rows, values.data(), w, rows, GDT_Float64,
+                         0, 0) != CE_None) {
       fail(path, "cannot read rows " + std::to_string(r0) + "-" + std::to_string(r0 + rows - 1) +
                      ": " + trimmedMessage(quiet.lastMessage("read error")));
     }
@@ -264,3 +282,16 @@ Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
 }
 
 }  // namespace aer::io
+
+namespace aer {
+
+DemInfo readDemHeader(const std::string& path) {
+  io::checkReadableFile(path);
+  if (!io::claimsRaster(path)) throw Error(path + ": not a raster GDAL reads");
+  DemInfo info;
+  std::vector<std::string> warnings;
+  io::readDem(path, LoadOptions{}, info, warnings, {}, true);
+  return info;
+}
+
+}  // namespace aer

@@ -131,7 +131,7 @@ Mesh loadDem(const std::string& path, const LoadOptions& options, LoadStats* sta
              const ProgressCallback& progress) {
   LoadStats local;
   local.is_dem = true;
-  Mesh mesh = io::readDem(path, options.z_scale, local.dem, local.warnings, progress);
+  Mesh mesh = io::readDem(path, options, local.dem, local.warnings, progress);
   local.input_vertices = mesh.vertexCount();
   if (stats != nullptr) *stats = std::move(local);
   report(progress, "done", 1.0f);

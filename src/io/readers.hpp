@@ -162,8 +162,10 @@ std::string gltfExtensionAssimpLacks(const std::string& path, uintmax_t file_siz
 // as a raster, and the raster read as a height-field mesh (no weld needed: the cells are
 // distinct), info and warnings filled in.
 bool claimsRaster(const std::string& path);
-Mesh readDem(const std::string& path, double z_scale, DemInfo& info,
-             std::vector<std::string>& warnings, const ProgressCallback& progress);
+// header_only: fill info from the raster's header, read no cell, return an empty mesh.
+Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
+             std::vector<std::string>& warnings, const ProgressCallback& progress,
+             bool header_only = false);
 
 // weld.cpp: identical positions merged, unreferenced vertices dropped; fills stats' counts.
 Mesh weldRaw(RawMesh&& raw, LoadStats& stats);

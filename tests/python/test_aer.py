@@ -260,3 +260,23 @@ def test_map_gives_what_aer_map_writes(tmp_path):
     assert (tmp_path / "py.tif").read_bytes() == (tmp_path / "cli.tif").read_bytes()
     with pytest.raises(aer.Error, match="not a DEM"):
         aer.map(os.path.join(os.path.dirname(__file__), "..", "data", "odd", "ascii_odd_spacing.stl"))
+
+
+def test_map_tiles_on_a_dask_cluster_gives_the_bytes_of_one_process(tmp_path):
+    # SPEC §10: tiles are independent; a LocalCluster of two worker processes draws the map
+    # aer.map_tiles draws in this process, and aer map --tile on the command line, byte for byte.
+    from distributed import Client, LocalCluster
+
+    dem = os.path.join(os.path.dirname(__file__), "..", "data", "dem", "lidar-slovenia-1m.tif")
+    one = aer.map_tiles(dem, tmp_path / "one.tif", tile=64)
+    assert one["tiles"] == 16 and one["grey"].shape == (256, 256)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        two = aer.map_tiles(dem, tmp_path / "two.tif", client=client, tile=64)
+        ran_on = client.run(os.getpid)
+    assert len(ran_on) == 2 and os.getpid() not in ran_on.values()
+    assert (one["grey"] == two["grey"]).all()
+    assert (tmp_path / "one.tif").read_bytes() == (tmp_path / "two.tif").read_bytes()
+    subprocess.run([os.environ.get("AER_BINARY", "aer"), "map", dem, "--tile", "64", "-o",
+                    str(tmp_path / "cli.tif")], check=True, capture_output=True)
+    assert (tmp_path / "one.tif").read_bytes() == (tmp_path / "cli.tif").read_bytes()

@@ -39,4 +39,26 @@ struct MapImage {
 MapImage drawMap(Renderer& renderer, const Bake& bake, const DemInfo& dem, const GeoGrid& grid,
                  RenderParams params);
 
+// Tiles (SPEC §10): a DEM larger than one bake is drawn as tiles, each a window of the raster
+// (its core and `overlap` cells round it, clipped to the raster) read, baked and drawn alone, and
+// the cores' pixels written into one map. The DEM's own grid only. A tile's vertices are the
+// whole DEM's bit for bit (LoadOptions' window), so methods whose pixels depend on a few cells
+// round them (lambert, hillshade, hillshade-multi) give the whole map's bytes with an overlap of 2
+// cells; the adaptive bake and the frame's gains depend on the whole surface baked, so method aer
+// gives each tile's own (seams; docs/terrain.md measures them).
+struct MapTile {
+  uint32_t x0 = 0, y0 = 0, width = 0, height = 0;  // the core, in the DEM's cells
+};
+// The cores of `tile` x `tile` cells covering width x height (the last row and column smaller),
+// row by row. Throws aer::Error for tile < 2.
+std::vector<MapTile> mapTiles(uint32_t width, uint32_t height, uint32_t tile);
+// Draws one tile of the raster at dem_path: the core's grey and alpha (core.width x core.height,
+// rows first); load.window_* are set here. Throws as loadMesh, bakeMesh and drawMap do.
+MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapTile& core,
+                     uint32_t overlap, LoadOptions load, const BakeParams& bake_params,
+                     const RenderParams& params);
+// Copies a tile's core into the whole map's grey and alpha (width x height of the DEM).
+void placeMapTile(const MapTile& core, const MapImage& tile, uint32_t width,
+                  std::vector<uint8_t>& grey, std::vector<uint8_t>& alpha);
+
 }  // namespace aer
