@@ -259,6 +259,13 @@ aer::GlContext& threadContext() {
   return *context;
 }
 
+// A map's grey or alpha plane (height * width bytes, rows first) as a (height, width) array.
+py::array_t<uint8_t> planeOf(const std::vector<uint8_t>& v, uint32_t height, uint32_t width) {
+  py::array_t<uint8_t> a({py::ssize_t(height), py::ssize_t(width)});
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
 // aer.map's and aer.map_tile's method and weight curve; ValueError for a bad one.
 aer::RenderParams mapParamsOf(const std::string& method, const std::string& weight) {
   aer::RenderParams params;
@@ -564,14 +571,9 @@ PYBIND11_MODULE(aer, m) {
             aer::writeMap(out, grid, map.grey, map.alpha,
                           aer::MapWriteOptions{.overviews = overviews});
         }
-        const auto plane = [&](const std::vector<uint8_t>& v) {
-          py::array_t<uint8_t> a({py::ssize_t(grid.height), py::ssize_t(grid.width)});
-          std::copy(v.begin(), v.end(), a.mutable_data());
-          return a;
-        };
         py::dict d;
-        d["grey"] = plane(map.grey);
-        d["alpha"] = plane(map.alpha);
+        d["grey"] = planeOf(map.grey, grid.height, grid.width);
+        d["alpha"] = planeOf(map.alpha, grid.height, grid.width);
         const double* g = grid.geotransform;
         d["geotransform"] = py::make_tuple(g[0], g[1], g[2], g[3], g[4], g[5]);
         d["crs_wkt"] = grid.crs_wkt;
@@ -605,12 +607,8 @@ PYBIND11_MODULE(aer, m) {
           tile = aer::drawMapTile(renderer, dem, aer::MapTile{x0, y0, width, height}, overlap,
                                   aer::LoadOptions{.z_scale = z_scale}, bake_params, params);
         }
-        const auto plane = [&](const std::vector<uint8_t>& v) {
-          py::array_t<uint8_t> a({py::ssize_t(height), py::ssize_t(width)});
-          std::copy(v.begin(), v.end(), a.mutable_data());
-          return a;
-        };
-        return py::make_tuple(plane(tile.grey), plane(tile.alpha));
+        return py::make_tuple(planeOf(tile.grey, height, width),
+                              planeOf(tile.alpha, height, width));
       },
       py::arg("dem"), py::arg("x0"), py::arg("y0"), py::arg("width"), py::arg("height"),
       py::arg("overlap"), py::arg("method") = "aer", py::arg("z_scale") = 1.0,

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -242,26 +244,33 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
 }
 
 // SPEC §10: what the raster was and how it became the mesh.
-nlohmann::json demJson(const DemInfo& d) {
+namespace {
+// The raster's extent in the CRS: {min x, min y, max x, max y}, whatever the grid's orientation.
+std::array<double, 4> demExtent(const DemInfo& d) {
   const double* g = d.geotransform;
-  return {
-      {"driver", d.driver},
-      {"data_type", d.data_type},
-      {"crs", d.crs},
-      {"crs_authority", d.crs_authority},
-      {"geographic", d.geographic},
-      {"size", {d.width, d.height}},
-      {"geotransform", {g[0], g[1], g[2], g[3], g[4], g[5]}},
-      {"cell_m", {d.cell_x_m, d.cell_y_m}},
-      {"extent",
-       {{"min", {std::min(g[0], g[0] + d.width * g[1]), std::min(g[3], g[3] + d.height * g[5])}},
-        {"max", {std::max(g[0], g[0] + d.width * g[1]), std::max(g[3], g[3] + d.height * g[5])}}}},
-      {"origin", {d.origin_x, d.origin_y}},
-      {"nodata", d.has_nodata ? nlohmann::json(d.nodata) : nlohmann::json(nullptr)},
-      {"nodata_share", d.nodataShare()},
-      {"valid_cells", d.valid_cells},
-      {"height_range", {d.min_z, d.max_z}},
-      {"z_scale", d.z_scale}};
+  const double x1 = g[0] + d.width * g[1], y1 = g[3] + d.height * g[5];
+  return {std::min(g[0], x1), std::min(g[3], y1), std::max(g[0], x1), std::max(g[3], y1)};
+}
+}  // namespace
+
+nlohmann::json demJson(const DemInfo& d) {
+  const std::array<double, 4> e = demExtent(d);
+  const double* g = d.geotransform;
+  return {{"driver", d.driver},
+          {"data_type", d.data_type},
+          {"crs", d.crs},
+          {"crs_authority", d.crs_authority},
+          {"geographic", d.geographic},
+          {"size", {d.width, d.height}},
+          {"geotransform", {g[0], g[1], g[2], g[3], g[4], g[5]}},
+          {"cell_m", {d.cell_x_m, d.cell_y_m}},
+          {"extent", {{"min", {e[0], e[1]}}, {"max", {e[2], e[3]}}}},
+          {"origin", {d.origin_x, d.origin_y}},
+          {"nodata", d.has_nodata ? nlohmann::json(d.nodata) : nlohmann::json(nullptr)},
+          {"nodata_share", d.nodataShare()},
+          {"valid_cells", d.valid_cells},
+          {"height_range", {d.min_z, d.max_z}},
+          {"z_scale", d.z_scale}};
 }
 
 void printDem(const DemInfo& d) {
@@ -277,9 +286,8 @@ void printDem(const DemInfo& d) {
                 d.geographic ? " at the centre, on its tangent plane" : "");
   else
     std::printf("  cell                %g x %g m\n", d.cell_x_m, d.cell_y_m);
-  std::printf("  extent              x %.10g to %.10g, y %.10g to %.10g\n",
-              std::min(g[0], g[0] + d.width * g[1]), std::max(g[0], g[0] + d.width * g[1]),
-              std::min(g[3], g[3] + d.height * g[5]), std::max(g[3], g[3] + d.height * g[5]));
+  const std::array<double, 4> e = demExtent(d);
+  std::printf("  extent              x %.10g to %.10g, y %.10g to %.10g\n", e[0], e[2], e[1], e[3]);
   std::printf("  mesh origin         (%.10g, %.10g) in the CRS, x east, y north, z up\n",
               d.origin_x, d.origin_y);
   if (d.has_nodata)

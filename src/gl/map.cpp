@@ -21,6 +21,16 @@ double metresY(const DemInfo& dem) {
   return dem.cell_y_m / std::fabs(dem.geotransform[5]);
 }
 
+// Copies a width x height rectangle of rows between two row-first byte planes: from
+// (fx, fy) of a plane `from_width` wide to (tx, ty) of one `to_width` wide.
+void copyRect(const std::vector<uint8_t>& from, uint32_t from_width, uint32_t fx, uint32_t fy,
+              std::vector<uint8_t>& to, uint32_t to_width, uint32_t tx, uint32_t ty, uint32_t width,
+              uint32_t height) {
+  for (uint32_t r = 0; r < height; ++r)
+    std::copy_n(from.begin() + std::ptrdiff_t(size_t(fy + r) * from_width + fx), width,
+                to.begin() + std::ptrdiff_t(size_t(ty + r) * to_width + tx));
+}
+
 }  // namespace
 
 GeoGrid mapGrid(const DemInfo& dem, double resolution) {
@@ -167,26 +177,17 @@ MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapT
   out.weights = window.weights;
   out.grey.resize(size_t(core.width) * core.height);
   out.alpha.resize(out.grey.size());
-  const MapTile in_window{core.x0 - x0, core.y0 - y0, core.width, core.height};
-  for (uint32_t r = 0; r < core.height; ++r) {
-    const size_t from = size_t(in_window.y0 + r) * grid.width + in_window.x0;
-    std::copy_n(window.grey.begin() + std::ptrdiff_t(from), core.width,
-                out.grey.begin() + std::ptrdiff_t(size_t(r) * core.width));
-    std::copy_n(window.alpha.begin() + std::ptrdiff_t(from), core.width,
-                out.alpha.begin() + std::ptrdiff_t(size_t(r) * core.width));
-  }
+  copyRect(window.grey, grid.width, core.x0 - x0, core.y0 - y0, out.grey, core.width, 0, 0,
+           core.width, core.height);
+  copyRect(window.alpha, grid.width, core.x0 - x0, core.y0 - y0, out.alpha, core.width, 0, 0,
+           core.width, core.height);
   return out;
 }
 
 void placeMapTile(const MapTile& core, const MapImage& tile, uint32_t width,
                   std::vector<uint8_t>& grey, std::vector<uint8_t>& alpha) {
-  for (uint32_t r = 0; r < core.height; ++r) {
-    const size_t from = size_t(r) * core.width, to = size_t(core.y0 + r) * width + core.x0;
-    std::copy_n(tile.grey.begin() + std::ptrdiff_t(from), core.width,
-                grey.begin() + std::ptrdiff_t(to));
-    std::copy_n(tile.alpha.begin() + std::ptrdiff_t(from), core.width,
-                alpha.begin() + std::ptrdiff_t(to));
-  }
+  copyRect(tile.grey, core.width, 0, 0, grey, width, core.x0, core.y0, core.width, core.height);
+  copyRect(tile.alpha, core.width, 0, 0, alpha, width, core.x0, core.y0, core.width, core.height);
 }
 
 }  // namespace aer

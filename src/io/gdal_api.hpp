@@ -52,7 +52,6 @@ struct GdalApi {
   X(GDALSetProjection)                \
   X(GDALSetRasterColorInterpretation) \
   X(GDALBuildOverviews)               \
-  X(GDALFlushCache)                   \
   X(VSIGetMemFileBuffer)              \
   X(VSIFree)
 #define AER_GDAL_MEMBER(name) decltype(&::name) name = nullptr;
