@@ -119,6 +119,7 @@ add_library(aer_core STATIC
   src/bake/lights.cpp
   src/bake/shading.cpp
   src/bake/adaptive.cpp
+  src/bake/grid_bake.cpp
   src/bake/bake.cpp
   src/bake/aer_file.cpp
   src/bake/cast_shadows.cpp

@@ -9,11 +9,13 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cstring>
 #include <filesystem>
 #include <glm/geometric.hpp>
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "aer/bake.hpp"
@@ -264,6 +266,69 @@ py::array_t<uint8_t> planeOf(const std::vector<uint8_t>& v, uint32_t height, uin
   py::array_t<uint8_t> a({py::ssize_t(height), py::ssize_t(width)});
   std::copy(v.begin(), v.end(), a.mutable_data());
   return a;
+}
+
+// A GridCore as bytes for the processes of a map's tiles (Dask pickles them): little-endian
+// fields in order, arrays with their lengths. coreOfBytes raises ValueError on bytes that are not
+// one.
+template <typename T>
+void putArray(std::string& out, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  out.append(reinterpret_cast<const char*>(&n), sizeof n);
+  out.append(reinterpret_cast<const char*>(v.data()), n * sizeof(T));
+}
+template <typename T>
+void putValue(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+std::string coreBytes(const aer::GridCore& c) {
+  std::string out = "AERCORE1";
+  putValue(out, c.level_count);
+  putArray(out, c.tilt_counts);
+  putArray(out, c.parts.centroid);
+  putArray(out, c.parts.vector_area);
+  putArray(out, c.parts.face_count);
+  putArray(out, c.parts.area);
+  putArray(out, c.parts.level_area);
+  putValue(out, c.face_area);
+  putValue(out, c.face_count);
+  return out;
+}
+aer::GridCore coreOfBytes(const std::string& bytes) {
+  size_t at = 8;
+  const auto bad = [] { throw py::value_error("not the bytes of map_tile_summary"); };
+  if (bytes.compare(0, 8, "AERCORE1") != 0) bad();
+  const auto value = [&](auto& v) {
+    if (bytes.size() - at < sizeof v) bad();
+    std::memcpy(&v, bytes.data() + at, sizeof v);
+    at += sizeof v;
+  };
+  const auto array = [&](auto& v) {
+    uint64_t n = 0;
+    value(n);
+    using T = typename std::remove_reference_t<decltype(v)>::value_type;
+    if (n > (bytes.size() - at) / sizeof(T)) bad();
+    v.resize(n);
+    std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+  };
+  aer::GridCore c;
+  value(c.level_count);
+  array(c.tilt_counts);
+  array(c.parts.centroid);
+  array(c.parts.vector_area);
+  array(c.parts.face_count);
+  array(c.parts.area);
+  array(c.parts.level_area);
+  value(c.face_area);
+  value(c.face_count);
+  c.parts.level_count = c.level_count;
+  const size_t parts = c.parts.face_count.size();
+  if (at != bytes.size() || c.tilt_counts.size() != size_t(c.level_count) * aer::kGridTiltBins ||
+      c.parts.centroid.size() != 3 * parts || c.parts.vector_area.size() != 3 * parts ||
+      c.parts.area.size() != parts || c.parts.level_area.size() != c.level_count)
+    bad();
+  return c;
 }
 
 // aer.map's and aer.map_tile's method and weight curve; ValueError for a bad one.
@@ -592,30 +657,79 @@ PYBIND11_MODULE(aer, m) {
       "draws. Raises aer.Error for a file that is not a DEM.");
 
   // SPEC §10's tiles, for aer.map_tiles below: one tile's core, and the mosaic of the cores.
+  // Method aer's tiles share a plan made from every core's summary (SPEC §10.1), which travels
+  // between processes as bytes (coreBytes).
   m.def(
       "map_tile",
       [](const std::string& dem, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
          uint32_t overlap, const std::string& method, double z_scale, const std::string& style,
-         const std::string& weight) {
+         const std::string& weight, const py::object& cores) {
         const aer::RenderParams params = mapParamsOf(method, weight);
         const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
+        std::optional<aer::GridCore> merged;
+        if (!cores.is_none()) merged = coreOfBytes(cores.cast<std::string>());
         aer::MapImage tile;
         {
           py::gil_scoped_release release;
+          std::optional<aer::MapPlan> plan;
+          if (merged) plan = aer::mapPlan(*merged, aer::readDemHeader(dem), bake_params, params);
           aer::GlContext& context = threadContext();
           aer::Renderer renderer(context);
           tile = aer::drawMapTile(renderer, dem, aer::MapTile{x0, y0, width, height}, overlap,
-                                  aer::LoadOptions{.z_scale = z_scale}, bake_params, params);
+                                  aer::LoadOptions{.z_scale = z_scale}, bake_params, params,
+                                  plan ? &*plan : nullptr);
         }
         return py::make_tuple(planeOf(tile.grey, height, width),
                               planeOf(tile.alpha, height, width));
       },
       py::arg("dem"), py::arg("x0"), py::arg("y0"), py::arg("width"), py::arg("height"),
       py::arg("overlap"), py::arg("method") = "aer", py::arg("z_scale") = 1.0,
-      py::arg("style") = "adaptive", py::arg("weight") = "default",
-      "map_tile(dem, x0, y0, width, height, overlap, method='aer', ...) -> (grey, alpha): the core "
-      "x0..x0+width, y0..y0+height (cells) of the DEM's map, its window (the core and `overlap` "
-      "cells round it) read, baked and drawn alone, as aer map --tile draws each tile.");
+      py::arg("style") = "adaptive", py::arg("weight") = "default", py::arg("cores") = py::none(),
+      "map_tile(dem, x0, y0, width, height, overlap, method='aer', ..., cores=None) -> (grey, "
+      "alpha): the core x0..x0+width, y0..y0+height (cells) of the DEM's map, its window (the "
+      "core and `overlap` cells round it) read, baked and drawn, as aer map --tile draws each "
+      "tile; cores: the merged summaries of every tile (map_tile_summary, merge_map_cores), from "
+      "which method aer takes the whole map's gains and frame.");
+  m.def(
+      "map_tile_summary",
+      [](const std::string& dem, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
+         uint32_t overlap, double z_scale, const std::string& style) {
+        const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
+        std::string bytes;
+        {
+          py::gil_scoped_release release;
+          bytes =
+              coreBytes(aer::summariseMapTile(dem, aer::MapTile{x0, y0, width, height}, overlap,
+                                              aer::LoadOptions{.z_scale = z_scale}, bake_params));
+        }
+        return py::bytes(bytes);
+      },
+      py::arg("dem"), py::arg("x0"), py::arg("y0"), py::arg("width"), py::arg("height"),
+      py::arg("overlap"), py::arg("z_scale") = 1.0, py::arg("style") = "adaptive",
+      "map_tile_summary(dem, x0, y0, width, height, overlap, ...) -> bytes: the first pass of "
+      "method aer's tiles (SPEC §10.1): the core's tilt histograms and blocks.");
+  m.def(
+      "merge_map_cores",
+      [](const py::list& summaries) {
+        aer::GridCore merged;
+        for (const py::handle& h : summaries) merged.merge(coreOfBytes(h.cast<std::string>()));
+        return py::bytes(coreBytes(merged));
+      },
+      py::arg("summaries"),
+      "merge_map_cores(summaries) -> bytes: the tiles' summaries merged, in the order given.");
+  m.def(
+      "map_overlap",
+      [](const std::string& dem, const std::string& method, uint32_t tile, double z_scale,
+         const std::string& style) {
+        const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
+        (void)z_scale;
+        return aer::mapOverlap(aer::readDemHeader(dem), bake_params,
+                               mapParamsOf(method, "default").method, tile);
+      },
+      py::arg("dem"), py::arg("method") = "aer", py::arg("tile") = 1024, py::arg("z_scale") = 1.0,
+      py::arg("style") = "adaptive",
+      "map_overlap(dem, method='aer', tile=1024) -> int: the overlap (cells) with which tiles of "
+      "the method give the whole map's pixels (aer map --tile's default).");
   m.def(
       "dem_info",
       [](const std::filesystem::path& dem) {
@@ -667,28 +781,38 @@ def _map_tile_task(args):
     import aer
     return aer.map_tile(*args)
 
+def _map_summary_task(args):
+    import aer
+    return aer.map_tile_summary(*args)
+
 def map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method="aer",
               z_scale=1.0, style="adaptive", weight="default", overviews=False):
     """map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method='aer', ...)
     -> dict: the map aer map --tile draws (SPEC §10): tiles of `tile` cells, each read with
-    `overlap` cells round it (default half a tile), baked and drawn alone, their cores written
-    into one map on the DEM's grid; `output` (.tif, .png) written when given. With a
-    dask.distributed Client the tiles run on its workers (processes or machines that can read
-    `dem` at the same path and import aer); the same bytes as without one. Returns {'grey',
-    'alpha', 'geotransform', 'crs_wkt', 'tiles'}."""
+    `overlap` cells round it (default map_overlap's: what the method needs for the whole map's
+    pixels), baked and drawn alone, their cores written into one map on the DEM's grid; method
+    aer first summarises every tile and draws them with the merged summary. `output` (.tif,
+    .png) written when given. With a dask.distributed Client the tiles run on its workers
+    (processes or machines that can read `dem` at the same path and import aer); the same bytes
+    as without one. Returns {'grey', 'alpha', 'geotransform', 'crs_wkt', 'tiles'}."""
     import aer
     import numpy as np
     info = aer.dem_info(dem)
     w, h = info["width"], info["height"]
     if tile < 2:
         raise ValueError("tile must be at least 2 cells")
-    ov = tile // 2 if overlap is None else int(overlap)
+    ov = aer.map_overlap(str(dem), method, tile, float(z_scale), style) if overlap is None else int(overlap)
     cores = [(x, y, min(tile, w - x), min(tile, h - y)) for y in range(0, h, tile) for x in range(0, w, tile)]
-    tasks = [(str(dem), x, y, cw, ch, ov, method, float(z_scale), style, weight) for x, y, cw, ch in cores]
-    if client is None:
-        results = [_map_tile_task(t) for t in tasks]
-    else:
-        results = client.gather(client.map(_map_tile_task, tasks, pure=False))
+    run = (lambda f, ts: [f(t) for t in ts]) if client is None else (
+        lambda f, ts: client.gather(client.map(f, ts, pure=False)))
+    merged = None
+    if method == "aer" and style == "adaptive":
+        summaries = run(_map_summary_task, [(str(dem), x, y, cw, ch, ov, float(z_scale), style)
+                                            for x, y, cw, ch in cores])
+        merged = aer.merge_map_cores(summaries)
+    tasks = [(str(dem), x, y, cw, ch, ov, method, float(z_scale), style, weight, merged)
+             for x, y, cw, ch in cores]
+    results = run(_map_tile_task, tasks)
     grey = np.zeros((h, w), np.uint8)
     alpha = np.zeros((h, w), np.uint8)
     for (x, y, cw, ch), (g, a) in zip(cores, results):

@@ -10,6 +10,7 @@ add_executable(aer_tests
   test_hierarchy.cpp
   test_bake.cpp
   test_adaptive.cpp
+  test_grid_bake.cpp
   test_baselines.cpp
   test_render.cpp
   test_methods.cpp

@@ -252,30 +252,38 @@ def main(aer):
             big = None
         else:
             failures.append(f"map --overviews: {r.stderr.strip()}")
-        # Tiles (SPEC §10): a method whose pixels depend on a few cells round them gives the whole
-        # map within 1/255 (the float rounding of another camera) with an overlap of 2 cells; aer's
-        # tiles are baked alone (seams), the same bytes every time, the same cells transparent.
-        for dem_name in ("dem.tif", "geo.tif"):
-            for method in ("hillshade", "hillshade-multi", "lambert", "aer"):
-                whole = p(f"whole-{method}-{dem_name}")
-                tiled = p(f"tiled-{method}-{dem_name}")
-                r1 = run("map", p(dem_name), "--method", method, "-o", whole)
-                r2 = run("map", p(dem_name), "--method", method, "--tile", "16", "--overlap",
-                         "8" if method == "aer" else "2", "-o", tiled)
-                if r1.returncode or r2.returncode:
-                    failures.append(f"tiles {method} {dem_name}: {r1.stderr.strip()} {r2.stderr.strip()}")
-                    continue
-                a = gdal.Open(whole).ReadAsArray().astype(int)
-                b = gdal.Open(tiled).ReadAsArray().astype(int)
-                check((a[1] == b[1]).all(), f"tiles {method} {dem_name}: other cells transparent")
-                d = np.abs(a[0] - b[0])[a[1] == 255]
-                if method == "aer":
-                    again = run("map", p(dem_name), "--tile", "16", "--overlap", "8", "-o", p("tiled-again.tif"))
-                    with open(tiled, "rb") as f1, open(p("tiled-again.tif"), "rb") as f2:
-                        check(again.returncode == 0 and f1.read() == f2.read(), "aer tiles: other bytes the second time")
-                    check(d.mean() < 20, f"aer tiles {dem_name}: mean {d.mean():.1f}/255 off the whole map")
-                else:
-                    check(d.max() <= 1, f"tiles {method} {dem_name}: {d.max()}/255 off the whole map")
+        # Tiles (SPEC §10): every method gives the whole map within 1/255 (the float rounding of
+        # another camera and of running sums begun elsewhere) with its default overlap: 2 cells
+        # for those whose pixels depend on the cells next to them, the grid bake's support for
+        # aer, whose gains and frame come from a first pass over every tile (SPEC §10.1). Real
+        # DEMs too: the lidar crop and the 1" SRTM (geographic, nodata) of the corpus.
+        corpus = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "dem")
+        cases = [(p(n), m, "16") for n in ("dem.tif", "geo.tif")
+                 for m in ("hillshade", "hillshade-multi", "lambert", "aer")]
+        cases += [(os.path.join(corpus, "lidar-slovenia-1m.tif"), "aer", "100"),
+                  (os.path.join(corpus, "srtm1-wuerzburg.tif"), "aer", "64")]
+        for k, (dem_path, method, size) in enumerate(cases):
+            whole, tiled = p(f"whole-{k}.tif"), p(f"tiled-{k}.tif")
+            r1 = run("map", dem_path, "--method", method, "-o", whole)
+            r2 = run("map", dem_path, "--method", method, "--tile", size, "-o", tiled)
+            if r1.returncode or r2.returncode:
+                failures.append(f"tiles {method} {dem_path}: {r1.stderr.strip()} {r2.stderr.strip()}")
+                continue
+            a = gdal.Open(whole).ReadAsArray().astype(int)
+            b = gdal.Open(tiled).ReadAsArray().astype(int)
+            check((a[1] == b[1]).all(), f"tiles {method} {dem_path}: other cells transparent")
+            d = np.abs(a[0] - b[0])[a[1] == 255]
+            check(d.max() <= 1, f"tiles {method} {dem_path}: {d.max()}/255 off the whole map")
+            if method == "aer" and k == 3:
+                again = run("map", dem_path, "--tile", size, "-o", p("tiled-again.tif"))
+                with open(tiled, "rb") as f1, open(p("tiled-again.tif"), "rb") as f2:
+                    check(again.returncode == 0 and f1.read() == f2.read(), "aer tiles: other bytes the second time")
+                # Too small an overlap is said, and then the tiles do differ from the whole map.
+                short = run("map", dem_path, "--tile", size, "--overlap", "2", "-o", p("tiled-short.tif"))
+                c = gdal.Open(p("tiled-short.tif")).ReadAsArray().astype(int) if short.returncode == 0 else a
+                check(short.returncode == 0 and "--overlap 2" in short.stderr and
+                      np.abs(a[0] - c[0])[a[1] == 255].max() > 1,
+                      f"aer tiles with overlap 2: {short.stderr.strip()!r}")
         for args, words in ((("--tile", "16", "--resolution", "20"), "--resolution"), (("--tile", "1"), "tile")):
             r = run("map", p("dem.tif"), *args, "-o", p("bad-tile.tif"))
             check(r.returncode != 0 and words in r.stderr and not os.path.exists(p("bad-tile.tif")),

@@ -482,6 +482,7 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
   }
   bake_ = std::move(bake);
   hierarchy_ = std::move(hierarchy);
+  if (hierarchy_ && hierarchy_->levels.empty()) hierarchy_.reset();  // a DEM's grid bake
   ++bake_generation_;
   const int levels = int(bake_->levelCount());
   mode_level_ = std::clamp(mode_level_, 0, std::max(0, levels - 1));
@@ -498,7 +499,8 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
                                    : bake_->levelCount();
     if (needsHierarchy(wanted) && !hierarchy_) {
       fail(std::string("--display ") + displayModeOption(wanted) +
-           ": needs the hierarchy, which a .aer file does not store (give the mesh instead)");
+           ": needs the hierarchy, which a .aer file does not store (give the mesh instead) and a "
+           "DEM's grid bake does not have (SPEC §10.1)");
     } else if (wanted == DisplayMode::kSmoothRegions && !hasSmoothRegions()) {
       fail(
           "--display smooth: the adaptive style has no smooth regions (SPEC §2.5 is the paper "

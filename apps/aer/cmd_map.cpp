@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -29,7 +30,7 @@ struct MapOptions {
   double resolution = 0.0;  // 0: the DEM's cell
   bool overviews = false;
   uint32_t tile = 0;     // cells a side of a tile's core; 0: the whole DEM in one bake
-  int64_t overlap = -1;  // cells round a core; -1: half a tile
+  int64_t overlap = -1;  // cells round a core; -1: mapOverlap
   uint32_t ssaa = 1;
   bool json = false;
   WeightOptions weights;
@@ -47,24 +48,41 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
   const LoadOptions load = loadOptions(o.bake);
   Stopwatch clock;
   const DemInfo dem = readDemHeader(o.input);
-  const uint32_t overlap = o.overlap >= 0 ? uint32_t(o.overlap) : o.tile / 2;
-  const std::vector<MapTile> tiles = mapTiles(dem.width, dem.height, o.tile);
-  if (params.method == Method::kAer && !o.json)
+  const uint32_t needed = mapOverlap(dem, bake_params, params.method, o.tile);
+  const uint32_t overlap = o.overlap >= 0 ? uint32_t(o.overlap) : needed;
+  if (overlap < needed)
     std::fprintf(stderr,
-                 "aer: warning: --tile: each tile of method aer is baked alone (its levels and "
-                 "gains are the tile's), so tiles meet with seams (docs/terrain.md)\n");
+                 "aer: warning: --overlap %u: tiles of method %s give the whole map's pixels with "
+                 "an overlap of %u cells; with less they meet with seams\n",
+                 overlap, methodName(params.method), needed);
+  const std::vector<MapTile> tiles = mapTiles(dem.width, dem.height, o.tile);
   GeoGrid grid = mapGrid(dem);
   std::vector<uint8_t> grey(size_t(grid.width) * grid.height, 0), alpha(grey.size(), 0);
   auto context = createHeadlessContext();
   Renderer renderer(*context);
   Progress progress;
   const ProgressCallback report = progress.callback("map " + o.input);
+  // SPEC §10.1: method aer's gains and frame come from every tile's core, a pass before.
+  const bool planned = params.method == Method::kAer && bake_params.style == Style::kAdaptive;
+  const float passes = planned ? 2.0f : 1.0f;
+  std::optional<MapPlan> plan;
+  if (planned) {
+    GridCore merged;
+    for (size_t k = 0; k < tiles.size(); ++k) {
+      if (report)
+        report(("summary of tile " + std::to_string(k + 1) + " of " + std::to_string(tiles.size()))
+                   .c_str(),
+               float(k) / float(tiles.size()) / passes);
+      merged.merge(summariseMapTile(o.input, tiles[k], overlap, load, bake_params));
+    }
+    plan = mapPlan(merged, dem, bake_params, params);
+  }
   for (size_t k = 0; k < tiles.size(); ++k) {
     if (report)
       report(("tile " + std::to_string(k + 1) + " of " + std::to_string(tiles.size())).c_str(),
-             float(k) / float(tiles.size()));
-    const MapImage tile =
-        drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params, params);
+             (passes - 1.0f + float(k) / float(tiles.size())) / passes);
+    const MapImage tile = drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params,
+                                      params, plan ? &*plan : nullptr);
     placeMapTile(tiles[k], tile, grid.width, grey, alpha);
   }
   if (report) report("done", 1.0f);
@@ -190,8 +208,8 @@ void registerMap(CLI::App& app) {
                   "draw in tiles of this many cells a side, each baked alone (memory by the tile)")
       ->check(CLI::Range(2u, 16384u));
   sub->add_option("--overlap", o.overlap,
-                  "with --tile: cells read round each tile; default half "
-                  "a tile")
+                  "with --tile: cells read round each tile; default what the method needs for "
+                  "the whole map's pixels (aer: its widest level's support)")
       ->check(CLI::Range(int64_t(0), int64_t(16384)));
   sub->add_option("--ssaa", o.ssaa, "supersampling of the map (1..8)")
       ->check(app::numberIn(1u, 8u))

@@ -82,6 +82,10 @@ struct BakeParams {
   bool cast_shadows = false;  // SPEC §4 optional ray-cast shadows (Embree); paper
   SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions; paper style only
   AdaptiveParams adaptive;                       // SPEC §8.3; adaptive style only
+  // SPEC §10.1, a DEM's grid bake only: the levels' gains G_l, fixed (the tiles of a map take the
+  // whole DEM's, gridGains of their merged GridCore); empty: from the bake's own tilts. Not
+  // stored (the .aer keeps each level's gain as its exposure).
+  std::vector<float> grid_gains;
 
   // The hierarchy's own defaults for the adaptive style: HierarchyParams{} with LevelRule::kSpan
   // and up to kMaxLevels levels.
@@ -236,6 +240,45 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
 // exposure = G_l; shadow_fraction = share of vertices with n.L <= 0.
 std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
                                               const BakeParams& params);
+
+// SPEC §10.1: the grid bake. bakeMesh bakes a mesh whose HeightGrid is present (a DEM's, as
+// loadMesh reads it) in the adaptive style on its raster grid: no hierarchy; level l (0-based) has
+// sigma_l = 1.26 cell 2^l metres (cell: the geometric mean of the cell's sides), as many levels
+// as the whole raster (HeightGrid::whole_*) needs for its top level to hold at most
+// span_top_patches discs of pi sigma^2 (at most hierarchy.levels); field l + 1 is the squares'
+// vector areas blurred by a Gaussian of sigma_l in the plane (three box filters from 2 cells up),
+// read at each vertex from its four squares; the shading is bakeAdaptiveShading's on those fields,
+// with P90 from a histogram of |u| over the grid's core (kGridTiltBins bins a level, 0.54% wide)
+// unless params.grid_gains fixes the gains; the weight parts are blocks of 8 x 8 cells of the
+// whole raster, level_area pi sigma_l^2; summary: patch_count = the surface's area over pi
+// sigma^2, dominant_min = dominant_max = faces in such a disc. Where the positions do not lie on
+// the grid (a stale HeightGrid), the mesh bake runs instead.
+std::vector<double> gridLevelSigmas(const HeightGrid& grid, const HierarchyParams& params);
+// The overlap (cells) round a tile's core within which its grid bake's core vertices, and the
+// view light's smoothed normals, are the whole DEM's: the widest level's filter support and 2.
+uint32_t gridOverlapCells(const HeightGrid& grid, const HierarchyParams& params);
+// The grid bake's field of scale sigma (metres) at every vertex: 3 floats a vertex, unit (to the
+// snorm16 the bake keeps). std::invalid_argument for a mesh without a grid or off it.
+std::vector<float> gridNormalField(const Mesh& mesh, double sigma);
+inline constexpr uint32_t kGridTiltBins = 4096;
+// What the tiles of a map share (SPEC §10.1): per level the histogram of |u| over the core's
+// vertices, and the core's blocks as weight parts (magnification form, every face of the core's
+// squares once) with their area and faces. merge appends another tile's (the same levels; the
+// first merge into an empty GridCore copies).
+struct GridCore {
+  uint32_t level_count = 0;
+  std::vector<uint64_t> tilt_counts;  // level_count * kGridTiltBins
+  WeightParts parts;
+  double face_area = 0.0;
+  uint64_t face_count = 0;
+  void merge(const GridCore& other);
+};
+// The GridCore of a DEM mesh's core (HeightGrid::core_*): its fields and tilts, no tone.
+// std::invalid_argument for a mesh without a grid or whose vertices are not on it.
+GridCore summariseGridCore(const Mesh& mesh, const BakeParams& params);
+// G_l of every level from the histograms (as bakeAdaptiveShading's P90, to the bin).
+std::vector<float> gridGains(const std::vector<uint64_t>& tilt_counts, uint32_t levels,
+                             const BakeParams& params);
 
 // The vertex normals smoothed by `passes` passes of: each vertex takes the face-area-weighted sum
 // over its faces of the faces' three vertex normals, normalised (vertices of no valid face keep

@@ -1219,24 +1219,15 @@ class ToneSteps {
   float step_[256];
 };
 
-// SPEC §8.3 for level l (0-based) of `levels`: reference and detail are its fields' normals
-// (3 per vertex). tilt and magnitude: scratch of vertex_count floats.
+// SPEC §8.3's tilts for level l: reference and detail are its fields' normals (3 per vertex);
+// tilt gets vertex_count floats. Returns how many vertices face away from the light.
 template <typename Reference, typename Detail>
-LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_normals,
-                        const Detail* detail_normals, uint32_t vertex_count,
-                        const BakeParams& params, std::vector<float>& tilt,
-                        std::vector<float>& magnitude) {
-  const AdaptiveParams& a = params.adaptive;
+uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normals,
+                 uint32_t vertex_count, const BakeParams& params, std::vector<float>& tilt) {
   const double zenith = double(params.zenith_deg) * (kPi / 180.0);
   const double cos_z = std::cos(zenith), sin_z = std::sin(zenith);
-  const double floor = a.floor;
-  const double mid_tone = (double(a.mid) - floor) / (1.0 - floor);
-  const double logit_mid = std::log(mid_tone / (1.0 - mid_tone));
   const dvec3 key = glm::normalize(dvec3(params.key_light));
   tilt.resize(vertex_count);
-  magnitude.resize(vertex_count);
-  LevelShading level;
-  level.value.resize(vertex_count);
   uint64_t shadowed = 0;
 #pragma omp parallel for schedule(static) reduction(+ : shadowed) if (vertex_count > 65536)
   for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
@@ -1257,15 +1248,59 @@ LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_
     // Against the reference's own light term: the reference surface is at 0 everywhere.
     tilt[v] = static_cast<float>((x - glm::dot(reference, light)) / sin_z);
   }
+  return shadowed;
+}
+
+// SPEC §8.3 for level l (0-based) of `levels`: reference and detail are its fields' normals
+// (3 per vertex). tilt and magnitude: scratch of vertex_count floats.
+template <typename Reference, typename Detail>
+LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_normals,
+                        const Detail* detail_normals, uint32_t vertex_count,
+                        const BakeParams& params, std::vector<float>& tilt,
+                        std::vector<float>& magnitude) {
+  const uint64_t shadowed = tiltsOf(reference_normals, detail_normals, vertex_count, params, tilt);
   // Exposure: the level's 90th percentile of |tilt| maps to its contrast in logit units.
+  magnitude.resize(vertex_count);
   for (uint32_t v = 0; v < vertex_count; ++v) magnitude[v] = std::abs(tilt[v]);
   const size_t k90 = (9 * size_t{vertex_count}) / 10;
   std::nth_element(magnitude.begin(), magnitude.begin() + std::ptrdiff_t(k90), magnitude.end());
   const double p90 = magnitude[k90];
+  LevelShading level = toneLevel(l, levelGain(l, levels, p90, params.adaptive), tilt, params);
+  level.shadow_fraction = float(double(shadowed) / vertex_count);
+  return level;
+}
+
+}  // namespace
+
+uint32_t detailField(uint32_t l, const AdaptiveParams& a) {
+  return l + 1 >= a.detail_lag ? l + 1 - a.detail_lag : 0;
+}
+
+uint64_t levelTilts(const int16_t* reference, const int16_t* detail, uint32_t vertex_count,
+                    const BakeParams& params, std::vector<float>& tilt) {
+  return tiltsOf(reference, detail, vertex_count, params, tilt);
+}
+
+uint64_t levelTilts(const int16_t* reference, const float* detail, uint32_t vertex_count,
+                    const BakeParams& params, std::vector<float>& tilt) {
+  return tiltsOf(reference, detail, vertex_count, params, tilt);
+}
+
+double levelGain(uint32_t l, uint32_t levels, double p90, const AdaptiveParams& a) {
   const double contrast =
       levels > 1 ? a.contrast + (a.contrast_top - a.contrast) * double(l) / double(levels - 1)
                  : a.contrast;
-  const double gain = std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
+  return std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
+}
+
+LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
+                       const BakeParams& params) {
+  const AdaptiveParams& a = params.adaptive;
+  const double floor = a.floor;
+  const double mid_tone = (double(a.mid) - floor) / (1.0 - floor);
+  const double logit_mid = std::log(mid_tone / (1.0 - mid_tone));
+  LevelShading level;
+  level.value.resize(tilt.size());
   level.exposure = static_cast<float>(gain);
   const double core = std::max(kCoreMin, kCoreFinest / std::ldexp(1.0, int(std::min(l, 60u))));
   const auto value_of = [&](float t) {
@@ -1276,16 +1311,9 @@ LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_
     return static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
   };
   const ToneSteps steps(value_of);
-  for (uint32_t v = 0; v < vertex_count; ++v) level.value[v] = steps(tilt[v]);
-  level.shadow_fraction = float(double(shadowed) / vertex_count);
+  for (size_t v = 0; v < tilt.size(); ++v) level.value[v] = steps(tilt[v]);
   return level;
 }
-
-uint32_t detailField(uint32_t l, const AdaptiveParams& a) {
-  return l + 1 >= a.detail_lag ? l + 1 - a.detail_lag : 0;
-}
-
-}  // namespace
 
 std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
                                               const BakeParams& params) {

@@ -1,6 +1,8 @@
 #pragma once
 // The adaptive style's stages inside the library (SPEC §8.2, §8.3): the normal fields one at a
 // time, and the bake that shades each level as soon as its fields exist.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -31,5 +33,30 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
 std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometry,
                                        const Hierarchy& hierarchy, const BakeParams& params,
                                        const ProgressCallback& progress);
+
+// SPEC §8.3 for one level in its steps, for a bake that sets the gains otherwise (the grid bake of
+// SPEC §10.1: from a histogram over a map's tiles). reference: the level's field (snorm16, 3 per
+// vertex); detail: its detail field (snorm16) or the vertex normals (float). levelTilts fills tilt
+// (vertex_count floats) and returns how many vertices face away from the light; levelGain is
+// G_l = min(gain_max, c_l / p90); toneLevel tones the tilts with it (value and exposure set,
+// shadow_fraction 0).
+uint64_t levelTilts(const int16_t* reference, const int16_t* detail, uint32_t vertex_count,
+                    const BakeParams& params, std::vector<float>& tilt);
+uint64_t levelTilts(const int16_t* reference, const float* detail, uint32_t vertex_count,
+                    const BakeParams& params, std::vector<float>& tilt);
+double levelGain(uint32_t l, uint32_t levels, double p90, const AdaptiveParams& a);
+LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
+                       const BakeParams& params);
+// The field level l (0-based) takes its detail normal from: l + 1 - detail_lag, or 0 (the vertex
+// normals).
+uint32_t detailField(uint32_t l, const AdaptiveParams& a);
+// SPEC §10.1: bakeMesh's grid bake of a mesh with a HeightGrid (bake.hpp): fills bake (all but
+// the mesh) and t; false, with nothing filled, where the vertices are not on the grid.
+bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimings& t,
+                const BakeProgress& progress);
+// A unit normal's component as the fields hold it (snorm16: value * 32767).
+inline int16_t packFieldComponent(float c) {
+  return static_cast<int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * 32767.0f));
+}
 
 }  // namespace aer

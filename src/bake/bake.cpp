@@ -220,6 +220,16 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   mesh.validate();
   Clock clock;
   BakeTimings t;
+  if (params.style == Style::kAdaptive && mesh.grid.present()) {
+    // SPEC §10.1: a DEM bakes on its grid, which has no hierarchy.
+    Bake bake;
+    if (bakeOnGrid(mesh, params, bake, t, progress)) {
+      if (timings != nullptr) *timings = t;
+      if (hierarchy_out != nullptr) *hierarchy_out = Hierarchy{};
+      if (progress) progress("done", 1.0f);
+      return bake;
+    }
+  }
   // Shares of bakeMesh's time before each stage, from BakeTimings of the generated models at
   // their default sizes (terrain / relief sphere: adjacency 10 / 8%, geometry 4 / 1%, hierarchy
   // 17 / 13%, lights 1 / 2%, shading 55 / 70%, the rest 13 / 6%).

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -152,26 +153,106 @@ std::vector<MapTile> mapTiles(uint32_t width, uint32_t height, uint32_t tile) {
   return out;
 }
 
-MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapTile& core,
-                     uint32_t overlap, LoadOptions load, const BakeParams& bake_params,
-                     const RenderParams& params) {
-  // The window: the core and the overlap round it, inside the raster.
+uint32_t mapOverlap(const DemInfo& whole, const BakeParams& bake_params, Method method,
+                    uint32_t tile) {
+  switch (method) {
+    case Method::kAer: {
+      if (bake_params.style != Style::kAdaptive) return tile / 2;
+      HeightGrid grid;
+      grid.step_x = whole.cell_x_m;
+      grid.step_y = whole.cell_y_m;
+      grid.whole_columns = whole.width;
+      grid.whole_rows = whole.height;
+      return gridOverlapCells(grid, bake_params.hierarchy);
+    }
+    case Method::kLambert:
+    case Method::kHillshade:
+    case Method::kHillshadeMulti:
+      return 2;
+    default:
+      return tile / 2;
+  }
+}
+
+namespace {
+
+// The tile's window (its core and the overlap round it, inside the raster) as LoadOptions, and
+// the core in the window's cells.
+Mesh loadTile(const std::string& dem_path, const MapTile& core, uint32_t overlap, LoadOptions load,
+              LoadStats& stats, uint32_t& x0, uint32_t& y0) {
   const DemInfo whole = readDemHeader(dem_path);
-  const uint32_t x0 = core.x0 > overlap ? core.x0 - overlap : 0;
-  const uint32_t y0 = core.y0 > overlap ? core.y0 - overlap : 0;
+  x0 = core.x0 > overlap ? core.x0 - overlap : 0;
+  y0 = core.y0 > overlap ? core.y0 - overlap : 0;
   const uint32_t x1 = std::min(whole.width, core.x0 + core.width + overlap);
   const uint32_t y1 = std::min(whole.height, core.y0 + core.height + overlap);
   load.window_x = x0;
   load.window_y = y0;
   load.window_width = x1 - x0;
   load.window_height = y1 - y0;
-  LoadStats stats;
   Mesh mesh = loadMesh(dem_path, load, &stats);
-  const Bake bake = bakeMesh(std::move(mesh), bake_params);
+  mesh.grid.core_x0 = core.x0 - x0;
+  mesh.grid.core_y0 = core.y0 - y0;
+  mesh.grid.core_width = core.width;
+  mesh.grid.core_height = core.height;
+  return mesh;
+}
+
+}  // namespace
+
+GridCore summariseMapTile(const std::string& dem_path, const MapTile& core, uint32_t overlap,
+                          LoadOptions load, const BakeParams& bake_params) {
+  LoadStats stats;
+  uint32_t x0 = 0, y0 = 0;
+  const Mesh mesh = loadTile(dem_path, core, overlap, load, stats, x0, y0);
+  return summariseGridCore(mesh, bake_params);
+}
+
+MapPlan mapPlan(const GridCore& merged, const DemInfo& whole, const BakeParams& bake_params,
+                const RenderParams& params) {
+  if (merged.face_count == 0 || merged.parts.partCount() == 0)
+    throw Error("the DEM's tiles hold no squares of four valid cells");
+  MapPlan plan;
+  plan.gains = gridGains(merged.tilt_counts, merged.level_count, bake_params);
+  plan.mean_face_area = float(merged.face_area / double(merged.face_count));
+  // A sphere round every part, for the whole map's camera: its pose and depth range.
+  const WeightParts& parts = merged.parts;
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  float reach = 0.0f;
+  for (uint32_t p = 0; p < parts.partCount(); ++p) {
+    const glm::vec3 c(parts.centroid[3 * size_t(p)], parts.centroid[3 * size_t(p) + 1],
+                      parts.centroid[3 * size_t(p) + 2]);
+    lo = glm::min(lo, c);
+    hi = glm::max(hi, c);
+    reach = std::max(reach, std::sqrt(parts.area[p]));
+  }
+  BoundingSphere sphere;
+  sphere.center = 0.5f * (lo + hi);
+  sphere.radius = 0.5f * glm::length(hi - lo) + reach;
+  const GeoGrid grid = mapGrid(whole);
+  const Camera camera = makeCamera(mapCameraPose(whole, grid, sphere), sphere);
+  plan.frame = computeFrameWeights(parts, plan.mean_face_area, sphere, camera, grid.width,
+                                   grid.height, params.weights);
+  return plan;
+}
+
+MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapTile& core,
+                     uint32_t overlap, LoadOptions load, const BakeParams& bake_params,
+                     const RenderParams& params, const MapPlan* plan) {
+  LoadStats stats;
+  uint32_t x0 = 0, y0 = 0;
+  Mesh mesh = loadTile(dem_path, core, overlap, load, stats, x0, y0);
+  BakeParams tile_params = bake_params;
+  RenderParams tile_render = params;
+  if (plan != nullptr) {
+    tile_params.grid_gains = plan->gains;
+    tile_render.frame = plan->frame;
+  }
+  Bake bake = bakeMesh(std::move(mesh), tile_params);
+  if (plan != nullptr) bake.mean_face_area = plan->mean_face_area;
   renderer.upload(bake);
   prepareMethod(renderer, bake, params.method, params.exaggerated);
   const GeoGrid grid = mapGrid(stats.dem);
-  const MapImage window = drawMap(renderer, bake, stats.dem, grid, params);
+  const MapImage window = drawMap(renderer, bake, stats.dem, grid, tile_render);
   // The core's pixels of the window's map.
   MapImage out;
   out.weights = window.weights;

@@ -391,8 +391,10 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
                                       const Camera& camera, const RenderParams& params) {
   if (vao == 0) throw std::logic_error("Renderer::draw before upload");
   if (params.width == 0 || params.height == 0) throw Error("render size must be at least 1x1");
-  FrameWeights weights = computeFrameWeights(parts, mean_face_area, sphere, camera, params.width,
-                                             params.height, params.weights);
+  FrameWeights weights = params.frame
+                             ? *params.frame
+                             : computeFrameWeights(parts, mean_face_area, sphere, camera,
+                                                   params.width, params.height, params.weights);
   const glm::mat4 view_projection =
       camera.projection(float(params.width) / float(params.height)) * camera.view();
   const glm::vec4 eye = camera.eyeHomogeneous();

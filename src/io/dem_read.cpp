@@ -248,6 +248,18 @@ Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
   }
   info.valid_cells = mesh.positions.size() / 3;
   if (info.valid_cells == 0) fail(path, "every cell is nodata");
+  // SPEC §10.1: the grid the vertices lie on, for the bake.
+  HeightGrid& grid = mesh.grid;
+  grid.columns = grid.core_width = uint32_t(w);
+  grid.rows = grid.core_height = uint32_t(h);
+  grid.x0 = (g[0] + 0.5 * g[1] - info.origin_x) * sx;
+  grid.y0 = (g[3] + 0.5 * g[5] - info.origin_y) * sy;
+  grid.step_x = g[1] * sx;
+  grid.step_y = g[5] * sy;
+  grid.col0 = uint32_t(wx);
+  grid.row0 = uint32_t(wy);
+  grid.whole_columns = uint32_t(whole_w);
+  grid.whole_rows = uint32_t(whole_h);
   info.min_z = min_z;
   info.max_z = max_z;
   if (mesh.indices.empty()) {

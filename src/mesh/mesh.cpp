@@ -28,6 +28,17 @@ void Mesh::validate() const {
                 std::to_string(faceCount()) + " faces");
   for (uint8_t f : face_feature)
     if (f > 3) throw Error("face feature value " + std::to_string(f) + " is not in 0..3");
+  if (grid.present()) {
+    const HeightGrid& g = grid;
+    const bool fits = g.rows > 0 && std::isfinite(g.x0) && std::isfinite(g.y0) &&
+                      std::isfinite(g.step_x) && std::isfinite(g.step_y) && g.step_x != 0.0 &&
+                      g.step_y != 0.0 && uint64_t(g.col0) + g.columns <= g.whole_columns &&
+                      uint64_t(g.row0) + g.rows <= g.whole_rows &&
+                      uint64_t(g.core_x0) + g.core_width <= g.columns &&
+                      uint64_t(g.core_y0) + g.core_height <= g.rows &&
+                      uint64_t(g.columns) * g.rows <= uint64_t(kInvalid);
+    if (!fits) throw Error("the height grid does not fit its raster or its cells");
+  }
 }
 
 Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {

@@ -16,6 +16,7 @@
 #include <glm/vec3.hpp>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -98,6 +99,9 @@ struct RenderParams {
   RadianceScalingParams radiance_scaling;  // method radiance-scaling
   HillshadeParams hillshade;               // methods hillshade, hillshade-multi (in the bake's
                                            // ground frame: groundFrame(bake.params.up))
+  // Method aer: the frame's weights as given instead of computed from the bake and the camera
+  // (a map's tiles take the whole map's, MapPlan). Unset: computeFrameWeights.
+  std::optional<FrameWeights> frame;
 };
 
 // Draws Bakes. Colours are written as they are computed (no sRGB encoding), as the paper does.
