@@ -138,6 +138,9 @@ target_include_directories(aer_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 # Position-independent, so that the installed static libraries also link into shared objects
 # (the Python module, a consumer's plugin).
 set_target_properties(aer_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)
+# The public headers use C++20 (std::span, designated initialisers): consumers get the standard
+# with the target, whatever their own CMAKE_CXX_STANDARD.
+target_compile_features(aer_core PUBLIC cxx_std_20)
 # The kernel sums of the adaptive style's normal fields vectorise only when the compiler may
 # evaluate both sides of a comparison without caring for floating-point traps (aer enables none):
 # 3.4x faster there, and the results do not depend on it.
@@ -200,6 +203,7 @@ target_include_directories(aer_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURC
 # epoxy is public: aer/render_target.hpp names GL types.
 target_link_libraries(aer_gl PUBLIC aer_core PkgConfig::EPOXY PRIVATE ${CMAKE_DL_LIBS})
 set_target_properties(aer_gl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gl)
+target_compile_features(aer_gl PUBLIC cxx_std_20)
 
 add_executable(aer
   apps/aer/main.cpp

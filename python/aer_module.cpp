@@ -657,7 +657,7 @@ PYBIND11_MODULE(aer, m) {
       "draws. Raises aer.Error for a file that is not a DEM.");
 
   // SPEC §10's tiles, for aer.map_tiles below: one tile's core, and the mosaic of the cores.
-  // Method aer's tiles share a plan made from every core's summary (SPEC §10.1), which travels
+  // Method aer's tiles share a plan made from every core's summary (SPEC §10), which travels
   // between processes as bytes (coreBytes).
   m.def(
       "map_tile",
@@ -707,7 +707,7 @@ PYBIND11_MODULE(aer, m) {
       py::arg("dem"), py::arg("x0"), py::arg("y0"), py::arg("width"), py::arg("height"),
       py::arg("overlap"), py::arg("z_scale") = 1.0, py::arg("style") = "adaptive",
       "map_tile_summary(dem, x0, y0, width, height, overlap, ...) -> bytes: the first pass of "
-      "method aer's tiles (SPEC §10.1): the core's tilt histograms and blocks.");
+      "method aer's tiles (SPEC §10): the core's tilt histograms and blocks.");
   m.def(
       "merge_map_cores",
       [](const py::list& summaries) {

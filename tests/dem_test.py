@@ -255,7 +255,7 @@ def main(aer):
         # Tiles (SPEC §10): every method gives the whole map within 1/255 (the float rounding of
         # another camera and of running sums begun elsewhere) with its default overlap: 2 cells
         # for those whose pixels depend on the cells next to them, the grid bake's support for
-        # aer, whose gains and frame come from a first pass over every tile (SPEC §10.1). Real
+        # aer, whose gains and frame come from a first pass over every tile (SPEC §10). Real
         # DEMs too: the lidar crop and the 1" SRTM (geographic, nodata) of the corpus.
         corpus = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "dem")
         cases = [(p(n), m, "16") for n in ("dem.tif", "geo.tif")

@@ -31,6 +31,24 @@ if cmake -S "$src/examples" -B "$tmp/cmake-build" -DCMAKE_PREFIX_PATH="$tmp/pref
 else
   bad "examples/ did not build against the installed package: $(tail -20 "$tmp/cfg.log" "$tmp/build.log")"
 fi
+# A consumer that includes every installed public header, sets no C++ standard (GCC 12 defaults
+# to C++17) and links both targets: the exported targets must carry what the headers need.
+mkdir -p "$tmp/all-headers"
+{
+  for h in "$tmp"/prefix/include/aer/*.hpp; do echo "#include <aer/$(basename "$h")>"; done
+  echo 'int main() { aer::Mesh mesh; return int(mesh.vertexCount()); }'
+} >"$tmp/all-headers/main.cpp"
+cat >"$tmp/all-headers/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(all_headers LANGUAGES CXX)
+find_package(aer REQUIRED)
+add_executable(all_headers main.cpp)
+target_link_libraries(all_headers PRIVATE aer::core aer::gl)
+CMAKE
+if ! { cmake -S "$tmp/all-headers" -B "$tmp/all-build" -DCMAKE_PREFIX_PATH="$tmp/prefix" >"$tmp/all.log" 2>&1 &&
+       cmake --build "$tmp/all-build" >>"$tmp/all.log" 2>&1 && "$tmp/all-build/all_headers"; }; then
+  bad "a consumer of every public header with no C++ standard of its own did not build: $(grep -m5 -i 'error' "$tmp/all.log")"
+fi
 # pkg-config consumer.
 export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig"
 if flags=$(pkg-config --static --cflags --libs aer) &&

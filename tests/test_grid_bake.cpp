@@ -1,4 +1,4 @@
-// The grid bake of DEMs (SPEC §10.1, src/bake/grid_bake.cpp): its fields against the Gaussian
+// The grid bake of DEMs (SPEC §10, src/bake/grid_bake.cpp): its fields against the Gaussian
 // sum they stand for, tiles that bake their cores as the whole does, gains from the histogram,
 // levels fixed by the whole raster, and the mesh bake where the grid does not describe the mesh.
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <vector>
 
+#include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "aer/mesh.hpp"
@@ -230,6 +231,10 @@ TEST(GridBake, AFlatDemIsAtMidAndAStaleGridBakesAsAMesh) {
   const Bake a = bakeMesh(moved, params), b = bakeMesh(plain, params);
   ASSERT_EQ(a.levelCount(), b.levelCount());
   for (uint32_t l = 0; l < a.levelCount(); ++l) EXPECT_EQ(a.shading[l].value, b.shading[l].value);
+  // The grid bake's vertex normals are SPEC §1's, as computeGeometry makes them.
+  const Mesh hilly = gridMesh(64, 64, 0, 0, 64, 64, 1.0, 1.0, hills);
+  EXPECT_EQ(bakeMesh(hilly, params).vertex_normals,
+            computeGeometry(hilly, buildFaceAdjacency(hilly)).vertex_normals);
   // The paper style bakes a DEM as a mesh.
   const Mesh hill = gridMesh(64, 64, 0, 0, 64, 64, 1.0, 1.0, hills);
   Mesh hill_plain = hill;

@@ -500,7 +500,7 @@ void Viewer::takeBake(Bake bake, std::optional<Hierarchy> hierarchy) {
     if (needsHierarchy(wanted) && !hierarchy_) {
       fail(std::string("--display ") + displayModeOption(wanted) +
            ": needs the hierarchy, which a .aer file does not store (give the mesh instead) and a "
-           "DEM's grid bake does not have (SPEC §10.1)");
+           "DEM's grid bake does not have (SPEC §10)");
     } else if (wanted == DisplayMode::kSmoothRegions && !hasSmoothRegions()) {
       fail(
           "--display smooth: the adaptive style has no smooth regions (SPEC §2.5 is the paper "

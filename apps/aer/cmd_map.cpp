@@ -62,7 +62,7 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
   Renderer renderer(*context);
   Progress progress;
   const ProgressCallback report = progress.callback("map " + o.input);
-  // SPEC §10.1: method aer's gains and frame come from every tile's core, a pass before.
+  // SPEC §10: method aer's gains and frame come from every tile's core, a pass before.
   const bool planned = params.method == Method::kAer && bake_params.style == Style::kAdaptive;
   const float passes = planned ? 2.0f : 1.0f;
   std::optional<MapPlan> plan;

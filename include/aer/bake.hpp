@@ -82,7 +82,7 @@ struct BakeParams {
   bool cast_shadows = false;  // SPEC §4 optional ray-cast shadows (Embree); paper
   SmoothRule smooth_rule = SmoothRule::kRegion;  // SPEC §4 smooth regions; paper style only
   AdaptiveParams adaptive;                       // SPEC §8.3; adaptive style only
-  // SPEC §10.1, a DEM's grid bake only: the levels' gains G_l, fixed (the tiles of a map take the
+  // SPEC §10, a DEM's grid bake only: the levels' gains G_l, fixed (the tiles of a map take the
   // whole DEM's, gridGains of their merged GridCore); empty: from the bake's own tilts. Not
   // stored (the .aer keeps each level's gain as its exposure).
   std::vector<float> grid_gains;
@@ -241,7 +241,7 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
 std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFields& fields,
                                               const BakeParams& params);
 
-// SPEC §10.1: the grid bake. bakeMesh bakes a mesh whose HeightGrid is present (a DEM's, as
+// SPEC §10: the grid bake. bakeMesh bakes a mesh whose HeightGrid is present (a DEM's, as
 // loadMesh reads it) in the adaptive style on its raster grid: no hierarchy; level l (0-based) has
 // sigma_l = 1.26 cell 2^l metres (cell: the geometric mean of the cell's sides), as many levels
 // as the whole raster (HeightGrid::whole_*) needs for its top level to hold at most
@@ -261,7 +261,7 @@ uint32_t gridOverlapCells(const HeightGrid& grid, const HierarchyParams& params)
 // snorm16 the bake keeps). std::invalid_argument for a mesh without a grid or off it.
 std::vector<float> gridNormalField(const Mesh& mesh, double sigma);
 inline constexpr uint32_t kGridTiltBins = 4096;
-// What the tiles of a map share (SPEC §10.1): per level the histogram of |u| over the core's
+// What the tiles of a map share (SPEC §10): per level the histogram of |u| over the core's
 // vertices, and the core's blocks as weight parts (magnification form, every face of the core's
 // squares once) with their area and faces. merge appends another tile's (the same levels; the
 // first merge into an empty GridCore copies).

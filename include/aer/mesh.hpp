@@ -20,13 +20,13 @@ enum class Feature : uint8_t { kNone = 0, kSmall = 1, kMid = 2, kLarge = 3 };
 //   face_feature is empty or has faceCount() entries (values 0..3, see Feature).
 // By convention faces wind counter-clockwise seen from outside; nothing checks it (a mesh whose
 // winding is inconsistent is still valid: `aer info` reports it).
-// SPEC §10.1: where a mesh is a DEM's height field, the raster grid its vertices lie on, so that
+// SPEC §10: where a mesh is a DEM's height field, the raster grid its vertices lie on, so that
 // the adaptive bake can smooth on the grid (bake.hpp) instead of over the faces. Vertex v lies
 // at the centre of cell (c, r) of the window: x = x0 + c step_x, y = y0 + r step_y, in the
 // mesh's units (metres), to float rounding; which cells are vertices the positions say
 // (gridCells). The window is cells [col0, col0 + columns) x [row0, row0 + rows) of a raster of
 // whole_columns x whole_rows, so that tiles of one DEM share the levels of the whole (SPEC
-// §10.1). The core: the cells of the window whose tilts set the levels' gains ([core_*), all of
+// §10). The core: the cells of the window whose tilts set the levels' gains ([core_*), all of
 // it unless a map tile says otherwise). Absent (columns == 0) for every mesh but a DEM's.
 struct HeightGrid {
   uint32_t columns = 0, rows = 0;
@@ -40,7 +40,7 @@ struct Mesh {
   std::vector<float> positions;       // xyz per vertex
   std::vector<uint32_t> indices;      // three vertex ids per face
   std::vector<uint8_t> face_feature;  // optional per-face Feature
-  HeightGrid grid;                    // a DEM's raster grid (SPEC §10.1), else absent
+  HeightGrid grid;                    // a DEM's raster grid (SPEC §10), else absent
 
   uint32_t vertexCount() const { return static_cast<uint32_t>(positions.size() / 3); }
   uint32_t faceCount() const { return static_cast<uint32_t>(indices.size() / 3); }

@@ -35,7 +35,7 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
                                        const ProgressCallback& progress);
 
 // SPEC §8.3 for one level in its steps, for a bake that sets the gains otherwise (the grid bake of
-// SPEC §10.1: from a histogram over a map's tiles). reference: the level's field (snorm16, 3 per
+// SPEC §10: from a histogram over a map's tiles). reference: the level's field (snorm16, 3 per
 // vertex); detail: its detail field (snorm16) or the vertex normals (float). levelTilts fills tilt
 // (vertex_count floats) and returns how many vertices face away from the light; levelGain is
 // G_l = min(gain_max, c_l / p90); toneLevel tones the tilts with it (value and exposure set,
@@ -50,7 +50,7 @@ LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
 // The field level l (0-based) takes its detail normal from: l + 1 - detail_lag, or 0 (the vertex
 // normals).
 uint32_t detailField(uint32_t l, const AdaptiveParams& a);
-// SPEC §10.1: bakeMesh's grid bake of a mesh with a HeightGrid (bake.hpp): fills bake (all but
+// SPEC §10: bakeMesh's grid bake of a mesh with a HeightGrid (bake.hpp): fills bake (all but
 // the mesh) and t; false, with nothing filled, where the vertices are not on the grid.
 bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimings& t,
                 const BakeProgress& progress);

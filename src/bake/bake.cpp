@@ -221,7 +221,7 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   Clock clock;
   BakeTimings t;
   if (params.style == Style::kAdaptive && mesh.grid.present()) {
-    // SPEC §10.1: a DEM bakes on its grid, which has no hierarchy.
+    // SPEC §10: a DEM bakes on its grid, which has no hierarchy.
     Bake bake;
     if (bakeOnGrid(mesh, params, bake, t, progress)) {
       if (timings != nullptr) *timings = t;

@@ -1,4 +1,4 @@
-// The adaptive bake of a DEM on its own raster grid (SPEC §10.1; docs/terrain.md "The grid
+// The adaptive bake of a DEM on its own raster grid (SPEC §10; docs/terrain.md "The grid
 // bake").
 //
 // A height field's faces tile the plane cell by cell, so the normal fields of SPEC §8.2 need no
@@ -279,6 +279,30 @@ std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell
   return field;
 }
 
+// SPEC §1's vertex normals as computeGeometry makes them (the same float sums in face order), and
+// the faces' total area, without the adjacency, which only degenerate faces need: empty where
+// there is one.
+std::vector<float> gridVertexNormals(const Mesh& mesh, double& area) {
+  std::vector<glm::vec3> sum(mesh.vertexCount(), glm::vec3(0.0f));
+  area = 0.0;
+  for (uint32_t f = 0; f < mesh.faceCount(); ++f) {
+    const uint32_t* t = &mesh.indices[3 * size_t(f)];
+    const glm::vec3 p0 = mesh.position(t[0]), p1 = mesh.position(t[1]), p2 = mesh.position(t[2]);
+    const glm::vec3 c = glm::cross(p1 - p0, p2 - p0);
+    const float len = glm::length(c);
+    if (!(len > 0.0f && std::isfinite(len))) return {};
+    area += 0.5f * len;
+    for (int k = 0; k < 3; ++k) sum[t[k]] += c;
+  }
+  std::vector<float> normals(3 * size_t(mesh.vertexCount()));
+  for (uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+    const float len = glm::length(sum[v]);
+    const glm::vec3 n = len > 0.0f && std::isfinite(len) ? sum[v] / len : glm::vec3(0, 0, 1);
+    for (int k = 0; k < 3; ++k) normals[3 * size_t(v) + k] = n[k];
+  }
+  return normals;
+}
+
 bool inCore(const HeightGrid& g, uint32_t c, uint32_t r) {
   return c >= g.core_x0 && c < g.core_x0 + g.core_width && r >= g.core_y0 &&
          r < g.core_y0 + g.core_height;
@@ -304,7 +328,7 @@ struct GridProducts {
   std::vector<uint64_t> tilt_counts;  // levels * kGridTiltBins
 };
 
-// SPEC §10.1's fields and levels. With tone false only the core's histograms are made.
+// SPEC §10's fields and levels. With tone false only the core's histograms are made.
 GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
                         const std::vector<float>& vertex_normals, const BakeParams& params,
                         bool tone, const ProgressCallback& progress) {
@@ -461,13 +485,14 @@ std::vector<float> gridNormalField(const Mesh& mesh, double sigma) {
   const std::vector<uint32_t> cell_of = vertexCells(mesh);
   if (cell_of.empty())
     throw std::invalid_argument("gridNormalField: the mesh's vertices are not its grid's cells");
-  const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
-  const Geometry geometry = computeGeometry(mesh, adjacency);
+  double area = 0.0;
+  std::vector<float> normals = gridVertexNormals(mesh, area);
+  if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
   std::vector<float> plane, scratch, line;
   std::vector<double> acc;
   const std::vector<int16_t> field =
-      fieldOf(mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma,
-              geometry.vertex_normals, plane, scratch, line, acc);
+      fieldOf(mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, plane,
+              scratch, line, acc);
   std::vector<float> out(field.size());
   for (size_t i = 0; i < field.size(); ++i) out[i] = float(field[i]) / 32767.0f;
   return out;
@@ -480,13 +505,13 @@ GridCore summariseGridCore(const Mesh& mesh, const BakeParams& params) {
   const std::vector<uint32_t> cell_of = vertexCells(mesh);
   if (cell_of.empty())
     throw std::invalid_argument("summariseGridCore: the mesh's vertices are not its grid's cells");
-  const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
-  const Geometry geometry = computeGeometry(mesh, adjacency);
+  double area = 0.0;
+  std::vector<float> normals = gridVertexNormals(mesh, area);
+  if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
   const std::vector<double> sigma = gridLevelSigmas(mesh.grid, params.hierarchy);
   GridCore core;
   core.level_count = uint32_t(sigma.size());
-  core.tilt_counts =
-      gridLevels(mesh, cell_of, geometry.vertex_normals, params, false, {}).tilt_counts;
+  core.tilt_counts = gridLevels(mesh, cell_of, normals, params, false, {}).tilt_counts;
   core.parts = blockParts(mesh, cell_of, sigma, true);
   for (float a : core.parts.area) core.face_area += a;
   for (uint32_t n : core.parts.face_count) core.face_count += n;
@@ -530,19 +555,24 @@ bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimi
   const auto report = [&](const std::string& stage, float done) {
     if (progress) progress(stage, done);
   };
-  report("adjacency", 0.0f);
-  FaceAdjacency adjacency = buildFaceAdjacency(mesh);
-  t.adjacency = next();
-  report("geometry", 0.1f);
-  Geometry geometry = computeGeometry(mesh, adjacency);
-  adjacency = FaceAdjacency();
-  t.geometry = next();
+  report("geometry", 0.0f);
   double area = 0.0;
-  for (float a : geometry.face_areas) area += a;
+  Geometry geometry;
+  geometry.vertex_normals = gridVertexNormals(mesh, area);
+  if (geometry.vertex_normals.empty()) {
+    // A degenerate face (a DEM has none): SPEC §1's rule needs the adjacency.
+    report("adjacency", 0.0f);
+    const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
+    t.adjacency = next();
+    geometry = computeGeometry(mesh, adjacency);
+    area = 0.0;
+    for (float a : geometry.face_areas) area += a;
+    geometry.face_normals = std::vector<float>();
+    geometry.face_areas = std::vector<float>();
+    geometry.degenerate = std::vector<uint8_t>();
+  }
+  t.geometry = next();
   bake.mean_face_area = float(area / double(mesh.faceCount()));
-  geometry.face_normals = std::vector<float>();
-  geometry.face_areas = std::vector<float>();
-  geometry.degenerate = std::vector<uint8_t>();
   bake.weight_parts = blockParts(mesh, cell_of, sigma, false);
   t.hierarchy = next();
   report("shading", 0.15f);

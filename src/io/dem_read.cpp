@@ -248,7 +248,7 @@ Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
   }
   info.valid_cells = mesh.positions.size() / 3;
   if (info.valid_cells == 0) fail(path, "every cell is nodata");
-  // SPEC §10.1: the grid the vertices lie on, for the bake.
+  // SPEC §10: the grid the vertices lie on, for the bake.
   HeightGrid& grid = mesh.grid;
   grid.columns = grid.core_width = uint32_t(w);
   grid.rows = grid.core_height = uint32_t(h);

@@ -44,7 +44,7 @@ MapImage drawMap(Renderer& renderer, const Bake& bake, const DemInfo& dem, const
 // the cores' pixels written into one map. The DEM's own grid only. A tile's vertices are the
 // whole DEM's bit for bit (LoadOptions' window), so methods whose pixels depend on a few cells
 // round them (lambert, hillshade, hillshade-multi) give the whole map's bytes with an overlap of 2
-// cells. Method aer's grid bake (SPEC §10.1) reads mapOverlap cells round a vertex, and its gains
+// cells. Method aer's grid bake (SPEC §10) reads mapOverlap cells round a vertex, and its gains
 // and the frame's weights come from the whole DEM: a first pass over the tiles summarises each
 // core (summariseMapTile), the merged summary gives the MapPlan, and every tile is then baked and
 // drawn with it: the whole map's pixels, to rounding.
