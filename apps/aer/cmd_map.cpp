@@ -38,6 +38,11 @@ struct MapOptions {
   MethodOptions methods;
 };
 
+// Above this many cells `aer map` tiles by itself, in tiles of kAutoTile cells a side (a window
+// of 768 + 2 x 484 cells at the aer method's widest overlap: about 0.8 GB at its peak).
+constexpr uint64_t kAutoTileCells = 6'000'000;
+constexpr uint32_t kAutoTile = 768;
+
 // SPEC §10's tiles: each core and its overlap baked and drawn alone, the cores written into one
 // map.
 void runTiles(const MapOptions& o, const RenderParams& params) {
@@ -57,7 +62,10 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
                  overlap, methodName(params.method), needed);
   const std::vector<MapTile> tiles = mapTiles(dem.width, dem.height, o.tile);
   GeoGrid grid = mapGrid(dem);
-  std::vector<uint8_t> grey(size_t(grid.width) * grid.height, 0), alpha(grey.size(), 0);
+  // One row of tiles at a time (mapTiles runs row by row): the map goes to the file strip by
+  // strip, so that memory follows the tile and not the DEM.
+  MapStripWriter writer(o.output, grid, MapWriteOptions{.overviews = o.overviews});
+  std::vector<uint8_t> grey, alpha;
   auto context = createHeadlessContext();
   Renderer renderer(*context);
   Progress progress;
@@ -83,10 +91,17 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
              (passes - 1.0f + float(k) / float(tiles.size())) / passes);
     const MapImage tile = drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params,
                                       params, plan ? &*plan : nullptr);
-    placeMapTile(tiles[k], tile, grid.width, grey, alpha);
+    const MapTile& core = tiles[k];
+    if (core.x0 == 0) {
+      grey.assign(size_t(grid.width) * core.height, 0);
+      alpha.assign(grey.size(), 0);
+    }
+    placeMapTile(MapTile{core.x0, 0, core.width, core.height}, tile, grid.width, grey, alpha);
+    if (core.x0 + core.width == grid.width)
+      writer.writeRows(core.height, grey.data(), alpha.data());
   }
   if (report) report("done", 1.0f);
-  writeMap(o.output, grid, grey, alpha, MapWriteOptions{.overviews = o.overviews});
+  writer.finish();
   if (!o.json) {
     std::printf("%s: %u x %u %s map of %s in %zu tiles of %u cells (overlap %u), %.2f s\n",
                 o.output.c_str(), grid.width, grid.height, methodName(params.method),
@@ -119,6 +134,22 @@ void run(const MapOptions& o) {
                   "(.png), not '" + ext + "'");
   }
   if (o.tile > 0) return runTiles(o, params);
+  // A DEM that would not bake and draw within about a gigabyte whole (some 165 bytes a cell) is
+  // drawn in tiles unasked: the same map, within 1/255, in bounded memory.
+  if (!isAerFile(o.input) && o.resolution == 0.0) {
+    uint64_t cells = 0;
+    try {
+      const DemInfo dem = readDemHeader(o.input);
+      cells = uint64_t(dem.width) * dem.height;
+    } catch (const Error&) {
+      // Not a raster: the load below says why.
+    }
+    if (cells > kAutoTileCells) {
+      MapOptions tiled = o;
+      tiled.tile = kAutoTile;
+      return runTiles(tiled, params);
+    }
+  }
   // A DEM raster, baked now, or the .aer of one (which keeps the raster's grid and CRS).
   Stopwatch load_clock;
   Bake bake;

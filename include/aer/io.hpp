@@ -4,6 +4,7 @@
 // nothing else but std::bad_alloc.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -117,6 +118,30 @@ struct MapWriteOptions {
 // "<path>: <why>" (another extension, sizes that do not match, GDAL's failure).
 void writeMap(const std::string& path, const GeoGrid& grid, const std::vector<uint8_t>& grey,
               const std::vector<uint8_t>& alpha, const MapWriteOptions& options = {});
+// writeMap's file made strip by strip (aer map's tiles, row of tiles by row of tiles): rows go in
+// top to bottom, every column at once, and finish() writes the file atomically, the same bytes as
+// writeMap of the whole map. A GeoTIFF holds only its compressed blocks meanwhile (GDAL's
+// in-memory file system), a PNG the whole map. Nothing is written without finish(). The
+// constructor throws aer::Error for another extension or an empty grid, finish() as writeMap.
+class MapStripWriter {
+ public:
+  MapStripWriter(std::string path, GeoGrid grid, MapWriteOptions options = {});
+  ~MapStripWriter();
+  MapStripWriter(const MapStripWriter&) = delete;
+  MapStripWriter& operator=(const MapStripWriter&) = delete;
+  // The next `rows` rows: rows * width grey and alpha values each.
+  void writeRows(uint32_t rows, const uint8_t* grey, const uint8_t* alpha);
+  void finish();
+
+ private:
+  struct Impl;
+  std::string path_;
+  GeoGrid grid_;
+  MapWriteOptions options_;
+  uint32_t next_row_ = 0;
+  bool done_ = false;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
 // property `feature` when mesh.face_feature is set, per-face colours when face_rgb has

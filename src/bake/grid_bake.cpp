@@ -238,9 +238,8 @@ std::vector<uint32_t> vertexAt(const Mesh& mesh, const std::vector<uint32_t>& ce
 // the vertex's (up to) four squares, normalised; the vertex normal where that vanishes.
 std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
                              const Squares& square, double sigma,
-                             const std::vector<float>& vertex_normals, std::vector<float>& plane,
-                             std::vector<float>& scratch, std::vector<float>& line,
-                             std::vector<double>& acc) {
+                             const std::vector<float>& vertex_normals, std::vector<float>& scratch,
+                             std::vector<float>& line, std::vector<double>& acc) {
   const HeightGrid& g = mesh.grid;
   const uint32_t w = g.columns, h = g.rows, vertex_count = mesh.vertexCount();
   // Reading a vertex from its four squares' centres, half a cell away on each axis, adds a
@@ -249,12 +248,12 @@ std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell
   const Kernel1D kx = kernelFor(less(sigma / std::fabs(g.step_x)));
   const Kernel1D ky = kernelFor(less(sigma / std::fabs(g.step_y)));
   std::vector<float> blurred[3];
-  plane.resize(size_t(w) * h);
   for (int k = 0; k < 3; ++k) {
-    filterRows(square.plane[k].data(), plane.data(), w, h, kx, line);
-    filterColumns(plane.data(), w, h, ky, scratch, acc);
-    blurred[k] = plane;
+    blurred[k].resize(size_t(w) * h);
+    filterRows(square.plane[k].data(), blurred[k].data(), w, h, kx, line);
+    filterColumns(blurred[k].data(), w, h, ky, scratch, acc);
   }
+  scratch = std::vector<float>();
   std::vector<int16_t> field(3 * size_t(vertex_count));
   for (uint32_t v = 0; v < vertex_count; ++v) {
     const uint32_t i = cell_of[v];
@@ -349,14 +348,14 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
     last_use[d] = std::max(last_use[d], l);
   }
   std::vector<std::vector<int16_t>> kept(levels + 1);
-  std::vector<float> plane, scratch, line, tilt;
+  std::vector<float> scratch, line, tilt;
   std::vector<double> acc;
   for (uint32_t l = 0; l < levels; ++l) {
     if (progress)
       progress("normal field " + std::to_string(l + 1) + " of " + std::to_string(levels),
                float(l) / float(levels));
     std::vector<int16_t> field =
-        fieldOf(mesh, cell_of, square, sigma[l], vertex_normals, plane, scratch, line, acc);
+        fieldOf(mesh, cell_of, square, sigma[l], vertex_normals, scratch, line, acc);
 
     const uint32_t d = detailField(l, params.adaptive);
     const uint64_t shadowed =
@@ -488,11 +487,10 @@ std::vector<float> gridNormalField(const Mesh& mesh, double sigma) {
   double area = 0.0;
   std::vector<float> normals = gridVertexNormals(mesh, area);
   if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
-  std::vector<float> plane, scratch, line;
+  std::vector<float> scratch, line;
   std::vector<double> acc;
-  const std::vector<int16_t> field =
-      fieldOf(mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, plane,
-              scratch, line, acc);
+  const std::vector<int16_t> field = fieldOf(
+      mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, scratch, line, acc);
   std::vector<float> out(field.size());
   for (size_t i = 0; i < field.size(); ++i) out[i] = float(field[i]) / 32767.0f;
   return out;

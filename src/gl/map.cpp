@@ -251,6 +251,10 @@ MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapT
   if (plan != nullptr) bake.mean_face_area = plan->mean_face_area;
   renderer.upload(bake);
   prepareMethod(renderer, bake, params.method, params.exaggerated);
+  // The renderer holds its own copies now; drawMap reads the positions alone (a tile's memory).
+  bake.shading = std::vector<LevelShading>();
+  bake.vertex_normals = std::vector<float>();
+  bake.mesh.indices = std::vector<uint32_t>();
   const GeoGrid grid = mapGrid(stats.dem);
   const MapImage window = drawMap(renderer, bake, stats.dem, grid, tile_render);
   // The core's pixels of the window's map.

@@ -48,6 +48,7 @@ struct GdalApi {
   X(CPLGetLastErrorType)              \
   X(GDALGetDriverByName)              \
   X(GDALCreate)                       \
+  X(VSIUnlink)                        \
   X(GDALSetGeoTransform)              \
   X(GDALSetProjection)                \
   X(GDALSetRasterColorInterpretation) \
