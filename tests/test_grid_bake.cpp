@@ -185,12 +185,12 @@ TEST(GridBake, ATilesCoreBakesAsTheWholeDoesWithTheWholesGains) {
     merged.merge(summariseGridCore(m, params));
   }
   EXPECT_EQ(merged.face_count, whole.mesh.faceCount());
-  // The blocks that straddle two cores (190 rows is not a multiple of 8) are two parts, of the
-  // same faces and area in all.
+  // The cores' blocks (64 cells a side, and split where a core ends) hold the same faces and
+  // area as the whole bake's blocks of 8.
   double area = 0.0, whole_area = 0.0;
   for (float a : merged.parts.area) area += a;
   for (float a : whole.weight_parts.area) whole_area += a;
-  EXPECT_NEAR(area, whole_area, 1e-9 * whole_area);
+  EXPECT_NEAR(area, whole_area, 1e-6 * whole_area);
   EXPECT_NEAR(merged.face_area, whole_area, 1e-6 * whole_area);
   const std::vector<float> gains = gridGains(merged.tilt_counts, merged.level_count, params);
   for (uint32_t l = 0; l < whole.levelCount(); ++l)

@@ -48,8 +48,11 @@ constexpr double kBoxFromSigma = 2.0;
 constexpr double kTapSigmas = 3.0;
 constexpr int kBoxPasses = 3;
 // The blocks of cells the frame's weights are measured on (WeightParts), in the whole raster's
-// frame so that tiles cut the same blocks: 8 x 8 cells, 128 faces, F / 128 parts.
+// frame so that tiles cut the same blocks: 8 x 8 cells, 128 faces, F / 128 parts. A map's tiles
+// summarise their cores in blocks of 64 x 64 (GridCore: 50 MB less for 100M cells): seen from
+// above every block faces the camera whole, and the frame's sums over them are the same.
 constexpr uint32_t kBlock = 8;
+constexpr uint32_t kCoreBlock = 64;
 
 double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -378,14 +381,15 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
   return out;
 }
 
-// The blocks of the window as weight parts (SPEC §8.4's magnification form): every face in the
-// block of its square's first cell; core_only: the core's squares alone.
+// The blocks (block x block cells of the whole raster) of the window as weight parts (SPEC
+// §8.4's magnification form): every face in the block of its square's first cell; core_only:
+// the core's squares alone.
 WeightParts blockParts(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
-                       const std::vector<double>& sigma, bool core_only) {
+                       const std::vector<double>& sigma, bool core_only, uint32_t block) {
   const HeightGrid& g = mesh.grid;
-  const uint32_t bx0 = g.col0 / kBlock, by0 = g.row0 / kBlock;
-  const uint32_t bw = (g.col0 + g.columns - 1) / kBlock - bx0 + 1;
-  const uint32_t bh = (g.row0 + g.rows - 1) / kBlock - by0 + 1;
+  const uint32_t bx0 = g.col0 / block, by0 = g.row0 / block;
+  const uint32_t bw = (g.col0 + g.columns - 1) / block - bx0 + 1;
+  const uint32_t bh = (g.row0 + g.rows - 1) / block - by0 + 1;
   struct Sum {
     glm::dvec3 weighted_centroid{0.0}, vector_area{0.0};
     double area = 0.0;
@@ -402,7 +406,7 @@ WeightParts blockParts(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
       p[k] = glm::dvec3(mesh.position(v));
     }
     if (core_only && !inCore(g, c, r)) continue;
-    Sum& s = sums[size_t((g.row0 + r) / kBlock - by0) * bw + ((g.col0 + c) / kBlock - bx0)];
+    Sum& s = sums[size_t((g.row0 + r) / block - by0) * bw + ((g.col0 + c) / block - bx0)];
     const glm::dvec3 va = 0.5 * glm::cross(p[1] - p[0], p[2] - p[0]);
     const double a = glm::length(va);
     s.weighted_centroid += a * (p[0] + p[1] + p[2]) / 3.0;
@@ -510,7 +514,7 @@ GridCore summariseGridCore(const Mesh& mesh, const BakeParams& params) {
   GridCore core;
   core.level_count = uint32_t(sigma.size());
   core.tilt_counts = gridLevels(mesh, cell_of, normals, params, false, {}).tilt_counts;
-  core.parts = blockParts(mesh, cell_of, sigma, true);
+  core.parts = blockParts(mesh, cell_of, sigma, true, kCoreBlock);
   for (float a : core.parts.area) core.face_area += a;
   for (uint32_t n : core.parts.face_count) core.face_count += n;
   return core;
@@ -571,7 +575,7 @@ bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimi
   }
   t.geometry = next();
   bake.mean_face_area = float(area / double(mesh.faceCount()));
-  bake.weight_parts = blockParts(mesh, cell_of, sigma, false);
+  bake.weight_parts = blockParts(mesh, cell_of, sigma, false, kBlock);
   t.hierarchy = next();
   report("shading", 0.15f);
   const auto field_report = [&](const std::string& stage, float done) {
