@@ -135,6 +135,15 @@ def main(aer):
             check(abs(box["max"][0] - ex * (W - 1) / 2) < 1e-3 and abs(box["min"][1] + ey * (H - 1) / 2) < 1e-3,
                   f"geographic extent {box}")
             check(abs(box["max"][2] - float(z[z > -9999].max())) < 1e-3, f"heights {box}: z as stored")
+        # The adaptive style bakes a DEM on its grid: aer info gives its levels' scales in metres
+        # (1.26 cells, an octave a level) and the tiles' overlap, not a hierarchy.
+        if j:
+            g = j.get("grid_levels", [])
+            cell = math.sqrt(ex * ey)
+            check(len(g) >= 2 and "levels" not in j and
+                  all(abs(l["sigma_m"] - 1.26 * cell * 2 ** k) < 1e-6 * cell for k, l in enumerate(g)) and
+                  j["tile_overlap"] > 3 * g[-1]["sigma_m"] / ey,
+                  f"grid levels {g}, overlap {j.get('tile_overlap')}")
         j = info(p("geo.tif"), "--z-scale", "3")
         if j:
             check(abs(j["mesh"]["bounding_box"]["max"][2] - 3 * float(z[z > -9999].max())) < 1e-2,

@@ -56,8 +56,12 @@ void run(const InfoOptions& o) {
   const Components components = connectedComponents(adjacency);
   const BoundingBox box = boundingBox(mesh);
   const BoundingSphere sphere = boundingSphere(mesh);
+  // A DEM bakes on its grid in the adaptive style (SPEC §10, docs/terrain.md): its levels are
+  // scales in metres, not a hierarchy.
+  const bool grid_levels = mesh.grid.present() && params.style == Style::kAdaptive;
   Stopwatch hierarchy_clock;
-  const Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
+  const Hierarchy hierarchy =
+      grid_levels ? Hierarchy{} : buildHierarchy(mesh, geometry, adjacency, params.hierarchy);
   const double hierarchy_s = hierarchy_clock.seconds();
   // SPEC §2.5, a property of the mesh whatever the style (the adaptive style does not use them).
   const SmoothRegions smooth =
@@ -82,7 +86,17 @@ void run(const InfoOptions& o) {
       {"bounding_sphere", {{"center", vec(sphere.center)}, {"radius", sphere.radius}}},
   };
   if (load_stats.is_dem) j["dem"] = demJson(load_stats.dem);
-  j["levels"] = levelsJson(hierarchy, mesh.faceCount());
+  if (grid_levels) {
+    const double cell = std::sqrt(std::fabs(mesh.grid.step_x * mesh.grid.step_y));
+    nlohmann::json levels = nlohmann::json::array();
+    const std::vector<double> sigma = gridLevelSigmas(mesh.grid, params.hierarchy);
+    for (size_t l = 0; l < sigma.size(); ++l)
+      levels.push_back({{"level", l + 1}, {"sigma_m", sigma[l]}, {"sigma_cells", sigma[l] / cell}});
+    j["grid_levels"] = levels;
+    j["tile_overlap"] = gridOverlapCells(mesh.grid, params.hierarchy);
+  } else {
+    j["levels"] = levelsJson(hierarchy, mesh.faceCount());
+  }
   j["style"] = styleName(params.style);
   j["smooth_regions"] = {
       {"count", smooth.count()},
@@ -110,6 +124,15 @@ void run(const InfoOptions& o) {
               100.0 * largest_region / mesh.faceCount());
   std::printf("  load                %.3f s (adjacency %.3f s, hierarchy %.3f s)\n", load_s,
               adjacency_s, hierarchy_s);
+  if (grid_levels) {
+    std::printf("  levels (adaptive style on the DEM's grid, SPEC §10)\n");
+    std::printf("  level  sigma (m)  sigma (cells)\n");
+    for (const auto& l : j["grid_levels"])
+      std::printf("  %-5d  %9.4g  %13.4g\n", l["level"].get<int>(), l["sigma_m"].get<double>(),
+                  l["sigma_cells"].get<double>());
+    std::printf("  aer map --tile overlap  %u cells\n", j["tile_overlap"].get<uint32_t>());
+    return;
+  }
   std::printf("  hierarchy (%s style, SPEC %s)\n", styleName(params.style),
               params.style == Style::kPaper ? "§2" : "§8.1");
   printLevelsTable(j["levels"]);
