@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <glm/geometric.hpp>
+#include <omp.h>
 #include <vector>
 
 #include "aer/adjacency.hpp"
@@ -241,6 +242,18 @@ TEST(GridBake, AFlatDemIsAtMidAndAStaleGridBakesAsAMesh) {
   hill_plain.grid = HeightGrid{};
   const BakeParams paper = defaultBakeParams(Style::kPaper);
   EXPECT_EQ(bakeMesh(hill, paper).shading[0].value, bakeMesh(hill_plain, paper).shading[0].value);
+}
+
+TEST(GridBake, TheSameBytesWithOneThreadOrTwo) {
+  // The filters run on every thread above 65536 cells, by rows and by chunks of columns.
+  const Mesh mesh = gridMesh(400, 300, 0, 0, 400, 300, 1.0, 1.0, hills);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const std::vector<uint8_t> one = serializeAer(bakeMesh(mesh, BakeParams{}));
+  omp_set_num_threads(2);
+  const std::vector<uint8_t> two = serializeAer(bakeMesh(mesh, BakeParams{}));
+  omp_set_num_threads(threads);
+  EXPECT_TRUE(one == two);
 }
 
 TEST(GridBake, AGridThatDoesNotFitIsAnError) {

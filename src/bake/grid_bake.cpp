@@ -98,86 +98,118 @@ Kernel1D kernelFor(double sigma) {
   return k;
 }
 
-// Filters every row of a w x h plane (rows first) by k, zero outside, into `out`.
-void filterRows(const float* in, float* out, uint32_t w, uint32_t h, const Kernel1D& k,
-                std::vector<float>& line) {
-  line.resize(w);
-  for (uint32_t y = 0; y < h; ++y) {
-    const float* src = in + size_t(y) * w;
-    float* dst = out + size_t(y) * w;
-    if (!k.boxes) {
-      const int r = int(k.taps.size() / 2);
-      for (int x = 0; x < int(w); ++x) {
-        double s = 0.0;
-        const int lo = std::max(0, x - r), hi = std::min(int(w) - 1, x + r);
-        for (int j = lo; j <= hi; ++j) s += double(k.taps[size_t(j - x + r)]) * src[j];
-        dst[x] = float(s);
-      }
-      continue;
-    }
-    std::copy(src, src + w, line.begin());
-    for (int p = 0; p < kBoxPasses; ++p) {
-      const int r = k.radius[p];
-      const double inv = 1.0 / double(2 * r + 1);
-      double s = 0.0;
-      for (int j = 0; j <= r && j < int(w); ++j) s += line[size_t(j)];
-      for (int x = 0; x < int(w); ++x) {
-        dst[x] = float(s * inv);
-        if (x + r + 1 < int(w)) s += line[size_t(x + r + 1)];
-        if (x - r >= 0) s -= line[size_t(x - r)];
-      }
-      if (p + 1 < kBoxPasses) std::copy(dst, dst + w, line.begin());
-    }
-  }
-}
+// Planes of more cells than this are filtered on every OpenMP thread: rows, or chunks of
+// kColumnChunk columns, each whole on one thread (the same sums in the same order whatever the
+// thread count).
+constexpr size_t kParallelCells = 65536;
+constexpr uint32_t kColumnChunk = 256;
 
-// Filters every column of a w x h plane by k, zero outside, in place (scratch: w * h floats and
-// w doubles). Row by row, so that the passes stream through memory.
-void filterColumns(float* data, uint32_t w, uint32_t h, const Kernel1D& k,
-                   std::vector<float>& scratch, std::vector<double>& acc) {
-  scratch.resize(size_t(w) * h);
-  acc.resize(w);
+// Filters one line of n values by k, zero outside: src -> dst, line as scratch (n floats).
+void filterLine(const float* src, float* dst, int n, const Kernel1D& k, float* line) {
   if (!k.boxes) {
     const int r = int(k.taps.size() / 2);
-    for (int y = 0; y < int(h); ++y) {
-      std::fill(acc.begin(), acc.end(), 0.0);
-      const int lo = std::max(0, y - r), hi = std::min(int(h) - 1, y + r);
-      for (int j = lo; j <= hi; ++j) {
-        const double t = k.taps[size_t(j - y + r)];
-        const float* row = data + size_t(j) * w;
-        for (uint32_t x = 0; x < w; ++x) acc[x] += t * row[x];
-      }
-      float* dst = scratch.data() + size_t(y) * w;
-      for (uint32_t x = 0; x < w; ++x) dst[x] = float(acc[x]);
+    for (int x = 0; x < n; ++x) {
+      double s = 0.0;
+      const int lo = std::max(0, x - r), hi = std::min(n - 1, x + r);
+      for (int j = lo; j <= hi; ++j) s += double(k.taps[size_t(j - x + r)]) * src[j];
+      dst[x] = float(s);
     }
-    std::copy(scratch.begin(), scratch.end(), data);
     return;
   }
-  float* from = data;
-  float* to = scratch.data();
+  std::copy(src, src + n, line);
   for (int p = 0; p < kBoxPasses; ++p) {
     const int r = k.radius[p];
     const double inv = 1.0 / double(2 * r + 1);
-    std::fill(acc.begin(), acc.end(), 0.0);
+    double s = 0.0;
+    for (int j = 0; j <= r && j < n; ++j) s += line[j];
+    for (int x = 0; x < n; ++x) {
+      dst[x] = float(s * inv);
+      if (x + r + 1 < n) s += line[x + r + 1];
+      if (x - r >= 0) s -= line[x - r];
+    }
+    if (p + 1 < kBoxPasses) std::copy(dst, dst + n, line);
+  }
+}
+
+// Filters every row of a w x h plane (rows first) by k, zero outside, into `out`.
+void filterRows(const float* in, float* out, uint32_t w, uint32_t h, const Kernel1D& k) {
+#pragma omp parallel if (size_t(w) * h > kParallelCells)
+  {
+    std::vector<float> line(w);
+#pragma omp for schedule(static)
+    for (int64_t y = 0; y < int64_t(h); ++y)
+      filterLine(in + size_t(y) * w, out + size_t(y) * w, int(w), k, line.data());
+  }
+}
+
+// Columns [x0, x1) of a w x h plane through the box passes, running sums down the rows (the
+// passes stream through memory), from `data` by way of `scratch` (same size) back to `data`.
+void boxColumns(float* data, float* scratch, uint32_t w, uint32_t h, uint32_t x0, uint32_t x1,
+                const Kernel1D& k, double* acc) {
+  float* from = data;
+  float* to = scratch;
+  for (int p = 0; p < kBoxPasses; ++p) {
+    const int r = k.radius[p];
+    const double inv = 1.0 / double(2 * r + 1);
+    std::fill(acc + x0, acc + x1, 0.0);
     for (int j = 0; j <= r && j < int(h); ++j) {
       const float* row = from + size_t(j) * w;
-      for (uint32_t x = 0; x < w; ++x) acc[x] += row[x];
+      for (uint32_t x = x0; x < x1; ++x) acc[x] += row[x];
     }
     for (int y = 0; y < int(h); ++y) {
       float* dst = to + size_t(y) * w;
-      for (uint32_t x = 0; x < w; ++x) dst[x] = float(acc[x] * inv);
+      for (uint32_t x = x0; x < x1; ++x) dst[x] = float(acc[x] * inv);
       if (y + r + 1 < int(h)) {
         const float* add = from + size_t(y + r + 1) * w;
-        for (uint32_t x = 0; x < w; ++x) acc[x] += add[x];
+        for (uint32_t x = x0; x < x1; ++x) acc[x] += add[x];
       }
       if (y - r >= 0) {
         const float* sub = from + size_t(y - r) * w;
-        for (uint32_t x = 0; x < w; ++x) acc[x] -= sub[x];
+        for (uint32_t x = x0; x < x1; ++x) acc[x] -= sub[x];
       }
     }
     std::swap(from, to);
   }
-  if (from != data) std::copy(from, from + size_t(w) * h, data);
+  if (from != data)
+    for (uint32_t y = 0; y < h; ++y)
+      std::copy(from + size_t(y) * w + x0, from + size_t(y) * w + x1, data + size_t(y) * w + x0);
+}
+
+// The same with taps: columns [x0, x1) of `data` into `scratch`, then back.
+void tapColumns(float* data, float* scratch, uint32_t w, uint32_t h, uint32_t x0, uint32_t x1,
+                const Kernel1D& k, double* acc) {
+  const int r = int(k.taps.size() / 2);
+  for (int y = 0; y < int(h); ++y) {
+    std::fill(acc + x0, acc + x1, 0.0);
+    const int lo = std::max(0, y - r), hi = std::min(int(h) - 1, y + r);
+    for (int j = lo; j <= hi; ++j) {
+      const double t = k.taps[size_t(j - y + r)];
+      const float* row = data + size_t(j) * w;
+      for (uint32_t x = x0; x < x1; ++x) acc[x] += t * row[x];
+    }
+    float* dst = scratch + size_t(y) * w;
+    for (uint32_t x = x0; x < x1; ++x) dst[x] = float(acc[x]);
+  }
+  for (uint32_t y = 0; y < h; ++y)
+    std::copy(scratch + size_t(y) * w + x0, scratch + size_t(y) * w + x1,
+              data + size_t(y) * w + x0);
+}
+
+// Filters every column of a w x h plane by k, zero outside, in place (scratch: w * h floats and
+// w doubles).
+void filterColumns(float* data, uint32_t w, uint32_t h, const Kernel1D& k,
+                   std::vector<float>& scratch, std::vector<double>& acc) {
+  scratch.resize(size_t(w) * h);
+  acc.resize(w);
+  const int64_t chunks = (int64_t(w) + kColumnChunk - 1) / kColumnChunk;
+#pragma omp parallel for schedule(static) if (size_t(w) * h > kParallelCells)
+  for (int64_t c = 0; c < chunks; ++c) {
+    const uint32_t x0 = uint32_t(c) * kColumnChunk, x1 = std::min(w, x0 + kColumnChunk);
+    if (k.boxes)
+      boxColumns(data, scratch.data(), w, h, x0, x1, k, acc.data());
+    else
+      tapColumns(data, scratch.data(), w, h, x0, x1, k, acc.data());
+  }
 }
 
 // The cell of every vertex (r * columns + c), or empty where the positions do not lie on the
@@ -242,7 +274,7 @@ std::vector<uint32_t> vertexAt(const Mesh& mesh, const std::vector<uint32_t>& ce
 std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
                              const Squares& square, double sigma,
                              const std::vector<float>& vertex_normals, std::vector<float>& scratch,
-                             std::vector<float>& line, std::vector<double>& acc) {
+                             std::vector<double>& acc) {
   const HeightGrid& g = mesh.grid;
   const uint32_t w = g.columns, h = g.rows, vertex_count = mesh.vertexCount();
   // Reading a vertex from its four squares' centres, half a cell away on each axis, adds a
@@ -253,12 +285,14 @@ std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell
   std::vector<float> blurred[3];
   for (int k = 0; k < 3; ++k) {
     blurred[k].resize(size_t(w) * h);
-    filterRows(square.plane[k].data(), blurred[k].data(), w, h, kx, line);
+    filterRows(square.plane[k].data(), blurred[k].data(), w, h, kx);
     filterColumns(blurred[k].data(), w, h, ky, scratch, acc);
   }
   scratch = std::vector<float>();
   std::vector<int16_t> field(3 * size_t(vertex_count));
-  for (uint32_t v = 0; v < vertex_count; ++v) {
+#pragma omp parallel for schedule(static) if (vertex_count > kParallelCells)
+  for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
+    const uint32_t v = uint32_t(vi);
     const uint32_t i = cell_of[v];
     const uint32_t c = i % w, r = i / w;
     glm::dvec3 sum(0.0);
@@ -351,14 +385,14 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
     last_use[d] = std::max(last_use[d], l);
   }
   std::vector<std::vector<int16_t>> kept(levels + 1);
-  std::vector<float> scratch, line, tilt;
+  std::vector<float> scratch, tilt;
   std::vector<double> acc;
   for (uint32_t l = 0; l < levels; ++l) {
     if (progress)
       progress("normal field " + std::to_string(l + 1) + " of " + std::to_string(levels),
                float(l) / float(levels));
     std::vector<int16_t> field =
-        fieldOf(mesh, cell_of, square, sigma[l], vertex_normals, scratch, line, acc);
+        fieldOf(mesh, cell_of, square, sigma[l], vertex_normals, scratch, acc);
 
     const uint32_t d = detailField(l, params.adaptive);
     const uint64_t shadowed =
@@ -491,10 +525,10 @@ std::vector<float> gridNormalField(const Mesh& mesh, double sigma) {
   double area = 0.0;
   std::vector<float> normals = gridVertexNormals(mesh, area);
   if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
-  std::vector<float> scratch, line;
+  std::vector<float> scratch;
   std::vector<double> acc;
   const std::vector<int16_t> field = fieldOf(
-      mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, scratch, line, acc);
+      mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, scratch, acc);
   std::vector<float> out(field.size());
   for (size_t i = 0; i < field.size(); ++i) out[i] = float(field[i]) / 32767.0f;
   return out;
