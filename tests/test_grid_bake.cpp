@@ -2,6 +2,7 @@
 // sum they stand for, tiles that bake their cores as the whole does, gains from the histogram,
 // levels fixed by the whole raster, and the mesh bake where the grid does not describe the mesh.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <bit>
@@ -9,7 +10,6 @@
 #include <cstdint>
 #include <functional>
 #include <glm/geometric.hpp>
-#include <omp.h>
 #include <vector>
 
 #include "aer/adjacency.hpp"
