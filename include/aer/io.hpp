@@ -119,9 +119,11 @@ struct MapWriteOptions {
 void writeMap(const std::string& path, const GeoGrid& grid, const std::vector<uint8_t>& grey,
               const std::vector<uint8_t>& alpha, const MapWriteOptions& options = {});
 // writeMap's file made strip by strip (aer map's tiles, row of tiles by row of tiles): rows go in
-// top to bottom, every column at once, and finish() writes the file atomically, the same bytes as
-// writeMap of the whole map. A GeoTIFF holds only its compressed blocks meanwhile (GDAL's
-// in-memory file system), a PNG the whole map. Nothing is written without finish(). The
+// top to bottom, every column at once, and finish() writes the file atomically: writeMap's
+// pixels, georeference and options, and the same bytes for the same strips (a GeoTIFF's blocks
+// lie in the file in the order the strips complete them). A GeoTIFF holds only its compressed
+// blocks meanwhile (each strip is compressed as it comes, in GDAL's in-memory file system), a
+// PNG the whole map. Nothing is written without finish(). The
 // constructor throws aer::Error for another extension or an empty grid, finish() as writeMap.
 class MapStripWriter {
  public:

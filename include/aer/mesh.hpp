@@ -26,8 +26,9 @@ enum class Feature : uint8_t { kNone = 0, kSmall = 1, kMid = 2, kLarge = 3 };
 // mesh's units (metres), to float rounding; which cells are vertices the positions say
 // (gridCells). The window is cells [col0, col0 + columns) x [row0, row0 + rows) of a raster of
 // whole_columns x whole_rows, so that tiles of one DEM share the levels of the whole (SPEC
-// §10). The core: the cells of the window whose tilts set the levels' gains ([core_*), all of
-// it unless a map tile says otherwise). Absent (columns == 0) for every mesh but a DEM's.
+// §10). The core: the cells of the window whose tilts set the levels' gains and that the grid
+// bake shades (with two cells round it; beyond, a level is its reference surface): all of it
+// unless a map tile says otherwise. Absent (columns == 0) for every mesh but a DEM's.
 struct HeightGrid {
   uint32_t columns = 0, rows = 0;
   double x0 = 0.0, y0 = 0.0, step_x = 0.0, step_y = 0.0;

@@ -131,13 +131,14 @@ void filterLine(const float* src, float* dst, int n, const Kernel1D& k, float* l
   }
 }
 
-// Filters every row of a w x h plane (rows first) by k, zero outside, into `out`.
-void filterRows(const float* in, float* out, uint32_t w, uint32_t h, const Kernel1D& k) {
-#pragma omp parallel if (size_t(w) * h > kParallelCells)
+// Filters rows [y0, y1) of a w x h plane (rows first) by k, zero outside, into `out`.
+void filterRows(const float* in, float* out, uint32_t w, uint32_t y0, uint32_t y1,
+                const Kernel1D& k) {
+#pragma omp parallel if (size_t(w) * (y1 - y0) > kParallelCells)
   {
     std::vector<float> line(w);
 #pragma omp for schedule(static)
-    for (int64_t y = 0; y < int64_t(h); ++y)
+    for (int64_t y = y0; y < int64_t(y1); ++y)
       filterLine(in + size_t(y) * w, out + size_t(y) * w, int(w), k, line.data());
   }
 }
@@ -195,16 +196,17 @@ void tapColumns(float* data, float* scratch, uint32_t w, uint32_t h, uint32_t x0
               data + size_t(y) * w + x0);
 }
 
-// Filters every column of a w x h plane by k, zero outside, in place (scratch: w * h floats and
-// w doubles).
-void filterColumns(float* data, uint32_t w, uint32_t h, const Kernel1D& k,
-                   std::vector<float>& scratch, std::vector<double>& acc) {
+// Filters columns [x0, x1) of a w x h plane by k, zero outside, in place (scratch: w * h floats
+// and w doubles).
+void filterColumns(float* data, uint32_t w, uint32_t h, uint32_t from_x, uint32_t to_x,
+                   const Kernel1D& k, std::vector<float>& scratch, std::vector<double>& acc) {
   scratch.resize(size_t(w) * h);
   acc.resize(w);
-  const int64_t chunks = (int64_t(w) + kColumnChunk - 1) / kColumnChunk;
-#pragma omp parallel for schedule(static) if (size_t(w) * h > kParallelCells)
+  const int64_t chunks = (int64_t(to_x - from_x) + kColumnChunk - 1) / kColumnChunk;
+#pragma omp parallel for schedule(static) if (size_t(to_x - from_x) * h > kParallelCells)
   for (int64_t c = 0; c < chunks; ++c) {
-    const uint32_t x0 = uint32_t(c) * kColumnChunk, x1 = std::min(w, x0 + kColumnChunk);
+    const uint32_t x0 = from_x + uint32_t(c) * kColumnChunk;
+    const uint32_t x1 = std::min(to_x, x0 + kColumnChunk);
     if (k.boxes)
       boxColumns(data, scratch.data(), w, h, x0, x1, k, acc.data());
     else
@@ -269,8 +271,25 @@ std::vector<uint32_t> vertexAt(const Mesh& mesh, const std::vector<uint32_t>& ce
   return at;
 }
 
-// The field of scale sigma (metres) at every vertex, snorm16: the squares blurred, summed over
-// the vertex's (up to) four squares, normalised; the vertex normal where that vanishes.
+// The cells whose fields a grid bake makes: the core and two cells round it (the faces the
+// core's pixels lie on, and their neighbours), inside the window.
+struct Region {
+  uint32_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool contains(uint32_t c, uint32_t r) const { return c >= x0 && c < x1 && r >= y0 && r < y1; }
+};
+constexpr uint32_t kRegionMargin = 2;
+Region regionOf(const HeightGrid& g) {
+  Region r;
+  r.x0 = g.core_x0 > kRegionMargin ? g.core_x0 - kRegionMargin : 0;
+  r.y0 = g.core_y0 > kRegionMargin ? g.core_y0 - kRegionMargin : 0;
+  r.x1 = std::min(g.columns, g.core_x0 + g.core_width + kRegionMargin);
+  r.y1 = std::min(g.rows, g.core_y0 + g.core_height + kRegionMargin);
+  return r;
+}
+
+// The field of scale sigma (metres) at every vertex of the core's region, snorm16: the squares
+// blurred, summed over the vertex's (up to) four squares, normalised; the vertex normal where
+// that vanishes and outside the region.
 std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
                              const Squares& square, double sigma,
                              const std::vector<float>& vertex_normals, std::vector<float>& scratch,
@@ -282,11 +301,18 @@ std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell
   const auto less = [](double s) { return std::sqrt(std::max(s * s - 0.25, 0.25)); };
   const Kernel1D kx = kernelFor(less(sigma / std::fabs(g.step_x)));
   const Kernel1D ky = kernelFor(less(sigma / std::fabs(g.step_y)));
+  // Only what the vertices of the region read: the squares of [rx0 - 1, rx1) x [ry0 - 1, ry1),
+  // for which the column filter reads ky's support further up and down (a tile's core and two
+  // cells round it: the rest of its window is only there for its reach).
+  const Region region = regionOf(g);
+  const uint32_t sx0 = region.x0 > 0 ? region.x0 - 1 : 0, sy0 = region.y0 > 0 ? region.y0 - 1 : 0;
+  const uint32_t reach = uint32_t(ky.support());
+  const uint32_t fy0 = sy0 > reach ? sy0 - reach : 0, fy1 = std::min(h, region.y1 + reach);
   std::vector<float> blurred[3];
   for (int k = 0; k < 3; ++k) {
     blurred[k].resize(size_t(w) * h);
-    filterRows(square.plane[k].data(), blurred[k].data(), w, h, kx);
-    filterColumns(blurred[k].data(), w, h, ky, scratch, acc);
+    filterRows(square.plane[k].data(), blurred[k].data(), w, fy0, fy1, kx);
+    filterColumns(blurred[k].data(), w, h, sx0, region.x1, ky, scratch, acc);
   }
   scratch = std::vector<float>();
   std::vector<int16_t> field(3 * size_t(vertex_count));
@@ -295,6 +321,12 @@ std::vector<int16_t> fieldOf(const Mesh& mesh, const std::vector<uint32_t>& cell
     const uint32_t v = uint32_t(vi);
     const uint32_t i = cell_of[v];
     const uint32_t c = i % w, r = i / w;
+    if (!region.contains(c, r)) {
+      // Outside the region a level is its reference surface (tilt 0).
+      for (int k = 0; k < 3; ++k)
+        field[3 * size_t(v) + k] = packFieldComponent(vertex_normals[3 * size_t(v) + k]);
+      continue;
+    }
     glm::dvec3 sum(0.0);
     for (uint32_t dr = 0; dr < 2; ++dr) {
       if (r < dr) continue;

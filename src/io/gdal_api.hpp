@@ -49,6 +49,7 @@ struct GdalApi {
   X(GDALGetDriverByName)              \
   X(GDALCreate)                       \
   X(VSIUnlink)                        \
+  X(GDALFlushCache)                   \
   X(GDALSetGeoTransform)              \
   X(GDALSetProjection)                \
   X(GDALSetRasterColorInterpretation) \

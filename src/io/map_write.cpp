@@ -64,6 +64,9 @@ class GeoTiffStrips {
       ok_ = api_.GDALRasterIO(api_.GDALGetRasterBand(ds_, b + 1), GF_Write, 0, int(row0),
                               int(grid_.width), int(rows), const_cast<uint8_t*>(planes[b]),
                               int(grid_.width), int(rows), GDT_Byte, 0, 0) == CE_None;
+    // GDAL's block cache would hold the dirty blocks of every strip (up to 5% of the machine's
+    // memory) before compressing them: compressed now, the file's blocks are all it keeps.
+    if (ok_) api_.GDALFlushCache(ds_);
   }
 
   void finish(const MapWriteOptions& options) {
