@@ -255,17 +255,28 @@ MapImage drawMapTile(Renderer& renderer, const std::string& dem_path, const MapT
   bake.shading = std::vector<LevelShading>();
   bake.vertex_normals = std::vector<float>();
   bake.mesh.indices = std::vector<uint32_t>();
-  const GeoGrid grid = mapGrid(stats.dem);
-  const MapImage window = drawMap(renderer, bake, stats.dem, grid, tile_render);
-  // The core's pixels of the window's map.
+  // Only the core is drawn, with one pixel round it (the edge pixels' fill takes the mean of
+  // their drawn neighbours, which may lie outside the core): the window round it is there for
+  // what the core's pixels see, and drawing it all cost four times the pixels at method aer's
+  // overlap.
+  const GeoGrid window_grid = mapGrid(stats.dem);
+  const uint32_t gx0 = core.x0 - x0 > 0 ? core.x0 - x0 - 1 : 0;
+  const uint32_t gy0 = core.y0 - y0 > 0 ? core.y0 - y0 - 1 : 0;
+  const uint32_t gx1 = std::min(window_grid.width, core.x0 - x0 + core.width + 1);
+  const uint32_t gy1 = std::min(window_grid.height, core.y0 - y0 + core.height + 1);
+  GeoGrid grid = window_grid;
+  grid.geotransform[0] += double(gx0) * grid.geotransform[1];
+  grid.geotransform[3] += double(gy0) * grid.geotransform[5];
+  grid.width = gx1 - gx0;
+  grid.height = gy1 - gy0;
+  const MapImage drawn = drawMap(renderer, bake, stats.dem, grid, tile_render);
   MapImage out;
-  out.weights = window.weights;
+  out.weights = drawn.weights;
   out.grey.resize(size_t(core.width) * core.height);
   out.alpha.resize(out.grey.size());
-  copyRect(window.grey, grid.width, core.x0 - x0, core.y0 - y0, out.grey, core.width, 0, 0,
-           core.width, core.height);
-  copyRect(window.alpha, grid.width, core.x0 - x0, core.y0 - y0, out.alpha, core.width, 0, 0,
-           core.width, core.height);
+  const uint32_t cx = core.x0 - x0 - gx0, cy = core.y0 - y0 - gy0;
+  copyRect(drawn.grey, grid.width, cx, cy, out.grey, core.width, 0, 0, core.width, core.height);
+  copyRect(drawn.alpha, grid.width, cx, cy, out.alpha, core.width, 0, 0, core.width, core.height);
   return out;
 }
 
