@@ -62,10 +62,6 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
                  overlap, methodName(params.method), needed);
   const std::vector<MapTile> tiles = mapTiles(dem.width, dem.height, o.tile);
   GeoGrid grid = mapGrid(dem);
-  // One row of tiles at a time (mapTiles runs row by row): the map goes to the file strip by
-  // strip, so that memory follows the tile and not the DEM.
-  MapStripWriter writer(o.output, grid, MapWriteOptions{.overviews = o.overviews});
-  std::vector<uint8_t> grey, alpha;
   auto context = createHeadlessContext();
   Renderer renderer(*context);
   Progress progress;
@@ -85,23 +81,28 @@ void runTiles(const MapOptions& o, const RenderParams& params) {
     }
     plan = mapPlan(merged, dem, bake_params, params);
   }
-  for (size_t k = 0; k < tiles.size(); ++k) {
-    if (report)
-      report(("tile " + std::to_string(k + 1) + " of " + std::to_string(tiles.size())).c_str(),
-             (passes - 1.0f + float(k) / float(tiles.size())) / passes);
-    const MapImage tile = drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params,
-                                      params, plan ? &*plan : nullptr);
-    const MapTile& core = tiles[k];
-    if (core.x0 == 0) {
-      grey.assign(size_t(grid.width) * core.height, 0);
-      alpha.assign(grey.size(), 0);
-    }
-    placeMapTile(MapTile{core.x0, 0, core.width, core.height}, tile, grid.width, grey, alpha);
-    if (core.x0 + core.width == grid.width)
-      writer.writeRows(core.height, grey.data(), alpha.data());
-  }
+  // One row of tiles at a time (mapTiles runs row by row): the map goes to the file strip by
+  // strip, so that memory follows the tile and not the DEM.
+  writeMapStrips(
+      o.output, grid, MapWriteOptions{.overviews = o.overviews}, [&](const MapRows& rows) {
+        std::vector<uint8_t> grey, alpha;
+        for (size_t k = 0; k < tiles.size(); ++k) {
+          if (report)
+            report(
+                ("tile " + std::to_string(k + 1) + " of " + std::to_string(tiles.size())).c_str(),
+                (passes - 1.0f + float(k) / float(tiles.size())) / passes);
+          const MapImage tile = drawMapTile(renderer, o.input, tiles[k], overlap, load, bake_params,
+                                            params, plan ? &*plan : nullptr);
+          const MapTile& core = tiles[k];
+          if (core.x0 == 0) {
+            grey.assign(size_t(grid.width) * core.height, 0);
+            alpha.assign(grey.size(), 0);
+          }
+          placeMapTile(MapTile{core.x0, 0, core.width, core.height}, tile, grid.width, grey, alpha);
+          if (core.x0 + core.width == grid.width) rows(core.height, grey.data(), alpha.data());
+        }
+      });
   if (report) report("done", 1.0f);
-  writer.finish();
   if (!o.json) {
     std::printf("%s: %u x %u %s map of %s in %zu tiles of %u cells (overlap %u), %.2f s\n",
                 o.output.c_str(), grid.width, grid.height, methodName(params.method),

@@ -118,32 +118,17 @@ struct MapWriteOptions {
 // "<path>: <why>" (another extension, sizes that do not match, GDAL's failure).
 void writeMap(const std::string& path, const GeoGrid& grid, const std::vector<uint8_t>& grey,
               const std::vector<uint8_t>& alpha, const MapWriteOptions& options = {});
-// writeMap's file made strip by strip (aer map's tiles, row of tiles by row of tiles): rows go in
-// top to bottom, every column at once, and finish() writes the file atomically: writeMap's
-// pixels, georeference and options, and the same bytes for the same strips (a GeoTIFF's blocks
-// lie in the file in the order the strips complete them). A GeoTIFF holds only its compressed
-// blocks meanwhile (each strip is compressed as it comes, in GDAL's in-memory file system), a
-// PNG the whole map. Nothing is written without finish(). The
-// constructor throws aer::Error for another extension or an empty grid, finish() as writeMap.
-class MapStripWriter {
- public:
-  MapStripWriter(std::string path, GeoGrid grid, MapWriteOptions options = {});
-  ~MapStripWriter();
-  MapStripWriter(const MapStripWriter&) = delete;
-  MapStripWriter& operator=(const MapStripWriter&) = delete;
-  // The next `rows` rows: rows * width grey and alpha values each.
-  void writeRows(uint32_t rows, const uint8_t* grey, const uint8_t* alpha);
-  void finish();
-
- private:
-  struct Impl;
-  std::string path_;
-  GeoGrid grid_;
-  MapWriteOptions options_;
-  uint32_t next_row_ = 0;
-  bool done_ = false;
-  std::unique_ptr<Impl> impl_;
-};
+// writeMap's file made strip by strip (aer map's tiles, a row of tiles at a time): produce calls
+// rows(n, grey, alpha) for the map's rows top to bottom, n * width values each, every row once;
+// the file is then written atomically as writeMap writes it: the same pixels, georeference and
+// options, and the same bytes for the same strips (a GeoTIFF's blocks lie in the file in the
+// order the strips complete them). A GeoTIFF holds one strip at a time (each compressed as it
+// comes), a PNG the whole map. Throws aer::Error for another extension or an empty grid and as
+// writeMap does; std::logic_error for rows that are not the map's; an exception from produce
+// leaves nothing written.
+using MapRows = std::function<void(uint32_t rows, const uint8_t* grey, const uint8_t* alpha)>;
+void writeMapStrips(const std::string& path, const GeoGrid& grid, const MapWriteOptions& options,
+                    const std::function<void(const MapRows&)>& produce);
 
 // Writes a binary little-endian PLY atomically (temporary file, then rename). Writes the face
 // property `feature` when mesh.face_feature is set, per-face colours when face_rgb has
@@ -174,6 +159,11 @@ using ChunkWriter = std::function<void(const void* data, size_t size)>;
 void writeFileAtomicStreamed(const std::string& path, uint64_t size,
                              const std::function<void(const ChunkWriter&)>& produce,
                              const ProgressCallback& progress = {});
+// The same for a writer that needs a path of its own (GDAL): produce writes the whole file at
+// `temp`, a new empty file beside path (tracked for the interrupt handler), which then takes the
+// umask's mode, is synced and renamed over path; removed when produce throws.
+void writeFileAtomicAt(const std::string& path,
+                       const std::function<void(const std::string& temp)>& produce);
 
 // A signal that ends the process in the middle of writeFileAtomic would leave its temporary file.
 // While a write is in progress its name is kept where removePendingTempFile() finds it (one write

@@ -97,9 +97,13 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size,
       path, size, [&](const ChunkWriter& write) { write(data, size); }, progress);
 }
 
-void writeFileAtomicStreamed(const std::string& path, uint64_t size,
-                             const std::function<void(const ChunkWriter&)>& produce,
-                             const ProgressCallback& progress) {
+namespace {
+
+// writeFileAtomicStreamed and writeFileAtomicAt: produce gets the temporary's name and a writer to
+// its descriptor, and writes through either.
+void writeAtomic(const std::string& path, uint64_t size,
+                 const std::function<void(const std::string&, const ChunkWriter&)>& produce,
+                 const ProgressCallback& progress) {
   if (path.empty()) throw Error("cannot write: empty output path");
 
   // A missing directory is the common user mistake; name it rather than report mkstemp's ENOENT.
@@ -163,7 +167,7 @@ void writeFileAtomicStreamed(const std::string& path, uint64_t size,
     }
   };
   try {
-    produce(write);
+    produce(temp_name, write);
     tell("syncing", 1.0f);
   } catch (...) {
     if (write_error != 0) abandon(write_error);
@@ -190,6 +194,20 @@ void writeFileAtomicStreamed(const std::string& path, uint64_t size,
   }
   untrack();  // a signal between the rename and here unlinks a name that no longer exists
   if (progress) progress("done", 1.0f);
+}
+
+}  // namespace
+
+void writeFileAtomicStreamed(const std::string& path, uint64_t size,
+                             const std::function<void(const ChunkWriter&)>& produce,
+                             const ProgressCallback& progress) {
+  writeAtomic(
+      path, size, [&](const std::string&, const ChunkWriter& write) { produce(write); }, progress);
+}
+
+void writeFileAtomicAt(const std::string& path,
+                       const std::function<void(const std::string& temp)>& produce) {
+  writeAtomic(path, 0, [&](const std::string& temp, const ChunkWriter&) { produce(temp); }, {});
 }
 
 }  // namespace aer

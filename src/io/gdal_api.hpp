@@ -48,14 +48,11 @@ struct GdalApi {
   X(CPLGetLastErrorType)              \
   X(GDALGetDriverByName)              \
   X(GDALCreate)                       \
-  X(VSIUnlink)                        \
   X(GDALFlushCache)                   \
   X(GDALSetGeoTransform)              \
   X(GDALSetProjection)                \
   X(GDALSetRasterColorInterpretation) \
-  X(GDALBuildOverviews)               \
-  X(VSIGetMemFileBuffer)              \
-  X(VSIFree)
+  X(GDALBuildOverviews)
 #define AER_GDAL_MEMBER(name) decltype(&::name) name = nullptr;
   AER_GDAL_FUNCTIONS(AER_GDAL_MEMBER)
 #undef AER_GDAL_MEMBER
