@@ -818,11 +818,8 @@ class Lattice {
 
 // Fields are made at 16 bits a component, snorm (SPEC §8.2's fields need no more: 0.002 degrees):
 // at 10M faces a field is 30 MB, not 60, and the bake holds up to four.
-constexpr float kFieldScale = 32767.0f;
-
-int16_t packComponent(float x) {
-  return static_cast<int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * kFieldScale));
-}
+constexpr float kFieldScale = kFieldComponentScale;
+constexpr auto packComponent = packFieldComponent;
 
 std::vector<int16_t> pack(const std::vector<float>& normals) {
   std::vector<int16_t> out(normals.size());
@@ -1276,6 +1273,15 @@ uint32_t detailField(uint32_t l, const AdaptiveParams& a) {
   return l + 1 >= a.detail_lag ? l + 1 - a.detail_lag : 0;
 }
 
+std::vector<uint32_t> fieldLastUse(uint32_t levels, const AdaptiveParams& a) {
+  std::vector<uint32_t> last_use(levels + 1, 0);
+  for (uint32_t l = 0; l < levels; ++l) {
+    last_use[l + 1] = std::max(last_use[l + 1], l);
+    last_use[detailField(l, a)] = std::max(last_use[detailField(l, a)], l);
+  }
+  return last_use;
+}
+
 uint64_t levelTilts(const int16_t* reference, const int16_t* detail, uint32_t vertex_count,
                     const BakeParams& params, std::vector<float>& tilt) {
   return tiltsOf(reference, detail, vertex_count, params, tilt);
@@ -1340,12 +1346,7 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
   if (levels == 0 || mesh.faceCount() == 0) return out;
   // Level l needs fields l + 1 and detailField(l) <= l + 1: each field is kept only until the last
   // level that uses it is shaded (detail_lag fields at a time, not all K + 1).
-  std::vector<uint32_t> last_use(levels + 1, 0);
-  for (uint32_t l = 0; l < levels; ++l) {
-    last_use[l + 1] = std::max(last_use[l + 1], l);
-    last_use[detailField(l, params.adaptive)] =
-        std::max(last_use[detailField(l, params.adaptive)], l);
-  }
+  const std::vector<uint32_t> last_use = fieldLastUse(levels, params.adaptive);
   std::vector<std::vector<int16_t>> kept(levels + 1);  // the fields still to be used as detail
   std::vector<float> tilt, magnitude;
   const auto consume = [&](uint32_t j, float, bool, std::vector<int16_t> normals) {

@@ -50,13 +50,18 @@ LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
 // The field level l (0-based) takes its detail normal from: l + 1 - detail_lag, or 0 (the vertex
 // normals).
 uint32_t detailField(uint32_t l, const AdaptiveParams& a);
+// Per field j (0..levels), the last level (0-based) that reads it, as reference or detail: a
+// bake keeps a field only until then (detail_lag fields at a time, not all K + 1).
+std::vector<uint32_t> fieldLastUse(uint32_t levels, const AdaptiveParams& a);
 // SPEC §10: bakeMesh's grid bake of a mesh with a HeightGrid (bake.hpp): fills bake (all but
 // the mesh) and t; false, with nothing filled, where the vertices are not on the grid.
 bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimings& t,
                 const BakeProgress& progress);
-// A unit normal's component as the fields hold it (snorm16: value * 32767).
+// A unit normal's component as the fields hold it: snorm16, value * kFieldComponentScale (SPEC
+// §8.2's fields need no more: 0.002 degrees).
+inline constexpr float kFieldComponentScale = 32767.0f;
 inline int16_t packFieldComponent(float c) {
-  return static_cast<int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * 32767.0f));
+  return static_cast<int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * kFieldComponentScale));
 }
 
 }  // namespace aer

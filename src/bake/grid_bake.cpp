@@ -390,6 +390,23 @@ double tiltOfBin(uint32_t b) {
   return double(std::bit_cast<float>(((b + kTiltKeyLow) << 16) | 0x8000u));
 }
 
+// G_l from level l's histogram of |u| (kGridTiltBins counts): P90 as the mesh bake's
+// nth_element takes it, the value at rank floor(9 n / 10), to the bin.
+double histogramGain(const uint64_t* counts, uint32_t l, uint32_t levels,
+                     const BakeParams& params) {
+  uint64_t n = 0;
+  for (uint32_t b = 0; b < kGridTiltBins; ++b) n += counts[b];
+  const uint64_t k90 = (9 * n) / 10;
+  uint64_t below = 0;
+  uint32_t b = 0;
+  for (; b + 1 < kGridTiltBins; ++b) {
+    if (below + counts[b] > k90) break;
+    below += counts[b];
+  }
+  const double p90 = n == 0 || b == 0 ? 0.0 : tiltOfBin(b);
+  return levelGain(l, levels, p90, params.adaptive);
+}
+
 // A grid bake's products (gridBake): the shading, or only the core's tilt histograms.
 struct GridProducts {
   std::vector<LevelShading> shading;
@@ -410,12 +427,7 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
   GridProducts out;
   if (tone) out.shading.resize(levels);
   out.tilt_counts.assign(size_t(levels) * kGridTiltBins, 0);
-  std::vector<uint32_t> last_use(levels + 1, 0);
-  for (uint32_t l = 0; l < levels; ++l) {
-    last_use[l + 1] = std::max(last_use[l + 1], l);
-    const uint32_t d = detailField(l, params.adaptive);
-    last_use[d] = std::max(last_use[d], l);
-  }
+  const std::vector<uint32_t> last_use = fieldLastUse(levels, params.adaptive);
   std::vector<std::vector<int16_t>> kept(levels + 1);
   std::vector<float> scratch, tilt;
   std::vector<double> acc;
@@ -434,9 +446,8 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
     for (uint32_t v = 0; v < vertex_count; ++v)
       if (inCore(g, cell_of[v] % w, cell_of[v] / w)) ++counts[tiltBin(std::fabs(tilt[v]))];
     if (tone) {
-      const double gain = params.grid_gains.empty()
-                              ? double(gridGains(out.tilt_counts, levels, params)[l])
-                              : double(params.grid_gains[l]);
+      const double gain = params.grid_gains.empty() ? histogramGain(counts, l, levels, params)
+                                                    : double(params.grid_gains[l]);
       out.shading[l] = toneLevel(l, gain, tilt, params);
       out.shading[l].shadow_fraction = float(double(shadowed) / double(vertex_count));
     }
@@ -496,9 +507,26 @@ WeightParts blockParts(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
   return parts;
 }
 
-void checkGrid(const Mesh& mesh, const char* who) {
+// What gridNormalField and summariseGridCore start from: every vertex's cell and SPEC §1's
+// vertex normals. std::invalid_argument (`who`: ...) for a mesh without a grid or off it.
+struct GridInputs {
+  std::vector<uint32_t> cell_of;
+  std::vector<float> normals;
+};
+
+GridInputs gridInputs(const Mesh& mesh, const char* who) {
   if (!mesh.grid.present())
     throw std::invalid_argument(std::string(who) + ": the mesh is not a DEM's height field");
+  GridInputs in;
+  in.cell_of = vertexCells(mesh);
+  if (in.cell_of.empty())
+    throw std::invalid_argument(std::string(who) +
+                                ": the mesh's vertices are not its grid's cells");
+  double area = 0.0;
+  in.normals = gridVertexNormals(mesh, area);
+  if (in.normals.empty())
+    in.normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
+  return in;
 }
 
 }  // namespace
@@ -531,51 +559,31 @@ std::vector<float> gridGains(const std::vector<uint64_t>& tilt_counts, uint32_t 
   if (tilt_counts.size() != size_t(levels) * kGridTiltBins)
     throw std::invalid_argument("gridGains: the histogram is not one of that many levels");
   std::vector<float> gains(levels);
-  for (uint32_t l = 0; l < levels; ++l) {
-    const uint64_t* counts = tilt_counts.data() + size_t(l) * kGridTiltBins;
-    uint64_t n = 0;
-    for (uint32_t b = 0; b < kGridTiltBins; ++b) n += counts[b];
-    // As the mesh bake's nth_element: the value at rank floor(9 n / 10) in sorted order.
-    const uint64_t k90 = (9 * n) / 10;
-    uint64_t below = 0;
-    uint32_t b = 0;
-    for (; b + 1 < kGridTiltBins; ++b) {
-      if (below + counts[b] > k90) break;
-      below += counts[b];
-    }
-    const double p90 = n == 0 ? 0.0 : b == 0 ? 0.0 : tiltOfBin(b);
-    gains[l] = float(levelGain(l, levels, p90, params.adaptive));
-  }
+  for (uint32_t l = 0; l < levels; ++l)
+    gains[l] =
+        float(histogramGain(tilt_counts.data() + size_t(l) * kGridTiltBins, l, levels, params));
   return gains;
 }
 
 std::vector<float> gridNormalField(const Mesh& mesh, double sigma) {
-  checkGrid(mesh, "gridNormalField");
-  const std::vector<uint32_t> cell_of = vertexCells(mesh);
-  if (cell_of.empty())
-    throw std::invalid_argument("gridNormalField: the mesh's vertices are not its grid's cells");
-  double area = 0.0;
-  std::vector<float> normals = gridVertexNormals(mesh, area);
-  if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
+  const GridInputs in = gridInputs(mesh, "gridNormalField");
+  const std::vector<uint32_t>& cell_of = in.cell_of;
+  const std::vector<float>& normals = in.normals;
   std::vector<float> scratch;
   std::vector<double> acc;
   const std::vector<int16_t> field = fieldOf(
       mesh, cell_of, squaresOf(mesh, vertexAt(mesh, cell_of)), sigma, normals, scratch, acc);
   std::vector<float> out(field.size());
-  for (size_t i = 0; i < field.size(); ++i) out[i] = float(field[i]) / 32767.0f;
+  for (size_t i = 0; i < field.size(); ++i) out[i] = float(field[i]) / kFieldComponentScale;
   return out;
 }
 
 GridCore summariseGridCore(const Mesh& mesh, const BakeParams& params) {
-  checkGrid(mesh, "summariseGridCore");
   validateBakeParams(params);
   mesh.validate();
-  const std::vector<uint32_t> cell_of = vertexCells(mesh);
-  if (cell_of.empty())
-    throw std::invalid_argument("summariseGridCore: the mesh's vertices are not its grid's cells");
-  double area = 0.0;
-  std::vector<float> normals = gridVertexNormals(mesh, area);
-  if (normals.empty()) normals = computeGeometry(mesh, buildFaceAdjacency(mesh)).vertex_normals;
+  const GridInputs in = gridInputs(mesh, "summariseGridCore");
+  const std::vector<uint32_t>& cell_of = in.cell_of;
+  const std::vector<float>& normals = in.normals;
   const std::vector<double> sigma = gridLevelSigmas(mesh.grid, params.hierarchy);
   GridCore core;
   core.level_count = uint32_t(sigma.size());
