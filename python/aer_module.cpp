@@ -719,16 +719,16 @@ PYBIND11_MODULE(aer, m) {
       "merge_map_cores(summaries) -> bytes: the tiles' summaries merged, in the order given.");
   m.def(
       "map_overlap",
-      [](const std::string& dem, const std::string& method, uint32_t tile, double z_scale,
+      [](const std::string& dem, const std::string& method, uint32_t tile,
          const std::string& style) {
         const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
-        (void)z_scale;
         return aer::mapOverlap(aer::readDemHeader(dem), bake_params,
                                mapParamsOf(method, "default").method, tile);
       },
-      py::arg("dem"), py::arg("method") = "aer", py::arg("tile") = 1024, py::arg("z_scale") = 1.0,
+      py::arg("dem"), py::arg("method") = "aer", py::arg("tile") = 1024,
       py::arg("style") = "adaptive",
-      "map_overlap(dem, method='aer', tile=1024) -> int: the overlap (cells) with which tiles of "
+      "map_overlap(dem, method='aer', tile=1024, style='adaptive') -> int: the overlap (cells) "
+      "with which tiles of "
       "the method give the whole map's pixels (aer map --tile's default).");
   m.def(
       "dem_info",
@@ -801,7 +801,7 @@ def map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method=
     w, h = info["width"], info["height"]
     if tile < 2:
         raise ValueError("tile must be at least 2 cells")
-    ov = aer.map_overlap(str(dem), method, tile, float(z_scale), style) if overlap is None else int(overlap)
+    ov = aer.map_overlap(str(dem), method, tile, style) if overlap is None else int(overlap)
     cores = [(x, y, min(tile, w - x), min(tile, h - y)) for y in range(0, h, tile) for x in range(0, w, tile)]
     run = (lambda f, ts: [f(t) for t in ts]) if client is None else (
         lambda f, ts: client.gather(client.map(f, ts, pure=False)))
