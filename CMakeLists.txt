@@ -93,6 +93,7 @@ find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
 add_library(aer_core STATIC
   src/mesh/mesh.cpp
+  src/mesh/appearance.cpp
   src/mesh/adjacency.cpp
   src/io/load.cpp
   src/io/read_common.cpp
@@ -101,6 +102,7 @@ add_library(aer_core STATIC
   src/io/obj_read.cpp
   src/io/assimp_read.cpp
   src/io/weld.cpp
+  src/io/texture_read.cpp
   src/io/gdal_api.cpp
   src/io/dem_read.cpp
   src/io/map_write.cpp
@@ -182,6 +184,8 @@ set(AER_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/fullscreen.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/radiance_scaling.frag.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/face_color.frag.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/albedo.vert.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/albedo.frag.glsl
 )
 set(AER_SHADERS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.cpp)
 aer_embed_text(${AER_SHADERS_CPP} aer::gl shaderSource "Embedding GLSL shaders" ${AER_SHADERS})
@@ -189,6 +193,7 @@ add_library(aer_gl STATIC
   src/gl/context_egl.cpp
   src/gl/gl_program.cpp
   src/gl/renderer.cpp
+  src/gl/albedo_pass.cpp
   src/gl/map.cpp
   src/gl/render_target.cpp
   src/gl/baseline_passes.cpp

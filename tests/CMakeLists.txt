@@ -18,6 +18,7 @@ add_executable(aer_tests
   test_render_face_colors.cpp
   test_evaluate.cpp
   test_web.cpp
+  test_appearance.cpp
 )
 target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtest_main
                       OpenMP::OpenMP_CXX  # test_adaptive.cpp bakes with one thread and with two

@@ -1058,14 +1058,16 @@ TEST(AerFile, ADemsBakeKeepsItsGridAsVersion8) {
 }
 
 TEST(AerFile, OtherVersionIsNamed) {
-  // The paper style about up +z writes version 3 (its bytes unchanged since), a DEM's bake 8,
-  // everything else 7; this aer reads 3 to 8.
+  // The paper style about up +z writes version 3 (its bytes unchanged since), a DEM's bake 8, a
+  // bake with the mesh's colours 9, everything else 7; this aer reads 3 to 9.
   std::vector<uint8_t> bytes = serializeAer(smallBake());
   ASSERT_EQ(kAerFormatVersionPaper, 3u);
   ASSERT_EQ(kAerFormatVersionNoUp, 4u);
   ASSERT_EQ(kAerFormatVersionUnpacked, 5u);
   ASSERT_EQ(kAerFormatVersionFnv, 6u);
   ASSERT_EQ(kAerFormatVersion, 7u);
+  ASSERT_EQ(kAerFormatVersionGeo, 8u);
+  ASSERT_EQ(kAerFormatVersionAppearance, 9u);
   EXPECT_EQ(bytes[8], 3);
   EXPECT_EQ(serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)))[8], 7);
   // Older files (version 1: no weight parts; 2: no smooth rule) are refused: re-bake.
@@ -1073,23 +1075,23 @@ TEST(AerFile, OtherVersionIsNamed) {
     bytes[8] = old;
     reseal(bytes);
     EXPECT_EQ(errorOf(bytes), "x.aer: format version " + std::to_string(old) +
-                                  ", this aer reads 3 to 8 (bake the mesh again)");
+                                  ", this aer reads 3 to 9 (bake the mesh again)");
   }
-  bytes[8] = 9;
+  bytes[8] = 10;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 9, this aer reads 3 to 8");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 10, this aer reads 3 to 9");
   bytes[8] = 0;
   bytes[11] = 1;
   reseal(bytes);
-  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 8");
+  EXPECT_EQ(errorOf(bytes), "x.aer: format version 16777216, this aer reads 3 to 9");
   // A file labelled with another version does not parse as that layout.
-  for (uint8_t other : {4, 5, 6, 7, 8}) {
+  for (uint8_t other : {4, 5, 6, 7, 8, 9}) {
     bytes = serializeAer(smallBake());
     bytes[8] = other;
     reseal(bytes);
     EXPECT_TRUE(contains(errorOf(bytes), "x.aer: corrupted")) << errorOf(bytes);
   }
-  for (uint8_t other : {3, 4, 5}) {
+  for (uint8_t other : {3, 4, 5, 8, 9}) {
     bytes = serializeAer(bakeMesh(test::cube(), defaultBakeParams(Style::kAdaptive)));
     bytes[8] = other;
     reseal(bytes);

@@ -256,6 +256,7 @@ void printAerInfo(const std::string& path, bool json) {
   };
   j["params"] = paramsJson(bake.params);
   if (bake.from_dem) j["dem"] = demJson(bake.dem);
+  if (!bake.mesh.appearance.empty()) j["appearance"] = appearanceJson(bake.mesh.appearance);
   j["bake"] = sizesJson(bake, stored, file_bytes);
   j["levels"] = levelsJson(bake);
   j["seconds"] = {{"read", read_s}};
@@ -268,6 +269,7 @@ void printAerInfo(const std::string& path, bool json) {
   std::printf("  faces               %u\n", bake.mesh.faceCount());
   std::printf("  source hash         %s\n", hash);
   std::printf("  mean face area      %g\n", bake.mean_face_area);
+  printAppearance(bake.mesh.appearance);
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", bake.sphere.center.x,
               bake.sphere.center.y, bake.sphere.center.z, bake.sphere.radius);
   printParams(bake.params);

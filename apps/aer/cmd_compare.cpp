@@ -61,7 +61,7 @@ struct CompareOptions {
   std::vector<std::string> cameras;  // camera JSON files, instead of the orbit's distances
   std::string size = "384x384";
   float azimuth = 30.0f, elevation = 30.0f, fov = 40.0f;
-  std::string albedo = "1,1,1";
+  ColourOptions colour;  // --albedo, --no-colour (SPEC §11)
   std::string background = "0.08,0.08,0.08";
   uint32_t ssaa = 1;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
@@ -174,7 +174,7 @@ void run(const CompareOptions& o) {
   const glm::vec3 up = bakeUp(o.up);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
-  params.albedo = parseColourList(o.albedo, "--albedo");
+  applyColourOptions(o.colour, params);
   params.background = parseColourList(o.background, "--background");
   applyMethodOptions(o.method_options, params);
   if (uint64_t(params.width) * o.ssaa > 16384 || uint64_t(params.height) * o.ssaa > 16384) {
@@ -386,7 +386,7 @@ void registerCompare(CLI::App& app) {
       ->excludes(distances);
   sub->add_option("--size", o.size, "WIDTHxHEIGHT of each cell in pixels")->capture_default_str();
   addOrbitOptions(sub, o.azimuth, o.elevation, o.fov);
-  sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
+  addColourOptions(sub, o.colour);
   sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]; also the grid's")
       ->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling factor of each cell")

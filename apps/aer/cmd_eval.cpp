@@ -196,6 +196,7 @@ void run(const EvalOptions& o) {
                           .height = height,
                           .ssaa = o.ssaa,
                           .albedo = glm::vec3(1.0f),
+                          .colour = false,  // SPEC §11: the measures are of the grey shading
                           .background = glm::vec3(1.0f, 0.0f, 0.0f),
                           .weights = weight_params};
       applyMethodOptions(o.method_options, params);

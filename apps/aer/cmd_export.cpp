@@ -38,7 +38,7 @@ struct ExportOptions {
   float azimuth = 30.0f, elevation = 30.0f, distance = 0.0f, fov = 40.0f;  // distance 0: frame it
   std::string camera;
   std::string size = "1024x1024";
-  std::string albedo = "1,1,1";
+  ColourOptions colour;  // --albedo, --no-colour (SPEC §11)
   std::string colours = "face";
   std::string background = "0.08,0.08,0.08";
   bool no_compress = false;
@@ -79,7 +79,8 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
   WebExportParams params;
   params.compress = !o.no_compress;
   params.weights = weightParams(o.weights);
-  params.albedo = parseColourList(o.albedo, "--albedo");
+  params.albedo =
+      o.colour.albedo.empty() ? glm::vec3(1.0f) : parseColourList(o.colour.albedo, "--albedo");
   params.background = parseColourList(o.background, "--background");
   const glm::vec3 up = bakeUp(o.up);
   if (!o.camera.empty()) params.camera = loadCameraPose(o.camera);
@@ -131,7 +132,9 @@ void run(const ExportOptions& o, const CLI::App& sub) {
   }
   uint32_t width = 0, height = 0;
   parseSizeText(o.size, "--size", width, height);
-  const glm::vec3 albedo = parseColourList(o.albedo, "--albedo");
+  RenderParams colour_params;
+  applyColourOptions(o.colour, colour_params);
+  const glm::vec3 albedo = colour_params.albedo;
   const WeightParams weight_params = weightParams(o.weights);
   const glm::vec3 up = bakeUp(o.up);
   // The camera file first: a bad one fails before any baking.
@@ -154,8 +157,14 @@ void run(const ExportOptions& o, const CLI::App& sub) {
   }
   const Camera camera = makeCamera(pose, bake.sphere);
   const FrameWeights weights = computeFrameWeights(bake, camera, width, height, weight_params);
-  const std::vector<uint8_t> rgb =
-      frameColours(bake, weights, camera, height, albedo, at, weight_params);
+  std::vector<uint8_t> rgb = frameColours(bake, weights, camera, height, albedo, at, weight_params);
+  if (colour_params.colour && !bake.mesh.appearance.empty()) {
+    // SPEC §11: the shading times the surface's own colour, per face or vertex as the PLY holds
+    // it (a texture sampled at the corners and averaged: a PLY has no texture).
+    const std::vector<uint8_t> surface = appearanceColours(bake.mesh, at == ColourAt::kVertex);
+    for (size_t i = 0; i < rgb.size(); ++i)
+      rgb[i] = uint8_t((uint32_t(rgb[i]) * surface[i] + 127) / 255);
+  }
   if (at == ColourAt::kFace) {
     writePly(o.output, bake.mesh, rgb);
   } else {
@@ -205,7 +214,7 @@ void registerExport(CLI::App& app) {
   sub->add_option("--size", o.size,
                   "WIDTHxHEIGHT of the window the weights are measured in (eq. 2's S_c)")
       ->capture_default_str();
-  sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
+  addColourOptions(sub, o.colour);
   sub->add_option("--colours", o.colours,
                   "face (the baked per-face shading) | vertex (smoothed, for viewers that need it)")
       ->capture_default_str();

@@ -86,6 +86,7 @@ void run(const InfoOptions& o) {
       {"bounding_sphere", {{"center", vec(sphere.center)}, {"radius", sphere.radius}}},
   };
   if (load_stats.is_dem) j["dem"] = demJson(load_stats.dem);
+  if (!mesh.appearance.empty()) j["appearance"] = appearanceJson(mesh.appearance);
   if (grid_levels) {
     const double cell = std::sqrt(std::fabs(mesh.grid.step_x * mesh.grid.step_y));
     nlohmann::json levels = nlohmann::json::array();
@@ -116,6 +117,7 @@ void run(const InfoOptions& o) {
   std::printf("  boundary edges      %u\n", adjacency.boundary_edges);
   std::printf("  non-manifold edges  %u\n", adjacency.non_manifold_edges);
   std::printf("  degenerate faces    %u\n", geometry.degenerate_count);
+  printAppearance(mesh.appearance);
   std::printf("  bounding box        (%g, %g, %g) - (%g, %g, %g)\n", box.min.x, box.min.y,
               box.min.z, box.max.x, box.max.y, box.max.z);
   std::printf("  bounding sphere     centre (%g, %g, %g), radius %g\n", sphere.center.x,

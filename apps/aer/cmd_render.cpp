@@ -45,7 +45,7 @@ struct RenderOptions {
   std::string camera;
   std::string save_camera;
   std::string check_source;  // mesh the .aer must have been baked from (report.hpp checkSource)
-  std::string albedo = "1,1,1";
+  ColourOptions colour;      // --albedo, --no-colour (SPEC §11)
   std::string background = "0.08,0.08,0.08";
   WeightOptions weights;
   BakeCliOptions bake;  // mesh input: --style and the shading's options
@@ -81,7 +81,7 @@ void run(const RenderOptions& o) {
   params.method = parseMethod(o.method);
   parseSizeText(o.size, "--size", params.width, params.height);
   params.ssaa = o.ssaa;
-  params.albedo = parseColourList(o.albedo, "--albedo");
+  applyColourOptions(o.colour, params);
   params.background = parseColourList(o.background, "--background");
   params.weights = weightParams(o.weights);
   const glm::vec3 bake_up = bakeUp(o.up);
@@ -270,7 +270,7 @@ void registerRender(CLI::App& app) {
   sub->add_option("--save-camera", o.save_camera, "write the (first) camera used as JSON");
   sub->add_option("--check-source", o.check_source,
                   "with a .aer input: fail unless it was baked from this mesh (not stale)");
-  sub->add_option("--albedo", o.albedo, "r,g,b (or one grey) in [0, 1]")->capture_default_str();
+  addColourOptions(sub, o.colour);
   sub->add_option("--background", o.background, "r,g,b (or one grey) in [0, 1]")
       ->capture_default_str();
   sub->add_option("--ssaa", o.ssaa, "supersampling factor (render N times larger, box filter)")

@@ -107,4 +107,18 @@ glm::vec3 parseColourList(const std::string& text, const char* option) {
   return {v[0], v[1], v[2]};
 }
 
+void addColourOptions(CLI::App* sub, ColourOptions& options) {
+  sub->add_option("--albedo", options.albedo,
+                  "r,g,b (or one grey) in [0, 1] for the whole model, instead of its own colours "
+                  "[default: white times the model's colours and textures]");
+  sub->add_flag("--no-colour", options.no_colour,
+                "leave the model's colours and textures out: grey (white, or --albedo)");
+}
+
+void applyColourOptions(const ColourOptions& options, RenderParams& params) {
+  params.albedo =
+      options.albedo.empty() ? glm::vec3(1.0f) : parseColourList(options.albedo, "--albedo");
+  params.colour = options.albedo.empty() && !options.no_colour;
+}
+
 }  // namespace aer::cli

@@ -37,6 +37,16 @@ std::vector<Method> parseMethodList(const std::string& text);
 
 // "r,g,b" or one grey level, each in [0, 1]; throws aer::Error naming `option`.
 glm::vec3 parseColourList(const std::string& text, const char* option);
+// SPEC §11: --albedo (one colour for the whole model, instead of its own) and --no-colour (grey:
+// the model's colours and textures left out).
+struct ColourOptions {
+  std::string albedo;  // "": not given (white, times the model's own colours)
+  bool no_colour = false;
+};
+void addColourOptions(CLI::App* sub, ColourOptions& options);
+// params.albedo and params.colour; throws aer::Error on a bad --albedo.
+void applyColourOptions(const ColourOptions& options, RenderParams& params);
+
 // "WIDTHxHEIGHT", sides in 1..16384; throws aer::Error naming `option` (shared with aer-view).
 using app::parseSizeText;
 

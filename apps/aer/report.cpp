@@ -253,6 +253,33 @@ std::array<double, 4> demExtent(const DemInfo& d) {
 }
 }  // namespace
 
+nlohmann::json appearanceJson(const Appearance& a) {
+  nlohmann::json textures = nlohmann::json::array();
+  for (const Texture& t : a.textures)
+    textures.push_back({{"name", t.name},
+                        {"width", t.width},
+                        {"height", t.height},
+                        {"encoded_bytes", t.encoded.size()}});
+  const size_t textured = size_t(std::count_if(a.face_texture.begin(), a.face_texture.end(),
+                                               [](uint16_t t) { return t != kNoTexture; }));
+  return {{"corner_colors", !a.corner_colors.empty()},
+          {"textures", textures},
+          {"textured_faces", textured},
+          {"bytes", a.bytes()}};
+}
+
+void printAppearance(const Appearance& a) {
+  if (a.empty()) return;
+  const size_t textured = size_t(std::count_if(a.face_texture.begin(), a.face_texture.end(),
+                                               [](uint16_t t) { return t != kNoTexture; }));
+  std::printf("  appearance          %s%s%zu textured faces, %.2f MB in memory\n",
+              a.corner_colors.empty() ? "" : "colours, ", a.textured() ? "" : "no texture, ",
+              textured, double(a.bytes()) / 1e6);
+  for (const Texture& t : a.textures)
+    std::printf("  texture             %s: %ux%u, %.2f MB\n", t.name.c_str(), t.width, t.height,
+                double(t.rgba.size() + t.encoded.size()) / 1e6);
+}
+
 nlohmann::json demJson(const DemInfo& d) {
   const std::array<double, 4> e = demExtent(d);
   const double* g = d.geotransform;

@@ -58,6 +58,11 @@ LoadOptions loadOptions(const BakeCliOptions& options);
 // SPEC §10: a bake of a DEM raster keeps what the raster was (Bake::dem, the .aer's GEOR).
 void keepDem(Bake& bake, const LoadStats& stats);
 // What a DEM raster was (aer info on the raster or on its .aer): JSON ("dem") and the table rows.
+// SPEC §11: what a mesh's appearance holds and what it costs in memory (Appearance::bytes):
+// {"corner_colors": bool, "textures": [{"name", "width", "height", "encoded_bytes"}, ...],
+// "textured_faces", "bytes"}; printAppearance prints it as lines, nothing when it is empty.
+nlohmann::json appearanceJson(const Appearance& appearance);
+void printAppearance(const Appearance& appearance);
 nlohmann::json demJson(const DemInfo& dem);
 void printDem(const DemInfo& dem);
 

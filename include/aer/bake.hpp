@@ -352,11 +352,16 @@ uint64_t fnv1a64(const void* data, size_t size, uint64_t state = 0xcbf29ce484222
 inline constexpr uint32_t kAerFormatVersion = 7;
 // A bake of a DEM raster (Bake::from_dem): version 7 and a last section GEOR with its DemInfo.
 inline constexpr uint32_t kAerFormatVersionGeo = 8;
+// A bake of a mesh with its own colours (Mesh::appearance, SPEC §11): version 7 and a last
+// section APPR with the corner colours, texture coordinates and textures (as the model stored
+// them: PNG or JPEG bytes, decoded again on reading).
+inline constexpr uint32_t kAerFormatVersionAppearance = 9;
 inline constexpr uint32_t kAerFormatVersionFnv = 6;  // the last whose checksum is FNV-1a 64
 inline constexpr uint32_t kAerFormatVersionUnpacked = 5;
 inline constexpr uint32_t kAerFormatVersionPaper = 3;
 inline constexpr uint32_t kAerFormatVersionNoUp = 4;
-// The version serializeAer writes for this bake (3 or 7, as above; 8 for a DEM's bake).
+// The version serializeAer writes for this bake (3 or 7, as above; 8 for a DEM's bake, 9 for a
+// bake with appearance).
 uint32_t aerFormatVersion(const Bake& bake);
 // The checksum that ends a file of this version, of its size bytes before the trailer: FNV-1a 64
 // up to version 6, XXH3-64 (seed 0) from 7.

@@ -41,6 +41,12 @@ struct DemInfo {
   }
 };
 
+// SPEC §11: an image file's bytes (PNG, JPEG, and the other formats stb_image decodes) as a
+// Texture: rgba, width and height filled, and for PNG and JPEG encoded and mime too (exports keep
+// those bytes as they are). false and why ("cannot decode the image (...)") when it cannot be
+// decoded, is empty, or has a side above 16384; texture's name and wrap modes are left alone.
+bool decodeTexture(std::string_view bytes, Texture& texture, std::string& why);
+
 struct LoadOptions {
   double z_scale = 1.0;  // DEMs: heights times this (vertical exaggeration), > 0
   // DEMs: read only the cells [window_x, window_x + window_width) x [window_y, ...) (a tile), in

@@ -7,6 +7,8 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
+#include "aer/appearance.hpp"
+
 namespace aer {
 
 inline constexpr uint32_t kInvalid = ~0u;
@@ -17,7 +19,8 @@ enum class Feature : uint8_t { kNone = 0, kSmall = 1, kMid = 2, kLarge = 3 };
 // Indexed triangle list. Invariants, checked by validate():
 //   positions.size() == 3 * vertexCount(), all finite;
 //   indices.size()   == 3 * faceCount() > 0, every index < vertexCount();
-//   face_feature is empty or has faceCount() entries (values 0..3, see Feature).
+//   face_feature is empty or has faceCount() entries (values 0..3, see Feature);
+//   appearance as Appearance::validate(faceCount()) checks.
 // By convention faces wind counter-clockwise seen from outside; nothing checks it (a mesh whose
 // winding is inconsistent is still valid: `aer info` reports it).
 // SPEC §10: where a mesh is a DEM's height field, the raster grid its vertices lie on, so that
@@ -42,6 +45,7 @@ struct Mesh {
   std::vector<uint32_t> indices;      // three vertex ids per face
   std::vector<uint8_t> face_feature;  // optional per-face Feature
   HeightGrid grid;                    // a DEM's raster grid (SPEC §10), else absent
+  Appearance appearance;              // the file's colours and textures (SPEC §11), or empty
 
   uint32_t vertexCount() const { return static_cast<uint32_t>(positions.size() / 3); }
   uint32_t faceCount() const { return static_cast<uint32_t>(indices.size() / 3); }

@@ -1,8 +1,9 @@
 // The .aer file: a Bake as little-endian bytes (docs/file-format.md is the byte layout).
 //
 //   header   magic "AERBAKE\0", u32 format version, u64 file size (all bytes, checksum included)
-//   sections PARM SRCH MESH VNRM SHAD SUMM PART GEOM (and GEOR in version 8, a DEM's bake), in
-//            this order, each a 4-byte tag, a u64 payload length and the payload
+//   sections PARM SRCH MESH VNRM SHAD SUMM PART GEOM (and GEOR in version 8, a DEM's bake, or APPR
+//            in version 9, a bake with the mesh's colours), in this order, each a 4-byte tag, a u64
+//            payload length and the payload
 //   trailer  u64 checksum of every byte before it: XXH3-64 (seed 0) from version 7, FNV-1a 64
 //            before (aerChecksum)
 //
@@ -379,6 +380,7 @@ uint32_t aerFormatVersion(const Bake& bake) {
   const bool plain_paper =
       bake.params.style == Style::kPaper && bake.params.up == glm::vec3(0, 0, 1);
   if (bake.from_dem) return kAerFormatVersionGeo;
+  if (!bake.mesh.appearance.empty()) return kAerFormatVersionAppearance;
   return plain_paper ? kAerFormatVersionPaper : kAerFormatVersion;
 }
 
@@ -469,7 +471,40 @@ void writeBake(Writer& w, const Bake& bake, uint64_t file_size,
   w.f32(bake.mean_face_area);
   w.end();
 
-  if (version >= kAerFormatVersionGeo) {
+  if (version == kAerFormatVersionAppearance) {
+    // SPEC §11: flags (1 colours, 2 textured), corner colours, corner UVs, face textures (u16),
+    // then the textures: name, size, wrap modes, mime and encoded bytes, or raw RGBA when the
+    // model's image was of another format (mime "").
+    const Appearance& a = mesh.appearance;
+    w.begin("APPR");
+    w.u8(static_cast<uint8_t>((a.corner_colors.empty() ? 0 : 1) | (a.textured() ? 2 : 0)));
+    if (!a.corner_colors.empty()) w.bytes(a.corner_colors.data(), a.corner_colors.size());
+    if (a.textured()) {
+      w.array32(a.corner_uvs);
+      for (uint16_t t : a.face_texture) {
+        const uint8_t le[2] = {uint8_t(t & 255), uint8_t(t >> 8)};
+        w.bytes(le, 2);
+      }
+      w.u32(static_cast<uint32_t>(a.textures.size()));
+      for (const Texture& t : a.textures) {
+        w.u32(static_cast<uint32_t>(t.name.size()));
+        w.bytes(t.name.data(), t.name.size());
+        w.u32(t.width);
+        w.u32(t.height);
+        w.u8(static_cast<uint8_t>(t.wrap_s));
+        w.u8(static_cast<uint8_t>(t.wrap_t));
+        const bool encoded = !t.encoded.empty();
+        const std::string mime = encoded ? t.mime : std::string();
+        w.u32(static_cast<uint32_t>(mime.size()));
+        w.bytes(mime.data(), mime.size());
+        const std::vector<uint8_t>& data = encoded ? t.encoded : t.rgba;
+        w.u64(data.size());
+        w.bytes(data.data(), data.size());
+      }
+    }
+    w.end();
+  }
+  if (version == kAerFormatVersionGeo) {
     const DemInfo& d = bake.dem;
     w.begin("GEOR");
     for (const std::string* s : {&d.driver, &d.data_type, &d.crs, &d.crs_authority, &d.crs_wkt}) {
@@ -549,9 +584,10 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
   if (size < kHeaderBytes) fail("truncated (" + std::to_string(size) + " bytes)");
   uint32_t version = 0;
   for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(data[8 + i]) << (8 * i);
-  if (version < kAerFormatVersionPaper || version > kAerFormatVersionGeo)
+  if (version < kAerFormatVersionPaper || version > kAerFormatVersionAppearance)
     fail("format version " + std::to_string(version) + ", this aer reads " +
-         std::to_string(kAerFormatVersionPaper) + " to " + std::to_string(kAerFormatVersionGeo) +
+         std::to_string(kAerFormatVersionPaper) + " to " +
+         std::to_string(kAerFormatVersionAppearance) +
          (version > 0 && version < kAerFormatVersionPaper ? " (bake the mesh again)" : ""));
   uint64_t declared = 0;
   for (int i = 0; i < 8; ++i) declared |= static_cast<uint64_t>(data[12 + i]) << (8 * i);
@@ -711,7 +747,64 @@ Bake deserializeAer(const uint8_t* data, size_t size, const std::string& name) {
     bake.mean_face_area = s.f32("mean face area");
     s.finish();
   }
-  if (version >= kAerFormatVersionGeo) {
+  if (version == kAerFormatVersionAppearance) {
+    Reader s = r.section("APPR");
+    Appearance& a = bake.mesh.appearance;
+    const uint8_t flags = s.u8("appearance flags");
+    if (flags == 0 || flags > 3) s.corrupt("appearance flags " + std::to_string(flags));
+    const size_t corners = size_t(3) * face_count;
+    if (flags & 1) s.array8(a.corner_colors, 4 * uint64_t(corners), "corner colours");
+    if (flags & 2) {
+      s.array32(a.corner_uvs, 2 * uint64_t(corners), "texture coordinates");
+      std::vector<uint8_t> le;
+      s.array8(le, 2 * uint64_t(face_count), "face textures");
+      a.face_texture.resize(face_count);
+      for (size_t f = 0; f < face_count; ++f)
+        a.face_texture[f] = static_cast<uint16_t>(le[2 * f] | (le[2 * f + 1] << 8));
+      const uint32_t count = s.u32("texture count");
+      if (count > kMaxTextures) s.corrupt(std::to_string(count) + " textures");
+      a.textures.resize(count);
+      for (Texture& t : a.textures) {
+        t.name = s.text("texture name");
+        t.width = s.u32("texture width");
+        t.height = s.u32("texture height");
+        const uint8_t wrap[2] = {s.u8("texture wrap"), s.u8("texture wrap")};
+        if (wrap[0] > 2 || wrap[1] > 2) s.corrupt("texture wrap mode out of range");
+        t.wrap_s = static_cast<TextureWrap>(wrap[0]);
+        t.wrap_t = static_cast<TextureWrap>(wrap[1]);
+        const std::string mime = s.text("texture type");
+        const uint64_t length = s.u64("texture length");
+        if (mime.empty()) {
+          if (t.width == 0 || t.height == 0 || t.width > 16384 || t.height > 16384 ||
+              length != uint64_t(4) * t.width * t.height)
+            s.corrupt("texture " + t.name + " has " + std::to_string(length) + " bytes for " +
+                      std::to_string(t.width) + "x" + std::to_string(t.height));
+          s.array8(t.rgba, length, "texture pixels");
+        } else {
+          if (mime != "image/png" && mime != "image/jpeg") s.corrupt("texture type " + mime);
+          std::vector<uint8_t> bytes;
+          s.array8(bytes, length, "texture image");
+          Texture decoded;
+          std::string why;
+          if (!decodeTexture(
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                  decoded, why) ||
+              decoded.width != t.width || decoded.height != t.height)
+            s.corrupt("texture " + t.name + ": " + (why.empty() ? "size differs" : why));
+          t.rgba = std::move(decoded.rgba);
+          t.encoded = std::move(bytes);
+          t.mime = mime;
+        }
+      }
+    }
+    s.finish();
+    try {
+      a.validate(face_count);
+    } catch (const Error& e) {
+      s.corrupt(e.what());
+    }
+  }
+  if (version == kAerFormatVersionGeo) {
     Reader s = r.section("GEOR");
     DemInfo& d = bake.dem;
     for (std::string* t : {&d.driver, &d.data_type, &d.crs, &d.crs_authority, &d.crs_wkt})

@@ -35,6 +35,7 @@
 #include "aer/error.hpp"
 #include "aer/render.hpp"
 #include "aer/render_target.hpp"
+#include "albedo_pass.hpp"
 #include "baseline_passes.hpp"
 #include "gl_program.hpp"
 
@@ -104,6 +105,7 @@ struct Renderer::Impl {
   BoundingSphere sphere;
   uint32_t vertex_count = 0;
   gl::BaselinePasses baselines;  // SPEC §6 exaggerated and radiance-scaling (baseline_passes.cpp)
+  gl::AlbedoPass albedo;         // SPEC §11: the mesh's own colours (albedo_pass.cpp)
 
   gl::RenderTarget color_target, id_target;
   uint32_t last_width = 0, last_height = 0, last_ssaa = 1;
@@ -114,6 +116,7 @@ struct Renderer::Impl {
   }
 
   void releaseMesh() {
+    albedo.release();
     if (face_colors != 0) glDeleteBuffers(1, &face_colors);
     face_colors = 0;
     if (vao != 0) glDeleteVertexArrays(1, &vao);
@@ -385,6 +388,7 @@ void Renderer::upload(const Bake& bake) {
   r.mean_face_area = bake.mean_face_area;
   r.sphere = bake.sphere;
   r.vertex_count = vertices;
+  r.albedo.upload(mesh);
 }
 
 FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -414,14 +418,25 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   const float depth_one = 1.0f;
   glClearNamedFramebufferfv(framebuffer, GL_DEPTH, 0, &depth_one);
 
+  // SPEC §11: every method draws grey (times params.albedo); the mesh's own colours multiply it
+  // afterwards, in one pass for all of them.
+  const bool colour = params.colour && albedo.present();
   if (params.method == Method::kExaggerated || params.method == Method::kRadianceScaling) {
     const gl::MeshDraw mesh{vao, index_count, vertex_count, sphere};
     if (params.method == Method::kExaggerated) {
       baselines.drawExaggerated(mesh, camera, view_projection, params);
+      if (colour) albedo.draw(view_projection, false);
     } else {
       const uint32_t step = std::max<uint32_t>(1, viewport_w / params.width);  // the ssaa factor
       baselines.drawRadianceScaling(framebuffer, viewport_w, viewport_h, mesh, camera,
                                     view_projection, params, step);
+      if (colour) {
+        // Its last pass is a full-screen one: the frame's depth holds nothing of the mesh.
+        glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+        glViewport(0, 0, GLsizei(viewport_w), GLsizei(viewport_h));
+        glClearNamedFramebufferfv(framebuffer, GL_DEPTH, 0, &depth_one);
+        albedo.draw(view_projection, true);
+      }
     }
     return weights;
   }
@@ -501,6 +516,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);
   glUseProgram(0);
+  if (colour) albedo.draw(view_projection, false);
   return weights;
 }
 

@@ -1,5 +1,6 @@
 // Every format aer does not parse itself, through assimp: the scene graph flattened with its
 // node transforms; and what assimp 5.2 cannot read of glTF.
+#include <assimp/material.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
@@ -75,9 +76,13 @@ std::string unreadableGltfExtension(const std::string& path, uintmax_t file_size
 // 5.2 drops a triangle that names a vertex out of range without a word; comparing with what it
 // kept finds them. Empty when the JSON cannot be read (assimp has read it, so that does not
 // happen for a file it accepted, but nothing here may fail on its own).
-std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
+struct DeclaredPrimitive {
+  uint64_t triangles = 0;
+  uint64_t vertices = 0;  // its POSITION count
+};
+std::vector<DeclaredPrimitive> gltfDeclaredTriangles(const std::string& path, uintmax_t file_size) {
   const nlohmann::json j = gltfJson(path, file_size);
-  std::vector<uint64_t> out;
+  std::vector<DeclaredPrimitive> out;
   if (j.is_discarded() || !j.is_object() || !j.contains("meshes")) return out;
   const nlohmann::json accessors = j.value("accessors", nlohmann::json::array());
   auto count = [&](const nlohmann::json& index) -> uint64_t {
@@ -89,14 +94,109 @@ std::vector<uint64_t> gltfDeclaredTriangles(const std::string& path, uintmax_t f
     for (const nlohmann::json& primitive : mesh["primitives"]) {
       if (!primitive.is_object()) continue;
       const int mode = primitive.value("mode", 4);
-      uint64_t n = 0;
-      if (primitive.contains("indices")) {
-        n = count(primitive["indices"]);
-      } else if (primitive.contains("attributes") && primitive["attributes"].contains("POSITION")) {
-        n = count(primitive["attributes"]["POSITION"]);
-      }
-      out.push_back(mode == 4 ? n / 3 : (mode == 5 || mode == 6) && n >= 3 ? n - 2 : 0);
+      uint64_t n = 0, vertices = 0;
+      if (primitive.contains("attributes") && primitive["attributes"].is_object() &&
+          primitive["attributes"].contains("POSITION"))
+        vertices = count(primitive["attributes"]["POSITION"]);
+      n = primitive.contains("indices") ? count(primitive["indices"]) : vertices;
+      out.push_back({mode == 4 ? n / 3 : (mode == 5 || mode == 6) && n >= 3 ? n - 2 : 0, vertices});
     }
+  }
+  return out;
+}
+
+// glTF's linear colour factors and COLOR_0 as the sRGB-encoded bytes of SPEC §11.
+uint8_t linearToSrgbByte(float linear) {
+  const double c = std::clamp(double(linear), 0.0, 1.0);
+  return colourByte(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+}
+
+TextureWrap wrapOf(int mode) {
+  if (mode == aiTextureMapMode_Clamp || mode == aiTextureMapMode_Decal)
+    return TextureWrap::kClampToEdge;
+  if (mode == aiTextureMapMode_Mirror) return TextureWrap::kMirroredRepeat;
+  return TextureWrap::kRepeat;
+}
+
+// What one aiMaterial shows (SPEC §11): its constant colour and base-colour texture.
+struct AssimpMaterial {
+  uint8_t factor[4] = {255, 255, 255, 255};
+  uint16_t texture = kNoTexture;
+  unsigned uv_set = 0;
+};
+
+// The scene's materials, their textures read (embedded, or files beside the model under the path
+// rule of readTextureFile) into raw.textures; a texture that cannot be read is a warning.
+std::vector<AssimpMaterial> assimpMaterials(const std::string& path, const aiScene* scene,
+                                            bool gltf, RawMesh& raw) {
+  std::vector<AssimpMaterial> out(scene->mNumMaterials);
+  std::vector<std::pair<std::string, uint16_t>> texture_of;
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+    const aiMaterial* material = scene->mMaterials[m];
+    AssimpMaterial& a = out[m];
+    aiColor4D colour(1.0f, 1.0f, 1.0f, 1.0f);
+    bool have_colour = material->Get(AI_MATKEY_BASE_COLOR, colour) == AI_SUCCESS;
+    if (!have_colour) have_colour = material->Get(AI_MATKEY_COLOR_DIFFUSE, colour) == AI_SUCCESS;
+    if (have_colour) {
+      const float rgba[4] = {colour.r, colour.g, colour.b, colour.a};
+      for (int k = 0; k < 4; ++k)
+        a.factor[k] = k < 3 && gltf ? linearToSrgbByte(rgba[k]) : colourByte(rgba[k]);
+    }
+    aiTextureType type = aiTextureType_BASE_COLOR;
+    if (material->GetTextureCount(type) == 0) type = aiTextureType_DIFFUSE;
+    if (material->GetTextureCount(type) == 0) continue;
+    aiString name;
+    unsigned uv_set = 0;
+    aiTextureMapMode modes[2] = {aiTextureMapMode_Wrap, aiTextureMapMode_Wrap};
+    if (material->GetTexture(type, 0, &name, nullptr, &uv_set) != AI_SUCCESS) continue;
+    material->Get(AI_MATKEY_MAPPINGMODE_U(type, 0), modes[0]);
+    material->Get(AI_MATKEY_MAPPINGMODE_V(type, 0), modes[1]);
+    a.uv_set = uv_set;
+    const std::string key = std::string(name.C_Str()) + "#" + std::to_string(int(modes[0])) + "," +
+                            std::to_string(int(modes[1]));
+    auto known = std::find_if(texture_of.begin(), texture_of.end(),
+                              [&](const auto& t) { return t.first == key; });
+    if (known != texture_of.end()) {
+      a.texture = known->second;
+      continue;
+    }
+    if (raw.textures.size() >= kMaxTextures) continue;
+    Texture texture;
+    std::string why;
+    bool ok = false;
+    if (const aiTexture* embedded = scene->GetEmbeddedTexture(name.C_Str())) {
+      texture.name = name.C_Str()[0] == '*' ? "embedded #" + std::string(name.C_Str() + 1)
+                                            : std::string(name.C_Str());
+      if (embedded->mHeight == 0) {
+        ok = decodeTexture(
+            std::string_view(reinterpret_cast<const char*>(embedded->pcData), embedded->mWidth),
+            texture, why);
+      } else if (embedded->mWidth > 0) {
+        texture.width = embedded->mWidth;
+        texture.height = embedded->mHeight;
+        texture.rgba.resize(size_t(4) * texture.width * texture.height);
+        for (size_t i = 0; i < size_t(texture.width) * texture.height; ++i) {
+          const aiTexel& t = embedded->pcData[i];
+          const uint8_t rgba[4] = {t.r, t.g, t.b, t.a};
+          std::memcpy(&texture.rgba[4 * i], rgba, 4);
+        }
+        ok = true;
+      }
+      if (!ok) why = "texture " + texture.name + ": " + (why.empty() ? "empty" : why);
+    } else {
+      ok = readTextureFile(path, name.C_Str(), texture, why);
+    }
+    uint16_t id = kNoTexture;
+    if (ok) {
+      texture.wrap_s = wrapOf(modes[0]);
+      texture.wrap_t = wrapOf(modes[1]);
+      id = static_cast<uint16_t>(raw.textures.size());
+      raw.textures.push_back(std::move(texture));
+    } else {
+      raw.warnings.push_back(why + ": faces drawn in the material's colour");
+    }
+    texture_of.emplace_back(key, id);
+    a.texture = id;
   }
   return out;
 }
@@ -131,16 +231,19 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
   }
   const std::string ext = lowerExtension(path);
   if (memory == nullptr && (ext == ".gltf" || ext == ".glb")) {
-    const std::vector<uint64_t> declared = gltfDeclaredTriangles(path, file_size);
+    const std::vector<DeclaredPrimitive> declared = gltfDeclaredTriangles(path, file_size);
     if (declared.size() == scene->mNumMeshes) {
       for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
         const aiMesh* mesh = scene->mMeshes[m];
         const bool triangles =
             (mesh->mPrimitiveTypes & (aiPrimitiveType_POINT | aiPrimitiveType_LINE)) == 0;
-        if (triangles && mesh->mNumFaces < declared[m])
+        // Only where the aiMesh is surely this primitive: assimp does not always keep the
+        // file's order (TextureSettingsTest.glb).
+        if (triangles && mesh->mNumVertices == declared[m].vertices &&
+            mesh->mNumFaces < declared[m].triangles)
           fail(path, "primitive " + std::to_string(m) + ": " +
-                         std::to_string(declared[m] - mesh->mNumFaces) + " of its " +
-                         std::to_string(declared[m]) +
+                         std::to_string(declared[m].triangles - mesh->mNumFaces) + " of its " +
+                         std::to_string(declared[m].triangles) +
                          " triangles have a vertex index out of range (" +
                          std::to_string(mesh->mNumVertices) + " vertices)");
       }
@@ -149,6 +252,11 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
 
   RawMesh raw;
   if (scene->mRootNode == nullptr) return raw;
+  const bool gltf = ext == ".gltf" || ext == ".glb";
+  const std::vector<AssimpMaterial> materials = assimpMaterials(path, scene, gltf, raw);
+  // Appearance arrays are made once some mesh has something to show (a colour, a texture, a
+  // material that is not white), with white and no texture for the vertices and faces before.
+  bool coloured = false, textured = false;
   struct Pending {
     const aiNode* node;
     aiMatrix4x4 parent;
@@ -189,6 +297,47 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
         raw.positions.push_back(p.y);
         raw.positions.push_back(p.z);
       }
+      // SPEC §11: the vertex colour times the material's factor, and the texture's coordinates.
+      const AssimpMaterial* material =
+          mesh->mMaterialIndex < materials.size() ? &materials[mesh->mMaterialIndex] : nullptr;
+      const bool has_factor =
+          material != nullptr &&
+          std::any_of(material->factor, material->factor + 3, [](uint8_t b) { return b != 255; });
+      const aiColor4D* colours = mesh->mColors[0];
+      const bool has_texture = material != nullptr && material->texture != kNoTexture &&
+                               material->uv_set < AI_MAX_NUMBER_OF_TEXTURECOORDS &&
+                               mesh->mTextureCoords[material->uv_set] != nullptr;
+      if ((colours != nullptr || has_factor) && !coloured) {
+        raw.vertex_colors.assign(4 * size_t(base), 255);
+        coloured = true;
+      }
+      if (coloured) {
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          float c[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+          if (colours != nullptr)
+            c[0] = colours[v].r, c[1] = colours[v].g, c[2] = colours[v].b, c[3] = colours[v].a;
+          for (int k = 0; k < 4; ++k) {
+            const uint32_t vertex =
+                k < 3 && gltf ? linearToSrgbByte(c[k]) : colourByte(double(c[k]));
+            const uint32_t factor = material != nullptr ? material->factor[k] : 255;
+            raw.vertex_colors.push_back(static_cast<uint8_t>((vertex * factor + 127) / 255));
+          }
+        }
+      }
+      if (has_texture && !textured) {
+        raw.vertex_uvs.assign(2 * size_t(base), 0.0f);
+        raw.face_texture.assign(raw.indices.size() / 3, kNoTexture);
+        textured = true;
+      }
+      if (textured) {
+        const aiVector3D* uv = has_texture ? mesh->mTextureCoords[material->uv_set] : nullptr;
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          // assimp's v grows upward (OpenGL's); Appearance's from the image's top row.
+          raw.vertex_uvs.push_back(uv != nullptr ? uv[v].x : 0.0f);
+          raw.vertex_uvs.push_back(uv != nullptr ? 1.0f - uv[v].y : 0.0f);
+        }
+      }
+      const uint16_t face_texture = has_texture ? material->texture : kNoTexture;
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         const aiFace& face = mesh->mFaces[f];
         for (unsigned i = 0; i < face.mNumIndices; ++i) {
@@ -205,6 +354,7 @@ RawMesh readWithAssimp(const std::string& path, uintmax_t file_size,
             std::swap(raw.indices[t + 1], raw.indices[t + 2]);
           }
         }
+        if (textured) raw.face_texture.resize(raw.indices.size() / 3, face_texture);
       }
     }
   }

@@ -56,8 +56,9 @@ struct PlyElement {
 struct PlyHeader {
   PlyFormat format = PlyFormat::kAscii;
   std::vector<PlyElement> elements;
-  size_t body_offset = 0;      // first byte after the end_header line
-  size_t body_first_line = 1;  // its line number, for messages about ascii data
+  size_t body_offset = 0;                  // first byte after the end_header line
+  size_t body_first_line = 1;              // its line number, for messages about ascii data
+  std::vector<std::string> texture_files;  // `comment TextureFile <name>` (MeshLab's), in order
 };
 
 size_t plyTypeSize(PlyType type) {
@@ -147,6 +148,14 @@ PlyHeader parsePlyHeader(const std::string& path, std::string_view prefix,
     TextCursor words(line, false);
     const std::string_view keyword = words.token(false);
     if (line_number == 1) continue;  // the magic, checked above
+    if (keyword == "comment" && words.token(false) == "TextureFile") {
+      // The rest of the line, blanks and all: the texture's file name.
+      std::string_view name = line.substr(line.find("TextureFile") + 11);
+      while (!name.empty() && (name.front() == ' ' || name.front() == '\t')) name.remove_prefix(1);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+      if (!name.empty()) header.texture_files.emplace_back(name);
+      continue;
+    }
     if (keyword.empty() || keyword == "comment" || keyword == "obj_info") continue;
     if (keyword == "end_header") {
       header.body_offset = pos;
@@ -392,8 +401,55 @@ uint32_t findScalar(const PlyElement& element, std::string_view name) {
   return kInvalid;
 }
 
-// Reads the vertex positions, the faces (fan-triangulated) and the optional `feature` face tag,
-// in file order; other elements and properties are skipped.
+// The first of the names that is a scalar property of the element, or kInvalid.
+uint32_t findAnyScalar(const PlyElement& element, std::initializer_list<std::string_view> names) {
+  for (std::string_view name : names) {
+    const uint32_t p = findScalar(element, name);
+    if (p != kInvalid) return p;
+  }
+  return kInvalid;
+}
+
+// A colour component as a byte: integer types as they are (clamped to 0..255), floating-point
+// ones in [0, 1].
+uint8_t plyColourByte(PlyType type, double value) {
+  if (type == PlyType::kFloat32 || type == PlyType::kFloat64) return colourByte(value);
+  return static_cast<uint8_t>(std::clamp(value, 0.0, 255.0));
+}
+
+// The colour properties (SPEC §11) of an element: red, green, blue and optional alpha (or
+// MeshLab's diffuse_ forms); present when all three colours are.
+struct PlyColour {
+  uint32_t channel[4] = {kInvalid, kInvalid, kInvalid, kInvalid};
+  bool present() const { return channel[0] != kInvalid; }
+  bool partial = false;  // some of red, green and blue but not all: no colour, and a warning
+  explicit PlyColour(const PlyElement& e) {
+    channel[0] = findAnyScalar(e, {"red", "diffuse_red", "r"});
+    channel[1] = findAnyScalar(e, {"green", "diffuse_green", "g"});
+    channel[2] = findAnyScalar(e, {"blue", "diffuse_blue", "b"});
+    channel[3] = findAnyScalar(e, {"alpha", "diffuse_alpha", "a"});
+    const int found =
+        (channel[0] != kInvalid) + (channel[1] != kInvalid) + (channel[2] != kInvalid);
+    partial = found > 0 && found < 3;
+    if (found < 3) channel[0] = channel[1] = channel[2] = channel[3] = kInvalid;
+  }
+  void warnIfPartial(const PlyElement& e, RawMesh& raw) const {
+    if (partial)
+      raw.warnings.push_back("the " + e.name +
+                             " element has some of red, green and blue but not all three: its "
+                             "colours are not read");
+  }
+  // Stores property p's value if it is a channel of this colour.
+  void take(uint32_t p, PlyType type, double value, uint8_t* rgba) const {
+    for (int k = 0; k < 4; ++k)
+      if (channel[k] == p) rgba[k] = plyColourByte(type, value);
+  }
+};
+
+// Reads the vertex positions, the faces (fan-triangulated), the optional `feature` face tag and
+// the appearance (vertex or face colours; vertex u v / s t / texture_u texture_v, or MeshLab's
+// face `texcoord` list and `texnumber`, with its `comment TextureFile` textures), in file order;
+// other elements and properties are skipped.
 RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_view bytes,
                 const ProgressCallback& progress) {
   const auto vertex_element = std::find_if(header.elements.begin(), header.elements.end(),
@@ -418,6 +474,14 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       have_vertices = true;
       // checkPlyCounts bounded every count by the file size, so reservations from it are too.
       raw.positions.resize(3 * static_cast<size_t>(vertex_count));
+      const PlyColour colour(*element);
+      colour.warnIfPartial(*element, raw);
+      const uint32_t uv_property[2] = {
+          findAnyScalar(*element, {"texture_u", "u", "s", "texture_s"}),
+          findAnyScalar(*element, {"texture_v", "v", "t", "texture_t"})};
+      const bool vertex_uv = uv_property[0] != kInvalid && uv_property[1] != kInvalid;
+      if (colour.present()) raw.vertex_colors.assign(4 * static_cast<size_t>(vertex_count), 255);
+      if (vertex_uv) raw.vertex_uvs.assign(2 * static_cast<size_t>(vertex_count), 0.0f);
       for (uint64_t v = 0; v < vertex_count; ++v) {
         if ((v & kProgressMask) == kProgressMask)
           report(progress, "reading", kReadShare * reader.share());
@@ -431,6 +495,10 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
           for (int axis = 0; axis < 3; ++axis) {
             if (axis_property[axis] == p) raw.positions[3 * v + axis] = toFloat(value);
           }
+          if (colour.present()) colour.take(p, property.type, value, &raw.vertex_colors[4 * v]);
+          if (vertex_uv && uv_property[0] == p) raw.vertex_uvs[2 * v] = float(value);
+          // PLY's v, like OBJ's, grows upward from the image's bottom row.
+          if (vertex_uv && uv_property[1] == p) raw.vertex_uvs[2 * v + 1] = float(1.0 - value);
         }
       }
     } else if (element->name == "face" && !have_faces) {
@@ -442,6 +510,15 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       }
       const uint32_t feature_property = findScalar(*element, "feature");
       if (feature_property != kInvalid) raw.face_feature.reserve(element->count);
+      const PlyColour colour(*element);
+      colour.warnIfPartial(*element, raw);
+      const auto texcoord =
+          std::find_if(element->properties.begin(), element->properties.end(),
+                       [](const PlyProperty& q) { return q.is_list && q.name == "texcoord"; });
+      const bool face_uv = texcoord != element->properties.end();
+      const uint32_t texnumber = findScalar(*element, "texnumber");
+      std::vector<float> face_uvs;  // this face's texcoord list
+      uint8_t face_rgba[4] = {255, 255, 255, 255};
       raw.indices.reserve(3 * static_cast<size_t>(element->count));
       std::vector<uint32_t> corners;  // reused by every face
       // The layout of nearly every binary PLY (aer's, MeshLab's, Blender's): a one-byte corner
@@ -455,12 +532,21 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       for (uint64_t f = 0; f < element->count; ++f) {
         if ((f & kProgressMask) == kProgressMask)
           report(progress, "reading", kReadShare * reader.share());
-        double feature = 0.0;
+        double feature = 0.0, texture_number = 0.0;
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
           const PlyProperty& property = element->properties[p];
           if (!property.is_list) {
             const double value = reader.readScalar(property.type);
             if (p == feature_property) feature = value;
+            if (p == texnumber) texture_number = value;
+            if (colour.present()) colour.take(p, property.type, value, face_rgba);
+            continue;
+          }
+          if (face_uv && &property == &*texcoord) {
+            const uint32_t n = reader.readListCount(property.count_type);
+            face_uvs.clear();
+            for (uint32_t i = 0; i < n; ++i)
+              face_uvs.push_back(float(reader.readScalar(property.type)));
             continue;
           }
           if (&property == &*index_list && fast_list) {
@@ -500,8 +586,28 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
             corners.push_back(static_cast<uint32_t>(index));
           }
         }
+        const size_t first_triangle = raw.indices.size() / 3;
         appendFan(raw, static_cast<uint32_t>(corners.size()),
                   [&](uint32_t i) { return corners[i]; });
+        const size_t triangles = raw.indices.size() / 3 - first_triangle;
+        if (colour.present()) {
+          for (size_t k = 0; k < 3 * triangles; ++k)
+            raw.corner_colors.insert(raw.corner_colors.end(), face_rgba, face_rgba + 4);
+        }
+        if (face_uv) {
+          // u v per corner of the polygon; a list of another length gives the face no texture.
+          const bool fits = face_uvs.size() == 2 * corners.size() &&
+                            std::isfinite(texture_number) && texture_number >= 0.0 &&
+                            texture_number < 65535.0;
+          for (size_t k = 0; k < triangles; ++k) {
+            const size_t fan[3] = {0, k + 1, k + 2};
+            for (size_t c : fan) {
+              raw.corner_uvs.push_back(fits ? face_uvs[2 * c] : 0.0f);
+              raw.corner_uvs.push_back(fits ? 1.0f - face_uvs[2 * c + 1] : 0.0f);
+            }
+            raw.face_texture.push_back(fits ? static_cast<uint16_t>(texture_number) : kNoTexture);
+          }
+        }
         if (feature_property == kInvalid) continue;
         if (!(feature >= 0.0 && feature <= 3.0 && feature == std::floor(feature))) {
           fail(path, "face " + std::to_string(f) + " has feature " + formatNumber(feature) +
@@ -570,6 +676,33 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
   return raw;
 }
 
+// The textures of MeshLab's `comment TextureFile` lines, for the faces' texnumber (face
+// texcoord) or, with vertex u v, the first of them for every face.
+void plyTextures(const std::string& path, const PlyHeader& header, RawMesh& raw) {
+  const bool vertex_uv = !raw.vertex_uvs.empty();
+  if (!raw.corner_uvs.empty() || vertex_uv) {
+    if (header.texture_files.empty()) {
+      raw.face_texture.clear();  // coordinates without an image: nothing to show
+      return;
+    }
+    std::vector<uint16_t> id_of;
+    for (const std::string& name : header.texture_files) {
+      if (id_of.size() >= kMaxTextures) break;
+      Texture texture;
+      std::string why;
+      if (readTextureFile(path, name, texture, why)) {
+        id_of.push_back(static_cast<uint16_t>(raw.textures.size()));
+        raw.textures.push_back(std::move(texture));
+      } else {
+        id_of.push_back(kNoTexture);
+        raw.warnings.push_back(why + ": faces drawn without it");
+      }
+    }
+    if (raw.corner_uvs.empty()) raw.face_texture.assign(raw.indices.size() / 3, 0);
+    for (uint16_t& t : raw.face_texture) t = t < id_of.size() ? id_of[t] : kNoTexture;
+  }
+}
+
 }  // namespace
 
 bool claimsPly(const std::string& ext, std::string_view prefix) {
@@ -582,7 +715,8 @@ RawMesh readPlyBytes(const std::string& path, std::string_view bytes,
   const PlyHeader header = parsePlyHeader(path, bytes.substr(0, kMaxPlyHeaderBytes), warnings);
   checkPlyCounts(path, header, bytes.size());
   RawMesh raw = readPly(path, header, bytes, progress);
-  raw.warnings = std::move(warnings);
+  plyTextures(path, header, raw);
+  raw.warnings.insert(raw.warnings.begin(), warnings.begin(), warnings.end());
   return raw;
 }
 

@@ -5,6 +5,7 @@
 // Errors: every reader throws aer::Error "<path>: <why>" (fail) on anything it cannot read.
 #include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,8 +27,17 @@ struct RawMesh {
   std::vector<float> positions;
   std::vector<uint32_t> indices;
   std::vector<uint8_t> face_feature;  // per triangle, or empty
-  uint64_t polygon_count = 0;         // faces of the file, any arity
-  uint64_t point_line_count = 0;      // faces with fewer than three corners, skipped
+  // Appearance (SPEC §11, aer/appearance.hpp), each optional: per input vertex (PLY, glTF) or per
+  // triangle corner (OBJ's vt, a PLY face colour); a corner array wins over a vertex one. The
+  // weld turns them into the mesh's per-corner Appearance.
+  std::vector<uint8_t> vertex_colors;  // RGBA, 4 per vertex
+  std::vector<float> vertex_uvs;       // 2 per vertex
+  std::vector<uint8_t> corner_colors;  // RGBA, 12 per triangle
+  std::vector<float> corner_uvs;       // 6 per triangle
+  std::vector<uint16_t> face_texture;  // per triangle (kNoTexture or an index into textures)
+  std::vector<Texture> textures;
+  uint64_t polygon_count = 0;     // faces of the file, any arity
+  uint64_t point_line_count = 0;  // faces with fewer than three corners, skipped
   uint32_t polygons_triangulated = 0;
   std::vector<std::string> warnings;  // LoadStats::warnings
 };
@@ -166,6 +176,24 @@ bool claimsRaster(const std::string& path);
 Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
              std::vector<std::string>& warnings, const ProgressCallback& progress,
              bool header_only = false);
+
+// ---- textures (texture_read.cpp, stb_image; decodeTexture is aer/io.hpp's)
+// A texture file that a model names (OBJ's map_Kd, a .gltf's uri), as the model wrote it:
+// resolved against the model's folder, and read only at or below it (issue 28: a model from
+// elsewhere must not make aer read, and an export embed, files outside its own folder; an
+// absolute path or one through ".." that leaves the folder is refused with a warning). When the
+// path as written does not exist, its file name alone is looked for in the model's folder (OBJ
+// exporters often write the absolute path of the author's machine). On any failure: false and a
+// warning in `why` that names the file.
+// The path rule alone (for MTL files too): found is the file to read.
+bool resolveModelFile(const std::string& model_path, const std::string& written,
+                      std::filesystem::path& found, std::string& why);
+bool readTextureFile(const std::string& model_path, const std::string& written, Texture& texture,
+                     std::string& why);
+
+// Parses "r g b" colour components read as doubles into sRGB bytes: each in [0, 1], or [0, 255]
+// when any exceeds 1 (OBJ vertex colours are written both ways).
+uint8_t colourByte(double unit_value);
 
 // weld.cpp: identical positions merged, unreferenced vertices dropped; fills stats' counts.
 Mesh weldRaw(RawMesh&& raw, LoadStats& stats);

@@ -39,11 +39,63 @@ inline uint64_t hashKey(uint32_t x, uint32_t y, uint32_t z) {
   return h;
 }
 
+// The raw appearance as the mesh's per-corner arrays (indices still the raw vertices'), or empty
+// when it holds nothing to show: no texture and every colour opaque white.
+Appearance cornerAppearance(RawMesh& raw, LoadStats& stats) {
+  Appearance a;
+  const size_t corners = raw.indices.size();
+  if (!raw.corner_colors.empty()) {
+    a.corner_colors = std::move(raw.corner_colors);
+  } else if (!raw.vertex_colors.empty()) {
+    a.corner_colors.resize(4 * corners);
+    for (size_t c = 0; c < corners; ++c)
+      std::memcpy(&a.corner_colors[4 * c], &raw.vertex_colors[4 * size_t(raw.indices[c])], 4);
+  }
+  const bool textured =
+      !raw.face_texture.empty() && std::any_of(raw.face_texture.begin(), raw.face_texture.end(),
+                                               [](uint16_t t) { return t != kNoTexture; });
+  if (textured) {
+    if (!raw.corner_uvs.empty()) {
+      a.corner_uvs = std::move(raw.corner_uvs);
+    } else if (!raw.vertex_uvs.empty()) {
+      a.corner_uvs.resize(2 * corners);
+      for (size_t c = 0; c < corners; ++c) {
+        a.corner_uvs[2 * c] = raw.vertex_uvs[2 * size_t(raw.indices[c])];
+        a.corner_uvs[2 * c + 1] = raw.vertex_uvs[2 * size_t(raw.indices[c]) + 1];
+      }
+    }
+    if (!a.corner_uvs.empty()) {
+      // A face whose coordinates are not finite cannot be textured: it keeps its colour.
+      uint64_t broken = 0;
+      for (size_t f = 0; f < raw.face_texture.size(); ++f) {
+        float* uv = &a.corner_uvs[6 * f];
+        if (std::all_of(uv, uv + 6, [](float x) { return std::isfinite(x); })) continue;
+        std::fill(uv, uv + 6, 0.0f);
+        if (raw.face_texture[f] != kNoTexture) ++broken;
+        raw.face_texture[f] = kNoTexture;
+      }
+      if (broken > 0)
+        stats.warnings.push_back(std::to_string(broken) + " face" + (broken == 1 ? "" : "s") +
+                                 " with texture coordinates that are not finite: drawn without "
+                                 "the texture");
+      a.face_texture = std::move(raw.face_texture);
+      a.textures = std::move(raw.textures);
+    }
+  }
+  if (std::all_of(a.corner_colors.begin(), a.corner_colors.end(),
+                  [](uint8_t b) { return b == 255; }))
+    a.corner_colors.clear();
+  raw.vertex_colors = {};
+  raw.vertex_uvs = {};
+  return a;
+}
+
 // Welds identical positions (SPEC §1: adjacency needs shared vertices) and drops vertices no face
 // uses. Vertices keep the order of their first occurrence, so a file without duplicates comes
 // back unchanged, and the result does not depend on hash-table layout.
 Mesh weld(RawMesh&& raw, LoadStats& stats) {
   const uint32_t input_count = static_cast<uint32_t>(raw.positions.size() / 3);
+  Appearance appearance = cornerAppearance(raw, stats);
 
   // Open addressing, load factor <= 1/2. A slot holds the welded id and the high half of its
   // hash, so that a probe touches one cache line and the position itself (the key, read where
@@ -94,6 +146,7 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
       mesh.positions = std::move(raw.positions);
       mesh.indices = std::move(raw.indices);
       mesh.face_feature = std::move(raw.face_feature);
+      mesh.appearance = std::move(appearance);
       stats.input_vertices = input_count;
       stats.polygons_triangulated = raw.polygons_triangulated;
       return mesh;
@@ -121,6 +174,7 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
   for (uint32_t& index : raw.indices) index = final_of[index];
   mesh.indices = std::move(raw.indices);
   mesh.face_feature = std::move(raw.face_feature);
+  mesh.appearance = std::move(appearance);
 
   stats.input_vertices = input_count;
   stats.welded_vertices = input_count - welded_count;

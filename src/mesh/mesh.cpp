@@ -28,6 +28,7 @@ void Mesh::validate() const {
                 std::to_string(faceCount()) + " faces");
   for (uint8_t f : face_feature)
     if (f > 3) throw Error("face feature value " + std::to_string(f) + " is not in 0..3");
+  appearance.validate(faceCount());
   if (grid.present()) {
     const HeightGrid& g = grid;
     const bool fits = g.rows > 0 && std::isfinite(g.x0) && std::isfinite(g.y0) &&
@@ -39,6 +40,43 @@ void Mesh::validate() const {
                       uint64_t(g.columns) * g.rows <= uint64_t(kInvalid);
     if (!fits) throw Error("the height grid does not fit its raster or its cells");
   }
+}
+
+size_t Appearance::bytes() const {
+  size_t total = corner_colors.size() + corner_uvs.size() * sizeof(float) +
+                 face_texture.size() * sizeof(uint16_t);
+  for (const Texture& t : textures) total += t.rgba.size() + t.encoded.size();
+  return total;
+}
+
+void Appearance::validate(uint32_t face_count) const {
+  const size_t corners = size_t(3) * face_count;
+  if (!corner_colors.empty() && corner_colors.size() != 4 * corners)
+    throw Error("corner colours have " + std::to_string(corner_colors.size()) + " bytes for " +
+                std::to_string(face_count) + " faces");
+  if (!corner_uvs.empty() && corner_uvs.size() != 2 * corners)
+    throw Error("texture coordinates have " + std::to_string(corner_uvs.size()) + " values for " +
+                std::to_string(face_count) + " faces");
+  for (size_t i = 0; i < corner_uvs.size(); ++i)
+    if (!std::isfinite(corner_uvs[i]))
+      throw Error("face " + std::to_string(i / 6) + " has a non-finite texture coordinate");
+  if (!face_texture.empty()) {
+    if (face_texture.size() != face_count)
+      throw Error("face textures have " + std::to_string(face_texture.size()) + " entries for " +
+                  std::to_string(face_count) + " faces");
+    if (corner_uvs.empty()) throw Error("faces have textures but no texture coordinates");
+    for (uint16_t t : face_texture)
+      if (t != kNoTexture && t >= textures.size())
+        throw Error("face texture " + std::to_string(t) + " out of range (" +
+                    std::to_string(textures.size()) + " textures)");
+  }
+  if (textures.size() > kMaxTextures)
+    throw Error(std::to_string(textures.size()) + " textures (at most " +
+                std::to_string(kMaxTextures) + ")");
+  for (const Texture& t : textures)
+    if (t.width == 0 || t.height == 0 || t.rgba.size() != size_t(4) * t.width * t.height)
+      throw Error("texture " + t.name + " is " + std::to_string(t.width) + "x" +
+                  std::to_string(t.height) + " with " + std::to_string(t.rgba.size()) + " bytes");
 }
 
 Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {

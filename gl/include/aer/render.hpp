@@ -88,8 +88,11 @@ struct RenderParams {
   uint32_t width = 1024, height = 1024;  // output pixels
   uint32_t ssaa = 1;                     // supersampling: draw ssaa*width x ssaa*height, box-filter
   glm::vec3 albedo{1.0f};                // linear RGB in [0, 1]; white
-  glm::vec3 background{0.08f};           // dark grey: the unlit (black) side stays distinguishable
-  WeightParams weights;                  // SPEC §5 / §8.4 options (method aer)
+  // SPEC §11: multiply by the mesh's own colours and textures (Mesh::appearance) where it has
+  // them; false draws the grey of albedo alone (--no-colour, --albedo, aer eval).
+  bool colour = true;
+  glm::vec3 background{0.08f};  // dark grey: the unlit (black) side stays distinguishable
+  WeightParams weights;         // SPEC §5 / §8.4 options (method aer)
   // Method aer: >= 0 draws that level's baked shading alone (blend 1, no view light), as
   // `aer eval --levels-alone` and the viewer's level view show it; -1 the frame's blend.
   int solo_level = -1;

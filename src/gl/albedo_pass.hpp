@@ -1,0 +1,54 @@
+#pragma once
+// Internal to aer_gl: SPEC §11's albedo pass. After a method has drawn its grey frame, the mesh is
+// drawn again with its own colours (corner colours, base-colour textures) and the framebuffer's
+// colour multiplied by them (blend DST_COLOR, ZERO; depth LEQUAL against the frame's depth, a
+// polygon offset toward the camera so that the two passes' depths need not agree to the bit).
+// One pass for every method: the methods draw grey as always, and grey images stay byte for
+// byte. Vertices are split where the corners of one mesh vertex differ in colour or texture
+// coordinate (texture seams); the bake and the other passes keep the welded mesh.
+#include <epoxy/gl.h>
+
+#include <cstdint>
+#include <glm/mat4x4.hpp>
+#include <vector>
+
+#include "aer/mesh.hpp"
+#include "gl_program.hpp"
+
+namespace aer::gl {
+
+class AlbedoPass {
+ public:
+  AlbedoPass() = default;
+  ~AlbedoPass();  // the context must be current
+  AlbedoPass(const AlbedoPass&) = delete;
+  AlbedoPass& operator=(const AlbedoPass&) = delete;
+
+  // Uploads the mesh's appearance (nothing when it is empty), replacing any before. Throws
+  // aer::Error when a texture exceeds the GPU's size limit or the GPU is out of memory.
+  void upload(const Mesh& mesh);
+  void release();
+  bool present() const { return vao_ != 0; }
+  // Multiplies the bound framebuffer's colour by the albedo where the mesh is seen. With
+  // depth_prepass the frame's depth buffer holds nothing of the mesh (Radiance Scaling's last
+  // pass is a full-screen one): the mesh's depth is drawn first.
+  void draw(const glm::mat4& view_projection, bool depth_prepass);
+  // Draw vertices (the mesh's, split at seams) and texture bytes on the GPU, for aer info.
+  uint32_t drawVertices() const { return draw_vertices_; }
+
+ private:
+  void build();
+
+  Program program_;
+  GLint u_view_projection_ = -1, u_texture_ = -1, u_textured_ = -1;
+  GLuint vao_ = 0, positions_ = 0, colors_ = 0, uvs_ = 0, indices_ = 0;
+  std::vector<GLuint> textures_;
+  // Faces grouped by texture: group g draws counts_[g] indices from firsts_[g] with
+  // textures_[group_texture_[g]] (or none when it is kNoTexture).
+  std::vector<GLsizei> counts_;
+  std::vector<size_t> firsts_;
+  std::vector<uint16_t> group_texture_;
+  uint32_t draw_vertices_ = 0;
+};
+
+}  // namespace aer::gl
