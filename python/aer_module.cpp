@@ -559,9 +559,10 @@ PYBIND11_MODULE(aer, m) {
       [](const py::object& input, const py::object& camera, const py::object& size,
          const std::string& method, const std::string& style, float azimuth, float elevation,
          const py::object& distance, float fov, const py::object& up, const std::string& projection,
-         uint32_t ssaa, const std::string& weight) {
+         uint32_t ssaa, const std::string& weight, bool colour) {
         const BakePtr bake = bakeFromInput(input, style);
         aer::RenderParams params;
+        params.colour = colour;  // SPEC §11: the model's own colours and textures
         sizeOf(size, params.width, params.height);
         try {
           params.method = aer::parseMethod(method);
@@ -596,7 +597,7 @@ PYBIND11_MODULE(aer, m) {
       py::arg("method") = "aer", py::arg("style") = "adaptive", py::arg("azimuth") = 30.0f,
       py::arg("elevation") = 30.0f, py::arg("distance") = py::none(), py::arg("fov") = 40.0f,
       py::arg("up") = py::none(), py::arg("projection") = "perspective", py::arg("ssaa") = 1,
-      py::arg("weight") = "default",
+      py::arg("weight") = "default", py::arg("colour") = true,
       "render(bake_or_mesh, camera=None, size=(512, 512), method='aer', ...) -> (height, width, 3) "
       "uint8.\n"
       "Headless (EGL), the image aer render draws for the same camera: camera is None (the orbit "
@@ -605,7 +606,8 @@ PYBIND11_MODULE(aer, m) {
       "bake's), a camera "
       "JSON path or a dict {eye, target, up, fov_deg}. A Mesh or (vertices, faces) is baked first "
       "in `style`. "
-      "method: aer, lambert, exaggerated or radiance-scaling.");
+      "method: aer, lambert, exaggerated or radiance-scaling. colour: multiply by the model's own "
+      "colours and textures where it has them (SPEC §11); False draws grey.");
 
   m.def(
       "map",

@@ -22,6 +22,7 @@
 #include "aer/error.hpp"
 #include "aer/evaluate.hpp"
 #include "aer/generate.hpp"
+#include "aer/gltf.hpp"
 #include "aer/image.hpp"
 #include "aer/io.hpp"
 #include "aer/render.hpp"
@@ -364,6 +365,59 @@ TEST(AppearanceBake, TheAerFileKeepsColoursAndTextures) {
   ASSERT_NE(at, bad.end());
   *(at + 12) = 7;
   EXPECT_THROW(deserializeAer(bad.data(), bad.size(), "bad.aer"), Error);
+}
+
+TEST(AppearanceBake, TheGlbExportCarriesColoursAndTexturesBack) {
+  // aer export -o model.glb (SPEC §11): COLOR_0 (linear, 16 bits), TEXCOORD_0 and one primitive
+  // per texture with its image as the model stored it; aer's own reader gives them back (the
+  // colours to the byte, the texture's pixels exactly), compressed and not.
+  Folder dir("glb");
+  const std::vector<uint8_t> png = encodePng(quadrants(16));
+  dir.write("t.png", png);
+  dir.write("t.mtl", "newmtl m\nmap_Kd t.png\nnewmtl red\nKd 0.8 0.2 0.1\n");
+  std::string obj = squareObj(6, "t.mtl", true);
+  // A second square beside it, in a colour of its own and without a texture.
+  obj += "v 2 0 0\nv 3 0 0\nv 3 1 0\nusemtl red\nf 50 51 52\n";
+  dir.write("m.obj", obj);
+  const Bake bake = bakeOf(loadMesh(dir.file("m.obj")));
+  const Appearance& a = bake.mesh.appearance;
+  ASSERT_TRUE(a.textured());
+  ASSERT_FALSE(a.corner_colors.empty());
+  for (bool compress : {true, false}) {
+    SCOPED_TRACE(compress ? "compressed" : "plain");
+    WebExportParams params;
+    params.compress = compress;
+    const std::vector<uint8_t> glb = encodeGlb(bake, params);
+    const Mesh back = loadMeshFromMemory(
+        std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()), ".glb", "m.glb");
+    ASSERT_EQ(back.faceCount(), bake.mesh.faceCount());
+    const Appearance& b = back.appearance;
+    ASSERT_EQ(b.textures.size(), 1u);
+    EXPECT_EQ(b.textures[0].encoded, png);
+    EXPECT_EQ(b.textures[0].rgba, a.textures[0].rgba);
+    // Faces keep their order within a texture group: the textured ones first, then the red.
+    size_t textured = 0;
+    for (uint16_t t : b.face_texture) textured += t == 0;
+    EXPECT_EQ(textured, size_t(72));
+    EXPECT_EQ(b.face_texture.back(), kNoTexture);
+    const uint8_t* red = &b.corner_colors[b.corner_colors.size() - 4];
+    EXPECT_EQ(int(red[0]), 204);
+    EXPECT_EQ(int(red[1]), 51);
+    EXPECT_EQ(int(red[2]), 26);
+    for (size_t c = 0; c < 3 * textured; ++c) {
+      EXPECT_EQ(b.corner_colors[4 * c], 255);
+      EXPECT_GE(b.corner_uvs[2 * c], 0.0f);
+      EXPECT_LE(b.corner_uvs[2 * c], 1.0f);
+    }
+  }
+  // --no-colour: the grey export of before.
+  WebExportParams grey;
+  grey.colour = false;
+  const std::vector<uint8_t> plain = encodeGlb(bake, grey);
+  EXPECT_TRUE(loadMeshFromMemory(
+                  std::string_view(reinterpret_cast<const char*>(plain.data()), plain.size()),
+                  ".glb", "p.glb")
+                  .appearance.empty());
 }
 
 // ------------------------------------------------------------------------------------------------

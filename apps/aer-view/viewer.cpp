@@ -578,6 +578,7 @@ void Viewer::handleInput() {
                                     : Projection::kOrthographic);
     if (key == GLFW_KEY_S || key == GLFW_KEY_F12) screenshot_requested_ = true;
     if (key == GLFW_KEY_H) show_panel_ = !show_panel_;
+    if (key == GLFW_KEY_C) params_.colour = !params_.colour;  // SPEC §11: the model's colours
     int method = -1;
     // Keys 1.. pick the methods in kMethods' order (at most nine).
     const int methods = int(std::min<size_t>(kMethodCount, 9));
@@ -888,6 +889,8 @@ void Viewer::drawDisplaySection() {
     for (uint32_t s : hierarchy_->smooth.region_size) regions += s >= 2 ? 1 : 0;
     ImGui::TextDisabled("%u regions of 2+ faces (single faces grey)", regions);
   }
+  if (bake_ && !bake_->mesh.appearance.empty())
+    ImGui::Checkbox("the model's colours (C)", &params_.colour);
   ImGui::ColorEdit3("albedo", &params_.albedo.x, ImGuiColorEditFlags_Float);
   ImGui::ColorEdit3("background", &params_.background.x, ImGuiColorEditFlags_Float);
 }

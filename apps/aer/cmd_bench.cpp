@@ -64,6 +64,7 @@ struct BenchOptions {
   MethodOptions method_options;  // --es-*, --rs-*: the baselines' parameters (method_options.hpp)
   BakeCliOptions bake;           // mesh inputs: --style and the shading's options
   std::string up;                // "": the .aer's, else z (report.hpp viewUp)
+  bool no_colour = false;        // SPEC §11: time the grey frames of a coloured model
 };
 
 // SPEC §7 Table 1 (paper machine: Intel Core i7-2600 3.4 GHz, 4 GB). Space in MiB: the paper's
@@ -264,6 +265,7 @@ ModelResult benchModel(const std::string& path, const BenchOptions& o,
   for (MethodResult& r : m.methods) {
     RenderParams p;
     applyMethodOptions(o.method_options, p);
+    p.colour = !o.no_colour;
     p.method = r.method;
     p.width = width;
     p.height = height;
@@ -641,6 +643,8 @@ void registerBench(CLI::App& app) {
       ->check(app::numberIn(1.0f, 179.0f));
   addBakeOptions(sub, o.bake, BakeOptionSet::kShading);
   addUpOption(sub, o.up);
+  sub->add_flag("--no-colour", o.no_colour,
+                "time every method without the model's colours and textures (grey)");
   sub->add_option("--json", o.json, "write the results as JSON to this file");
   sub->add_flag("--markdown", o.markdown,
                 "print the table with the paper's figures and the ratios (Markdown)");

@@ -79,8 +79,10 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
   WebExportParams params;
   params.compress = !o.no_compress;
   params.weights = weightParams(o.weights);
-  params.albedo =
-      o.colour.albedo.empty() ? glm::vec3(1.0f) : parseColourList(o.colour.albedo, "--albedo");
+  RenderParams colour_params;
+  applyColourOptions(o.colour, colour_params);
+  params.albedo = colour_params.albedo;
+  params.colour = colour_params.colour;
   params.background = parseColourList(o.background, "--background");
   const glm::vec3 up = bakeUp(o.up);
   if (!o.camera.empty()) params.camera = loadCameraPose(o.camera);

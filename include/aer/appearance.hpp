@@ -55,6 +55,25 @@ struct Appearance {
   void validate(uint32_t face_count) const;
 };
 
+// The mesh's vertices split where the corners of one vertex differ in colour or texture
+// coordinate (texture seams), for drawing (the renderer's albedo pass, aer export's glTF): one
+// draw vertex per distinct (vertex, colour, uv) among the corners, in order of first use, and the
+// faces grouped by texture (file order within a group; faces without a texture last).
+struct DrawSplit {
+  std::vector<uint32_t> source;   // draw vertex -> mesh vertex
+  std::vector<uint8_t> colors;    // RGBA per draw vertex (white where the mesh has no colours)
+  std::vector<float> uvs;         // 2 per draw vertex, or empty when the mesh has no texture
+  std::vector<uint32_t> indices;  // 3 per face, draw vertices, faces in group order
+  struct Group {
+    size_t first_face = 0, faces = 0;  // a run of the indices' faces
+    uint16_t texture = kNoTexture;
+  };
+  std::vector<Group> groups;  // non-empty groups only
+};
+struct Mesh;
+// Throws aer::Error when the draw vertices would overflow 32-bit ids. mesh: valid.
+DrawSplit splitForDrawing(const Mesh& mesh);
+
 // The surface colour a texture shows at (u, v) (Appearance's convention), bilinear between texel
 // centres with the texture's wrap modes, RGB in [0, 255] as floats. texture: valid.
 void sampleTexture(const Texture& texture, float u, float v, float rgb[3]);
@@ -63,7 +82,6 @@ void sampleTexture(const Texture& texture, float u, float v, float rgb[3]);
 // per_vertex, per vertex (the mean over the vertex's corners): what a viewer that shows one colour
 // per face or per vertex (a PLY's colours, aer export -o shaded.ply) can carry of the appearance.
 // White where the mesh has no appearance; a vertex no face uses is white.
-struct Mesh;
 std::vector<uint8_t> appearanceColours(const Mesh& mesh, bool per_vertex);
 
 }  // namespace aer

@@ -45,6 +45,9 @@ struct WebExportParams {
   glm::vec3 albedo{1.0f};         // linear RGB in [0, 1]
   glm::vec3 background{0.08f};    // RenderParams' default
   std::string name = "aer mesh";  // the mesh's and the page's name
+  // SPEC §11: carry the mesh's own colours and textures (COLOR_0, TEXCOORD_0, one primitive and
+  // material per texture, the images as the model stored them); false: grey, as without.
+  bool colour = true;
 };
 
 // The order a .glb stores the mesh in: indices (3 * faces, in the file's vertex numbering, faces

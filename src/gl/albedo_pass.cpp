@@ -58,75 +58,22 @@ void AlbedoPass::upload(const Mesh& mesh) {
   const Appearance& a = mesh.appearance;
   if (a.empty()) return;
   build();
-  const uint32_t faces = mesh.faceCount(), vertices = mesh.vertexCount();
-  const size_t corners = size_t(3) * faces;
-  const bool coloured = !a.corner_colors.empty(), textured = a.textured();
+  const uint32_t faces = mesh.faceCount();
+  const bool textured = a.textured();
 
-  // Draw vertices: one per distinct (vertex, colour, uv) among the corners; the variants of a
-  // vertex are chained from first[v], so a vertex without seams costs one comparison.
-  std::vector<uint32_t> first(vertices, kInvalid), next;
-  std::vector<uint32_t> source;            // draw vertex -> mesh vertex
-  std::vector<uint32_t> colour_of, uv_of;  // draw vertex -> the corner it was made from
-  std::vector<uint32_t> corner_vertex(corners);
-  auto same = [&](size_t c, uint32_t d) {
-    if (coloured &&
-        std::memcmp(&a.corner_colors[4 * c], &a.corner_colors[4 * size_t(colour_of[d])], 4) != 0)
-      return false;
-    if (textured) {
-      const float* p = &a.corner_uvs[2 * c];
-      const float* q = &a.corner_uvs[2 * size_t(uv_of[d])];
-      if (std::bit_cast<uint32_t>(p[0]) != std::bit_cast<uint32_t>(q[0]) ||
-          std::bit_cast<uint32_t>(p[1]) != std::bit_cast<uint32_t>(q[1]))
-        return false;
-    }
-    return true;
-  };
-  for (size_t c = 0; c < corners; ++c) {
-    const uint32_t v = mesh.indices[c];
-    uint32_t d = first[v];
-    while (d != kInvalid && !same(c, d)) d = next[d];
-    if (d == kInvalid) {
-      d = static_cast<uint32_t>(source.size());
-      if (source.size() >= size_t(kInvalid) - 1)
-        throw Error("mesh too large to draw its colours (vertex ids overflow)");
-      source.push_back(v);
-      colour_of.push_back(uint32_t(c));
-      uv_of.push_back(uint32_t(c));
-      next.push_back(first[v]);
-      first[v] = d;
-    }
-    corner_vertex[c] = d;
+  const DrawSplit split = splitForDrawing(mesh);
+  const size_t n = split.source.size();
+  std::vector<float> positions(3 * n);
+  for (size_t d = 0; d < n; ++d)
+    std::memcpy(&positions[3 * d], &mesh.positions[3 * size_t(split.source[d])], 3 * sizeof(float));
+  for (const DrawSplit::Group& g : split.groups) {
+    counts_.push_back(GLsizei(3 * g.faces));
+    firsts_.push_back(3 * g.first_face);
+    group_texture_.push_back(g.texture);
   }
-  const size_t n = source.size();
-  std::vector<float> positions(3 * n), uvs(textured ? 2 * n : 0);
-  std::vector<uint8_t> colours(4 * n, 255);
-  for (size_t d = 0; d < n; ++d) {
-    std::memcpy(&positions[3 * d], &mesh.positions[3 * size_t(source[d])], 3 * sizeof(float));
-    if (coloured) std::memcpy(&colours[4 * d], &a.corner_colors[4 * size_t(colour_of[d])], 4);
-    if (textured) std::memcpy(&uvs[2 * d], &a.corner_uvs[2 * size_t(uv_of[d])], 2 * sizeof(float));
-  }
-  // Faces grouped by texture (counting sort, file order within a group); untextured faces last.
-  const size_t groups = a.textures.size() + 1;
-  auto groupOf = [&](uint32_t f) {
-    const uint16_t t = textured ? a.face_texture[f] : kNoTexture;
-    return t == kNoTexture ? groups - 1 : size_t(t);
-  };
-  std::vector<size_t> count(groups + 1, 0);
-  for (uint32_t f = 0; f < faces; ++f) ++count[groupOf(f) + 1];
-  for (size_t g = 0; g < groups; ++g) count[g + 1] += count[g];
-  std::vector<uint32_t> indices(corners);
-  std::vector<size_t> at(count.begin(), count.end() - 1);
-  for (uint32_t f = 0; f < faces; ++f) {
-    const size_t slot = 3 * at[groupOf(f)]++;
-    for (int k = 0; k < 3; ++k) indices[slot + k] = corner_vertex[3 * size_t(f) + k];
-  }
-  for (size_t g = 0; g < groups; ++g) {
-    const size_t faces_in = count[g + 1] - count[g];
-    if (faces_in == 0) continue;
-    counts_.push_back(GLsizei(3 * faces_in));
-    firsts_.push_back(3 * count[g]);
-    group_texture_.push_back(g + 1 == groups ? kNoTexture : uint16_t(g));
-  }
+  const std::vector<uint8_t>& colours = split.colors;
+  const std::vector<float>& uvs = split.uvs;
+  const std::vector<uint32_t>& indices = split.indices;
 
   while (glGetError() != GL_NO_ERROR) {
   }

@@ -14,7 +14,9 @@
 #include <unordered_map>
 
 #include "aer/error.hpp"
+#include "aer/io.hpp"
 #include "aer/mesh.hpp"
+#include "readers.hpp"
 
 namespace aer::io {
 
@@ -345,6 +347,7 @@ class Reader {
       }
       const uint64_t base = out.positions.size() / 3;
       if (base + pos.count >= kInvalid) fail(name_, "too many vertices");
+      appearance(out, prim, pos.count, base);
       for (uint64_t i = 0; i < pos.count; ++i) {
         const glm::dvec4 p = global * glm::dvec4(component(pos, i, 0), component(pos, i, 1),
                                                  component(pos, i, 2), 1.0);
@@ -352,8 +355,13 @@ class Reader {
         out.positions.push_back(float(p.y));
         out.positions.push_back(float(p.z));
       }
+      const uint16_t face_texture = primitive_texture_;
       const auto triangle = [&](uint32_t a, uint32_t b, uint32_t c) {
         ++out.polygon_count;
+        if (!out.face_texture.empty() || face_texture != kNoTexture) {
+          out.face_texture.resize(out.indices.size() / 3, kNoTexture);
+          out.face_texture.push_back(face_texture);
+        }
         if (mirrored) std::swap(b, c);
         out.indices.push_back(uint32_t(base + a));
         out.indices.push_back(uint32_t(base + b));
@@ -381,6 +389,131 @@ class Reader {
       }
     }
   }
+
+  // sRGB-encoded byte of a linear colour component (glTF's COLOR_0 and factors).
+  static uint8_t encoded(double linear) {
+    const double c = std::clamp(linear, 0.0, 1.0);
+    return colourByte(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+  }
+
+  // The glTF texture's image decoded (once), or kNoTexture with a warning.
+  uint16_t texture(size_t t) {
+    auto known = texture_of_.find(t);
+    if (known != texture_of_.end()) return known->second;
+    uint16_t id = kNoTexture;
+    const json& textures = list("textures");
+    const json& tex = textures[t];
+    Texture out;
+    out.name = "embedded #" + std::to_string(t);
+    std::string why = "no image";
+    if (tex.is_object() && tex.contains("source") && out_->textures.size() < kMaxTextures) {
+      const json& images = list("images");
+      const size_t i = index(tex["source"], images.size(), "image");
+      if (images[i].is_object() && images[i].contains("bufferView")) {
+        const std::string_view bytes =
+            view(index(images[i]["bufferView"], list("bufferViews").size(), "buffer view"));
+        if (decodeTexture(bytes, out, why)) {
+          if (tex.contains("sampler")) {
+            const json& samplers = list("samplers");
+            const json& sm = samplers[index(tex["sampler"], samplers.size(), "sampler")];
+            auto wrap = [&](const char* key) {
+              const uint64_t w = sm.is_object() ? number(sm, key, 10497) : 10497;
+              return w == 33071   ? TextureWrap::kClampToEdge
+                     : w == 33648 ? TextureWrap::kMirroredRepeat
+                                  : TextureWrap::kRepeat;
+            };
+            out.wrap_s = wrap("wrapS");
+            out.wrap_t = wrap("wrapT");
+          }
+          id = uint16_t(out_->textures.size());
+          out_->textures.push_back(std::move(out));
+        }
+      } else {
+        why = "an image outside the file (uri) is not read";
+      }
+    }
+    if (id == kNoTexture)
+      out_->warnings.push_back("texture " + std::to_string(t) + ": " + why +
+                               ": faces drawn in the material's colour");
+    texture_of_[t] = id;
+    return id;
+  }
+
+  // SPEC §11: the primitive's COLOR_0 times its material's factor, and its base colour texture
+  // with that texture's coordinates, into out's per-vertex arrays (made once some primitive has
+  // any, white and (0, 0) for the vertices before); sets primitive_texture_ for its triangles.
+  void appearance(GltfTriangles& out, const json& prim, uint64_t count, uint64_t base) {
+    out_ = &out;
+    primitive_texture_ = kNoTexture;
+    double factor[4] = {1.0, 1.0, 1.0, 1.0};
+    uint64_t tex_coord = 0;
+    const json& materials = list("materials");
+    if (prim.contains("material")) {
+      const json& m = materials[index(prim["material"], materials.size(), "material")];
+      if (m.is_object() && m.contains("pbrMetallicRoughness") &&
+          m["pbrMetallicRoughness"].is_object()) {
+        const json& pbr = m["pbrMetallicRoughness"];
+        if (pbr.contains("baseColorFactor") && pbr["baseColorFactor"].is_array() &&
+            pbr["baseColorFactor"].size() == 4)
+          for (int k = 0; k < 4; ++k)
+            if (pbr["baseColorFactor"][k].is_number()) factor[k] = pbr["baseColorFactor"][k];
+        if (pbr.contains("baseColorTexture") && pbr["baseColorTexture"].is_object() &&
+            pbr["baseColorTexture"].contains("index")) {
+          const json& info = pbr["baseColorTexture"];
+          tex_coord = number(info, "texCoord", 0);
+          primitive_texture_ = texture(index(info["index"], list("textures").size(), "texture"));
+        }
+      }
+    }
+    const json& attributes = prim["attributes"];
+    const std::string uv_name = "TEXCOORD_" + std::to_string(tex_coord);
+    if (primitive_texture_ != kNoTexture && !attributes.contains(uv_name)) {
+      out.warnings.push_back("a textured primitive has no " + uv_name +
+                             ": drawn in the material's colour");
+      primitive_texture_ = kNoTexture;
+    }
+    const bool coloured = attributes.contains("COLOR_0") ||
+                          std::any_of(factor, factor + 3, [](double f) { return f != 1.0; });
+    if (coloured && !any_colour_) {
+      out.vertex_colors.assign(4 * size_t(base), 255);
+      any_colour_ = true;
+    }
+    if (any_colour_) {
+      Accessor colour;
+      const bool has_colour = attributes.contains("COLOR_0");
+      if (has_colour) {
+        colour = accessor(attributes["COLOR_0"]);
+        if ((colour.components != 3 && colour.components != 4) || colour.count < count)
+          fail(name_, "COLOR_0 is not a 3- or 4-vector per vertex");
+      }
+      for (uint64_t i = 0; i < count; ++i)
+        for (int k = 0; k < 4; ++k) {
+          const double c = has_colour && k < int(colour.components) ? component(colour, i, k) : 1.0;
+          out.vertex_colors.push_back(k < 3 ? encoded(c * factor[k]) : colourByte(c * factor[k]));
+        }
+    }
+    if (primitive_texture_ != kNoTexture && !any_uv_) {
+      out.vertex_uvs.assign(2 * size_t(base), 0.0f);
+      any_uv_ = true;
+    }
+    if (any_uv_) {
+      Accessor uv;
+      const bool has_uv = primitive_texture_ != kNoTexture;
+      if (has_uv) {
+        uv = accessor(attributes[uv_name]);
+        if (uv.components != 2 || uv.count < count) fail(name_, uv_name + " is not a 2-vector");
+      }
+      for (uint64_t i = 0; i < count; ++i) {
+        out.vertex_uvs.push_back(has_uv ? float(component(uv, i, 0)) : 0.0f);
+        out.vertex_uvs.push_back(has_uv ? float(component(uv, i, 1)) : 0.0f);
+      }
+    }
+  }
+
+  GltfTriangles* out_ = nullptr;
+  uint16_t primitive_texture_ = kNoTexture;
+  bool any_colour_ = false, any_uv_ = false;  // some primitive so far had colours, a texture
+  std::unordered_map<size_t, uint16_t> texture_of_;
 
   const std::string& name_;
   json doc_;

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "aer/appearance.hpp"
+
 namespace aer::io {
 
 struct GltfTriangles {
@@ -18,6 +20,14 @@ struct GltfTriangles {
   std::vector<uint32_t> indices;  // three per triangle
   uint64_t polygon_count = 0;     // primitives' faces, of any kind
   uint64_t point_line_count = 0;  // of them points and lines (no surface)
+  // SPEC §11, as RawMesh holds them: per vertex (COLOR_0 times the material's baseColorFactor,
+  // sRGB-encoded; the base colour texture's TEXCOORD set), per triangle the texture; empty when
+  // no primitive has any. Textures that cannot be decoded are warnings.
+  std::vector<uint8_t> vertex_colors;
+  std::vector<float> vertex_uvs;
+  std::vector<uint16_t> face_texture;
+  std::vector<Texture> textures;
+  std::vector<std::string> warnings;
 };
 
 // bytes: the whole .glb.

@@ -15,6 +15,7 @@
 
 #include "aer/error.hpp"
 #include "aer/gltf.hpp"
+#include "aer/image.hpp"
 #include "aer/version.hpp"
 
 namespace aer {
@@ -221,9 +222,56 @@ struct Streams {
   std::vector<uint8_t> normal, smooth;
   size_t normal_stride = 12;
   std::vector<std::vector<uint8_t>> levels;  // 4 bytes per vertex: levels 4 w + 0..3 of word w
+  // SPEC §11, when the mesh has an appearance (the bake is then drawBake's): COLOR_0 as glTF has
+  // it (linear, 16-bit), TEXCOORD_0, the faces' groups by texture, and the textures.
+  std::vector<uint8_t> color, uv;
+  std::vector<DrawSplit::Group> groups;
+  const std::vector<Texture>* textures = nullptr;
 };
 
-Streams makeStreams(const Bake& bake, const WebExportParams& params) {
+// The bake over the draw split's vertices (SPEC §11): each draw vertex takes its mesh vertex's
+// position, normal and shading values, the faces come in group order; smooth receives the welded
+// mesh's smoothed normals (the view light's, which the split's seams must not change), gathered
+// the same way. Weight parts, sphere and parameters as the bake's.
+Bake drawBake(const Bake& bake, const DrawSplit& split, std::vector<float>& smooth) {
+  const Mesh& mesh = bake.mesh;
+  const std::vector<float> welded =
+      smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+  const size_t n = split.source.size();
+  Bake out;
+  out.params = bake.params;
+  out.weight_parts = bake.weight_parts;
+  out.mean_face_area = bake.mean_face_area;
+  out.sphere = bake.sphere;
+  out.mesh.positions.resize(3 * n);
+  out.vertex_normals.resize(3 * n);
+  smooth.resize(3 * n);
+  for (size_t d = 0; d < n; ++d)
+    for (int k = 0; k < 3; ++k) {
+      const size_t from = 3 * size_t(split.source[d]) + k;
+      out.mesh.positions[3 * d + k] = mesh.positions[from];
+      out.vertex_normals[3 * d + k] = bake.vertex_normals[from];
+      smooth[3 * d + k] = welded[from];
+    }
+  out.mesh.indices = split.indices;
+  out.shading.resize(bake.shading.size());
+  for (size_t l = 0; l < bake.shading.size(); ++l) {
+    out.shading[l].exposure = bake.shading[l].exposure;
+    out.shading[l].value.resize(n);
+    for (size_t d = 0; d < n; ++d) out.shading[l].value[d] = bake.shading[l].value[split.source[d]];
+  }
+  return out;
+}
+
+// sRGB-encoded 8 bits to glTF's linear COLOR_0, 16 bits (enough to give the byte back exactly).
+uint16_t linearShort(uint8_t encoded) {
+  const double c = encoded / 255.0;
+  const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  return uint16_t(std::lround(linear * 65535.0));
+}
+
+Streams makeStreams(const Bake& bake, const WebExportParams& params,
+                    const std::vector<float>* smooth = nullptr) {
   const Mesh& mesh = bake.mesh;
   const size_t vertices = mesh.vertexCount();
   const bool compress = params.compress;
@@ -264,8 +312,9 @@ Streams makeStreams(const Bake& bake, const WebExportParams& params) {
   s.normal_stride = compress ? 8 : 12;
   s.normal = normalStream(bake.vertex_normals, compress);
   // SPEC §8.4: the view light's far-away normal, as the renderer uploads it.
-  s.smooth = normalStream(smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses),
-                          compress);
+  s.smooth = normalStream(
+      smooth ? *smooth : smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses),
+      compress);
   const uint32_t levels = bake.levelCount();
   for (uint32_t w = 0; w < (levels + 3) / 4; ++w) {
     std::vector<uint8_t>& raw = s.levels.emplace_back(4 * vertices, 0);
@@ -316,10 +365,77 @@ std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& para
                     {"type", "VEC4"}});
     level_names.push_back(name);
   }
-  const int indices = b.accessor({{"bufferView", b.indexView(order.indices, vertices)},
-                                  {"componentType", kUnsignedInt},
-                                  {"count", order.indices.size()},
-                                  {"type", "SCALAR"}});
+  if (!s.color.empty())
+    attributes["COLOR_0"] =
+        b.accessor({{"bufferView", b.vertexView(inOrder(s.color, 8), vertices, 8, nullptr)},
+                    {"componentType", kUnsignedShort},
+                    {"normalized", true},
+                    {"count", vertices},
+                    {"type", "VEC4"}});
+  if (!s.uv.empty())
+    attributes["TEXCOORD_0"] =
+        b.accessor({{"bufferView", b.vertexView(inOrder(s.uv, 8), vertices, 8, nullptr)},
+                    {"componentType", kFloat},
+                    {"count", vertices},
+                    {"type", "VEC2"}});
+  // One primitive per texture group (SPEC §11), all over the same vertices; a single one without
+  // an appearance, as before.
+  Json primitives = Json::array();
+  Json materials = Json::array();
+  Json images = Json::array(), samplers = Json::array(), textures = Json::array();
+  const Json white_material = {
+      {"name", "aer albedo"},
+      {"pbrMetallicRoughness",
+       {{"baseColorFactor", {params.albedo.x, params.albedo.y, params.albedo.z, 1.0f}},
+        {"metallicFactor", 0.0f},
+        {"roughnessFactor", 1.0f}}}};
+  std::vector<DrawSplit::Group> groups = s.groups;
+  if (groups.empty()) groups.push_back({0, order.indices.size() / 3, kNoTexture});
+  std::vector<int> texture_index;  // Texture -> glTF texture, made on first use
+  if (s.textures) texture_index.assign(s.textures->size(), -1);
+  std::vector<std::vector<uint8_t>> png_of;  // textures stored as PNG for want of their bytes
+  for (const DrawSplit::Group& g : groups) {
+    const std::vector<uint32_t> slice(order.indices.begin() + long(3 * g.first_face),
+                                      order.indices.begin() + long(3 * (g.first_face + g.faces)));
+    const int group_indices = b.accessor({{"bufferView", b.indexView(slice, vertices)},
+                                          {"componentType", kUnsignedInt},
+                                          {"count", slice.size()},
+                                          {"type", "SCALAR"}});
+    Json material = white_material;
+    if (g.texture != kNoTexture && s.textures) {
+      int& t = texture_index[g.texture];
+      if (t < 0) {
+        const Texture& texture = (*s.textures)[g.texture];
+        std::vector<uint8_t> bytes = texture.encoded;
+        std::string mime = texture.mime;
+        if (bytes.empty()) {
+          bytes = encodePng({texture.width, texture.height, texture.rgba});
+          mime = "image/png";
+        }
+        images.push_back({{"bufferView", b.dataView(bytes.data(), bytes.size())},
+                          {"mimeType", mime},
+                          {"name", texture.name}});
+        auto wrap = [](TextureWrap w) {
+          return w == TextureWrap::kClampToEdge      ? 33071
+                 : w == TextureWrap::kMirroredRepeat ? 33648
+                                                     : 10497;
+        };
+        samplers.push_back({{"magFilter", 9729},
+                            {"minFilter", 9987},
+                            {"wrapS", wrap(texture.wrap_s)},
+                            {"wrapT", wrap(texture.wrap_t)}});
+        textures.push_back({{"source", images.size() - 1}, {"sampler", samplers.size() - 1}});
+        t = int(textures.size()) - 1;
+      }
+      material["name"] = "aer albedo, texture " + std::to_string(g.texture);
+      material["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", t}};
+    }
+    materials.push_back(material);
+    primitives.push_back({{"attributes", attributes},
+                          {"indices", group_indices},
+                          {"material", materials.size() - 1},
+                          {"mode", kTriangles}});
+  }
 
   // SPEC §8.4's weight parts: centroid and vector area (VEC3), world area, face count.
   const uint32_t part_count = parts.partCount();
@@ -382,18 +498,14 @@ std::vector<uint8_t> encodeInOrder(const Bake& bake, const WebExportParams& para
   root["scene"] = 0;
   root["scenes"] = Json::array({{{"nodes", {0}}}});
   root["nodes"] = Json::array({s.node});
-  root["materials"] = Json::array(
-      {{{"name", "aer albedo"},
-        {"pbrMetallicRoughness",
-         {{"baseColorFactor", {params.albedo.x, params.albedo.y, params.albedo.z, 1.0f}},
-          {"metallicFactor", 0.0f},
-          {"roughnessFactor", 1.0f}}}}});
-  root["meshes"] = Json::array({{{"name", params.name},
-                                 {"primitives", Json::array({{{"attributes", attributes},
-                                                              {"indices", indices},
-                                                              {"material", 0},
-                                                              {"mode", kTriangles}}})},
-                                 {"extras", {{"aer", aer}}}}});
+  root["materials"] = materials;
+  if (!images.empty()) {
+    root["images"] = images;
+    root["samplers"] = samplers;
+    root["textures"] = textures;
+  }
+  root["meshes"] = Json::array(
+      {{{"name", params.name}, {"primitives", primitives}, {"extras", {{"aer", aer}}}}});
   b.finish(root);
 
   const std::string json = root.dump();
@@ -421,6 +533,35 @@ std::vector<uint8_t> encodeGlb(const Bake& bake, const WebExportParams& params,
                 std::to_string(kMaxLevels) + ")");
   if (!bake.weight_parts.magnificationForm())
     throw Error("the bake's weight parts are not of the adaptive style's form");
+  if (!bake.mesh.appearance.empty() && params.colour) {
+    // SPEC §11: the mesh split where its corners' colours or texture coordinates differ, faces
+    // grouped by texture, one primitive a group. Stored in that order (the vertex cache order
+    // would mix the groups).
+    const DrawSplit split = splitForDrawing(bake.mesh);
+    std::vector<float> smooth;
+    const Bake draw = drawBake(bake, split, smooth);
+    Streams streams = makeStreams(draw, params, &smooth);
+    const size_t n = split.source.size();
+    if (!bake.mesh.appearance.corner_colors.empty()) {
+      streams.color.resize(8 * n);
+      for (size_t i = 0; i < 4 * n; ++i) {
+        const uint16_t c =
+            i % 4 == 3 ? uint16_t(split.colors[i] * 257) : linearShort(split.colors[i]);
+        std::memcpy(streams.color.data() + 2 * i, &c, 2);
+      }
+    }
+    if (!split.uvs.empty()) {
+      streams.uv.resize(split.uvs.size() * sizeof(float));
+      std::memcpy(streams.uv.data(), split.uvs.data(), streams.uv.size());
+    }
+    streams.groups = split.groups;
+    streams.textures = &bake.mesh.appearance.textures;
+    if (params.compress) meshopt_encodeIndexVersion(1);
+    GlbOrder order = identityOrder(draw.mesh);
+    std::vector<uint8_t> out = encodeInOrder(draw, params, streams, order, true);
+    if (order_out) *order_out = std::move(order);
+    return out;
+  }
   const Streams streams = makeStreams(bake, params);
   GlbOrder order = identityOrder(bake.mesh);
   if (!params.compress || bake.mesh.indices.empty()) {

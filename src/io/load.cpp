@@ -109,6 +109,12 @@ RawMesh fromGltf(io::GltfTriangles&& t) {
   raw.indices = std::move(t.indices);
   raw.polygon_count = t.polygon_count;
   raw.point_line_count = t.point_line_count;
+  raw.vertex_colors = std::move(t.vertex_colors);
+  raw.vertex_uvs = std::move(t.vertex_uvs);
+  raw.face_texture = std::move(t.face_texture);
+  if (!raw.face_texture.empty()) raw.face_texture.resize(raw.indices.size() / 3, kNoTexture);
+  raw.textures = std::move(t.textures);
+  raw.warnings = std::move(t.warnings);
   return raw;
 }
 

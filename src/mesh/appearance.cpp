@@ -2,9 +2,12 @@
 #include "aer/appearance.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
+#include "aer/error.hpp"
 #include "aer/mesh.hpp"
 
 namespace aer {
@@ -29,6 +32,70 @@ uint32_t wrapIndex(int64_t i, uint32_t n, TextureWrap wrap) {
 }
 
 }  // namespace
+
+DrawSplit splitForDrawing(const Mesh& mesh) {
+  const Appearance& a = mesh.appearance;
+  const uint32_t faces = mesh.faceCount(), vertices = mesh.vertexCount();
+  const size_t corners = size_t(3) * faces;
+  const bool coloured = !a.corner_colors.empty(), textured = a.textured();
+  DrawSplit out;
+  // The variants of a vertex are chained from first[v], so a vertex without seams costs one
+  // comparison; made_from: the corner each draw vertex was made from.
+  std::vector<uint32_t> first(vertices, kInvalid), next, made_from;
+  std::vector<uint32_t> corner_vertex(corners);
+  auto same = [&](size_t c, uint32_t d) {
+    const size_t e = made_from[d];
+    if (coloured && std::memcmp(&a.corner_colors[4 * c], &a.corner_colors[4 * e], 4) != 0)
+      return false;
+    return !textured || (std::bit_cast<uint32_t>(a.corner_uvs[2 * c]) ==
+                             std::bit_cast<uint32_t>(a.corner_uvs[2 * e]) &&
+                         std::bit_cast<uint32_t>(a.corner_uvs[2 * c + 1]) ==
+                             std::bit_cast<uint32_t>(a.corner_uvs[2 * e + 1]));
+  };
+  for (size_t c = 0; c < corners; ++c) {
+    const uint32_t v = mesh.indices[c];
+    uint32_t d = first[v];
+    while (d != kInvalid && !same(c, d)) d = next[d];
+    if (d == kInvalid) {
+      if (out.source.size() >= size_t(kInvalid) - 1)
+        throw Error("mesh too large to draw its colours (vertex ids overflow)");
+      d = static_cast<uint32_t>(out.source.size());
+      out.source.push_back(v);
+      made_from.push_back(uint32_t(c));
+      next.push_back(first[v]);
+      first[v] = d;
+    }
+    corner_vertex[c] = d;
+  }
+  const size_t n = out.source.size();
+  out.colors.assign(4 * n, 255);
+  if (textured) out.uvs.resize(2 * n);
+  for (size_t d = 0; d < n; ++d) {
+    if (coloured) std::memcpy(&out.colors[4 * d], &a.corner_colors[4 * size_t(made_from[d])], 4);
+    if (textured)
+      std::memcpy(&out.uvs[2 * d], &a.corner_uvs[2 * size_t(made_from[d])], 2 * sizeof(float));
+  }
+  // Counting sort of the faces by texture; untextured faces last.
+  const size_t groups = a.textures.size() + 1;
+  auto groupOf = [&](uint32_t f) {
+    const uint16_t t = textured ? a.face_texture[f] : kNoTexture;
+    return t == kNoTexture ? groups - 1 : size_t(t);
+  };
+  std::vector<size_t> start(groups + 1, 0);
+  for (uint32_t f = 0; f < faces; ++f) ++start[groupOf(f) + 1];
+  for (size_t g = 0; g < groups; ++g) start[g + 1] += start[g];
+  out.indices.resize(corners);
+  std::vector<size_t> at(start.begin(), start.end() - 1);
+  for (uint32_t f = 0; f < faces; ++f) {
+    const size_t slot = 3 * at[groupOf(f)]++;
+    for (int k = 0; k < 3; ++k) out.indices[slot + k] = corner_vertex[3 * size_t(f) + k];
+  }
+  for (size_t g = 0; g < groups; ++g)
+    if (start[g + 1] > start[g])
+      out.groups.push_back(
+          {start[g], start[g + 1] - start[g], g + 1 == groups ? kNoTexture : uint16_t(g)});
+  return out;
+}
 
 void sampleTexture(const Texture& texture, float u, float v, float rgb[3]) {
   // Texel centres at (i + 0.5) / n, as GL's linear filter places them.

@@ -284,3 +284,21 @@ def test_map_tiles_on_a_dask_cluster_gives_the_bytes_of_one_process(tmp_path):
     a, b = gdal.Open(str(tmp_path / "one.tif")), gdal.Open(str(tmp_path / "cli.tif"))
     assert (a.ReadAsArray() == b.ReadAsArray()).all()
     assert a.GetGeoTransform() == b.GetGeoTransform() and a.GetProjection() == b.GetProjection()
+
+
+def test_a_models_own_colours_render_as_the_command_line_draws_them(tmp_path):
+    # SPEC §11: a coloured model (Khronos VertexColorTest: a texture times vertex colours) renders
+    # with its colours as aer render does, and colour=False gives the grey of --no-colour.
+    model = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "appearance",
+                         "VertexColorTest.glb")
+    run("bake", model, "-o", tmp_path / "vc.aer", "--up", "y")
+    bake = aer.open(str(tmp_path / "vc.aer"))
+    for flags, colour in (([], True), (["--no-colour"], False)):
+        out = tmp_path / f"colour-{colour}.png"
+        run("render", tmp_path / "vc.aer", "-o", out, "--size", "128x96", *flags)
+        image = aer.render(bake, size=(128, 96), colour=colour)
+        assert np.array_equal(image, read_png(out)[:, :, :3]), flags
+    spread = lambda im: (im.max(axis=2).astype(int) - im.min(axis=2)).max()  # noqa: E731
+    coloured = read_png(tmp_path / "colour-True.png")[:, :, :3]
+    grey = read_png(tmp_path / "colour-False.png")[:, :, :3]
+    assert spread(coloured) > 100 and spread(grey) <= 2

@@ -146,6 +146,15 @@ def main():
     # Both encodings: meshopt-compressed and quantised, and plain floats.
     run(aer, "export", p("sphere.aer"), "-o", p("sphere.html"))
     run(aer, "export", p("terrain.aer"), "-o", p("terrain.html"), "--no-compress")
+    # SPEC §11: a model's own colours: a texture times vertex colours (Khronos VertexColorTest,
+    # tests/data/appearance), and a texture with factors (TextureCoordinateTest).
+    appearance = os.path.join(os.path.dirname(os.path.dirname(HERE)), "tests", "data", "appearance")
+    for name in ("VertexColorTest", "TextureCoordinateTest"):
+        run(aer, "bake", os.path.join(appearance, name + ".glb"), "-o", p(name + ".aer"),
+            "--up", "y")
+    run(aer, "export", p("VertexColorTest.aer"), "-o", p("VertexColorTest.html"))
+    run(aer, "export", p("TextureCoordinateTest.aer"), "-o", p("TextureCoordinateTest.html"),
+        "--no-compress")
 
     # (model, name, size, orbit options of aer render, methods)
     views = [
@@ -157,6 +166,10 @@ def main():
         ("terrain", "top", (256, 256), ["--elevation", 90, "--projection", "ortho"],
          ["aer", "hillshade", "hillshade-multi"]),
         ("terrain", "grazing", (300, 200), ["--elevation", 12, "--azimuth", 120], ["aer"]),
+        ("VertexColorTest", "front", (256, 256), ["--elevation", 10, "--azimuth", 15],
+         ["aer", "lambert"]),
+        ("TextureCoordinateTest", "front", (256, 256), ["--elevation", 20, "--azimuth", -20],
+         ["aer", "lambert"]),
     ]
     failures = []
     with tempfile.TemporaryDirectory(prefix="aer-chromium-") as profile:

@@ -1,7 +1,8 @@
 // The .glb of `aer export` through the Khronos glTF validator (npm gltf-validator, pinned in
 // web/package.json): 0 errors and 0 warnings (infos allowed: the validator cannot look inside
 // EXT_meshopt_compression, and the weight parts are accessors no mesh uses), for the generated
-// models and every odd file of tests/data/odd, compressed and not. Also: the copy of
+// models, every odd file of tests/data/odd and the coloured models of tests/data/appearance,
+// compressed and not. Also: the copy of
 // meshoptimizer's decoder that pages embed (web/vendor) is the pinned npm package's.
 //
 //   node tests/web/validate_gltf.mjs AER_BINARY WORK_DIR
@@ -38,6 +39,10 @@ inputs.push(join(work, "terrain.ply"), join(work, "sphere.ply"));
 const odd = join(root, "tests", "data", "odd");
 for (const name of readdirSync(odd).sort())
   if (/\.(ply|obj|off|stl|gltf)$/.test(name)) inputs.push(join(odd, name));
+// SPEC §11: models with their own colours and textures (COLOR_0, TEXCOORD_0, images, samplers).
+const appearance = join(root, "tests", "data", "appearance");
+for (const name of readdirSync(appearance).sort())
+  if (/\.glb$/.test(name)) inputs.push(join(appearance, name));
 
 let checked = 0;
 for (const input of inputs) {

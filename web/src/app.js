@@ -113,6 +113,7 @@ async function main() {
   };
   sizeCanvas();
   const renderer = new Renderer(canvas, model);
+  await renderer.loadTextures();
 
   // Home: the fragment's camera, the export's camera, or the export's orbit framed at this aspect.
   const homePose = () => {

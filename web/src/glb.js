@@ -59,14 +59,42 @@ export async function readGlb(bytes, decoder) {
   const typed = (acc, Type) =>
     new Type(acc.bytes.buffer, acc.bytes.byteOffset, acc.count * acc.components);
 
-  const primitive = json.meshes[0].primitives[0];
+  // Every primitive draws the same vertices (SPEC §11: one a texture group, each with its
+  // material); their indices go into one buffer, a group a run of it.
+  const primitives = json.meshes[0].primitives;
+  const primitive = primitives[0];
   const attributes = {};
   for (const [name, index] of Object.entries(primitive.attributes))
     attributes[name] = await accessor(index);
   for (const name of ["POSITION", "NORMAL", aer.smooth_normal_attribute, ...aer.level_attributes])
     if (!attributes[name]) throw new Error(`the model lacks the attribute ${name}`);
-  const indices = await accessor(primitive.indices);
-  if (indices.componentType !== 5125) throw new Error("the model's indices are not 32-bit");
+  const runs = [];
+  for (const prim of primitives) {
+    if (prim.attributes.POSITION !== primitive.attributes.POSITION)
+      throw new Error("the model's primitives do not share their vertices");
+    const acc = await accessor(prim.indices);
+    if (acc.componentType !== 5125) throw new Error("the model's indices are not 32-bit");
+    runs.push({ indices: typed(acc, Uint32Array), material: json.materials?.[prim.material] });
+  }
+  const indexCount = runs.reduce((n, r) => n + r.indices.length, 0);
+  const allIndices = new Uint32Array(indexCount);
+  const groups = [];
+  for (let at = 0, g = 0; g < runs.length; at += runs[g].indices.length, ++g) {
+    allIndices.set(runs[g].indices, at);
+    const info = runs[g].material?.pbrMetallicRoughness?.baseColorTexture;
+    groups.push({ first: at, count: runs[g].indices.length, texture: info ? info.index : -1 });
+  }
+  // The base-colour textures: the image's bytes, its type and the sampler's wrap modes (decoded
+  // into pixels by the page, render.js).
+  const textures = [];
+  for (const t of json.textures ?? []) {
+    const image = json.images[t.source];
+    const sampler = json.samplers?.[t.sampler] ?? {};
+    textures.push({
+      bytes: await viewBytes(image.bufferView), mime: image.mimeType,
+      wrapS: sampler.wrapS ?? 10497, wrapT: sampler.wrapT ?? 10497,
+    });
+  }
   const node = json.nodes.find((n) => n.mesh === 0) ?? {};
   const p = aer.parts;
   const parts = {
@@ -82,9 +110,13 @@ export async function readGlb(bytes, decoder) {
     aer,
     name: json.meshes[0].name ?? "",
     attributes,
-    indices: typed(indices, Uint32Array),
+    indices: allIndices,
+    groups,
+    textures,
+    // SPEC §11: whether the model carries colours (COLOR_0) or textures to multiply the shading by.
+    coloured: !!attributes.COLOR_0 || groups.some((g) => g.texture >= 0),
     vertexCount: attributes.POSITION.count,
-    faceCount: indices.count / 3,
+    faceCount: indexCount / 3,
     // Quantised positions: p = translation + scale * q (one scale for all axes).
     positionOffset: node.translation ?? [0, 0, 0],
     positionScale: node.scale ? node.scale[0] : 1,

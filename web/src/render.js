@@ -168,9 +168,45 @@ function compile(gl, type, source) {
   return shader;
 }
 
-function program(gl, fragment) {
+// albedo.vert.glsl / albedo.frag.glsl (SPEC §11): the model's own colours multiply the frame
+// (blend DST_COLOR, ZERO) where its depth is the frame's. COLOR_0 is glTF's linear colour: encoded
+// back to the sRGB bytes the native renderer multiplies by.
+const kAlbedoVertex = `#version 300 es
+uniform mat4 u_view_projection;
+uniform vec3 u_position_offset;
+uniform float u_position_scale;
+layout(location = 0) in vec3 a_position;
+layout(location = 5) in vec4 a_color;  // (1, 1, 1, 1) when the model has no COLOR_0
+layout(location = 6) in vec2 a_uv;
+out vec3 v_color;
+out vec2 v_uv;
+vec3 encode(vec3 linear) {
+  vec3 c = clamp(linear, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+void main() {
+  vec3 p = u_position_offset + u_position_scale * a_position;
+  v_color = encode(a_color.rgb);
+  v_uv = a_uv;
+  gl_Position = u_view_projection * vec4(p, 1.0);
+}`;
+
+const kAlbedoFragment = `#version 300 es
+precision highp float;
+uniform sampler2D u_texture;
+uniform bool u_textured;
+in vec3 v_color;
+in vec2 v_uv;
+out vec4 o_color;
+void main() {
+  vec3 albedo = v_color;
+  if (u_textured) albedo *= texture(u_texture, v_uv).rgb;
+  o_color = vec4(albedo, 1.0);
+}`;
+
+function program(gl, fragment, vertex = kVertexShader) {
   const p = gl.createProgram();
-  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, kVertexShader));
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vertex));
   gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fragment));
   gl.linkProgram(p);
   if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error("program: " + gl.getProgramInfoLog(p));
@@ -213,10 +249,42 @@ export class Renderer {
     if (aer.level_attributes.length > 1) attribute(3, a[aer.level_attributes[1]]);
     else gl.vertexAttrib4f(3, 0, 0, 0, 1);
     attribute(4, a[aer.smooth_normal_attribute]);
+    if (a.COLOR_0) attribute(5, a.COLOR_0);
+    else gl.vertexAttrib4f(5, 1, 1, 1, 1);
+    if (a.TEXCOORD_0) attribute(6, a.TEXCOORD_0);
+    else gl.vertexAttrib2f(6, 0, 0);
+    this.albedo = model.coloured ? program(gl, kAlbedoFragment, kAlbedoVertex) : null;
+    this.textures = [];
     const index = gl.createBuffer();
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, index);
     gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, model.indices, gl.STATIC_DRAW);
     gl.bindVertexArray(null);
+  }
+
+  // Decodes the model's textures into GL textures (SPEC §11): the bytes as stored, without colour
+  // management or premultiplication, rows top first as the native renderer uploads them. Before
+  // the first draw of a textured model.
+  async loadTextures() {
+    const gl = this.gl;
+    for (const t of this.model.textures) {
+      const bitmap = await createImageBitmap(new Blob([t.bytes], { type: t.mime }), {
+        premultiplyAlpha: "none", colorSpaceConversion: "none", imageOrientation: "none",
+      });
+      const texture = gl.createTexture();
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
+      gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
+      gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
+      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, bitmap);
+      gl.generateMipmap(gl.TEXTURE_2D);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR_MIPMAP_LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, t.wrapS);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, t.wrapT);
+      this.textures.push(texture);
+      bitmap.close();
+    }
+    gl.bindTexture(gl.TEXTURE_2D, null);
   }
 
   // One frame into the canvas's drawing buffer. method: "aer" | "lambert" | "hillshade" |
@@ -291,6 +359,33 @@ export class Renderer {
     }
     gl.bindVertexArray(this.vao);
     gl.drawElements(gl.TRIANGLES, model.indices.length, gl.UNSIGNED_INT, 0);
+    if (this.albedo && options.colour !== false) {
+      // SPEC §11's albedo pass, as albedo_pass.cpp draws it.
+      const { program: ap, uniforms: au } = this.albedo;
+      gl.useProgram(ap);
+      gl.uniformMatrix4fv(au.u_view_projection, false, vp);
+      gl.uniform3fv(au.u_position_offset, model.positionOffset);
+      gl.uniform1f(au.u_position_scale, model.positionScale);
+      gl.uniform1i(au.u_texture, 0);
+      gl.depthMask(false);
+      gl.depthFunc(gl.LEQUAL);
+      gl.enable(gl.POLYGON_OFFSET_FILL);
+      gl.polygonOffset(0, -2);
+      gl.enable(gl.BLEND);
+      gl.blendFunc(gl.DST_COLOR, gl.ZERO);
+      gl.activeTexture(gl.TEXTURE0);
+      for (const g of model.groups) {
+        const texture = g.texture >= 0 ? this.textures[g.texture] : null;
+        gl.uniform1i(au.u_textured, texture ? 1 : 0);
+        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.drawElements(gl.TRIANGLES, g.count, gl.UNSIGNED_INT, 4 * g.first);
+      }
+      gl.bindTexture(gl.TEXTURE_2D, null);
+      gl.disable(gl.BLEND);
+      gl.disable(gl.POLYGON_OFFSET_FILL);
+      gl.depthFunc(gl.LESS);
+      gl.depthMask(true);
+    }
     gl.bindVertexArray(null);
   }
 }
