@@ -488,7 +488,7 @@ TEST_F(AppearanceRender, ShadingScalesAColourAndKeepsItsHue) {
 
 TEST_F(AppearanceRender, TheTextureLiesWhereItsCoordinatesSay) {
   // The textured square seen from straight above, orthographic, north up: each quadrant of the
-  // image shows that quadrant of the texture (OBJ's v up), for every method.
+  // image shows that quadrant of the texture (OBJ's v up), for every method, with its hue.
   Folder dir("render-texture");
   dir.write("t.png", encodePng(quadrants(64)));
   dir.write("t.mtl", "newmtl m\nmap_Kd t.png\n");
@@ -504,14 +504,25 @@ TEST_F(AppearanceRender, TheTextureLiesWhereItsCoordinatesSay) {
   for (Method method : kAllMethods) {
     SCOPED_TRACE(methodName(method));
     const Image image = draw(bake, camera, {.method = method, .width = 64, .height = 64});
-    const uint32_t at[4][2] = {{16, 16}, {48, 16}, {16, 48}, {48, 48}};  // x, y (top first)
-    for (int q = 0; q < 4; ++q) {
-      const uint8_t* p = image.pixel(at[q][0], at[q][1]);
-      EXPECT_LE(hueDistance(hueOf(p[0], p[1], p[2]),
-                            hueOf(kQuadrant[q][0], kQuadrant[q][1], kQuadrant[q][2])),
-                4.0)
-          << "quadrant " << q << ": " << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
-    }
+    // Every pixel 3 px or more from a quadrant's edge (where the bilinear filter mixes two) has
+    // its quadrant's hue, within 3 degrees, unless a channel clips or the pixel is too dark for
+    // 8-bit rounding (max - min < 40).
+    uint32_t checked = 0;
+    for (uint32_t y = 3; y + 3 < 64; ++y)
+      for (uint32_t x = 3; x + 3 < 64; ++x) {
+        if ((x >= 29 && x < 35) || (y >= 29 && y < 35)) continue;
+        const int q = (y >= 32 ? 2 : 0) + (x >= 32 ? 1 : 0);
+        const uint8_t* p = image.pixel(x, y);
+        const int low = std::min({p[0], p[1], p[2]}), high = std::max({p[0], p[1], p[2]});
+        if (high - low < 40 || high >= 250) continue;
+        ++checked;
+        EXPECT_LE(hueDistance(hueOf(p[0], p[1], p[2]),
+                              hueOf(kQuadrant[q][0], kQuadrant[q][1], kQuadrant[q][2])),
+                  3.0)
+            << "pixel " << x << "," << y << ": " << int(p[0]) << " " << int(p[1]) << " "
+            << int(p[2]);
+      }
+    EXPECT_GT(checked, 2000u);
   }
 }
 

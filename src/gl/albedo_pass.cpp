@@ -43,6 +43,7 @@ void AlbedoPass::release() {
   firsts_.clear();
   group_texture_.clear();
   draw_vertices_ = 0;
+  source_.clear();
 }
 
 void AlbedoPass::build() {
@@ -134,11 +135,24 @@ void AlbedoPass::upload(const Mesh& mesh) {
   }  // else attribute 2 is disabled: the current value (0, 0), never sampled
   glVertexArrayElementBuffer(vao_, indices_);
   draw_vertices_ = static_cast<uint32_t>(n);
+  source_ = split.source;
   if (glGetError() == GL_OUT_OF_MEMORY) {
     release();
     throw Error("out of GPU memory uploading the colours of a mesh of " + std::to_string(faces) +
                 " faces");
   }
+}
+
+void AlbedoPass::drawGroups(GLint u_textured) const {
+  for (size_t g = 0; g < counts_.size(); ++g) {
+    const uint16_t t = group_texture_[g];
+    const bool textured = t != kNoTexture && textures_[t] != 0;
+    glUniform1i(u_textured, textured ? 1 : 0);
+    glBindTextureUnit(0, textured ? textures_[t] : 0);
+    glDrawElements(GL_TRIANGLES, counts_[g], GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(firsts_[g] * sizeof(uint32_t)));
+  }
+  glBindTextureUnit(0, 0);
 }
 
 void AlbedoPass::draw(const glm::mat4& view_projection, bool depth_prepass) {
@@ -164,14 +178,7 @@ void AlbedoPass::draw(const glm::mat4& view_projection, bool depth_prepass) {
   glPolygonOffset(0.0f, -2.0f);
   glEnable(GL_BLEND);
   glBlendFunc(GL_DST_COLOR, GL_ZERO);
-  for (size_t g = 0; g < counts_.size(); ++g) {
-    const uint16_t t = group_texture_[g];
-    const bool textured = t != kNoTexture && textures_[t] != 0;
-    glUniform1i(u_textured_, textured ? 1 : 0);
-    if (textured) glBindTextureUnit(0, textures_[t]);
-    glDrawElements(GL_TRIANGLES, counts_[g], GL_UNSIGNED_INT,
-                   reinterpret_cast<const void*>(firsts_[g] * sizeof(uint32_t)));
-  }
+  drawGroups(u_textured_);
   glDisable(GL_BLEND);
   glDisable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(0.0f, 0.0f);

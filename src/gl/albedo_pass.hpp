@@ -36,6 +36,18 @@ class AlbedoPass {
   // Draw vertices (the mesh's, split at seams) and texture bytes on the GPU, for aer info.
   uint32_t drawVertices() const { return draw_vertices_; }
 
+  // For the methods that multiply by the albedo in their own pass (renderer.cpp): the split's
+  // draw vertex -> mesh vertex, its buffers (positions: 3 floats, colours: RGBA8, uvs: 2 floats
+  // or 0 without a texture, indices in group order), and the groups' draws.
+  const std::vector<uint32_t>& source() const { return source_; }
+  GLuint positionBuffer() const { return positions_; }
+  GLuint colourBuffer() const { return colors_; }
+  GLuint uvBuffer() const { return uvs_; }
+  GLuint indexBuffer() const { return indices_; }
+  // Draws the bound VAO's triangles group by group, each with its texture on unit 0 and
+  // u_textured (a uniform location of the bound program, -1 when unused) set.
+  void drawGroups(GLint u_textured) const;
+
  private:
   void build();
 
@@ -49,6 +61,7 @@ class AlbedoPass {
   std::vector<size_t> firsts_;
   std::vector<uint16_t> group_texture_;
   uint32_t draw_vertices_ = 0;
+  std::vector<uint32_t> source_;
 };
 
 }  // namespace aer::gl

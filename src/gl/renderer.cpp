@@ -73,12 +73,21 @@ Method parseMethod(std::string_view name) {
 struct Renderer::Impl {
   GlContext& context;
   gl::Program lambert, aer, face_id, hillshade;
-  struct {
+  struct LambertUniforms {
     GLint view_projection, eye, albedo;
   } lambert_u{};
-  struct {
+  struct HillshadeUniforms {
     GLint view_projection, albedo, multi, light, east, north, sin_altitude;
   } hillshade_u{};
+  // SPEC §11: Lambert and the hillshades (and aer's per-vertex programs, AER_ALBEDO) that multiply
+  // by the mesh's colours in their own pass, over vao_colour: the albedo pass's split vertices
+  // with the mesh's normals, shading and smoothed normals gathered (built when a coloured mesh is
+  // uploaded). Exaggerated Shading, Radiance Scaling and the paper style's aer draw grey and take
+  // the albedo pass after.
+  gl::Program lambert_c, hillshade_c;
+  LambertUniforms lambert_cu{};
+  HillshadeUniforms hillshade_cu{};
+  GLuint vao_colour = 0, colour_normals = 0, colour_shading = 0, colour_smooth = 0;
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
@@ -117,6 +126,10 @@ struct Renderer::Impl {
 
   void releaseMesh() {
     albedo.release();
+    if (vao_colour != 0) glDeleteVertexArrays(1, &vao_colour);
+    for (GLuint* b : {&colour_normals, &colour_shading, &colour_smooth})
+      if (*b != 0) glDeleteBuffers(1, b);
+    vao_colour = colour_normals = colour_shading = colour_smooth = 0;
     if (face_colors != 0) glDeleteBuffers(1, &face_colors);
     face_colors = 0;
     if (vao != 0) glDeleteVertexArrays(1, &vao);
@@ -147,15 +160,17 @@ struct Renderer::Impl {
   // or the band's shares; compiled apart, since a branch on a uniform cost llvmpipe 10% of the
   // frame, both sides evaluated).
   uint32_t aer_words = 0;
-  bool aer_per_vertex = false, aer_gains = false;
-  void buildAerProgram(uint32_t words, bool per_vertex, bool gains = false) {
+  bool aer_per_vertex = false, aer_gains = false, aer_albedo = false;
+  void buildAerProgram(uint32_t words, bool per_vertex, bool gains = false, bool colour = false) {
     gains = gains && per_vertex;
-    if (words == aer_words && per_vertex == aer_per_vertex && gains == aer_gains && aer.id() != 0)
+    colour = colour && per_vertex;
+    if (words == aer_words && per_vertex == aer_per_vertex && gains == aer_gains &&
+        colour == aer_albedo && aer.id() != 0)
       return;
     aer = gl::Program("aer.vert.glsl", "aer.frag.glsl",
                       "#define AER_WORDS " + std::to_string(words) + "\n#define AER_PER_VERTEX " +
                           (per_vertex ? "1" : "0") + "\n#define AER_GAINS " + (gains ? "1" : "0") +
-                          "\n");
+                          "\n" + (colour ? "#define AER_ALBEDO 1\n" : ""));
     aer_u = {aer.uniform("u_view_projection"),
              aer.uniform("u_eye"),
              aer.uniform("u_albedo"),
@@ -170,6 +185,22 @@ struct Renderer::Impl {
     aer_words = words;
     aer_per_vertex = per_vertex;
     aer_gains = gains;
+    aer_albedo = colour;
+  }
+
+  void buildColourPrograms() {
+    if (lambert_c.id() != 0) return;
+    lambert_c = gl::Program("mesh.vert.glsl", "lambert.frag.glsl", "#define AER_ALBEDO 1\n");
+    lambert_cu = {lambert_c.uniform("u_view_projection"), lambert_c.uniform("u_eye"),
+                  lambert_c.uniform("u_albedo")};
+    hillshade_c = gl::Program("mesh.vert.glsl", "hillshade.frag.glsl", "#define AER_ALBEDO 1\n");
+    hillshade_cu = {hillshade_c.uniform("u_view_projection"),
+                    hillshade_c.uniform("u_albedo"),
+                    hillshade_c.uniform("u_multi"),
+                    hillshade_c.uniform("u_light"),
+                    hillshade_c.uniform("u_east"),
+                    hillshade_c.uniform("u_north"),
+                    hillshade_c.uniform("u_sin_altitude")};
   }
 
   FrameWeights drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -361,11 +392,11 @@ void Renderer::upload(const Bake& bake) {
   glVertexArrayAttribBinding(r.vao_aer, 2, 2);
   glEnableVertexArrayAttrib(r.vao_aer, 2);
   glVertexArrayElementBuffer(r.vao_aer, r.indices_aer);
+  std::vector<float> smooth;
   if (per_vertex) {
     // SPEC §8.4: the adaptive style's view light far away, on normals smoothed over about 1.6
     // mean edges (attribute 3; aer.vert.glsl mixes them in where faces shrink below a pixel).
-    const std::vector<float> smooth =
-        smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+    smooth = smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
     glCreateBuffers(1, &r.smooth_normals);
     glNamedBufferStorage(r.smooth_normals, GLsizeiptr(smooth.size() * sizeof(float)), smooth.data(),
                          0);
@@ -389,6 +420,69 @@ void Renderer::upload(const Bake& bake) {
   r.sphere = bake.sphere;
   r.vertex_count = vertices;
   r.albedo.upload(mesh);
+  if (r.albedo.present()) {
+    // The split vertices for the methods that multiply in their own pass: each takes its mesh
+    // vertex's normal, shading words and smoothed normal.
+    r.buildColourPrograms();
+    const std::vector<uint32_t>& source = r.albedo.source();
+    const size_t n = source.size();
+    std::vector<float> normals_c(3 * n), smooth_c(per_vertex ? 3 * n : 0);
+    std::vector<uint32_t> shading_c(per_vertex ? words * n : 0);
+    for (size_t d = 0; d < n; ++d) {
+      const size_t v = source[d];
+      for (int k = 0; k < 3; ++k) {
+        normals_c[3 * d + k] = bake.vertex_normals[3 * v + k];
+        if (per_vertex) smooth_c[3 * d + k] = smooth[3 * v + k];
+      }
+      for (uint32_t w = 0; w < words && per_vertex; ++w)
+        shading_c[words * d + w] = shading[words * v + w];
+    }
+    glCreateVertexArrays(1, &r.vao_colour);
+    const GLuint vao = r.vao_colour;
+    glVertexArrayVertexBuffer(vao, 0, r.albedo.positionBuffer(), 0, 3 * sizeof(float));
+    glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, 0, 0);
+    glEnableVertexArrayAttrib(vao, 0);
+    glCreateBuffers(1, &r.colour_normals);
+    glNamedBufferStorage(r.colour_normals, GLsizeiptr(normals_c.size() * sizeof(float)),
+                         normals_c.data(), 0);
+    glVertexArrayVertexBuffer(vao, 1, r.colour_normals, 0, 3 * sizeof(float));
+    glVertexArrayAttribFormat(vao, 1, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, 1, 1);
+    glEnableVertexArrayAttrib(vao, 1);
+    if (per_vertex) {
+      glCreateBuffers(1, &r.colour_shading);
+      glNamedBufferStorage(r.colour_shading, GLsizeiptr(shading_c.size() * sizeof(uint32_t)),
+                           shading_c.data(), 0);
+      glVertexArrayVertexBuffer(vao, 2, r.colour_shading, 0, GLsizei(words * sizeof(uint32_t)));
+      glVertexArrayAttribIFormat(vao, 2, GLint(words), GL_UNSIGNED_INT, 0);
+      glVertexArrayAttribBinding(vao, 2, 2);
+      glEnableVertexArrayAttrib(vao, 2);
+      glCreateBuffers(1, &r.colour_smooth);
+      glNamedBufferStorage(r.colour_smooth, GLsizeiptr(smooth_c.size() * sizeof(float)),
+                           smooth_c.data(), 0);
+      glVertexArrayVertexBuffer(vao, 3, r.colour_smooth, 0, 3 * sizeof(float));
+      glVertexArrayAttribFormat(vao, 3, 3, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribBinding(vao, 3, 3);
+      glEnableVertexArrayAttrib(vao, 3);
+    }
+    glVertexArrayVertexBuffer(vao, 5, r.albedo.colourBuffer(), 0, 4);
+    glVertexArrayAttribFormat(vao, 5, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+    glVertexArrayAttribBinding(vao, 5, 5);
+    glEnableVertexArrayAttrib(vao, 5);
+    if (r.albedo.uvBuffer() != 0) {
+      glVertexArrayVertexBuffer(vao, 6, r.albedo.uvBuffer(), 0, 2 * sizeof(float));
+      glVertexArrayAttribFormat(vao, 6, 2, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribBinding(vao, 6, 6);
+      glEnableVertexArrayAttrib(vao, 6);
+    }
+    glVertexArrayElementBuffer(vao, r.albedo.indexBuffer());
+    if (glGetError() == GL_OUT_OF_MEMORY) {
+      r.releaseMesh();
+      throw Error("out of GPU memory uploading the colours of a mesh of " + std::to_string(faces) +
+                  " faces");
+    }
+  }
 }
 
 FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -421,6 +515,11 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
   // SPEC §11: every method draws grey (times params.albedo); the mesh's own colours multiply it
   // afterwards, in one pass for all of them.
   const bool colour = params.colour && albedo.present();
+  // Lambert, the hillshades and the adaptive style's aer multiply in their own pass.
+  const bool single = colour && vao_colour != 0 &&
+                      (params.method == Method::kLambert || params.method == Method::kHillshade ||
+                       params.method == Method::kHillshadeMulti ||
+                       (params.method == Method::kAer && aer_per_vertex));
   if (params.method == Method::kExaggerated || params.method == Method::kRadianceScaling) {
     const gl::MeshDraw mesh{vao, index_count, vertex_count, sphere};
     if (params.method == Method::kExaggerated) {
@@ -451,19 +550,21 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     } else {
       lights[0] = hillshadeLight(frame, params.hillshade.azimuth_deg, altitude);
     }
-    glUseProgram(hillshade.id());
-    glUniformMatrix4fv(hillshade_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-    glUniform3fv(hillshade_u.albedo, 1, glm::value_ptr(params.albedo));
-    glUniform1i(hillshade_u.multi, multi ? 1 : 0);
-    glUniform3fv(hillshade_u.light, 4, glm::value_ptr(lights[0]));
-    glUniform3fv(hillshade_u.east, 1, glm::value_ptr(frame.east));
-    glUniform3fv(hillshade_u.north, 1, glm::value_ptr(frame.north));
-    glUniform1f(hillshade_u.sin_altitude, std::sin(glm::radians(altitude)));
+    const HillshadeUniforms& u = single ? hillshade_cu : hillshade_u;
+    glUseProgram(single ? hillshade_c.id() : hillshade.id());
+    glUniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+    glUniform3fv(u.albedo, 1, glm::value_ptr(params.albedo));
+    glUniform1i(u.multi, multi ? 1 : 0);
+    glUniform3fv(u.light, 4, glm::value_ptr(lights[0]));
+    glUniform3fv(u.east, 1, glm::value_ptr(frame.east));
+    glUniform3fv(u.north, 1, glm::value_ptr(frame.north));
+    glUniform1f(u.sin_altitude, std::sin(glm::radians(altitude)));
   } else if (params.method == Method::kLambert) {
-    glUseProgram(lambert.id());
-    glUniformMatrix4fv(lambert_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-    glUniform4fv(lambert_u.eye, 1, glm::value_ptr(eye));
-    glUniform3fv(lambert_u.albedo, 1, glm::value_ptr(params.albedo));
+    const LambertUniforms& u = single ? lambert_cu : lambert_u;
+    glUseProgram(single ? lambert_c.id() : lambert.id());
+    glUniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+    glUniform4fv(u.eye, 1, glm::value_ptr(eye));
+    glUniform3fv(u.albedo, 1, glm::value_ptr(params.albedo));
   } else {
     std::array<float, kMaxLevels> blend{};
     float view_blend = weights.view_blend;
@@ -484,7 +585,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     if (aer_per_vertex && !gains) {
       for (float& b : blend) b /= modulation_mid;
     }
-    buildAerProgram(aer_words, aer_per_vertex, gains);
+    buildAerProgram(aer_words, aer_per_vertex, gains, single);
     glUseProgram(aer.id());
     glUniformMatrix4fv(aer_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
     glUniform4fv(aer_u.eye, 1, glm::value_ptr(eye));
@@ -512,11 +613,19 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       }
     }
   }
-  glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
-  glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
+  if (single) {
+    GLint program = 0;
+    glGetIntegerv(GL_CURRENT_PROGRAM, &program);
+    glUniform1i(glGetUniformLocation(GLuint(program), "u_texture"), 0);
+    glBindVertexArray(vao_colour);
+    albedo.drawGroups(glGetUniformLocation(GLuint(program), "u_textured"));
+  } else {
+    glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
+    glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
+  }
   glBindVertexArray(0);
   glUseProgram(0);
-  if (colour) albedo.draw(view_projection, false);
+  if (colour && !single) albedo.draw(view_projection, false);
   return weights;
 }
 

@@ -1,6 +1,8 @@
 // WebGL2 drawing of aer's web viewer: the adaptive style's frame (src/gl/shaders/aer.vert.glsl
 // and aer.frag.glsl with AER_PER_VERTEX 1, in GLSL ES 3.00) and the Lambert headlight
-// (lambert.frag.glsl), from the attributes of glb.js, with the uniforms renderer.cpp sets.
+// (lambert.frag.glsl), from the attributes of glb.js, with the uniforms renderer.cpp sets; a
+// coloured model (SPEC §11) times its COLOR_0 and base colour textures in the same pass
+// (AER_ALBEDO), one draw per texture group.
 import { eyeHomogeneous, multiply, orbitFrame, projectionMatrix, viewMatrix } from "./camera.js";
 import { viewLightUniforms } from "./weights.js";
 
@@ -28,9 +30,17 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_levels0;
 layout(location = 3) in vec4 a_levels1;  // (0, 0, 0, 1) when absent: u_level_blend[1] is 0
 layout(location = 4) in vec3 a_smooth_normal;
+layout(location = 5) in vec4 a_color;  // COLOR_0, linear; (1, 1, 1, 1) when absent
+layout(location = 6) in vec2 a_uv;
 out vec3 v_position;
 out vec3 v_normal;
 out float v_enhancement;
+out vec3 v_color;  // SPEC §11: the surface colour, sRGB-encoded as the native renderer takes it
+out vec2 v_uv;
+vec3 encode(vec3 linear) {
+  vec3 c = clamp(linear, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
 vec4 toneLogit(vec4 value) {
   const float kHalfStep = 0.5 / 255.0;
   vec4 e = clamp(value, u_tone.x + kHalfStep, 1.0 - kHalfStep);
@@ -39,6 +49,8 @@ vec4 toneLogit(vec4 value) {
 void main() {
   vec3 p = u_position_offset + u_position_scale * a_position;
   v_position = p;
+  v_color = encode(a_color.rgb);
+  v_uv = a_uv;
   float z = max(dot(p, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
   v_normal = u_mix_normals
       ? mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0))
@@ -78,6 +90,17 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
+in vec3 v_color;
+in vec2 v_uv;
+uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
+uniform bool u_textured;
+uniform sampler2D u_texture;
+vec3 surfaceColour() {
+  if (!u_coloured) return vec3(1.0);
+  vec3 c = v_color;
+  if (u_textured) c *= texture(u_texture, v_uv).rgb;
+  return c;
+}
 const float kFaceLightShare = 0.5;
 const float kShoulder = 0.75;
 void main() {
@@ -90,7 +113,7 @@ void main() {
     float over = min((value - kShoulder) / (1.0 - kShoulder), 2.0);
     value = kShoulder + (1.0 - kShoulder) * (over - 0.25 * over * over);
   }
-  o_color = vec4(u_albedo * min(1.0, value), 1.0);
+  o_color = vec4(surfaceColour() * u_albedo * min(1.0, value), 1.0);
 }`;
 
 const kLambertFragment = `#version 300 es
@@ -102,10 +125,21 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
+in vec3 v_color;
+in vec2 v_uv;
+uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
+uniform bool u_textured;
+uniform sampler2D u_texture;
+vec3 surfaceColour() {
+  if (!u_coloured) return vec3(1.0);
+  vec3 c = v_color;
+  if (u_textured) c *= texture(u_texture, v_uv).rgb;
+  return c;
+}
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
-  o_color = vec4(u_albedo * max(0.0, dot(n, v)), 1.0);
+  o_color = vec4(surfaceColour() * u_albedo * max(0.0, dot(n, v)), 1.0);
 }`;
 
 const kHillshadeFragment = `#version 300 es
@@ -121,6 +155,17 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
+in vec3 v_color;
+in vec2 v_uv;
+uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
+uniform bool u_textured;
+uniform sampler2D u_texture;
+vec3 surfaceColour() {
+  if (!u_coloured) return vec3(1.0);
+  vec3 c = v_color;
+  if (u_textured) c *= texture(u_texture, v_uv).rgb;
+  return c;
+}
 void main() {
   vec3 n = normalize(v_normal);
   float value;
@@ -138,7 +183,7 @@ void main() {
       value = dot(w, shade) / (2.0 * g2);
     }
   }
-  o_color = vec4(u_albedo * value, 1.0);
+  o_color = vec4(surfaceColour() * u_albedo * value, 1.0);
 }`;
 
 // baselines.hpp groundFrame and hillshadeLight: east, north, up of the model's up axis (the
@@ -168,45 +213,9 @@ function compile(gl, type, source) {
   return shader;
 }
 
-// albedo.vert.glsl / albedo.frag.glsl (SPEC §11): the model's own colours multiply the frame
-// (blend DST_COLOR, ZERO) where its depth is the frame's. COLOR_0 is glTF's linear colour: encoded
-// back to the sRGB bytes the native renderer multiplies by.
-const kAlbedoVertex = `#version 300 es
-uniform mat4 u_view_projection;
-uniform vec3 u_position_offset;
-uniform float u_position_scale;
-layout(location = 0) in vec3 a_position;
-layout(location = 5) in vec4 a_color;  // (1, 1, 1, 1) when the model has no COLOR_0
-layout(location = 6) in vec2 a_uv;
-out vec3 v_color;
-out vec2 v_uv;
-vec3 encode(vec3 linear) {
-  vec3 c = clamp(linear, 0.0, 1.0);
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
-}
-void main() {
-  vec3 p = u_position_offset + u_position_scale * a_position;
-  v_color = encode(a_color.rgb);
-  v_uv = a_uv;
-  gl_Position = u_view_projection * vec4(p, 1.0);
-}`;
-
-const kAlbedoFragment = `#version 300 es
-precision highp float;
-uniform sampler2D u_texture;
-uniform bool u_textured;
-in vec3 v_color;
-in vec2 v_uv;
-out vec4 o_color;
-void main() {
-  vec3 albedo = v_color;
-  if (u_textured) albedo *= texture(u_texture, v_uv).rgb;
-  o_color = vec4(albedo, 1.0);
-}`;
-
-function program(gl, fragment, vertex = kVertexShader) {
+function program(gl, fragment) {
   const p = gl.createProgram();
-  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vertex));
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, kVertexShader));
   gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fragment));
   gl.linkProgram(p);
   if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error("program: " + gl.getProgramInfoLog(p));
@@ -253,7 +262,6 @@ export class Renderer {
     else gl.vertexAttrib4f(5, 1, 1, 1, 1);
     if (a.TEXCOORD_0) attribute(6, a.TEXCOORD_0);
     else gl.vertexAttrib2f(6, 0, 0);
-    this.albedo = model.coloured ? program(gl, kAlbedoFragment, kAlbedoVertex) : null;
     this.textures = [];
     const index = gl.createBuffer();
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, index);
@@ -357,35 +365,20 @@ export class Renderer {
       gl.uniform1f(u.u_face_depth, light.faceDepth);
       gl.uniform1i(u.u_mix_normals, 1);
     }
+    // SPEC §11: a coloured model multiplies by its colours in this pass, one draw per texture
+    // group (renderer.cpp's single pass).
+    const coloured = model.coloured && options.colour !== false;
+    gl.uniform1i(u.u_coloured, coloured ? 1 : 0);
+    gl.uniform1i(u.u_texture, 0);
     gl.bindVertexArray(this.vao);
-    gl.drawElements(gl.TRIANGLES, model.indices.length, gl.UNSIGNED_INT, 0);
-    if (this.albedo && options.colour !== false) {
-      // SPEC §11's albedo pass, as albedo_pass.cpp draws it.
-      const { program: ap, uniforms: au } = this.albedo;
-      gl.useProgram(ap);
-      gl.uniformMatrix4fv(au.u_view_projection, false, vp);
-      gl.uniform3fv(au.u_position_offset, model.positionOffset);
-      gl.uniform1f(au.u_position_scale, model.positionScale);
-      gl.uniform1i(au.u_texture, 0);
-      gl.depthMask(false);
-      gl.depthFunc(gl.LEQUAL);
-      gl.enable(gl.POLYGON_OFFSET_FILL);
-      gl.polygonOffset(0, -2);
-      gl.enable(gl.BLEND);
-      gl.blendFunc(gl.DST_COLOR, gl.ZERO);
-      gl.activeTexture(gl.TEXTURE0);
-      for (const g of model.groups) {
-        const texture = g.texture >= 0 ? this.textures[g.texture] : null;
-        gl.uniform1i(au.u_textured, texture ? 1 : 0);
-        gl.bindTexture(gl.TEXTURE_2D, texture);
-        gl.drawElements(gl.TRIANGLES, g.count, gl.UNSIGNED_INT, 4 * g.first);
-      }
-      gl.bindTexture(gl.TEXTURE_2D, null);
-      gl.disable(gl.BLEND);
-      gl.disable(gl.POLYGON_OFFSET_FILL);
-      gl.depthFunc(gl.LESS);
-      gl.depthMask(true);
+    gl.activeTexture(gl.TEXTURE0);
+    for (const g of coloured ? model.groups : [{ first: 0, count: model.indices.length, texture: -1 }]) {
+      const texture = g.texture >= 0 ? this.textures[g.texture] : null;
+      gl.uniform1i(u.u_textured, texture ? 1 : 0);
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.drawElements(gl.TRIANGLES, g.count, gl.UNSIGNED_INT, 4 * g.first);
     }
+    gl.bindTexture(gl.TEXTURE_2D, null);
     gl.bindVertexArray(null);
   }
 }

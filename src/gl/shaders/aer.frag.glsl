@@ -41,6 +41,20 @@ in float v_enhancement;
 flat in float v_enhancement;
 #endif
 layout(location = 0) out vec4 o_color;
+#ifdef AER_ALBEDO
+// SPEC §11: the surface's own colour (albedo.frag.glsl's, in the same pass).
+in vec4 v_color;
+in vec2 v_uv;
+uniform sampler2D u_texture;
+uniform int u_textured;
+vec3 surfaceColour() {
+  vec3 c = v_color.rgb;
+  if (u_textured != 0) c *= texture(u_texture, v_uv).rgb;
+  return c;
+}
+#else
+vec3 surfaceColour() { return vec3(1.0); }
+#endif
 
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare
@@ -70,9 +84,11 @@ void main() {
   // d = x - s <= 0.5: five operations a pixel.
   float value = view * (u_exposure + v_enhancement);
   float over = clamp(value - kShoulder, 0.0, 2.0 * (1.0 - kShoulder));
-  o_color = vec4(u_albedo * min(1.0, value - over * over / (4.0 * (1.0 - kShoulder))), 1.0);
+  o_color = vec4(surfaceColour() * u_albedo *
+                    min(1.0, value - over * over / (4.0 * (1.0 - kShoulder))),
+                1.0);
 #else
-  o_color = vec4(u_albedo * min(1.0, view * (1.0 + v_enhancement)), 1.0);
+  o_color = vec4(surfaceColour() * u_albedo * min(1.0, view * (1.0 + v_enhancement)), 1.0);
 #endif
 #else
   vec3 n = normalize(v_normal);
