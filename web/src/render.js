@@ -76,6 +76,19 @@ void main() {
   gl_Position = u_view_projection * vec4(p, 1.0);
 }`;
 
+// SPEC §11: the fragment stages' surface colour (the shaders' AER_ALBEDO, in the same pass).
+const kSurfaceColour = `in vec3 v_color;
+in vec2 v_uv;
+uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
+uniform bool u_textured;
+uniform sampler2D u_texture;
+vec3 surfaceColour() {
+  if (!u_coloured) return vec3(1.0);
+  vec3 c = v_color;
+  if (u_textured) c *= texture(u_texture, v_uv).rgb;
+  return c;
+}`;
+
 const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
 // M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
@@ -90,17 +103,7 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
-in vec3 v_color;
-in vec2 v_uv;
-uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
-uniform bool u_textured;
-uniform sampler2D u_texture;
-vec3 surfaceColour() {
-  if (!u_coloured) return vec3(1.0);
-  vec3 c = v_color;
-  if (u_textured) c *= texture(u_texture, v_uv).rgb;
-  return c;
-}
+${kSurfaceColour}
 const float kFaceLightShare = 0.5;
 const float kShoulder = 0.75;
 void main() {
@@ -125,17 +128,7 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
-in vec3 v_color;
-in vec2 v_uv;
-uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
-uniform bool u_textured;
-uniform sampler2D u_texture;
-vec3 surfaceColour() {
-  if (!u_coloured) return vec3(1.0);
-  vec3 c = v_color;
-  if (u_textured) c *= texture(u_texture, v_uv).rgb;
-  return c;
-}
+${kSurfaceColour}
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
@@ -155,17 +148,7 @@ in vec3 v_position;
 in vec3 v_normal;
 in float v_enhancement;
 out vec4 o_color;
-in vec3 v_color;
-in vec2 v_uv;
-uniform bool u_coloured;  // SPEC §11: times the surface colour (albedo_pass.cpp's, in this pass)
-uniform bool u_textured;
-uniform sampler2D u_texture;
-vec3 surfaceColour() {
-  if (!u_coloured) return vec3(1.0);
-  vec3 c = v_color;
-  if (u_textured) c *= texture(u_texture, v_uv).rgb;
-  return c;
-}
+${kSurfaceColour}
 void main() {
   vec3 n = normalize(v_normal);
   float value;
