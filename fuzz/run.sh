@@ -22,6 +22,13 @@ for mesh in one_triangle.ply one_triangle.off mixed_polygons.ply nonmanifold_fan
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}.aer" >/dev/null
   "$aer" bake "$src/tests/data/bad/$mesh" -o "$work/aer-seeds/${mesh%.*}-paper.aer" --style paper >/dev/null
 done
+# SPEC §11: embedded textures (PNG through stb_image), colours and texture coordinates.
+for model in "$src"/tests/data/appearance/*.glb; do
+  name=$(basename "$model" .glb)
+  cp "$model" "$work/mesh-seeds/$name.glb"
+  "$aer" export "$model" -o "$work/mesh-seeds/$name-aer.glb" >/dev/null
+  "$aer" bake "$model" -o "$work/aer-seeds/$name.aer" >/dev/null
+done
 for mesh in one_triangle.ply mixed_polygons.ply nonmanifold_fan.obj; do
   "$aer" export "$src/tests/data/bad/$mesh" -o "$work/mesh-seeds/${mesh%.*}.glb" >/dev/null
   "$aer" export "$src/tests/data/bad/$mesh" -o "$work/mesh-seeds/${mesh%.*}-plain.glb" --no-compress >/dev/null

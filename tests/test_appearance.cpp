@@ -275,6 +275,12 @@ TEST(AppearanceRead, TextureProblemsAreWarningsNeverFailures) {
   const uint8_t kd[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}};
   for (int f = 0; f < 4; ++f)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(a.corner_colors[12 * f + k], kd[f][k]) << f;
+  // A model read from memory has no folder: nothing beside it is read, whatever the cwd holds.
+  LoadStats memory;
+  const Mesh from_memory = loadMeshFromMemory(obj, ".obj", dir.file("inside/model.obj"), &memory);
+  EXPECT_TRUE(from_memory.appearance.textures.empty());
+  ASSERT_FALSE(memory.warnings.empty());
+  EXPECT_NE(memory.warnings[0].find("not read from a file"), std::string::npos);
 }
 
 TEST(AppearanceRead, GltfColoursAndTexturesThroughAssimp) {

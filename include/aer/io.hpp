@@ -103,7 +103,9 @@ Mesh loadMesh(const std::string& path, const LoadOptions& options, LoadStats* st
 // by `extension` (".ply" or "ply", ".off", ".obj", ".stl", ".glb": aer's own glTF reader for any
 // .glb; PLY is also recognised by its first bytes) and `name` stands for the file in messages.
 // Throws aer::Error as loadMesh does, and for formats read through assimp other than STL ("cannot
-// read '.gltf' from memory ...": a glTF may name files beside it).
+// read '.gltf' from memory ...": a glTF may name files beside it). Nothing beside `name` is read
+// either: an OBJ's material library, a PLY's textures are warnings (SPEC §11); a .glb's own
+// embedded textures are read.
 Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
                         const std::string& name, LoadStats* stats = nullptr);
 

@@ -184,6 +184,7 @@ Mesh loadMeshFromMemory(std::string_view bytes, const std::string& extension,
   std::string ext = lowerExtension(
       "x" + (extension.empty() || extension[0] == '.' ? extension : "." + extension));
   if (bytes.empty()) fail(name, "empty file");
+  const io::NoFilesBeside no_files;  // SPEC §11: its textures and materials are not read
   if (const Reader* reader = ownReader(ext, bytes.substr(0, io::kMaxPlyHeaderBytes)))
     return finishLoad(name, reader->read(name, bytes, {}), stats, {});
   if (ext == ".stl") return finishLoad(name, io::readAssimp(name, bytes.size(), &bytes), stats, {});

@@ -185,6 +185,15 @@ Mesh readDem(const std::string& path, const LoadOptions& options, DemInfo& info,
 // path as written does not exist, its file name alone is looked for in the model's folder (OBJ
 // exporters often write the absolute path of the author's machine). On any failure: false and a
 // warning in `why` that names the file.
+// While one lives on this thread, resolveModelFile refuses every file: a model read from memory
+// (loadMeshFromMemory) has no folder, whatever its name says.
+class NoFilesBeside {
+ public:
+  NoFilesBeside();
+  ~NoFilesBeside();
+  NoFilesBeside(const NoFilesBeside&) = delete;
+  NoFilesBeside& operator=(const NoFilesBeside&) = delete;
+};
 // The path rule alone (for MTL files too): found is the file to read.
 bool resolveModelFile(const std::string& model_path, const std::string& written,
                       std::filesystem::path& found, std::string& why);

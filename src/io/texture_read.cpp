@@ -78,10 +78,26 @@ bool decodeTexture(std::string_view bytes, Texture& texture, std::string& why) {
 
 namespace aer::io {
 
+namespace {
+thread_local int t_no_files_beside = 0;
+}  // namespace
+
+NoFilesBeside::NoFilesBeside() {
+  ++t_no_files_beside;
+}
+NoFilesBeside::~NoFilesBeside() {
+  --t_no_files_beside;
+}
+
 bool resolveModelFile(const std::string& model_path, const std::string& written,
                       std::filesystem::path& found, std::string& why) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  // A model read from memory (loadMeshFromMemory) has no folder: nothing beside it is read.
+  if (t_no_files_beside > 0) {
+    why = "'" + written + "': the model is not read from a file, so nothing beside it is";
+    return false;
+  }
   std::string name = written;
   std::replace(name.begin(), name.end(), '\\', '/');  // Windows exporters' separators
   const fs::path folder =
