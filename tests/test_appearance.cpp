@@ -155,9 +155,10 @@ TEST(AppearanceRead, PlyVertexColoursAsBytesAndAsFloats) {
             "y\nproperty float z\nproperty float red\nproperty float green\nproperty "
             "float blue\nproperty float alpha\nelement face 1\nproperty list uchar int "
             "vertex_indices\nend_header\n"
-            "0 0 0 1 0.5 0 1\n1 0 0 0 1 0 0.5\n1 1 0 0.2 0.2 0.2 1\n3 0 1 2\n");
+            "0 0 0 1 0.5 0 1\n1 0 0 0 1 0 0.5\n1 1 0 nan 0.2 0.2 1\n3 0 1 2\n");
   const Mesh f = loadMesh(dir.file("f.ply"));
-  const std::vector<uint8_t> floats = {255, 128, 0, 255, 0, 255, 0, 128, 51, 51, 51, 255};
+  // NaN is black (found by the fuzzer in a glTF's float COLOR_0).
+  const std::vector<uint8_t> floats = {255, 128, 0, 255, 0, 255, 0, 128, 0, 51, 51, 255};
   EXPECT_EQ(f.appearance.corner_colors, floats);
 }
 

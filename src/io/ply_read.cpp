@@ -414,7 +414,7 @@ uint32_t findAnyScalar(const PlyElement& element, std::initializer_list<std::str
 // ones in [0, 1].
 uint8_t plyColourByte(PlyType type, double value) {
   if (type == PlyType::kFloat32 || type == PlyType::kFloat64) return colourByte(value);
-  return static_cast<uint8_t>(std::clamp(value, 0.0, 255.0));
+  return colourByte(value / 255.0);  // integers: 0..255 as they are, clamped
 }
 
 // The colour properties (SPEC §11) of an element: red, green, blue and optional alpha (or

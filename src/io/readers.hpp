@@ -200,8 +200,7 @@ bool resolveModelFile(const std::string& model_path, const std::string& written,
 bool readTextureFile(const std::string& model_path, const std::string& written, Texture& texture,
                      std::string& why);
 
-// Parses "r g b" colour components read as doubles into sRGB bytes: each in [0, 1], or [0, 255]
-// when any exceeds 1 (OBJ vertex colours are written both ways).
+// A colour component in [0, 1] as a byte (rounded; clamped, NaN as 0).
 uint8_t colourByte(double unit_value);
 
 // weld.cpp: identical positions merged, unreferenced vertices dropped; fills stats' counts.

@@ -33,8 +33,10 @@ inline bool startsWith(std::string_view bytes, std::string_view magic) {
 }
 
 uint8_t colourByte(double unit_value) {
-  const double v = std::clamp(unit_value, 0.0, 1.0) * 255.0 + 0.5;
-  return static_cast<uint8_t>(v);
+  // NaN (a file's "nan", a float colour's bits) is black: clamp would pass it through.
+  if (!(unit_value > 0.0)) return 0;
+  if (unit_value >= 1.0) return 255;
+  return static_cast<uint8_t>(unit_value * 255.0 + 0.5);
 }
 
 }  // namespace aer::io
