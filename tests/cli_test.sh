@@ -42,6 +42,24 @@ expect_ok "info text" "$aer" info "$tmp/r.ply"
 grep -q "components *1" "$tmp/out" && ok || bad "relief sphere is not one component: $(cat "$tmp/out")"
 grep -q "boundary edges *0" "$tmp/out" && ok || bad "relief sphere has boundary edges"
 
+# info: a model's own colours and textures (SPEC §11) and their memory; the .aer keeps them
+# (version 9); --no-colour and --albedo draw the grey of a model without them.
+appearance=$(cd "$(dirname "$0")" && pwd)/data/appearance
+expect_ok "info appearance" "$aer" info "$appearance/TextureCoordinateTest.glb" --json
+grep -q '"appearance"' "$tmp/out" && grep -q '"textured_faces": 8' "$tmp/out" && ok ||
+  bad "info --json lacks the appearance: $(grep -A12 '"appearance"' "$tmp/out" | head -12)"
+expect_ok "info appearance text" "$aer" info "$appearance/BoxVertexColors.glb"
+grep -q "appearance *colours, no texture" "$tmp/out" && ok || bad "info text lacks the colours"
+expect_ok "bake coloured" "$aer" bake "$appearance/VertexColorTest.glb" -o "$tmp/vc.aer" --up y
+expect_ok "info coloured aer" "$aer" info "$tmp/vc.aer"
+grep -q "format version 9" "$tmp/out" && grep -q "^  texture " "$tmp/out" && ok ||
+  bad "the coloured bake is not version 9 with its textures: $(head -12 "$tmp/out")"
+expect_ok "render colour" "$aer" render "$tmp/vc.aer" -o "$tmp/vc-colour.png" --size 64x48
+expect_ok "render no colour" "$aer" render "$tmp/vc.aer" -o "$tmp/vc-grey.png" --size 64x48 --no-colour
+expect_ok "render albedo" "$aer" render "$tmp/vc.aer" -o "$tmp/vc-albedo.png" --size 64x48 --albedo 1
+cmp -s "$tmp/vc-grey.png" "$tmp/vc-albedo.png" && ok || bad "--albedo 1 differs from --no-colour"
+cmp -s "$tmp/vc-grey.png" "$tmp/vc-colour.png" && bad "the colours change nothing" || ok
+
 # info: the hierarchy's levels (SPEC §2.3) and smooth regions; debug-export colours patches.
 expect_ok "info levels json" "$aer" info "$tmp/t1.ply" --json
 for key in '"levels"' '"dominant_min"' '"dominant_max"' '"dominant_fraction"' '"mean_faces"' '"smooth_regions"'; do

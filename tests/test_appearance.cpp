@@ -298,6 +298,33 @@ TEST(AppearanceRead, GltfColoursAndTexturesThroughAssimp) {
   for (float x : uv.appearance.corner_uvs) EXPECT_TRUE(x >= -0.01f && x <= 1.01f) << x;
 }
 
+TEST(AppearanceRead, PerFaceAndPerVertexColoursSampleTheTextureWithItsWrapModes) {
+  // What aer export -o shaded.ply multiplies by: the corners' colours times the texture at their
+  // UVs, averaged per face or vertex; UVs far outside [0, 1] wrap (or clamp) to the same texel.
+  Mesh mesh = test::grid(1, 1);
+  Appearance& a = mesh.appearance;
+  a.textures.push_back({"q", 16, 16, quadrants(16).rgba, {}, ""});
+  a.face_texture = {0, 0};
+  // Face 0 samples the top-left quadrant at u, v = 0.25 + 1e6 (repeat); face 1 the bottom-right
+  // at 0.75 - 3 (repeat), then with clamp-to-edge at 5, 5.
+  a.corner_uvs.assign(12, 0.0f);
+  for (int c = 0; c < 3; ++c) {
+    a.corner_uvs[2 * c] = a.corner_uvs[2 * c + 1] = 0.25f + 1e6f;
+    a.corner_uvs[6 + 2 * c] = a.corner_uvs[6 + 2 * c + 1] = 0.75f - 3.0f;
+  }
+  mesh.validate();
+  std::vector<uint8_t> faces = appearanceColours(mesh, false);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(faces[k], kQuadrant[0][k]);
+    EXPECT_EQ(faces[3 + k], kQuadrant[3][k]);
+  }
+  a.textures[0].wrap_s = a.textures[0].wrap_t = TextureWrap::kClampToEdge;
+  for (int c = 0; c < 3; ++c) a.corner_uvs[6 + 2 * c] = a.corner_uvs[6 + 2 * c + 1] = 5.0f;
+  faces = appearanceColours(mesh, false);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(faces[3 + k], kQuadrant[3][k]);
+  EXPECT_EQ(appearanceColours(mesh, true).size(), size_t(3) * mesh.vertexCount());
+}
+
 // ------------------------------------------------------------------------------------------------
 // AppearanceBake
 

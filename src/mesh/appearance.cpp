@@ -97,9 +97,19 @@ DrawSplit splitForDrawing(const Mesh& mesh) {
   return out;
 }
 
+// A coordinate brought into one period of its wrap mode (repeat 1, mirrored repeat 2; clamped
+// otherwise), so that texel indices stay small whatever the file's UVs; the same texel.
+static double reduced(double t, TextureWrap wrap) {
+  if (!std::isfinite(t)) return 0.0;
+  if (wrap == TextureWrap::kClampToEdge) return std::clamp(t, 0.0, 1.0);
+  const double period = wrap == TextureWrap::kMirroredRepeat ? 2.0 : 1.0;
+  return t - period * std::floor(t / period);
+}
+
 void sampleTexture(const Texture& texture, float u, float v, float rgb[3]) {
   // Texel centres at (i + 0.5) / n, as GL's linear filter places them.
-  const double x = double(u) * texture.width - 0.5, y = double(v) * texture.height - 0.5;
+  const double x = reduced(u, texture.wrap_s) * texture.width - 0.5,
+               y = reduced(v, texture.wrap_t) * texture.height - 0.5;
   const double fx = std::floor(x), fy = std::floor(y);
   const double tx = x - fx, ty = y - fy;
   const int64_t ix = int64_t(fx), iy = int64_t(fy);

@@ -147,14 +147,16 @@ def main():
     run(aer, "export", p("sphere.aer"), "-o", p("sphere.html"))
     run(aer, "export", p("terrain.aer"), "-o", p("terrain.html"), "--no-compress")
     # SPEC §11: a model's own colours: a texture times vertex colours (Khronos VertexColorTest,
-    # tests/data/appearance), and a texture with factors (TextureCoordinateTest).
+    # tests/data/appearance), a texture with factors (TextureCoordinateTest), vertex colours
+    # alone (BoxVertexColors).
     appearance = os.path.join(os.path.dirname(os.path.dirname(HERE)), "tests", "data", "appearance")
-    for name in ("VertexColorTest", "TextureCoordinateTest"):
+    for name in ("VertexColorTest", "TextureCoordinateTest", "BoxVertexColors"):
         run(aer, "bake", os.path.join(appearance, name + ".glb"), "-o", p(name + ".aer"),
             "--up", "y")
     run(aer, "export", p("VertexColorTest.aer"), "-o", p("VertexColorTest.html"))
     run(aer, "export", p("TextureCoordinateTest.aer"), "-o", p("TextureCoordinateTest.html"),
         "--no-compress")
+    run(aer, "export", p("BoxVertexColors.aer"), "-o", p("BoxVertexColors.html"))
 
     # (model, name, size, orbit options of aer render, methods)
     views = [
@@ -170,6 +172,7 @@ def main():
          ["aer", "lambert"]),
         ("TextureCoordinateTest", "front", (256, 256), ["--elevation", 20, "--azimuth", -20],
          ["aer", "lambert"]),
+        ("BoxVertexColors", "corner", (256, 256), ["--elevation", 35, "--azimuth", 40], ["aer"]),
     ]
     failures = []
     with tempfile.TemporaryDirectory(prefix="aer-chromium-") as profile:
