@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -605,20 +606,40 @@ nlohmann::json runJson(const std::string& command) {
   return out.empty() ? nlohmann::json() : nlohmann::json::parse(out);
 }
 
+// The eval of a generated model, shared by the EvaluateAdaptive tests. CTest runs each test in a
+// process of its own, so besides this process's cache the JSON is kept in a file beside the
+// build's aer, named by that binary's size and time (a new build computes it afresh), written to
+// a temporary and renamed: two tests computing it at once both write whole files. It was 40% of
+// the sanitizer suite's evaluation time, the same eval three times.
 const nlohmann::json& adaptiveEval(const std::string& model) {
   static std::map<std::string, nlohmann::json> cache;
   auto it = cache.find(model);
   if (it != cache.end()) return it->second;
-  const std::string base = (std::filesystem::temp_directory_path() /
-                            ("aer-eval-" + std::to_string(::getpid()) + "-" + model))
-                               .string();
   const std::string aer = AER_BINARY;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto stamp = fs::last_write_time(aer, ec).time_since_epoch().count();
+  const fs::path shared = fs::path(aer).parent_path() / ("aer-eval-cache-" + model + "-" +
+                                                         std::to_string(fs::file_size(aer, ec)) +
+                                                         "-" + std::to_string(stamp) + ".json");
+  if (std::ifstream in(shared); in) {
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded() && j.contains("distances")) return cache.emplace(model, j).first->second;
+  }
+  const std::string base =
+      (fs::temp_directory_path() / ("aer-eval-" + std::to_string(::getpid()) + "-" + model))
+          .string();
   runJson(aer + " gen " + model + " -o " + base + ".ply > /dev/null");
   runJson(aer + " bake " + base + ".ply -o " + base + ".aer > /dev/null");
   nlohmann::json j = runJson(aer + " eval " + base +
                              ".aer --levels-alone --methods lambert,aer,radiance-scaling --json");
-  std::filesystem::remove(base + ".ply");
-  std::filesystem::remove(base + ".aer");
+  fs::remove(base + ".ply");
+  fs::remove(base + ".aer");
+  {
+    const fs::path temporary = shared.string() + "." + std::to_string(::getpid());
+    std::ofstream(temporary) << j.dump();
+    fs::rename(temporary, shared, ec);
+  }
   return cache.emplace(model, std::move(j)).first->second;
 }
 
