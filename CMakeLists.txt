@@ -33,6 +33,12 @@ if(AER_BUILD_FUZZERS)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# stb_image is third-party code with benign undefined behaviour (src/io/stb_image_impl.cpp): out of
+# UBSan, still under ASan.
+if(AER_SANITIZE OR AER_BUILD_FUZZERS)
+  set_source_files_properties(src/io/stb_image_impl.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-sanitize=undefined")
+endif()
 
 find_package(assimp REQUIRED)
 find_package(glm REQUIRED)
@@ -103,6 +109,7 @@ add_library(aer_core STATIC
   src/io/assimp_read.cpp
   src/io/weld.cpp
   src/io/texture_read.cpp
+  src/io/stb_image_impl.cpp
   src/io/gdal_api.cpp
   src/io/dem_read.cpp
   src/io/map_write.cpp

@@ -1,4 +1,5 @@
-// Base-colour textures (SPEC §11) through stb_image: its implementation lives in this file only.
+// Base-colour textures (SPEC §11) through stb_image (stb_image_impl.cpp), and the rule for the
+// files a model names.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -8,23 +9,8 @@
 
 #include "readers.hpp"
 
-// The largest side a texture may have: what llvmpipe and most GPUs take, and a bound on what a
-// forged header can make stb allocate (16384^2 RGBA is 1 GiB).
-#define STBI_MAX_DIMENSIONS 16384
-#define STB_IMAGE_IMPLEMENTATION
 #define STBI_NO_STDIO
-#define STBI_FAILURE_USERMSG
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wdouble-promotion"
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#endif
-#include <stb/stb_image.h>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+#include <stb/stb_image.h>  // its implementation: stb_image_impl.cpp
 
 namespace aer::io {
 
