@@ -231,6 +231,13 @@ TEST(AppearanceRead, ObjTextureAcrossSeamsKeepsOneVertexPerPosition) {
   EXPECT_EQ(m.appearance.face_texture, (std::vector<uint16_t>{0, 0}));
   // With a texture Kd is not applied (the texture is shown as it is): no colours at all.
   EXPECT_TRUE(m.appearance.corner_colors.empty());
+  // The first texture coordinate on a later corner: the corners before it name none (0, 0).
+  dir.write("late.obj",
+            "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0.5 0.25\n"
+            "usemtl m\nf 1 2 3\nf 1 3/1 4\n");
+  const Mesh late = loadMesh(dir.file("late.obj"));
+  const std::vector<float> late_uvs = {0, 0, 0, 0, 0, 0, 0, 0, 0.5f, 0.75f, 0, 0};
+  EXPECT_EQ(late.appearance.corner_uvs, late_uvs);
 }
 
 TEST(AppearanceRead, TextureProblemsAreWarningsNeverFailures) {

@@ -160,8 +160,9 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
   std::vector<uint16_t> face_material;                       // per triangle, or empty
   uint16_t material = kNoTexture;                            // usemtl's, index into materials
   bool any_material = false;
-  bool any_uv = false;        // some corner has named a texture coordinate
-  uint64_t odd_vertices = 0;  // `v` with five numbers: neither x y z w nor x y z r g b
+  bool any_uv = false;                // some corner has named a texture coordinate
+  std::vector<uint32_t> triangle_vt;  // once any_uv: per triangle corner its vt, or kInvalid
+  uint64_t odd_vertices = 0;          // `v` with five numbers: neither x y z w nor x y z r g b
   size_t first_odd_vertex = 0;
   uint64_t skipped = 0;
   size_t first_skipped_line = 0;
@@ -329,22 +330,14 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
         const size_t triangles = raw.indices.size() / 3 - first_triangle;
         for (size_t k = 0; k < triangles; ++k) {
           const uint32_t fan[3] = {0, uint32_t(k + 1), uint32_t(k + 2)};
-          for (size_t j = 0; j < 3; ++j) {
-            const uint32_t c = fan[j];
-            // Corner UVs once some face names them (6 floats per triangle), the corners before
-            // marked as naming none.
-            if (corner_vt[c] != kInvalid && !any_uv) {
-              any_uv = true;
-              const size_t before = 3 * (raw.indices.size() / 3 - triangles + k) + j;
-              for (size_t b = 0; b < before; ++b)
-                raw.corner_uvs.insert(raw.corner_uvs.end(), {0.0f, -1.0f});
-            }
-            if (any_uv) {
-              const uint32_t t = corner_vt[c];
-              raw.corner_uvs.push_back(t == kInvalid ? 0.0f : float(t));  // resolved below
-              raw.corner_uvs.push_back(t == kInvalid ? -1.0f : 0.0f);
-            }
+          // Corner vt indices once some face names one, the corners before naming none.
+          if (!any_uv &&
+              std::any_of(fan, fan + 3, [&](uint32_t c) { return corner_vt[c] != kInvalid; })) {
+            any_uv = true;
+            triangle_vt.assign(raw.indices.size() - 3 * (triangles - k), kInvalid);
           }
+          if (any_uv)
+            for (const uint32_t c : fan) triangle_vt.push_back(corner_vt[c]);
           if (any_material) face_material.push_back(material);
         }
       } else {
@@ -366,25 +359,23 @@ RawMesh readObj(const std::string& path, std::string_view bytes, const ProgressC
       fail(path, "face " + std::to_string(i / 3) + " has vertex index " +
                      std::to_string(uint64_t{raw.indices[i]} + 1) + " out of range (" +
                      std::to_string(vertex_count) + " vertices)");
-  // Texture coordinates, checked against every `vt` of the file as vertex indices are: each
-  // corner holds (index, 0), or (0, -1) for none, until here.
+  // Texture coordinates, checked against every `vt` of the file as vertex indices are.
   const size_t vt_count = vt.size() / 2;
-  for (size_t c = 0; c < raw.corner_uvs.size() / 2; ++c) {
-    float* uv = &raw.corner_uvs[2 * c];
-    if (uv[1] < 0.0f) {
-      uv[0] = uv[1] = 0.0f;
-      continue;
+  if (any_uv) {
+    triangle_vt.resize(raw.indices.size(), kInvalid);
+    raw.corner_uvs.assign(2 * raw.indices.size(), 0.0f);
+    for (size_t c = 0; c < triangle_vt.size(); ++c) {
+      const uint32_t t = triangle_vt[c];
+      if (t == kInvalid) continue;
+      if (t >= vt_count)
+        fail(path, "face " + std::to_string(c / 3) + " has texture coordinate index " +
+                       std::to_string(uint64_t{t} + 1) + " out of range (" +
+                       std::to_string(vt_count) + " texture coordinates)");
+      raw.corner_uvs[2 * c] = vt[2 * size_t(t)];
+      // OBJ's v grows upward; Appearance's downward from the image's top row.
+      raw.corner_uvs[2 * c + 1] = 1.0f - vt[2 * size_t(t) + 1];
     }
-    const size_t t = size_t(uv[0]);
-    if (t >= vt_count)
-      fail(path, "face " + std::to_string(c / 3) + " has texture coordinate index " +
-                     std::to_string(t + 1) + " out of range (" + std::to_string(vt_count) +
-                     " texture coordinates)");
-    uv[0] = vt[2 * t];
-    uv[1] = 1.0f - vt[2 * t + 1];  // OBJ's v grows upward; Appearance's downward from the top
   }
-  if (!raw.corner_uvs.empty() && raw.corner_uvs.size() < 2 * raw.indices.size())
-    raw.corner_uvs.resize(2 * raw.indices.size(), 0.0f);
   // Colours: the vertex's colour times its material's Kd, unless the material has a texture
   // (which is shown as it is, as MeshLab and Sketchfab show it).
   if (any_material || any_color) {
