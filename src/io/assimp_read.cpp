@@ -105,12 +105,6 @@ std::vector<DeclaredPrimitive> gltfDeclaredTriangles(const std::string& path, ui
   return out;
 }
 
-// glTF's linear colour factors and COLOR_0 as the sRGB-encoded bytes of SPEC §11.
-uint8_t linearToSrgbByte(float linear) {
-  const double c = std::clamp(double(linear), 0.0, 1.0);
-  return colourByte(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
-}
-
 TextureWrap wrapOf(int mode) {
   if (mode == aiTextureMapMode_Clamp || mode == aiTextureMapMode_Decal)
     return TextureWrap::kClampToEdge;

@@ -390,12 +390,6 @@ class Reader {
     }
   }
 
-  // sRGB-encoded byte of a linear colour component (glTF's COLOR_0 and factors).
-  static uint8_t encoded(double linear) {
-    const double c = std::clamp(linear, 0.0, 1.0);
-    return colourByte(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
-  }
-
   // The glTF texture's image decoded (once), or kNoTexture with a warning.
   uint16_t texture(size_t t) {
     auto known = texture_of_.find(t);
@@ -489,7 +483,8 @@ class Reader {
       for (uint64_t i = 0; i < count; ++i)
         for (int k = 0; k < 4; ++k) {
           const double c = has_colour && k < int(colour.components) ? component(colour, i, k) : 1.0;
-          out.vertex_colors.push_back(k < 3 ? encoded(c * factor[k]) : colourByte(c * factor[k]));
+          out.vertex_colors.push_back(k < 3 ? linearToSrgbByte(c * factor[k])
+                                            : colourByte(c * factor[k]));
         }
     }
     if (primitive_texture_ != kNoTexture && !any_uv_) {

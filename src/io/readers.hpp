@@ -202,6 +202,8 @@ bool readTextureFile(const std::string& model_path, const std::string& written, 
 
 // A colour component in [0, 1] as a byte (rounded; clamped, NaN as 0).
 uint8_t colourByte(double unit_value);
+// A linear colour component (glTF's COLOR_0 and factors) as the sRGB-encoded byte of SPEC §11.
+uint8_t linearToSrgbByte(double linear);
 
 // weld.cpp: identical positions merged, unreferenced vertices dropped; fills stats' counts.
 Mesh weldRaw(RawMesh&& raw, LoadStats& stats);

@@ -1,6 +1,7 @@
 // Base-colour textures (SPEC §11) through stb_image (stb_image_impl.cpp), and the rule for the
 // files a model names.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -23,6 +24,11 @@ uint8_t colourByte(double unit_value) {
   if (!(unit_value > 0.0)) return 0;
   if (unit_value >= 1.0) return 255;
   return static_cast<uint8_t>(unit_value * 255.0 + 0.5);
+}
+
+uint8_t linearToSrgbByte(double linear) {
+  const double c = std::clamp(linear, 0.0, 1.0);  // NaN passes: colourByte makes it 0
+  return colourByte(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
 }
 
 }  // namespace aer::io
