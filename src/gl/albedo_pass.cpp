@@ -42,7 +42,6 @@ void AlbedoPass::release() {
   counts_.clear();
   firsts_.clear();
   group_texture_.clear();
-  draw_vertices_ = 0;
   source_.clear();
 }
 
@@ -134,7 +133,6 @@ void AlbedoPass::upload(const Mesh& mesh) {
     glEnableVertexArrayAttrib(vao_, 2);
   }  // else attribute 2 is disabled: the current value (0, 0), never sampled
   glVertexArrayElementBuffer(vao_, indices_);
-  draw_vertices_ = static_cast<uint32_t>(n);
   source_ = split.source;
   if (glGetError() == GL_OUT_OF_MEMORY) {
     release();

@@ -1,11 +1,13 @@
 #pragma once
-// Internal to aer_gl: SPEC §11's albedo pass. After a method has drawn its grey frame, the mesh is
-// drawn again with its own colours (corner colours, base-colour textures) and the framebuffer's
-// colour multiplied by them (blend DST_COLOR, ZERO; depth LEQUAL against the frame's depth, a
-// polygon offset toward the camera so that the two passes' depths need not agree to the bit).
-// One pass for every method: the methods draw grey as always, and grey images stay byte for
-// byte. Vertices are split where the corners of one mesh vertex differ in colour or texture
-// coordinate (texture seams); the bake and the other passes keep the welded mesh.
+// Internal to aer_gl: SPEC §11's albedo pass, and the split vertices and textures of a coloured
+// mesh. After Exaggerated Shading, Radiance Scaling or the paper style's aer has drawn its grey
+// frame, the mesh is drawn again with its own colours (corner colours, base-colour textures) and
+// the framebuffer's colour multiplied by them (blend DST_COLOR, ZERO; depth LEQUAL against the
+// frame's depth, a polygon offset toward the camera so that the two passes' depths need not
+// agree to the bit). Lambert, the hillshades and the adaptive aer multiply in their own pass over
+// the same split vertices and textures (renderer.cpp). Vertices are split where the corners of
+// one mesh vertex differ in colour or texture coordinate (texture seams, splitForDrawing); the
+// bake and the grey passes keep the welded mesh.
 #include <epoxy/gl.h>
 
 #include <cstdint>
@@ -33,8 +35,6 @@ class AlbedoPass {
   // depth_prepass the frame's depth buffer holds nothing of the mesh (Radiance Scaling's last
   // pass is a full-screen one): the mesh's depth is drawn first.
   void draw(const glm::mat4& view_projection, bool depth_prepass);
-  // Draw vertices (the mesh's, split at seams) and texture bytes on the GPU, for aer info.
-  uint32_t drawVertices() const { return draw_vertices_; }
 
   // For the methods that multiply by the albedo in their own pass (renderer.cpp): the split's
   // draw vertex -> mesh vertex, its buffers (positions: 3 floats, colours: RGBA8, uvs: 2 floats
@@ -60,7 +60,6 @@ class AlbedoPass {
   std::vector<GLsizei> counts_;
   std::vector<size_t> firsts_;
   std::vector<uint16_t> group_texture_;
-  uint32_t draw_vertices_ = 0;
   std::vector<uint32_t> source_;
 };
 

@@ -73,11 +73,12 @@ Method parseMethod(std::string_view name) {
 struct Renderer::Impl {
   GlContext& context;
   gl::Program lambert, aer, face_id, hillshade;
+  // textured: u_textured of the AER_ALBEDO programs (SPEC §11), -1 in the grey ones.
   struct LambertUniforms {
-    GLint view_projection, eye, albedo;
+    GLint view_projection, eye, albedo, textured = -1;
   } lambert_u{};
   struct HillshadeUniforms {
-    GLint view_projection, albedo, multi, light, east, north, sin_altitude;
+    GLint view_projection, albedo, multi, light, east, north, sin_altitude, textured = -1;
   } hillshade_u{};
   // SPEC §11: Lambert and the hillshades (and aer's per-vertex programs, AER_ALBEDO) that multiply
   // by the mesh's colours in their own pass, over vao_colour: the albedo pass's split vertices
@@ -91,7 +92,7 @@ struct Renderer::Impl {
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
   struct {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
-    GLint logit, bound, exposure, bright_share;
+    GLint logit, bound, exposure, bright_share, textured;
   } aer_u{};
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
@@ -181,7 +182,8 @@ struct Renderer::Impl {
              gains ? aer.uniform("u_logit") : -1,
              gains ? aer.uniform("u_bound") : -1,
              gains ? aer.uniform("u_exposure") : -1,
-             gains ? aer.uniform("u_bright_share") : -1};
+             gains ? aer.uniform("u_bright_share") : -1,
+             colour ? aer.uniform("u_textured") : -1};
     aer_words = words;
     aer_per_vertex = per_vertex;
     aer_gains = gains;
@@ -192,7 +194,7 @@ struct Renderer::Impl {
     if (lambert_c.id() != 0) return;
     lambert_c = gl::Program("mesh.vert.glsl", "lambert.frag.glsl", "#define AER_ALBEDO 1\n");
     lambert_cu = {lambert_c.uniform("u_view_projection"), lambert_c.uniform("u_eye"),
-                  lambert_c.uniform("u_albedo")};
+                  lambert_c.uniform("u_albedo"), lambert_c.uniform("u_textured")};
     hillshade_c = gl::Program("mesh.vert.glsl", "hillshade.frag.glsl", "#define AER_ALBEDO 1\n");
     hillshade_cu = {hillshade_c.uniform("u_view_projection"),
                     hillshade_c.uniform("u_albedo"),
@@ -200,7 +202,8 @@ struct Renderer::Impl {
                     hillshade_c.uniform("u_light"),
                     hillshade_c.uniform("u_east"),
                     hillshade_c.uniform("u_north"),
-                    hillshade_c.uniform("u_sin_altitude")};
+                    hillshade_c.uniform("u_sin_altitude"),
+                    hillshade_c.uniform("u_textured")};
   }
 
   FrameWeights drawInto(GLuint framebuffer, uint32_t viewport_w, uint32_t viewport_h,
@@ -614,11 +617,12 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     }
   }
   if (single) {
-    GLint program = 0;
-    glGetIntegerv(GL_CURRENT_PROGRAM, &program);
-    glUniform1i(glGetUniformLocation(GLuint(program), "u_texture"), 0);
+    // The sampler u_texture keeps its default, unit 0, where drawGroups binds each texture.
+    const GLint textured = params.method == Method::kLambert ? lambert_cu.textured
+                           : params.method == Method::kAer   ? aer_u.textured
+                                                             : hillshade_cu.textured;
     glBindVertexArray(vao_colour);
-    albedo.drawGroups(glGetUniformLocation(GLuint(program), "u_textured"));
+    albedo.drawGroups(textured);
   } else {
     glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
     glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
