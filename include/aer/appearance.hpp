@@ -74,6 +74,18 @@ struct Mesh;
 // Throws aer::Error when the draw vertices would overflow 32-bit ids. mesh: valid.
 DrawSplit splitForDrawing(const Mesh& mesh);
 
+// A per-vertex array (components values a vertex) taken over other vertices, each the vertex
+// source[d] names: DrawSplit::source's draw vertices, a renderer's duplicated ones.
+template <typename T>
+std::vector<T> gatherVertices(const std::vector<T>& values, size_t components,
+                              const std::vector<uint32_t>& source) {
+  std::vector<T> out(components * source.size());
+  for (size_t d = 0; d < source.size(); ++d)
+    for (size_t k = 0; k < components; ++k)
+      out[components * d + k] = values[components * size_t(source[d]) + k];
+  return out;
+}
+
 // The surface colour a texture shows at (u, v) (Appearance's convention), bilinear between texel
 // centres with the texture's wrap modes, RGB in [0, 255] as floats. texture: valid.
 void sampleTexture(const Texture& texture, float u, float v, float rgb[3]);

@@ -62,10 +62,7 @@ void AlbedoPass::upload(const Mesh& mesh) {
   const bool textured = a.textured();
 
   const DrawSplit split = splitForDrawing(mesh);
-  const size_t n = split.source.size();
-  std::vector<float> positions(3 * n);
-  for (size_t d = 0; d < n; ++d)
-    std::memcpy(&positions[3 * d], &mesh.positions[3 * size_t(split.source[d])], 3 * sizeof(float));
+  const std::vector<float> positions = gatherVertices(mesh.positions, 3, split.source);
   for (const DrawSplit::Group& g : split.groups) {
     counts_.push_back(GLsizei(3 * g.faces));
     firsts_.push_back(3 * g.first_face);

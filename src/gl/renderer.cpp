@@ -335,13 +335,8 @@ void Renderer::upload(const Bake& bake) {
     throw Error("mesh too large to render (vertex ids overflow)");
   std::vector<float> positions, normals;
   if (!per_vertex) {
-    positions.resize(3 * out_vertices);
-    normals.resize(3 * out_vertices);
-    for (size_t v = 0; v < out_vertices; ++v)
-      for (int c = 0; c < 3; ++c) {
-        positions[3 * v + c] = mesh.positions[3 * size_t(source[v]) + c];
-        normals[3 * v + c] = bake.vertex_normals[3 * size_t(source[v]) + c];
-      }
+    positions = gatherVertices(mesh.positions, 3, source);
+    normals = gatherVertices(bake.vertex_normals, 3, source);
   }
   const std::vector<float>& position_data = per_vertex ? mesh.positions : positions;
   const std::vector<float>& normal_data = per_vertex ? bake.vertex_normals : normals;
@@ -427,19 +422,12 @@ void Renderer::upload(const Bake& bake) {
     // The split vertices for the methods that multiply in their own pass: each takes its mesh
     // vertex's normal, shading words and smoothed normal.
     r.buildColourPrograms();
-    const std::vector<uint32_t>& source = r.albedo.source();
-    const size_t n = source.size();
-    std::vector<float> normals_c(3 * n), smooth_c(per_vertex ? 3 * n : 0);
-    std::vector<uint32_t> shading_c(per_vertex ? words * n : 0);
-    for (size_t d = 0; d < n; ++d) {
-      const size_t v = source[d];
-      for (int k = 0; k < 3; ++k) {
-        normals_c[3 * d + k] = bake.vertex_normals[3 * v + k];
-        if (per_vertex) smooth_c[3 * d + k] = smooth[3 * v + k];
-      }
-      for (uint32_t w = 0; w < words && per_vertex; ++w)
-        shading_c[words * d + w] = shading[words * v + w];
-    }
+    const std::vector<uint32_t>& split = r.albedo.source();
+    const std::vector<float> normals_c = gatherVertices(bake.vertex_normals, 3, split);
+    const std::vector<float> smooth_c =
+        gatherVertices(smooth, 3, split);  // empty unless per vertex
+    const std::vector<uint32_t> shading_c =
+        per_vertex ? gatherVertices(shading, words, split) : std::vector<uint32_t>();
     glCreateVertexArrays(1, &r.vao_colour);
     const GLuint vao = r.vao_colour;
     glVertexArrayVertexBuffer(vao, 0, r.albedo.positionBuffer(), 0, 3 * sizeof(float));

@@ -237,28 +237,19 @@ Bake drawBake(const Bake& bake, const DrawSplit& split, std::vector<float>& smoo
   const Mesh& mesh = bake.mesh;
   const std::vector<float> welded =
       smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
-  const size_t n = split.source.size();
   Bake out;
   out.params = bake.params;
   out.weight_parts = bake.weight_parts;
   out.mean_face_area = bake.mean_face_area;
   out.sphere = bake.sphere;
-  out.mesh.positions.resize(3 * n);
-  out.vertex_normals.resize(3 * n);
-  smooth.resize(3 * n);
-  for (size_t d = 0; d < n; ++d)
-    for (int k = 0; k < 3; ++k) {
-      const size_t from = 3 * size_t(split.source[d]) + k;
-      out.mesh.positions[3 * d + k] = mesh.positions[from];
-      out.vertex_normals[3 * d + k] = bake.vertex_normals[from];
-      smooth[3 * d + k] = welded[from];
-    }
+  out.mesh.positions = gatherVertices(mesh.positions, 3, split.source);
   out.mesh.indices = split.indices;
+  out.vertex_normals = gatherVertices(bake.vertex_normals, 3, split.source);
+  smooth = gatherVertices(welded, 3, split.source);
   out.shading.resize(bake.shading.size());
   for (size_t l = 0; l < bake.shading.size(); ++l) {
     out.shading[l].exposure = bake.shading[l].exposure;
-    out.shading[l].value.resize(n);
-    for (size_t d = 0; d < n; ++d) out.shading[l].value[d] = bake.shading[l].value[split.source[d]];
+    out.shading[l].value = gatherVertices(bake.shading[l].value, 1, split.source);
   }
   return out;
 }
