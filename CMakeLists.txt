@@ -193,6 +193,8 @@ set(AER_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/face_color.frag.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/albedo.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/albedo.frag.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/surface_colour.vert.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gl/shaders/surface_colour.frag.glsl
 )
 set(AER_SHADERS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.cpp)
 aer_embed_text(${AER_SHADERS_CPP} aer::gl shaderSource "Embedding GLSL shaders" ${AER_SHADERS})

@@ -117,18 +117,18 @@ void AlbedoPass::upload(const Mesh& mesh) {
   glVertexArrayAttribFormat(vao_, 0, 3, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(vao_, 0, 0);
   glEnableVertexArrayAttrib(vao_, 0);
-  glVertexArrayVertexBuffer(vao_, 1, colors_, 0, 4);
-  glVertexArrayAttribFormat(vao_, 1, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
-  glVertexArrayAttribBinding(vao_, 1, 1);
-  glEnableVertexArrayAttrib(vao_, 1);
+  glVertexArrayVertexBuffer(vao_, 5, colors_, 0, 4);
+  glVertexArrayAttribFormat(vao_, 5, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+  glVertexArrayAttribBinding(vao_, 5, 5);
+  glEnableVertexArrayAttrib(vao_, 5);
   if (textured) {
     glCreateBuffers(1, &uvs_);
     glNamedBufferStorage(uvs_, GLsizeiptr(uvs.size() * sizeof(float)), uvs.data(), 0);
-    glVertexArrayVertexBuffer(vao_, 2, uvs_, 0, 2 * sizeof(float));
-    glVertexArrayAttribFormat(vao_, 2, 2, GL_FLOAT, GL_FALSE, 0);
-    glVertexArrayAttribBinding(vao_, 2, 2);
-    glEnableVertexArrayAttrib(vao_, 2);
-  }  // else attribute 2 is disabled: the current value (0, 0), never sampled
+    glVertexArrayVertexBuffer(vao_, 6, uvs_, 0, 2 * sizeof(float));
+    glVertexArrayAttribFormat(vao_, 6, 2, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao_, 6, 6);
+    glEnableVertexArrayAttrib(vao_, 6);
+  }  // else attribute 6 is disabled: the current value (0, 0), never sampled
   glVertexArrayElementBuffer(vao_, indices_);
   source_ = split.source;
   if (glGetError() == GL_OUT_OF_MEMORY) {

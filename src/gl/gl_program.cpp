@@ -25,6 +25,22 @@ GLuint compile(GLenum stage, std::string_view file, std::string_view defines) {
   const std::string_view embedded = shaderSource(file);
   if (embedded.empty()) throw Error("internal: shader " + std::string(file) + " is not embedded");
   std::string text(embedded);
+  // `#include "name"` lines take the embedded file's text, one level deep (the surface colour's
+  // snippets, which several stages share).
+  for (size_t at = text.find("#include \""); at != std::string::npos;
+       at = text.find("#include \"", at)) {
+    const size_t open = at + 10, close = text.find('"', open);
+    if (close == std::string::npos)
+      throw Error("internal: shader " + std::string(file) + ": bad #include");
+    const std::string name = text.substr(open, close - open);
+    const std::string_view included = shaderSource(name);
+    if (included.empty())
+      throw Error("internal: shader " + std::string(file) + " includes " + name + ", not embedded");
+    const size_t line_end = text.find('\n', close);
+    text.replace(at, (line_end == std::string::npos ? text.size() : line_end + 1) - at,
+                 std::string(included));
+    at += included.size();
+  }
   if (!defines.empty()) {
     const size_t line_end = text.find('\n');  // after "#version ..."
     text.insert(line_end == std::string::npos ? text.size() : line_end + 1, defines);

@@ -41,20 +41,7 @@ in float v_enhancement;
 flat in float v_enhancement;
 #endif
 layout(location = 0) out vec4 o_color;
-#ifdef AER_ALBEDO
-// SPEC §11: the surface's own colour (albedo.frag.glsl's, in the same pass).
-in vec4 v_color;
-in vec2 v_uv;
-uniform sampler2D u_texture;
-uniform int u_textured;
-vec3 surfaceColour() {
-  vec3 c = v_color.rgb;
-  if (u_textured != 0) c *= texture(u_texture, v_uv).rgb;
-  return c;
-}
-#else
-vec3 surfaceColour() { return vec3(1.0); }
-#endif
+#include "surface_colour.frag.glsl"
 
 #if AER_PER_VERTEX
 const float kFaceLightShare = 0.5;   // weights.cpp kFaceLightShare

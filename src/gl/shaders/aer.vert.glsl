@@ -66,13 +66,7 @@ layout(location = 3) in vec3 a_smooth_normal;  // unit, smoothVertexNormals
 
 out vec3 v_position;
 out vec3 v_normal;
-#ifdef AER_ALBEDO
-// SPEC §11, drawn in the same pass (renderer.cpp): the corner's colour and texture coordinate.
-layout(location = 5) in vec4 a_color;
-layout(location = 6) in vec2 a_uv;
-out vec4 v_color;
-out vec2 v_uv;
-#endif
+#include "surface_colour.vert.glsl"
 #if AER_PER_VERTEX
 out float v_enhancement;
 #else
@@ -94,10 +88,7 @@ float tanhPade(float t) {
 
 void main() {
   v_position = a_position;
-#ifdef AER_ALBEDO
-  v_color = a_color;
-  v_uv = a_uv;
-#endif
+  passSurfaceColour();
 #if AER_PER_VERTEX
   float z = max(dot(a_position, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
   v_normal = mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0));

@@ -19,20 +19,7 @@ uniform float u_sin_altitude;
 in vec3 v_position;
 in vec3 v_normal;
 layout(location = 0) out vec4 o_color;
-#ifdef AER_ALBEDO
-// SPEC §11: the surface's own colour (albedo.frag.glsl's, in the same pass).
-in vec4 v_color;
-in vec2 v_uv;
-uniform sampler2D u_texture;
-uniform int u_textured;
-vec3 surfaceColour() {
-  vec3 c = v_color.rgb;
-  if (u_textured != 0) c *= texture(u_texture, v_uv).rgb;
-  return c;
-}
-#else
-vec3 surfaceColour() { return vec3(1.0); }
-#endif
+#include "surface_colour.frag.glsl"
 
 void main() {
   vec3 n = normalize(v_normal);
