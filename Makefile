@@ -8,8 +8,11 @@ SAN_BUILD ?= build-sanitize
 FUZZ_BUILD ?= build-fuzz
 FUZZ_CXX ?= clang++-14
 FUZZ_SECONDS ?= 60
-# Optimised enough to keep the suite quick under the sanitizers; asserts stay on.
-CHECKED_FLAGS = -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DAER_BUILD_BENCH=OFF
+# Optimised enough to keep the suite quick under the sanitizers; asserts stay on. -g1 (line tables
+# and function names, gcc's and clang's) is what the sanitizers' stack traces read: full debug
+# information made these two trees' compiles 1.45x as long (the sanitized cmd_bench.cpp 32.5 s
+# against 22.3 s).
+CHECKED_FLAGS = -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DAER_BUILD_BENCH=OFF
 # No leak checks here: Mesa's driver leaks, and eglTerminate unloads it before LeakSanitizer runs,
 # so those leaks show as "<unknown module>" that no suppression can match. The fuzzers (no GL)
 # check leaks.

@@ -28,23 +28,38 @@ target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtes
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)
-gtest_discover_tests(aer_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The EvaluateAdaptive tests read two evals of the generated models (adaptiveEval in
+# test_evaluate.cpp), made once per build by the fixture's two setup tests, one a model, so that
+# CTest runs them side by side before any reader and none of the readers computes them again.
+gtest_discover_tests(aer_tests TEST_FILTER "-EvaluateAdaptive.*:EvaluateAdaptiveCache.*"
+                     DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(aer_tests TEST_FILTER "EvaluateAdaptive.*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED adaptive_eval)
+foreach(model Terrain ReliefSphere)
+  add_test(NAME EvaluateAdaptiveCache.${model}
+           COMMAND aer_tests --gtest_filter=EvaluateAdaptiveCache.${model})
+  set_tests_properties(EvaluateAdaptiveCache.${model} PROPERTIES FIXTURES_SETUP adaptive_eval
+                       TIMEOUT 600 COST 45)
+endforeach()
+
+# COST: about the seconds each long test takes under the sanitizers, so that a first run (a clean
+# clone, no CTest cost data yet) starts them first instead of leaving them for a one-core tail.
 
 # The command line, end to end: exit codes and messages of the real binary.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:aer>)
-set_tests_properties(cli PROPERTIES TIMEOUT 600)
+set_tests_properties(cli PROPERTIES TIMEOUT 600 COST 80)
 
 # Bad input (issue 10): every file of tests/data/bad through info, bake and render, damaged and
 # stale .aer files, outputs that cannot be written, no EGL.
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:aer>
                                 ${PROJECT_SOURCE_DIR})
-set_tests_properties(bad_input PROPERTIES TIMEOUT 900)
+set_tests_properties(bad_input PROPERTIES TIMEOUT 900 COST 75)
 
 # The viewer, end to end: errors before a window opens, then scripted screenshots under xvfb-run
 # (Mesa) compared with aer render for the same camera file. Skipped (77) without xvfb-run.
 if(TARGET aer-view)
   add_test(NAME viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:aer-view> $<TARGET_FILE:aer>)
-  set_tests_properties(viewer PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  set_tests_properties(viewer PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 COST 60)
 endif()
 
 # The installed package (issue 17): cmake --install, then examples/ built against it by CMake and
@@ -53,13 +68,13 @@ endif()
 if(NOT AER_SANITIZE)
   add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR}
                                 ${PROJECT_SOURCE_DIR})
-  set_tests_properties(package PROPERTIES TIMEOUT 900)
+  set_tests_properties(package PROPERTIES TIMEOUT 900 COST 10)
 endif()
 
 # The Python module (issue 17), with pytest from Debian's python3.
 if(TARGET aer_python)
   add_test(NAME python COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python PROPERTIES TIMEOUT 900 ENVIRONMENT
+  set_tests_properties(python PROPERTIES TIMEOUT 900 COST 15 ENVIRONMENT
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AER_BINARY=$<TARGET_FILE:aer>")
 endif()
 
@@ -69,7 +84,7 @@ endif()
 if(PYTHON_EXECUTABLE)
   add_test(NAME dem_gdaldem COMMAND ${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dem_test.py
                                     $<TARGET_FILE:aer>)
-  set_tests_properties(dem_gdaldem PROPERTIES TIMEOUT 300)
+  set_tests_properties(dem_gdaldem PROPERTIES TIMEOUT 300 COST 80)
 endif()
 
 # The web export (issue 16): the viewer's JavaScript against the C++ (shared weight vectors), the
@@ -95,5 +110,5 @@ if(NOT AER_SANITIZE)
   endif()
   add_test(NAME browser COMMAND ${AER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_browser.py
                                 $<TARGET_FILE:aer> ${CMAKE_CURRENT_BINARY_DIR}/browser)
-  set_tests_properties(browser PROPERTIES TIMEOUT 900)
+  set_tests_properties(browser PROPERTIES TIMEOUT 900 COST 40)
 endif()

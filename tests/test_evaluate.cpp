@@ -657,6 +657,21 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// CTest's setup tests of the fixture adaptive_eval (tests/CMakeLists.txt): each makes one model's
+// eval for the EvaluateAdaptive tests, which CTest starts only after both.
+void expectAdaptiveEval(const char* model) {
+  const nlohmann::json& j = adaptiveEval(model);
+  EXPECT_EQ(j["style"], "adaptive");
+  EXPECT_GE(j["distances"].size(), 6u);
+  EXPECT_TRUE(j.contains("blend"));
+}
+TEST(EvaluateAdaptiveCache, Terrain) {
+  expectAdaptiveEval("terrain");
+}
+TEST(EvaluateAdaptiveCache, ReliefSphere) {
+  expectAdaptiveEval("relief-sphere");
+}
+
 TEST(EvaluateAdaptive, SelectiveLevelsAndGainsByWhatThePixelsResolve) {
   for (const char* model : {"terrain", "relief-sphere"}) {
     SCOPED_TRACE(model);
