@@ -75,6 +75,9 @@ constexpr double kGridSigmas = 0.15;
 constexpr double kGridVerticesPerCell = 12.0;
 // A field gathers its samples for groups of vertices of at least about this many (on average).
 constexpr double kMinGroupVertices = 16.0;
+// Per-face and per-patch set-up runs on every thread above this many faces (the fields' loops
+// above 65536 vertices, about the same).
+constexpr size_t kParallelFaces = 131072;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 // Coring of a level's exposed tilt x = G t (logit units) before the tone: x shrinks toward 0 by
@@ -401,16 +404,22 @@ class LevelPieces {
     faces_.stride = kPointStride;
     faces_.data.resize(kPointStride * n);
     faces_.patch_offsets.assign(size_t{patches} + 1, 0);
-    size_t i = 0;
-    for (uint32_t slot = 0; slot < patches; ++slot) {
+    for (uint32_t slot = 0; slot < patches; ++slot)
+      faces_.patch_offsets[slot + 1] =
+          faces_.patch_offsets[slot] +
+          static_cast<uint32_t>(level0.faces(face_order_.children[slot]).size());
+    float* data = faces_.data.data();
+#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelFaces)
+    for (int64_t si = 0; si < int64_t(patches); ++si) {
+      const uint32_t slot = static_cast<uint32_t>(si);
+      size_t i = faces_.patch_offsets[slot];
       for (const uint32_t f : level0.faces(face_order_.children[slot])) {
         const glm::vec3 c = glm::vec3(faceCentroid(mesh, f));
         const glm::vec3 va = glm::vec3(faceVectorArea(mesh, f));
         for (int k = 0; k < 3; ++k)
-          faces_.data[kPointStride * i + k] = c[k], faces_.data[kPointStride * i + 3 + k] = va[k];
+          data[kPointStride * i + k] = c[k], data[kPointStride * i + 3 + k] = va[k];
         ++i;
       }
-      faces_.patch_offsets[slot + 1] = static_cast<uint32_t>(i);
     }
     faces_.patch_extent.resize(patches);
     const std::vector<PackedPiece>& base = level(0);
@@ -430,8 +439,12 @@ class LevelPieces {
     faces_.data.shrink(kPositionStride * n);
   }
   // The faces as point samples in faceOrder() (valid until releaseFaces).
-  const Samples& faces() const { return faces_; }
-  const SearchOrder& faceOrder() const { return face_order_; }
+  const Samples& faces() const {
+    return faces_;
+  }
+  const SearchOrder& faceOrder() const {
+    return face_order_;
+  }
   // The faces' centroids (at 10M faces, 120 MB) once the fields left need only those of the base
   // patches wider than `wider` (atoms cuts no narrower one into faces).
   void releaseFaces(double wider) {
@@ -463,8 +476,13 @@ class LevelPieces {
       const uint32_t l = static_cast<uint32_t>(pieces_.size());
       const Level& level = hierarchy_.levels[l];
       std::vector<PackedPiece> out(level.patchCount());
+      const int64_t count = level.patchCount();
+      // Each patch's piece on its own (the same values on any number of threads).
+      const bool parallel = mesh_.faceCount() > kParallelFaces;
       if (l == 0) {
-        for (uint32_t p = 0; p < level.patchCount(); ++p) {
+#pragma omp parallel for schedule(dynamic, 256) if (parallel)
+        for (int64_t pi = 0; pi < count; ++pi) {
+          const auto p = static_cast<uint32_t>(pi);
           const uint32_t slot = face_order_.slot[p];
           const uint32_t first = faces_.patch_offsets[slot];
           out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first, [&](size_t i) {
@@ -475,7 +493,9 @@ class LevelPieces {
         Children& children = children_.emplace_back();
         childLists(hierarchy_.levels[l - 1], level.patchCount(), children.offsets, children.ids);
         const std::vector<PackedPiece>& below = pieces_[l - 1];
-        for (uint32_t p = 0; p < level.patchCount(); ++p) {
+#pragma omp parallel for schedule(dynamic, 64) if (parallel)
+        for (int64_t pi = 0; pi < count; ++pi) {
+          const auto p = static_cast<uint32_t>(pi);
           const uint32_t* child = children.ids.data() + children.offsets[p];
           out[p] = pack(mergePieces(children.offsets[p + 1] - children.offsets[p],
                                     [&](size_t i) { return unpack(below[child[i]]); }));
@@ -487,7 +507,9 @@ class LevelPieces {
   }
 
   // Whether the faces are held as points (releaseFaces not yet called).
-  bool holdsFaces() const { return !released_; }
+  bool holdsFaces() const {
+    return !released_;
+  }
   // Appends base patch p's faces as points (while holdsFaces()): atoms(0, p, ...) without moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
     const uint32_t slot = face_order_.slot[p];
@@ -992,6 +1014,8 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     std::vector<Walked> walked_nodes(walked);
     std::vector<Child> child_nodes(children_count);
     std::vector<uint32_t> neighbour_ranks;
+    // (The reaches, a pass over every sample, on every thread; each node's value is its own.)
+    const bool parallel = vertex_count > 65536;
     for (uint32_t slot = 0; slot < children_count; ++slot)
       child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
                            finer.patch_offsets[slot], finer.patch_offsets[slot + 1]};
@@ -1003,11 +1027,15 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       node.child_begin = order.child_offsets[r], node.child_end = order.child_offsets[r + 1];
       node.first = finer.patch_offsets[node.child_begin];
       node.last = finer.patch_offsets[node.child_end];
-      for (uint32_t k = node.first; k < node.last; ++k)
-        node.reach = std::max(node.reach, glm::length(finer.position(k) - node.centroid));
       node.neighbour_begin = static_cast<uint32_t>(neighbour_ranks.size());
       for (const uint32_t n : walk.neighbours(q)) neighbour_ranks.push_back(order.rank[n]);
       node.neighbour_end = static_cast<uint32_t>(neighbour_ranks.size());
+    }
+#pragma omp parallel for schedule(dynamic, 64) if (parallel)
+    for (int64_t ri = 0; ri < int64_t(walked); ++ri) {
+      Walked& node = walked_nodes[size_t(ri)];
+      for (uint32_t k = node.first; k < node.last; ++k)
+        node.reach = std::max(node.reach, glm::length(finer.position(k) - node.centroid));
     }
     // Vertices in groups by the grouping level's patch of their first face, CSR: a group gathers
     // the samples once for all its vertices, and being no larger than a walked patch, it gathers
@@ -1029,7 +1057,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     }
     std::vector<float> vertex_reach(groups,
                                     0.0f);  // each group's farthest vertex from its centroid
-    for (uint32_t q = 0; q < groups; ++q) {
+#pragma omp parallel for schedule(dynamic, 256) if (parallel)
+    for (int64_t qi = 0; qi < int64_t(groups); ++qi) {
+      const auto q = static_cast<uint32_t>(qi);
       const glm::vec3 cq = grouping.centroid(q);
       for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
         vertex_reach[q] = std::max(vertex_reach[q], glm::length(mesh.position(grouped[i]) - cq));
@@ -1045,7 +1075,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     const bool on_grid = grid_side > 0.0 && double(bound_radius) < 1e6 * grid_side &&
                          grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
     const float corner_reach = on_grid ? float(std::sqrt(3.0) * grid_side) : 0.0f;
-#pragma omp parallel if (vertex_count > 65536)
+#pragma omp parallel if (parallel)
     {
       Gathered gathered;
       Lattice lattice(grid_side);
