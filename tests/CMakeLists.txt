@@ -25,6 +25,8 @@ target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtes
                       PkgConfig::EPOXY  # test_render_face_colors.cpp draws into its own framebuffer
                       meshoptimizer::meshoptimizer  # test_web.cpp decodes the .glb
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
+# White-box tests of internal helpers (src/common) besides the public headers.
+target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)

@@ -8,10 +8,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,7 @@
 #include "aer/hierarchy.hpp"
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
+#include "common/order_statistic.hpp"
 #include "test_meshes.hpp"
 
 namespace aer {
@@ -276,6 +279,42 @@ TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
                        angleDeg(glm::dvec3(fields.normal(j, v)), glm::dvec3(b.mesh.position(v))));
     EXPECT_LT(worst, 0.3) << "field " << j;
   }
+}
+
+TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
+  // Each level's exposure reads the 90th percentile of its |tilt| (src/common/order_statistic.hpp)
+  // against nth_element over a copy of the absolute values: one value, ties, zeros of both signs,
+  // a thousand values in one bucket of the histogram (the same top 16 bits), and 200 000 values
+  // (the histogram on every thread), on one thread and on two.
+  std::mt19937 random(7);
+  std::normal_distribution<float> normal(0.0f, 0.3f);
+  std::vector<std::vector<float>> cases = {{-3.5f}, {0.0f, -0.0f, 0.0f, 1.0f, -1.0f, 1.0f, -2.0f}};
+  std::vector<float> one_bucket(1000);
+  for (size_t i = 0; i < one_bucket.size(); ++i)
+    one_bucket[i] = (i % 2 ? -1.0f : 1.0f) * (1.0f + float((i * 7919) % 997) * 1e-7f);
+  cases.push_back(one_bucket);
+  std::vector<float> many(200000);
+  for (float& x : many) x = normal(random);
+  for (size_t i = 0; i < many.size(); i += 5) many[i] = many[i / 2];  // duplicates
+  cases.push_back(many);
+  const int threads = omp_get_max_threads();
+  std::vector<float> scratch;
+  for (const std::vector<float>& xs : cases) {
+    std::vector<float> sorted(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) sorted[i] = std::abs(xs[i]);
+    std::sort(sorted.begin(), sorted.end());
+    const size_t n = xs.size();
+    for (const size_t k : {size_t{0}, n / 2, (9 * n) / 10, n - 1}) {
+      for (int t : {1, 2}) {
+        omp_set_num_threads(t);
+        const float got = orderStatisticOfAbs(xs, k, scratch);
+        EXPECT_EQ(std::bit_cast<uint32_t>(got), std::bit_cast<uint32_t>(sorted[k]))
+            << n << " values, rank " << k << ", " << t << " threads";
+      }
+    }
+  }
+  omp_set_num_threads(threads);
+  EXPECT_THROW(orderStatisticOfAbs(std::vector<float>{1.0f, 2.0f}, 2, scratch), std::logic_error);
 }
 
 // ------------------------------------------------------------------------------------------------

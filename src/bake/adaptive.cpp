@@ -54,6 +54,7 @@
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
+#include "common/order_statistic.hpp"
 
 namespace aer {
 
@@ -1278,36 +1279,6 @@ uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normal
   return shadowed;
 }
 
-// The k-th smallest |x| of xs (k < xs.size()), as nth_element would give it, in two passes on
-// every thread above 65536 values: a histogram of the values' top 16 bits (for non-negative
-// floats the bits order as the values do), then the k-th within its bucket's few values, the
-// only ones copied into `scratch`. At 10M faces nth_element over a level's 5M tilts took 40-50 ms
-// on one thread, eight times.
-float orderStatistic(const std::vector<float>& xs, size_t k, std::vector<float>& scratch) {
-  constexpr size_t kBuckets = 65536;
-  const size_t n = xs.size();
-  if (k >= n) throw std::logic_error("orderStatistic: rank beyond the values");
-  const auto bits = [](float x) { return std::bit_cast<uint32_t>(std::abs(x)); };
-  std::vector<uint64_t> count(kBuckets, 0);
-  const bool parallel = n > 65536;
-#pragma omp parallel if (parallel)
-  {
-    std::vector<uint64_t> own(kBuckets, 0);
-#pragma omp for schedule(static) nowait
-    for (int64_t i = 0; i < int64_t(n); ++i) ++own[bits(xs[size_t(i)]) >> 16];
-#pragma omp critical
-    for (size_t b = 0; b < kBuckets; ++b) count[b] += own[b];
-  }
-  size_t bucket = 0, below = 0;
-  while (below + count[bucket] <= k) below += count[bucket++];
-  scratch.clear();
-  for (size_t i = 0; i < n; ++i)
-    if ((bits(xs[i]) >> 16) == bucket) scratch.push_back(std::abs(xs[i]));
-  const size_t rank = k - below;
-  std::nth_element(scratch.begin(), scratch.begin() + std::ptrdiff_t(rank), scratch.end());
-  return scratch[rank];
-}
-
 // SPEC §8.3 for level l (0-based) of `levels`: reference and detail are its fields' normals
 // (3 per vertex). tilt and magnitude: scratch of vertex_count floats.
 template <typename Reference, typename Detail>
@@ -1318,7 +1289,7 @@ LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_
   const uint64_t shadowed = tiltsOf(reference_normals, detail_normals, vertex_count, params, tilt);
   // Exposure: the level's 90th percentile of |tilt| maps to its contrast in logit units.
   const size_t k90 = (9 * size_t{vertex_count}) / 10;
-  const double p90 = orderStatistic(tilt, k90, magnitude);
+  const double p90 = orderStatisticOfAbs(tilt, k90, magnitude);
   LevelShading level = toneLevel(l, levelGain(l, levels, p90, params.adaptive), tilt, params);
   level.shadow_fraction = float(double(shadowed) / vertex_count);
   return level;

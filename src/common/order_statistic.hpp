@@ -1,0 +1,46 @@
+#pragma once
+// The k-th smallest |x| of an array of floats, exactly as std::nth_element over their absolute
+// values would give it, without copying all of them: the adaptive bake's 90th percentile of each
+// level's tilts (SPEC §8.3's exposure; src/bake/adaptive.cpp).
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+namespace aer {
+
+// The k-th smallest (0-based) of |xs[0]|, ..., |xs[n - 1]| (k < n; std::logic_error otherwise),
+// in two passes, on every thread above 65536 values: a histogram of the values' top 16 bits (for
+// non-negative floats the bits order as the values do), then nth_element over the few values of
+// the bucket that holds rank k, the only ones copied (into scratch, which it overwrites). At 10M
+// faces nth_element over a copy of a level's 5M |tilt| took 40-50 ms on one thread, eight times,
+// and the copy was 20 MB at the bake's peak.
+inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
+                                 std::vector<float>& scratch) {
+  constexpr size_t kBuckets = 65536;
+  const size_t n = xs.size();
+  if (k >= n) throw std::logic_error("orderStatisticOfAbs: rank beyond the values");
+  const auto bits = [](float x) { return std::bit_cast<uint32_t>(std::abs(x)); };
+  std::vector<uint64_t> count(kBuckets, 0);
+#pragma omp parallel if (n > 65536)
+  {
+    std::vector<uint64_t> own(kBuckets, 0);
+#pragma omp for schedule(static) nowait
+    for (int64_t i = 0; i < int64_t(n); ++i) ++own[bits(xs[size_t(i)]) >> 16];
+#pragma omp critical
+    for (size_t b = 0; b < kBuckets; ++b) count[b] += own[b];
+  }
+  size_t bucket = 0, below = 0;
+  while (below + count[bucket] <= k) below += count[bucket++];
+  scratch.clear();
+  for (size_t i = 0; i < n; ++i)
+    if ((bits(xs[i]) >> 16) == bucket) scratch.push_back(std::abs(xs[i]));
+  const size_t rank = k - below;
+  std::nth_element(scratch.begin(), scratch.begin() + std::ptrdiff_t(rank), scratch.end());
+  return scratch[rank];
+}
+
+}  // namespace aer
