@@ -1015,7 +1015,6 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     std::vector<Walked> walked_nodes(walked);
     std::vector<Child> child_nodes(children_count);
     std::vector<uint32_t> neighbour_ranks;
-    // (The reaches, a pass over every sample, on every thread; each node's value is its own.)
     const bool parallel = vertex_count > 65536;
     for (uint32_t slot = 0; slot < children_count; ++slot)
       child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
@@ -1032,6 +1031,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       for (const uint32_t n : walk.neighbours(q)) neighbour_ranks.push_back(order.rank[n]);
       node.neighbour_end = static_cast<uint32_t>(neighbour_ranks.size());
     }
+    // The reaches, a pass over every sample, on every thread (each node's value is its own).
 #pragma omp parallel for schedule(dynamic, 64) if (parallel)
     for (int64_t ri = 0; ri < int64_t(walked); ++ri) {
       Walked& node = walked_nodes[size_t(ri)];
