@@ -283,13 +283,13 @@ TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
 
 TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
   // Each level's exposure reads the 90th percentile of its |tilt| (src/common/order_statistic.hpp)
-  // against nth_element over a copy of the absolute values: one value, ties, zeros of both signs,
-  // a thousand values in one bucket of the histogram (the same top 16 bits), and 200 000 values
-  // (the histogram on every thread), on one thread and on two.
+  // against a sort of the absolute values: one value, ties, zeros of both signs (these copied
+  // whole), and above 65536 values (the histogram, on every thread): 100 000 values in one bucket
+  // of the histogram (the same top 16 bits) and 200 000 spread ones, on one thread and on two.
   std::mt19937 random(7);
   std::normal_distribution<float> normal(0.0f, 0.3f);
   std::vector<std::vector<float>> cases = {{-3.5f}, {0.0f, -0.0f, 0.0f, 1.0f, -1.0f, 1.0f, -2.0f}};
-  std::vector<float> one_bucket(1000);
+  std::vector<float> one_bucket(100000);
   for (size_t i = 0; i < one_bucket.size(); ++i)
     one_bucket[i] = (i % 2 ? -1.0f : 1.0f) * (1.0f + float((i * 7919) % 997) * 1e-7f);
   cases.push_back(one_bucket);

@@ -12,20 +12,28 @@
 
 namespace aer {
 
-// The k-th smallest (0-based) of |xs[0]|, ..., |xs[n - 1]| (k < n; std::logic_error otherwise),
-// in two passes, on every thread above 65536 values: a histogram of the values' top 16 bits (for
+// The k-th smallest (0-based) of |xs[0]|, ..., |xs[n - 1]| (k < n; std::logic_error otherwise).
+// Above 65536 values in two passes on every thread: a histogram of the values' top 16 bits (for
 // non-negative floats the bits order as the values do), then nth_element over the few values of
 // the bucket that holds rank k, the only ones copied (into scratch, which it overwrites). At 10M
 // faces nth_element over a copy of a level's 5M |tilt| took 40-50 ms on one thread, eight times,
-// and the copy was 20 MB at the bake's peak.
+// and the copy was 20 MB at the bake's peak. Fewer values are copied whole: the histogram's
+// buckets (1 MB with one thread's own) cost more than they save there, and the mesh fuzzer's
+// small bakes ran a quarter slower with them.
 inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
                                  std::vector<float>& scratch) {
-  constexpr size_t kBuckets = 65536;
+  constexpr size_t kBuckets = 65536, kHistogramValues = 65536;
   const size_t n = xs.size();
   if (k >= n) throw std::logic_error("orderStatisticOfAbs: rank beyond the values");
+  if (n <= kHistogramValues) {
+    scratch.resize(n);
+    for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(xs[i]);
+    std::nth_element(scratch.begin(), scratch.begin() + std::ptrdiff_t(k), scratch.end());
+    return scratch[k];
+  }
   const auto bits = [](float x) { return std::bit_cast<uint32_t>(std::abs(x)); };
   std::vector<uint64_t> count(kBuckets, 0);
-#pragma omp parallel if (n > 65536)
+#pragma omp parallel
   {
     std::vector<uint64_t> own(kBuckets, 0);
 #pragma omp for schedule(static) nowait
