@@ -60,6 +60,15 @@ float dot3(const float* a, const float* b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+// Eq. 1 runs on every thread above this many patches (a 10M-face mesh's base has 570k, the 161k
+// terrain's 11k, so that AdaptiveShading.TheSameBytesWithOneThreadOrTwo reaches it): each
+// patch's sum is its own, in the same order as on one thread, so the bytes are the same on any
+// number of threads (10M faces, two threads: 0.26 s -> 0.15 s for the base). The base's sums
+// by patch instead of in face order (their terms in the same order) were slower on two threads
+// than in face order on one (0.28 s against 0.17 at 10M faces, scattered reads), and the patch
+// graphs' rows made per thread and then joined raised the 10M bake's peak by 18 MB for 0.1 s.
+constexpr uint32_t kParallelPatches = 8192;
+
 // ---------------------------------------------------------------------------------------------
 // [SECTION] level tables
 
@@ -299,38 +308,42 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
 void computeRepresentativeNormals(Level& level) {
   const uint32_t patch_count = level.patchCount();
   level.patch_pn.resize(3 * size_t{patch_count});
-  std::vector<uint32_t> stamp(patch_count, kInvalid);
   // Base patches are visited in the order of their seed faces, which lie close where their ids do:
   // neighbouring patches, which share most of their two rings, then come one after the other (in
   // id order, the seed order, each ring was a new set of cache misses). Each patch's sum is the
-  // same in any order.
+  // same in any order, and on any thread (each has its own stamps).
   std::vector<uint64_t> visit(patch_count);
   const bool by_seed = level.patch_seed.size() == patch_count;
   for (uint32_t k = 0; k < patch_count; ++k)
     visit[k] = (by_seed ? uint64_t{level.patch_seed[k]} << 32 : 0) | k;
   if (by_seed) std::sort(visit.begin(), visit.end());
-  for (const uint64_t key : visit) {
-    const uint32_t k = static_cast<uint32_t>(key);
-    double sum[3] = {0.0, 0.0, 0.0};
-    double faces = 0.0;
-    auto add = [&](uint32_t i) {
-      if (stamp[i] == k) return;
-      stamp[i] = k;
-      const double f = level.patch_size[i];
-      faces += f;
-      for (int c = 0; c < 3; ++c) sum[c] += f * level.patch_sn[3 * size_t{i} + c];
-    };
-    add(k);
-    for (const uint32_t j : level.neighbours(k)) {
-      add(j);
-      for (const uint32_t i : level.neighbours(j)) add(i);
-    }
-    const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
-    float* pn = &level.patch_pn[3 * size_t{k}];
-    if (len > 1e-5 * faces) {
-      for (int c = 0; c < 3; ++c) pn[c] = static_cast<float>(sum[c] / len);
-    } else {  // the sum vanishes: pn_k = sn_k
-      for (int c = 0; c < 3; ++c) pn[c] = level.patch_sn[3 * size_t{k} + c];
+#pragma omp parallel if (patch_count > kParallelPatches)
+  {
+    std::vector<uint32_t> stamp(patch_count, kInvalid);
+#pragma omp for schedule(dynamic, 1024)
+    for (int64_t vi = 0; vi < int64_t(patch_count); ++vi) {
+      const uint32_t k = static_cast<uint32_t>(visit[size_t(vi)]);
+      double sum[3] = {0.0, 0.0, 0.0};
+      double faces = 0.0;
+      auto add = [&](uint32_t i) {
+        if (stamp[i] == k) return;
+        stamp[i] = k;
+        const double f = level.patch_size[i];
+        faces += f;
+        for (int c = 0; c < 3; ++c) sum[c] += f * level.patch_sn[3 * size_t{i} + c];
+      };
+      add(k);
+      for (const uint32_t j : level.neighbours(k)) {
+        add(j);
+        for (const uint32_t i : level.neighbours(j)) add(i);
+      }
+      const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+      float* pn = &level.patch_pn[3 * size_t{k}];
+      if (len > 1e-5 * faces) {
+        for (int c = 0; c < 3; ++c) pn[c] = static_cast<float>(sum[c] / len);
+      } else {  // the sum vanishes: pn_k = sn_k
+        for (int c = 0; c < 3; ++c) pn[c] = level.patch_sn[3 * size_t{k} + c];
+      }
     }
   }
 }
