@@ -160,8 +160,8 @@ class FloatArray {
 // [patch_offsets[i], patch_offsets[i + 1]), and patch_extent[i] is its. The finest field's
 // samples are the faces themselves, as points (no moments): the field's definition.
 //
-// A sample's floats lie together (kMomentStride of them; for points their position, and while
-// the finest field runs their vector area after it), not in one array a component: a field gathers
+// A sample's floats lie together (kMomentStride of them; for points their position and their
+// vector area), not in one array a component: a field gathers
 // each sample for some 7-40 vertex groups and copies it out (Gathered::fill), and 22 arrays cost 22
 // cache lines a sample where this costs two. The moments are stored as kernelSum uses them, its
 // constants and 1 / a folded in (a sample's are made once, its sums some 100-200 times): -6 M, C' =
@@ -169,7 +169,7 @@ class FloatArray {
 // times a / 12), and 3 tr(C) / a.
 enum SampleSlot : size_t { kPosition = 0, kVectorArea = 3, kTrace = 6, kMoment = 7, kCov = 16 };
 // kMoment: -6 M row-major, at kMoment + 3 i + j; kCov: C' xx, yy, zz, xy, xz, yz.
-constexpr size_t kMomentStride = 22, kPositionStride = 3;
+constexpr size_t kMomentStride = 22;
 // The faces as points while the finest field sums over them: position and vector area together
 // (one stream to copy for each of the ~40 gathers of a face, not two).
 constexpr size_t kPointStride = 6;
@@ -179,11 +179,10 @@ struct Samples {
   std::vector<uint32_t> patch_offsets;  // slots + 1
   std::vector<float> patch_extent;      // slots: at least the farthest face centroid from the
                                         // patch's centroid
-  // Points only (stride kPointStride or kPositionStride): whether each holds its vector area
-  // a_f n_f after its position, as it does for the finest field (each face is gathered by some
-  // 40 vertex groups, and its cross product made anew each time was a fifth of the field).
-  bool points() const { return stride != kMomentStride; }
-  bool pointAreas() const { return stride == kPointStride; }
+  // Points (the finest field's) hold their vector area a_f n_f after their position: each face
+  // is gathered by some 40 vertex groups, and its cross product made anew each time was a fifth
+  // of the field.
+  bool points() const { return stride == kPointStride; }
   const float* sample(size_t k) const { return data.data() + stride * k; }
   glm::vec3 position(size_t k) const {
     const float* p = sample(k) + kPosition;
@@ -391,8 +390,8 @@ SearchOrder searchOrder(const Level& below, const Level& walk) {
 
 // Every level's patches as pieces, made once for all the fields, each level from the one below
 // (level 0 from its faces), with each level's children lists; and the faces themselves as point
-// samples grouped by level 0's patches in the finest field's search order (its samples, and the
-// atoms of level 0's long patches), made in one pass over the mesh. For two levels or more.
+// samples grouped by level 0's patches in the finest field's search order, made in one pass over
+// the mesh, for the finest field only. For two levels or more.
 class LevelPieces {
  public:
   LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy)
@@ -428,46 +427,23 @@ class LevelPieces {
       faces_.patch_extent[slot] = base[face_order_.children[slot]].extent;
   }
 
-  // The faces' vector areas, once the finest field is made (at 10M faces, 120 MB: the next field's
-  // samples are the largest, and with them the bake's peak); pieces then take theirs from the mesh.
-  void releaseFaceAreas() {
-    const size_t n = faces_.size();
-    float* data = faces_.data.data();
-    for (size_t i = 0; i < n; ++i)
-      for (size_t k = 0; k < kPositionStride; ++k)
-        data[kPositionStride * i + k] = data[kPointStride * i + k];
-    faces_.stride = kPositionStride;
-    faces_.data.shrink(kPositionStride * n);
+  // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next
+  // field's peak, beside its 123 MB of samples). The pieces the other fields cut from faces make
+  // them from the mesh, as the points were made: the same floats.
+  void dropFacePoints() {
+    faces_ = Samples();
   }
-  // The faces as point samples in faceOrder() (valid until releaseFaces).
+  // The faces as point samples in faceOrder() (valid until dropFacePoints).
   const Samples& faces() const {
     return faces_;
   }
   const SearchOrder& faceOrder() const {
     return face_order_;
   }
-  // The faces' centroids (at 10M faces, 120 MB) once the fields left need only those of the base
-  // patches wider than `wider` (atoms cuts no narrower one into faces).
-  void releaseFaces(double wider) {
-    Samples kept;
-    kept.stride = kPositionStride;
-    kept.patch_offsets.assign(faces_.patch_offsets.size(), 0);
-    const Level& level0 = hierarchy_.levels[0];
-    const uint32_t patches = static_cast<uint32_t>(faces_.patch_extent.size());
-    for (uint32_t slot = 0; slot < patches; ++slot) {
-      const uint32_t p = face_order_.children[slot];
-      if (pieces_[0][p].extent > wider) {
-        // A patch's faces keep their order in level 0's patch_faces.
-        const uint32_t* face = level0.patch_faces.data() + level0.patch_offsets[p];
-        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
-          const float* q = faces_.sample(i) + kPosition;
-          kept.data.append(q, kPositionStride);
-          kept_faces_.push_back(*face++);
-        }
-      }
-      kept.patch_offsets[slot + 1] = static_cast<uint32_t>(kept.size());
-    }
-    faces_ = std::move(kept);
+  // From now on atoms cuts into faces only the base patches wider than `wider` (the fields left
+  // need no narrower one in pieces), and takes the others whole.
+  void cutOnlyWider(double wider) {
+    wider_ = wider;
     released_ = true;
   }
 
@@ -486,9 +462,8 @@ class LevelPieces {
           const auto p = static_cast<uint32_t>(pi);
           const uint32_t slot = face_order_.slot[p];
           const uint32_t first = faces_.patch_offsets[slot];
-          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first, [&](size_t i) {
-            return facePiece(first + uint32_t(i), level.patch_faces[level.patch_offsets[p] + i]);
-          }));
+          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first,
+                                    [&](size_t i) { return heldFacePiece(first + uint32_t(i)); }));
         }
       } else {
         Children& children = children_.emplace_back();
@@ -507,15 +482,14 @@ class LevelPieces {
     return pieces_[s];
   }
 
-  // Whether the faces are held as points (releaseFaces not yet called).
+  // Whether every base patch is still cut into its faces (cutOnlyWider not yet called).
   bool holdsFaces() const {
     return !released_;
   }
   // Appends base patch p's faces as points (while holdsFaces()): atoms(0, p, ...) without moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
-    const uint32_t slot = face_order_.slot[p];
-    for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
-      const Piece piece = facePiece(i, faceOf(p, slot, i));
+    for (const uint32_t f : hierarchy_.levels[0].faces(p)) {
+      const Piece piece = facePiece(f);
       out.push_back({piece.centroid, piece.va, piece.area});
     }
   }
@@ -523,12 +497,10 @@ class LevelPieces {
   // its children, or theirs where a child is wider, down to its faces.
   void atoms(uint32_t s, uint32_t p, double limit, std::vector<Piece>& out) const {
     if (s == 0) {
-      const uint32_t slot = face_order_.slot[p];
-      if (released_ && faces_.patch_offsets[slot] == faces_.patch_offsets[slot + 1])
-        out.push_back(unpack(pieces_[0][p]));  // released: narrow enough whole
+      if (released_ && !(pieces_[0][p].extent > wider_))
+        out.push_back(unpack(pieces_[0][p]));  // narrow enough whole
       else
-        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
-          out.push_back(facePiece(i, faceOf(p, slot, i)));
+        for (const uint32_t f : hierarchy_.levels[0].faces(p)) out.push_back(facePiece(f));
       return;
     }
     const Children& children = children_[s - 1];
@@ -545,31 +517,32 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
-  // The mesh face of faces_'s i-th point, one of base patch p's (at `slot`): a patch's faces
-  // keep their order in level 0's patch_faces; once released, kept_faces_ says.
-  uint32_t faceOf(uint32_t p, uint32_t slot, uint32_t i) const {
-    if (released_) return kept_faces_[i];
-    const Level& level0 = hierarchy_.levels[0];
-    return level0.patch_faces[level0.patch_offsets[p] + (i - faces_.patch_offsets[slot])];
-  }
-  // The i-th face of faces_ (of the kept ones, once released), mesh face `face`, as a piece.
-  Piece facePiece(uint32_t i, uint32_t face) const {
+  // The i-th face point as a piece (while the points are held: level 0's pieces are made then,
+  // read twice a face).
+  Piece heldFacePiece(uint32_t i) const {
     Piece p;
     p.centroid = dvec3(faces_.position(i));
-    // Rounded to float as the points hold it, so that a piece is the same before and after.
-    const float* held = faces_.sample(i) + kVectorArea;
-    p.va = faces_.pointAreas() ? dvec3(held[0], held[1], held[2])
-                               : dvec3(glm::vec3(faceVectorArea(mesh_, face)));
+    const float* va = faces_.sample(i) + kVectorArea;
+    p.va = dvec3(va[0], va[1], va[2]);
+    p.area = glm::length(p.va);
+    return p;
+  }
+  // Mesh face `face` as a piece: its centroid and vector area rounded to float, as the points
+  // hold them, so that a piece is the same whether it is made while they are held or after.
+  Piece facePiece(uint32_t face) const {
+    Piece p;
+    p.centroid = dvec3(glm::vec3(faceCentroid(mesh_, face)));
+    p.va = dvec3(glm::vec3(faceVectorArea(mesh_, face)));
     p.area = glm::length(p.va);
     return p;
   }
   const Mesh& mesh_;
   const Hierarchy& hierarchy_;
-  SearchOrder face_order_;            // level 0's patches by their parents in level 1
-  Samples faces_;                     // points, in face_order_
-  std::vector<uint32_t> kept_faces_;  // once released: the kept faces' ids
+  SearchOrder face_order_;  // level 0's patches by their parents in level 1
+  Samples faces_;           // points, in face_order_ (until dropFacePoints)
   bool released_ = false;
-  std::vector<std::vector<PackedPiece>> pieces_;  // per level, per patch
+  double wider_ = std::numeric_limits<double>::infinity();  // once released: cut only wider
+  std::vector<std::vector<PackedPiece>> pieces_;            // per level, per patch
   std::vector<Children> children_;  // [s - 1]: level s's patches' children in level s - 1
 };
 
@@ -669,8 +642,6 @@ struct Gathered {
       buffer_.resize(kMomentStride * capacity_);
     }
     if (points) {
-      if (!s.pointAreas())
-        throw std::logic_error("Gathered::fill: point samples without their vector areas");
       copyPicked<kPointStride>(s.data.data(), kPosition);
     } else {
       copyPicked<kMomentStride>(s.data.data(), 0);
@@ -982,7 +953,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       for (uint32_t k = h + 1; k < levels; ++k)
         wider = std::min(wider,
                          (sample_levels[k] == 0 ? 1.0 : 0.5) * kMaxSampleExtentSigmas * sigmas[k]);
-      pieces->releaseFaces(wider);
+      pieces->cutOnlyWider(wider);
     }
     const Samples& finer = h == 0 ? pieces->faces() : cut;
 
@@ -1156,7 +1127,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       if (first_face[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
           field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
-    if (h == 0) pieces->releaseFaceAreas();
+    if (h == 0) pieces->dropFacePoints();
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
 }
