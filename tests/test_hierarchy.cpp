@@ -323,6 +323,27 @@ TEST(HierarchyDeterminism, SameSeedSameHierarchyOtherSeedOtherValidOne) {
   EXPECT_EQ(a.hierarchy.smooth.face_region, c.hierarchy.smooth.face_region);  // seed-free (§2.5)
 }
 
+TEST(HierarchyDeterminism, TakingTheAdjacencyGivesTheSameLevelsAndFreesIt) {
+  // The bake hands its adjacency over (buildHierarchy(..., FaceAdjacency&&, ...)) so that the
+  // spanning levels run without it: the levels must be those of the overload that only reads it,
+  // for both rules, on meshes of several kinds and with more than one thread's worth of patches.
+  HierarchyParams span;
+  span.rule = LevelRule::kSpan;
+  span.levels = kMaxLevels;
+  for (const HierarchyParams& params : {HierarchyParams{}, span}) {
+    for (const Mesh& mesh :
+         {generateTerrain({.faces = 200000}), test::uvSphere(40, 80), test::cube()}) {
+      SCOPED_TRACE(params.rule == LevelRule::kSpan ? "span" : "paper");
+      const Built read = build(mesh, params);
+      FaceAdjacency handed = buildFaceAdjacency(read.mesh);
+      const Hierarchy taken = buildHierarchy(read.mesh, read.geometry, std::move(handed), params);
+      EXPECT_TRUE(sameLevels(read.hierarchy, taken));
+      EXPECT_EQ(handed.faceCount(), 0u);  // moved from: the hierarchy owned and freed it
+      EXPECT_NO_THROW(taken.validate(read.mesh, read.adjacency));
+    }
+  }
+}
+
 TEST(HierarchyDegenerate, DegenerateFacesJoinAPatchAndAreNeverSeeds) {
   const Built b = build(test::withDegenerate());
   checkInvariants(b, {});

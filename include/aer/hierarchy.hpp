@@ -135,6 +135,11 @@ struct Hierarchy {
 //  No smooth regions are built.
 Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceAdjacency& adjacency,
                          const HierarchyParams& params);
+// The same hierarchy, taking the adjacency and freeing it once the levels no longer need it
+// (LevelRule::kSpan: after the base level's patch graph, before the spanning levels, which at 10M
+// faces lowers the peak by its 120 MB; the paper's rule needs it to the end, for §2.5).
+Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, FaceAdjacency&& adjacency,
+                         const HierarchyParams& params);
 
 // SPEC §2.5 alone (buildHierarchy calls it). The rule is pairwise (angle(n_g, n_h) < theta
 // between neighbours), so regions are the components of that graph whatever the seed order;

@@ -55,6 +55,7 @@
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "common/order_statistic.hpp"
+#include "common/release_memory.hpp"
 
 namespace aer {
 
@@ -421,16 +422,22 @@ class LevelPieces {
         ++i;
       }
     }
+    // Only the extents for now: level 0's pieces (52 MB at 10M faces) are made once the finest
+    // field is (dropFacePoints), so as not to lie beside its points and its gather's arrays.
     faces_.patch_extent.resize(patches);
-    const std::vector<PackedPiece>& base = level(0);
-    for (uint32_t slot = 0; slot < patches; ++slot)
-      faces_.patch_extent[slot] = base[face_order_.children[slot]].extent;
+#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelFaces)
+    for (int64_t si = 0; si < int64_t(patches); ++si) {
+      const auto slot = static_cast<uint32_t>(si);
+      faces_.patch_extent[slot] = pack(basePiece(face_order_.children[slot])).extent;
+    }
   }
 
   // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next
-  // field's peak, beside its 123 MB of samples). The pieces the other fields cut from faces make
-  // them from the mesh, as the points were made: the same floats.
+  // field's peak, beside its 123 MB of samples), after level 0's pieces are made from them. The
+  // pieces the other fields cut from faces make them from the mesh, with the floats the points
+  // held.
   void dropFacePoints() {
+    level(0);
     faces_ = Samples();
   }
   // The faces as point samples in faceOrder() (valid until dropFacePoints).
@@ -458,13 +465,7 @@ class LevelPieces {
       const bool parallel = mesh_.faceCount() > kParallelFaces;
       if (l == 0) {
 #pragma omp parallel for schedule(dynamic, 256) if (parallel)
-        for (int64_t pi = 0; pi < count; ++pi) {
-          const auto p = static_cast<uint32_t>(pi);
-          const uint32_t slot = face_order_.slot[p];
-          const uint32_t first = faces_.patch_offsets[slot];
-          out[p] = pack(mergePieces(faces_.patch_offsets[slot + 1] - first,
-                                    [&](size_t i) { return heldFacePiece(first + uint32_t(i)); }));
-        }
+        for (int64_t pi = 0; pi < count; ++pi) out[size_t(pi)] = pack(basePiece(uint32_t(pi)));
       } else {
         Children& children = children_.emplace_back();
         childLists(hierarchy_.levels[l - 1], level.patchCount(), children.offsets, children.ids);
@@ -517,6 +518,13 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
+  // Base patch p's piece, from its points (while they are held).
+  Piece basePiece(uint32_t p) const {
+    const uint32_t slot = face_order_.slot[p];
+    const uint32_t first = faces_.patch_offsets[slot];
+    return mergePieces(faces_.patch_offsets[slot + 1] - first,
+                       [&](size_t i) { return heldFacePiece(first + uint32_t(i)); });
+  }
   // The i-th face point as a piece (while the points are held: level 0's pieces are made then,
   // read twice a face).
   Piece heldFacePiece(uint32_t i) const {
@@ -931,6 +939,14 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
           pack(smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma))));
       continue;
     }
+    // The finest field's points go now that its gather's arrays have (their pages handed back:
+    // level 0's pieces, made from the points first, would otherwise be mapped beside them), after
+    // level 0's pieces are made: made before that field, the pieces lay beside its points and
+    // arrays, its peak.
+    if (h == 1) {
+      releaseFreedMemory();
+      pieces->dropFacePoints();
+    }
     std::vector<int16_t> field_normals(3 * size_t{vertex_count});
     int16_t* field = field_normals.data();
     const uint32_t sample_level = sample_levels[h];
@@ -1127,7 +1143,6 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       if (first_face[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
           field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
-    if (h == 0) pieces->dropFacePoints();
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
 }

@@ -7,31 +7,17 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 #include <string>
 
 #include "adaptive.hpp"
 #include "aer/adjacency.hpp"
 #include "aer/error.hpp"
 #include "aer/weights.hpp"
+#include "common/release_memory.hpp"
 
 namespace aer {
 
 namespace {
-
-// The hierarchy's scratch (per-patch graphs, cluster lists: each under malloc's mmap threshold)
-// leaves freed pages in the heap; handing them back keeps a 10M-face bake's peak at what it
-// holds (about 60 MB less), not at what it once held. Pages handed back are faulted in (and
-// zeroed) again by the stages after, which at 161k faces cost a tenth of the bake (page faults
-// 3,261 -> 1,865 without the trim, the peak the same): so only where the freed memory is large.
-constexpr size_t kTrimFreedBytes = size_t{64} << 20;
-void releaseFreedMemory() {
-#if defined(__GLIBC__)
-  if (mallinfo2().fordblks >= kTrimFreedBytes) malloc_trim(0);
-#endif
-}
 
 class Clock {
  public:
@@ -246,11 +232,11 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   t.geometry = clock.lap();
   report("hierarchy", kBefore[2]);
   // Memory (issue 15: a 10M-face bake within 1 GB): the levels above the base need not hold
-  // their faces unless the caller wants the hierarchy, and nothing after it needs the adjacency.
+  // their faces unless the caller wants the hierarchy, and nothing after it needs the adjacency,
+  // which the hierarchy frees as soon as its levels no longer read it.
   HierarchyParams hierarchy_params = params.hierarchy;
   hierarchy_params.keep_upper_level_faces = hierarchy_out != nullptr;
-  Hierarchy hierarchy = buildHierarchy(mesh, geometry, adjacency, hierarchy_params);
-  adjacency = FaceAdjacency();
+  Hierarchy hierarchy = buildHierarchy(mesh, geometry, std::move(adjacency), hierarchy_params);
   releaseFreedMemory();
   t.hierarchy = clock.lap();
   report("lights", kBefore[3]);

@@ -938,8 +938,12 @@ void buildSpanningLevels(Hierarchy& hierarchy, WeightedGraph graph, const Geomet
 // ---------------------------------------------------------------------------------------------
 // [SECTION] buildHierarchy
 
-Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceAdjacency& adjacency,
-                         const HierarchyParams& params) {
+namespace {
+
+// owned: where the adjacency is the caller's to free (the rvalue overload), freed after its last
+// use; null to leave it.
+Hierarchy buildLevels(const Mesh& mesh, const Geometry& geometry, const FaceAdjacency& adjacency,
+                      FaceAdjacency* owned, const HierarchyParams& params) {
   const uint32_t face_count = mesh.faceCount();
   if (adjacency.faceCount() != face_count ||
       geometry.face_normals.size() != 3 * size_t{face_count} ||
@@ -967,8 +971,9 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
     base.adj_offsets = base_graph.offsets;
     base.adj_data = base_graph.nbr;
     if (!span) base_graph = WeightedGraph();
-    computeRepresentativeNormals(base);                    // SPEC §2.2
-    computeDominantScale(base, params.dominant_fraction);  // SPEC §2.3
+    if (span && owned != nullptr) *owned = FaceAdjacency();  // nothing below reads it
+    computeRepresentativeNormals(base);                      // SPEC §2.2
+    computeDominantScale(base, params.dominant_fraction);    // SPEC §2.3
     base.patch_parent.assign(base.patchCount(), kInvalid);
     hierarchy.component_count = countComponents(base, s);
     hierarchy.levels.push_back(std::move(base));
@@ -996,6 +1001,19 @@ Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceA
   }
   hierarchy.smooth = buildSmoothRegions(geometry, adjacency, params.smooth_angle_deg);  // §2.5
   return hierarchy;
+}
+
+}  // namespace
+
+Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, const FaceAdjacency& adjacency,
+                         const HierarchyParams& params) {
+  return buildLevels(mesh, geometry, adjacency, nullptr, params);
+}
+
+Hierarchy buildHierarchy(const Mesh& mesh, const Geometry& geometry, FaceAdjacency&& adjacency,
+                         const HierarchyParams& params) {
+  FaceAdjacency owned = std::move(adjacency);
+  return buildLevels(mesh, geometry, owned, &owned, params);
 }
 
 // ---------------------------------------------------------------------------------------------
