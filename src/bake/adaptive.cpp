@@ -77,9 +77,10 @@ constexpr double kGridSigmas = 0.15;
 constexpr double kGridVerticesPerCell = 12.0;
 // A field gathers its samples for groups of vertices of at least about this many (on average).
 constexpr double kMinGroupVertices = 16.0;
-// Per-face and per-patch set-up runs on every thread above this many faces (the fields' loops
-// above 65536 vertices, about the same).
-constexpr size_t kParallelFaces = 131072;
+// The fields' sums, the tilts and the tone run on every thread above this many vertices, the
+// per-face and per-patch set-up above this many faces (about the same meshes).
+constexpr size_t kParallelVertices = 65536;
+constexpr size_t kParallelFaces = 2 * kParallelVertices;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 // Coring of a level's exposed tilt x = G t (logit units) before the tone: x shrinks toward 0 by
@@ -484,10 +485,11 @@ class LevelPieces {
   }
 
   // Whether every base patch is still cut into its faces (cutOnlyWider not yet called).
-  bool holdsFaces() const {
+  bool cutsEveryBasePatch() const {
     return !released_;
   }
-  // Appends base patch p's faces as points (while holdsFaces()): atoms(0, p, ...) without moments.
+  // Appends base patch p's faces as points (while cutsEveryBasePatch()): atoms(0, p, ...) without
+  // moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
     for (const uint32_t f : hierarchy_.levels[0].faces(p)) {
       const Piece piece = facePiece(f);
@@ -593,7 +595,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
     keyed.clear();
     if (piece.extent <= max_extent || !(cell > 0.0)) {
       addSample(out, piece);
-    } else if (s == 0 && pieces.holdsFaces()) {  // the atoms are the faces
+    } else if (s == 0 && pieces.cutsEveryBasePatch()) {  // the atoms are the faces
       points.clear();
       pieces.facePoints(p, points);
       for (uint32_t i = 0; i < points.size(); ++i)
@@ -939,10 +941,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
           pack(smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma))));
       continue;
     }
-    // The finest field's points go now that its gather's arrays have (their pages handed back:
-    // level 0's pieces, made from the points first, would otherwise be mapped beside them), after
-    // level 0's pieces are made: made before that field, the pieces lay beside its points and
-    // arrays, its peak.
+    // The finest field is made and its gather's arrays are freed: hand their pages back (else
+    // level 0's pieces are mapped beside them), make those pieces from the points, and free the
+    // points. Made before that field, the pieces lay beside its points and arrays, its peak.
     if (h == 1) {
       releaseFreedMemory();
       pieces->dropFacePoints();
@@ -1002,7 +1003,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     std::vector<Walked> walked_nodes(walked);
     std::vector<Child> child_nodes(children_count);
     std::vector<uint32_t> neighbour_ranks;
-    const bool parallel = vertex_count > 65536;
+    const bool parallel = vertex_count > kParallelVertices;
     for (uint32_t slot = 0; slot < children_count; ++slot)
       child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
                            finer.patch_offsets[slot], finer.patch_offsets[slot + 1]};
@@ -1243,7 +1244,7 @@ uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normal
   const dvec3 key = glm::normalize(dvec3(params.key_light));
   tilt.resize(vertex_count);
   uint64_t shadowed = 0;
-#pragma omp parallel for schedule(static) reduction(+ : shadowed) if (vertex_count > 65536)
+#pragma omp parallel for schedule(static) reduction(+ : shadowed) if (vertex_count > kParallelVertices)
   for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
     const size_t v = static_cast<size_t>(vi);
     const dvec3 reference(component(reference_normals, 3 * v),
@@ -1331,7 +1332,7 @@ LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
     return static_cast<uint8_t>(std::lround(255.0 * std::clamp(value, 0.0, 1.0)));
   };
   const ToneSteps steps(value_of);
-#pragma omp parallel for schedule(static) if (tilt.size() > 65536)
+#pragma omp parallel for schedule(static) if (tilt.size() > kParallelVertices)
   for (int64_t v = 0; v < int64_t(tilt.size()); ++v)
     level.value[size_t(v)] = steps(tilt[size_t(v)]);
   return level;
