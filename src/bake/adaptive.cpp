@@ -114,6 +114,7 @@ class FloatArray {
   const float* data() const { return data_; }
   size_t size() const { return size_; }
   float& operator[](size_t i) { return data_[i]; }
+  void clear() { size_ = 0; }  // the capacity kept
   void append(const float* values, size_t n) {
     reserve(size_ + n);
     std::copy(values, values + n, data_ + size_);
@@ -484,6 +485,10 @@ class LevelPieces {
     return pieces_[s];
   }
 
+  // Level s's pieces, once level(s) has made them.
+  const std::vector<PackedPiece>& pieces(uint32_t s) const {
+    return pieces_[s];
+  }
   // Whether every base patch is still cut into its faces (cutOnlyWider not yet called).
   bool cutsEveryBasePatch() const {
     return !released_;
@@ -556,65 +561,123 @@ class LevelPieces {
   std::vector<Children> children_;  // [s - 1]: level s's patches' children in level s - 1
 };
 
-// Level s's patches as samples, laid out in `order` (its slots are level s's patches).
+// Level s's patches as samples, laid out in `order` (its slots are level s's patches); on every
+// thread where `parallel`.
+// A long patch's atoms (at most half of max_extent e wide) whose centroids share a cube of side
+// 2 e / sqrt(3) (no point farther than e from its centre) make one piece. Tried on the 40k test
+// meshes: atoms of a quarter and cubes of 1.5 e / sqrt(3) erred half as much (mean 0.01-0.02
+// degrees) for 1.3-1.5x the samples; e = 1.0 sigma, 3-6x the error.
+class PatchCutter {
+ public:
+  PatchCutter(const LevelPieces& pieces, uint32_t s, double max_extent)
+      : pieces_(pieces),
+        whole_(pieces.pieces(s)),
+        s_(s),
+        max_extent_(max_extent),
+        limit_(0.5 * max_extent),
+        cell_(2.0 * max_extent / std::sqrt(3.0)) {}
+
+  // Appends patch p's samples to `out` (one, or its pieces where it is long).
+  void append(uint32_t p, Samples& out) {
+    const Piece piece = unpack(whole_[p]);
+    keyed_.clear();
+    if (piece.extent <= max_extent_ || !(cell_ > 0.0)) {
+      addSample(out, piece);
+    } else if (s_ == 0 && pieces_.cutsEveryBasePatch()) {  // the atoms are the faces
+      points_.clear();
+      pieces_.facePoints(p, points_);
+      for (uint32_t i = 0; i < points_.size(); ++i)
+        keyed_.push_back({key(points_[i].centroid, piece.centroid), i});
+      addCells(out, [&](size_t first, size_t n) {
+        return mergePieces(
+            n, [&](size_t k) -> const PointPart& { return points_[keyed_[first + k].second]; });
+      });
+    } else {
+      atoms_.clear();
+      pieces_.atoms(s_, p, limit_, atoms_);
+      for (uint32_t i = 0; i < atoms_.size(); ++i)
+        keyed_.push_back({key(atoms_[i].centroid, piece.centroid), i});
+      addCells(out, [&](size_t first, size_t n) {
+        return mergePieces(
+            n, [&](size_t k) -> const Piece& { return atoms_[keyed_[first + k].second]; });
+      });
+    }
+  }
+
+ private:
+  uint64_t key(const dvec3& centroid, const dvec3& origin) const {
+    const dvec3 q = (centroid - origin) / cell_ + 1048576.0;  // 2^20 each way
+    const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
+    return coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z);
+  }
+  // The atoms cell by cell (keyed_ sorted), each cell's merged by `merge`.
+  template <typename Merge>
+  void addCells(Samples& out, const Merge& merge) {
+    std::sort(keyed_.begin(), keyed_.end());
+    for (size_t i = 0; i < keyed_.size();) {
+      size_t j = i;
+      while (j < keyed_.size() && keyed_[j].first == keyed_[i].first) ++j;
+      addSample(out, merge(i, j - i));
+      i = j;
+    }
+  }
+  const LevelPieces& pieces_;
+  const std::vector<PackedPiece>& whole_;
+  uint32_t s_;
+  double max_extent_, limit_, cell_;
+  std::vector<Piece> atoms_;
+  std::vector<PointPart> points_;                     // atoms that are faces
+  std::vector<std::pair<uint64_t, uint32_t>> keyed_;  // (cell key, atom) of one long patch
+};
+
 Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double max_extent,
-                     const SearchOrder& order) {
+                     const SearchOrder& order, bool parallel) {
   const std::vector<PackedPiece>& whole = pieces.level(s);
   const uint32_t patches = level.patchCount();
   Samples out;
   out.patch_offsets.assign(size_t{patches} + 1, 0);
   out.patch_extent.assign(patches, 0.0f);
-  // A long patch's atoms (at most half of max_extent e wide) whose centroids share a cube of
-  // side 2 e / sqrt(3) (no point farther than e from its centre) make one piece. Tried on the
-  // 40k test meshes: atoms of a quarter and cubes of 1.5 e / sqrt(3) erred half as much (mean
-  // 0.01-0.02 degrees) for 1.3-1.5x the samples; e = 1.0 sigma, 3-6x the error.
-  const double limit = 0.5 * max_extent;
-  const double cell = 2.0 * max_extent / std::sqrt(3.0);
-  std::vector<Piece> atoms;
-  std::vector<PointPart> points;                     // atoms that are faces
-  std::vector<std::pair<uint64_t, uint32_t>> keyed;  // (cell key, atom) of one long patch
-  const auto key = [&](const dvec3& centroid, const dvec3& origin) {
-    const dvec3 q = (centroid - origin) / cell + 1048576.0;  // 2^20 each way
-    const auto coord = [](double v) { return uint64_t(std::clamp(v, 0.0, 2097151.0)); };
-    return coord(q.x) << 42 | coord(q.y) << 21 | coord(q.z);
-  };
-  // The atoms cell by cell (keyed sorted), each cell's merged by `merge`.
-  const auto addCells = [&](const auto& merge) {
-    std::sort(keyed.begin(), keyed.end());
-    for (size_t i = 0; i < keyed.size();) {
-      size_t j = i;
-      while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
-      addSample(out, merge(i, j - i));
-      i = j;
+  for (uint32_t slot = 0; slot < patches; ++slot)
+    out.patch_extent[slot] = whole[order.children[slot]].extent;
+  if (!parallel) {
+    PatchCutter cutter(pieces, s, max_extent);
+    for (uint32_t slot = 0; slot < patches; ++slot) {
+      cutter.append(order.children[slot], out);
+      out.patch_offsets[slot + 1] = static_cast<uint32_t>(out.size());
     }
-  };
-  for (uint32_t slot = 0; slot < patches; ++slot) {
-    const uint32_t p = order.children[slot];
-    const Piece piece = unpack(whole[p]);
-    out.patch_extent[slot] = whole[p].extent;
-    keyed.clear();
-    if (piece.extent <= max_extent || !(cell > 0.0)) {
-      addSample(out, piece);
-    } else if (s == 0 && pieces.cutsEveryBasePatch()) {  // the atoms are the faces
-      points.clear();
-      pieces.facePoints(p, points);
-      for (uint32_t i = 0; i < points.size(); ++i)
-        keyed.push_back({key(points[i].centroid, piece.centroid), i});
-      addCells([&](size_t first, size_t n) {
-        return mergePieces(
-            n, [&](size_t k) -> const PointPart& { return points[keyed[first + k].second]; });
-      });
-    } else {
-      atoms.clear();
-      pieces.atoms(s, p, limit, atoms);
-      for (uint32_t i = 0; i < atoms.size(); ++i)
-        keyed.push_back({key(atoms[i].centroid, piece.centroid), i});
-      addCells([&](size_t first, size_t n) {
-        return mergePieces(
-            n, [&](size_t k) -> const Piece& { return atoms[keyed[first + k].second]; });
-      });
+    return out;
+  }
+  // Blocks of slots cut on every thread into blocks of their own, a wave of them at a time,
+  // then appended in slot order: the same samples in the same places as on one thread, with a
+  // wave's blocks (some MB) beside the field's samples, not a second copy of them (at 10M faces
+  // the second field's are 123 MB; cutting was a second of one thread's time there).
+  constexpr uint32_t kBlockSlots = 512, kWaveBlocks = 32;
+  const uint32_t blocks = (patches + kBlockSlots - 1) / kBlockSlots;
+  std::vector<Samples> wave(kWaveBlocks);
+  for (uint32_t first = 0; first < blocks; first += kWaveBlocks) {
+    const uint32_t count = std::min(kWaveBlocks, blocks - first);
+#pragma omp parallel
+    {
+      PatchCutter cutter(pieces, s, max_extent);
+#pragma omp for schedule(dynamic, 1)
+      for (int64_t bi = 0; bi < int64_t(count); ++bi) {
+        Samples& block = wave[size_t(bi)];
+        block.data.clear();
+        const uint32_t begin = (first + uint32_t(bi)) * kBlockSlots;
+        const uint32_t end = std::min(begin + kBlockSlots, patches);
+        for (uint32_t slot = begin; slot < end; ++slot) {
+          cutter.append(order.children[slot], block);
+          out.patch_offsets[slot + 1] = static_cast<uint32_t>(block.size());  // within the block
+        }
+      }
     }
-    out.patch_offsets[slot + 1] = static_cast<uint32_t>(out.size());
+    for (uint32_t b = 0; b < count; ++b) {
+      const uint32_t base = static_cast<uint32_t>(out.size());
+      const uint32_t begin = (first + b) * kBlockSlots;
+      const uint32_t end = std::min(begin + kBlockSlots, patches);
+      for (uint32_t slot = begin; slot < end; ++slot) out.patch_offsets[slot + 1] += base;
+      out.data.append(wave[b].data.data(), wave[b].data.size());
+    }
   }
   return out;
 }
@@ -961,7 +1024,8 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     const SearchOrder& order = h == 0 ? pieces->faceOrder() : own_order;
     Samples cut;  // the field's own samples, unless they are the faces
     if (h > 0)
-      cut = patchSamples(*pieces, below, sample_level, kMaxSampleExtentSigmas * sigma, order);
+      cut = patchSamples(*pieces, below, sample_level, kMaxSampleExtentSigmas * sigma, order,
+                         vertex_count > kParallelVertices);
     if (h == std::min(2u, levels - 1)) {
       // A field cuts a base patch into its faces where the patch is wider than its sample extent
       // (sampling level 0) or its atoms' limit: up to field 3 nearly every base patch, after it
