@@ -1,9 +1,11 @@
 // Mesh geometry, adjacency and components on meshes made in code (SPEC §1).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <utility>
 
 #include "aer/adjacency.hpp"
 #include "aer/error.hpp"
@@ -48,6 +50,76 @@ TEST(MeshAdjacency, MatchesBruteForceAndIsSymmetric) {
       }
     }
   }
+}
+
+TEST(MeshAdjacency, LargeMeshesMatchAnEdgeSortOnOneThreadOrTwo) {
+  // Above 131072 faces the lists are found in blocks on every thread and joined (adjacency.cpp):
+  // they must be an edge sort's, whatever the thread count, across blocks and waves. A grid of
+  // 640k faces (two waves) with fins on shared edges (non-manifold: one near the first block
+  // border, one in the second wave), a duplicate face and a collapsed one.
+  Mesh mesh = test::grid(400, 800);
+  const auto addFace = [&](uint32_t a, uint32_t b, uint32_t c) {
+    mesh.indices.insert(mesh.indices.end(), {a, b, c});
+  };
+  for (const uint32_t f : {16383u, 16384u, 600000u}) {
+    const uint32_t* t = &mesh.indices[3 * size_t{f}];
+    const uint32_t a = t[0], b = t[1];
+    mesh.positions.insert(mesh.positions.end(), {0.5f, 0.5f, 1.0f});
+    addFace(a, b, mesh.vertexCount() - 1);
+  }
+  addFace(mesh.indices[3 * 20000], mesh.indices[3 * 20000 + 1], mesh.indices[3 * 20000 + 2]);
+  addFace(mesh.indices[3 * 300000], mesh.indices[3 * 300000 + 1], mesh.indices[3 * 300000]);
+  const uint32_t faces = mesh.faceCount();
+  ASSERT_GT(faces, 32u * 16384u);  // more than a wave
+
+  // The reference: every face's undirected edges, sorted; faces of one edge are adjacent.
+  std::vector<std::pair<std::pair<uint32_t, uint32_t>, uint32_t>> edges;
+  for (uint32_t f = 0; f < faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = mesh.indices[3 * size_t{f} + k];
+      const uint32_t b = mesh.indices[3 * size_t{f} + (k + 1) % 3];
+      if (a != b) edges.push_back({{std::min(a, b), std::max(a, b)}, f});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<std::vector<uint32_t>> expected(faces);
+  uint32_t edge_count = 0, boundary = 0, non_manifold = 0;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+    ++edge_count;
+    boundary += j - i == 1 ? 1 : 0;
+    non_manifold += j - i > 2 ? 1 : 0;
+    for (size_t x = i; x < j; ++x)
+      for (size_t y = i; y < j; ++y)
+        if (x != y) expected[edges[x].second].push_back(edges[y].second);
+    i = j;
+  }
+  for (auto& n : expected) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  // Three faces on an edge: each fin's, the duplicate's three, and the collapsed face's one.
+  ASSERT_EQ(non_manifold, 7u);
+
+  const int threads = omp_get_max_threads();
+  for (const int t : {1, 2}) {
+    SCOPED_TRACE(std::to_string(t) + " threads");
+    omp_set_num_threads(t);
+    const FaceAdjacency adj = buildFaceAdjacency(mesh);
+    ASSERT_EQ(adj.faceCount(), faces);
+    EXPECT_EQ(adj.edge_count, edge_count);
+    EXPECT_EQ(adj.boundary_edges, boundary);
+    EXPECT_EQ(adj.non_manifold_edges, non_manifold);
+    uint32_t wrong = 0;
+    for (uint32_t f = 0; f < faces; ++f) {
+      const auto n = adj.neighbours(f);
+      if (std::vector<uint32_t>(n.begin(), n.end()) != expected[f] && wrong++ < 5)
+        ADD_FAILURE() << "face " << f;
+    }
+    EXPECT_EQ(wrong, 0u);
+  }
+  omp_set_num_threads(threads);
 }
 
 TEST(MeshAdjacency, EulerCharacteristicAndEdgeCounts) {

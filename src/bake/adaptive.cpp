@@ -653,7 +653,11 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
   // the second field's are 123 MB; cutting was a second of one thread's time there).
   constexpr uint32_t kBlockSlots = 512, kWaveBlocks = 32;
   const uint32_t blocks = (patches + kBlockSlots - 1) / kBlockSlots;
-  std::vector<Samples> wave(kWaveBlocks);
+  // A cache line each: arrays that grow side by side on two threads would share one.
+  struct alignas(64) Block {
+    Samples samples;
+  };
+  std::vector<Block> wave(kWaveBlocks);
   for (uint32_t first = 0; first < blocks; first += kWaveBlocks) {
     const uint32_t count = std::min(kWaveBlocks, blocks - first);
 #pragma omp parallel
@@ -661,7 +665,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
       PatchCutter cutter(pieces, s, max_extent);
 #pragma omp for schedule(dynamic, 1)
       for (int64_t bi = 0; bi < int64_t(count); ++bi) {
-        Samples& block = wave[size_t(bi)];
+        Samples& block = wave[size_t(bi)].samples;
         block.data.clear();
         const uint32_t begin = (first + uint32_t(bi)) * kBlockSlots;
         const uint32_t end = std::min(begin + kBlockSlots, patches);
@@ -676,7 +680,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
       const uint32_t begin = (first + b) * kBlockSlots;
       const uint32_t end = std::min(begin + kBlockSlots, patches);
       for (uint32_t slot = begin; slot < end; ++slot) out.patch_offsets[slot + 1] += base;
-      out.data.append(wave[b].data.data(), wave[b].data.size());
+      out.data.append(wave[b].samples.data.data(), wave[b].samples.data.size());
     }
   }
   return out;

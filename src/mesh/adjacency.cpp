@@ -28,54 +28,117 @@ bool faceHasVertex(const uint32_t* tri, uint32_t v) {
 }
 }  // namespace
 
+namespace {
+
+// Above this many faces the faces' lists are found on every thread.
+constexpr uint32_t kParallelFaces = 131072;
+
+struct EdgeCounts {
+  uint32_t edges = 0, boundary = 0, non_manifold = 0;
+};
+
+// Appends face f's neighbours (ascending, each once) to `out` and counts the edges whose lowest
+// face f is.
+void faceNeighbours(const uint32_t* idx, const VertexFaces& vf, uint32_t f,
+                    std::vector<uint32_t>& out, EdgeCounts& counts) {
+  const uint32_t* tri = idx + 3 * size_t{f};
+  const size_t begin = out.size();
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t a = tri[k], b = tri[(k + 1) % 3];
+    if (a == b) continue;  // collapsed edge: connects nothing
+    // The same undirected edge may appear twice in one face only if the face is collapsed
+    // (a, b, a); count it once.
+    bool repeated = false;
+    for (int j = 0; j < k; ++j) {
+      const uint32_t c = tri[j], d = tri[(j + 1) % 3];
+      if ((c == a && d == b) || (c == b && d == a)) repeated = true;
+    }
+    if (repeated) continue;
+    uint32_t edge_faces = 1;
+    bool f_is_lowest = true;
+    uint32_t previous = kInvalid;
+    for (uint32_t i = vf.offsets[a]; i < vf.offsets[a + 1]; ++i) {
+      const uint32_t g = vf.data[i];
+      if (g == f || g == previous) continue;
+      previous = g;
+      if (!faceHasVertex(idx + 3 * size_t{g}, b)) continue;
+      ++edge_faces;
+      if (g < f) f_is_lowest = false;
+      out.push_back(g);
+    }
+    // Each undirected edge is counted by its lowest face.
+    if (f_is_lowest) {
+      ++counts.edges;
+      if (edge_faces == 1) ++counts.boundary;
+      if (edge_faces > 2) ++counts.non_manifold;
+    }
+  }
+  // Faces sharing two edges with f (duplicates, folds) were pushed once per edge.
+  auto first = out.begin() + static_cast<std::ptrdiff_t>(begin);
+  std::sort(first, out.end());
+  out.erase(std::unique(first, out.end()), out.end());
+}
+
+}  // namespace
+
 FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
   const uint32_t face_count = mesh.faceCount();
   const VertexFaces vf = buildVertexFaces(mesh);
   const uint32_t* idx = mesh.indices.data();
 
   FaceAdjacency adj;
-  adj.offsets.resize(face_count + 1);
-  adj.data.reserve(3 * static_cast<size_t>(face_count));
+  adj.offsets.resize(size_t{face_count} + 1);
   adj.offsets[0] = 0;
-  for (uint32_t f = 0; f < face_count; ++f) {
-    const uint32_t* tri = idx + 3 * f;
-    const size_t begin = adj.data.size();
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = tri[k], b = tri[(k + 1) % 3];
-      if (a == b) continue;  // collapsed edge: connects nothing
-      // The same undirected edge may appear twice in one face only if the face is collapsed
-      // (a, b, a); count it once.
-      bool repeated = false;
-      for (int j = 0; j < k; ++j) {
-        const uint32_t c = tri[j], d = tri[(j + 1) % 3];
-        if ((c == a && d == b) || (c == b && d == a)) repeated = true;
+  EdgeCounts counts;
+  if (face_count <= kParallelFaces) {
+    adj.data.reserve(3 * static_cast<size_t>(face_count));
+    for (uint32_t f = 0; f < face_count; ++f) {
+      faceNeighbours(idx, vf, f, adj.data, counts);
+      adj.offsets[f + 1] = static_cast<uint32_t>(adj.data.size());
+    }
+  } else {
+    // Blocks of faces on every thread into lists of their own, a wave at a time, appended in
+    // face order: the same lists as on one thread, with a wave's blocks (some MB) beside them
+    // rather than a second copy (at 10M faces the lists are 120 MB, and one thread took 0.6 s).
+    constexpr uint32_t kBlockFaces = 16384, kWaveBlocks = 32;
+    const uint32_t blocks = (face_count + kBlockFaces - 1) / kBlockFaces;
+    adj.data.reserve(3 * static_cast<size_t>(face_count));
+    // A cache line each: lists that grow side by side on two threads would share one.
+    struct alignas(64) Block {
+      std::vector<uint32_t> data;
+    };
+    std::vector<Block> wave(kWaveBlocks);
+    std::vector<EdgeCounts> wave_counts(kWaveBlocks);
+    for (uint32_t first = 0; first < blocks; first += kWaveBlocks) {
+      const uint32_t count = std::min(kWaveBlocks, blocks - first);
+#pragma omp parallel for schedule(dynamic, 1)
+      for (int64_t bi = 0; bi < int64_t(count); ++bi) {
+        std::vector<uint32_t>& block = wave[size_t(bi)].data;
+        EdgeCounts c;  // its own, not in wave_counts: blocks' counts share cache lines
+        block.clear();
+        const uint32_t begin = (first + uint32_t(bi)) * kBlockFaces;
+        const uint32_t end = std::min(begin + kBlockFaces, face_count);
+        for (uint32_t f = begin; f < end; ++f) {
+          faceNeighbours(idx, vf, f, block, c);
+          adj.offsets[f + 1] = static_cast<uint32_t>(block.size());  // within the block
+        }
+        wave_counts[size_t(bi)] = c;
       }
-      if (repeated) continue;
-      uint32_t edge_faces = 1;
-      bool f_is_lowest = true;
-      uint32_t previous = kInvalid;
-      for (uint32_t i = vf.offsets[a]; i < vf.offsets[a + 1]; ++i) {
-        const uint32_t g = vf.data[i];
-        if (g == f || g == previous) continue;
-        previous = g;
-        if (!faceHasVertex(idx + 3 * g, b)) continue;
-        ++edge_faces;
-        if (g < f) f_is_lowest = false;
-        adj.data.push_back(g);
-      }
-      // Each undirected edge is counted by its lowest face.
-      if (f_is_lowest) {
-        ++adj.edge_count;
-        if (edge_faces == 1) ++adj.boundary_edges;
-        if (edge_faces > 2) ++adj.non_manifold_edges;
+      for (uint32_t b = 0; b < count; ++b) {
+        const uint32_t base = static_cast<uint32_t>(adj.data.size());
+        const uint32_t begin = (first + b) * kBlockFaces;
+        const uint32_t end = std::min(begin + kBlockFaces, face_count);
+        for (uint32_t f = begin; f < end; ++f) adj.offsets[f + 1] += base;
+        adj.data.insert(adj.data.end(), wave[b].data.begin(), wave[b].data.end());
+        counts.edges += wave_counts[b].edges;
+        counts.boundary += wave_counts[b].boundary;
+        counts.non_manifold += wave_counts[b].non_manifold;
       }
     }
-    // Faces sharing two edges with f (duplicates, folds) were pushed once per edge.
-    auto first = adj.data.begin() + static_cast<std::ptrdiff_t>(begin);
-    std::sort(first, adj.data.end());
-    adj.data.erase(std::unique(first, adj.data.end()), adj.data.end());
-    adj.offsets[f + 1] = static_cast<uint32_t>(adj.data.size());
   }
+  adj.edge_count = counts.edges;
+  adj.boundary_edges = counts.boundary;
+  adj.non_manifold_edges = counts.non_manifold;
   return adj;
 }
 
