@@ -33,6 +33,8 @@
 // fields nearly free.
 #include "adaptive.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -639,7 +641,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
   out.patch_extent.assign(patches, 0.0f);
   for (uint32_t slot = 0; slot < patches; ++slot)
     out.patch_extent[slot] = whole[order.children[slot]].extent;
-  if (!parallel) {
+  if (!parallel || omp_get_max_threads() == 1) {  // straight into `out`: the same samples
     PatchCutter cutter(pieces, s, max_extent);
     for (uint32_t slot = 0; slot < patches; ++slot) {
       cutter.append(order.children[slot], out);
@@ -1114,12 +1116,16 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     }
     std::vector<float> vertex_reach(groups,
                                     0.0f);  // each group's farthest vertex from its centroid
-#pragma omp parallel for schedule(dynamic, 256) if (parallel)
+    // In chunks of a few groups: the coarse fields group by a few hundred patches of thousands
+    // of vertices each, which chunks of 256 left to one thread.
+#pragma omp parallel for schedule(dynamic, 8) if (parallel)
     for (int64_t qi = 0; qi < int64_t(groups); ++qi) {
       const auto q = static_cast<uint32_t>(qi);
       const glm::vec3 cq = grouping.centroid(q);
+      float reach = 0.0f;
       for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
-        vertex_reach[q] = std::max(vertex_reach[q], glm::length(mesh.position(grouped[i]) - cq));
+        reach = std::max(reach, glm::length(mesh.position(grouped[i]) - cq));
+      vertex_reach[q] = reach;
     }
 
     const std::vector<uint32_t> group_order = walk_groups ? order.walk_order : mortonOrder(below);

@@ -2,6 +2,8 @@
 // vertex -> face CSR, each face's edge (a, b) finds the other faces of a that also hold b.
 #include "aer/adjacency.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace aer {
@@ -90,7 +92,8 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
   adj.offsets.resize(size_t{face_count} + 1);
   adj.offsets[0] = 0;
   EdgeCounts counts;
-  if (face_count <= kParallelFaces) {
+  // One thread lists the faces straight into the result (the same lists, without the copy).
+  if (face_count <= kParallelFaces || omp_get_max_threads() == 1) {
     adj.data.reserve(3 * static_cast<size_t>(face_count));
     for (uint32_t f = 0; f < face_count; ++f) {
       faceNeighbours(idx, vf, f, adj.data, counts);
@@ -116,6 +119,7 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
         std::vector<uint32_t>& block = wave[size_t(bi)].data;
         EdgeCounts c;  // its own, not in wave_counts: blocks' counts share cache lines
         block.clear();
+        block.reserve(3 * size_t{kBlockFaces});
         const uint32_t begin = (first + uint32_t(bi)) * kBlockFaces;
         const uint32_t end = std::min(begin + kBlockFaces, face_count);
         for (uint32_t f = begin; f < end; ++f) {
