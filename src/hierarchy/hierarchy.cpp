@@ -16,6 +16,8 @@
 // (eq. 1 is linear in sum over patches of degree^2).
 #include "aer/hierarchy.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
@@ -735,35 +737,82 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
   // two passes over the faces in id order, then each row sorted and counted. In face order a
   // face's neighbours and their patches lie close in memory; by patch (ids in seed order,
   // scattered) every face was a few cache misses, 1.1 s at 10M faces.
-  std::vector<uint32_t> offsets(size_t{patch_count} + 1, 0);
-  for (uint32_t f = 0; f < face_count; ++f) {
-    const uint32_t p = face_patch[f];
-    for (const uint32_t h : adjacency.neighbours(f)) offsets[p + 1] += face_patch[h] != p ? 1 : 0;
-  }
-  for (uint32_t p = 0; p < patch_count; ++p) offsets[p + 1] += offsets[p];
-  std::vector<uint32_t> pairs(offsets[patch_count]);
-  {
-    std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-    for (uint32_t f = 0; f < face_count; ++f) {
+  // Above kParallelPatches patches each thread takes a run of faces and counts its pairs per
+  // patch; a row holds thread 0's pairs, then thread 1's, ..., each in face order: the rows are
+  // those of one thread, whatever the count.
+  const bool parallel = patch_count > kParallelPatches;
+  const uint32_t threads = parallel ? static_cast<uint32_t>(std::max(omp_get_max_threads(), 1)) : 1;
+  const auto facesOf = [&](uint32_t t) {
+    return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{face_count} * t / threads),
+                                         uint32_t(uint64_t{face_count} * (t + 1) / threads));
+  };
+  std::vector<uint32_t> cursor(size_t{threads} * patch_count, 0);  // [t * patches + p]
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (parallel)
+  for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
+    uint32_t* count = cursor.data() + size_t(ti) * patch_count;
+    const auto [begin, end] = facesOf(uint32_t(ti));
+    for (uint32_t f = begin; f < end; ++f) {
       const uint32_t p = face_patch[f];
-      for (const uint32_t h : adjacency.neighbours(f))
-        if (face_patch[h] != p) pairs[cursor[p]++] = face_patch[h];
+      for (const uint32_t h : adjacency.neighbours(f)) count[p] += face_patch[h] != p ? 1 : 0;
     }
   }
-  WeightedGraph g;
-  g.offsets.assign(size_t{patch_count} + 1, 0);
-  for (uint32_t p = 0; p < patch_count; ++p) {
+  std::vector<uint32_t> offsets(size_t{patch_count} + 1, 0);
+  {
+    uint32_t at = 0;
+    for (uint32_t p = 0; p < patch_count; ++p) {
+      offsets[p] = at;
+      for (uint32_t t = 0; t < threads; ++t) {
+        const uint32_t n = cursor[size_t{t} * patch_count + p];
+        cursor[size_t{t} * patch_count + p] = at;
+        at += n;
+      }
+    }
+    offsets[patch_count] = at;
+  }
+  std::vector<uint32_t> pairs(offsets[patch_count]);
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (parallel)
+  for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
+    uint32_t* next = cursor.data() + size_t(ti) * patch_count;
+    const auto [begin, end] = facesOf(uint32_t(ti));
+    for (uint32_t f = begin; f < end; ++f) {
+      const uint32_t p = face_patch[f];
+      for (const uint32_t h : adjacency.neighbours(f))
+        if (face_patch[h] != p) pairs[next[p]++] = face_patch[h];
+    }
+  }
+  cursor = std::vector<uint32_t>();
+  // Each row sorted (ascending by neighbour id, as Level::adj_data) and its distinct neighbours
+  // counted, then written where the counts say: each row on its own.
+  std::vector<uint32_t> distinct(size_t{patch_count} + 1, 0);
+#pragma omp parallel for schedule(dynamic, 4096) if (parallel)
+  for (int64_t pi = 0; pi < int64_t(patch_count); ++pi) {
+    const auto p = static_cast<uint32_t>(pi);
     uint32_t* row = pairs.data() + offsets[p];
     const size_t n = offsets[p + 1] - offsets[p];
-    std::sort(row, row + n);  // rows ascending by neighbour id, as Level::adj_data
+    std::sort(row, row + n);
+    uint32_t d = 0;
+    for (size_t i = 0; i < n; ++i) d += i == 0 || row[i] != row[i - 1] ? 1 : 0;
+    distinct[p + 1] = d;
+  }
+  for (uint32_t p = 0; p < patch_count; ++p) distinct[p + 1] += distinct[p];
+  WeightedGraph g;
+  g.offsets = std::move(distinct);
+  g.nbr.resize(g.offsets[patch_count]);
+  g.weight.resize(g.offsets[patch_count]);
+#pragma omp parallel for schedule(dynamic, 4096) if (parallel)
+  for (int64_t pi = 0; pi < int64_t(patch_count); ++pi) {
+    const auto p = static_cast<uint32_t>(pi);
+    const uint32_t* row = pairs.data() + offsets[p];
+    const size_t n = offsets[p + 1] - offsets[p];
+    uint32_t out = g.offsets[p];
     for (size_t i = 0; i < n;) {
       size_t k = i;
       while (k < n && row[k] == row[i]) ++k;
-      g.nbr.push_back(row[i]);
-      g.weight.push_back(static_cast<uint32_t>(k - i));
+      g.nbr[out] = row[i];
+      g.weight[out] = static_cast<uint32_t>(k - i);
+      ++out;
       i = k;
     }
-    g.offsets[p + 1] = static_cast<uint32_t>(g.nbr.size());
   }
   return g;
 }
