@@ -742,20 +742,24 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
   // those of one thread, whatever the count.
   const bool parallel = patch_count > kParallelPatches;
   const uint32_t threads = parallel ? static_cast<uint32_t>(std::max(omp_get_max_threads(), 1)) : 1;
-  const auto facesOf = [&](uint32_t t) {
-    return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{face_count} * t / threads),
-                                         uint32_t(uint64_t{face_count} * (t + 1) / threads));
-  };
   std::vector<uint32_t> cursor(size_t{threads} * patch_count, 0);  // [t * patches + p]
+  // border(row, p, q) for every border pair (f's patch p, its neighbour's q) of each thread's run
+  // of faces, in face order; row: the thread's counts or cursors, one a patch.
+  const auto eachBorderPair = [&](const auto& border) {
 #pragma omp parallel for schedule(static, 1) num_threads(threads) if (parallel)
-  for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
-    uint32_t* count = cursor.data() + size_t(ti) * patch_count;
-    const auto [begin, end] = facesOf(uint32_t(ti));
-    for (uint32_t f = begin; f < end; ++f) {
-      const uint32_t p = face_patch[f];
-      for (const uint32_t h : adjacency.neighbours(f)) count[p] += face_patch[h] != p ? 1 : 0;
+    for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
+      uint32_t* row = cursor.data() + size_t(ti) * patch_count;
+      const auto t = static_cast<uint64_t>(ti);
+      const auto begin = uint32_t(face_count * t / threads);
+      const auto end = uint32_t(face_count * (t + 1) / threads);
+      for (uint32_t f = begin; f < end; ++f) {
+        const uint32_t p = face_patch[f];
+        for (const uint32_t h : adjacency.neighbours(f))
+          if (face_patch[h] != p) border(row, p, face_patch[h]);
+      }
     }
-  }
+  };
+  eachBorderPair([](uint32_t* count, uint32_t p, uint32_t) { ++count[p]; });
   std::vector<uint32_t> offsets(size_t{patch_count} + 1, 0);
   {
     uint32_t at = 0;
@@ -770,16 +774,7 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
     offsets[patch_count] = at;
   }
   std::vector<uint32_t> pairs(offsets[patch_count]);
-#pragma omp parallel for schedule(static, 1) num_threads(threads) if (parallel)
-  for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
-    uint32_t* next = cursor.data() + size_t(ti) * patch_count;
-    const auto [begin, end] = facesOf(uint32_t(ti));
-    for (uint32_t f = begin; f < end; ++f) {
-      const uint32_t p = face_patch[f];
-      for (const uint32_t h : adjacency.neighbours(f))
-        if (face_patch[h] != p) pairs[next[p]++] = face_patch[h];
-    }
-  }
+  eachBorderPair([&](uint32_t* next, uint32_t p, uint32_t q) { pairs[next[p]++] = q; });
   cursor = std::vector<uint32_t>();
   // Each row sorted (ascending by neighbour id, as Level::adj_data) and its distinct neighbours
   // counted, then written where the counts say: each row on its own.
