@@ -57,6 +57,7 @@
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
 #include "common/order_statistic.hpp"
+#include "common/ordered_blocks.hpp"
 #include "common/release_memory.hpp"
 
 namespace aer {
@@ -649,42 +650,27 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
     }
     return out;
   }
-  // Blocks of slots cut on every thread into blocks of their own, a wave of them at a time,
-  // then appended in slot order: the same samples in the same places as on one thread, with a
-  // wave's blocks (some MB) beside the field's samples, not a second copy of them (at 10M faces
-  // the second field's are 123 MB; cutting was a second of one thread's time there).
-  constexpr uint32_t kBlockSlots = 512, kWaveBlocks = 32;
-  const uint32_t blocks = (patches + kBlockSlots - 1) / kBlockSlots;
-  // A cache line each: arrays that grow side by side on two threads would share one.
+  // Blocks of slots cut on every thread, appended in slot order: the same samples in the same
+  // places as on one thread, with a wave's blocks (some MB) beside the field's samples, not a
+  // second copy of them (at 10M faces the second field's are 123 MB; cutting was a second of one
+  // thread's time there).
   struct alignas(64) Block {
     Samples samples;
   };
-  std::vector<Block> wave(kWaveBlocks);
-  for (uint32_t first = 0; first < blocks; first += kWaveBlocks) {
-    const uint32_t count = std::min(kWaveBlocks, blocks - first);
-#pragma omp parallel
-    {
-      PatchCutter cutter(pieces, s, max_extent);
-#pragma omp for schedule(dynamic, 1)
-      for (int64_t bi = 0; bi < int64_t(count); ++bi) {
-        Samples& block = wave[size_t(bi)].samples;
-        block.data.clear();
-        const uint32_t begin = (first + uint32_t(bi)) * kBlockSlots;
-        const uint32_t end = std::min(begin + kBlockSlots, patches);
+  inOrderedBlocks<Block>(
+      patches, 512, 32, [&] { return PatchCutter(pieces, s, max_extent); },
+      [&](PatchCutter& cutter, Block& block, uint32_t begin, uint32_t end) {
+        block.samples.data.clear();
         for (uint32_t slot = begin; slot < end; ++slot) {
-          cutter.append(order.children[slot], block);
-          out.patch_offsets[slot + 1] = static_cast<uint32_t>(block.size());  // within the block
+          cutter.append(order.children[slot], block.samples);
+          out.patch_offsets[slot + 1] = static_cast<uint32_t>(block.samples.size());  // in block
         }
-      }
-    }
-    for (uint32_t b = 0; b < count; ++b) {
-      const uint32_t base = static_cast<uint32_t>(out.size());
-      const uint32_t begin = (first + b) * kBlockSlots;
-      const uint32_t end = std::min(begin + kBlockSlots, patches);
-      for (uint32_t slot = begin; slot < end; ++slot) out.patch_offsets[slot + 1] += base;
-      out.data.append(wave[b].samples.data.data(), wave[b].samples.data.size());
-    }
-  }
+      },
+      [&](const Block& block, uint32_t begin, uint32_t end) {
+        const auto base = static_cast<uint32_t>(out.size());
+        for (uint32_t slot = begin; slot < end; ++slot) out.patch_offsets[slot + 1] += base;
+        out.data.append(block.samples.data.data(), block.samples.data.size());
+      });
   return out;
 }
 

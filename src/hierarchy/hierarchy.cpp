@@ -27,6 +27,7 @@
 #include <string>
 
 #include "aer/error.hpp"
+#include "common/ordered_blocks.hpp"
 #include "common/random.hpp"
 
 namespace aer {
@@ -826,18 +827,19 @@ WeightedGraph coarsenGraph(const WeightedGraph& g, const std::vector<uint32_t>& 
 
   WeightedGraph out;
   out.offsets.assign(size_t{cluster_count} + 1, 0);
-  s.mark.assign(cluster_count, kInvalid);
-  std::vector<uint32_t> slot(cluster_count, 0);
-  std::vector<std::pair<uint32_t, uint32_t>> row;
-  for (uint32_t c = 0; c < cluster_count; ++c) {
+  // Cluster c's row (ascending by neighbour, weights summed) appended to nbr and weight; mark and
+  // slot: per cluster, a thread's own.
+  const auto appendRow = [&](uint32_t c, std::vector<uint32_t>& mark, std::vector<uint32_t>& slot,
+                             std::vector<std::pair<uint32_t, uint32_t>>& row,
+                             std::vector<uint32_t>& nbr, std::vector<uint32_t>& weight) {
     row.clear();
     for (uint32_t i = member_offsets[c]; i < member_offsets[c + 1]; ++i) {
       const uint32_t p = members[i];
       for (uint32_t e = g.offsets[p]; e < g.offsets[p + 1]; ++e) {
         const uint32_t d = label[g.nbr[e]];
         if (d == c) continue;
-        if (s.mark[d] != c) {
-          s.mark[d] = c;
+        if (mark[d] != c) {
+          mark[d] = c;
           slot[d] = static_cast<uint32_t>(row.size());
           row.push_back({d, 0});
         }
@@ -846,11 +848,49 @@ WeightedGraph coarsenGraph(const WeightedGraph& g, const std::vector<uint32_t>& 
     }
     std::sort(row.begin(), row.end());
     for (const auto& [d, w] : row) {
-      out.nbr.push_back(d);
-      out.weight.push_back(w);
+      nbr.push_back(d);
+      weight.push_back(w);
     }
-    out.offsets[c + 1] = static_cast<uint32_t>(out.nbr.size());
+  };
+  if (cluster_count <= kParallelPatches || omp_get_max_threads() == 1) {
+    s.mark.assign(cluster_count, kInvalid);
+    std::vector<uint32_t> slot(cluster_count, 0);
+    std::vector<std::pair<uint32_t, uint32_t>> row;
+    for (uint32_t c = 0; c < cluster_count; ++c) {
+      appendRow(c, s.mark, slot, row, out.nbr, out.weight);
+      out.offsets[c + 1] = static_cast<uint32_t>(out.nbr.size());
+    }
+    return out;
   }
+  // Blocks of clusters' rows on every thread, appended in cluster order: the rows of one thread
+  // (at 10M faces the coarsenings were a quarter of a second of one thread).
+  struct alignas(64) Block {
+    std::vector<uint32_t> nbr, weight;
+  };
+  struct RowScratch {
+    std::vector<uint32_t> mark, slot;
+    std::vector<std::pair<uint32_t, uint32_t>> row;
+  };
+  inOrderedBlocks<Block>(
+      cluster_count, 2048, 32,
+      [&] {
+        return RowScratch{std::vector<uint32_t>(cluster_count, kInvalid),
+                          std::vector<uint32_t>(cluster_count, 0),
+                          {}};
+      },
+      [&](RowScratch& t, Block& block, uint32_t begin, uint32_t end) {
+        block.nbr.clear(), block.weight.clear();
+        for (uint32_t c = begin; c < end; ++c) {
+          appendRow(c, t.mark, t.slot, t.row, block.nbr, block.weight);
+          out.offsets[c + 1] = static_cast<uint32_t>(block.nbr.size());  // within the block
+        }
+      },
+      [&](const Block& block, uint32_t begin, uint32_t end) {
+        const auto base = static_cast<uint32_t>(out.nbr.size());
+        for (uint32_t c = begin; c < end; ++c) out.offsets[c + 1] += base;
+        out.nbr.insert(out.nbr.end(), block.nbr.begin(), block.nbr.end());
+        out.weight.insert(out.weight.end(), block.weight.begin(), block.weight.end());
+      });
   return out;
 }
 

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include "common/ordered_blocks.hpp"
+
 namespace aer {
 
 VertexFaces buildVertexFaces(const Mesh& mesh) {
@@ -100,45 +102,34 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
       adj.offsets[f + 1] = static_cast<uint32_t>(adj.data.size());
     }
   } else {
-    // Blocks of faces on every thread into lists of their own, a wave at a time, appended in
-    // face order: the same lists as on one thread, with a wave's blocks (some MB) beside them
-    // rather than a second copy (at 10M faces the lists are 120 MB, and one thread took 0.6 s).
-    constexpr uint32_t kBlockFaces = 16384, kWaveBlocks = 32;
-    const uint32_t blocks = (face_count + kBlockFaces - 1) / kBlockFaces;
-    adj.data.reserve(3 * static_cast<size_t>(face_count));
-    // A cache line each: lists that grow side by side on two threads would share one.
+    // Blocks of faces' lists on every thread, appended in face order: the same lists as on one
+    // thread (at 10M faces they are 120 MB, and one thread took 0.6 s).
     struct alignas(64) Block {
       std::vector<uint32_t> data;
+      EdgeCounts counts;
     };
-    std::vector<Block> wave(kWaveBlocks);
-    std::vector<EdgeCounts> wave_counts(kWaveBlocks);
-    for (uint32_t first = 0; first < blocks; first += kWaveBlocks) {
-      const uint32_t count = std::min(kWaveBlocks, blocks - first);
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int64_t bi = 0; bi < int64_t(count); ++bi) {
-        std::vector<uint32_t>& block = wave[size_t(bi)].data;
-        EdgeCounts c;  // its own, not in wave_counts: blocks' counts share cache lines
-        block.clear();
-        block.reserve(3 * size_t{kBlockFaces});
-        const uint32_t begin = (first + uint32_t(bi)) * kBlockFaces;
-        const uint32_t end = std::min(begin + kBlockFaces, face_count);
-        for (uint32_t f = begin; f < end; ++f) {
-          faceNeighbours(idx, vf, f, block, c);
-          adj.offsets[f + 1] = static_cast<uint32_t>(block.size());  // within the block
-        }
-        wave_counts[size_t(bi)] = c;
-      }
-      for (uint32_t b = 0; b < count; ++b) {
-        const uint32_t base = static_cast<uint32_t>(adj.data.size());
-        const uint32_t begin = (first + b) * kBlockFaces;
-        const uint32_t end = std::min(begin + kBlockFaces, face_count);
-        for (uint32_t f = begin; f < end; ++f) adj.offsets[f + 1] += base;
-        adj.data.insert(adj.data.end(), wave[b].data.begin(), wave[b].data.end());
-        counts.edges += wave_counts[b].edges;
-        counts.boundary += wave_counts[b].boundary;
-        counts.non_manifold += wave_counts[b].non_manifold;
-      }
-    }
+    struct NoScratch {};
+    adj.data.reserve(3 * static_cast<size_t>(face_count));
+    inOrderedBlocks<Block>(
+        face_count, 16384, 32, [] { return NoScratch{}; },
+        [&](NoScratch&, Block& block, uint32_t begin, uint32_t end) {
+          block.data.clear();
+          block.data.reserve(3 * size_t{end - begin});
+          EdgeCounts c;  // in a register, not beside the other blocks' counts
+          for (uint32_t f = begin; f < end; ++f) {
+            faceNeighbours(idx, vf, f, block.data, c);
+            adj.offsets[f + 1] = static_cast<uint32_t>(block.data.size());  // within the block
+          }
+          block.counts = c;
+        },
+        [&](const Block& block, uint32_t begin, uint32_t end) {
+          const auto base = static_cast<uint32_t>(adj.data.size());
+          for (uint32_t f = begin; f < end; ++f) adj.offsets[f + 1] += base;
+          adj.data.insert(adj.data.end(), block.data.begin(), block.data.end());
+          counts.edges += block.counts.edges;
+          counts.boundary += block.counts.boundary;
+          counts.non_manifold += block.counts.non_manifold;
+        });
   }
   adj.edge_count = counts.edges;
   adj.boundary_edges = counts.boundary;

@@ -1,0 +1,41 @@
+#pragma once
+// Work over items 0..count-1 whose output is appended item by item (CSR rows, samples): blocks of
+// items made on every thread, joined in item order on one, so that the output is the one thread's
+// whatever the thread count, with only a wave of blocks held beside it rather than a second copy.
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace aer {
+
+// For items [0, count) in blocks of block_items: on every thread, scratch = make_scratch() once,
+// then make(scratch, block, begin, end) fills a Block for items [begin, end), `wave` blocks at a
+// time; then join(block, begin, end) takes the wave's blocks in order, on one thread, before the
+// next wave is made. Block should be alignas(64): blocks made side by side on two threads would
+// otherwise share the cache lines their growing vectors' ends lie in (two threads were slower than
+// one). Blocks are reused from wave to wave (make must reset what it fills).
+template <typename Block, typename MakeScratch, typename Make, typename Join>
+void inOrderedBlocks(uint32_t count, uint32_t block_items, uint32_t wave,
+                     const MakeScratch& make_scratch, const Make& make, const Join& join) {
+  std::vector<Block> blocks(wave);
+  const uint32_t total = (count + block_items - 1) / block_items;
+#pragma omp parallel
+  {
+    auto scratch = make_scratch();
+    for (uint32_t first = 0; first < total; first += wave) {
+      const uint32_t n = std::min(wave, total - first);
+#pragma omp for schedule(dynamic, 1)
+      for (int64_t bi = 0; bi < int64_t(n); ++bi) {
+        const uint32_t begin = (first + uint32_t(bi)) * block_items;
+        make(scratch, blocks[size_t(bi)], begin, std::min(begin + block_items, count));
+      }  // (the loop's barrier: the wave is made)
+#pragma omp single
+      for (uint32_t b = 0; b < n; ++b) {
+        const uint32_t begin = (first + b) * block_items;
+        join(blocks[b], begin, std::min(begin + block_items, count));
+      }  // (its barrier: the wave is joined before the next is made)
+    }
+  }
+}
+
+}  // namespace aer
