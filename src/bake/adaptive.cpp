@@ -438,12 +438,14 @@ class LevelPieces {
   }
 
   // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next
-  // field's peak, beside its 123 MB of samples), after level 0's pieces are made from them. The
-  // pieces the other fields cut from faces make them from the mesh, with the floats the points
-  // held.
+  // field's peak, beside its 123 MB of samples); then level 0's pieces (52 MB), from the mesh with
+  // the floats the points held, in the freed pages: made from the points before they went, the
+  // pieces lay beside them, and on one thread, with fewer freed arrays to reuse, they raised the
+  // peak by 40 MB. The pieces the other fields cut from faces also make them from the mesh.
   void dropFacePoints() {
-    level(0);
     faces_ = Samples();
+    releaseFreedMemory();
+    level(0);
   }
   // The faces as point samples in faceOrder() (valid until dropFacePoints).
   const Samples& faces() const {
@@ -528,15 +530,26 @@ class LevelPieces {
   struct Children {
     std::vector<uint32_t> offsets, ids;  // CSR
   };
-  // Base patch p's piece, from its points (while they are held).
+  // Base patch p's piece, from its points while they are held, else from the mesh.
   Piece basePiece(uint32_t p) const {
+    if (faces_.data.size() == 0) {  // from the mesh, in the order the points were laid out in
+      // Each face made once (the merge reads its parts twice), as the pieces the points made.
+      // (Merged as points, or made inside the merge, the same floats gave other last bits.)
+      const auto faces = hierarchy_.levels[0].faces(p);
+      Piece held[32];
+      std::vector<Piece> more;
+      Piece* parts = held;
+      if (faces.size() > std::size(held)) more.resize(faces.size()), parts = more.data();
+      for (size_t i = 0; i < faces.size(); ++i) parts[i] = facePiece(faces[i]);
+      return mergePieces(faces.size(), [&](size_t i) -> const Piece& { return parts[i]; });
+    }
     const uint32_t slot = face_order_.slot[p];
     const uint32_t first = faces_.patch_offsets[slot];
     return mergePieces(faces_.patch_offsets[slot + 1] - first,
                        [&](size_t i) { return heldFacePiece(first + uint32_t(i)); });
   }
-  // The i-th face point as a piece (while the points are held: level 0's pieces are made then,
-  // read twice a face).
+  // The i-th face point as a piece (while the points are held: the base patches' extents are
+  // made from them).
   Piece heldFacePiece(uint32_t i) const {
     Piece p;
     p.centroid = dvec3(faces_.position(i));
@@ -996,13 +1009,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
           pack(smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma))));
       continue;
     }
-    // The finest field is made and its gather's arrays are freed: hand their pages back (else
-    // level 0's pieces are mapped beside them), make those pieces from the points, and free the
-    // points. Made before that field, the pieces lay beside its points and arrays, its peak.
-    if (h == 1) {
-      releaseFreedMemory();
-      pieces->dropFacePoints();
-    }
+    // The finest field is made: its points go, and level 0's pieces are made in their place.
+    // Made before that field, the pieces lay beside its points and arrays, its peak.
+    if (h == 1) pieces->dropFacePoints();
     std::vector<int16_t> field_normals(3 * size_t{vertex_count});
     int16_t* field = field_normals.data();
     const uint32_t sample_level = sample_levels[h];

@@ -10,10 +10,10 @@ namespace aer {
 
 // For items [0, count) in blocks of block_items: on every thread, scratch = make_scratch() once,
 // then make(scratch, block, begin, end) fills a Block for items [begin, end), `wave` blocks at a
-// time; then join(block, begin, end) takes the wave's blocks in order, on one thread, before the
-// next wave is made. Block should be alignas(64): blocks made side by side on two threads would
-// otherwise share the cache lines their growing vectors' ends lie in (two threads were slower than
-// one). Blocks are reused from wave to wave (make must reset what it fills).
+// time; then join(block, begin, end) takes the wave's blocks in order, on the calling thread,
+// before the next wave is made. Block should be alignas(64): blocks made side by side on two
+// threads would otherwise share the cache lines their growing vectors' ends lie in (two threads
+// were slower than one). Blocks are reused from wave to wave (make must reset what it fills).
 template <typename Block, typename MakeScratch, typename Make, typename Join>
 void inOrderedBlocks(uint32_t count, uint32_t block_items, uint32_t wave,
                      const MakeScratch& make_scratch, const Make& make, const Join& join) {
@@ -29,11 +29,16 @@ void inOrderedBlocks(uint32_t count, uint32_t block_items, uint32_t wave,
         const uint32_t begin = (first + uint32_t(bi)) * block_items;
         make(scratch, blocks[size_t(bi)], begin, std::min(begin + block_items, count));
       }  // (the loop's barrier: the wave is made)
-#pragma omp single
+         // On the calling thread, so that what join grows comes from its malloc arena, not a
+         // worker's (glibc gives each thread its own: output grown on a worker stayed scattered
+         // there, 15-40 MB more resident at a 10M-face bake's peak).
+#pragma omp master
       for (uint32_t b = 0; b < n; ++b) {
         const uint32_t begin = (first + b) * block_items;
         join(blocks[b], begin, std::min(begin + block_items, count));
-      }  // (its barrier: the wave is joined before the next is made)
+      }
+#pragma omp barrier
+      // (the wave is joined before the next is made)
     }
   }
 }
