@@ -26,6 +26,7 @@
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
 #include "common/order_statistic.hpp"
+#include "common/ordered_blocks.hpp"
 #include "test_meshes.hpp"
 
 namespace aer {
@@ -93,7 +94,9 @@ void expectSpanning(const std::string& name, const Built& b) {
   uint32_t previous = 0;
   for (size_t l = 0; l < h.levels.size(); ++l) {
     const uint32_t median = medianDominantFaces(h.levels[l]);
-    line += " " + std::to_string(h.levels[l].patchCount()) + "/" + std::to_string(median);
+    // (Appended piece by piece: GCC 12 at -O3 warns falsely of `" " + std::string&&`.)
+    line.append(" ").append(std::to_string(h.levels[l].patchCount()));
+    line.append("/").append(std::to_string(median));
     if (l > 0) {
       EXPECT_GE(median, 2 * previous) << "level " << l + 1 << "'s median dominant patch";
     }
@@ -315,6 +318,54 @@ TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
   }
   omp_set_num_threads(threads);
   EXPECT_THROW(orderStatisticOfAbs(std::vector<float>{1.0f, 2.0f}, 2, scratch), std::logic_error);
+}
+
+TEST(OrderedBlocks, JoinsTheBlocksInItemOrderOnAnyNumberOfThreads) {
+  // inOrderedBlocks (src/common/ordered_blocks.hpp): a CSR whose row i holds i % 7 entries, made
+  // in blocks of 100 items, 4 blocks a wave (so that there are several waves and a short last
+  // block), must be the serial build, on one, two and three threads; each thread's scratch is
+  // made once, and every join runs on the calling thread.
+  const uint32_t count = 2345;
+  std::vector<uint32_t> serial_offsets{0}, serial_data;
+  for (uint32_t i = 0; i < count; ++i) {
+    for (uint32_t k = 0; k < i % 7; ++k) serial_data.push_back(i * 10 + k);
+    serial_offsets.push_back(uint32_t(serial_data.size()));
+  }
+  struct alignas(64) Block {
+    std::vector<uint32_t> data;
+  };
+  const int threads = omp_get_max_threads();
+  for (const int t : {1, 2, 3}) {
+    SCOPED_TRACE(std::to_string(t) + " threads");
+    omp_set_num_threads(t);
+    std::vector<uint32_t> offsets(count + 1, 0), data;
+    std::vector<int> scratches(size_t(t), 0);
+    bool joined_elsewhere = false;
+    const int caller = omp_get_thread_num();
+    inOrderedBlocks<Block>(
+        count, 100, 4, [&] { return &scratches[size_t(omp_get_thread_num())]; },
+        [&](int* scratch, Block& block, uint32_t begin, uint32_t end) {
+          ++*scratch;  // counts its blocks
+          block.data.clear();
+          for (uint32_t i = begin; i < end; ++i) {
+            for (uint32_t k = 0; k < i % 7; ++k) block.data.push_back(i * 10 + k);
+            offsets[i + 1] = uint32_t(block.data.size());
+          }
+        },
+        [&](const Block& block, uint32_t begin, uint32_t end) {
+          joined_elsewhere = joined_elsewhere || omp_get_thread_num() != caller;
+          const auto base = uint32_t(data.size());
+          for (uint32_t i = begin; i < end; ++i) offsets[i + 1] += base;
+          data.insert(data.end(), block.data.begin(), block.data.end());
+        });
+    EXPECT_EQ(offsets, serial_offsets);
+    EXPECT_EQ(data, serial_data);
+    EXPECT_FALSE(joined_elsewhere);
+    int made = 0;
+    for (const int n : scratches) made += n;
+    EXPECT_EQ(made, int((count + 99) / 100));  // every block once
+  }
+  omp_set_num_threads(threads);
 }
 
 // ------------------------------------------------------------------------------------------------

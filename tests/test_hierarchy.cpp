@@ -1,6 +1,7 @@
 // The patch hierarchy and smooth regions (SPEC §2): invariants looped over mesh kinds and the
 // generated models, eq. 1 against brute force, the dominant-interval tie rules, determinism.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -342,6 +343,30 @@ TEST(HierarchyDeterminism, TakingTheAdjacencyGivesTheSameLevelsAndFreesIt) {
       EXPECT_NO_THROW(taken.validate(read.mesh, read.adjacency));
     }
   }
+}
+
+TEST(HierarchyDeterminism, TheSameLevelsOnOneThreadOrTwo) {
+  // Above 8192 patches the base level's patch graph and the spanning levels' coarsenings run on
+  // every thread (rows made per run of faces or per block of clusters and joined in order): the
+  // levels must be one thread's. 400k faces: some 23k base patches and 11k clusters after the
+  // first round, so both take their parallel paths (OrderedBlocks covers several waves).
+  HierarchyParams span;
+  span.rule = LevelRule::kSpan;
+  span.levels = kMaxLevels;
+  const Mesh mesh = generateTerrain({.faces = 400000});
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Built one = build(mesh, span);
+  omp_set_num_threads(2);
+  const Built two = build(mesh, span);
+  omp_set_num_threads(threads);
+  ASSERT_GT(one.hierarchy.levels[0].patchCount(), 2u * 8192u);
+  EXPECT_TRUE(sameLevels(one.hierarchy, two.hierarchy));
+  for (size_t l = 0; l < one.hierarchy.levels.size(); ++l) {
+    EXPECT_EQ(one.hierarchy.levels[l].adj_offsets, two.hierarchy.levels[l].adj_offsets);
+    EXPECT_EQ(one.hierarchy.levels[l].patch_size, two.hierarchy.levels[l].patch_size);
+  }
+  EXPECT_NO_THROW(two.hierarchy.validate(two.mesh, two.adjacency));
 }
 
 TEST(HierarchyDegenerate, DegenerateFacesJoinAPatchAndAreNeverSeeds) {
