@@ -84,6 +84,9 @@ constexpr double kMinGroupVertices = 16.0;
 // per-face and per-patch set-up above this many faces (about the same meshes).
 constexpr size_t kParallelVertices = 65536;
 constexpr size_t kParallelFaces = 2 * kParallelVertices;
+// Above this many faces level 0's pieces are made once the finest field's points are freed
+// (LevelPieces::dropFacePoints): the points are then 24 MB or more.
+constexpr size_t kPiecesFromMeshFaces = size_t{1} << 20;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 // Coring of a level's exposed tilt x = G t (logit units) before the tone: x shrinks toward 0 by
@@ -438,14 +441,22 @@ class LevelPieces {
   }
 
   // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next
-  // field's peak, beside its 123 MB of samples); then level 0's pieces (52 MB), from the mesh with
-  // the floats the points held, in the freed pages: made from the points before they went, the
-  // pieces lay beside them, and on one thread, with fewer freed arrays to reuse, they raised the
-  // peak by 40 MB. The pieces the other fields cut from faces also make them from the mesh.
+  // field's peak, beside its 123 MB of samples), and level 0's pieces made. On a large mesh the
+  // points go first and the pieces (52 MB at 10M faces) come from the mesh, with the floats the
+  // points held, into the freed pages: made from the points before they went, the pieces lay
+  // beside them and raised the peak by up to 50 MB (more on one thread, which has fewer freed
+  // arrays to reuse). From the points they cost less (at 161k faces 3.7 ms against 150 for the
+  // shading), where the memory does not matter. The same pieces either way. The pieces the other
+  // fields cut from faces make them from the mesh too.
   void dropFacePoints() {
-    faces_ = Samples();
-    releaseFreedMemory();
-    level(0);
+    if (mesh_.faceCount() > kPiecesFromMeshFaces) {
+      faces_ = Samples();
+      releaseFreedMemory();
+      level(0);
+    } else {
+      level(0);
+      faces_ = Samples();
+    }
   }
   // The faces as point samples in faceOrder() (valid until dropFacePoints).
   const Samples& faces() const {
