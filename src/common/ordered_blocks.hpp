@@ -1,7 +1,8 @@
 #pragma once
 // Work over items 0..count-1 whose output is appended item by item (CSR rows, samples): blocks of
-// items made on every thread, joined in item order on one, so that the output is the one thread's
-// whatever the thread count, with only a wave of blocks held beside it rather than a second copy.
+// items made on every thread, joined in item order on the calling thread, so that the output is
+// one thread's whatever the thread count, with only a wave of blocks held beside it rather than a
+// second copy.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -29,9 +30,10 @@ void inOrderedBlocks(uint32_t count, uint32_t block_items, uint32_t wave,
         const uint32_t begin = (first + uint32_t(bi)) * block_items;
         make(scratch, blocks[size_t(bi)], begin, std::min(begin + block_items, count));
       }  // (the loop's barrier: the wave is made)
-         // On the calling thread, so that what join grows comes from its malloc arena, not a
-         // worker's (glibc gives each thread its own: output grown on a worker stayed scattered
-         // there, 15-40 MB more resident at a 10M-face bake's peak).
+
+      // On the calling thread, so that what join grows comes from its malloc arena, not a
+      // worker's (glibc gives each thread its own: output grown on a worker stayed scattered
+      // there, 15-40 MB more resident at a 10M-face bake's peak).
 #pragma omp master
       for (uint32_t b = 0; b < n; ++b) {
         const uint32_t begin = (first + b) * block_items;
