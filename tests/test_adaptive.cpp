@@ -25,6 +25,7 @@
 #include "aer/hierarchy.hpp"
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
+#include "common/bucket_sort.hpp"
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
 #include "test_meshes.hpp"
@@ -318,6 +319,33 @@ TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
   }
   omp_set_num_threads(threads);
   EXPECT_THROW(orderStatisticOfAbs(std::vector<float>{1.0f, 2.0f}, 2, scratch), std::logic_error);
+}
+
+TEST(BucketSort, PlacesEachBucketsEntriesInItemOrderOnAnyNumberOfThreads) {
+  // stableBucketSort (src/common/bucket_sort.hpp): items emitting 0-2 entries into 37 buckets
+  // (some empty) must give what a serial stable sort gives, on one, two and three threads.
+  const uint32_t count = 5000, buckets = 37;
+  const auto emit = [](uint32_t i, const auto& put) {
+    if (i % 5 != 0) put((i * 7) % 31, i);  // buckets 31-36 stay empty
+    if (i % 3 == 0) put((i / 3) % 31, 100000 + i);
+  };
+  std::vector<std::vector<uint32_t>> expected(buckets);
+  for (uint32_t i = 0; i < count; ++i)
+    emit(i, [&](uint32_t b, uint32_t value) { expected[b].push_back(value); });
+  const int threads = omp_get_max_threads();
+  for (const int t : {1, 2, 3}) {
+    SCOPED_TRACE(testing::Message() << t << " threads");
+    omp_set_num_threads(t);
+    std::vector<uint32_t> offsets, values;
+    stableBucketSort(count, buckets, true, emit, offsets, values);
+    ASSERT_EQ(offsets.size(), buckets + 1);
+    for (uint32_t b = 0; b < buckets; ++b)
+      EXPECT_EQ(std::vector<uint32_t>(values.begin() + offsets[b], values.begin() + offsets[b + 1]),
+                expected[b])
+          << "bucket " << b;
+    EXPECT_EQ(offsets[buckets], values.size());
+  }
+  omp_set_num_threads(threads);
 }
 
 TEST(OrderedBlocks, JoinsTheBlocksInItemOrderOnAnyNumberOfThreads) {

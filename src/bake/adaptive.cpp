@@ -56,6 +56,7 @@
 #include "aer/adjacency.hpp"
 #include "aer/bake.hpp"
 #include "aer/error.hpp"
+#include "common/bucket_sort.hpp"
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
 #include "common/release_memory.hpp"
@@ -974,10 +975,13 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     throw std::invalid_argument("levelNormalFields: the geometry does not belong to the mesh");
   if (levels == 0 || face_count == 0) return;
 
-  // Each vertex's lowest-numbered face (kInvalid where unreferenced).
-  std::vector<uint32_t> first_face(vertex_count, kInvalid);
-  for (uint32_t f = face_count; f-- > 0;)
-    for (int k = 0; k < 3; ++k) first_face[mesh.indices[3 * size_t{f} + k]] = f;
+  // Each vertex's base patch, of its lowest-numbered face (kInvalid where unreferenced).
+  std::vector<uint32_t> vertex_base(vertex_count, kInvalid);
+  {
+    const std::vector<uint32_t>& face_patch = hierarchy.levels[0].face_patch;
+    for (uint32_t f = face_count; f-- > 0;)
+      for (int k = 0; k < 3; ++k) vertex_base[mesh.indices[3 * size_t{f} + k]] = face_patch[f];
+  }
   const float bound_radius = boundingSphere(mesh).radius;
   double total_area = 0.0;
   for (const float a : hierarchy.levels[0].patch_area) total_area += a;
@@ -1104,21 +1108,19 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     }
     // Vertices in groups by the grouping level's patch of their first face, CSR: a group gathers
     // the samples once for all its vertices, and being no larger than a walked patch, it gathers
-    // few that lie out of every vertex's reach.
-    std::vector<uint32_t> group_offsets(size_t{groups} + 1, 0), grouped(vertex_count);
-    // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
-    const std::vector<uint32_t> ancestor =
-        hierarchy.baseAncestors(walk_groups ? sample_level + 1 : sample_level);
-    const std::vector<uint32_t>& base_patch = hierarchy.levels[0].face_patch;
-    for (uint32_t v = 0; v < vertex_count; ++v) {
-      if (first_face[v] == kInvalid) continue;  // unreferenced
-      ++group_offsets[ancestor[base_patch[first_face[v]]] + 1];
-    }
-    for (uint32_t q = 0; q < groups; ++q) group_offsets[q + 1] += group_offsets[q];
+    // few that lie out of every vertex's reach. Each group's in ascending order, on every thread
+    // (stableBucketSort).
+    std::vector<uint32_t> group_offsets, grouped;
     {
-      std::vector<uint32_t> cursor(group_offsets.begin(), group_offsets.end() - 1);
-      for (uint32_t v = 0; v < vertex_count; ++v)
-        if (first_face[v] != kInvalid) grouped[cursor[ancestor[base_patch[first_face[v]]]]++] = v;
+      // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
+      const std::vector<uint32_t> ancestor =
+          hierarchy.baseAncestors(walk_groups ? sample_level + 1 : sample_level);
+      stableBucketSort(
+          vertex_count, groups, parallel,
+          [&](uint32_t v, const auto& put) {
+            if (vertex_base[v] != kInvalid) put(ancestor[vertex_base[v]], v);  // else unreferenced
+          },
+          group_offsets, grouped);
     }
     std::vector<float> vertex_reach(groups,
                                     0.0f);  // each group's farthest vertex from its centroid
@@ -1221,7 +1223,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     }
     // Unreferenced vertices keep their own normal.
     for (uint32_t v = 0; v < vertex_count; ++v)
-      if (first_face[v] == kInvalid)
+      if (vertex_base[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
           field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));

@@ -27,6 +27,7 @@
 #include <string>
 
 #include "aer/error.hpp"
+#include "common/bucket_sort.hpp"
 #include "common/ordered_blocks.hpp"
 #include "common/random.hpp"
 
@@ -738,45 +739,18 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
   // two passes over the faces in id order, then each row sorted and counted. In face order a
   // face's neighbours and their patches lie close in memory; by patch (ids in seed order,
   // scattered) every face was a few cache misses, 1.1 s at 10M faces.
-  // Above kParallelPatches patches each thread takes a run of faces and counts its pairs per
-  // patch; a row holds thread 0's pairs, then thread 1's, ..., each in face order: the rows are
-  // those of one thread, whatever the count.
+  // Above kParallelPatches patches on every thread, the rows as one thread lays them out
+  // (stableBucketSort).
   const bool parallel = patch_count > kParallelPatches;
-  const uint32_t threads = parallel ? static_cast<uint32_t>(std::max(omp_get_max_threads(), 1)) : 1;
-  std::vector<uint32_t> cursor(size_t{threads} * patch_count, 0);  // [t * patches + p]
-  // border(row, p, q) for every border pair (f's patch p, its neighbour's q) of each thread's run
-  // of faces, in face order; row: the thread's counts or cursors, one a patch.
-  const auto eachBorderPair = [&](const auto& border) {
-#pragma omp parallel for schedule(static, 1) num_threads(threads) if (parallel)
-    for (int64_t ti = 0; ti < int64_t(threads); ++ti) {
-      uint32_t* row = cursor.data() + size_t(ti) * patch_count;
-      const auto t = static_cast<uint64_t>(ti);
-      const auto begin = uint32_t(face_count * t / threads);
-      const auto end = uint32_t(face_count * (t + 1) / threads);
-      for (uint32_t f = begin; f < end; ++f) {
+  std::vector<uint32_t> offsets, pairs;
+  stableBucketSort(
+      face_count, patch_count, parallel,
+      [&](uint32_t f, const auto& put) {
         const uint32_t p = face_patch[f];
         for (const uint32_t h : adjacency.neighbours(f))
-          if (face_patch[h] != p) border(row, p, face_patch[h]);
-      }
-    }
-  };
-  eachBorderPair([](uint32_t* count, uint32_t p, uint32_t) { ++count[p]; });
-  std::vector<uint32_t> offsets(size_t{patch_count} + 1, 0);
-  {
-    uint32_t at = 0;
-    for (uint32_t p = 0; p < patch_count; ++p) {
-      offsets[p] = at;
-      for (uint32_t t = 0; t < threads; ++t) {
-        const uint32_t n = cursor[size_t{t} * patch_count + p];
-        cursor[size_t{t} * patch_count + p] = at;
-        at += n;
-      }
-    }
-    offsets[patch_count] = at;
-  }
-  std::vector<uint32_t> pairs(offsets[patch_count]);
-  eachBorderPair([&](uint32_t* next, uint32_t p, uint32_t q) { pairs[next[p]++] = q; });
-  cursor = std::vector<uint32_t>();
+          if (face_patch[h] != p) put(p, face_patch[h]);
+      },
+      offsets, pairs);
   // Each row sorted (ascending by neighbour id, as Level::adj_data) and its distinct neighbours
   // counted, then written where the counts say: each row on its own.
   std::vector<uint32_t> distinct(size_t{patch_count} + 1, 0);
