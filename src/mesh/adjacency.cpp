@@ -27,18 +27,20 @@ VertexFaces buildVertexFaces(const Mesh& mesh) {
 }
 
 namespace {
+
 bool faceHasVertex(const uint32_t* tri, uint32_t v) {
   return tri[0] == v || tri[1] == v || tri[2] == v;
 }
-}  // namespace
-
-namespace {
 
 // Above this many faces the faces' lists are found on every thread.
 constexpr uint32_t kParallelFaces = 131072;
 
 struct EdgeCounts {
   uint32_t edges = 0, boundary = 0, non_manifold = 0;
+  EdgeCounts& operator+=(const EdgeCounts& o) {
+    edges += o.edges, boundary += o.boundary, non_manifold += o.non_manifold;
+    return *this;
+  }
 };
 
 // Appends face f's neighbours (ascending, each once) to `out` and counts the edges whose lowest
@@ -93,10 +95,10 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
   FaceAdjacency adj;
   adj.offsets.resize(size_t{face_count} + 1);
   adj.offsets[0] = 0;
+  adj.data.reserve(3 * static_cast<size_t>(face_count));
   EdgeCounts counts;
   // One thread lists the faces straight into the result (the same lists, without the copy).
   if (face_count <= kParallelFaces || omp_get_max_threads() == 1) {
-    adj.data.reserve(3 * static_cast<size_t>(face_count));
     for (uint32_t f = 0; f < face_count; ++f) {
       faceNeighbours(idx, vf, f, adj.data, counts);
       adj.offsets[f + 1] = static_cast<uint32_t>(adj.data.size());
@@ -109,7 +111,6 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
       EdgeCounts counts;
     };
     struct NoScratch {};
-    adj.data.reserve(3 * static_cast<size_t>(face_count));
     inOrderedBlocks<Block>(
         face_count, 16384, 32, [] { return NoScratch{}; },
         [&](NoScratch&, Block& block, uint32_t begin, uint32_t end) {
@@ -126,9 +127,7 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
           const auto base = static_cast<uint32_t>(adj.data.size());
           for (uint32_t f = begin; f < end; ++f) adj.offsets[f + 1] += base;
           adj.data.insert(adj.data.end(), block.data.begin(), block.data.end());
-          counts.edges += block.counts.edges;
-          counts.boundary += block.counts.boundary;
-          counts.non_manifold += block.counts.non_manifold;
+          counts += block.counts;
         });
   }
   adj.edge_count = counts.edges;
