@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <iterator>
 #include <limits>
@@ -218,8 +219,10 @@ GltfParts gltf(const Mesh& m, const std::vector<std::string>& node_extras, bool 
   return {json, bin};
 }
 
-std::string glb(const Mesh& m) {
+// edit: changes the JSON chunk before it is laid out (for files that are wrong in one field).
+std::string glb(const Mesh& m, const std::function<void(std::string&)>& edit = {}) {
   GltfParts parts = gltf(m, {""}, false);
+  if (edit) edit(parts.json);
   while (parts.json.size() % 4) parts.json += ' ';
   while (parts.bin.size() % 4) parts.bin += '\0';
   std::string s = "glTF";
@@ -828,6 +831,39 @@ TEST_F(IoErrors, ParseErrorsAndFilesWithoutFaces) {
                         " quaternion x\nend_header\n"),
                   "unknown property type");
   expectLoadError(write("no-end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), "end_header");
+}
+
+TEST_F(IoErrors, GlbFieldsOfTheWrongTypeAreErrors) {
+  // A fuzzer's find: an accessor's "normalized" of another type than boolean threw the JSON
+  // library's own exception past the loader's messages (aer's own glTF reader, which
+  // loadMeshFromMemory and compressed files use). Each such field is an error of ours.
+  const auto withField = [](const std::string& field) {
+    return [field](std::string& json) {
+      const size_t accessors = json.find("\"accessors\"");
+      ASSERT_NE(accessors, std::string::npos);
+      json.insert(json.find('{', accessors) + 1, field + ",");
+    };
+  };
+  const auto expectError = [](const std::string& bytes, const std::string& reason) {
+    try {
+      loadMeshFromMemory(bytes, ".glb", "wrong.glb");
+      ADD_FAILURE() << "expected an error containing '" << reason << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  };
+  EXPECT_NO_THROW(loadMeshFromMemory(glb(test::cube()), ".glb", "right.glb"));
+  expectError(glb(test::cube(), withField("\"normalized\":\"yes\"")),
+              "normalized is not true or false");
+  expectError(glb(test::cube(),
+                  [](std::string& json) {
+                    // The first accessor's type, a number instead of "VEC3" or "SCALAR".
+                    const size_t at = json.find("\"type\":\"", json.find("\"accessors\""));
+                    ASSERT_NE(at, std::string::npos);
+                    const size_t end = json.find('"', at + 8);
+                    json.replace(at, end + 1 - at, "\"type\":3");
+                  }),
+              "type is not a string");
 }
 
 TEST_F(IoErrors, HeaderOnlyPlyIsTruncated) {

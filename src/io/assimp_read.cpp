@@ -84,16 +84,23 @@ std::vector<DeclaredPrimitive> gltfDeclaredTriangles(const std::string& path, ui
   const nlohmann::json j = gltfJson(path, file_size);
   std::vector<DeclaredPrimitive> out;
   if (j.is_discarded() || !j.is_object() || !j.contains("meshes")) return out;
-  const nlohmann::json accessors = j.value("accessors", nlohmann::json::array());
+  // Every field checked for its type: json::value of a field of another type throws.
+  const nlohmann::json accessors = j.contains("accessors") && j["accessors"].is_array()
+                                       ? j["accessors"]
+                                       : nlohmann::json::array();
   auto count = [&](const nlohmann::json& index) -> uint64_t {
     if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors.size()) return 0;
-    return accessors[index.get<size_t>()].value("count", uint64_t{0});
+    const nlohmann::json& a = accessors[index.get<size_t>()];
+    if (!a.is_object() || !a.contains("count") || !a["count"].is_number_unsigned()) return 0;
+    return a["count"].get<uint64_t>();
   };
   for (const nlohmann::json& mesh : j["meshes"]) {
     if (!mesh.is_object() || !mesh.contains("primitives")) continue;
     for (const nlohmann::json& primitive : mesh["primitives"]) {
       if (!primitive.is_object()) continue;
-      const int mode = primitive.value("mode", 4);
+      const int mode = primitive.contains("mode") && primitive["mode"].is_number_integer()
+                           ? primitive["mode"].get<int>()
+                           : 4;
       uint64_t n = 0, vertices = 0;
       if (primitive.contains("attributes") && primitive["attributes"].is_object() &&
           primitive["attributes"].contains("POSITION"))

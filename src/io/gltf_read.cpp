@@ -131,6 +131,17 @@ class Reader {
     if (!obj[key].is_number_unsigned()) fail(name_, std::string(key) + " is not a count");
     return obj[key].get<uint64_t>();
   }
+  // (json::value of a field of another type throws its own exception, not a message of ours.)
+  bool flag(const json& obj, const char* key, bool fallback) {
+    if (!obj.contains(key)) return fallback;
+    if (!obj[key].is_boolean()) fail(name_, std::string(key) + " is not true or false");
+    return obj[key].get<bool>();
+  }
+  std::string text(const json& obj, const char* key, const std::string& fallback) {
+    if (!obj.contains(key)) return fallback;
+    if (!obj[key].is_string()) fail(name_, std::string(key) + " is not a string");
+    return obj[key].get<std::string>();
+  }
 
   glm::dmat4 localMatrix(const json& node) {
     const auto numbers = [&](const char* key, size_t n) {
@@ -186,8 +197,8 @@ class Reader {
         fail(name_, "compressed buffer view: count or byteStride out of range");
       std::string& out = decoded_[v];
       out.resize(count * stride);
-      const std::string mode = ext.value("mode", std::string());
-      const std::string filter = ext.value("filter", std::string("NONE"));
+      const std::string mode = text(ext, "mode", std::string());
+      const std::string filter = text(ext, "filter", "NONE");
       auto* dst = reinterpret_cast<unsigned char*>(out.data());
       const auto* src = reinterpret_cast<const unsigned char*>(source.data());
       int rc = -1;
@@ -251,8 +262,8 @@ class Reader {
     out.count = number(a, "count", 0);
     if (out.count > kMaxElements) fail(name_, "an accessor of too many elements");
     out.component = int(number(a, "componentType", 0));
-    out.normalized = a.value("normalized", false);
-    const std::string type = a.value("type", std::string());
+    out.normalized = flag(a, "normalized", false);
+    const std::string type = text(a, "type", std::string());
     out.components = type == "SCALAR" ? 1
                      : type == "VEC2" ? 2
                      : type == "VEC3" ? 3
