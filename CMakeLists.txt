@@ -237,6 +237,12 @@ add_executable(aer
 )
 target_link_libraries(aer PRIVATE aer_core aer_gl CLI11::CLI11 nlohmann_json::nlohmann_json
                       OpenMP::OpenMP_CXX)  # aer bench reports omp_get_max_threads()
+# One unity source per batch of commands: CLI11 and nlohmann_json are header-only, and each file
+# that uses them compiled their templates again (the 14 files took 68 s of a 2-core Release build,
+# now 19 s). Each file keeps its helpers in a namespace of its own (bake_cmd, ...), so that no
+# overload of one file's can be chosen by another's call. The library itself is not built this way:
+# its floating-point code, and so the bytes it writes, must not depend on what a batch inlines.
+set_target_properties(aer PROPERTIES UNITY_BUILD ON)
 
 # The viewer (apps/aer-view): GLFW window, Dear ImGui panel. Debian ships ImGui's GLFW and OpenGL3
 # backends as sources under /usr/share/doc (scripts/install-deps.sh restores them when stripped).

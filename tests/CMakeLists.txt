@@ -27,6 +27,10 @@ target_link_libraries(aer_tests PRIVATE aer_core aer_gl GTest::gtest GTest::gtes
                       ${CMAKE_DL_LIBS})  # test_io.cpp interposes fsync (dlsym RTLD_NEXT)
 # White-box tests of internal helpers (src/common) besides the public headers.
 target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# Unity sources, as for the aer binary (CMakeLists.txt): gtest's templates compiled once per batch
+# (the suite's 16 files 49 s of a 2-core Release build, now 29 s). Each file's tests and helpers
+# live in a namespace of its own (aer::adaptive_test, ...).
+set_target_properties(aer_tests PROPERTIES UNITY_BUILD ON)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)

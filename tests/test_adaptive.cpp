@@ -30,7 +30,7 @@
 #include "common/ordered_blocks.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::adaptive_test {
 namespace {
 
 constexpr double kDegrees = 180.0 / 3.14159265358979323846;
@@ -1169,4 +1169,4 @@ TEST(PaperStyleUnchanged, ItsFilesAndImagesAreThoseOfTheReleaseBeforeTheAdaptive
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::adaptive_test

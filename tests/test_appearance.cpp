@@ -28,7 +28,7 @@
 #include "aer/render.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::appearance_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -654,4 +654,4 @@ TEST_F(AppearanceRender, TheEnhancementReadsOnColourAsOnGrey) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::appearance_test

@@ -27,7 +27,7 @@
 #include "aer/mesh.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::bake_test {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -1271,4 +1271,4 @@ TEST(AerFile, OtherFilesAreNamed) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::bake_test

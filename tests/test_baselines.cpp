@@ -15,7 +15,7 @@
 #include "aer/mesh.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::baselines_test {
 namespace {
 
 Geometry geometryOf(const Mesh& mesh) {
@@ -347,4 +347,4 @@ TEST(ExaggeratedShade, ContrastRevealsDetailUnderAFrontalLight) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::baselines_test

@@ -21,7 +21,7 @@
 #include "aer/error.hpp"
 #include "aer/mesh.hpp"
 
-namespace aer {
+namespace aer::camera_controller_test {
 namespace {
 
 BoundingSphere testSphere() {
@@ -386,4 +386,4 @@ TEST(CameraControllerJson, PoseRoundTripsThroughACameraFileBitForBit) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::camera_controller_test

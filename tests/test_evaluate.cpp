@@ -34,7 +34,7 @@
 #include "aer/weights.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::evaluate_test {
 namespace {
 
 // ------------------------------------------------------------------------------------------------
@@ -766,4 +766,4 @@ TEST(EvaluateAdaptive, CleanImages) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::evaluate_test

@@ -14,7 +14,7 @@
 #include "aer/generate.hpp"
 #include "aer/mesh.hpp"
 
-namespace aer {
+namespace aer::generate_test {
 namespace {
 
 glm::dvec3 pos(const Mesh& m, uint32_t v) {
@@ -323,4 +323,4 @@ TEST(GenerateReliefSphere, RejectsImpossibleFaceCounts) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::generate_test

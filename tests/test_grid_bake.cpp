@@ -17,7 +17,7 @@
 #include "aer/error.hpp"
 #include "aer/mesh.hpp"
 
-namespace aer {
+namespace aer::grid_bake_test {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -269,4 +269,4 @@ TEST(GridBake, AGridThatDoesNotFitIsAnError) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::grid_bake_test

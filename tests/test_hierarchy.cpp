@@ -18,7 +18,7 @@
 #include "aer/mesh.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::hierarchy_test {
 namespace {
 
 struct Built {
@@ -508,4 +508,4 @@ TEST(HierarchyGenerated, InvariantsOverSeedsAndAngles) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::hierarchy_test

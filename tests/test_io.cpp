@@ -41,7 +41,7 @@ extern "C" int fsync(int fd) {
   return real != nullptr ? real(fd) : 0;
 }
 
-namespace aer {
+namespace aer::io_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1119,4 +1119,4 @@ TEST_F(IoAtomic, MissingDirectoryThrowsAndLeavesNothing) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::io_test

@@ -12,7 +12,7 @@
 #include "aer/mesh.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::mesh_test {
 namespace {
 
 // Brute force: faces sharing both vertices of an edge, O(F^2).
@@ -238,4 +238,4 @@ TEST(MeshValidate, RejectsBrokenMeshes) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::mesh_test

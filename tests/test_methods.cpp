@@ -29,7 +29,7 @@
 #include "aer/render.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::methods_test {
 namespace {
 
 // ------------------------------------------------------------------------------------------------
@@ -452,4 +452,4 @@ TEST(MethodsHillshade, TopDownImageOfAHeightFieldIsTheFormulaOnItsGrid) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::methods_test

@@ -34,7 +34,7 @@
 #include "aer/weights.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::render_test {
 namespace {
 
 // ------------------------------------------------------------------------------------------------
@@ -1062,4 +1062,4 @@ TEST(RenderModels, EveryGeneratedModelAndALoadedOffFileRenderHeadless) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::render_test

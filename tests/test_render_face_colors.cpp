@@ -19,7 +19,7 @@
 #include "aer/render_target.hpp"
 #include "test_meshes.hpp"
 
-namespace aer {
+namespace aer::render_face_colors_test {
 namespace {
 
 GlContext& context() {
@@ -140,4 +140,4 @@ TEST(RenderFaceColors, WrongCountThrowsAndUploadDropsThem) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::render_face_colors_test

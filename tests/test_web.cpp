@@ -26,7 +26,7 @@
 #include "aer/io.hpp"
 #include "aer/weights.hpp"
 
-namespace aer {
+namespace aer::web_test {
 namespace {
 
 using nlohmann::json;
@@ -729,4 +729,4 @@ TEST(Web, WeightVectors) {
 }
 
 }  // namespace
-}  // namespace aer
+}  // namespace aer::web_test

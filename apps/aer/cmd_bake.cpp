@@ -23,6 +23,7 @@
 
 namespace aer::cli {
 
+namespace bake_cmd {
 namespace {
 
 struct BakeOptions {
@@ -219,7 +220,9 @@ void runBake(const BakeOptions& options) {
 }
 
 }  // namespace
+}  // namespace bake_cmd
 
+namespace bake_cmd {
 namespace {
 // The version the file says it is (readAer has checked it is one this aer reads): a version 4
 // file reads as a bake that would be written as 5 now.
@@ -232,8 +235,10 @@ uint32_t formatVersion(const std::string& path) {
   return version;
 }
 }  // namespace
+}  // namespace bake_cmd
 
 void printAerInfo(const std::string& path, bool json) {
+  using namespace bake_cmd;
   Stopwatch clock;
   const Bake bake = readAer(path);
   const double read_s = clock.seconds();
@@ -281,6 +286,7 @@ void printAerInfo(const std::string& path, bool json) {
 }
 
 void registerBake(CLI::App& app) {
+  using namespace bake_cmd;
   static BakeOptions o;
   CLI::App* sub = app.add_subcommand(
       "bake", "precompute hierarchy, lights and shading of a mesh into a .aer file");

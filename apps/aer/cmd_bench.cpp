@@ -49,6 +49,7 @@
 
 namespace aer::cli {
 
+namespace bench_cmd {
 namespace {
 
 struct BenchOptions {
@@ -614,8 +615,10 @@ void run(const BenchOptions& o) {
 }
 
 }  // namespace
+}  // namespace bench_cmd
 
 void registerBench(CLI::App& app) {
+  using namespace bench_cmd;
   static BenchOptions o;
   CLI::App* sub = app.add_subcommand(
       "bench", "the paper's Table 1: precompute time and space, frame rate of every method");

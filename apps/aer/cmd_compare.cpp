@@ -48,6 +48,7 @@
 
 namespace aer::cli {
 
+namespace compare_cmd {
 namespace {
 
 constexpr uint32_t kGap = 4, kHeader = 24, kRowLabel = 22, kTextScale = 2;
@@ -363,8 +364,10 @@ void run(const CompareOptions& o) {
 }
 
 }  // namespace
+}  // namespace compare_cmd
 
 void registerCompare(CLI::App& app) {
+  using namespace compare_cmd;
   static CompareOptions o;
   CLI::App* sub = app.add_subcommand(
       "compare",

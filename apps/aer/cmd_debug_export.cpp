@@ -16,6 +16,7 @@
 
 namespace aer::cli {
 
+namespace debug_export_cmd {
 namespace {
 struct DebugExportOptions {
   std::string input, output = "patches.ply";
@@ -86,8 +87,10 @@ void run(const DebugExportOptions& o) {
               o.smooth_regions ? "smooth regions" : "patches");
 }
 }  // namespace
+}  // namespace debug_export_cmd
 
 void registerDebugExport(CLI::App& app) {
+  using namespace debug_export_cmd;
   static DebugExportOptions o;
   CLI::App* sub = app.add_subcommand(
       "debug-export", "write the mesh with faces coloured by patch or smooth region");

@@ -35,6 +35,7 @@
 
 namespace aer::cli {
 
+namespace eval_cmd {
 namespace {
 
 // SPEC §8.5 / issue 14: a pixel is pure black below 3/255.
@@ -386,8 +387,10 @@ void run(const EvalOptions& o) {
 }
 
 }  // namespace
+}  // namespace eval_cmd
 
 void registerEval(CLI::App& app) {
+  using namespace eval_cmd;
   static EvalOptions o;
   CLI::App* sub = app.add_subcommand(
       "eval", "measure per-feature-scale contrast, enhancement over Lambert, and noise (paper §4)");

@@ -30,6 +30,7 @@
 
 namespace aer::cli {
 
+namespace export_cmd {
 namespace {
 
 struct ExportOptions {
@@ -193,8 +194,10 @@ void run(const ExportOptions& o, const CLI::App& sub) {
 }
 
 }  // namespace
+}  // namespace export_cmd
 
 void registerExport(CLI::App& app) {
+  using namespace export_cmd;
   static ExportOptions o;
   CLI::App* sub = app.add_subcommand(
       "export",

@@ -9,6 +9,7 @@
 
 namespace aer::cli {
 
+namespace gen_cmd {
 namespace {
 struct GenOptions {
   std::string output;
@@ -36,8 +37,10 @@ void report(const std::string& path, const Mesh& mesh) {
   std::printf("%s: %u vertices, %u faces\n", path.c_str(), mesh.vertexCount(), mesh.faceCount());
 }
 }  // namespace
+}  // namespace gen_cmd
 
 void registerGen(CLI::App& app) {
+  using namespace gen_cmd;
   CLI::App* gen = app.add_subcommand("gen", "generate a test model with features at three scales");
   gen->require_subcommand(1);
 

@@ -18,6 +18,7 @@
 
 namespace aer::cli {
 
+namespace info_cmd {
 namespace {
 struct InfoOptions {
   std::string input;
@@ -140,8 +141,10 @@ void run(const InfoOptions& o) {
   printLevelsTable(j["levels"]);
 }
 }  // namespace
+}  // namespace info_cmd
 
 void registerInfo(CLI::App& app) {
+  using namespace info_cmd;
   static InfoOptions o;
   CLI::App* sub = app.add_subcommand("info", "counts, topology, bounds and timings of a mesh");
   sub->add_option("file", o.input, "mesh file (PLY, OBJ, OFF, STL, glTF, ...) or .aer file")

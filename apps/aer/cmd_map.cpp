@@ -21,6 +21,7 @@
 
 namespace aer::cli {
 
+namespace map_cmd {
 namespace {
 
 struct MapOptions {
@@ -220,8 +221,10 @@ void run(const MapOptions& o) {
 }
 
 }  // namespace
+}  // namespace map_cmd
 
 void registerMap(CLI::App& app) {
+  using namespace map_cmd;
   static MapOptions o;
   CLI::App* sub = app.add_subcommand(
       "map", "a DEM raster's relief map on its own grid, as a GeoTIFF or a PNG with a world file");

@@ -33,6 +33,7 @@
 
 namespace aer::cli {
 
+namespace render_cmd {
 namespace {
 
 struct RenderOptions {
@@ -243,8 +244,10 @@ void run(const RenderOptions& o) {
 }
 
 }  // namespace
+}  // namespace render_cmd
 
 void registerRender(CLI::App& app) {
+  using namespace render_cmd;
   static RenderOptions o;
   CLI::App* sub =
       app.add_subcommand("render", "render a mesh or .aer file to PNG (headless OpenGL)");

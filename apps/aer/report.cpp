@@ -119,6 +119,7 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
       "paper: also shadow faces whose ray toward their light hits the mesh (Embree)"));
 }
 
+namespace report_detail {
 namespace {
 
 // "x,y,z" -> three finite floats.
@@ -159,6 +160,7 @@ constexpr std::pair<const char*, const char*> kParamOptions[] = {
 };
 
 }  // namespace
+}  // namespace report_detail
 
 BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
   Style style;
@@ -187,7 +189,7 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
   if (given("base-angle")) p.hierarchy.base_angle_deg = o.base_angle;
   if (given("levels")) p.hierarchy.levels = o.levels;
   if (given("seed")) p.hierarchy.seed = o.seed;
-  if (given("key-light")) p.key_light = parseKeyLight(o.key_light);
+  if (given("key-light")) p.key_light = report_detail::parseKeyLight(o.key_light);
   if (paper) {
     for (const char* name : {"tone-floor", "tone-mid", "contrast", "contrast-top", "gain-max",
                              "base-faces", "top-patches"})
@@ -219,7 +221,7 @@ BakeParams bakeParams(const BakeCliOptions& o, glm::vec3 up) {
     std::string why = e.what();
     const std::string prefix = "bake parameters: ";
     if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
-    for (const auto& [field, option] : kParamOptions) {
+    for (const auto& [field, option] : report_detail::kParamOptions) {
       if (why.rfind(field, 0) != 0) continue;
       // "zenith_deg must be ..." reads "--zenith: must be ...".
       const std::string rest = why.substr(std::strlen(field));
@@ -244,6 +246,7 @@ void refuseBakeOptions(const BakeCliOptions& o, const std::string& input) {
 }
 
 // SPEC §10: what the raster was and how it became the mesh.
+namespace report_detail {
 namespace {
 // The raster's extent in the CRS: {min x, min y, max x, max y}, whatever the grid's orientation.
 std::array<double, 4> demExtent(const DemInfo& d) {
@@ -252,6 +255,7 @@ std::array<double, 4> demExtent(const DemInfo& d) {
   return {std::min(g[0], x1), std::min(g[3], y1), std::max(g[0], x1), std::max(g[3], y1)};
 }
 }  // namespace
+}  // namespace report_detail
 
 nlohmann::json appearanceJson(const Appearance& a) {
   nlohmann::json textures = nlohmann::json::array();
@@ -281,7 +285,7 @@ void printAppearance(const Appearance& a) {
 }
 
 nlohmann::json demJson(const DemInfo& d) {
-  const std::array<double, 4> e = demExtent(d);
+  const std::array<double, 4> e = report_detail::demExtent(d);
   const double* g = d.geotransform;
   return {{"driver", d.driver},
           {"data_type", d.data_type},
@@ -313,7 +317,7 @@ void printDem(const DemInfo& d) {
                 d.geographic ? " at the centre, on its tangent plane" : "");
   else
     std::printf("  cell                %g x %g m\n", d.cell_x_m, d.cell_y_m);
-  const std::array<double, 4> e = demExtent(d);
+  const std::array<double, 4> e = report_detail::demExtent(d);
   std::printf("  extent              x %.10g to %.10g, y %.10g to %.10g\n", e[0], e[2], e[1], e[3]);
   std::printf("  mesh origin         (%.10g, %.10g) in the CRS, x east, y north, z up\n",
               d.origin_x, d.origin_y);
