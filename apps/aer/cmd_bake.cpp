@@ -23,6 +23,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace bake_cmd {
 namespace {
 

@@ -49,6 +49,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace bench_cmd {
 namespace {
 

@@ -48,6 +48,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace compare_cmd {
 namespace {
 

@@ -16,6 +16,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace debug_export_cmd {
 namespace {
 struct DebugExportOptions {

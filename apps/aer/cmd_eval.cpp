@@ -35,6 +35,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace eval_cmd {
 namespace {
 

@@ -30,6 +30,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace export_cmd {
 namespace {
 

@@ -9,6 +9,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace gen_cmd {
 namespace {
 struct GenOptions {

@@ -18,6 +18,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace info_cmd {
 namespace {
 struct InfoOptions {

@@ -21,6 +21,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace map_cmd {
 namespace {
 

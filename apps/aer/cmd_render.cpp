@@ -33,6 +33,7 @@
 
 namespace aer::cli {
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace render_cmd {
 namespace {
 

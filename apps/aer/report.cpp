@@ -119,6 +119,7 @@ void addBakeOptions(CLI::App* sub, BakeCliOptions& o, BakeOptionSet set) {
       "paper: also shadow faces whose ray toward their light hits the mesh (Embree)"));
 }
 
+// This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace report_detail {
 namespace {
 
