@@ -220,11 +220,6 @@ void runBake(const BakeOptions& options) {
   std::printf("  %-12s  %7.3f\n", "write", s["write"].get<double>());
 }
 
-}  // namespace
-}  // namespace bake_cmd
-
-namespace bake_cmd {
-namespace {
 // The version the file says it is (readAer has checked it is one this aer reads): a version 4
 // file reads as a bake that would be written as 5 now.
 uint32_t formatVersion(const std::string& path) {
@@ -235,6 +230,7 @@ uint32_t formatVersion(const std::string& path) {
   for (int i = 0; i < 4; ++i) version |= static_cast<uint32_t>(header[8 + i]) << (8 * i);
   return version;
 }
+
 }  // namespace
 }  // namespace bake_cmd
 
