@@ -41,6 +41,9 @@ namespace {
 
 // SPEC §8.5 / issue 14: a pixel is pure black below 3/255.
 constexpr float kBlack = 3.0f / 255.0f;
+// Issue 26: a pixel is flat white at 255 in every channel (its brightness within half a step of 1:
+// a supersampled pixel all of whose samples clipped).
+constexpr float kWhite = 1.0f - 0.5f / 255.0f;
 
 struct EvalOptions {
   std::string input;
@@ -78,6 +81,7 @@ struct MethodResult {
   std::vector<ImageMetrics> metrics;          // per distance
   std::vector<double> mean_brightness;        // over covered pixels, per distance
   std::vector<double> black_fraction;         // covered pixels darker than 3/255, per distance
+  std::vector<double> white_fraction;         // covered pixels at 255, per distance
   std::vector<uint32_t> silhouette_mismatch;  // pixels whose coverage differs from the ID pass
   std::vector<FrameWeights> weights;
 };
@@ -226,15 +230,18 @@ void run(const EvalOptions& o) {
         mismatch += silhouette[i] != (o.ssaa == 1 ? uint8_t(ids[i] != 0) : lambert_silhouette[i]);
       const GreyImage grey = greyImage(image, 1);
       double sum = 0.0;
-      uint32_t black = 0;
+      uint32_t black = 0, white = 0;
       for (size_t i = 0; i < ids.size(); ++i)
         if (ids[i] != 0) {
           sum += grey.value[i];
           black += grey.value[i] < kBlack;
+          white += grey.value[i] >= kWhite;
         }
       r.metrics.push_back(evaluateImage(grey, layout));
       r.mean_brightness.push_back(layout.covered_pixels ? sum / layout.covered_pixels : 0.0);
       r.black_fraction.push_back(layout.covered_pixels ? double(black) / layout.covered_pixels
+                                                       : 0.0);
+      r.white_fraction.push_back(layout.covered_pixels ? double(white) / layout.covered_pixels
                                                        : 0.0);
       r.silhouette_mismatch.push_back(mismatch);
       r.weights.push_back(weights);
@@ -318,6 +325,7 @@ void run(const EvalOptions& o) {
         j["noise_energy"][name].push_back(number(r.metrics[d].noise.energy));
         j["mean_brightness"][name].push_back(r.mean_brightness[d]);
         j["black_fraction"][name].push_back(r.black_fraction[d]);
+        j["white_fraction"][name].push_back(r.white_fraction[d]);
         j["silhouette_mismatch"][name].push_back(r.silhouette_mismatch[d]);
       }
       if (r.method == Method::kAer && r.level < 0) {
@@ -382,6 +390,8 @@ void run(const EvalOptions& o) {
     row("  mean brightness " + r.name, 3, [&](size_t d) { return r.mean_brightness[d]; });
   for (const MethodResult& r : results)
     row("  black share (%) " + r.name, 2, [&](size_t d) { return 100.0 * r.black_fraction[d]; });
+  for (const MethodResult& r : results)
+    row("  white share (%) " + r.name, 2, [&](size_t d) { return 100.0 * r.white_fraction[d]; });
   for (const MethodResult& r : results)
     row("  silhouette mismatch (px) " + r.name, 0,
         [&](size_t d) { return double(r.silhouette_mismatch[d]); });
