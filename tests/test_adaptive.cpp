@@ -877,7 +877,9 @@ TEST(AdaptiveWeights, AHeightFieldFromAboveIsNeverLaidFlatWhite) {
   // straight above: the surface faces the camera on the whole, the frame is exposed toward a
   // hillshade's ground and the levels' bright side bounded, so no vertex reaches 0.98 of white
   // (250 of 255); without the bright bound (the frame's weights with bright_share 0) the same
-  // frame has vertices at white: the bound is what keeps them below.
+  // frame has vertices above it: the bound is what keeps them below (the coarse levels' own
+  // bound, coarseExponent, keeps most of them there already: 0.3% of the vertices' channels pass
+  // 250 without the frame's, 1% before it).
   Mesh mesh = generateTerrain({.faces = 40000});
   for (size_t v = 0; v < mesh.vertexCount(); ++v) mesh.positions[3 * v + 2] *= 0.2f;
   const Bake bake = bakeMesh(mesh, adaptiveParams());
@@ -899,7 +901,38 @@ TEST(AdaptiveWeights, AHeightFieldFromAboveIsNeverLaidFlatWhite) {
       frameColours(bake, weights, camera, 512, glm::vec3(1.0f), ColourAt::kVertex);
   size_t white = 0;
   for (uint8_t c : unbounded) white += c > 250 ? 1 : 0;
-  EXPECT_GT(white, unbounded.size() / 100) << "the bound never acted";
+  EXPECT_GT(white, unbounded.size() / 1000) << "the bound never acted";
+}
+
+TEST(AdaptiveWeights, TheCoarseLevelsLightenAtMostToNearWhiteAndDarkenMore) {
+  // weights.hpp coarseExponent: where the coarse levels lighten, the exposed view light times
+  // their modulation stays at or below kCoarseWhite (the frame's shoulder then keeps it below
+  // 255), monotone and continuous in the levels' sum; where they darken, kCoarseDarken times
+  // the sum; with room below white, small sums pass as they are.
+  for (const float bound : {1.0f, 0.5f}) {
+    for (const float exposure : {1.0f, 0.8f}) {
+      for (float view = 0.05f; view <= 1.0f; view += 0.05f) {
+        float last = -1e9f;
+        for (float c = -8.0f; c <= 8.0f; c += 1.0f / 64.0f) {
+          const float x = coarseExponent(c, view, exposure, bound);
+          EXPECT_GE(x, last - 1e-6f) << view << " " << c;  // to a float's rounding
+          last = x;
+          if (c <= 0.0f) {
+            EXPECT_FLOAT_EQ(x, kCoarseDarken * c);
+          } else {
+            EXPECT_LE(x, bound * 1.00001f);
+            EXPECT_LE(
+                exposure * view * std::exp(x),
+                std::max(kCoarseWhite, exposure * view * std::exp(kCoarseBoundMin)) * 1.00001f)
+                << view << " " << c;
+          }
+        }
+      }
+      EXPECT_NEAR(coarseExponent(1e-3f, 0.5f, exposure, bound), 1e-3f, 1e-5f);
+    }
+  }
+  EXPECT_NEAR(std::exp(coarseExponent(50.0f, 0.7f, 1.0f, 1.0f)), kCoarseWhite / 0.7f, 1e-4f);
+  EXPECT_LT(coarseExponent(50.0f, 1.0f, 1.0f, 1.0f), 0.05f) << "a white view light: no room";
 }
 
 // The blend's mean level (1-based), weighted by the levels' shares alone.

@@ -743,11 +743,13 @@ TEST(EvaluateAdaptive, EveryFeatureThePixelsResolveIsEnhancedAtLeastAsRadianceSc
 }
 
 TEST(EvaluateAdaptive, CleanImages) {
-  // Issues 14 and 26: no black (below 3/255 at most 1% of the object), brightness at least 0.85
-  // of Lambert's; noise off the features no higher than Radiance Scaling's from 2 radii on (where
-  // the smallest features are 3 px or less, sub-pixel detail fades instead of aliasing). Issue 26
-  // asks for 1.0 at 1.2 radii too: there the terrain is at 1.14 (its view light alone 1.05,
-  // Lambert's 1.08), held to 1.15 (docs/adaptive.md §4, open).
+  // Issues 14 and 26: no black (below 3/255 at most 1% of the object), no flat white (at 255 at
+  // most 1.5% of the object more than Lambert's: the fine features' highlights; the coarse
+  // levels laid 4.8-13.4% of it flat white before weights.hpp coarseExponent), brightness at
+  // least 0.85 of Lambert's; noise off the features no higher than Radiance Scaling's from 2 radii
+  // on (where the smallest features are 3 px or less, sub-pixel detail fades instead of
+  // aliasing). Issue 26 asks for 1.0 at 1.2 radii too: there the terrain is at 1.14 (its view
+  // light alone 1.05, Lambert's 1.08), held to 1.15 (docs/adaptive.md §4, open).
   for (const char* model : {"terrain", "relief-sphere"}) {
     SCOPED_TRACE(model);
     const nlohmann::json& j = adaptiveEval(model);
@@ -755,6 +757,8 @@ TEST(EvaluateAdaptive, CleanImages) {
     for (size_t d = 0; d < distances.size(); ++d) {
       SCOPED_TRACE(distances[d]);
       EXPECT_LE(double(j["black_fraction"]["aer"][d]), 0.01);
+      EXPECT_LE(double(j["white_fraction"]["aer"][d]),
+                double(j["white_fraction"]["lambert"][d]) + 0.015);
       EXPECT_GE(double(j["mean_brightness"]["aer"][d]),
                 0.85 * double(j["mean_brightness"]["lambert"][d]));
       const double noise = j["noise"]["aer"][d], rs = j["noise"]["radiance-scaling"][d];

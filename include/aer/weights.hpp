@@ -188,6 +188,22 @@ float modulationExponent(float e, float bound);
 inline constexpr float kWhitePoint = 1.1f;
 inline constexpr float kBrightBoundMin = 0.1f;
 float brightBound(float view, float exposure, float bound, float bright_share);
+// SPEC §9: the coarse levels' part of e (level index >= kShareFineLevels, whose detail field is
+// smoothed: the large forms) at a vertex whose view light is `view`, in a frame of exposure
+// `exposure`, before it joins the fine levels' part: lightening is bounded softly, b tanhPade(c
+// / b) with b = clamp(log(kCoarseWhite / (exposure view)), kCoarseBoundMin, bound), so that the
+// large forms lighten a vertex at most to kCoarseWhite of the view light's white; darkening is
+// kCoarseDarken times c. Without it the coarse levels lightened the parts that face the camera,
+// already near white, past the shoulder's top: 4.8-10.5% of the terrain's pixels and up to 13.4%
+// of the relief sphere's were flat white (255) in the orbit views (Lambert 0-1.4%), and the fine
+// features in them were gone (docs/adaptive.md §4, *Headroom for the fine levels*). The darkening
+// gives back the large forms' contrast that their lightening no longer can there. The fine levels
+// keep the whole bound: their features are what the headroom is kept for. aer.vert.glsl and
+// web/src/render.js compute the same.
+inline constexpr float kCoarseWhite = 1.05f;
+inline constexpr float kCoarseBoundMin = 1e-3f;
+inline constexpr float kCoarseDarken = 1.15f;
+float coarseExponent(float coarse, float view, float exposure, float bound);
 // The exponent with the two bounds: modulationExponent(e, e > 0 ? bright : bound).
 float modulationExponent(float e, float bound, float bright);
 // The adaptive levels' modulation fades out where |n . v| falls below this: the band's
@@ -205,6 +221,11 @@ inline constexpr float kGrazingFadeGains = 0.9f;
 // 0.93-1.14x with 0.5; the small features keep >= 1.05x their bar where resolved).
 inline constexpr uint32_t kHaloLevel = 3;
 inline constexpr float kHaloLevelShare = 0.5f;
+// And the levels above it (5 and up) times kLargeLevelShare: with their lightening bounded
+// below white where the view light is bright (coarseExponent), the large forms need more of them
+// elsewhere (the relief sphere's large features at 3.5 radii: 1.13 of Lambert's contrast without
+// it, 1.16 with it; its bar is 1.15).
+inline constexpr float kLargeLevelShare = 1.3f;
 float resolveLevelShare(uint32_t level);
 // The factor on level index `level`'s share in a bake of `levels` levels: 1 for the fine levels
 // (index < kShareFineLevels, whose detail field is the vertex normals) and for bakes of up to

@@ -15,6 +15,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aer/bake.hpp"
@@ -77,7 +78,8 @@ float resolveGain(double d, uint32_t height, const WeightParams& params) {
 
 float resolveLevelShare(uint32_t level) {
   if (level == kHaloLevel) return kHaloLevelShare;
-  return std::min(3.0f, 0.7f * std::pow(1.45f, float(std::max(int(level) - 2, 0))));
+  const float share = std::min(3.0f, 0.7f * std::pow(1.45f, float(std::max(int(level) - 2, 0))));
+  return level > kHaloLevel ? kLargeLevelShare * share : share;
 }
 
 float toneLogit(float value, float floor, float mid) {
@@ -107,6 +109,13 @@ float brightBound(float view, float exposure, float bound, float bright_share) {
   const float white = std::clamp(std::log(kWhitePoint / std::max(exposure * view, 1e-3f)),
                                  std::min(kBrightBoundMin, bound), bound);
   return bound + (white - bound) * bright_share;
+}
+
+float coarseExponent(float coarse, float view, float exposure, float bound) {
+  if (!(coarse > 0.0f)) return kCoarseDarken * coarse;
+  const float b = std::clamp(std::log(kCoarseWhite / std::max(exposure * view, 1e-3f)),
+                             kCoarseBoundMin, std::max(bound, kCoarseBoundMin));
+  return b * tanhPade(coarse / b);
 }
 
 float modulationExponent(float e, float bound, float bright) {
@@ -586,13 +595,16 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   // With gains (SPEC §9) each level's value enters as its tone's logit instead.
   const std::array<float, 256> logit =
       toneLogitTable(bake.params.adaptive.floor, bake.params.adaptive.mid);
+  // With gains the fine levels' part and the coarse levels' (coarseExponent) apart: {fine,
+  // coarse}; else {e, 0}.
   auto enhancement = [&](uint32_t element) {
-    float e = 0.0f;
+    float e[2] = {0.0f, 0.0f};
     for (uint32_t l = 0; l < levels; ++l) {
       const uint8_t byte = bake.shading[l].value[element];
-      e += weights.level_blend[l] * (weights.gains ? logit[byte] : float(byte) / 255.0f);
+      e[weights.gains && l >= kShareFineLevels ? 1 : 0] +=
+          weights.level_blend[l] * (weights.gains ? logit[byte] : float(byte) / 255.0f);
     }
-    return e;
+    return std::pair<float, float>(e[0], e[1]);
   };
   if (adaptive) {
     // The renderer interpolates the vertices' own values: a vertex's colour is the frame there;
@@ -600,15 +612,19 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     const float inv_mid = 1.0f / bake.params.adaptive.mid;
     std::vector<float> value(vertices);
     // aer.vert.glsl's modulation, faded toward occluding contours by the vertex's |n . v|.
-    auto modulation = [&](float n_dot_v, float e) {
-      // With gains m = exp(B tanh(e / B)), its bright side bounded by the vertex's view light.
+    auto modulation = [&](float n_dot_v, std::pair<float, float> parts) {
+      // With gains m = exp(B tanh(e / B)), e the fine levels' part and the coarse levels' bounded
+      // part, its bright side bounded by the vertex's view light.
       if (weights.gains) {
+        const float e =
+            parts.first + coarseExponent(parts.second, n_dot_v, weights.exposure, weights.bound);
         const float bright =
             brightBound(n_dot_v, weights.exposure, weights.bound, weights.bright_share);
         const float m = std::exp(modulationExponent(e, weights.bound, bright));
         return 1.0f + (m - 1.0f) * smoothstep0(kGrazingFadeGains, n_dot_v);
       }
-      return 1.0f + (weights.view_blend + e * inv_mid - 1.0f) * smoothstep0(kGrazingFade, n_dot_v);
+      return 1.0f + (weights.view_blend + parts.first * inv_mid - 1.0f) *
+                        smoothstep0(kGrazingFade, n_dot_v);
     };
     // The frame's value of the view light times the modulation: clipped, or with gains through
     // the soft shoulder.
@@ -657,7 +673,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     for (uint32_t f = 0; f < faces; ++f) {
       const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
       const float v = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
-      const float value = enhancement(f) + weights.view_blend * v;
+      const float value = enhancement(f).first + weights.view_blend * v;
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * value);
     }
     return rgb;
@@ -668,7 +684,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     const glm::dvec3 a(mesh.position(idx[0])), b(mesh.position(idx[1])), c(mesh.position(idx[2]));
     const double w = 0.5 * glm::length(glm::cross(b - a, c - a));
     if (!(w > 0.0) || !std::isfinite(w)) continue;  // degenerate: no area to weigh by
-    const double e = enhancement(f);
+    const double e = enhancement(f).first;
     for (int k = 0; k < 3; ++k) {
       sum[idx[k]] += w * e;
       area[idx[k]] += w;

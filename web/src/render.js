@@ -60,11 +60,26 @@ void main() {
     level0 = toneLogit(level0);
     level1 = toneLogit(level1);
   }
-  v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
   float n_dot_v = abs(dot(normalize(v_normal), normalize(u_eye.xyz - p * u_eye.w)));
+  float headroom = -log(max(u_exposure * n_dot_v, 1e-3));
+  if (u_gains) {
+    // weights.hpp coarseExponent: the coarse levels (4 and up) lighten at most to near white.
+    vec4 gained = level0 * u_level_blend[0];
+    float coarse = gained.w + dot(level1, u_level_blend[1]);
+    if (coarse > 0.0) {
+      float b = clamp(log(1.05) + headroom, 1e-3, max(u_bound, 1e-3));
+      float c = clamp(coarse / b, -3.0, 3.0);
+      coarse = b * c * (27.0 + c * c) / (27.0 + 9.0 * c * c);
+    } else {
+      coarse *= 1.15;
+    }
+    v_enhancement = gained.x + gained.y + gained.z + coarse;
+  } else {
+    v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
+  }
   if (u_gains) {
     // weights.hpp brightBound, then tanhPade.
-    float white = clamp(log(1.1 / max(u_exposure * n_dot_v, 1e-3)), min(0.1, u_bound), u_bound);
+    float white = clamp(log(1.1) + headroom, min(0.1, u_bound), u_bound);
     float bound = v_enhancement > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
     float t = clamp(v_enhancement / bound, -3.0, 3.0);
     v_enhancement = exp(bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;

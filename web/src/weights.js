@@ -63,7 +63,8 @@ export function resolveGain(d, height, params) {
 // weights.hpp resolveLevelShare and kCloseUpFacePx.
 export function resolveLevelShare(level) {
   if (level === 3) return 0.5; // weights.hpp kHaloLevel, kHaloLevelShare
-  return Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
+  const share = Math.min(3, 0.7 * Math.pow(1.45, Math.max(level - 2, 0)));
+  return level > 3 ? 1.3 * share : share; // weights.hpp kLargeLevelShare
 }
 const kCloseUpFacePx = 12;
 // weights.hpp resolveShareScale: seven or eight levels' coarse ones share what six levels' give.

@@ -12,7 +12,8 @@
 //     With gains (SPEC §9, AER_GAINS 1) each level enters as its tone's logit (weights.hpp
 //     toneLogit), e = sum_l g_l toneLogit(E_l): independent gains, not shares; the bounded
 //     modulation is m = exp(b tanhPade(e / b)) (weights.hpp modulationExponent), b = B where
-//     the levels darken and the vertex's bright bound where they lighten (brightBound).
+//     the levels darken and the vertex's bright bound where they lighten (brightBound); the
+//     coarse levels' part of e enters through coarseExponent (lightening at most to near white).
 //     The modulation fades toward occluding contours by the vertex's fade = smoothstep(0, edge,
 //     |n . v|) (n the mixed normal, edge kGrazingFade, with gains kGrazingFadeGains), and the
 //     vertex passes what the fragments add to the view light's 1:
@@ -46,8 +47,11 @@ uniform float u_bound;      // B of SPEC §9's bound
 uniform float u_exposure;   // weights.hpp FrameWeights::exposure
 const float kFadeEdge = 0.9;  // weights.hpp kGrazingFadeGains
 uniform float u_bright_share;  // weights.hpp FrameWeights::bright_share
-const float kWhitePoint = 1.1;      // weights.hpp kWhitePoint
+const float kLogWhitePoint = log(1.1);  // weights.hpp kWhitePoint
 const float kBrightBoundMin = 0.1;  // weights.hpp kBrightBoundMin
+const float kLogCoarseWhite = log(1.05);  // weights.hpp kCoarseWhite
+const float kCoarseBoundMin = 1e-3;  // weights.hpp kCoarseBoundMin
+const float kCoarseDarken = 1.15;    // weights.hpp kCoarseDarken
 #elif AER_PER_VERTEX
 uniform float u_view_blend; // as aer.frag.glsl's
 const float kFadeEdge = 0.7;  // weights.hpp kGrazingFade
@@ -98,11 +102,25 @@ void main() {
   v_normal = a_normal;
 #endif
 #if AER_PER_VERTEX
-#if AER_WORDS == 1 && AER_GAINS
-  float e = dot(toneLogit(a_shading), u_level_blend[0]);
-#elif AER_GAINS
-  float e = dot(toneLogit(a_shading.x), u_level_blend[0]) +
-            dot(toneLogit(a_shading.y), u_level_blend[1]);
+#if AER_GAINS
+  // The fine levels (1-3: weights.hpp kShareFineLevels) and the coarse ones apart; the coarse
+  // part's lightening bounded below white by the view light (weights.hpp coarseExponent).
+#if AER_WORDS == 1
+  vec4 gained = toneLogit(a_shading) * u_level_blend[0];
+  float coarse = gained.w;
+#else
+  vec4 gained = toneLogit(a_shading.x) * u_level_blend[0];
+  float coarse = gained.w + dot(toneLogit(a_shading.y), u_level_blend[1]);
+#endif
+  // -log of the exposed view light, once for both bounds: log(w / x) = log(w) + that.
+  float headroom = -log(max(u_exposure * view, 1e-3));
+  if (coarse > 0.0) {
+    float b = clamp(kLogCoarseWhite + headroom, kCoarseBoundMin, max(u_bound, kCoarseBoundMin));
+    coarse = b * tanhPade(coarse / b);
+  } else {
+    coarse *= kCoarseDarken;
+  }
+  float e = gained.x + gained.y + gained.z + coarse;
 #elif AER_WORDS == 1
   float e = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
 #else
@@ -112,7 +130,7 @@ void main() {
 #if AER_GAINS
   // weights.hpp brightBound: lightening bounded by what the vertex's light leaves below white,
   // where the frame's surface faces the camera.
-  float white = clamp(log(kWhitePoint / max(u_exposure * view, 1e-3)),
+  float white = clamp(kLogWhitePoint + headroom,
                       min(kBrightBoundMin, u_bound), u_bound);
   float bound = e > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
   v_enhancement = u_exposure * (exp(bound * tanhPade(e / bound)) - 1.0) * fade;
