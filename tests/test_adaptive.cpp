@@ -229,7 +229,7 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
   // Field 1 sums over the faces, fields 2 and up over patches with moment corrections, the
   // coarse ones of the larger terrain at a grid's corners (src/bake/adaptive.cpp): against the
   // sum over every face, at 300 vertices spread over the mesh.
-  uint32_t interpolated = 0;
+  uint32_t interpolated = 0, repeated = 0;
   for (int k = 0; k < 3; ++k) {
     const std::string name = k == 0 ? "terrain" : k == 1 ? "relief sphere" : "terrain 160k";
     SCOPED_TRACE(name);
@@ -261,12 +261,21 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
           worst, count);
       EXPECT_LT(sum / count, 0.1) << "field " << j;
       EXPECT_LT(worst, 0.4) << "field " << j;
+      // Capped as the one before it (the relief sphere's top two), a field is that field again
+      // (forEachNormalField passes it on instead of making it twice), and the check above holds
+      // it to the sum over every face at its own sigma like any other.
+      if (j > 1 && fields.sigma[j] == fields.sigma[j - 1]) {
+        ++repeated;
+        for (uint32_t v = 0; v < b.mesh.vertexCount(); ++v)
+          ASSERT_EQ(fields.normal(j, v), fields.normal(j - 1, v)) << "field " << j << " " << v;
+      }
       if (j == 1) {
         EXPECT_LT(worst, 0.005) << "field 1 is the sum over the faces (to 16 bits)";
       }
     }
   }
   EXPECT_GE(interpolated, 2u) << "the grid was not tried";
+  EXPECT_GE(repeated, 1u) << "no field was capped as the one before it";
 }
 
 TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {

@@ -1008,11 +1008,29 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     while (sample_level > 0 && level_radius[sample_level] > 0.6 * sigmas[h]) --sample_level;
     sample_levels[h] = sample_level;
   }
+  // A field whose sigma was capped as the one before it was (a closed surface's top levels) is
+  // that field again: the same sigma, the same samples, the same sums. It is passed on as a copy
+  // of it, not made twice (the relief sphere's sixth field: 6% of its bake). Only among the fields
+  // after the one that stops cutting every base patch into its faces (cutOnlyWider below), whose
+  // samples are cut alike.
+  const uint32_t release_field = std::min(2u, levels - 1);
+  const auto repeats = [&](uint32_t h) {
+    return h > release_field + 1 && sigmas[h] == sigmas[h - 1] &&
+           sample_levels[h] == sample_levels[h - 1];
+  };
+  std::vector<int16_t> repeated;  // the field before, while the next one repeats it
+  bool repeated_on_grid = false;
   std::optional<LevelPieces> pieces;  // not for one level
   for (uint32_t h = 0; h < levels; ++h) {
     if (progress)
       progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
                float(h) / float(levels));
+    if (repeats(h)) {
+      std::vector<int16_t> field =
+          h + 1 < levels && repeats(h + 1) ? repeated : std::move(repeated);
+      consume(h + 1, float(sigmas[h]), repeated_on_grid, std::move(field));
+      continue;
+    }
     const double sigma = sigmas[h];
     const double support = kSupportSigmas * sigma;
     const float inv_s2 = support > 0.0 ? float(1.0 / (support * support)) : 0.0f;
@@ -1042,7 +1060,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     if (h > 0)
       cut = patchSamples(*pieces, below, sample_level, kMaxSampleExtentSigmas * sigma, order,
                          vertex_count > kParallelVertices);
-    if (h == std::min(2u, levels - 1)) {
+    if (h == release_field) {
       // A field cuts a base patch into its faces where the patch is wider than its sample extent
       // (sampling level 0) or its atoms' limit: up to field 3 nearly every base patch, after it
       // the few wider than twice as much.
@@ -1226,6 +1244,10 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       if (vertex_base[v] == kInvalid)
         for (int k = 0; k < 3; ++k)
           field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
+    if (h + 1 < levels && repeats(h + 1)) {
+      repeated = field_normals;
+      repeated_on_grid = on_grid;
+    }
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
 }
