@@ -188,11 +188,11 @@ float modulationExponent(float e, float bound);
 inline constexpr float kWhitePoint = 1.1f;
 inline constexpr float kBrightBoundMin = 0.1f;
 float brightBound(float view, float exposure, float bound, float bright_share);
-// SPEC §9: the coarse levels' part of e (level index >= kShareFineLevels, whose detail field is
-// smoothed: the large forms) at a vertex whose view light is `view`, in a frame of exposure
+// SPEC §9: the coarse levels' part c of e (level index >= kShareFineLevels, whose detail field
+// is smoothed: the large forms) at a vertex whose view light is `view`, in a frame of exposure
 // `exposure`, before it joins the fine levels' part: lightening is bounded softly, b tanhPade(c
 // / b) with b = clamp(log(kCoarseWhite / (exposure view)), kCoarseBoundMin, bound), so that the
-// large forms lighten a vertex at most to kCoarseWhite of the view light's white; darkening is
+// large forms take the exposed view light at most to kCoarseWhite (white is 1); darkening is
 // kCoarseDarken times c. Without it the coarse levels lightened the parts that face the camera,
 // already near white, past the shoulder's top: 4.8-10.5% of the terrain's pixels and up to 13.4%
 // of the relief sphere's were flat white (255) in the orbit views (Lambert 0-1.4%), and the fine
@@ -223,8 +223,9 @@ inline constexpr uint32_t kHaloLevel = 3;
 inline constexpr float kHaloLevelShare = 0.5f;
 // And the levels above it (5 and up) times kLargeLevelShare: with their lightening bounded
 // below white where the view light is bright (coarseExponent), the large forms need more of them
-// elsewhere (the relief sphere's large features at 3.5 radii: 1.13 of Lambert's contrast without
-// it, 1.16 with it; its bar is 1.15).
+// elsewhere (the relief sphere's large features at 3.5 radii, whose bar is 1.15: 1.13 of
+// Lambert's contrast with the bound and even a darkening of 1.45 but no more share, 1.16 with
+// this share and kCoarseDarken; docs/adaptive.md §4).
 inline constexpr float kLargeLevelShare = 1.3f;
 float resolveLevelShare(uint32_t level);
 // The factor on level index `level`'s share in a bake of `levels` levels: 1 for the fine levels
