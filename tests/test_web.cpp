@@ -49,6 +49,18 @@ const Bake& sphereBake() {
   static const Bake bake = bakeMesh(generateReliefSphere({.faces = 4000}), BakeParams{});
   return bake;
 }
+// A 40k terrain with base patches of one face and a top level of at most 4 patches: 8 levels, as
+// a DEM's bake has, so that the shares of levels 5 and up and the share scale of 7 or 8 levels
+// (weights.hpp kLargeLevelShare, resolveShareScale) are in the vectors too (the others have 4).
+const Bake& eightLevelBake() {
+  static const Bake bake = [] {
+    BakeParams params;
+    params.hierarchy.span_base_faces = 1;
+    params.hierarchy.span_top_patches = 4;
+    return bakeMesh(generateTerrain({.faces = 40000}), params);
+  }();
+  return bake;
+}
 
 // The relief sphere with its faces in a scattered order (face f moves to 7919 f mod F), as a scan's
 // may come: meshoptimizer's cache order then encodes smaller than the file's own.
@@ -559,9 +571,10 @@ json makeVectors() {
       "--gtest_filter=Web.WeightVectors.";
   out["models"] = {modelJson("terrain 6k", terrainBake()),
                    modelJson("relief sphere 4k", sphereBake()),
-                   modelJson("terrain 6k, a fifth of the relief", flatTerrainBake())};
+                   modelJson("terrain 6k, a fifth of the relief", flatTerrainBake()),
+                   modelJson("terrain 40k, 8 levels", eightLevelBake())};
   json cases = json::array();
-  const Bake* bakes[3] = {&terrainBake(), &sphereBake(), &flatTerrainBake()};
+  const Bake* bakes[4] = {&terrainBake(), &sphereBake(), &flatTerrainBake(), &eightLevelBake()};
   // resolve: the default (SPEC §9); band: SPEC §8.4's, kept for comparison.
   WeightParams resolve, band, linear, log, floored, resolve_wide;
   band.scale = WeightScale::kBand;
@@ -573,7 +586,7 @@ json makeVectors() {
   log.scale = WeightScale::kLog;
   floored.view_floor = 0.3f;
   const std::pair<uint32_t, uint32_t> sizes[] = {{256, 256}, {640, 360}};
-  for (int m = 0; m < 3; ++m) {
+  for (int m = 0; m < 4; ++m) {
     const Bake& bake = *bakes[m];
     for (float distance : {0.6f, 1.2f, 2.0f, 3.07f, 8.0f, 40.0f}) {
       for (const auto& [w, h] : sizes) {
