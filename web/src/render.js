@@ -46,6 +46,11 @@ vec4 toneLogit(vec4 value) {
   vec4 e = clamp(value, u_tone.x + kHalfStep, 1.0 - kHalfStep);
   return log((e - u_tone.x) / (1.0 - e)) - u_tone.y;
 }
+// weights.hpp tanhPade.
+float tanhPade(float t) {
+  float c = clamp(t, -3.0, 3.0);
+  return c * (27.0 + c * c) / (27.0 + 9.0 * c * c);
+}
 void main() {
   vec3 p = u_position_offset + u_position_scale * a_position;
   v_position = p;
@@ -55,36 +60,27 @@ void main() {
   v_normal = u_mix_normals
       ? mix(a_normal, a_smooth_normal, clamp(1.0 - u_face_depth / z, 0.0, 1.0))
       : a_normal;
-  vec4 level0 = a_levels0, level1 = a_levels1;
-  if (u_gains) {
-    level0 = toneLogit(level0);
-    level1 = toneLogit(level1);
-  }
   float n_dot_v = abs(dot(normalize(v_normal), normalize(u_eye.xyz - p * u_eye.w)));
-  float headroom = -log(max(u_exposure * n_dot_v, 1e-3));
   if (u_gains) {
-    // weights.hpp coarseExponent: the coarse levels (4 and up) lighten at most to near white.
-    vec4 gained = level0 * u_level_blend[0];
-    float coarse = gained.w + dot(level1, u_level_blend[1]);
+    vec4 gained = toneLogit(a_levels0) * u_level_blend[0];
+    // weights.hpp coarseExponent: the coarse levels (4 and up) lighten at most to near white;
+    // -log of the exposed view light serves both bounds (log(w / x) = log(w) + that).
+    float headroom = -log(max(u_exposure * n_dot_v, 1e-3));
+    float coarse = gained.w + dot(toneLogit(a_levels1), u_level_blend[1]);
     if (coarse > 0.0) {
       float b = clamp(log(1.05) + headroom, 1e-3, max(u_bound, 1e-3));
-      float c = clamp(coarse / b, -3.0, 3.0);
-      coarse = b * c * (27.0 + c * c) / (27.0 + 9.0 * c * c);
+      coarse = b * tanhPade(coarse / b);
     } else {
       coarse *= 1.15;
     }
-    v_enhancement = gained.x + gained.y + gained.z + coarse;
-  } else {
-    v_enhancement = dot(level0, u_level_blend[0]) + dot(level1, u_level_blend[1]);
-  }
-  if (u_gains) {
-    // weights.hpp brightBound, then tanhPade.
+    float e = gained.x + gained.y + gained.z + coarse;
+    // weights.hpp brightBound, then the bounded modulation.
     float white = clamp(log(1.1) + headroom, min(0.1, u_bound), u_bound);
-    float bound = v_enhancement > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
-    float t = clamp(v_enhancement / bound, -3.0, 3.0);
-    v_enhancement = exp(bound * t * (27.0 + t * t) / (27.0 + 9.0 * t * t)) - 1.0;
+    float bound = e > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
+    v_enhancement = exp(bound * tanhPade(e / bound)) - 1.0;
   } else {
-    v_enhancement += u_view_blend - 1.0;
+    v_enhancement = dot(a_levels0, u_level_blend[0]) + dot(a_levels1, u_level_blend[1]) +
+        u_view_blend - 1.0;
   }
   // The modulation's fade toward occluding contours, at the vertex (aer.vert.glsl).
   v_enhancement *= u_exposure * smoothstep(0.0, u_fade_edge, n_dot_v);
