@@ -748,7 +748,7 @@ TEST(EvaluateAdaptive, CleanImages) {
   // levels laid 4.8-13.4% of it flat white before weights.hpp coarseExponent), brightness at
   // least 0.85 of Lambert's; noise off the features no higher than Radiance Scaling's from 2 radii
   // on (where the smallest features are 3 px or less, sub-pixel detail fades instead of
-  // aliasing). Issue 26 asks for 1.0 at 1.2 radii too: there the terrain is at 1.14 (its view
+  // aliasing). Issue 26 asks for 1.0 at 1.2 radii too: there the terrain is at 1.146 (its view
   // light alone 1.05, Lambert's 1.08), held to 1.15 (docs/adaptive.md §4, open).
   for (const char* model : {"terrain", "relief-sphere"}) {
     SCOPED_TRACE(model);
