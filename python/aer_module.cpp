@@ -619,6 +619,7 @@ PYBIND11_MODULE(aer, m) {
         params.ssaa = ssaa;
         const aer::BakeParams bake_params = bakeParamsOf(style, py::none(), py::kwargs());
         const std::string out = output.is_none() ? "" : py::str(output).cast<std::string>();
+        if (!out.empty()) aer::checkWritablePath(out);  // before the bake, not after it
         aer::GeoGrid grid;
         aer::MapImage map;
         {
@@ -750,6 +751,13 @@ PYBIND11_MODULE(aer, m) {
       py::arg("dem"),
       "dem_info(dem) -> dict: the raster's size, geotransform and CRS (its header alone).");
   m.def(
+      "check_writable_path",
+      [](const std::filesystem::path& path) { aer::checkWritablePath(path.string()); },
+      py::arg("path"),
+      "check_writable_path(path): raises aer.Error where a map, image or bake could not be "
+      "written to path (a missing or unwritable directory, a directory, a device), writing "
+      "nothing: what map and map_tiles check before any work.");
+  m.def(
       "write_map",
       [](const std::filesystem::path& path, const py::array& grey, const py::array& alpha,
          const py::tuple& geotransform, const std::string& crs_wkt, bool overviews) {
@@ -799,6 +807,8 @@ def map_tiles(dem, output=None, *, client=None, tile=1024, overlap=None, method=
     as without one. Returns {'grey', 'alpha', 'geotransform', 'crs_wkt', 'tiles'}."""
     import aer
     import numpy as np
+    if output is not None:
+        aer.check_writable_path(output)  # before the tiles, not after them
     info = aer.dem_info(dem)
     w, h = info["width"], info["height"]
     if tile < 2:

@@ -244,20 +244,30 @@ new_out; check "info --check-source missing mesh" "no such file" "$tmp/gone.ply"
 
 # --- outputs that cannot be written ----------------------------------------------------------
 one=$corpus/one_triangle.obj
-outputs_fail() {  # outputs_fail LABEL REGEX DIR: every writer into DIR fails cleanly
+dem=$src/tests/data/dem/srtm1-wuerzburg-int16.tif
+# outputs_fail LABEL REGEX DIR [--progress]: every writer into DIR fails cleanly. With
+# --progress, before any work: the error is the first line on stderr, no step of loading, baking
+# or drawing reported before it (a 10M-face bake used to find its missing folder after 15 s).
+outputs_fail() {
   local label=$1 expect=$2 dir=$3
-  check "bake into $label" "$expect" "$dir/x.aer" "" "$aer" bake "$one" -o "$dir/x.aer"
-  check "gen into $label" "$expect" "$dir/t.ply" "" "$aer" gen terrain --faces 4000 -o "$dir/t.ply"
-  check "debug-export into $label" "$expect" "$dir/p.ply" "" "$aer" debug-export "$one" -o "$dir/p.ply"
-  check "export into $label" "$expect" "$dir/e.ply" "" "$aer" export "$one" -o "$dir/e.ply"
+  local -a a=("$aer" ${4:-})
+  check "bake into $label" "$expect" "$dir/x.aer" "" "${a[@]}" bake "$one" -o "$dir/x.aer"
+  check "gen into $label" "$expect" "$dir/t.ply" "" "${a[@]}" gen terrain --faces 4000 -o "$dir/t.ply"
+  check "debug-export into $label" "$expect" "$dir/p.ply" "" "${a[@]}" debug-export "$one" -o "$dir/p.ply"
+  check "export into $label" "$expect" "$dir/e.ply" "" "${a[@]}" export "$one" -o "$dir/e.ply"
   if [ $gl -eq 1 ]; then
-    check "render into $label" "$expect" "$dir/x.png" "" "$aer" render "$one" -o "$dir/x.png" --size 64x64 --frames 1
+    check "render into $label" "$expect" "$dir/x.png" "" "${a[@]}" render "$one" -o "$dir/x.png" --size 64x64 --frames 1
     check "render --save-camera into $label" "$expect" "$dir/c.json" "" \
-      "$aer" render "$one" -o "$tmp/ok.png" --size 64x64 --frames 1 --save-camera "$dir/c.json"
+      "${a[@]}" render "$one" -o "$tmp/ok.png" --size 64x64 --frames 1 --save-camera "$dir/c.json"
     rm -f "$tmp/ok.png"
+    check "compare into $label" "$expect" "$dir/g.png" "" "${a[@]}" compare "$one" -o "$dir/g.png" --size 32x32 --distances 3
+    check "bench --json into $label" "$expect" "$dir/b.json" "" \
+      "${a[@]}" bench "$one" --frames 1 --repeats 1 --size 32x32 --json "$dir/b.json"
   fi
+  # A PNG map's world file and .prj go first (removed again if the PNG fails): either is named.
+  check "map into $label" "$expect" "$dir/m." "" "${a[@]}" map "$dem" -o "$dir/m.png"
 }
-outputs_fail "a missing folder" "does not exist" "$tmp/nodir"
+outputs_fail "a missing folder" "does not exist" "$tmp/nodir" --progress
 [ ! -e "$tmp/nodir" ] && ok || bad "a missing output folder was created"
 mkdir "$tmp/outdir"
 check "bake onto a directory" "is a directory" "$tmp/outdir" "" "$aer" bake "$one" -o "$tmp/outdir"
@@ -286,11 +296,11 @@ mount_tmpfs() {  # mount_tmpfs DIR OPTIONS
 if [ "$(id -u)" -ne 0 ]; then
   mkdir "$tmp/ro"
   chmod 555 "$tmp/ro"
-  outputs_fail "a read-only folder" "ermission denied" "$tmp/ro"
+  outputs_fail "a read-only folder" "ermission denied" "$tmp/ro" --progress
   [ -z "$(ls -A "$tmp/ro")" ] && ok || bad "a read-only folder got $(ls -A "$tmp/ro")"
   skip "full disk: needs root to mount a small tmpfs"
 elif mount_tmpfs "$tmp/ro" ro,size=64k; then
-  outputs_fail "a read-only file system" "Read-only file system" "$tmp/ro"
+  outputs_fail "a read-only file system" "Read-only file system" "$tmp/ro" --progress
   if mount_tmpfs "$tmp/full" size=64k; then
     # gen's PLY (about 100 kB) does not fit at all; then fill the rest and write small files.
     check "gen onto a small disk" "No space left on device" "$tmp/full/t.ply" "" \

@@ -2,6 +2,7 @@
 // and every kind of bad file fails with an aer::Error naming the file and the reason.
 #include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -1116,6 +1117,41 @@ TEST_F(IoAtomic, MissingDirectoryThrowsAndLeavesNothing) {
   fs::create_directories(path("taken"));
   EXPECT_THROW(writeFileAtomic(path("taken"), "x", 1), Error);
   EXPECT_EQ(listing(), std::vector<std::string>{"taken"});
+}
+
+// checkWritablePath refuses, writing nothing, what writeFileAtomic would refuse before its first
+// byte, and lets through what it writes.
+TEST_F(IoAtomic, CheckWritablePathRefusesWhatTheWriteWouldAndWritesNothing) {
+  auto refusal = [](const std::string& p) -> std::string {
+    try {
+      checkWritablePath(p);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(refusal("").find("empty output path"), std::string::npos);
+  EXPECT_NE(refusal(path("no/such/out.aer")).find("does not exist"), std::string::npos);
+  fs::create_directories(path("taken"));
+  EXPECT_NE(refusal(path("taken")).find("is a directory"), std::string::npos);
+  ASSERT_EQ(::mkfifo(path("fifo.png").c_str(), 0600), 0);
+  EXPECT_NE(refusal(path("fifo.png")).find("not a regular file"), std::string::npos);
+  EXPECT_EQ(refusal(path("new.aer")), "");
+  writeFileAtomic(path("old.aer"), "x", 1);
+  EXPECT_EQ(refusal(path("old.aer")), "");  // an existing file is replaced: allowed
+  std::vector<std::string> expected{"fifo.png", "old.aer", "taken"};
+  std::vector<std::string> left = listing();
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, expected);
+  // A folder this process may not create files in: refused as mkstemp would be (root passes
+  // permission bits, so only where they apply).
+  fs::create_directories(path("ro"));
+  fs::permissions(path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+  if (::geteuid() != 0)
+    EXPECT_NE(refusal(path("ro/x.aer")).find("ermission denied"), std::string::npos);
+  else
+    EXPECT_EQ(refusal(path("ro/x.aer")), "");
+  fs::permissions(path("ro"), fs::perms::owner_all);
 }
 
 }  // namespace

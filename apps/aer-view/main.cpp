@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       o.size_given = true;
     }
     if (o.with_panel && o.screenshot.empty()) throw aer::Error("--with-panel needs --screenshot");
-    aer::app::refuseOverwritingInputs(o.screenshot, {o.input, o.camera});
+    aer::app::checkOutput(o.screenshot, {o.input, o.camera});
     if (!o.screenshot.empty()) aer::imageFormatFor(o.screenshot);
     if (!up.empty()) {
       o.up = aer::app::parseOption("--up", up, aer::parseUpAxis);

@@ -165,7 +165,7 @@ void printSizes(const Bake& bake, const EnhancementBytes& b, uint64_t file_bytes
 }
 
 void runBake(const BakeOptions& options) {
-  app::refuseOverwritingInputs(options.output, {options.input});
+  app::checkOutput(options.output, {options.input});
   const BakeParams params = bakeParams(options.bake, bakeUp(options.up));
   if (isAerFile(options.input))
     throw Error(options.input + ": is already a baked .aer file; bake the mesh it came from");

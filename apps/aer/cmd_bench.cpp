@@ -558,12 +558,7 @@ void run(const BenchOptions& o) {
   }
   for (const std::string& path : o.inputs)
     if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
-  app::refuseOverwritingInputs(o.json, o.inputs);
-  if (!o.json.empty()) {  // fail before minutes of measuring, not after
-    const std::filesystem::path dir = std::filesystem::path(o.json).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-      throw Error("--json " + o.json + ": directory " + dir.string() + " does not exist");
-  }
+  app::checkOutput(o.json, o.inputs);  // fail before minutes of measuring, not after
 
   Progress progress;
   std::unique_ptr<GlContext> context;

@@ -167,7 +167,7 @@ void run(const CompareOptions& o) {
   {
     std::vector<std::string> inputs = o.cameras;
     inputs.push_back(o.input);
-    app::refuseOverwritingInputs(o.output, inputs);
+    app::checkOutput(o.output, inputs);
   }
   imageFormatFor(o.output);  // before any work: PNG or JPEG
   if (o.distances.empty() && o.cameras.empty()) throw Error("--distances: no distance given");

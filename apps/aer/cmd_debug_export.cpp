@@ -59,7 +59,7 @@ void idColour(uint32_t id, uint8_t* rgb) {
 }
 
 void run(const DebugExportOptions& o) {
-  app::refuseOverwritingInputs(o.output, {o.input});
+  app::checkOutput(o.output, {o.input});
   requirePlyName(o.output);
   const BakeParams params = bakeParams(o.bake, glm::vec3(0.0f, 0.0f, 1.0f));
   const Mesh mesh = app::loadMeshWarning(o.input, nullptr, loadOptions(o.bake));

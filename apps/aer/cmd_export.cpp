@@ -121,7 +121,7 @@ void runWeb(const ExportOptions& o, Output kind, const CLI::App& sub) {
 }
 
 void run(const ExportOptions& o, const CLI::App& sub) {
-  app::refuseOverwritingInputs(o.output, {o.input, o.camera});
+  app::checkOutput(o.output, {o.input, o.camera});
   const Output kind = outputKind(o.output);
   if (kind != Output::kPly) {
     runWeb(o, kind, sub);

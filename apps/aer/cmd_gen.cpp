@@ -3,6 +3,7 @@
 #include <string>
 
 #include "../common/cli_checks.hpp"
+#include "../common/output_guard.hpp"
 #include "aer/generate.hpp"
 #include "aer/io.hpp"
 #include "commands.hpp"
@@ -50,6 +51,7 @@ void registerGen(CLI::App& app) {
   addCommon(t, terrain, "terrain.ply", TerrainParams{}.faces, kMinTerrainFaces, 1250);
   t->callback([] {
     requirePlyName(terrain.output);
+    app::checkOutput(terrain.output, {});
     const Mesh mesh = generateTerrain({.faces = terrain.faces, .seed = terrain.seed});
     writePly(terrain.output, mesh);
     report(terrain.output, mesh);
@@ -61,6 +63,7 @@ void registerGen(CLI::App& app) {
   addCommon(r, relief, "relief.ply", ReliefSphereParams{}.faces, kMinReliefSphereFaces, 4000);
   r->callback([] {
     requirePlyName(relief.output);
+    app::checkOutput(relief.output, {});
     const Mesh mesh = generateReliefSphere({.faces = relief.faces, .seed = relief.seed});
     writePly(relief.output, mesh);
     report(relief.output, mesh);

@@ -129,7 +129,7 @@ void run(const MapOptions& o) {
   params.ssaa = o.ssaa;
   params.weights = weightParams(o.weights);
   applyMethodOptions(o.methods, params);
-  app::refuseOverwritingInputs(o.output, {o.input});
+  app::checkOutput(o.output, {o.input});
   {
     const std::string ext = lowerExtension(o.output);
     if (ext != ".tif" && ext != ".tiff" && ext != ".png")

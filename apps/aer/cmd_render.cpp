@@ -95,9 +95,9 @@ void run(const RenderOptions& o) {
 
   {
     const std::vector<std::string> inputs{o.input, o.camera, o.check_source};
-    app::refuseOverwritingInputs(o.save_camera, inputs);
-    if (o.distances.empty()) app::refuseOverwritingInputs(o.output, inputs);
-    for (float d : o.distances) app::refuseOverwritingInputs(distanceOutput(o.output, d), inputs);
+    app::checkOutput(o.save_camera, inputs);
+    if (o.distances.empty()) app::checkOutput(o.output, inputs);
+    for (float d : o.distances) app::checkOutput(distanceOutput(o.output, d), inputs);
   }
   imageFormatFor(o.output);  // before any work: PNG or JPEG
   // Input: a .aer file as it is, anything else baked now.

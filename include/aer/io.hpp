@@ -153,8 +153,16 @@ std::string lowerExtension(const std::string& path);
 // work; writePly itself writes whatever name it is given.
 void requirePlyName(const std::string& path);
 
+// Throws aer::Error "<path>: cannot write: <why>" where writeFileAtomic would refuse path before
+// writing a byte: an empty path, a directory that does not exist or that this process may not
+// create files in, a path that is a directory, or an existing file that is not a regular one (a
+// device, FIFO or socket, which the rename would replace). Writes nothing. The commands call it
+// for every output before any work, so that a mistyped -o fails at once, not after the bake
+// (a 10M-face bake took 15 s to say its directory did not exist).
+void checkWritablePath(const std::string& path);
+
 // Writes bytes to path atomically: a temporary file beside it, fsync, rename. On any failure
-// nothing is left behind and aer::Error names the path.
+// nothing is left behind and aer::Error names the path (checkWritablePath's reasons first).
 // progress (progress.hpp) gets ("writing", share of the bytes written) per 16 MB, ("syncing", 1)
 // before the fsync and ("done", 1).
 void writeFileAtomic(const std::string& path, const void* data, size_t size,

@@ -91,19 +91,7 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-void writeFileAtomic(const std::string& path, const void* data, size_t size,
-                     const ProgressCallback& progress) {
-  writeFileAtomicStreamed(
-      path, size, [&](const ChunkWriter& write) { write(data, size); }, progress);
-}
-
-namespace {
-
-// writeFileAtomicStreamed and writeFileAtomicAt: produce gets the temporary's name and a writer to
-// its descriptor, and writes through either.
-void writeAtomic(const std::string& path, uint64_t size,
-                 const std::function<void(const std::string&, const ChunkWriter&)>& produce,
-                 const ProgressCallback& progress) {
+void checkWritablePath(const std::string& path) {
   if (path.empty()) throw Error("cannot write: empty output path");
 
   // A missing directory is the common user mistake; name it rather than report mkstemp's ENOENT.
@@ -121,6 +109,26 @@ void writeAtomic(const std::string& path, uint64_t size,
   if (std::filesystem::exists(target) && !std::filesystem::is_regular_file(target)) {
     throw Error(path + ": cannot write: exists and is not a regular file");
   }
+  // The temporary is created in the directory: it needs write and search permission there (as
+  // mkstemp would find, but before the work rather than after it).
+  const std::string dir = parent.empty() ? std::string(".") : parent.string();
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) fail(path, errno);
+}
+
+void writeFileAtomic(const std::string& path, const void* data, size_t size,
+                     const ProgressCallback& progress) {
+  writeFileAtomicStreamed(
+      path, size, [&](const ChunkWriter& write) { write(data, size); }, progress);
+}
+
+namespace {
+
+// writeFileAtomicStreamed and writeFileAtomicAt: produce gets the temporary's name and a writer to
+// its descriptor, and writes through either.
+void writeAtomic(const std::string& path, uint64_t size,
+                 const std::function<void(const std::string&, const ChunkWriter&)>& produce,
+                 const ProgressCallback& progress) {
+  checkWritablePath(path);
 
   std::string temp_name = path + ".tmp-XXXXXX";
   std::vector<char> temp(temp_name.begin(), temp_name.end());

@@ -260,6 +260,15 @@ def test_map_gives_what_aer_map_writes(tmp_path):
     assert (tmp_path / "py.tif").read_bytes() == (tmp_path / "cli.tif").read_bytes()
     with pytest.raises(aer.Error, match="not a DEM"):
         aer.map(os.path.join(os.path.dirname(__file__), "..", "data", "odd", "ascii_odd_spacing.stl"))
+    # An output that cannot be written is refused before the DEM is read, not after the map is
+    # drawn: here the DEM does not even exist, and the error is the output's.
+    for draw in (aer.map, aer.map_tiles):
+        with pytest.raises(aer.Error, match="nodir does not exist"):
+            draw(tmp_path / "gone.tif", tmp_path / "nodir" / "m.tif")
+    with pytest.raises(aer.Error, match="is a directory"):
+        aer.check_writable_path(tmp_path)
+    aer.check_writable_path(tmp_path / "fine.tif")
+    assert not (tmp_path / "fine.tif").exists()
 
 
 def test_map_tiles_on_a_dask_cluster_gives_the_bytes_of_one_process(tmp_path):
