@@ -266,6 +266,7 @@ outputs_fail() {
   fi
   # A PNG map's world file and .prj go first (removed again if the PNG fails): either is named.
   check "map into $label" "$expect" "$dir/m." "" "${a[@]}" map "$dem" -o "$dir/m.png"
+  check "map (GeoTIFF) into $label" "$expect" "$dir/m.tif" "" "${a[@]}" map "$dem" -o "$dir/m.tif"
 }
 outputs_fail "a missing folder" "does not exist" "$tmp/nodir" --progress
 [ ! -e "$tmp/nodir" ] && ok || bad "a missing output folder was created"

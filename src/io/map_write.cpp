@@ -4,7 +4,10 @@
 // GDAL writes the GeoTIFF at a temporary path beside the output, which writeFileAtomicAt renames
 // over it, so that a failure leaves nothing (GDAL itself would leave a partial file), and the
 // same map gives the same bytes.
+#include <sys/statvfs.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -24,6 +27,17 @@ namespace {
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
   throw Error(path + ": " + why);
+}
+
+// GDAL's message for a write that failed because the disk is full names its own step ("IO error
+// writing tag data"), not the cause: where the file system of `temp` (still there) has no block
+// left for this process, the cause, first.
+std::string gdalWriteFailure(const std::string& temp, const std::string& gdal_message) {
+  const std::filesystem::path dir = std::filesystem::path(temp).parent_path();
+  struct statvfs fs {};
+  if (::statvfs(dir.empty() ? "." : dir.c_str(), &fs) == 0 && fs.f_bavail == 0)
+    return std::string(std::strerror(ENOSPC)) + " (GDAL: " + gdal_message + ")";
+  return gdal_message;
 }
 
 // A GeoTIFF written by GDAL at a path of writeFileAtomicAt's, strip by strip: each strip is
@@ -83,7 +97,9 @@ void writeGeoTiffStrips(const std::string& path, const GeoGrid& grid,
     }
     api.GDALClose(ds);
     if (ok) ok = api.CPLGetLastErrorType() < CE_Failure;
-    if (!ok) fail(path, "GDAL cannot write it: " + quiet.lastMessage("unknown error"));
+    if (!ok)
+      fail(path,
+           "GDAL cannot write it: " + gdalWriteFailure(temp, quiet.lastMessage("unknown error")));
   });
 }
 
