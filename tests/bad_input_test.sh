@@ -270,6 +270,11 @@ outputs_fail() {
 }
 outputs_fail "a missing folder" "does not exist" "$tmp/nodir" --progress
 [ ! -e "$tmp/nodir" ] && ok || bad "a missing output folder was created"
+# eval --save-images makes its folder (with its parents), before any work; a file in the way is
+# refused then, not after the images are drawn.
+touch "$tmp/afile"
+check "eval --save-images onto a file" "cannot make this folder" "$tmp/afile" "" \
+  "$aer" --progress eval "$one" --save-images "$tmp/afile"
 mkdir "$tmp/outdir"
 check "bake onto a directory" "is a directory" "$tmp/outdir" "" "$aer" bake "$one" -o "$tmp/outdir"
 mkfifo "$tmp/fifo.png"

@@ -17,6 +17,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "../common/cli_checks.hpp"
@@ -111,6 +112,14 @@ void run(const EvalOptions& o) {
   }
   if (o.methods.size() > 1 && !explicit_methods) throw Error("--methods: \"all\" goes alone");
 
+  if (!o.save_images.empty()) {  // the folder made (or refused) before the work, not after it
+    std::error_code error;
+    std::filesystem::create_directories(o.save_images, error);
+    if (error || !std::filesystem::is_directory(o.save_images))
+      throw Error(o.save_images + ": --save-images cannot make this folder: " +
+                  (error ? error.message() : std::string("a file of that name is in the way")));
+  }
+
   const bool from_aer = isAerFile(o.input);
   Bake bake = loadOrBake(o.input, o.bake, up);
   // The classes: the generators' tags, or (SPEC §9) the height's band energies of any height
@@ -156,7 +165,6 @@ void run(const EvalOptions& o) {
       methods.erase(methods.begin() + long(k));
     }
   }
-  if (!o.save_images.empty()) std::filesystem::create_directories(o.save_images);
 
   const uint8_t red[3] = {255, 0, 0};
   std::vector<EvalLayout> layouts;
