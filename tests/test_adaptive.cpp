@@ -28,6 +28,7 @@
 #include "common/bucket_sort.hpp"
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
+#include "common/rounded_to_float.hpp"
 #include "test_meshes.hpp"
 
 namespace aer::adaptive_test {
@@ -292,6 +293,33 @@ TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
                        angleDeg(glm::dvec3(fields.normal(j, v)), glm::dvec3(b.mesh.position(v))));
     EXPECT_LT(worst, 0.3) << "field " << j;
   }
+}
+
+// roundedToFloat gives every component as a float holds it: the centroids of 2,000 triangles
+// of float corners, summed in double and divided by 3 (as adaptive.cpp's faceCentroid), each
+// against its components rounded one at a time through a volatile float. The naive
+// dvec3(glm::vec3(c)) fails this under GCC 12 at -O2 and above (x and y come back unrounded).
+TEST(RoundedToFloat, EveryComponentIsTheFloatItRoundsTo) {
+  std::vector<float> corners(9 * 2000);
+  uint32_t state = 12345u;
+  for (float& c : corners) {
+    state = state * 1664525u + 1013904223u;
+    c = float(state >> 8) / float(1u << 24) - 0.5f;
+  }
+  uint32_t rounded = 0;
+  for (size_t t = 0; t < 2000; ++t) {
+    const float* p = corners.data() + 9 * t;
+    const glm::dvec3 c = (glm::dvec3(p[0], p[1], p[2]) + glm::dvec3(p[3], p[4], p[5]) +
+                          glm::dvec3(p[6], p[7], p[8])) /
+                         3.0;
+    const glm::dvec3 r = roundedToFloat(c);
+    for (int k = 0; k < 3; ++k) {
+      volatile float f = float(c[k]);
+      ASSERT_EQ(r[k], double(f)) << "triangle " << t << ", component " << k;
+      rounded += double(f) != c[k];
+    }
+  }
+  EXPECT_GT(rounded, 3000u);  // most of them needed the rounding (3,939 of 6,000)
 }
 
 TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {

@@ -60,6 +60,7 @@
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
 #include "common/release_memory.hpp"
+#include "common/rounded_to_float.hpp"
 
 namespace aer {
 
@@ -574,8 +575,8 @@ class LevelPieces {
   // hold them, so that a piece is the same whether it is made while they are held or after.
   Piece facePiece(uint32_t face) const {
     Piece p;
-    p.centroid = dvec3(glm::vec3(faceCentroid(mesh_, face)));
-    p.va = dvec3(glm::vec3(faceVectorArea(mesh_, face)));
+    p.centroid = roundedToFloat(faceCentroid(mesh_, face));
+    p.va = roundedToFloat(faceVectorArea(mesh_, face));
     p.area = glm::length(p.va);
     return p;
   }
