@@ -449,7 +449,11 @@ class LevelPieces {
   // beside them and raised the peak by up to 50 MB (more on one thread, which has fewer freed
   // arrays to reuse). From the points they cost less (at 161k faces 3.7 ms against 150 for the
   // shading), where the memory does not matter. The same pieces either way. The pieces the other
-  // fields cut from faces make them from the mesh too.
+  // fields cut from faces come from the mesh too once the points are gone.
+  //
+  // Below that size the points stay until freeFacePoints: the fields that cut every base patch
+  // into its faces (the second and third) take those from them, the same floats in the same
+  // order as from the mesh (roundedToFloat), without its gathers and double arithmetic.
   void dropFacePoints() {
     if (mesh_.faceCount() > kPiecesFromMeshFaces) {
       faces_ = Samples();
@@ -457,10 +461,12 @@ class LevelPieces {
       level(0);
     } else {
       level(0);
-      faces_ = Samples();
     }
   }
-  // The faces as point samples in faceOrder() (valid until dropFacePoints).
+  void freeFacePoints() {
+    faces_ = Samples();
+  }
+  // The faces as point samples in faceOrder() (read by the finest field, valid until it is made).
   const Samples& faces() const {
     return faces_;
   }
@@ -514,6 +520,14 @@ class LevelPieces {
   // Appends base patch p's faces as points (while cutsEveryBasePatch()): atoms(0, p, ...) without
   // moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
+    if (faces_.data.size() != 0) {  // the held points
+      const uint32_t slot = face_order_.slot[p];
+      for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
+        const Piece piece = heldFacePiece(i);
+        out.push_back({piece.centroid, piece.va, piece.area});
+      }
+      return;
+    }
     for (const uint32_t f : hierarchy_.levels[0].faces(p)) {
       const Piece piece = facePiece(f);
       out.push_back({piece.centroid, piece.va, piece.area});
@@ -523,10 +537,15 @@ class LevelPieces {
   // its children, or theirs where a child is wider, down to its faces.
   void atoms(uint32_t s, uint32_t p, double limit, std::vector<Piece>& out) const {
     if (s == 0) {
-      if (released_ && !(pieces_[0][p].extent > wider_))
+      if (released_ && !(pieces_[0][p].extent > wider_)) {
         out.push_back(unpack(pieces_[0][p]));  // narrow enough whole
-      else
+      } else if (faces_.data.size() != 0) {    // the held points
+        const uint32_t slot = face_order_.slot[p];
+        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
+          out.push_back(heldFacePiece(i));
+      } else {
         for (const uint32_t f : hierarchy_.levels[0].faces(p)) out.push_back(facePiece(f));
+      }
       return;
     }
     const Children& children = children_[s - 1];
@@ -583,7 +602,8 @@ class LevelPieces {
   const Mesh& mesh_;
   const Hierarchy& hierarchy_;
   SearchOrder face_order_;  // level 0's patches by their parents in level 1
-  Samples faces_;           // points, in face_order_ (until dropFacePoints)
+  Samples faces_;  // points, in face_order_ (until dropFacePoints, or below kPiecesFromMeshFaces
+                   // freeFacePoints)
   bool released_ = false;
   double wider_ = std::numeric_limits<double>::infinity();  // once released: cut only wider
   std::vector<std::vector<PackedPiece>> pieces_;            // per level, per patch
@@ -1070,6 +1090,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         wider = std::min(wider,
                          (sample_levels[k] == 0 ? 1.0 : 0.5) * kMaxSampleExtentSigmas * sigmas[k]);
       pieces->cutOnlyWider(wider);
+      pieces->freeFacePoints();  // no field after this one cuts every base patch
     }
     const Samples& finer = h == 0 ? pieces->faces() : cut;
 
