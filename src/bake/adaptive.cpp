@@ -458,10 +458,8 @@ class LevelPieces {
     if (mesh_.faceCount() > kPiecesFromMeshFaces) {
       faces_ = Samples();
       releaseFreedMemory();
-      level(0);
-    } else {
-      level(0);
     }
+    level(0);
   }
   void freeFacePoints() {
     faces_ = Samples();
@@ -520,18 +518,9 @@ class LevelPieces {
   // Appends base patch p's faces as points (while cutsEveryBasePatch()): atoms(0, p, ...) without
   // moments.
   void facePoints(uint32_t p, std::vector<PointPart>& out) const {
-    if (faces_.data.size() != 0) {  // the held points
-      const uint32_t slot = face_order_.slot[p];
-      for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i) {
-        const Piece piece = heldFacePiece(i);
-        out.push_back({piece.centroid, piece.va, piece.area});
-      }
-      return;
-    }
-    for (const uint32_t f : hierarchy_.levels[0].faces(p)) {
-      const Piece piece = facePiece(f);
+    eachFacePiece(p, [&](const Piece& piece) {
       out.push_back({piece.centroid, piece.va, piece.area});
-    }
+    });
   }
   // Appends the pieces that make patch p of level s (made by level()), none wider than `limit`:
   // its children, or theirs where a child is wider, down to its faces.
@@ -539,12 +528,8 @@ class LevelPieces {
     if (s == 0) {
       if (released_ && !(pieces_[0][p].extent > wider_)) {
         out.push_back(unpack(pieces_[0][p]));  // narrow enough whole
-      } else if (faces_.data.size() != 0) {    // the held points
-        const uint32_t slot = face_order_.slot[p];
-        for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
-          out.push_back(heldFacePiece(i));
       } else {
-        for (const uint32_t f : hierarchy_.levels[0].faces(p)) out.push_back(facePiece(f));
+        eachFacePiece(p, [&](const Piece& piece) { out.push_back(piece); });
       }
       return;
     }
@@ -579,6 +564,18 @@ class LevelPieces {
     const uint32_t first = faces_.patch_offsets[slot];
     return mergePieces(faces_.patch_offsets[slot + 1] - first,
                        [&](size_t i) { return heldFacePiece(first + uint32_t(i)); });
+  }
+  // add(piece) for each face of base patch p, in its points' order: from the held points, else
+  // from the mesh (the same floats, roundedToFloat).
+  template <typename Add>
+  void eachFacePiece(uint32_t p, const Add& add) const {
+    if (faces_.data.size() != 0) {
+      const uint32_t slot = face_order_.slot[p];
+      for (uint32_t i = faces_.patch_offsets[slot]; i < faces_.patch_offsets[slot + 1]; ++i)
+        add(heldFacePiece(i));
+      return;
+    }
+    for (const uint32_t f : hierarchy_.levels[0].faces(p)) add(facePiece(f));
   }
   // The i-th face point as a piece (while the points are held: the base patches' extents are
   // made from them).
