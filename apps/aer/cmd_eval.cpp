@@ -115,9 +115,8 @@ void run(const EvalOptions& o) {
   if (!o.save_images.empty()) {  // the folder made (or refused) before the work, not after it
     std::error_code error;
     std::filesystem::create_directories(o.save_images, error);
-    if (error || !std::filesystem::is_directory(o.save_images))
-      throw Error(o.save_images + ": --save-images cannot make this folder: " +
-                  (error ? error.message() : std::string("a file of that name is in the way")));
+    if (error)
+      throw Error(o.save_images + ": --save-images cannot make this folder: " + error.message());
   }
 
   const bool from_aer = isAerFile(o.input);
