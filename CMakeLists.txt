@@ -201,6 +201,7 @@ aer_embed_text(${AER_SHADERS_CPP} aer::gl shaderSource "Embedding GLSL shaders" 
 add_library(aer_gl STATIC
   src/gl/context_egl.cpp
   src/gl/gl_program.cpp
+  src/gl/draw_triangles.cpp
   src/gl/renderer.cpp
   src/gl/albedo_pass.cpp
   src/gl/map.cpp

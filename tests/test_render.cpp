@@ -32,6 +32,7 @@
 #include "aer/io.hpp"
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
+#include "gl/draw_triangles.hpp"
 #include "test_meshes.hpp"
 
 namespace aer::render_test {
@@ -594,6 +595,57 @@ TEST(RenderPixels, AerAndLambertMatchTheCpuFormulaAtFaceCentres) {
         EXPECT_LE(check.max_diff, 2) << methodName(method) << " distance " << distance;
       }
     }
+  }
+}
+
+// On llvmpipe a large mesh is drawn in pieces with a flush between them (draw_triangles.hpp):
+// every piece's triangles land where the CPU formula puts them, and the face-id pass, whose
+// shader reads gl_PrimitiveID, still names every face (pieces would restart it at 0).
+TEST(RenderPixels, ALargeMeshDrawnInPiecesMatchesTheCpuFormulaAndItsFaceIds) {
+  Renderer renderer(sharedContext());
+  const Mesh mesh = bumpyGrid(160);  // 51,200 faces
+  const uint32_t faces = mesh.faceCount();
+  const Bake bake = handBake(mesh, 3);
+  renderer.upload(bake);
+  const size_t pieces = gl::drawPieces(faces);
+  ASSERT_GE(pieces, 3u) << "the test context is llvmpipe's, which draws in pieces";
+  const Camera camera =
+      makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 20, .elevation_deg = 60, .distance = 1.6f}),
+                 bake.sphere);
+  constexpr uint32_t kSize = 768;
+  const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, kSize, kSize);
+  const glm::dmat4 vp = glm::dmat4(camera.projection(1.0f) * camera.view());
+  std::vector<uint32_t> landed(pieces, 0), named(pieces, 0);
+  for (uint32_t f = 0; f < faces; ++f) {
+    const glm::vec3 c =
+        (mesh.position(mesh.indices[3 * f]) + mesh.position(mesh.indices[3 * f + 1]) +
+         mesh.position(mesh.indices[3 * f + 2])) /
+        3.0f;
+    const glm::dvec3 s = toPixels(vp, c, kSize, kSize);
+    if (s.z <= 0 || s.x < 0 || s.y < 0 || s.x >= kSize || s.y >= kSize) continue;
+    const size_t piece = size_t(f) * pieces / faces;
+    ++landed[piece];
+    if (ids[size_t(s.y) * kSize + size_t(s.x)] == f + 1) ++named[piece];
+  }
+  for (size_t p = 0; p < pieces; ++p) {
+    SCOPED_TRACE(p);
+    ASSERT_GT(landed[p], 1000u);
+    EXPECT_GE(double(named[p]), 0.8 * landed[p]) << named[p] << " of " << landed[p];
+  }
+  for (Method method : {Method::kAer, Method::kLambert}) {
+    const RenderParams params{
+        .method = method, .width = kSize, .height = kSize, .albedo = {1.0f, 0.8f, 0.5f}};
+    FrameWeights weights;
+    const Image image = renderer.render(camera, params, &weights);
+    std::vector<uint32_t> centre_faces;
+    centrePixels(mesh, camera, ids, kSize, kSize, centre_faces);
+    const size_t last_piece =
+        size_t(std::count_if(centre_faces.begin(), centre_faces.end(),
+                             [&](uint32_t f) { return size_t(f) * pieces / faces == pieces - 1; }));
+    const PixelCheck check = comparePixels(bake, camera, params, image, ids, weights);
+    EXPECT_GT(last_piece, 100u) << methodName(method);
+    EXPECT_GT(check.compared, 1000) << methodName(method);
+    EXPECT_LE(check.max_diff, 2) << methodName(method);
   }
 }
 

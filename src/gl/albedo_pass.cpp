@@ -9,6 +9,7 @@
 #include <string>
 
 #include "aer/error.hpp"
+#include "draw_triangles.hpp"
 
 namespace aer::gl {
 
@@ -144,8 +145,7 @@ void AlbedoPass::drawGroups(GLint u_textured) const {
     const bool textured = t != kNoTexture && textures_[t] != 0;
     glUniform1i(u_textured, textured ? 1 : 0);
     glBindTextureUnit(0, textured ? textures_[t] : 0);
-    glDrawElements(GL_TRIANGLES, counts_[g], GL_UNSIGNED_INT,
-                   reinterpret_cast<const void*>(firsts_[g] * sizeof(uint32_t)));
+    drawTriangles(size_t(counts_[g]), size_t(firsts_[g]));
   }
   glBindTextureUnit(0, 0);
 }
@@ -162,9 +162,7 @@ void AlbedoPass::draw(const glm::mat4& view_projection, bool depth_prepass) {
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glUniform1i(u_textured_, 0);
-    glDrawElements(GL_TRIANGLES,
-                   GLsizei(firsts_.empty() ? 0 : firsts_.back() + size_t(counts_.back())),
-                   GL_UNSIGNED_INT, nullptr);
+    drawTriangles(firsts_.empty() ? 0 : size_t(firsts_.back()) + size_t(counts_.back()));
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }
   glDepthMask(GL_FALSE);

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "aer/error.hpp"
+#include "draw_triangles.hpp"
 
 namespace aer::gl {
 
@@ -108,7 +109,7 @@ void BaselinePasses::drawExaggerated(const MeshDraw& mesh, const Camera& camera,
   glUniform3fv(es_u_.albedo, 1, glm::value_ptr(params.albedo));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, es_buffer_);
   glBindVertexArray(mesh.vao);
-  glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  drawTriangles(size_t(mesh.index_count));
   glBindVertexArray(0);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
   glUseProgram(0);
@@ -188,7 +189,7 @@ void BaselinePasses::drawRadianceScaling(GLuint framebuffer, uint32_t width, uin
   glUniform1f(rsb_u_.centre_depth, -(view * glm::vec4(mesh.sphere.center, 1.0f)).z);
   glUniform1f(rsb_u_.foreshortening, rs.foreshortening);
   glBindVertexArray(mesh.vao);
-  glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  drawTriangles(size_t(mesh.index_count));
 
   // Pass 2: curvature, scaling, into the target (every pixel written).
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);

@@ -37,6 +37,7 @@
 #include "aer/render_target.hpp"
 #include "albedo_pass.hpp"
 #include "baseline_passes.hpp"
+#include "draw_triangles.hpp"
 #include "gl_program.hpp"
 
 namespace aer {
@@ -613,7 +614,7 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
     albedo.drawGroups(textured);
   } else {
     glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
-    glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
+    gl::drawTriangles(index_count);
   }
   glBindVertexArray(0);
   glUseProgram(0);
@@ -699,6 +700,8 @@ std::vector<uint32_t> Renderer::renderFaceIds(const Camera& camera, uint32_t wid
   glUseProgram(r.face_id.id());
   glUniformMatrix4fv(r.face_id_view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
   glBindVertexArray(r.vao);
+  // One call: face_id.frag.glsl / face_color.frag.glsl read gl_PrimitiveID as the face id, and
+  // drawTriangles' pieces would each start it at 0.
   glDrawElements(GL_TRIANGLES, r.index_count, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);
   glUseProgram(0);
@@ -782,6 +785,8 @@ FrameWeights Renderer::drawFaceColorsTo(uint32_t framebuffer, const Camera& came
   glUniform1f(r.face_color_u[3], std::clamp(shade_mix, 0.0f, 1.0f));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.face_colors);
   glBindVertexArray(r.vao);
+  // One call: face_id.frag.glsl / face_color.frag.glsl read gl_PrimitiveID as the face id, and
+  // drawTriangles' pieces would each start it at 0.
   glDrawElements(GL_TRIANGLES, r.index_count, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
