@@ -627,9 +627,12 @@ TEST(RenderPixels, ALargeMeshDrawnInPiecesMatchesTheCpuFormulaAndItsFaceIds) {
     ++landed[piece];
     if (ids[size_t(s.y) * kSize + size_t(s.x)] == f + 1) ++named[piece];
   }
+  std::printf("[ pieces   ] %zu pieces, face centroids on screen per piece %u ... %u\n", pieces,
+              *std::min_element(landed.begin(), landed.end()),
+              *std::max_element(landed.begin(), landed.end()));
   for (size_t p = 0; p < pieces; ++p) {
     SCOPED_TRACE(p);
-    ASSERT_GT(landed[p], 1000u);
+    ASSERT_GT(landed[p], 200u);
     EXPECT_GE(double(named[p]), 0.8 * landed[p]) << named[p] << " of " << landed[p];
   }
   for (Method method : {Method::kAer, Method::kLambert}) {
@@ -643,7 +646,7 @@ TEST(RenderPixels, ALargeMeshDrawnInPiecesMatchesTheCpuFormulaAndItsFaceIds) {
         size_t(std::count_if(centre_faces.begin(), centre_faces.end(),
                              [&](uint32_t f) { return size_t(f) * pieces / faces == pieces - 1; }));
     const PixelCheck check = comparePixels(bake, camera, params, image, ids, weights);
-    EXPECT_GT(last_piece, 100u) << methodName(method);
+    EXPECT_GT(last_piece, 40u) << methodName(method);
     EXPECT_GT(check.compared, 1000) << methodName(method);
     EXPECT_LE(check.max_diff, 2) << methodName(method);
   }

@@ -16,8 +16,8 @@ namespace aer::gl {
 // (docs/benchmarks.md, "Draws in pieces"). The same triangles in the same order, so the same
 // pixels. On other drivers one draw call, as before.
 // Not for a program that reads gl_PrimitiveID: each piece starts it at 0 again.
-inline constexpr size_t kDrawPieces = 8;
-inline constexpr size_t kMinPieceTriangles = 16384;
+inline constexpr size_t kDrawPieces = 32;
+inline constexpr size_t kMinPieceTriangles = 4096;
 void drawTriangles(size_t index_count, size_t first_index = 0);
 // The pieces drawTriangles draws `triangles` in with the current context: 1 .. kDrawPieces.
 size_t drawPieces(size_t triangles);
