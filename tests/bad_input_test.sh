@@ -270,11 +270,15 @@ outputs_fail() {
 }
 outputs_fail "a missing folder" "does not exist" "$tmp/nodir" --progress
 [ ! -e "$tmp/nodir" ] && ok || bad "a missing output folder was created"
-# eval --save-images makes its folder (with its parents), before any work; a file in the way is
-# refused then, not after the images are drawn.
+# eval --save-images checks before any work that it can make its folder (with its parents): a file
+# in the way is refused then, not after the images are drawn.
 touch "$tmp/afile"
 check "eval --save-images onto a file" "cannot make this folder" "$tmp/afile" "" \
   "$aer" --progress eval "$one" --save-images "$tmp/afile"
+# And a bad input leaves no folder behind: it is made once the input has loaded.
+check "eval --save-images of a bad input" "no end_header" "$corpus/no_end_header.ply" "" \
+  "$aer" eval "$corpus/no_end_header.ply" --save-images "$tmp/evalimages/sub"
+[ ! -e "$tmp/evalimages" ] && ok || bad "eval of a bad input left its --save-images folder"
 mkdir "$tmp/outdir"
 check "bake onto a directory" "is a directory" "$tmp/outdir" "" "$aer" bake "$one" -o "$tmp/outdir"
 mkfifo "$tmp/fifo.png"

@@ -9,10 +9,14 @@
 // it is red (every method shades grey) and the silhouette of each image can be read back.
 // --methods all (the default) evaluates every method the renderer can draw and lists the others
 // as unavailable; a method named explicitly that cannot be drawn is an error.
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -39,6 +43,26 @@ namespace aer::cli {
 // This file's own names: the aer binary is built from unity sources (CMakeLists.txt).
 namespace eval_cmd {
 namespace {
+
+[[noreturn]] void saveImagesError(const std::string& folder, int error) {
+  throw Error(folder + ": --save-images cannot make this folder: " + std::strerror(error));
+}
+
+// Throws saveImagesError's message where create_directories(folder) would fail, making nothing:
+// the folder, or the nearest part of its path that exists, must be a directory this process may
+// create entries in (the folder itself, when it exists, only needs to be written into).
+void checkCanMakeFolder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path at = fs::absolute(folder, ec);
+  if (ec) saveImagesError(folder, ec.value());
+  while (!fs::exists(at, ec)) {
+    if (at == at.parent_path()) return;  // nothing of it exists: the root will say
+    at = at.parent_path();
+  }
+  if (!fs::is_directory(at, ec)) saveImagesError(folder, ENOTDIR);
+  if (::access(at.c_str(), W_OK | X_OK) != 0) saveImagesError(folder, errno);
+}
 
 // SPEC §8.5 / issue 14: a pixel is pure black below 3/255.
 constexpr float kBlack = 3.0f / 255.0f;
@@ -112,15 +136,15 @@ void run(const EvalOptions& o) {
   }
   if (o.methods.size() > 1 && !explicit_methods) throw Error("--methods: \"all\" goes alone");
 
-  if (!o.save_images.empty()) {  // the folder made (or refused) before the work, not after it
-    std::error_code error;
-    std::filesystem::create_directories(o.save_images, error);
-    if (error)
-      throw Error(o.save_images + ": --save-images cannot make this folder: " + error.message());
-  }
+  if (!o.save_images.empty()) checkCanMakeFolder(o.save_images);  // before the work
 
   const bool from_aer = isAerFile(o.input);
   Bake bake = loadOrBake(o.input, o.bake, up);
+  if (!o.save_images.empty()) {  // once the input has loaded: a bad one leaves no folder
+    std::error_code error;
+    std::filesystem::create_directories(o.save_images, error);
+    if (error) saveImagesError(o.save_images, error.value());
+  }
   // The classes: the generators' tags, or (SPEC §9) the height's band energies of any height
   // field, or of any mesh with --tag-bands.
   std::string tags = "feature";
