@@ -1087,15 +1087,101 @@ TEST(AdaptiveImage, NoStepsAlongFaceEdgesOnACoarseSphere) {
   }
 }
 
+// Every test mesh, the generated models at 20k faces and rolling hills.
+std::vector<test::NamedMesh> testMeshesAndModels() {
+  std::vector<test::NamedMesh> meshes = test::allKinds();
+  meshes.push_back({"terrain", generateTerrain({.faces = 20000})});
+  meshes.push_back({"relief sphere", generateReliefSphere({.faces = 20000})});
+  meshes.push_back({"rolling hills", rollingHills(60)});
+  return meshes;
+}
+
+TEST(ViewFloor, FacesWhoseNormalsStrayFromTheirOwn) {
+  // weights.hpp viewFloorFaces against the angles themselves (acos in double): a face keeps the
+  // floor where any of its three vertex or smoothed normals lies more than 10 degrees from its
+  // own normal, or where it has no area.
+  const std::vector<test::NamedMesh> meshes = testMeshesAndModels();
+  for (const test::NamedMesh& m : meshes) {
+    SCOPED_TRACE(m.name);
+    const Geometry g = computeGeometry(m.mesh, buildFaceAdjacency(m.mesh));
+    const std::vector<float> smooth =
+        smoothVertexNormals(m.mesh, g.vertex_normals, kViewLightSmoothingPasses);
+    const std::vector<uint8_t> floor = viewFloorFaces(m.mesh, g.vertex_normals, smooth);
+    ASSERT_EQ(floor.size(), size_t(m.mesh.faceCount()));
+    size_t with = 0, near_threshold = 0;
+    for (uint32_t f = 0; f < m.mesh.faceCount(); ++f) {
+      const uint32_t* t = m.mesh.indices.data() + 3 * size_t(f);
+      const glm::dvec3 a(m.mesh.position(t[0]));
+      const glm::dvec3 n =
+          glm::cross(glm::dvec3(m.mesh.position(t[1])) - a, glm::dvec3(m.mesh.position(t[2])) - a);
+      double worst = 0.0;  // degrees
+      for (const std::vector<float>* normals : {&g.vertex_normals, &smooth})
+        for (int k = 0; k < 3; ++k) {
+          const glm::dvec3 v((*normals)[3 * t[k]], (*normals)[3 * t[k] + 1],
+                             (*normals)[3 * t[k] + 2]);
+          const double c = glm::dot(glm::normalize(n), glm::normalize(v));
+          worst = std::max(worst, std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979);
+        }
+      const bool want = !(glm::length(n) > 0.0) || worst > kViewFloorAngleDeg;
+      with += floor[f];
+      if (std::abs(worst - kViewFloorAngleDeg) < 1e-4) {
+        ++near_threshold;
+        continue;
+      }
+      EXPECT_EQ(floor[f], want ? 1 : 0) << "face " << f << ", " << worst << " degrees";
+    }
+    std::printf("[ floor    ] %-22s %zu of %u faces with the view light's floor\n", m.name.c_str(),
+                with, m.mesh.faceCount());
+    EXPECT_LE(near_threshold, 2u);
+  }
+  // A welded cube's vertex normals are its diagonals, 54.7 degrees from every face: all keep it.
+  const Mesh cube = test::cube();
+  const Geometry g = computeGeometry(cube, buildFaceAdjacency(cube));
+  const std::vector<uint8_t> floor =
+      viewFloorFaces(cube, g.vertex_normals,
+                     smoothVertexNormals(cube, g.vertex_normals, kViewLightSmoothingPasses));
+  EXPECT_EQ(std::count(floor.begin(), floor.end(), uint8_t{1}), 12);
+}
+
+TEST(AdaptiveImage, TheFloorPassDrawsTheFacesThatKeepTheFloor) {
+  // The renderer draws the faces without the floor and those with it in two ranges: every face
+  // the id pass sees is drawn by aer too (no pixel left at the background), and the pixels
+  // differ from a draw with the floor everywhere only near occluding contours.
+  const Bake bake = bakeMesh(generateReliefSphere({.faces = 20000}), adaptiveParams());
+  const std::vector<float> smooth =
+      smoothVertexNormals(bake.mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+  const std::vector<uint8_t> floor = viewFloorFaces(bake.mesh, bake.vertex_normals, smooth);
+  const size_t with = size_t(std::count(floor.begin(), floor.end(), uint8_t{1}));
+  ASSERT_GT(with, 0u);
+  ASSERT_LT(with, floor.size());
+  Renderer renderer(context());
+  renderer.upload(bake);
+  const Camera camera =
+      makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = 20, .distance = 2.0f}),
+                 bake.sphere);
+  const RenderParams params{.method = Method::kAer,
+                            .width = 384,
+                            .height = 384,
+                            .background = glm::vec3(1.0f, 0.0f, 1.0f)};
+  const Image image = renderer.render(camera, params);
+  const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 384, 384);
+  size_t seen[2] = {0, 0};
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i] == 0) continue;
+    const uint8_t* px = &image.rgba[4 * i];
+    ++seen[floor[ids[i] - 1]];
+    EXPECT_FALSE(px[0] == 255 && px[1] == 0 && px[2] == 255) << "pixel " << i;
+  }
+  EXPECT_GT(seen[0], 1000u);
+  EXPECT_GT(seen[1], 100u);
+}
+
 TEST(AdaptiveImage, NoBlackPixelsOnAnyTestMeshOrGeneratedModel) {
   // Issue 14: pure-black object pixels (below 3/255) at most 1% at every distance. The view
   // light is two-sided and the tone never under its floor, so open meshes seen from behind and
   // silhouettes stay lit.
   Renderer renderer(context());
-  std::vector<test::NamedMesh> meshes = test::allKinds();
-  meshes.push_back({"terrain", generateTerrain({.faces = 20000})});
-  meshes.push_back({"relief sphere", generateReliefSphere({.faces = 20000})});
-  meshes.push_back({"rolling hills", rollingHills(60)});
+  const std::vector<test::NamedMesh> meshes = testMeshesAndModels();
   for (const test::NamedMesh& m : meshes) {
     SCOPED_TRACE(m.name);
     const Bake bake = bakeMesh(m.mesh, adaptiveParams());

@@ -690,6 +690,17 @@ json makeVectors() {
                        {"home", poseJson(controller.homePose())},
                        {"viewport_height", 400},
                        {"steps", steps}};
+  // weights.hpp viewFloorFaces on a small relief sphere (web/src/render.js viewFloorOrder).
+  {
+    const Bake bake = bakeMesh(generateReliefSphere({.faces = 600}), BakeParams{});
+    const std::vector<float> smooth =
+        smoothVertexNormals(bake.mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+    out["view_floor"] = {{"positions", bake.mesh.positions},
+                         {"normals", bake.vertex_normals},
+                         {"smooth_normals", smooth},
+                         {"indices", bake.mesh.indices},
+                         {"floor", viewFloorFaces(bake.mesh, bake.vertex_normals, smooth)}};
+  }
   return out;
 }
 
@@ -737,6 +748,12 @@ TEST(Web, WeightVectors) {
   expectNear(vectors["orbits"], stored["orbits"], "orbits");
   expectNear(vectors["framing"], stored["framing"], "framing");
   expectNear(vectors["controller"], stored["controller"], "controller");
+  expectNear(vectors["view_floor"], stored["view_floor"], "view_floor");
+  // Both kinds of face, so that the web's split is tested on each.
+  const std::vector<uint8_t> floor = vectors["view_floor"]["floor"];
+  const size_t with = size_t(std::count(floor.begin(), floor.end(), uint8_t{1}));
+  EXPECT_GT(with, 0u);
+  EXPECT_LT(with, floor.size());
   // And the expectations themselves are what this build computes.
   expectNear(vectors["cases"], stored["cases"], "cases");
 }

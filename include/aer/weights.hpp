@@ -310,6 +310,26 @@ float viewNormalMixTargetPx(const WeightParams& params, uint32_t height);
 float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uint32_t height,
                     const WeightParams& params = {});
 
+// SPEC §8.4's view light, V = max(|n . v|, |n_face . v| / 2) (aer.frag.glsl), has its floor of
+// half the face's own light for faces whose vertex normals average faces far apart (a welded
+// cube's corners, a coarse tetrahedron), where the interpolated normal turns edge-on in the middle
+// of a face that looks at the camera and a black band would cross it. A face whose three vertex
+// normals and three smoothed normals (smoothVertexNormals, kViewLightSmoothingPasses) all lie
+// within kViewFloorAngleDeg of its own normal is drawn without the floor: its interpolated and
+// mixed normals stay within that angle of the face's, so the floor could lift its light by at most
+// sin(10 deg) / 2 = 0.087, and only where the face is seen within 10 degrees of edge-on (an
+// occluding contour). On a CPU rasteriser the floor's screen derivatives cost a twentieth of the
+// frame (docs/benchmarks.md); the generated terrain and relief sphere have 6% and 2% of their
+// faces beyond 10 degrees.
+inline constexpr double kViewFloorAngleDeg = 10.0;
+// 1 for each face drawn with the floor (and every face of no area), 0 for the others; in double
+// from the float inputs (web/src/render.js computes the same). The faces are mesh.indices', or
+// `triangles` where given (3 mesh vertex ids a face, e.g. a draw split's faces mapped back).
+// vertex_normals, smooth_normals: 3 * vertices, unit.
+std::vector<uint8_t> viewFloorFaces(const Mesh& mesh, const std::vector<float>& vertex_normals,
+                                    const std::vector<float>& smooth_normals,
+                                    std::span<const uint32_t> triangles = {});
+
 // One frame of aer baked into colours, for viewers that know nothing of aer (`aer export`). The
 // view light is evaluated per vertex, V_v = max(0, n . normalise(eye.xyz - p_v eye.w)) (the
 // adaptive style: the absolute value, two-sided), eye homogeneous as Camera::eyeHomogeneous
@@ -321,11 +341,12 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 // Face colours (3 * faces bytes): round(255 clamp(blendPixel(weights, E(f), mean of f's three
 // V_v, albedo))) (the adaptive style: the mean of its vertices' colours, or where the face looks
 // at the eye more than that mean V, the frame with half its own light, as the renderer's floor
-// does), i.e. the image's values at the face's vertices, averaged as the bake averages
-// its vertex brightness (SPEC §4). Vertex colours (3 * vertices bytes): the area-weighted mean of
-// the enhancement term over the incident faces, plus the vertex's own view term (a smooth
-// approximation for viewers that interpolate colours; a vertex of no valid face gets the view
-// term alone). weights: computeFrameWeights for the same bake and camera. albedo in [0, 1].
+// does on the faces viewFloorFaces gives it), i.e. the image's values at the face's vertices,
+// averaged as the bake averages its vertex brightness (SPEC §4). Vertex colours (3 * vertices
+// bytes): the area-weighted mean of the enhancement term over the incident faces, plus the vertex's
+// own view term (a smooth approximation for viewers that interpolate colours; a vertex of no valid
+// face gets the view term alone). weights: computeFrameWeights for the same bake and camera. albedo
+// in [0, 1].
 enum class ColourAt { kFace, kVertex };
 std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
                                   const Camera& camera, uint32_t height, glm::vec3 albedo,

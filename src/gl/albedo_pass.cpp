@@ -41,6 +41,7 @@ void AlbedoPass::release() {
   vao_ = positions_ = colors_ = uvs_ = indices_ = 0;
   textures_.clear();
   counts_.clear();
+  plain_counts_.clear();
   firsts_.clear();
   group_texture_.clear();
   source_.clear();
@@ -54,7 +55,7 @@ void AlbedoPass::build() {
   u_textured_ = program_.uniform("u_textured");
 }
 
-void AlbedoPass::upload(const Mesh& mesh) {
+void AlbedoPass::upload(const Mesh& mesh, const ViewFloor& view_floor) {
   release();
   const Appearance& a = mesh.appearance;
   if (a.empty()) return;
@@ -71,7 +72,24 @@ void AlbedoPass::upload(const Mesh& mesh) {
   }
   const std::vector<uint8_t>& colours = split.colors;
   const std::vector<float>& uvs = split.uvs;
-  const std::vector<uint32_t>& indices = split.indices;
+  std::vector<uint32_t> indices = split.indices;
+  plain_counts_.assign(counts_.size(), 0);
+  if (view_floor) {
+    std::vector<uint32_t> triangles(indices.size());
+    for (size_t i = 0; i < indices.size(); ++i) triangles[i] = split.source[indices[i]];
+    const std::vector<uint8_t> floor = view_floor(triangles);
+    // Each group's faces without the floor first, in their order, then the others.
+    size_t out = 0;
+    for (size_t g = 0; g < counts_.size(); ++g) {
+      const size_t first = firsts_[g] / 3, end = first + size_t(counts_[g]) / 3;
+      for (int pass = 0; pass < 2; ++pass)
+        for (size_t f = first; f < end; ++f) {
+          if (floor[f] != pass) continue;
+          std::memcpy(&indices[3 * out++], &split.indices[3 * f], 3 * sizeof(uint32_t));
+          if (pass == 0) plain_counts_[g] += 3;
+        }
+    }
+  }
 
   while (glGetError() != GL_NO_ERROR) {
   }
@@ -146,6 +164,24 @@ void AlbedoPass::drawGroups(GLint u_textured) const {
     glUniform1i(u_textured, textured ? 1 : 0);
     glBindTextureUnit(0, textured ? textures_[t] : 0);
     drawTriangles(size_t(counts_[g]), size_t(firsts_[g]));
+  }
+  glBindTextureUnit(0, 0);
+}
+
+void AlbedoPass::drawGroups(GroupProgram plain, GroupProgram floor) const {
+  for (size_t g = 0; g < counts_.size(); ++g) {
+    const uint16_t t = group_texture_[g];
+    const bool textured = t != kNoTexture && textures_[t] != 0;
+    glBindTextureUnit(0, textured ? textures_[t] : 0);
+    const size_t split = size_t(plain_counts_[g]);
+    const size_t ranges[2][2] = {{firsts_[g], split}, {firsts_[g] + split, counts_[g] - split}};
+    for (int k = 0; k < 2; ++k) {
+      if (ranges[k][1] == 0) continue;
+      const GroupProgram& p = k == 0 ? plain : floor;
+      glUseProgram(p.program);
+      glUniform1i(p.u_textured, textured ? 1 : 0);
+      drawTriangles(ranges[k][1], ranges[k][0]);
+    }
   }
   glBindTextureUnit(0, 0);
 }

@@ -11,7 +11,9 @@
 #include <epoxy/gl.h>
 
 #include <cstdint>
+#include <functional>
 #include <glm/mat4x4.hpp>
+#include <span>
 #include <vector>
 
 #include "aer/mesh.hpp"
@@ -28,7 +30,11 @@ class AlbedoPass {
 
   // Uploads the mesh's appearance (nothing when it is empty), replacing any before. Throws
   // aer::Error when a texture exceeds the GPU's size limit or the GPU is out of memory.
-  void upload(const Mesh& mesh);
+  // With view_floor (the adaptive style's, weights.hpp viewFloorFaces: given the split's faces as
+  // mesh vertex ids, 3 a face, 1 for each face drawn with the floor), each group's faces go
+  // without the floor first, then the others, for drawGroups' two programs.
+  using ViewFloor = std::function<std::vector<uint8_t>(std::span<const uint32_t>)>;
+  void upload(const Mesh& mesh, const ViewFloor& view_floor = {});
   void release();
   bool present() const { return vao_ != 0; }
   // Multiplies the bound framebuffer's colour by the albedo where the mesh is seen. With
@@ -47,6 +53,13 @@ class AlbedoPass {
   // Draws the bound VAO's triangles group by group, each with its texture on unit 0 and
   // u_textured (a uniform location of the bound program, -1 when unused) set.
   void drawGroups(GLint u_textured) const;
+  // The same with two programs (uniforms set): in each group the faces without the view floor
+  // with `plain`, then the others with `floor` (all with `floor` unless upload had view_floor).
+  struct GroupProgram {
+    GLuint program = 0;
+    GLint u_textured = -1;
+  };
+  void drawGroups(GroupProgram plain, GroupProgram floor) const;
 
  private:
   void build();
@@ -58,6 +71,7 @@ class AlbedoPass {
   // Faces grouped by texture: group g draws counts_[g] indices from firsts_[g] with
   // textures_[group_texture_[g]] (or none when it is kNoTexture).
   std::vector<GLsizei> counts_;
+  std::vector<GLsizei> plain_counts_;  // of counts_[g], the indices drawn without the view floor
   std::vector<size_t> firsts_;
   std::vector<uint16_t> group_texture_;
   std::vector<uint32_t> source_;

@@ -91,10 +91,17 @@ struct Renderer::Impl {
   HillshadeUniforms hillshade_cu{};
   GLuint vao_colour = 0, colour_normals = 0, colour_shading = 0, colour_smooth = 0;
   glm::vec3 up{0.0f, 0.0f, 1.0f};  // the bake's up axis: the hillshades' ground frame
-  struct {
+  struct AerUniforms {
     GLint view_projection, eye, albedo, level_blend, view_blend, depth_axis, face_depth;
     GLint logit, bound, exposure, bright_share, textured;
-  } aer_u{};
+  };
+  AerUniforms aer_u{};
+  // The adaptive style's faces without the view light's floor (weights.hpp viewFloorFaces) are
+  // drawn by aer_plain (AER_FACE_FLOOR 0): the first aer_plain_indices of indices_aer, whose faces
+  // go in face order without the floor, then in face order with it.
+  gl::Program aer_plain;
+  AerUniforms aer_plain_u{};
+  GLsizei aer_plain_indices = 0;
   GLint face_id_view_projection = -1;
   // drawFaceColorsTo (the viewer's debug views): program built on first use, one RGBA8 per face.
   gl::Program face_color;
@@ -169,22 +176,30 @@ struct Renderer::Impl {
     if (words == aer_words && per_vertex == aer_per_vertex && gains == aer_gains &&
         colour == aer_albedo && aer.id() != 0)
       return;
-    aer = gl::Program("aer.vert.glsl", "aer.frag.glsl",
-                      "#define AER_WORDS " + std::to_string(words) + "\n#define AER_PER_VERTEX " +
-                          (per_vertex ? "1" : "0") + "\n#define AER_GAINS " + (gains ? "1" : "0") +
-                          "\n" + (colour ? "#define AER_ALBEDO 1\n" : ""));
-    aer_u = {aer.uniform("u_view_projection"),
-             aer.uniform("u_eye"),
-             aer.uniform("u_albedo"),
-             aer.uniform("u_level_blend"),
-             aer.uniform("u_view_blend"),
-             per_vertex ? aer.uniform("u_depth_axis") : -1,
-             per_vertex ? aer.uniform("u_face_depth") : -1,
-             gains ? aer.uniform("u_logit") : -1,
-             gains ? aer.uniform("u_bound") : -1,
-             gains ? aer.uniform("u_exposure") : -1,
-             gains ? aer.uniform("u_bright_share") : -1,
-             colour ? aer.uniform("u_textured") : -1};
+    const std::string defines = "#define AER_WORDS " + std::to_string(words) +
+                                "\n#define AER_PER_VERTEX " + (per_vertex ? "1" : "0") +
+                                "\n#define AER_GAINS " + (gains ? "1" : "0") + "\n" +
+                                (colour ? "#define AER_ALBEDO 1\n" : "");
+    auto uniforms = [&](const gl::Program& p) {
+      return AerUniforms{p.uniform("u_view_projection"),
+                         p.uniform("u_eye"),
+                         p.uniform("u_albedo"),
+                         p.uniform("u_level_blend"),
+                         p.uniform("u_view_blend"),
+                         per_vertex ? p.uniform("u_depth_axis") : -1,
+                         per_vertex ? p.uniform("u_face_depth") : -1,
+                         gains ? p.uniform("u_logit") : -1,
+                         gains ? p.uniform("u_bound") : -1,
+                         gains ? p.uniform("u_exposure") : -1,
+                         gains ? p.uniform("u_bright_share") : -1,
+                         colour ? p.uniform("u_textured") : -1};
+    };
+    aer = gl::Program("aer.vert.glsl", "aer.frag.glsl", defines);
+    aer_u = uniforms(aer);
+    aer_plain = per_vertex ? gl::Program("aer.vert.glsl", "aer.frag.glsl",
+                                         defines + "#define AER_FACE_FLOOR 0\n")
+                           : gl::Program();
+    aer_plain_u = per_vertex ? uniforms(aer_plain) : AerUniforms{};
     aer_words = words;
     aer_per_vertex = per_vertex;
     aer_gains = gains;
@@ -363,8 +378,31 @@ void Renderer::upload(const Bake& bake) {
   glCreateBuffers(1, &r.indices);
   glNamedBufferStorage(r.indices, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)),
                        mesh.indices.data(), 0);
+  // SPEC §8.4: the adaptive style's view light far away, on normals smoothed over about 1.6 mean
+  // edges (attribute 3; aer.vert.glsl mixes them in where faces shrink below a pixel).
+  const std::vector<float> smooth =
+      per_vertex ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses)
+                 : std::vector<float>();
+  size_t plain_faces = 0;
   if (per_vertex) {
-    r.indices_aer = r.indices;
+    // The faces without the view light's floor first (aer_plain), then those with it; one
+    // buffer for both draws where all faces are of one kind.
+    const std::vector<uint8_t> floor = viewFloorFaces(mesh, bake.vertex_normals, smooth);
+    for (uint8_t f : floor) plain_faces += f == 0;
+    if (plain_faces == 0 || plain_faces == faces) {
+      r.indices_aer = r.indices;
+    } else {
+      indices.resize(mesh.indices.size());
+      size_t out = 0;
+      for (uint8_t pass = 0; pass < 2; ++pass)
+        for (uint32_t f = 0; f < faces; ++f)
+          if (floor[f] == pass)
+            std::memcpy(&indices[3 * out++], &mesh.indices[3 * size_t(f)], 3 * sizeof(uint32_t));
+      glCreateBuffers(1, &r.indices_aer);
+      glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)),
+                           indices.data(), 0);
+      std::vector<uint32_t>().swap(indices);
+    }
   } else {
     glCreateBuffers(1, &r.indices_aer);
     glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)),
@@ -391,11 +429,7 @@ void Renderer::upload(const Bake& bake) {
   glVertexArrayAttribBinding(r.vao_aer, 2, 2);
   glEnableVertexArrayAttrib(r.vao_aer, 2);
   glVertexArrayElementBuffer(r.vao_aer, r.indices_aer);
-  std::vector<float> smooth;
   if (per_vertex) {
-    // SPEC §8.4: the adaptive style's view light far away, on normals smoothed over about 1.6
-    // mean edges (attribute 3; aer.vert.glsl mixes them in where faces shrink below a pixel).
-    smooth = smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses);
     glCreateBuffers(1, &r.smooth_normals);
     glNamedBufferStorage(r.smooth_normals, GLsizeiptr(smooth.size() * sizeof(float)), smooth.data(),
                          0);
@@ -410,6 +444,7 @@ void Renderer::upload(const Bake& bake) {
   }
   r.duplicated_vertices = static_cast<uint32_t>(out_vertices - vertices);
   r.index_count = GLsizei(mesh.indices.size());
+  r.aer_plain_indices = GLsizei(3 * plain_faces);
   r.level_count = levels;
   r.modulation_mid = bake.params.adaptive.mid;
   r.tone_logit = toneLogitTable(bake.params.adaptive.floor, bake.params.adaptive.mid);
@@ -418,7 +453,13 @@ void Renderer::upload(const Bake& bake) {
   r.mean_face_area = bake.mean_face_area;
   r.sphere = bake.sphere;
   r.vertex_count = vertices;
-  r.albedo.upload(mesh);
+  if (per_vertex) {
+    r.albedo.upload(mesh, [&](std::span<const uint32_t> triangles) {
+      return viewFloorFaces(mesh, bake.vertex_normals, smooth, triangles);
+    });
+  } else {
+    r.albedo.upload(mesh);
+  }
   if (r.albedo.present()) {
     // The split vertices for the methods that multiply in their own pass: each takes its mesh
     // vertex's normal, shading words and smoothed normal.
@@ -578,30 +619,34 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
       for (float& b : blend) b /= modulation_mid;
     }
     buildAerProgram(aer_words, aer_per_vertex, gains, single);
-    glUseProgram(aer.id());
-    glUniformMatrix4fv(aer_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-    glUniform4fv(aer_u.eye, 1, glm::value_ptr(eye));
-    glUniform3fv(aer_u.albedo, 1, glm::value_ptr(params.albedo));
-    glUniform4fv(aer_u.level_blend, kMaxLevels / 4, blend.data());  // u_level_blend[2]
-    glUniform1f(aer_u.view_blend, view_blend);
-    if (aer_per_vertex) {
-      // Where a face spans the view normal's mix target (kViewNormalMixTarget times the view
-      // light's): its depth (perspective), or for an orthographic camera, where depth does not
-      // matter, the face's size over the target.
-      const float target = weights.view_mix_px;
-      const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
-      const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
-      const glm::vec3 fwd = camera.forward();
-      const glm::vec4 axis = camera.orthographic()
-                                 ? glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)
-                                 : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
-      glUniform4fv(aer_u.depth_axis, 1, glm::value_ptr(axis));
-      glUniform1f(aer_u.face_depth, face_scale);
-      if (gains) {
-        glUniform1fv(aer_u.logit, GLsizei(tone_logit.size()), tone_logit.data());
-        glUniform1f(aer_u.bound, weights.bound);
-        glUniform1f(aer_u.exposure, weights.exposure);
-        glUniform1f(aer_u.bright_share, weights.bright_share);
+    // Both programs of the adaptive style take the same uniforms; the floor's last.
+    for (int k = aer_per_vertex ? 0 : 1; k < 2; ++k) {
+      const AerUniforms& u = k == 0 ? aer_plain_u : aer_u;
+      glUseProgram(k == 0 ? aer_plain.id() : aer.id());
+      glUniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+      glUniform4fv(u.eye, 1, glm::value_ptr(eye));
+      glUniform3fv(u.albedo, 1, glm::value_ptr(params.albedo));
+      glUniform4fv(u.level_blend, kMaxLevels / 4, blend.data());  // u_level_blend[2]
+      glUniform1f(u.view_blend, view_blend);
+      if (aer_per_vertex) {
+        // Where a face spans the view normal's mix target (kViewNormalMixTarget times the view
+        // light's): its depth (perspective), or for an orthographic camera, where depth does not
+        // matter, the face's size over the target.
+        const float target = weights.view_mix_px;
+        const float face_world = 2.0f * std::sqrt(mean_face_area / 3.14159265f);
+        const float face_scale = face_world * camera.focalPixels(float(params.height)) / target;
+        const glm::vec3 fwd = camera.forward();
+        const glm::vec4 axis = camera.orthographic()
+                                   ? glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)
+                                   : glm::vec4(fwd, -glm::dot(camera.pose.eye, fwd));
+        glUniform4fv(u.depth_axis, 1, glm::value_ptr(axis));
+        glUniform1f(u.face_depth, face_scale);
+        if (gains) {
+          glUniform1fv(u.logit, GLsizei(tone_logit.size()), tone_logit.data());
+          glUniform1f(u.bound, weights.bound);
+          glUniform1f(u.exposure, weights.exposure);
+          glUniform1f(u.bright_share, weights.bright_share);
+        }
       }
     }
   }
@@ -611,7 +656,20 @@ FrameWeights Renderer::Impl::drawInto(GLuint framebuffer, uint32_t viewport_w, u
                            : params.method == Method::kAer   ? aer_u.textured
                                                              : hillshade_cu.textured;
     glBindVertexArray(vao_colour);
-    albedo.drawGroups(textured);
+    if (params.method == Method::kAer)
+      albedo.drawGroups({aer_plain.id(), aer_plain_u.textured}, {aer.id(), aer_u.textured});
+    else
+      albedo.drawGroups(textured);
+  } else if (params.method == Method::kAer && aer_per_vertex) {
+    glBindVertexArray(vao_aer);
+    if (aer_plain_indices > 0) {
+      glUseProgram(aer_plain.id());
+      gl::drawTriangles(size_t(aer_plain_indices));
+    }
+    if (aer_plain_indices < index_count) {
+      glUseProgram(aer.id());
+      gl::drawTriangles(size_t(index_count - aer_plain_indices), size_t(aer_plain_indices));
+    }
   } else {
     glBindVertexArray(params.method == Method::kAer ? vao_aer : vao);
     gl::drawTriangles(index_count);

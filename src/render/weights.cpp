@@ -554,6 +554,34 @@ float viewNormalMix(const Camera& camera, glm::vec3 p, float mean_face_area, uin
 // The adaptive view light never falls below this share of the face's own (aer.frag.glsl).
 constexpr float kFaceLightShare = 0.5f;
 
+std::vector<uint8_t> viewFloorFaces(const Mesh& mesh, const std::vector<float>& vertex_normals,
+                                    const std::vector<float>& smooth_normals,
+                                    std::span<const uint32_t> triangles) {
+  if (triangles.empty()) triangles = mesh.indices;
+  const size_t faces = triangles.size() / 3;
+  const size_t normal_floats = 3 * size_t(mesh.vertexCount());
+  if (vertex_normals.size() != normal_floats || smooth_normals.size() != normal_floats)
+    throw std::invalid_argument("viewFloorFaces: normals of another mesh");
+  const double min_cosine = std::cos(kViewFloorAngleDeg * kPi / 180.0);
+  std::vector<uint8_t> floor(faces, 1);
+  for (size_t f = 0; f < faces; ++f) {
+    const uint32_t* t = triangles.data() + 3 * f;
+    const glm::dvec3 a(mesh.position(t[0]));
+    const glm::dvec3 n =
+        glm::cross(glm::dvec3(mesh.position(t[1])) - a, glm::dvec3(mesh.position(t[2])) - a);
+    const double length = glm::length(n);
+    if (!(length > 0.0) || !std::isfinite(length)) continue;
+    bool near = true;
+    for (const std::vector<float>* normals : {&vertex_normals, &smooth_normals})
+      for (int k = 0; k < 3; ++k) {
+        const float* m = normals->data() + 3 * size_t(t[k]);
+        near = near && (n.x * m[0] + n.y * m[1] + n.z * m[2]) >= min_cosine * length;
+      }
+    floor[f] = near ? 0 : 1;
+  }
+  return floor;
+}
+
 namespace {
 // GLSL's smoothstep(0, edge, x).
 float smoothstep0(float edge, float x) {
@@ -574,6 +602,8 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   const std::vector<float> smooth =
       adaptive ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses)
                : std::vector<float>{};
+  const std::vector<uint8_t> view_floor =
+      adaptive ? viewFloorFaces(mesh, bake.vertex_normals, smooth) : std::vector<uint8_t>{};
   std::vector<float> view(vertices);
   for (uint32_t v = 0; v < vertices; ++v) {
     const glm::vec3 p = mesh.position(v);
@@ -647,7 +677,12 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
     for (uint32_t f = 0; f < faces; ++f) {
       const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
       float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
-      // aer.frag.glsl's floor of half the face's own light, at the centroid.
+      // aer.frag.glsl's floor of half the face's own light, at the centroid (on the faces that
+      // have it).
+      if (!view_floor[f]) {
+        for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);
+        continue;
+      }
       const glm::vec3 p0 = mesh.position(idx[0]), p1 = mesh.position(idx[1]),
                       p2 = mesh.position(idx[2]);
       const glm::vec3 cross = glm::cross(p1 - p0, p2 - p0);

@@ -104,9 +104,11 @@ const kAerFragment = `#version 300 es
 // aer.frag.glsl (AER_PER_VERTEX 1): I = albedo * min(1, V * M),
 // M = 1 + (w_v + e - 1) smoothstep(0, 0.7, |n . v|), or with gains (SPEC §9)
 // I = albedo * shoulder(exposure V M), M = 1 + (m - 1) smoothstep(0, 0.9, |n . v|), M - 1
-// (times the exposure) formed per vertex, V = max(|n . v|, |n_face . v| / 2).
+// (times the exposure) formed per vertex, V = max(|n . v|, |n_face . v| / 2) on the faces that
+// have the floor (u_face_floor; weights.hpp viewFloorFaces), else |n . v|.
 precision highp float;
 uniform vec4 u_eye;
+uniform bool u_face_floor;
 uniform vec3 u_albedo;
 uniform bool u_gains;
 uniform float u_exposure;
@@ -120,8 +122,11 @@ const float kShoulder = 0.75;
 void main() {
   vec3 n = normalize(v_normal);
   vec3 v = normalize(u_eye.xyz - v_position * u_eye.w);
-  vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
-  float view = max(abs(dot(n, v)), kFaceLightShare * abs(dot(face_normal, v)));
+  float view = abs(dot(n, v));
+  if (u_face_floor) {
+    vec3 face_normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
+    view = max(view, kFaceLightShare * abs(dot(face_normal, v)));
+  }
   float value = view * (u_exposure + v_enhancement);
   if (u_gains && value > kShoulder) {
     float over = min((value - kShoulder) / (1.0 - kShoulder), 2.0);
@@ -198,6 +203,66 @@ export function hillshadeLight(frame, azimuthDeg, altitudeDeg) {
     h * (Math.sin(az) * frame.east[k] + Math.cos(az) * frame.north[k]) + Math.sin(alt) * frame.up[k]));
 }
 
+// An accessor's values as floats (glTF's rules for normalised integers), `components` a vertex.
+function floats(acc) {
+  const size = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5126: 4 }[acc.componentType];
+  const read = {
+    5120: (d, o) => (acc.normalized ? Math.max(d.getInt8(o) / 127, -1) : d.getInt8(o)),
+    5121: (d, o) => (acc.normalized ? d.getUint8(o) / 255 : d.getUint8(o)),
+    5122: (d, o) => (acc.normalized ? Math.max(d.getInt16(o, true) / 32767, -1) : d.getInt16(o, true)),
+    5123: (d, o) => (acc.normalized ? d.getUint16(o, true) / 65535 : d.getUint16(o, true)),
+    5126: (d, o) => d.getFloat32(o, true),
+  }[acc.componentType];
+  const data = new DataView(acc.bytes.buffer, acc.bytes.byteOffset, acc.bytes.byteLength);
+  const out = new Float64Array(acc.count * acc.components);
+  for (let i = 0; i < acc.count; ++i)
+    for (let k = 0; k < acc.components; ++k)
+      out[i * acc.components + k] = read(data, i * acc.stride + k * size);
+  return out;
+}
+
+// weights.hpp viewFloorFaces: a face whose vertex normals and smoothed normals all lie within 10
+// degrees of its own normal is drawn without the view light's floor. Returns the model's indices
+// with each group's faces without the floor first, then the others, and the groups with `plain`,
+// the count of indices of the first kind.
+export function viewFloorOrder(model) {
+  const a = model.attributes;
+  const p = floats(a.POSITION), n = floats(a.NORMAL), s = floats(a[model.aer.smooth_normal_attribute]);
+  // Positions are translation + scale * stored (one positive scale): the same face normal.
+  const minCosine = Math.cos((10 * Math.PI) / 180);
+  const idx = model.indices, out = new Uint32Array(idx.length);
+  const groups = [];
+  let at = 0;
+  for (const g of model.groups) {
+    const floor = new Uint8Array(g.count / 3);
+    for (let f = 0; f < g.count / 3; ++f) {
+      const t = idx.subarray(g.first + 3 * f, g.first + 3 * f + 3);
+      const ex = [0, 1, 2].map((k) => p[3 * t[1] + k] - p[3 * t[0] + k]);
+      const ey = [0, 1, 2].map((k) => p[3 * t[2] + k] - p[3 * t[0] + k]);
+      const c = [ex[1] * ey[2] - ex[2] * ey[1], ex[2] * ey[0] - ex[0] * ey[2], ex[0] * ey[1] - ex[1] * ey[0]];
+      const length = Math.hypot(c[0], c[1], c[2]);
+      let near = length > 0 && Number.isFinite(length);
+      for (const m of [n, s])
+        for (let k = 0; k < 3 && near; ++k) {
+          const v = 3 * t[k];
+          const lm = Math.hypot(m[v], m[v + 1], m[v + 2]);
+          near = c[0] * m[v] + c[1] * m[v + 1] + c[2] * m[v + 2] >= minCosine * length * lm;
+        }
+      floor[f] = near ? 0 : 1;
+    }
+    const first = at;
+    for (const pass of [0, 1])
+      for (let f = 0; f < floor.length; ++f)
+        if (floor[f] === pass) {
+          out.set(idx.subarray(g.first + 3 * f, g.first + 3 * f + 3), at);
+          at += 3;
+        }
+    const plain = 3 * floor.reduce((k, x) => k + (x === 0 ? 1 : 0), 0);
+    groups.push({ first, count: g.count, texture: g.texture, plain });
+  }
+  return { indices: out, groups };
+}
+
 function compile(gl, type, source) {
   const shader = gl.createShader(type);
   gl.shaderSource(shader, source);
@@ -257,9 +322,11 @@ export class Renderer {
     if (a.TEXCOORD_0) attribute(6, a.TEXCOORD_0);
     else gl.vertexAttrib2f(6, 0, 0);
     this.textures = [];
+    const order = viewFloorOrder(model);
+    this.groups = order.groups;
     const index = gl.createBuffer();
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, index);
-    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, model.indices, gl.STATIC_DRAW);
+    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, order.indices, gl.STATIC_DRAW);
     gl.bindVertexArray(null);
   }
 
@@ -366,11 +433,16 @@ export class Renderer {
     gl.uniform1i(u.u_texture, 0);
     gl.bindVertexArray(this.vao);
     gl.activeTexture(gl.TEXTURE0);
-    for (const g of coloured ? model.groups : [{ first: 0, count: model.indices.length, texture: -1 }]) {
-      const texture = g.texture >= 0 ? this.textures[g.texture] : null;
+    // Each group's faces without the view light's floor, then those with it (viewFloorOrder).
+    for (const g of this.groups) {
+      const texture = coloured && g.texture >= 0 ? this.textures[g.texture] : null;
       gl.uniform1i(u.u_textured, texture ? 1 : 0);
       gl.bindTexture(gl.TEXTURE_2D, texture);
-      gl.drawElements(gl.TRIANGLES, g.count, gl.UNSIGNED_INT, 4 * g.first);
+      for (const [first, count, floor] of [[g.first, g.plain, 0], [g.first + g.plain, g.count - g.plain, 1]]) {
+        if (count === 0) continue;
+        gl.uniform1i(u.u_face_floor, floor);
+        gl.drawElements(gl.TRIANGLES, count, gl.UNSIGNED_INT, 4 * first);
+      }
     }
     gl.bindTexture(gl.TEXTURE_2D, null);
     gl.bindVertexArray(null);

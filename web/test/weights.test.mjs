@@ -6,6 +6,7 @@ import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 import { CameraController, framingDistance, makeCamera, orbitPose, poseFromJson } from "../src/camera.js";
+import { viewFloorOrder } from "../src/render.js";
 import { areaWeight, areaWeightLog, bandWeight, frameWeights } from "../src/weights.js";
 
 const vectors = JSON.parse(readFileSync(fileURLToPath(
@@ -82,5 +83,33 @@ test("the controller moves as the C++'s", () => {
       controller.zoom(step.zoom);
     }
     near(controller.pose, step.pose, JSON.stringify(step));
+  }
+});
+
+test("the faces drawn with the view light's floor are the C++'s", () => {
+  const v = vectors.view_floor;
+  const accessor = (values) => {
+    const f = Float32Array.from(values);
+    return { bytes: new Uint8Array(f.buffer), componentType: 5126, normalized: false,
+      components: 3, count: values.length / 3, stride: 12 };
+  };
+  const indices = Uint32Array.from(v.indices);
+  const half = 3 * Math.floor(indices.length / 6);  // two groups, as a textured model has
+  const model = {
+    aer: { smooth_normal_attribute: "_AER_SMOOTH_NORMAL" },
+    attributes: { POSITION: accessor(v.positions), NORMAL: accessor(v.normals),
+      _AER_SMOOTH_NORMAL: accessor(v.smooth_normals) },
+    indices,
+    groups: [{ first: 0, count: half, texture: -1 }, { first: half, count: indices.length - half, texture: 0 }],
+  };
+  const order = viewFloorOrder(model);
+  const faces = (from, to) => [...Array((to - from) / 3).keys()].map((k) => from / 3 + k);
+  for (const [g, group] of order.groups.entries()) {
+    const source = model.groups[g];
+    const own = faces(source.first, source.first + source.count);
+    const want = [...own.filter((f) => v.floor[f] === 0), ...own.filter((f) => v.floor[f] === 1)];
+    assert.equal(group.plain, 3 * own.filter((f) => v.floor[f] === 0).length, `group ${g}`);
+    assert.deepEqual([...order.indices.subarray(group.first, group.first + group.count)],
+      want.flatMap((f) => v.indices.slice(3 * f, 3 * f + 3)), `group ${g}`);
   }
 });

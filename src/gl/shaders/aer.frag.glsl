@@ -20,6 +20,13 @@
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
+// AER_FACE_FLOOR 0 (with AER_PER_VERTEX 1): V = |n . v| alone, for the faces whose vertex and
+// smoothed normals lie within 10 degrees of their own (weights.hpp viewFloorFaces), where the
+// floor could add at most 0.087 at an occluding contour and its screen derivatives cost a CPU
+// rasteriser a twentieth of the frame.
+#ifndef AER_FACE_FLOOR
+#define AER_FACE_FLOOR 1
+#endif
 // Uniforms:
 uniform vec4 u_eye;          // the camera, homogeneous: (eye, 1) perspective, (toward it, 0) ortho
 uniform vec3 u_albedo;       // linear RGB
@@ -59,11 +66,16 @@ void main() {
   // the middle of a face that looks at the camera, and a black band would cross it.
   // The three vectors unnormalised, their lengths divided out of the dot products at once.
   vec3 to_eye = u_eye.xyz - v_position * u_eye.w;
+#if AER_FACE_FLOOR
   vec3 face_normal = cross(dFdx(v_position), dFdy(v_position));
   float view = max(abs(dot(v_normal, to_eye)) * inversesqrt(dot(v_normal, v_normal)),
                    abs(dot(face_normal, to_eye)) *
                        (kFaceLightShare * inversesqrt(dot(face_normal, face_normal)))) *
                inversesqrt(dot(to_eye, to_eye));
+#else
+  float view = abs(dot(v_normal, to_eye)) * inversesqrt(dot(v_normal, v_normal)) *
+               inversesqrt(dot(to_eye, to_eye));
+#endif
 #if AER_GAINS
   // SPEC §9: a soft shoulder instead of a clip, so that lightened parts keep their shape
   // (weights.hpp frameShoulder).
