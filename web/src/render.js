@@ -206,6 +206,9 @@ export function hillshadeLight(frame, azimuthDeg, altitudeDeg) {
 // An accessor's values as floats (glTF's rules for normalised integers), `components` a vertex.
 function floats(acc) {
   const size = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5126: 4 }[acc.componentType];
+  const count = acc.count * acc.components;
+  if (acc.componentType === 5126 && acc.stride === 4 * acc.components && acc.bytes.byteOffset % 4 === 0)
+    return new Float32Array(acc.bytes.buffer, acc.bytes.byteOffset, count);
   const read = {
     5120: (d, o) => (acc.normalized ? Math.max(d.getInt8(o) / 127, -1) : d.getInt8(o)),
     5121: (d, o) => (acc.normalized ? d.getUint8(o) / 255 : d.getUint8(o)),
@@ -214,7 +217,7 @@ function floats(acc) {
     5126: (d, o) => d.getFloat32(o, true),
   }[acc.componentType];
   const data = new DataView(acc.bytes.buffer, acc.bytes.byteOffset, acc.bytes.byteLength);
-  const out = new Float64Array(acc.count * acc.components);
+  const out = new Float64Array(count);
   for (let i = 0; i < acc.count; ++i)
     for (let k = 0; k < acc.components; ++k)
       out[i * acc.components + k] = read(data, i * acc.stride + k * size);
@@ -230,35 +233,39 @@ export function viewFloorOrder(model) {
   const p = floats(a.POSITION), n = floats(a.NORMAL), s = floats(a[model.aer.smooth_normal_attribute]);
   // Positions are translation + scale * stored (one positive scale): the same face normal.
   const minCosine = Math.cos((10 * Math.PI) / 180);
+  // Whether normal m at vertex v lies within 10 degrees of (cx, cy, cz) of length `length`.
+  const near = (m, v, cx, cy, cz, length) =>
+    cx * m[v] + cy * m[v + 1] + cz * m[v + 2] >=
+      minCosine * length * Math.sqrt(m[v] * m[v] + m[v + 1] * m[v + 1] + m[v + 2] * m[v + 2]);
   const idx = model.indices, out = new Uint32Array(idx.length);
   const groups = [];
   let at = 0;
   for (const g of model.groups) {
     const floor = new Uint8Array(g.count / 3);
-    for (let f = 0; f < g.count / 3; ++f) {
-      const t = idx.subarray(g.first + 3 * f, g.first + 3 * f + 3);
-      const ex = [0, 1, 2].map((k) => p[3 * t[1] + k] - p[3 * t[0] + k]);
-      const ey = [0, 1, 2].map((k) => p[3 * t[2] + k] - p[3 * t[0] + k]);
-      const c = [ex[1] * ey[2] - ex[2] * ey[1], ex[2] * ey[0] - ex[0] * ey[2], ex[0] * ey[1] - ex[1] * ey[0]];
-      const length = Math.hypot(c[0], c[1], c[2]);
-      let near = length > 0 && Number.isFinite(length);
-      for (const m of [n, s])
-        for (let k = 0; k < 3 && near; ++k) {
-          const v = 3 * t[k];
-          const lm = Math.hypot(m[v], m[v + 1], m[v + 2]);
-          near = c[0] * m[v] + c[1] * m[v + 1] + c[2] * m[v + 2] >= minCosine * length * lm;
-        }
-      floor[f] = near ? 0 : 1;
+    let plain = 0;
+    for (let f = 0; f < floor.length; ++f) {
+      const i0 = 3 * idx[g.first + 3 * f], i1 = 3 * idx[g.first + 3 * f + 1], i2 = 3 * idx[g.first + 3 * f + 2];
+      const ax = p[i1] - p[i0], ay = p[i1 + 1] - p[i0 + 1], az = p[i1 + 2] - p[i0 + 2];
+      const bx = p[i2] - p[i0], by = p[i2 + 1] - p[i0 + 1], bz = p[i2 + 2] - p[i0 + 2];
+      const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+      const length = Math.sqrt(cx * cx + cy * cy + cz * cz);
+      const keep = length > 0 && Number.isFinite(length) &&
+        near(n, i0, cx, cy, cz, length) && near(n, i1, cx, cy, cz, length) &&
+        near(n, i2, cx, cy, cz, length) && near(s, i0, cx, cy, cz, length) &&
+        near(s, i1, cx, cy, cz, length) && near(s, i2, cx, cy, cz, length);
+      floor[f] = keep ? 0 : 1;
+      plain += keep ? 1 : 0;
     }
     const first = at;
     for (const pass of [0, 1])
       for (let f = 0; f < floor.length; ++f)
         if (floor[f] === pass) {
-          out.set(idx.subarray(g.first + 3 * f, g.first + 3 * f + 3), at);
-          at += 3;
+          const from = g.first + 3 * f;
+          out[at++] = idx[from];
+          out[at++] = idx[from + 1];
+          out[at++] = idx[from + 2];
         }
-    const plain = 3 * floor.reduce((k, x) => k + (x === 0 ? 1 : 0), 0);
-    groups.push({ first, count: g.count, texture: g.texture, plain });
+    groups.push({ first, count: g.count, texture: g.texture, plain: 3 * plain });
   }
   return { indices: out, groups };
 }
