@@ -1144,36 +1144,44 @@ TEST(ViewFloor, FacesWhoseNormalsStrayFromTheirOwn) {
 }
 
 TEST(AdaptiveImage, TheFloorPassDrawsTheFacesThatKeepTheFloor) {
-  // The renderer draws the faces without the floor and those with it in two ranges: every face
-  // the id pass sees is drawn by aer too (no pixel left at the background), and the pixels
-  // differ from a draw with the floor everywhere only near occluding contours.
-  const Bake bake = bakeMesh(generateReliefSphere({.faces = 20000}), adaptiveParams());
-  const std::vector<float> smooth =
-      smoothVertexNormals(bake.mesh, bake.vertex_normals, kViewLightSmoothingPasses);
-  const std::vector<uint8_t> floor = viewFloorFaces(bake.mesh, bake.vertex_normals, smooth);
-  const size_t with = size_t(std::count(floor.begin(), floor.end(), uint8_t{1}));
-  ASSERT_GT(with, 0u);
-  ASSERT_LT(with, floor.size());
-  Renderer renderer(context());
-  renderer.upload(bake);
-  const Camera camera =
-      makeCamera(orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = 20, .distance = 2.0f}),
-                 bake.sphere);
-  const RenderParams params{.method = Method::kAer,
-                            .width = 384,
-                            .height = 384,
-                            .background = glm::vec3(1.0f, 0.0f, 1.0f)};
-  const Image image = renderer.render(camera, params);
-  const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 384, 384);
-  size_t seen[2] = {0, 0};
-  for (size_t i = 0; i < ids.size(); ++i) {
-    if (ids[i] == 0) continue;
-    const uint8_t* px = &image.rgba[4 * i];
-    ++seen[floor[ids[i] - 1]];
-    EXPECT_FALSE(px[0] == 255 && px[1] == 0 && px[2] == 255) << "pixel " << i;
+  // The renderer draws the faces without the floor and those with it in two ranges (grey), or
+  // in two ranges of each texture group (a coloured mesh, the albedo pass's split vertices):
+  // every face the id pass sees is drawn by aer (no pixel left at the background), and both
+  // kinds of face cover pixels.
+  Mesh mesh = generateReliefSphere({.faces = 20000});
+  for (bool coloured : {false, true}) {
+    SCOPED_TRACE(coloured ? "coloured" : "grey");
+    // White corners: the colour pass draws, and no drawn pixel can be the magenta background.
+    if (coloured) mesh.appearance.corner_colors.assign(12 * size_t(mesh.faceCount()), 255);
+    const Bake bake = bakeMesh(mesh, adaptiveParams());
+    const std::vector<float> smooth =
+        smoothVertexNormals(bake.mesh, bake.vertex_normals, kViewLightSmoothingPasses);
+    const std::vector<uint8_t> floor = viewFloorFaces(bake.mesh, bake.vertex_normals, smooth);
+    const size_t with = size_t(std::count(floor.begin(), floor.end(), uint8_t{1}));
+    ASSERT_GT(with, 0u);
+    ASSERT_LT(with, floor.size());
+    Renderer renderer(context());
+    renderer.upload(bake);
+    const Camera camera = makeCamera(
+        orbitPose(bake.sphere, {.azimuth_deg = 30, .elevation_deg = 20, .distance = 2.0f}),
+        bake.sphere);
+    const RenderParams params{.method = Method::kAer,
+                              .width = 384,
+                              .height = 384,
+                              .background = glm::vec3(1.0f, 0.0f, 1.0f)};
+    const Image image = renderer.render(camera, params);
+    const std::vector<uint32_t> ids = renderer.renderFaceIds(camera, 384, 384);
+    size_t seen[2] = {0, 0}, background = 0;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      if (ids[i] == 0) continue;
+      const uint8_t* px = &image.rgba[4 * i];
+      ++seen[floor[ids[i] - 1]];
+      background += px[0] == 255 && px[1] == 0 && px[2] == 255;
+    }
+    EXPECT_EQ(background, 0u);
+    EXPECT_GT(seen[0], 1000u);
+    EXPECT_GT(seen[1], 100u);
   }
-  EXPECT_GT(seen[0], 1000u);
-  EXPECT_GT(seen[1], 100u);
 }
 
 TEST(AdaptiveImage, NoBlackPixelsOnAnyTestMeshOrGeneratedModel) {
