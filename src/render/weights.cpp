@@ -673,32 +673,29 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
         for (int c = 0; c < 3; ++c) rgb[3 * size_t(v) + c] = toByte(albedo[c] * value[v]);
       return rgb;
     }
-    std::vector<uint8_t> rgb(3 * size_t(faces));
-    for (uint32_t f = 0; f < faces; ++f) {
-      const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
-      float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
-      // aer.frag.glsl's floor of half the face's own light, at the centroid (on the faces that
-      // have it).
-      if (!view_floor[f]) {
-        for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);
-        continue;
-      }
+    // aer.frag.glsl's floor of half the face's own light, at the centroid: the frame with it where
+    // it beats the vertices' mean view light, else 0.
+    auto floor_value = [&](const uint32_t* idx) {
       const glm::vec3 p0 = mesh.position(idx[0]), p1 = mesh.position(idx[1]),
                       p2 = mesh.position(idx[2]);
       const glm::vec3 cross = glm::cross(p1 - p0, p2 - p0);
       const glm::vec3 to_eye = glm::vec3(eye) - (p0 + p1 + p2) / 3.0f * eye.w;
       const float lc = glm::length(cross), le = glm::length(to_eye);
-      if (lc > 0.0f && le > 0.0f) {
-        const float face_view = kFaceLightShare * std::abs(glm::dot(cross / lc, to_eye / le));
-        const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
-        if (face_view > mean_view) {
-          // The modulation the fragments interpolate, at the centroid.
-          const float m =
-              (vertex_modulation[idx[0]] + vertex_modulation[idx[1]] + vertex_modulation[idx[2]]) /
-              3.0f;
-          v = std::max(v, frame(face_view * m));
-        }
-      }
+      if (!(lc > 0.0f && le > 0.0f)) return 0.0f;
+      const float face_view = kFaceLightShare * std::abs(glm::dot(cross / lc, to_eye / le));
+      const float mean_view = (view[idx[0]] + view[idx[1]] + view[idx[2]]) / 3.0f;
+      if (!(face_view > mean_view)) return 0.0f;
+      // The modulation the fragments interpolate, at the centroid.
+      const float m =
+          (vertex_modulation[idx[0]] + vertex_modulation[idx[1]] + vertex_modulation[idx[2]]) /
+          3.0f;
+      return frame(face_view * m);
+    };
+    std::vector<uint8_t> rgb(3 * size_t(faces));
+    for (uint32_t f = 0; f < faces; ++f) {
+      const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
+      float v = (value[idx[0]] + value[idx[1]] + value[idx[2]]) / 3.0f;
+      if (view_floor[f]) v = std::max(v, floor_value(idx));  // on the faces that have it
       for (int c = 0; c < 3; ++c) rgb[3 * size_t(f) + c] = toByte(albedo[c] * v);
     }
     return rgb;
