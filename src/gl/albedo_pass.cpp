@@ -78,16 +78,10 @@ void AlbedoPass::upload(const Mesh& mesh, const ViewFloor& view_floor) {
     std::vector<uint32_t> triangles(indices.size());
     for (size_t i = 0; i < indices.size(); ++i) triangles[i] = split.source[indices[i]];
     const std::vector<uint8_t> floor = view_floor(triangles);
-    // Each group's faces without the floor first, in their order, then the others.
-    size_t out = 0;
     for (size_t g = 0; g < counts_.size(); ++g) {
       const size_t first = firsts_[g] / 3, end = first + size_t(counts_[g]) / 3;
-      for (int pass = 0; pass < 2; ++pass)
-        for (size_t f = first; f < end; ++f) {
-          if (floor[f] != pass) continue;
-          std::memcpy(&indices[3 * out++], &split.indices[3 * f], 3 * sizeof(uint32_t));
-          if (pass == 0) plain_counts_[g] += 3;
-        }
+      plain_counts_[g] = GLsizei(3 * orderByViewFloor(split.indices.data(), floor.data(), first,
+                                                      end, &indices[3 * first]));
     }
   }
 

@@ -43,4 +43,17 @@ void drawTriangles(size_t index_count, size_t first_index) {
   }
 }
 
+size_t orderByViewFloor(const uint32_t* triangles, const uint8_t* view_floor, size_t first_face,
+                        size_t end_face, uint32_t* out) {
+  size_t plain = 0;
+  for (uint8_t pass = 0; pass < 2; ++pass)
+    for (size_t f = first_face; f < end_face; ++f) {
+      if (view_floor[f] != pass) continue;
+      std::memcpy(out, triangles + 3 * f, 3 * sizeof(uint32_t));
+      out += 3;
+      plain += pass == 0;
+    }
+  return plain;
+}
+
 }  // namespace aer::gl

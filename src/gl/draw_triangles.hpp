@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <cstddef>
+#include <cstdint>
 
 namespace aer::gl {
 
@@ -21,5 +22,12 @@ inline constexpr size_t kMinPieceTriangles = 4096;
 void drawTriangles(size_t index_count, size_t first_index = 0);
 // The pieces drawTriangles draws `triangles` in with the current context: 1 .. kDrawPieces.
 size_t drawPieces(size_t triangles);
+
+// For the adaptive style's two programs (weights.hpp viewFloorFaces): copies faces
+// [first_face, end_face) of `triangles` (3 vertex ids a face) to `out` (3 * (end_face -
+// first_face) ids), those whose view_floor is 0 first, then the others, each kind in its order;
+// returns how many faces had 0.
+size_t orderByViewFloor(const uint32_t* triangles, const uint8_t* view_floor, size_t first_face,
+                        size_t end_face, uint32_t* out);
 
 }  // namespace aer::gl

@@ -388,16 +388,12 @@ void Renderer::upload(const Bake& bake) {
     // The faces without the view light's floor first (aer_plain), then those with it; one
     // buffer for both draws where all faces are of one kind.
     const std::vector<uint8_t> floor = viewFloorFaces(mesh, bake.vertex_normals, smooth);
-    for (uint8_t f : floor) plain_faces += f == 0;
+    plain_faces = size_t(std::count(floor.begin(), floor.end(), uint8_t{0}));
     if (plain_faces == 0 || plain_faces == faces) {
       r.indices_aer = r.indices;
     } else {
       indices.resize(mesh.indices.size());
-      size_t out = 0;
-      for (uint8_t pass = 0; pass < 2; ++pass)
-        for (uint32_t f = 0; f < faces; ++f)
-          if (floor[f] == pass)
-            std::memcpy(&indices[3 * out++], &mesh.indices[3 * size_t(f)], 3 * sizeof(uint32_t));
+      gl::orderByViewFloor(mesh.indices.data(), floor.data(), 0, faces, indices.data());
       glCreateBuffers(1, &r.indices_aer);
       glNamedBufferStorage(r.indices_aer, GLsizeiptr(indices.size() * sizeof(uint32_t)),
                            indices.data(), 0);
