@@ -66,6 +66,9 @@ set_tests_properties(bad_input PROPERTIES TIMEOUT 900 COST 75)
 if(TARGET aer-view)
   add_test(NAME viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:aer-view> $<TARGET_FILE:aer>)
   set_tests_properties(viewer PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 COST 60)
+  if(PYTHON_EXECUTABLE)  # Debian's python3, with numpy and GDAL's bindings, reads the screenshots
+    set_property(TEST viewer PROPERTY ENVIRONMENT "AER_TEST_PYTHON=${PYTHON_EXECUTABLE}")
+  endif()
 endif()
 
 # The installed package (issue 17): cmake --install, then examples/ built against it by CMake and

@@ -66,56 +66,30 @@ run() {  # run NAME CMD...: exit 0 within 300 s
   if timeout 300 "$@" >"$tmp/out" 2>"$tmp/err"; then ok; else bad "$name: exit $?: $(cat "$tmp/err")"; fi
 }
 
-# png_check FILE W H: prints nothing and exits 0 when FILE is a W x H PNG with at least 16
-# distinct colours. png_compare A B: mean and max channel difference, and the share of pixels off
-# by more than 8 (exits 1 when mean > 0.5 or share > 1%). Python's zlib decodes the PNG.
+# png_check FILE W H: prints nothing and exits 0 when FILE is a W x H 8-bit RGB or RGBA PNG with at
+# least 16 distinct colours. png_compare A B: mean and max channel difference, and the share of
+# pixels off by more than 8 (exits 1 when mean > 0.5 or share > 1%). GDAL's PNG driver (libpng)
+# decodes: a decoder in Python, a loop a byte, took 0.3-0.4 s an image, 10 s of this test.
 cat >"$tmp/png.py" <<'EOF'
-import struct, sys, zlib
+import sys
+import numpy as np
+from osgeo import gdal
+
+gdal.UseExceptions()
 
 def load(path):
-    data = open(path, "rb").read()
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
+    if open(path, "rb").read(8) != b"\x89PNG\r\n\x1a\n":
         sys.exit(f"{path}: not a PNG")
-    pos, idat = 8, b""
-    while pos < len(data):
-        (n,) = struct.unpack(">I", data[pos:pos + 4])
-        kind = data[pos + 4:pos + 8]
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, colour = struct.unpack(">IIBB", body[:10])
-            if depth != 8 or colour not in (2, 6):
-                sys.exit(f"{path}: not 8-bit RGB/RGBA")
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    bpp = 4 if colour == 6 else 3
-    raw = zlib.decompress(idat)
-    stride = w * bpp
-    rows, prev = [], bytearray(stride)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b = prev[i]
-            c = prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(bytes(line))
-        prev = line
-    pixels = [bytes(r[x * bpp:x * bpp + 3]) for r in rows for x in range(w)]
-    return w, h, pixels
+    ds = gdal.Open(path)
+    if ds.RasterCount not in (3, 4) or ds.GetRasterBand(1).DataType != gdal.GDT_Byte:
+        sys.exit(f"{path}: not 8-bit RGB/RGBA")
+    return ds.RasterXSize, ds.RasterYSize, ds.ReadAsArray()[:3].astype(np.int32)
 
 if sys.argv[1] == "check":
     w, h, px = load(sys.argv[2])
     if (w, h) != (int(sys.argv[3]), int(sys.argv[4])):
         sys.exit(f"{sys.argv[2]}: {w}x{h}, expected {sys.argv[3]}x{sys.argv[4]}")
-    distinct = len(set(px))
+    distinct = len(np.unique((px[0] << 16) | (px[1] << 8) | px[2]))
     if distinct < 16:
         sys.exit(f"{sys.argv[2]}: only {distinct} distinct colours (blank?)")
 else:
@@ -123,18 +97,13 @@ else:
     wb, hb, b = load(sys.argv[3])
     if (wa, ha) != (wb, hb):
         sys.exit(f"sizes differ: {wa}x{ha} vs {wb}x{hb}")
-    total = worst = off = 0
-    for p, q in zip(a, b):
-        d = max(abs(p[0] - q[0]), abs(p[1] - q[1]), abs(p[2] - q[2]))
-        total += d
-        worst = max(worst, d)
-        off += d > 8
-    mean, share = total / len(a), off / len(a)
+    d = np.abs(a - b).max(axis=0)
+    mean, worst, share = d.mean(), int(d.max()), (d > 8).mean()
     print(f"mean {mean:.3f} max {worst} off>8 {100 * share:.2f}%")
     if mean > 0.5 or share > 0.01:
         sys.exit(1)
 EOF
-png() { python3 "$tmp/png.py" "$@"; }
+png() { "${AER_TEST_PYTHON:-python3}" "$tmp/png.py" "$@"; }
 
 "$aer" gen terrain --faces 20000 -o "$tmp/t.ply" >/dev/null || bad "aer gen failed"
 "$aer" bake "$tmp/t.ply" -o "$tmp/t.aer" >/dev/null || bad "aer bake failed"
