@@ -13,13 +13,9 @@
 
 #include "aer/error.hpp"
 #include "aer/io.hpp"
+#include "large_pages.hpp"
 
 namespace aer::app {
-
-// Starts the program again (same argv, same process) with glibc's heap in transparent huge pages
-// where the kernel's THP mode is "madvise" and the user has not set glibc.malloc.hugetlb; returns
-// where it does not (large_pages.cpp says why). Call first thing in main.
-void preferHugePages(char** argv);
 
 // Parses argv into app, then returns body()'s exit status; name prefixes command-line errors.
 template <class Body>

@@ -10,7 +10,7 @@
 // faults, measured at 15 us each on these virtual machines, a fifth of the bake) come from
 // malloc's heap, which only glibc itself can mark as it grows (the tunable glibc.malloc.hugetlb,
 // read once at start-up): preferHugePages starts the program again with it set.
-#include "app_main.hpp"
+#include "large_pages.hpp"
 
 #if !defined(__SANITIZE_ADDRESS__)
 #include <sys/mman.h>
