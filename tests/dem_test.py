@@ -345,10 +345,13 @@ def main(aer):
                   f"eval of a DEM: tags {j['tags']}, masks {[j['scale'][c]['mask_pixels'] for c in ('small', 'mid', 'large')]}")
         else:
             failures.append(f"eval of a DEM: {r.stderr.strip()}")
-        for args in (("export", srtm, "-o", p("srtm.glb")), ("compare", srtm, "-o", p("srtm-cmp.png"), "--distances", "2"),
+        # compare draws every method, Exaggerated Shading's smoothing included (a flood fill of
+        # some 6,400 vertices a vertex): on the 48 x 40 test DEM, not the 240 x 160 one, where it
+        # took 2.8 s of this test (11 s under the sanitizers) for the same code after the read.
+        for args in (("export", srtm, "-o", p("srtm.glb")), ("compare", p("dem.tif"), "-o", p("dem-cmp.png"), "--distances", "2"),
                      ("debug-export", srtm, "-o", p("srtm-patches.ply"))):
             r = run(*args)
-            check(r.returncode == 0 and os.path.getsize(args[-1] if args[0] != "compare" else p("srtm-cmp.png")) > 0,
+            check(r.returncode == 0 and os.path.getsize(args[-1] if args[0] != "compare" else p("dem-cmp.png")) > 0,
                   f"aer {args[0]} of a DEM: {r.stderr.strip()}")
         lidar = os.path.join(data, "lidar-slovenia-1m.tif")
         for method, flags in (("hillshade", []), ("hillshade-multi", ["-multidirectional"])):
