@@ -31,6 +31,10 @@ target_include_directories(aer_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # (the suite's 16 files 49 s of a 2-core Release build, now 29 s). Each file's tests and helpers
 # live in a namespace of its own (aer::adaptive_test, ...).
 set_target_properties(aer_tests PROPERTIES UNITY_BUILD ON)
+# The tests' own code at -O1 in every tree (the library they test keeps its build type's flags):
+# gtest's and the checks' templates at -O3 took twice as long to compile (28 s against 15 s for
+# one batch), and the suite ran no slower.
+target_compile_options(aer_tests PRIVATE -O1)
 target_compile_definitions(aer_tests PRIVATE AER_BINARY="$<TARGET_FILE:aer>"
                            AER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(aer_tests aer)
