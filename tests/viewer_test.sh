@@ -68,42 +68,41 @@ run() {  # run NAME CMD...: exit 0 within 300 s
 
 # png_check FILE W H: prints nothing and exits 0 when FILE is a W x H 8-bit RGB or RGBA PNG with at
 # least 16 distinct colours. png_compare A B: mean and max channel difference, and the share of
-# pixels off by more than 8 (exits 1 when mean > 0.5 or share > 1%). GDAL's PNG driver (libpng)
-# decodes: a decoder in Python, a loop a byte, took 0.3-0.4 s an image, 10 s of this test.
+# pixels off by more than 8 (exits 1 when mean > 0.5 or share > 1%). tests/pngread.py decodes.
 cat >"$tmp/png.py" <<'EOF'
 import sys
 import numpy as np
-from osgeo import gdal
 
-gdal.UseExceptions()
+sys.path.insert(0, sys.argv[1])
+from pngread import read_png
 
 def load(path):
-    if open(path, "rb").read(8) != b"\x89PNG\r\n\x1a\n":
-        sys.exit(f"{path}: not a PNG")
-    ds = gdal.Open(path)
-    if ds.RasterCount not in (3, 4) or ds.GetRasterBand(1).DataType != gdal.GDT_Byte:
-        sys.exit(f"{path}: not 8-bit RGB/RGBA")
-    return ds.RasterXSize, ds.RasterYSize, ds.ReadAsArray()[:3].astype(np.int32)
+    try:
+        px = read_png(path)[:, :, :3].astype(np.int32)
+    except (AssertionError, RuntimeError) as e:
+        sys.exit(f"{path}: {e}")
+    return px.shape[1], px.shape[0], px
 
-if sys.argv[1] == "check":
-    w, h, px = load(sys.argv[2])
-    if (w, h) != (int(sys.argv[3]), int(sys.argv[4])):
-        sys.exit(f"{sys.argv[2]}: {w}x{h}, expected {sys.argv[3]}x{sys.argv[4]}")
-    distinct = len(np.unique((px[0] << 16) | (px[1] << 8) | px[2]))
+if sys.argv[2] == "check":
+    w, h, px = load(sys.argv[3])
+    if (w, h) != (int(sys.argv[4]), int(sys.argv[5])):
+        sys.exit(f"{sys.argv[3]}: {w}x{h}, expected {sys.argv[4]}x{sys.argv[5]}")
+    distinct = len(np.unique((px[:, :, 0] << 16) | (px[:, :, 1] << 8) | px[:, :, 2]))
     if distinct < 16:
-        sys.exit(f"{sys.argv[2]}: only {distinct} distinct colours (blank?)")
+        sys.exit(f"{sys.argv[3]}: only {distinct} distinct colours (blank?)")
 else:
-    wa, ha, a = load(sys.argv[2])
-    wb, hb, b = load(sys.argv[3])
+    wa, ha, a = load(sys.argv[3])
+    wb, hb, b = load(sys.argv[4])
     if (wa, ha) != (wb, hb):
         sys.exit(f"sizes differ: {wa}x{ha} vs {wb}x{hb}")
-    d = np.abs(a - b).max(axis=0)
+    d = np.abs(a - b).max(axis=2)
     mean, worst, share = d.mean(), int(d.max()), (d > 8).mean()
     print(f"mean {mean:.3f} max {worst} off>8 {100 * share:.2f}%")
     if mean > 0.5 or share > 0.01:
         sys.exit(1)
 EOF
-png() { "${AER_TEST_PYTHON:-python3}" "$tmp/png.py" "$@"; }
+tests_dir=$(cd "$(dirname "$0")" && pwd)
+png() { "${AER_TEST_PYTHON:-python3}" "$tmp/png.py" "$tests_dir" "$@"; }
 
 "$aer" gen terrain --faces 20000 -o "$tmp/t.ply" >/dev/null || bad "aer gen failed"
 "$aer" bake "$tmp/t.ply" -o "$tmp/t.aer" >/dev/null || bad "aer bake failed"
