@@ -27,6 +27,7 @@
 
 #include "aer/error.hpp"
 #include "aer/io.hpp"
+#include "common/random.hpp"
 #include "test_meshes.hpp"
 
 // fsync, interposed for this test binary: passes through, except that in a child process of the
@@ -338,6 +339,96 @@ TEST_F(IoFormats, NegativeZeroWeldsWithZero) {
   const Mesh loaded = loadMesh(p);
   EXPECT_EQ(loaded.vertexCount(), 4u);
   EXPECT_EQ(loaded.indices[0], loaded.indices[3]);
+}
+
+// The weld against a reference made in the test: 6,000 vertices over 1,500 positions (their
+// coordinates on a lattice, with 0.0 and -0.0 among them), in random order, 3,000 triangles of
+// three distinct positions each, some vertices used by none. Welded ids follow the first
+// occurrence in the file, a position keeps the bits of its first occurrence, and the vertices no
+// triangle uses are dropped with the others' order kept: the weld's contract (SPEC §1), on more
+// vertices than its probes run ahead.
+TEST_F(IoFormats, WeldKeepsFirstOccurrencesInOrderOnAShuffledSoup) {
+  SplitMix64 rng(2026);
+  constexpr uint32_t kPositions = 1500, kVertices = 6000, kFaces = 3000;
+  std::vector<std::array<float, 3>> position(kPositions);
+  for (auto& q : position)
+    for (float& c : q) {
+      const uint32_t k = rng.integer(0, 40);
+      c = k == 0 ? -0.0f : float(int(k) - 20) * 0.125f;  // -0.0, and 0.0 at k = 20
+    }
+  std::vector<uint32_t> of_vertex(kVertices);  // each vertex's position
+  std::vector<std::vector<uint32_t>> vertices_at(kPositions);
+  for (uint32_t v = 0; v < kVertices; ++v) {
+    of_vertex[v] = rng.integer(0, kPositions - 1);
+    vertices_at[of_vertex[v]].push_back(v);
+  }
+  // The exact key of the weld: bit patterns, -0.0 as 0.0.
+  const auto key = [](const std::array<float, 3>& q) {
+    std::array<uint32_t, 3> k{};
+    for (int i = 0; i < 3; ++i) k[i] = q[i] == 0.0f ? 0u : std::bit_cast<uint32_t>(q[i]);
+    return k;
+  };
+  std::vector<uint32_t> faces;
+  while (faces.size() < 3 * size_t{kFaces}) {
+    uint32_t corner[3];
+    for (uint32_t& c : corner) {
+      const auto& at = vertices_at[rng.integer(0, kPositions - 1)];
+      c = at.empty() ? kVertices : at[rng.integer(0, uint32_t(at.size()) - 1)];
+    }
+    const auto k0 = key(position[of_vertex[std::min(corner[0], kVertices - 1)]]);
+    const auto k1 = key(position[of_vertex[std::min(corner[1], kVertices - 1)]]);
+    const auto k2 = key(position[of_vertex[std::min(corner[2], kVertices - 1)]]);
+    if (corner[0] == kVertices || corner[1] == kVertices || corner[2] == kVertices || k0 == k1 ||
+        k1 == k2 || k0 == k2)
+      continue;
+    faces.insert(faces.end(), corner, corner + 3);
+  }
+
+  // The reference: first occurrences by key, then the used ones renumbered in that order.
+  std::map<std::array<uint32_t, 3>, uint32_t> welded_id;
+  std::vector<uint32_t> welded_of(kVertices), first_of;
+  for (uint32_t v = 0; v < kVertices; ++v) {
+    const auto [it, inserted] =
+        welded_id.emplace(key(position[of_vertex[v]]), uint32_t(first_of.size()));
+    if (inserted) first_of.push_back(v);
+    welded_of[v] = it->second;
+  }
+  std::vector<uint32_t> final_of(first_of.size(), UINT32_MAX);
+  for (uint32_t c : faces) final_of[welded_of[c]] = 0;
+  std::vector<float> expected_positions;
+  uint32_t used = 0;
+  for (uint32_t w = 0; w < first_of.size(); ++w) {
+    if (final_of[w] == UINT32_MAX) continue;
+    final_of[w] = used++;
+    for (float c : position[of_vertex[first_of[w]]]) expected_positions.push_back(c);
+  }
+  ASSERT_LT(used, first_of.size());               // some positions unused
+  ASSERT_LT(first_of.size(), size_t{kVertices});  // and duplicates
+  std::vector<uint32_t> expected_indices;
+  for (uint32_t c : faces) expected_indices.push_back(final_of[welded_of[c]]);
+
+  std::ostringstream ply;
+  ply << "ply\nformat ascii 1.0\nelement vertex " << kVertices
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << kFaces
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+  char text[64];
+  for (uint32_t v = 0; v < kVertices; ++v) {
+    const auto& q = position[of_vertex[v]];
+    std::snprintf(text, sizeof text, "%.9g %.9g %.9g\n", q[0], q[1], q[2]);
+    ply << text;
+  }
+  for (size_t f = 0; f < faces.size(); f += 3)
+    ply << "3 " << faces[f] << ' ' << faces[f + 1] << ' ' << faces[f + 2] << '\n';
+  LoadStats stats;
+  const Mesh loaded = loadMesh(write("soup.ply", ply.str()), &stats);
+  EXPECT_EQ(loaded.indices, expected_indices);
+  ASSERT_EQ(loaded.positions.size(), expected_positions.size());
+  for (size_t i = 0; i < expected_positions.size(); ++i)
+    ASSERT_EQ(std::bit_cast<uint32_t>(loaded.positions[i]),
+              std::bit_cast<uint32_t>(expected_positions[i]))
+        << "coordinate " << i;
+  EXPECT_EQ(stats.welded_vertices, kVertices - first_of.size());
+  EXPECT_EQ(stats.unreferenced_vertices, first_of.size() - used);
 }
 
 TEST_F(IoFormats, PolygonsAreFanTriangulated) {

@@ -110,11 +110,29 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
   first_of.reserve(input_count);
   std::vector<uint32_t> welded_of(input_count);
   const float* p = raw.positions.data();
+  const auto hashOf = [p](uint32_t v) {
+    return hashKey(weldKey(p[3 * size_t{v}]), weldKey(p[3 * size_t{v} + 1]),
+                   weldKey(p[3 * size_t{v} + 2]));
+  };
+  // Each vertex's first probe is a cache miss in a table of 2-4 times the vertices' count (80 MB
+  // at 5M vertices): the slot of the vertex kAhead places on is fetched while this one probes, so
+  // that some kAhead misses are in flight instead of one (the hashes wait in a ring).
+  constexpr uint32_t kAhead = 16;
+  uint64_t ahead[kAhead];
+  for (uint32_t v = 0; v < std::min(kAhead, input_count); ++v) {
+    ahead[v] = hashOf(v);
+    __builtin_prefetch(&table[ahead[v] & mask]);
+  }
   for (uint32_t v = 0; v < input_count; ++v) {
     const uint32_t x = weldKey(p[3 * size_t{v}]);
     const uint32_t y = weldKey(p[3 * size_t{v} + 1]);
     const uint32_t z = weldKey(p[3 * size_t{v} + 2]);
-    const uint64_t h = hashKey(x, y, z);
+    const uint64_t h = ahead[v % kAhead];
+    if (v + kAhead < input_count) {
+      const uint64_t next = hashOf(v + kAhead);
+      ahead[v % kAhead] = next;
+      __builtin_prefetch(&table[next & mask]);
+    }
     const uint64_t tag = h & 0xFFFFFFFF00000000ull;
     for (uint64_t slot = h & mask;; slot = (slot + 1) & mask) {
       const uint64_t entry = table[slot];
