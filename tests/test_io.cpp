@@ -662,6 +662,103 @@ TEST_F(IoPly, FeatureIsReadFromAsciiAndBigEndianFiles) {
   EXPECT_EQ(b.positions, a.positions);
 }
 
+// Binary vertices whose x, y, z are float32 among other scalars, and triangles of one-byte counts
+// and 32-bit indices, are taken record by record (ply_read.cpp's fast paths; a quad hands the
+// rest of the faces to the general path): the same mesh as the same file in ASCII and in the
+// other byte order (the general path), -0.0 and the feature tags kept, the same message for an
+// index out of range; a file cut short is truncation.
+TEST_F(IoPly, RecordsReadAsInEveryEncoding) {
+  const float xyz[5][3] = {{0.0f, -0.0f, 1e-30f},
+                           {1.5f, -2.25f, 3e8f},
+                           {-7.0f, 0.1f, 2.0f},
+                           {4.0f, 5.0f, -6.0f},
+                           {0.3f, 0.7f, 0.9f}};
+  const std::vector<std::vector<uint32_t>> faces = {{0, 1, 2}, {1, 3, 2}, {0, 2, 4, 3}, {2, 3, 4}};
+  auto header = [](const char* format) {
+    return std::string("ply\nformat ") + format +
+           " 1.0\nelement vertex 5\nproperty uchar flag\nproperty float x\nproperty double "
+           "weight\nproperty float y\nproperty short id\nproperty float z\nproperty int tail\n"
+           "element face 4\nproperty list uchar int vertex_indices\nproperty uchar feature\n"
+           "end_header\n";
+  };
+  std::string ascii = header("ascii"), little = header("binary_little_endian"),
+              big = header("binary_big_endian");
+  auto put = [](std::string& out, const void* value, size_t size, bool reverse) {
+    const char* bytes = static_cast<const char*>(value);
+    for (size_t i = 0; i < size; ++i) out += bytes[reverse ? size - 1 - i : i];
+  };
+  char text[160];
+  for (uint32_t v = 0; v < 5; ++v) {
+    const uint8_t flag = uint8_t(v * 3);
+    const double weight = 0.5 * v - 1.0;
+    const int16_t id = int16_t(-100 * int(v));
+    const int32_t tail = 1 << v;
+    std::snprintf(text, sizeof text, "%u %.9g %.17g %.9g %d %.9g %d\n", unsigned(flag), xyz[v][0],
+                  weight, xyz[v][1], int(id), xyz[v][2], int(tail));
+    ascii += text;
+    for (auto [out, reverse] : {std::pair{&little, false}, std::pair{&big, true}}) {
+      put(*out, &flag, 1, reverse);
+      put(*out, &xyz[v][0], 4, reverse);
+      put(*out, &weight, 8, reverse);
+      put(*out, &xyz[v][1], 4, reverse);
+      put(*out, &id, 2, reverse);
+      put(*out, &xyz[v][2], 4, reverse);
+      put(*out, &tail, 4, reverse);
+    }
+  }
+  for (size_t k = 0; k < faces.size(); ++k) {
+    const uint8_t n = uint8_t(faces[k].size()), feature = uint8_t(k);
+    ascii += std::to_string(n);
+    for (uint32_t i : faces[k]) ascii += ' ' + std::to_string(i);
+    ascii += ' ' + std::to_string(k) + '\n';
+    for (auto [out, reverse] : {std::pair{&little, false}, std::pair{&big, true}}) {
+      put(*out, &n, 1, reverse);
+      for (uint32_t i : faces[k]) put(*out, &i, 4, reverse);
+      put(*out, &feature, 1, reverse);
+    }
+  }
+  std::vector<uint32_t> bits;
+  for (const auto& v : xyz)
+    for (float c : v) bits.push_back(std::bit_cast<uint32_t>(c));
+  for (const auto& [name, bytes] :
+       {std::pair{std::string("f-ascii.ply"), ascii},
+        std::pair{std::string("f-little.ply"), little}, std::pair{std::string("f-big.ply"), big}}) {
+    const Mesh loaded = loadMesh(write(name, bytes));
+    std::vector<uint32_t> got;
+    for (float c : loaded.positions) got.push_back(std::bit_cast<uint32_t>(c));
+    EXPECT_EQ(got, bits) << name;
+    EXPECT_EQ(loaded.indices, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2, 0, 2, 4, 0, 4, 3, 2, 3, 4}))
+        << name;
+    EXPECT_EQ(loaded.face_feature, (std::vector<uint8_t>{0, 1, 2, 2, 3})) << name;
+  }
+  // Vertex 7 of 5 in the second triangle: the fast path's message is the general path's.
+  std::string messages[2];
+  for (int k = 0; k < 2; ++k) {
+    std::string bad = k == 0 ? little : big;
+    const size_t body =
+        header(k == 0 ? "binary_little_endian" : "binary_big_endian").size() + 5 * 27;
+    bad[body + 14 + 1 + (k == 0 ? 8 : 11)] = 7;  // the second triangle's last index: 2 -> 7
+    try {
+      loadMesh(write("f-bad.ply", bad));
+      ADD_FAILURE() << "an index out of range loaded";
+    } catch (const Error& e) {
+      messages[k] = e.what();
+    }
+  }
+  EXPECT_NE(messages[0].find("face 1 has vertex index 7 out of range (5 vertices)"),
+            std::string::npos)
+      << messages[0];
+  EXPECT_EQ(messages[0].substr(messages[0].find(": ")), messages[1].substr(messages[1].find(": ")));
+  // Cut inside the fourth vertex's record (header, three records of 27 bytes, ten more).
+  const std::string cut = little.substr(0, header("binary_little_endian").size() + 3 * 27 + 10);
+  try {
+    loadMesh(write("f-cut.ply", cut));
+    ADD_FAILURE() << "a cut record loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(IoPly, OtherPropertiesAndElementsAreSkipped) {
   // Doubles, per-vertex normals and colours, a list on the vertices, an element before the
   // faces, an extra list on the faces, the face element before the vertices, `vertex_index`.

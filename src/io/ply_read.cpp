@@ -289,25 +289,7 @@ class PlyBodyReader {
     const bool swap =
         (format_ == PlyFormat::kBinaryBigEndian) == (std::endian::native == std::endian::little);
     if (swap) std::reverse(bytes, bytes + size);
-    switch (type) {
-      case PlyType::kInt8:
-        return static_cast<int8_t>(bytes[0]);
-      case PlyType::kUint8:
-        return bytes[0];
-      case PlyType::kInt16:
-        return load<int16_t>(bytes);
-      case PlyType::kUint16:
-        return load<uint16_t>(bytes);
-      case PlyType::kInt32:
-        return load<int32_t>(bytes);
-      case PlyType::kUint32:
-        return load<uint32_t>(bytes);
-      case PlyType::kFloat32:
-        return load<float>(bytes);
-      case PlyType::kFloat64:
-        return load<double>(bytes);
-    }
-    return 0.0;
+    return nativeScalar(reinterpret_cast<const char*>(bytes), type);
   }
 
   // A list length, checked against what the rest of the body can hold.
@@ -355,6 +337,36 @@ class PlyBodyReader {
     const char* at = body_.data() + pos_;
     pos_ += n;
     return at;
+  }
+
+  // The next n bytes of a binary body, not consumed, or nullptr when fewer remain.
+  const char* peek(size_t n) const {
+    return body_.size() - pos_ < n ? nullptr : body_.data() + pos_;
+  }
+
+  // A scalar of `type` in this machine's byte order at `at`, as readScalar gives it.
+  static double nativeScalar(const char* at, PlyType type) {
+    uint8_t bytes[8];
+    std::memcpy(bytes, at, plyTypeSize(type));
+    switch (type) {
+      case PlyType::kInt8:
+        return static_cast<int8_t>(bytes[0]);
+      case PlyType::kUint8:
+        return bytes[0];
+      case PlyType::kInt16:
+        return load<int16_t>(bytes);
+      case PlyType::kUint16:
+        return load<uint16_t>(bytes);
+      case PlyType::kInt32:
+        return load<int32_t>(bytes);
+      case PlyType::kUint32:
+        return load<uint32_t>(bytes);
+      case PlyType::kFloat32:
+        return load<float>(bytes);
+      case PlyType::kFloat64:
+        return load<double>(bytes);
+    }
+    return 0.0;
   }
 
   // Share of the body read so far, in [0, 1] (for progress reports).
@@ -482,7 +494,33 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
       const bool vertex_uv = uv_property[0] != kInvalid && uv_property[1] != kInvalid;
       if (colour.present()) raw.vertex_colors.assign(4 * static_cast<size_t>(vertex_count), 255);
       if (vertex_uv) raw.vertex_uvs.assign(2 * static_cast<size_t>(vertex_count), 0.0f);
-      for (uint64_t v = 0; v < vertex_count; ++v) {
+      // The vertices of nearly every binary PLY: records of scalars in this machine's byte order
+      // with x, y and z as float32, nothing else read from them. The coordinates are copied from
+      // their offsets in each record, through the same toFloat as the general path below (which
+      // converted every property of every vertex by its type: at 5M vertices 0.2 s of the load).
+      bool fast_vertices = reader.nativeBinary() && !colour.present() && !vertex_uv;
+      size_t record = 0, offset[3] = {0, 0, 0};
+      for (uint32_t p = 0; p < element->properties.size() && fast_vertices; ++p) {
+        const PlyProperty& property = element->properties[p];
+        if (property.is_list) fast_vertices = false;
+        for (int axis = 0; axis < 3; ++axis) {
+          if (axis_property[axis] != p) continue;
+          if (property.type != PlyType::kFloat32) fast_vertices = false;
+          offset[axis] = record;
+        }
+        record += plyTypeSize(property.type);
+      }
+      for (uint64_t v = 0; v < vertex_count && fast_vertices; ++v) {
+        if ((v & kProgressMask) == kProgressMask)
+          report(progress, "reading", kReadShare * reader.share());
+        const char* at = reader.take(record);
+        for (int axis = 0; axis < 3; ++axis) {
+          float value;
+          std::memcpy(&value, at + offset[axis], sizeof value);
+          raw.positions[3 * v + axis] = toFloat(value);
+        }
+      }
+      for (uint64_t v = 0; v < vertex_count && !fast_vertices; ++v) {
         if ((v & kProgressMask) == kProgressMask)
           report(progress, "reading", kReadShare * reader.share());
         for (uint32_t p = 0; p < element->properties.size(); ++p) {
@@ -529,7 +567,57 @@ RawMesh readPly(const std::string& path, const PlyHeader& header, std::string_vi
           (index_list->type == PlyType::kInt32 || index_list->type == PlyType::kUint32);
       const bool signed_count = index_list->count_type == PlyType::kInt8;
       const bool signed_index = index_list->type == PlyType::kInt32;
-      for (uint64_t f = 0; f < element->count; ++f) {
+      // Faces of that layout that are triangles, with no list but the indices and nothing read
+      // from them but the feature tag (aer's own files, most scanners'): records of one size,
+      // taken whole while their corner count is 3; the first other face, and every face after it,
+      // goes through the general path below. The general path per property and value was 0.25 s
+      // of a 10M-face load.
+      bool fast_triangles = fast_list && !colour.present() && !face_uv && texnumber == kInvalid;
+      size_t record = 0, count_offset = 0, feature_offset = 0;
+      for (uint32_t p = 0; p < element->properties.size(); ++p) {
+        const PlyProperty& property = element->properties[p];
+        if (&property == &*index_list) {
+          count_offset = record;
+          record += 1 + 3 * 4;
+        } else if (property.is_list) {
+          fast_triangles = false;
+        } else {
+          if (p == feature_property) feature_offset = record;
+          record += plyTypeSize(property.type);
+        }
+      }
+      const PlyType feature_type = feature_property == kInvalid
+                                       ? PlyType::kUint8
+                                       : element->properties[feature_property].type;
+      uint64_t fast_count = 0;
+      for (; fast_triangles && fast_count < element->count; ++fast_count) {
+        const uint64_t f = fast_count;
+        if ((f & kProgressMask) == kProgressMask)
+          report(progress, "reading", kReadShare * reader.share());
+        const char* at = reader.peek(record);
+        if (at == nullptr || at[count_offset] != 3) break;
+        reader.take(record);
+        uint32_t corner[3];
+        std::memcpy(corner, at + count_offset + 1, sizeof corner);
+        for (const uint32_t index : corner) {
+          if (index >= vertex_count) {
+            const int64_t value =
+                signed_index ? int64_t(static_cast<int32_t>(index)) : int64_t(index);
+            fail(path, "face " + std::to_string(f) + " has vertex index " + std::to_string(value) +
+                           " out of range (" + std::to_string(vertex_count) + " vertices)");
+          }
+        }
+        ++raw.polygon_count;
+        raw.indices.insert(raw.indices.end(), corner, corner + 3);
+        if (feature_property == kInvalid) continue;
+        const double feature = PlyBodyReader::nativeScalar(at + feature_offset, feature_type);
+        if (!(feature >= 0.0 && feature <= 3.0 && feature == std::floor(feature))) {
+          fail(path, "face " + std::to_string(f) + " has feature " + formatNumber(feature) +
+                         " (expected 0 to 3)");
+        }
+        raw.face_feature.push_back(static_cast<uint8_t>(feature));
+      }
+      for (uint64_t f = fast_count; f < element->count; ++f) {
         if ((f & kProgressMask) == kProgressMask)
           report(progress, "reading", kReadShare * reader.share());
         double feature = 0.0, texture_number = 0.0;
