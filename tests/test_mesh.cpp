@@ -215,6 +215,64 @@ TEST(MeshGeometry, VertexNormalsAreAreaWeightedMeans) {
   }
 }
 
+// Above 131,072 faces the per-face and per-vertex passes run on every thread; the vertices still
+// sum their faces in face order. A wavy grid of 135,200 faces with faces collapsed to zero area
+// (and so a vertex that only such faces touch) against the formula evaluated here in that order,
+// float for float, on one thread and on two.
+TEST(MeshGeometry, LargeMeshesGiveTheSameFloatsOnOneThreadOrTwo) {
+  Mesh m = test::grid(260, 260, 2.0f);
+  for (uint32_t v = 0; v < m.vertexCount(); ++v)
+    m.positions[3 * size_t{v} + 2] = 0.1f * std::sin(7.0f * m.positions[3 * size_t{v}]) *
+                                     std::cos(5.0f * m.positions[3 * size_t{v} + 1]);
+  // Vertex 1000 onto vertex 1001 (its row neighbour): the faces holding both lose their area.
+  // The corner vertex 260 lies in one face only, 518 (259, 260, 522): onto vertex 259, it has
+  // no face of any area and borrows its face's normal.
+  for (int k = 0; k < 3; ++k) {
+    m.positions[3 * 1000 + k] = m.positions[3 * 1001 + k];
+    m.positions[3 * 260 + k] = m.positions[3 * 259 + k];
+  }
+  ASSERT_GT(m.faceCount(), 131072u);
+  const FaceAdjacency adjacency = buildFaceAdjacency(m);
+  std::vector<glm::vec3> sum(m.vertexCount(), glm::vec3(0.0f));
+  std::vector<float> areas(m.faceCount());
+  uint32_t degenerate = 0;
+  for (uint32_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* t = &m.indices[3 * size_t{f}];
+    const glm::vec3 c =
+        glm::cross(m.position(t[1]) - m.position(t[0]), m.position(t[2]) - m.position(t[0]));
+    const float len = glm::length(c);
+    areas[f] = len > 0.0f ? 0.5f * len : 0.0f;
+    if (len == 0.0f) {
+      ++degenerate;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) sum[t[k]] += c;
+  }
+  ASSERT_GE(degenerate, 3u);
+  ASSERT_EQ(sum[260], glm::vec3(0.0f));
+  const int threads = omp_get_max_threads();
+  std::vector<float> first_normals;
+  for (int t : {1, 2}) {
+    omp_set_num_threads(t);
+    const Geometry g = computeGeometry(m, adjacency);
+    EXPECT_EQ(g.degenerate_count, degenerate);
+    EXPECT_EQ(g.face_areas, areas);
+    for (uint32_t v = 0; v < m.vertexCount(); ++v) {
+      if (glm::length(sum[v]) == 0.0f) continue;
+      const glm::vec3 n = sum[v] / glm::length(sum[v]);
+      ASSERT_EQ(g.vertexNormal(v), n) << "vertex " << v << ", " << t << " threads";
+    }
+    EXPECT_TRUE(g.degenerate[518]);
+    EXPECT_EQ(g.vertexNormal(260), g.faceNormal(518));
+    if (first_normals.empty()) {
+      first_normals = g.face_normals;
+    } else {
+      EXPECT_EQ(g.face_normals, first_normals);
+    }
+  }
+  omp_set_num_threads(threads);
+}
+
 TEST(MeshGeometry, BoundingSphereContainsEveryVertex) {
   for (const auto& [name, mesh] : test::allKinds()) {
     const BoundingSphere s = boundingSphere(mesh);

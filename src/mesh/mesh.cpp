@@ -10,6 +10,11 @@
 
 namespace aer {
 
+namespace {
+// computeGeometry's per-face and per-vertex passes run on every thread above this many faces.
+constexpr uint32_t kParallelGeometryFaces = 131072;
+}  // namespace
+
 void Mesh::validate() const {
   if (positions.size() % 3 != 0) throw Error("positions are not a multiple of 3 floats");
   if (indices.size() % 3 != 0) throw Error("indices are not a multiple of 3");
@@ -82,32 +87,49 @@ void Appearance::validate(uint32_t face_count) const {
 Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
   const uint32_t face_count = mesh.faceCount();
   const uint32_t vertex_count = mesh.vertexCount();
+  const bool parallel = face_count > kParallelGeometryFaces;
   Geometry g;
   g.face_normals.resize(3 * static_cast<size_t>(face_count));
   g.face_areas.resize(face_count);
   g.degenerate.assign(face_count, 0);
 
-  // Area-weighted vertex normals: the unnormalised cross product is twice the area times the
-  // unit normal, so summing it weights by area at no cost.
-  std::vector<glm::vec3> vertex_sum(vertex_count, glm::vec3(0.0f));
+  // The faces' cross products, on every thread, held in face_normals until the vertices have
+  // summed them (each face's own, so the same floats on any number of threads).
+#pragma omp parallel for schedule(static) if (parallel)
   for (uint32_t f = 0; f < face_count; ++f) {
-    const uint32_t* t = &mesh.indices[3 * f];
+    const uint32_t* t = &mesh.indices[3 * size_t{f}];
     const glm::vec3 p0 = mesh.position(t[0]), p1 = mesh.position(t[1]), p2 = mesh.position(t[2]);
     const glm::vec3 c = glm::cross(p1 - p0, p2 - p0);
     const float len = glm::length(c);
-    glm::vec3 n(0.0f, 0.0f, 1.0f);
-    if (len > 0.0f && std::isfinite(len)) {
-      n = c / len;
-      g.face_areas[f] = 0.5f * len;
-      for (int k = 0; k < 3; ++k) vertex_sum[t[k]] += c;
-    } else {
-      g.degenerate[f] = 1;
+    const bool valid = len > 0.0f && std::isfinite(len);
+    g.face_areas[f] = valid ? 0.5f * len : 0.0f;
+    g.degenerate[f] = valid ? 0 : 1;
+    for (int k = 0; k < 3; ++k) g.face_normals[3 * size_t{f} + k] = c[k];
+  }
+  // Area-weighted vertex normals: the unnormalised cross product is twice the area times the
+  // unit normal, so summing it weights by area at no cost. In face order on one thread, so that
+  // each vertex's sum is the same floats however many threads there are.
+  std::vector<glm::vec3> vertex_sum(vertex_count, glm::vec3(0.0f));
+  for (uint32_t f = 0; f < face_count; ++f) {
+    if (g.degenerate[f]) {
       ++g.degenerate_count;
-      g.face_areas[f] = 0.0f;
+      continue;
     }
-    g.face_normals[3 * f] = n.x;
-    g.face_normals[3 * f + 1] = n.y;
-    g.face_normals[3 * f + 2] = n.z;
+    const uint32_t* t = &mesh.indices[3 * size_t{f}];
+    const glm::vec3 c(g.face_normals[3 * size_t{f}], g.face_normals[3 * size_t{f} + 1],
+                      g.face_normals[3 * size_t{f} + 2]);
+    for (int k = 0; k < 3; ++k) vertex_sum[t[k]] += c;
+  }
+#pragma omp parallel for schedule(static) if (parallel)
+  for (uint32_t f = 0; f < face_count; ++f) {
+    float* n = &g.face_normals[3 * size_t{f}];
+    if (g.degenerate[f]) {
+      n[0] = 0.0f, n[1] = 0.0f, n[2] = 1.0f;
+      continue;
+    }
+    const glm::vec3 c(n[0], n[1], n[2]);
+    const glm::vec3 unit = c / glm::length(c);
+    n[0] = unit.x, n[1] = unit.y, n[2] = unit.z;
   }
 
   // SPEC §1: a degenerate face takes the normal of an adjacent valid face. Breadth first from
@@ -134,16 +156,21 @@ Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
 
   g.vertex_normals.resize(3 * static_cast<size_t>(vertex_count));
   std::vector<uint8_t> vertex_set(vertex_count, 0);
+  uint32_t unset = 0;
+#pragma omp parallel for schedule(static) reduction(+ : unset) if (parallel)
   for (uint32_t v = 0; v < vertex_count; ++v) {
     const float len = glm::length(vertex_sum[v]);
     if (len > 0.0f && std::isfinite(len)) {
       const glm::vec3 n = vertex_sum[v] / len;
-      g.vertex_normals[3 * v] = n.x;
-      g.vertex_normals[3 * v + 1] = n.y;
-      g.vertex_normals[3 * v + 2] = n.z;
+      g.vertex_normals[3 * size_t{v}] = n.x;
+      g.vertex_normals[3 * size_t{v} + 1] = n.y;
+      g.vertex_normals[3 * size_t{v} + 2] = n.z;
       vertex_set[v] = 1;
+    } else {
+      ++unset;
     }
   }
+  if (unset == 0) return g;
   // Vertices touched only by degenerate faces (or whose normals cancel) borrow an incident
   // face's normal, else +z.
   for (uint32_t f = 0; f < face_count; ++f)
