@@ -28,6 +28,7 @@
 #include "common/bucket_sort.hpp"
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
+#include "common/random.hpp"
 #include "common/rounded_to_float.hpp"
 #include "test_meshes.hpp"
 
@@ -299,6 +300,34 @@ TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {
 // of float corners, summed in double and divided by 3 (as adaptive.cpp's faceCentroid), each
 // against its components rounded one at a time through a volatile float. The naive
 // dvec3(glm::vec3(c)) fails this under GCC 12 at -O2 and above (x and y come back unrounded).
+// SplitMix64::below skips the rejection bound's division for draws of n or more (the bound,
+// 2^64 mod n, is below n): the same values and the same state as the rule with the bound every
+// draw, for small bounds and for bounds near 2^64, where draws below n are common and the bound
+// decides.
+TEST(SplitMix64, BelowDrawsAsTheRejectionRule) {
+  for (const uint64_t n :
+       {uint64_t{1}, uint64_t{2}, uint64_t{7}, uint64_t{10000000}, uint64_t{0xFFFFFFFFull},
+        (uint64_t{1} << 63) + 1, ~uint64_t{0} - 12345, ~uint64_t{0}}) {
+    SplitMix64 rng(99), raw(99);
+    uint64_t rejected = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const uint64_t bound = (0 - n) % n;
+      uint64_t want;
+      for (;;) {
+        const uint64_t r = raw.next();
+        if (r >= bound) {
+          want = r % n;
+          break;
+        }
+        ++rejected;
+      }
+      ASSERT_EQ(rng.below(n), want) << "n " << n << ", draw " << k;
+    }
+    EXPECT_EQ(rng.next(), raw.next()) << n;
+    if (n == (uint64_t{1} << 63) + 1) EXPECT_GT(rejected, 0u);  // the bound was exercised
+  }
+}
+
 TEST(RoundedToFloat, EveryComponentIsTheFloatItRoundsTo) {
   std::vector<float> corners(9 * 2000);
   uint32_t state = 12345u;

@@ -16,11 +16,12 @@ class SplitMix64 {
     return z ^ (z >> 31);
   }
   // Uniform in [0, n), n > 0: rejection of the low 2^64 mod n values, then modulo (no bias).
+  // The bound 2^64 mod n is below n, so a draw of n or more passes without it: one division a
+  // call instead of two, the same values (the base patches' seed order shuffles 10M faces).
   uint64_t below(uint64_t n) {
-    const uint64_t threshold = (0 - n) % n;
     for (;;) {
       const uint64_t r = next();
-      if (r >= threshold) return r % n;
+      if (r >= n || r >= (0 - n) % n) return r % n;
     }
   }
   // Uniform in [0, 1) with 53 random bits.

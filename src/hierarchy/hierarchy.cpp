@@ -50,8 +50,21 @@ SplitMix64 orderStream(uint64_t seed, uint32_t stream) {
 void shuffledIds(uint32_t n, SplitMix64& rng, std::vector<uint32_t>& out) {
   out.resize(n);
   for (uint32_t i = 0; i < n; ++i) out[i] = i;
+  // Fisher-Yates. The draws do not depend on the swaps, so each is made kAhead steps early and
+  // its slot fetched meanwhile (at 10M faces each swap was a cache miss, one at a time).
+  constexpr uint32_t kAhead = 16;
+  uint32_t ahead[kAhead];
+  uint32_t drawn = n;  // draws are made for i = n, n - 1, ... down to 2
+  const auto draw = [&] {
+    const uint32_t j = static_cast<uint32_t>(rng.below(drawn));
+    __builtin_prefetch(out.data() + j);
+    ahead[drawn % kAhead] = j;
+    --drawn;
+  };
+  while (drawn > 1 && drawn + kAhead > n) draw();
   for (uint32_t i = n; i > 1; --i) {
-    const uint32_t j = static_cast<uint32_t>(rng.below(i));
+    const uint32_t j = ahead[i % kAhead];
+    if (drawn > 1) draw();
     std::swap(out[i - 1], out[j]);
   }
 }
