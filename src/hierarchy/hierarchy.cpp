@@ -61,7 +61,7 @@ void shuffledIds(uint32_t n, SplitMix64& rng, std::vector<uint32_t>& out) {
     ahead[drawn % kAhead] = j;
     --drawn;
   };
-  while (drawn > 1 && drawn + kAhead > n) draw();
+  while (drawn > 1 && n - drawn < kAhead) draw();
   for (uint32_t i = n; i > 1; --i) {
     const uint32_t j = ahead[i % kAhead];
     if (drawn > 1) draw();

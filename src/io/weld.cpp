@@ -114,7 +114,7 @@ Mesh weld(RawMesh&& raw, LoadStats& stats) {
     return hashKey(weldKey(p[3 * size_t{v}]), weldKey(p[3 * size_t{v} + 1]),
                    weldKey(p[3 * size_t{v} + 2]));
   };
-  // Each vertex's first probe is a cache miss in a table of 2-4 times the vertices' count (80 MB
+  // Each vertex's first probe is a cache miss in a table of 2-4 times the vertices' count (128 MB
   // at 5M vertices): the slot of the vertex kAhead places on is fetched while this one probes, so
   // that some kAhead misses are in flight instead of one (the hashes wait in a ring).
   constexpr uint32_t kAhead = 16;

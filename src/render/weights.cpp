@@ -602,8 +602,6 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
   const std::vector<float> smooth =
       adaptive ? smoothVertexNormals(mesh, bake.vertex_normals, kViewLightSmoothingPasses)
                : std::vector<float>{};
-  const std::vector<uint8_t> view_floor =
-      adaptive ? viewFloorFaces(mesh, bake.vertex_normals, smooth) : std::vector<uint8_t>{};
   std::vector<float> view(vertices);
   for (uint32_t v = 0; v < vertices; ++v) {
     const glm::vec3 p = mesh.position(v);
@@ -691,6 +689,7 @@ std::vector<uint8_t> frameColours(const Bake& bake, const FrameWeights& weights,
           3.0f;
       return frame(face_view * m);
     };
+    const std::vector<uint8_t> view_floor = viewFloorFaces(mesh, bake.vertex_normals, smooth);
     std::vector<uint8_t> rgb(3 * size_t(faces));
     for (uint32_t f = 0; f < faces; ++f) {
       const uint32_t* idx = mesh.indices.data() + 3 * size_t(f);
