@@ -97,7 +97,7 @@ find_package(ZLIB REQUIRED)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 
 # Core library: every stage as pure functions over flat arrays; no OpenGL in here.
-add_library(aer_core STATIC
+set(AER_CORE_SOURCES
   src/mesh/mesh.cpp
   src/mesh/appearance.cpp
   src/mesh/adjacency.cpp
@@ -140,6 +140,7 @@ add_library(aer_core STATIC
   src/render/evaluate.cpp
   src/render/band_tags.cpp
 )
+add_library(aer_core STATIC ${AER_CORE_SOURCES})
 target_include_directories(aer_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
@@ -173,6 +174,28 @@ if(NOT GDAL_INCLUDE_DIR)
   message(FATAL_ERROR "aer: GDAL's headers (gdal.h) not found: scripts/install-deps.sh installs libgdal-dev")
 endif()
 target_include_directories(aer_core PRIVATE ${GDAL_INCLUDE_DIR})
+# The fuzz tree's core: aer_core's settings, without the sources that its two targets never link
+# (the writers, the baselines, the evaluation: a third of its instrumented compile, some 45 s of
+# CPU). A fuzzed source that comes to call one of these fails to link there, and the source then
+# leaves this list.
+if(AER_BUILD_FUZZERS)
+  set(AER_FUZZ_CORE_SOURCES ${AER_CORE_SOURCES})
+  list(REMOVE_ITEM AER_FUZZ_CORE_SOURCES
+    src/mesh/appearance.cpp src/io/map_write.cpp src/io/ply_write.cpp src/io/gltf_write.cpp
+    src/io/web_viewer.cpp ${AER_WEB_CPP} src/generate/generate.cpp src/baselines/exaggerated.cpp
+    src/baselines/radiance_scaling.cpp src/baselines/hillshade.cpp src/render/camera_json.cpp
+    src/render/camera_controller.cpp src/render/image.cpp src/render/evaluate.cpp
+    src/render/band_tags.cpp)
+  add_library(aer_fuzz_core STATIC ${AER_FUZZ_CORE_SOURCES})
+  foreach(property INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES
+                   LINK_LIBRARIES INTERFACE_INCLUDE_DIRECTORIES INTERFACE_COMPILE_FEATURES
+                   INTERFACE_LINK_LIBRARIES POSITION_INDEPENDENT_CODE)
+    get_target_property(value aer_core ${property})
+    if(value)
+      set_target_properties(aer_fuzz_core PROPERTIES ${property} "${value}")
+    endif()
+  endforeach()
+endif()
 
 # The renderer (OpenGL 4.5 core through libepoxy; headless contexts through EGL). Shaders are the
 # files under src/gl/shaders, embedded into a generated source at build time. libEGL is loaded by
