@@ -209,20 +209,34 @@ TEST(SpanLevels, BaseFacesAndTopPatchesAreObeyed) {
 // ------------------------------------------------------------------------------------------------
 // [NormalFields]
 
-// The field of SPEC §8.2 by brute force: normalise(sum over faces of K(|c_f - p|) a_f n_f), the
-// kernel K(d) = (1 - d^2 / (2.5 sigma)^2)^3 inside its support.
-glm::dvec3 bruteForceField(const Built& b, glm::dvec3 p, double sigma) {
-  const double support2 = (2.5 * sigma) * (2.5 * sigma);
-  glm::dvec3 sum(0.0);
-  for (uint32_t f = 0; f < b.mesh.faceCount(); ++f) {
-    const glm::dvec3 c = (glm::dvec3(b.mesh.position(b.mesh.indices[3 * f])) +
+// The faces of a mesh for bruteForceField, made once: centroid, area and normal in double. (Made
+// anew for every vertex and field, under the sanitizers the sums took 11.7 s.)
+struct FacePoints {
+  std::vector<glm::dvec3> centroid, normal;
+  std::vector<double> area;
+  explicit FacePoints(const Built& b) {
+    for (uint32_t f = 0; f < b.mesh.faceCount(); ++f) {
+      centroid.push_back((glm::dvec3(b.mesh.position(b.mesh.indices[3 * f])) +
                           glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 1])) +
                           glm::dvec3(b.mesh.position(b.mesh.indices[3 * f + 2]))) /
-                         3.0;
-    const double d2 = glm::dot(c - p, c - p);
+                         3.0);
+      normal.push_back(glm::dvec3(b.geometry.faceNormal(f)));
+      area.push_back(double(b.geometry.face_areas[f]));
+    }
+  }
+};
+
+// The field of SPEC §8.2 by brute force: normalise(sum over faces of K(|c_f - p|) a_f n_f), the
+// kernel K(d) = (1 - d^2 / (2.5 sigma)^2)^3 inside its support.
+glm::dvec3 bruteForceField(const FacePoints& faces, glm::dvec3 p, double sigma) {
+  const double support2 = (2.5 * sigma) * (2.5 * sigma);
+  glm::dvec3 sum(0.0);
+  for (size_t f = 0; f < faces.area.size(); ++f) {
+    const glm::dvec3 d = faces.centroid[f] - p;
+    const double d2 = glm::dot(d, d);
     if (d2 >= support2) continue;
     const double k = 1.0 - d2 / support2;
-    sum += k * k * k * double(b.geometry.face_areas[f]) * glm::dvec3(b.geometry.faceNormal(f));
+    sum += k * k * k * faces.area[f] * faces.normal[f];
   }
   return sum;
 }
@@ -242,6 +256,7 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
     ASSERT_EQ(fields.field_count, b.hierarchy.levels.size() + 1);
     ASSERT_EQ(fields.vertex_count, b.mesh.vertexCount());
     ASSERT_EQ(fields.interpolated.size(), fields.field_count);
+    const FacePoints faces(b);
     for (uint32_t j = 1; j < fields.field_count; ++j) {
       if (k == 2 && !fields.interpolated[j]) continue;  // the larger mesh for the grid alone
       interpolated += fields.interpolated[j];
@@ -250,7 +265,7 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
       uint32_t count = 0;
       for (uint32_t v = 7; v < b.mesh.vertexCount(); v += b.mesh.vertexCount() / 300) {
         const glm::dvec3 exact =
-            bruteForceField(b, glm::dvec3(b.mesh.position(v)), fields.sigma[j]);
+            bruteForceField(faces, glm::dvec3(b.mesh.position(v)), fields.sigma[j]);
         const double a = angleDeg(glm::dvec3(fields.normal(j, v)), exact);
         sum += a;
         worst = std::max(worst, a);
@@ -324,7 +339,9 @@ TEST(SplitMix64, BelowDrawsAsTheRejectionRule) {
       ASSERT_EQ(rng.below(n), want) << "n " << n << ", draw " << k;
     }
     EXPECT_EQ(rng.next(), raw.next()) << n;
-    if (n == (uint64_t{1} << 63) + 1) EXPECT_GT(rejected, 0u);  // the bound was exercised
+    if (n == (uint64_t{1} << 63) + 1) {
+      EXPECT_GT(rejected, 0u);  // the bound was exercised
+    }
   }
 }
 
