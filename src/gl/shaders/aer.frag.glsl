@@ -20,7 +20,9 @@
 #ifndef AER_PER_VERTEX
 #define AER_PER_VERTEX 0
 #endif
-// AER_FACE_FLOOR 0 (with AER_PER_VERTEX 1): V = |n . v| alone, for the faces whose vertex and
+// AER_FACE_FLOOR 0 (with AER_PER_VERTEX 1): the vector toward the eye and the factor with its 1 or
+// exposure come from aer.vert.glsl (three and one fewer operations a pixel: at 1024² llvmpipe drew
+// aer 3-8% faster), and V = |n . v| alone, for the faces whose vertex and
 // smoothed normals lie within 10 degrees of their own (weights.hpp viewFloorFaces), where the
 // floor could add at most 0.087 at an occluding contour and its screen derivatives cost a CPU
 // rasteriser a twentieth of the frame.
@@ -40,7 +42,11 @@ uniform float u_view_blend;  // blend factor of the view light V
 uniform float u_exposure;    // SPEC §9: weights.hpp FrameWeights::exposure
 #endif
 
+#if AER_PER_VERTEX && !AER_FACE_FLOOR
+in vec3 v_to_eye;  // aer.vert.glsl: toward the eye; v_enhancement with the view's 1 or exposure
+#else
 in vec3 v_position;
+#endif
 in vec3 v_normal;
 #if AER_PER_VERTEX
 in float v_enhancement;
@@ -65,14 +71,15 @@ void main() {
   // (a welded cube's corners, a coarse tetrahedron) the interpolated normal turns edge-on in
   // the middle of a face that looks at the camera, and a black band would cross it.
   // The three vectors unnormalised, their lengths divided out of the dot products at once.
-  vec3 to_eye = u_eye.xyz - v_position * u_eye.w;
 #if AER_FACE_FLOOR
+  vec3 to_eye = u_eye.xyz - v_position * u_eye.w;
   vec3 face_normal = cross(dFdx(v_position), dFdy(v_position));
   float view = max(abs(dot(v_normal, to_eye)) * inversesqrt(dot(v_normal, v_normal)),
                    abs(dot(face_normal, to_eye)) *
                        (kFaceLightShare * inversesqrt(dot(face_normal, face_normal)))) *
                inversesqrt(dot(to_eye, to_eye));
 #else
+  vec3 to_eye = v_to_eye;
   float view = abs(dot(v_normal, to_eye)) * inversesqrt(dot(v_normal, v_normal)) *
                inversesqrt(dot(to_eye, to_eye));
 #endif
@@ -81,13 +88,21 @@ void main() {
   // (weights.hpp frameShoulder).
   // With s = 0.75 the knee s + (1 - s)(t - t^2 / 4), t = (x - s) / (1 - s) <= 2, is x - d^2,
   // d = x - s <= 0.5: five operations a pixel.
+#if AER_FACE_FLOOR
   float value = view * (u_exposure + v_enhancement);
+#else
+  float value = view * v_enhancement;
+#endif
   float over = clamp(value - kShoulder, 0.0, 2.0 * (1.0 - kShoulder));
   o_color = vec4(surfaceColour() * u_albedo *
                     min(1.0, value - over * over / (4.0 * (1.0 - kShoulder))),
                 1.0);
 #else
+#if AER_FACE_FLOOR
   o_color = vec4(surfaceColour() * u_albedo * min(1.0, view * (1.0 + v_enhancement)), 1.0);
+#else
+  o_color = vec4(surfaceColour() * u_albedo * min(1.0, view * v_enhancement), 1.0);
+#endif
 #endif
 #else
   vec3 n = normalize(v_normal);

@@ -21,6 +21,14 @@
 //       gains: exposure (m - 1) fade            (the fragments: V (exposure + that))
 //     Per vertex, not per pixel: the fade varies slowly across a face, and per pixel it cost
 //     llvmpipe a tenth of the frame's budget over Lambert's.
+// AER_FACE_FLOOR 0 (aer.frag.glsl's program without the floor, AER_PER_VERTEX 1): the fragments
+// get the vector toward the eye instead of the position (linear in it, so interpolated alike), and
+// the view light's factor with the exposure (or the band's 1) already added: the fragments then
+// multiply V by v_enhancement alone.
+#ifndef AER_FACE_FLOOR
+#define AER_FACE_FLOOR 1
+#endif
+#define AER_TO_EYE (AER_PER_VERTEX && !AER_FACE_FLOOR)
 // The renderer defines AER_WORDS = ceil(levels / 4), 1..2 (kMaxLevels = 8), so that only the
 // words in use are read.
 #ifndef AER_WORDS
@@ -68,7 +76,11 @@ layout(location = 2) in uvec2 a_shading;
 layout(location = 3) in vec3 a_smooth_normal;  // unit, smoothVertexNormals
 #endif
 
+#if AER_TO_EYE
+out vec3 v_to_eye;
+#else
 out vec3 v_position;
+#endif
 out vec3 v_normal;
 #include "surface_colour.vert.glsl"
 #if AER_PER_VERTEX
@@ -91,7 +103,11 @@ float tanhPade(float t) {
 #endif
 
 void main() {
+#if AER_TO_EYE
+  v_to_eye = u_eye.xyz - a_position * u_eye.w;
+#else
   v_position = a_position;
+#endif
   passSurfaceColour();
 #if AER_PER_VERTEX
   float z = max(dot(a_position, u_depth_axis.xyz) + u_depth_axis.w, 1e-20);
@@ -134,8 +150,14 @@ void main() {
                       min(kBrightBoundMin, u_bound), u_bound);
   float bound = e > 0.0 ? mix(u_bound, white, u_bright_share) : u_bound;
   v_enhancement = u_exposure * (exp(bound * tanhPade(e / bound)) - 1.0) * fade;
+#if AER_TO_EYE
+  v_enhancement += u_exposure;
+#endif
 #else
   v_enhancement = (u_view_blend + e - 1.0) * fade;
+#if AER_TO_EYE
+  v_enhancement += 1.0;
+#endif
 #endif
 #elif AER_WORDS == 1
   v_enhancement = dot(unpackUnorm4x8(a_shading), u_level_blend[0]);
