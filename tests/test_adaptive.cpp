@@ -519,8 +519,9 @@ TEST(AdaptiveShading, AFlatOrSphericalSurfaceIsAtMidEverywhereAndNothingIsBlack)
 }
 
 TEST(AdaptiveShading, TheSameBytesWithOneThreadOrTwo) {
-  // The fields and the shading run in parallel above 65536 vertices; the result must not depend
-  // on the thread count (DESIGN: byte-identical output).
+  // The fields and the shading run in parallel above 65536 vertices, and the source hash is made
+  // on a thread of its own beside the hierarchy above 65536 faces; the result must not depend on
+  // the thread count (DESIGN: byte-identical output).
   const Mesh mesh = generateTerrain({});
   ASSERT_GT(mesh.vertexCount(), 65536u);
   for (Style style : {Style::kAdaptive, Style::kPaper}) {

@@ -3,10 +3,13 @@
 // parts the per-frame weights (§5) are estimated from.
 #include "aer/bake.hpp"
 
+#include <omp.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <string>
 
 #include "adaptive.hpp"
@@ -199,6 +202,10 @@ void validateBakeParams(const BakeParams& params) {
 
 namespace {
 
+// Above this many faces, on more than one thread, the source hash is made beside the hierarchy
+// (bakeWithoutMesh): at 65,536 faces it is some 2 ms, the thread's start some 0.1 ms.
+constexpr uint32_t kHashBesideFaces = 65536;
+
 // bakeMesh but for bake.mesh, which the caller copies or moves in.
 Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* timings,
                      Hierarchy* hierarchy_out, const BakeProgress& progress) {
@@ -236,6 +243,12 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   // which the hierarchy frees as soon as its levels no longer read it.
   HierarchyParams hierarchy_params = params.hierarchy;
   hierarchy_params.keep_upper_level_faces = hierarchy_out != nullptr;
+  // The source hash is one chain of FNV-1a steps (0.2 s at 10M faces, on one core whatever the
+  // threads), and growing the base patches (SPEC §2.1) runs on one: the hash is made on a thread
+  // of its own meanwhile. The same value; with one thread asked for, in turn as before.
+  std::future<uint64_t> source_hash;
+  if (mesh.faceCount() > kHashBesideFaces && omp_get_max_threads() > 1)
+    source_hash = std::async(std::launch::async, [&mesh] { return hashMesh(mesh); });
   Hierarchy hierarchy = buildHierarchy(mesh, geometry, std::move(adjacency), hierarchy_params);
   releaseFreedMemory();
   t.hierarchy = clock.lap();
@@ -271,7 +284,7 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   report("summaries", kBefore[5]);
 
   bake.params = params;
-  bake.source_hash = hashMesh(mesh);
+  bake.source_hash = source_hash.valid() ? source_hash.get() : hashMesh(mesh);
   bake.summary.reserve(hierarchy.levels.size());
   for (const Level& level : hierarchy.levels) bake.summary.push_back(summarise(level));
   bake.sphere = BoundingSphere{lights.sphere_center, lights.sphere_radius};
