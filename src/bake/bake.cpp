@@ -11,6 +11,7 @@
 #include <cstring>
 #include <future>
 #include <string>
+#include <system_error>
 
 #include "adaptive.hpp"
 #include "aer/adjacency.hpp"
@@ -246,9 +247,14 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   // The source hash is one chain of FNV-1a steps (0.2 s at 10M faces, on one core whatever the
   // threads), and growing the base patches (SPEC §2.1) runs on one: the hash is made on a thread
   // of its own meanwhile. The same value; with one thread asked for, in turn as before.
+  // A thread that cannot start (a process at its limit) leaves the hash to the end.
   std::future<uint64_t> source_hash;
-  if (mesh.faceCount() > kHashBesideFaces && omp_get_max_threads() > 1)
-    source_hash = std::async(std::launch::async, [&mesh] { return hashMesh(mesh); });
+  if (mesh.faceCount() > kHashBesideFaces && omp_get_max_threads() > 1) {
+    try {
+      source_hash = std::async(std::launch::async, [&mesh] { return hashMesh(mesh); });
+    } catch (const std::system_error&) {
+    }
+  }
   Hierarchy hierarchy = buildHierarchy(mesh, geometry, std::move(adjacency), hierarchy_params);
   releaseFreedMemory();
   t.hierarchy = clock.lap();
