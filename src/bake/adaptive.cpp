@@ -432,14 +432,22 @@ class LevelPieces {
         ++i;
       }
     }
-    // Only the extents for now: level 0's pieces (52 MB at 10M faces) are made once the finest
-    // field is (dropFacePoints), so as not to lie beside its points and its gather's arrays.
+    // On a large mesh only the extents for now: level 0's pieces (52 MB at 10M faces) are made
+    // once the finest field is (dropFacePoints), so as not to lie beside its points and its
+    // gather's arrays. On a smaller one they are kept (level(0) would make the same again: 2%
+    // of a 161k-face bake).
     faces_.patch_extent.resize(patches);
+    const bool keep = mesh.faceCount() <= kPiecesFromMeshFaces;
+    std::vector<PackedPiece> kept(keep ? patches : 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelFaces)
     for (int64_t si = 0; si < int64_t(patches); ++si) {
       const auto slot = static_cast<uint32_t>(si);
-      faces_.patch_extent[slot] = pack(basePiece(face_order_.children[slot])).extent;
+      const uint32_t p = face_order_.children[slot];
+      const PackedPiece piece = pack(basePiece(p));
+      faces_.patch_extent[slot] = piece.extent;
+      if (keep) kept[p] = piece;
     }
+    if (keep) pieces_.push_back(std::move(kept));
   }
 
   // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next

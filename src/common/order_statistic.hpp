@@ -13,16 +13,19 @@
 namespace aer {
 
 // The k-th smallest (0-based) of |xs[0]|, ..., |xs[n - 1]| (k < n; std::logic_error otherwise).
-// Above 65536 values in two passes on every thread: a histogram of the values' top 16 bits (for
-// non-negative floats the bits order as the values do), then nth_element over the few values of
-// the bucket that holds rank k, the only ones copied (into scratch, which it overwrites). At 10M
-// faces nth_element over a copy of a level's 5M |tilt| took 40-50 ms on one thread, eight times,
-// and the copy was 20 MB at the bake's peak. Fewer values are copied whole: the histogram's
-// buckets (1 MB with one thread's own) cost more than they save there, and the mesh fuzzer's
-// small bakes ran a quarter slower with them.
+// Above 65536 values in two passes on every thread: a histogram of the values' top 12 bits (for
+// non-negative floats the bits order as the values do: the exponent and three bits of the
+// mantissa), then nth_element over the values of the bucket that holds rank k, the only ones
+// copied (into scratch, which it overwrites). At 10M faces nth_element over a copy of a level's
+// 5M |tilt| took 40-50 ms on one thread, eight times, and the copy was 20 MB at the bake's peak.
+// The histogram is 16 KB: with the top 16 bits it was 512 KB a thread and the total's 512 KB
+// more, and its first pages cost a 161k-face bake 3-6 ms (these machines fault a page in some
+// 15 us). Fewer values are copied whole: the mesh fuzzer's small bakes ran a quarter slower with
+// the histogram.
 inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
                                  std::vector<float>& scratch) {
-  constexpr size_t kBuckets = 65536, kHistogramValues = 65536;
+  constexpr size_t kBucketShift = 20, kBuckets = size_t{1} << (32 - kBucketShift);
+  constexpr size_t kHistogramValues = 65536;
   const size_t n = xs.size();
   if (k >= n) throw std::logic_error("orderStatisticOfAbs: rank beyond the values");
   if (n <= kHistogramValues) {
@@ -31,13 +34,15 @@ inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
     std::nth_element(scratch.begin(), scratch.begin() + std::ptrdiff_t(k), scratch.end());
     return scratch[k];
   }
-  const auto bits = [](float x) { return std::bit_cast<uint32_t>(std::abs(x)); };
+  const auto bucketOf = [](float x) {
+    return std::bit_cast<uint32_t>(std::abs(x)) >> kBucketShift;
+  };
   std::vector<uint64_t> count(kBuckets, 0);
 #pragma omp parallel
   {
     std::vector<uint64_t> own(kBuckets, 0);
 #pragma omp for schedule(static) nowait
-    for (int64_t i = 0; i < int64_t(n); ++i) ++own[bits(xs[size_t(i)]) >> 16];
+    for (int64_t i = 0; i < int64_t(n); ++i) ++own[bucketOf(xs[size_t(i)])];
 #pragma omp critical
     for (size_t b = 0; b < kBuckets; ++b) count[b] += own[b];
   }
@@ -45,7 +50,7 @@ inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
   while (below + count[bucket] <= k) below += count[bucket++];
   scratch.clear();
   for (size_t i = 0; i < n; ++i)
-    if ((bits(xs[i]) >> 16) == bucket) scratch.push_back(std::abs(xs[i]));
+    if (bucketOf(xs[i]) == bucket) scratch.push_back(std::abs(xs[i]));
   const size_t rank = k - below;
   std::nth_element(scratch.begin(), scratch.begin() + std::ptrdiff_t(rank), scratch.end());
   return scratch[rank];
