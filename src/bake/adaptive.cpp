@@ -775,7 +775,16 @@ struct Gathered {
     float* out = buffer_.data() + first * capacity_;
     const size_t capacity = capacity_;
     const uint32_t* idx = picked.data();
-    for (size_t k = 0; k < count; ++k) {
+    // Eight samples at a time, each component's eight written together: one sample at a time
+    // wrote one float to each of Stride arrays in turn (the fill was a fifth of the gathers).
+    size_t k = 0;
+    for (; k + 8 <= count; k += 8) {
+      const float* sample[8];
+      for (size_t i = 0; i < 8; ++i) sample[i] = from + Stride * size_t{idx[k + i]};
+      for (size_t j = 0; j < Stride; ++j)
+        for (size_t i = 0; i < 8; ++i) out[j * capacity + k + i] = sample[i][j];
+    }
+    for (; k < count; ++k) {
       const float* sample = from + Stride * size_t{idx[k]};
       for (size_t j = 0; j < Stride; ++j) out[j * capacity + k] = sample[j];
     }
@@ -898,7 +907,8 @@ class Lattice {
   // The interpolated sum at p, a position of one of the members.
   glm::vec3 at(glm::vec3 p) const {
     const double u[3] = {double(p.x) / side_, double(p.y) / side_, double(p.z) / side_};
-    const int64_t c[3] = {cell(p.x), cell(p.y), cell(p.z)};
+    const int64_t c[3] = {int64_t(std::floor(u[0])), int64_t(std::floor(u[1])),
+                          int64_t(std::floor(u[2]))};  // cell(p): the same quotients
     double f[3];
     for (int k = 0; k < 3; ++k) f[k] = std::clamp(u[k] - double(c[k]), 0.0, 1.0);
     const size_t base = index(c[0], c[1], c[2]);
@@ -1365,34 +1375,76 @@ class ToneSteps {
   float step_[256];
 };
 
+// The light and tilt of one vertex (SPEC §8.3), written out component by component in the
+// order glm's dot, length and normalize (v * (1 / sqrt(v . v))) take, so that the loops below
+// vectorise: the same doubles as glm's form gave.
+struct TiltFrame {
+  double kx, ky, kz, cos_z, sin_z;
+};
+template <typename Reference, typename Detail>
+inline __attribute__((always_inline)) uint64_t tiltRange(const Reference* reference_normals,
+                                                         const Detail* detail_normals,
+                                                         const TiltFrame& f, size_t begin,
+                                                         size_t end, float* out) {
+  uint64_t shadowed = 0;
+  for (size_t v = begin; v < end; ++v) {
+    const double rx = component(reference_normals, 3 * v),
+                 ry = component(reference_normals, 3 * v + 1),
+                 rz = component(reference_normals, 3 * v + 2);
+    const double dx = component(detail_normals, 3 * v), dy = component(detail_normals, 3 * v + 1),
+                 dz = component(detail_normals, 3 * v + 2);
+    // The light of SPEC §3.3 on the reference normal, its azimuth from the key direction's
+    // tangent part; where the key faces along the normal the tangent part shrinks and the
+    // light turns toward the normal instead of swinging round.
+    const double kr = (f.kx * rx + f.ky * ry) + f.kz * rz;
+    const double tx = f.kx - kr * rx, ty = f.ky - kr * ry, tz = f.kz - kr * rz;
+    const double tl = std::max(std::sqrt((tx * tx + ty * ty) + tz * tz), kMinKeyTangent);
+    const double ux = f.cos_z * rx + f.sin_z * (tx / tl), uy = f.cos_z * ry + f.sin_z * (ty / tl),
+                 uz = f.cos_z * rz + f.sin_z * (tz / tl);
+    const double inv = 1.0 / std::sqrt((ux * ux + uy * uy) + uz * uz);
+    const double lx = ux * inv, ly = uy * inv, lz = uz * inv;
+    const double x = (dx * lx + dy * ly) + dz * lz;
+    shadowed += x <= 0.0 ? 1 : 0;
+    // Against the reference's own light term: the reference surface is at 0 everywhere.
+    out[v] = static_cast<float>((x - ((rx * lx + ry * ly) + rz * lz)) / f.sin_z);
+  }
+  return shadowed;
+}
+// The tilts of vertices [begin, end), 4 doubles wide where the CPU has AVX2 (a third of the time
+// of the scalar loop). No contraction into fused multiply-adds: the clones give the same doubles,
+// as the scalar loop did.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AER_TILT_CLONES \
+  __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
+#else
+#define AER_TILT_CLONES
+#endif
+AER_TILT_CLONES uint64_t tiltRange(const int16_t* reference, const int16_t* detail,
+                                   const TiltFrame& f, size_t begin, size_t end, float* out) {
+  return tiltRange<int16_t, int16_t>(reference, detail, f, begin, end, out);
+}
+AER_TILT_CLONES uint64_t tiltRange(const int16_t* reference, const float* detail,
+                                   const TiltFrame& f, size_t begin, size_t end, float* out) {
+  return tiltRange<int16_t, float>(reference, detail, f, begin, end, out);
+}
+
 // SPEC §8.3's tilts for level l: reference and detail are its fields' normals (3 per vertex);
 // tilt gets vertex_count floats. Returns how many vertices face away from the light.
 template <typename Reference, typename Detail>
 uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normals,
                  uint32_t vertex_count, const BakeParams& params, std::vector<float>& tilt) {
   const double zenith = double(params.zenith_deg) * (kPi / 180.0);
-  const double cos_z = std::cos(zenith), sin_z = std::sin(zenith);
   const dvec3 key = glm::normalize(dvec3(params.key_light));
+  const TiltFrame frame{key.x, key.y, key.z, std::cos(zenith), std::sin(zenith)};
   tilt.resize(vertex_count);
+  constexpr size_t kChunk = 4096;
+  const size_t chunks = (size_t{vertex_count} + kChunk - 1) / kChunk;
   uint64_t shadowed = 0;
 #pragma omp parallel for schedule(static) reduction(+ : shadowed) if (vertex_count > kParallelVertices)
-  for (int64_t vi = 0; vi < int64_t(vertex_count); ++vi) {
-    const size_t v = static_cast<size_t>(vi);
-    const dvec3 reference(component(reference_normals, 3 * v),
-                          component(reference_normals, 3 * v + 1),
-                          component(reference_normals, 3 * v + 2));
-    const dvec3 detail(component(detail_normals, 3 * v), component(detail_normals, 3 * v + 1),
-                       component(detail_normals, 3 * v + 2));
-    // The light of SPEC §3.3 on the reference normal, its azimuth from the key direction's
-    // tangent part; where the key faces along the normal the tangent part shrinks and the
-    // light turns toward the normal instead of swinging round.
-    const dvec3 t = key - glm::dot(key, reference) * reference;
-    const dvec3 light =
-        glm::normalize(cos_z * reference + sin_z * t / std::max(glm::length(t), kMinKeyTangent));
-    const double x = glm::dot(detail, light);
-    if (x <= 0.0) ++shadowed;
-    // Against the reference's own light term: the reference surface is at 0 everywhere.
-    tilt[v] = static_cast<float>((x - glm::dot(reference, light)) / sin_z);
+  for (int64_t ci = 0; ci < int64_t(chunks); ++ci) {
+    const size_t begin = size_t(ci) * kChunk;
+    shadowed += tiltRange(reference_normals, detail_normals, frame, begin,
+                          std::min(begin + kChunk, size_t{vertex_count}), tilt.data());
   }
   return shadowed;
 }

@@ -60,8 +60,12 @@ bool bakeOnGrid(const Mesh& mesh, const BakeParams& params, Bake& bake, BakeTimi
 // A unit normal's component as the fields hold it: snorm16, value * kFieldComponentScale (SPEC
 // §8.2's fields need no more: 0.002 degrees).
 inline constexpr float kFieldComponentScale = 32767.0f;
+// Rounded half away from zero, as std::lround rounds (a call into libm for each of three
+// components of every vertex of every field): the float scaled is exact in double, and so is
+// adding a half there. A NaN packs to 0.
 inline int16_t packFieldComponent(float c) {
-  return static_cast<int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * kFieldComponentScale));
+  const double v = double(std::clamp(c, -1.0f, 1.0f) * kFieldComponentScale);
+  return v == v ? static_cast<int16_t>(std::trunc(v + std::copysign(0.5, v))) : int16_t{0};
 }
 
 }  // namespace aer
