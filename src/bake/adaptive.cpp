@@ -560,11 +560,12 @@ class LevelPieces {
     if (faces_.data.size() == 0) {  // from the mesh, in the order the points were laid out in
       // Each face made once (the merge reads its parts twice), as the pieces the points made.
       // (Merged as points, or made inside the merge, the same floats gave other last bits.)
+      // The parts in a thread's own array, kept from patch to patch: 32 Pieces on the stack were
+      // 5.9 KB zeroed a patch, 3.4 GB at 10M faces.
       const auto faces = hierarchy_.levels[0].faces(p);
-      Piece held[32];
-      std::vector<Piece> more;
-      Piece* parts = held;
-      if (faces.size() > std::size(held)) more.resize(faces.size()), parts = more.data();
+      thread_local std::vector<Piece> held;
+      if (held.size() < faces.size()) held.resize(faces.size());
+      Piece* parts = held.data();
       for (size_t i = 0; i < faces.size(); ++i) parts[i] = facePiece(faces[i]);
       return mergePieces(faces.size(), [&](size_t i) -> const Piece& { return parts[i]; });
     }
