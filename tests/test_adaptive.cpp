@@ -25,6 +25,7 @@
 #include "aer/hierarchy.hpp"
 #include "aer/render.hpp"
 #include "aer/weights.hpp"
+#include "bake/adaptive.hpp"
 #include "common/bucket_sort.hpp"
 #include "common/order_statistic.hpp"
 #include "common/ordered_blocks.hpp"
@@ -293,6 +294,29 @@ TEST(NormalFields, KernelSumsOverPatchesMatchTheSumOverEveryFace) {
   }
   EXPECT_GE(interpolated, 2u) << "the grid was not tried";
   EXPECT_GE(repeated, 1u) << "no field was capped as the one before it";
+}
+
+TEST(NormalFields, TheSameWhenLevelZeroComesFromTheMesh) {
+  // Above kPiecesFromMeshFaces the finest field's points go once it is made, and level 0's pieces
+  // and the faces the second field cuts come from the mesh, made together by that cut
+  // (src/bake/adaptive.cpp, LevelPieces::dropFacePoints): every field must be the one the points
+  // give, to the bit. A UV sphere's pole rings are cut into their faces from the mesh by the
+  // third field too.
+  for (const Mesh& mesh : {generateTerrain({.faces = 60000}), test::uvSphere(60, 80)}) {
+    const Built b = build(mesh);
+    std::vector<std::vector<int16_t>> fields[2];
+    for (int from_mesh = 0; from_mesh < 2; ++from_mesh)
+      forEachNormalField(
+          b.mesh, b.geometry, b.hierarchy, {},
+          [&](uint32_t, float, bool, std::vector<int16_t> normals) {
+            fields[from_mesh].push_back(std::move(normals));
+          },
+          from_mesh ? 0 : kPiecesFromMeshFaces);
+    ASSERT_GE(fields[0].size(), 3u);
+    ASSERT_EQ(fields[0].size(), fields[1].size());
+    for (size_t j = 0; j < fields[0].size(); ++j)
+      EXPECT_TRUE(fields[0][j] == fields[1][j]) << "field " << j + 1;
+  }
 }
 
 TEST(NormalFields, ASphereSmoothsToItsRadialNormals) {

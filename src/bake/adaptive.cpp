@@ -86,9 +86,6 @@ constexpr double kMinGroupVertices = 16.0;
 // per-face and per-patch set-up above this many faces (about the same meshes).
 constexpr size_t kParallelVertices = 65536;
 constexpr size_t kParallelFaces = 2 * kParallelVertices;
-// Above this many faces level 0's pieces are made once the finest field's points are freed
-// (LevelPieces::dropFacePoints): the points are then 24 MB or more.
-constexpr size_t kPiecesFromMeshFaces = size_t{1} << 20;
 // Below this length of the key direction's tangent part the light turns toward the normal.
 constexpr double kMinKeyTangent = 0.25;
 // Coring of a level's exposed tilt x = G t (logit units) before the tone: x shrinks toward 0 by
@@ -405,9 +402,12 @@ SearchOrder searchOrder(const Level& below, const Level& walk) {
 // the mesh, for the finest field only. For two levels or more.
 class LevelPieces {
  public:
-  LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy)
+  // from_mesh: whether the points go once the finest field is made and level 0's pieces come
+  // from the mesh (dropFacePoints).
+  LevelPieces(const Mesh& mesh, const Hierarchy& hierarchy, bool from_mesh)
       : mesh_(mesh),
         hierarchy_(hierarchy),
+        from_mesh_(from_mesh),
         face_order_(searchOrder(hierarchy.levels[0], hierarchy.levels[1])) {
     const Level& level0 = hierarchy.levels[0];
     const size_t n = level0.patch_faces.size();
@@ -437,7 +437,7 @@ class LevelPieces {
     // gather's arrays. On a smaller one they are kept (level(0) would make the same again: 2%
     // of a 161k-face bake).
     faces_.patch_extent.resize(patches);
-    const bool keep = mesh.faceCount() <= kPiecesFromMeshFaces;
+    const bool keep = !from_mesh_;
     std::vector<PackedPiece> kept(keep ? patches : 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelFaces)
     for (int64_t si = 0; si < int64_t(patches); ++si) {
@@ -462,10 +462,19 @@ class LevelPieces {
   // Below that size the points stay until freeFacePoints: the fields that cut every base patch
   // into its faces (the second and third) take those from them, the same floats in the same
   // order as from the mesh (roundedToFloat), without its gathers and double arithmetic.
+  //
+  // From the mesh, level 0's pieces are made by the next field's cut (PatchCutter: each face's
+  // centroid and vector area once for both: made here, then again by the cut, they took 1.8-1.9
+  // s of a one-thread 10M-face bake, together 1.1-1.2 s); until then they are pending
+  // (pendingBase), and no other level can be made.
   void dropFacePoints() {
-    if (mesh_.faceCount() > kPiecesFromMeshFaces) {
+    if (from_mesh_) {
       faces_ = Samples();
       releaseFreedMemory();
+      if (pieces_.empty()) {
+        pieces_.emplace_back(hierarchy_.levels[0].patchCount());
+        pending_base_ = true;
+      }
     }
     level(0);
   }
@@ -488,6 +497,8 @@ class LevelPieces {
 
   // Level s's pieces, made (with those below) on first use.
   const std::vector<PackedPiece>& level(uint32_t s) {
+    if (pending_base_ && s > 0)
+      throw std::logic_error("LevelPieces: level " + std::to_string(s) + " before level 0");
     while (pieces_.size() <= s) {
       const uint32_t l = static_cast<uint32_t>(pieces_.size());
       const Level& level = hierarchy_.levels[l];
@@ -518,6 +529,30 @@ class LevelPieces {
   // Level s's pieces, once level(s) has made them.
   const std::vector<PackedPiece>& pieces(uint32_t s) const {
     return pieces_[s];
+  }
+  // Level 0's pieces while they are pending (dropFacePoints), for the cut to fill, each patch's
+  // with basePieceParts and mergeBaseParts; nullptr once they are made.
+  PackedPiece* pendingBase() {
+    return pending_base_ ? pieces_[0].data() : nullptr;
+  }
+  void basePieceMade() {
+    pending_base_ = false;
+  }
+  // Base patch p's faces as the pieces basePiece merges, from the mesh (in a thread's own array,
+  // valid until the thread's next call); count gets their number.
+  const Piece* basePieceParts(uint32_t p, size_t& count) const {
+    // The parts in a thread's own array, kept from patch to patch: 32 Pieces on the stack were
+    // 5.9 KB zeroed a patch, 3.4 GB at 10M faces.
+    const auto faces = hierarchy_.levels[0].faces(p);
+    thread_local std::vector<Piece> held;
+    if (held.size() < faces.size()) held.resize(faces.size());
+    Piece* parts = held.data();
+    for (size_t i = 0; i < faces.size(); ++i) parts[i] = facePiece(faces[i]);
+    count = faces.size();
+    return parts;
+  }
+  static Piece mergeBaseParts(const Piece* parts, size_t count) {
+    return mergePieces(count, [&](size_t i) -> const Piece& { return parts[i]; });
   }
   // Whether every base patch is still cut into its faces (cutOnlyWider not yet called).
   bool cutsEveryBasePatch() const {
@@ -560,14 +595,9 @@ class LevelPieces {
     if (faces_.data.size() == 0) {  // from the mesh, in the order the points were laid out in
       // Each face made once (the merge reads its parts twice), as the pieces the points made.
       // (Merged as points, or made inside the merge, the same floats gave other last bits.)
-      // The parts in a thread's own array, kept from patch to patch: 32 Pieces on the stack were
-      // 5.9 KB zeroed a patch, 3.4 GB at 10M faces.
-      const auto faces = hierarchy_.levels[0].faces(p);
-      thread_local std::vector<Piece> held;
-      if (held.size() < faces.size()) held.resize(faces.size());
-      Piece* parts = held.data();
-      for (size_t i = 0; i < faces.size(); ++i) parts[i] = facePiece(faces[i]);
-      return mergePieces(faces.size(), [&](size_t i) -> const Piece& { return parts[i]; });
+      size_t count = 0;
+      const Piece* parts = basePieceParts(p, count);
+      return mergeBaseParts(parts, count);
     }
     const uint32_t slot = face_order_.slot[p];
     const uint32_t first = faces_.patch_offsets[slot];
@@ -607,10 +637,12 @@ class LevelPieces {
   }
   const Mesh& mesh_;
   const Hierarchy& hierarchy_;
+  bool from_mesh_;
   SearchOrder face_order_;  // level 0's patches by their parents in level 1
-  Samples faces_;  // points, in face_order_ (until dropFacePoints, or below kPiecesFromMeshFaces
-                   // freeFacePoints)
+  Samples faces_;           // points, in face_order_ (until dropFacePoints, or, not from_mesh_,
+                            // freeFacePoints)
   bool released_ = false;
+  bool pending_base_ = false;  // level 0's pieces allocated, not made (dropFacePoints)
   double wider_ = std::numeric_limits<double>::infinity();  // once released: cut only wider
   std::vector<std::vector<PackedPiece>> pieces_;            // per level, per patch
   std::vector<Children> children_;  // [s - 1]: level s's patches' children in level s - 1
@@ -624,23 +656,40 @@ class LevelPieces {
 // degrees) for 1.3-1.5x the samples; e = 1.0 sigma, 3-6x the error.
 class PatchCutter {
  public:
-  PatchCutter(const LevelPieces& pieces, uint32_t s, double max_extent)
+  // make_base: level 0's pieces, pending (LevelPieces::pendingBase), which append makes as it
+  // cuts (s = 0), or nullptr where they are made.
+  PatchCutter(const LevelPieces& pieces, uint32_t s, double max_extent,
+              PackedPiece* make_base = nullptr)
       : pieces_(pieces),
         whole_(pieces.pieces(s)),
+        make_base_(make_base),
         s_(s),
         max_extent_(max_extent),
         limit_(0.5 * max_extent),
         cell_(2.0 * max_extent / std::sqrt(3.0)) {}
 
-  // Appends patch p's samples to `out` (one, or its pieces where it is long).
-  void append(uint32_t p, Samples& out) {
-    const Piece piece = unpack(whole_[p]);
+  // Appends patch p's samples to `out` (one, or its pieces where it is long); returns its extent.
+  float append(uint32_t p, Samples& out) {
+    // Making level 0's piece: its faces from the mesh once, for the piece and for the cut.
+    size_t part_count = 0;
+    const Piece* parts = nullptr;
+    if (make_base_ != nullptr) {
+      parts = pieces_.basePieceParts(p, part_count);
+      make_base_[p] = pack(LevelPieces::mergeBaseParts(parts, part_count));
+    }
+    const PackedPiece& packed = make_base_ != nullptr ? make_base_[p] : whole_[p];
+    const Piece piece = unpack(packed);
     keyed_.clear();
     if (piece.extent <= max_extent_ || !(cell_ > 0.0)) {
       addSample(out, piece);
     } else if (s_ == 0 && pieces_.cutsEveryBasePatch()) {  // the atoms are the faces
       points_.clear();
-      pieces_.facePoints(p, points_);
+      if (parts != nullptr) {
+        for (size_t i = 0; i < part_count; ++i)  // as facePoints takes them
+          points_.push_back({parts[i].centroid, parts[i].va, parts[i].area});
+      } else {
+        pieces_.facePoints(p, points_);
+      }
       for (uint32_t i = 0; i < points_.size(); ++i)
         keyed_.push_back({key(points_[i].centroid, piece.centroid), i});
       addCells(out, [&](size_t first, size_t n) {
@@ -657,6 +706,7 @@ class PatchCutter {
             n, [&](size_t k) -> const Piece& { return atoms_[keyed_[first + k].second]; });
       });
     }
+    return packed.extent;
   }
 
  private:
@@ -678,6 +728,7 @@ class PatchCutter {
   }
   const LevelPieces& pieces_;
   const std::vector<PackedPiece>& whole_;
+  PackedPiece* make_base_;
   uint32_t s_;
   double max_extent_, limit_, cell_;
   std::vector<Piece> atoms_;
@@ -687,19 +738,20 @@ class PatchCutter {
 
 Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double max_extent,
                      const SearchOrder& order, bool parallel) {
-  const std::vector<PackedPiece>& whole = pieces.level(s);
+  // Level 0's pieces pending: the cut makes them (PatchCutter), and each slot's extent with them.
+  PackedPiece* make_base = s == 0 ? pieces.pendingBase() : nullptr;
+  if (make_base == nullptr) pieces.level(s);
   const uint32_t patches = level.patchCount();
   Samples out;
   out.patch_offsets.assign(size_t{patches} + 1, 0);
   out.patch_extent.assign(patches, 0.0f);
-  for (uint32_t slot = 0; slot < patches; ++slot)
-    out.patch_extent[slot] = whole[order.children[slot]].extent;
   if (!parallel || omp_get_max_threads() == 1) {  // straight into `out`: the same samples
-    PatchCutter cutter(pieces, s, max_extent);
+    PatchCutter cutter(pieces, s, max_extent, make_base);
     for (uint32_t slot = 0; slot < patches; ++slot) {
-      cutter.append(order.children[slot], out);
+      out.patch_extent[slot] = cutter.append(order.children[slot], out);
       out.patch_offsets[slot + 1] = static_cast<uint32_t>(out.size());
     }
+    if (make_base != nullptr) pieces.basePieceMade();
     return out;
   }
   // Blocks of slots cut on every thread, appended in slot order: the same samples in the same
@@ -710,11 +762,11 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
     Samples samples;
   };
   inOrderedBlocks<Block>(
-      patches, 512, 32, [&] { return PatchCutter(pieces, s, max_extent); },
+      patches, 512, 32, [&] { return PatchCutter(pieces, s, max_extent, make_base); },
       [&](PatchCutter& cutter, Block& block, uint32_t begin, uint32_t end) {
         block.samples.data.clear();
         for (uint32_t slot = begin; slot < end; ++slot) {
-          cutter.append(order.children[slot], block.samples);
+          out.patch_extent[slot] = cutter.append(order.children[slot], block.samples);
           out.patch_offsets[slot + 1] = static_cast<uint32_t>(block.samples.size());  // in block
         }
       },
@@ -723,6 +775,7 @@ Samples patchSamples(LevelPieces& pieces, const Level& level, uint32_t s, double
         for (uint32_t slot = begin; slot < end; ++slot) out.patch_offsets[slot + 1] += base;
         out.data.append(block.samples.data.data(), block.samples.data.size());
       });
+  if (make_base != nullptr) pieces.basePieceMade();
   return out;
 }
 
@@ -1004,7 +1057,8 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
 }
 
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
-                        const ProgressCallback& progress, const FieldConsumer& consume) {
+                        const ProgressCallback& progress, const FieldConsumer& consume,
+                        size_t pieces_from_mesh_above) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
@@ -1085,7 +1139,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     std::vector<int16_t> field_normals(3 * size_t{vertex_count});
     int16_t* field = field_normals.data();
     const uint32_t sample_level = sample_levels[h];
-    if (!pieces) pieces.emplace(mesh, hierarchy);
+    if (!pieces) pieces.emplace(mesh, hierarchy, face_count > pieces_from_mesh_above);
     const Level& below = hierarchy.levels[sample_level];
     const Level& walk = hierarchy.levels[sample_level + 1];  // searched breadth first
     // The samples and the levels searched, in search order (the faces are laid out in the

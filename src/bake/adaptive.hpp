@@ -3,6 +3,7 @@
 // time, and the bake that shades each level as soon as its fields exist.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -20,12 +21,18 @@ namespace aer {
 using FieldConsumer =
     std::function<void(uint32_t j, float sigma, bool interpolated, std::vector<int16_t> normals)>;
 
+// Above this many faces the finest field's points (24 MB and more) are freed once it is made and
+// level 0's pieces come from the mesh: the same values either way.
+inline constexpr size_t kPiecesFromMeshFaces = size_t{1} << 20;
+
 // levelNormalFields' fields, handed over one at a time in order j = 1..K (none for a mesh without
 // faces or levels), so that a caller need not hold all K + 1. The hierarchy's upper levels may
 // have dropped their faces (Hierarchy::dropUpperLevelFaces). Of the geometry only vertex_normals
 // is read (the faces' vector areas come from the mesh), so a caller may have freed the rest.
+// pieces_from_mesh_above: kPiecesFromMeshFaces but for the test that both ways agree.
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
-                        const ProgressCallback& progress, const FieldConsumer& consume);
+                        const ProgressCallback& progress, const FieldConsumer& consume,
+                        size_t pieces_from_mesh_above = kPiecesFromMeshFaces);
 
 // bakeAdaptiveShading(mesh, levelNormalFields(...), params), the same values, holding a field
 // only until the last level that needs it is shaded (as int16). Reads geometry.vertex_normals
