@@ -1112,6 +1112,12 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
   std::vector<int16_t> repeated;  // the field before, while the next one repeats it
   bool repeated_on_grid = false;
   std::optional<LevelPieces> pieces;  // not for one level
+  // The vertices by the patches of level grouped_level (CSR) and each group's reach, kept from
+  // field to field: the first three fields group by the same level (at 10M faces the sort and
+  // the reaches were 50-95 ms a field), and the next grouping reuses the arrays' memory.
+  uint32_t grouped_level = kInvalid;
+  std::vector<uint32_t> group_offsets, grouped;
+  std::vector<float> vertex_reach;  // each group's farthest vertex from its centroid
   for (uint32_t h = 0; h < levels; ++h) {
     if (progress)
       progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
@@ -1177,7 +1183,8 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // (161k terrain: those fields 16-18% faster), and the third field's, over patches of 28, more.
     const bool walk_groups =
         double(vertex_count) < kMinGroupVertices * double(std::max(children_count, 1u));
-    const Level& grouping = walk_groups ? walk : below;
+    const uint32_t grouping_level = walk_groups ? sample_level + 1 : sample_level;
+    const Level& grouping = hierarchy.levels[grouping_level];
     const uint32_t groups = grouping.patchCount();
     struct Walked {
       glm::vec3 centroid;
@@ -1220,30 +1227,28 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // the samples once for all its vertices, and being no larger than a walked patch, it gathers
     // few that lie out of every vertex's reach. Each group's in ascending order, on every thread
     // (stableBucketSort).
-    std::vector<uint32_t> group_offsets, grouped;
-    {
+    if (grouping_level != grouped_level) {
+      grouped_level = grouping_level;
       // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
-      const std::vector<uint32_t> ancestor =
-          hierarchy.baseAncestors(walk_groups ? sample_level + 1 : sample_level);
+      const std::vector<uint32_t> ancestor = hierarchy.baseAncestors(grouping_level);
       stableBucketSort(
           vertex_count, groups, parallel,
           [&](uint32_t v, const auto& put) {
             if (vertex_base[v] != kInvalid) put(ancestor[vertex_base[v]], v);  // else unreferenced
           },
           group_offsets, grouped);
-    }
-    std::vector<float> vertex_reach(groups,
-                                    0.0f);  // each group's farthest vertex from its centroid
-    // In chunks of a few groups: the coarse fields group by a few hundred patches of thousands
-    // of vertices each, which chunks of 256 left to one thread.
+      vertex_reach.assign(groups, 0.0f);
+      // In chunks of a few groups: the coarse fields group by a few hundred patches of thousands
+      // of vertices each, which chunks of 256 left to one thread.
 #pragma omp parallel for schedule(dynamic, 8) if (parallel)
-    for (int64_t qi = 0; qi < int64_t(groups); ++qi) {
-      const auto q = static_cast<uint32_t>(qi);
-      const glm::vec3 cq = grouping.centroid(q);
-      float reach = 0.0f;
-      for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
-        reach = std::max(reach, glm::length(mesh.position(grouped[i]) - cq));
-      vertex_reach[q] = reach;
+      for (int64_t qi = 0; qi < int64_t(groups); ++qi) {
+        const auto q = static_cast<uint32_t>(qi);
+        const glm::vec3 cq = grouping.centroid(q);
+        float reach = 0.0f;
+        for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
+          reach = std::max(reach, glm::length(mesh.position(grouped[i]) - cq));
+        vertex_reach[q] = reach;
+      }
     }
 
     const std::vector<uint32_t> group_order = walk_groups ? order.walk_order : mortonOrder(below);
