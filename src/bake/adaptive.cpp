@@ -432,10 +432,10 @@ class LevelPieces {
         ++i;
       }
     }
-    // On a large mesh only the extents for now: level 0's pieces (52 MB at 10M faces) are made
+    // From the mesh, only the extents for now: level 0's pieces (52 MB at 10M faces) are made
     // once the finest field is (dropFacePoints), so as not to lie beside its points and its
-    // gather's arrays. On a smaller one they are kept (level(0) would make the same again: 2%
-    // of a 161k-face bake).
+    // gather's arrays. Otherwise they are kept from this pass (made again later they were 2% of
+    // a 161k-face bake).
     faces_.patch_extent.resize(patches);
     const bool keep = !from_mesh_;
     std::vector<PackedPiece> kept(keep ? patches : 0);
@@ -451,7 +451,7 @@ class LevelPieces {
   }
 
   // The faces as points, once the finest field is made (at 10M faces, 240 MB: they were the next
-  // field's peak, beside its 123 MB of samples), and level 0's pieces made. On a large mesh the
+  // field's peak, beside its 123 MB of samples). On a large mesh (from_mesh) the
   // points go first and the pieces (52 MB at 10M faces) come from the mesh, with the floats the
   // points held, into the freed pages: made from the points before they went, the pieces lay
   // beside them and raised the peak by up to 50 MB (more on one thread, which has fewer freed
@@ -468,15 +468,11 @@ class LevelPieces {
   // s of a one-thread 10M-face bake, together 1.1-1.2 s); until then they are pending
   // (pendingBase), and no other level can be made.
   void dropFacePoints() {
-    if (from_mesh_) {
-      faces_ = Samples();
-      releaseFreedMemory();
-      if (pieces_.empty()) {
-        pieces_.emplace_back(hierarchy_.levels[0].patchCount());
-        pending_base_ = true;
-      }
-    }
-    level(0);
+    if (!from_mesh_) return;  // level 0 was made with the extents
+    faces_ = Samples();
+    releaseFreedMemory();
+    pieces_.emplace_back(hierarchy_.levels[0].patchCount());
+    pending_base_ = true;
   }
   void freeFacePoints() {
     faces_ = Samples();
@@ -495,31 +491,26 @@ class LevelPieces {
     released_ = true;
   }
 
-  // Level s's pieces, made (with those below) on first use.
+  // Level s's pieces, each level above 0 made from the one below on first use. Level 0's are
+  // made with the extents, or from the mesh by the second field's cut (dropFacePoints).
   const std::vector<PackedPiece>& level(uint32_t s) {
-    if (pending_base_ && s > 0)
+    if (pieces_.empty() || pending_base_)
       throw std::logic_error("LevelPieces: level " + std::to_string(s) + " before level 0");
     while (pieces_.size() <= s) {
       const uint32_t l = static_cast<uint32_t>(pieces_.size());
       const Level& level = hierarchy_.levels[l];
       std::vector<PackedPiece> out(level.patchCount());
       const int64_t count = level.patchCount();
+      Children& children = children_.emplace_back();
+      childLists(hierarchy_.levels[l - 1], level.patchCount(), children.offsets, children.ids);
+      const std::vector<PackedPiece>& below = pieces_[l - 1];
       // Each patch's piece on its own (the same values on any number of threads).
-      const bool parallel = mesh_.faceCount() > kParallelFaces;
-      if (l == 0) {
-#pragma omp parallel for schedule(dynamic, 256) if (parallel)
-        for (int64_t pi = 0; pi < count; ++pi) out[size_t(pi)] = pack(basePiece(uint32_t(pi)));
-      } else {
-        Children& children = children_.emplace_back();
-        childLists(hierarchy_.levels[l - 1], level.patchCount(), children.offsets, children.ids);
-        const std::vector<PackedPiece>& below = pieces_[l - 1];
-#pragma omp parallel for schedule(dynamic, 64) if (parallel)
-        for (int64_t pi = 0; pi < count; ++pi) {
-          const auto p = static_cast<uint32_t>(pi);
-          const uint32_t* child = children.ids.data() + children.offsets[p];
-          out[p] = pack(mergePieces(children.offsets[p + 1] - children.offsets[p],
-                                    [&](size_t i) { return unpack(below[child[i]]); }));
-        }
+#pragma omp parallel for schedule(dynamic, 64) if (mesh_.faceCount() > kParallelFaces)
+      for (int64_t pi = 0; pi < count; ++pi) {
+        const auto p = static_cast<uint32_t>(pi);
+        const uint32_t* child = children.ids.data() + children.offsets[p];
+        out[p] = pack(mergePieces(children.offsets[p + 1] - children.offsets[p],
+                                  [&](size_t i) { return unpack(below[child[i]]); }));
       }
       pieces_.push_back(std::move(out));
     }
