@@ -273,6 +273,58 @@ TEST(MeshGeometry, LargeMeshesGiveTheSameFloatsOnOneThreadOrTwo) {
   omp_set_num_threads(threads);
 }
 
+// The bake makes the face arrays first and the vertex normals once its hierarchy is built: by
+// then the face arrays hold unit normals, so computeVertexNormals sums the faces' cross products
+// again from the mesh. Against that formula here, float for float, and the fallbacks: a pair of
+// faces whose normals cancel (their vertices borrow the first face's normal), a vertex only a
+// degenerate face touches (its borrowed normal) and one no face touches (+z).
+TEST(MeshGeometry, VertexNormalsMadeAfterTheFaceArrays) {
+  Mesh m = test::withDegenerate();
+  const auto base = static_cast<uint32_t>(m.vertexCount());
+  m.positions.insert(m.positions.end(), {5, 0,  0, 6, 0,  0, 5, 1,  0, 0,    0,  7,  9, 9,
+                                         9, 20, 0, 0, 21, 0, 0, 20, 1, 0.3f, 20, -3, 2});
+  // base .. base + 2: two faces of opposite normals (their sums cancel); base + 3: in a face of
+  // no area only (a repeated vertex); base + 4: in no face.
+  m.indices.insert(m.indices.end(),
+                   {base, base + 1, base + 2, base, base + 2, base + 1, base + 3, base + 3, base});
+  // base + 5: in two faces of unlike areas and normals (weighted by area, not alike).
+  m.indices.insert(m.indices.end(), {base + 5, base + 6, base + 7, base + 5, base + 8, base + 6});
+  if (!m.face_feature.empty()) m.face_feature.resize(m.faceCount(), 0);
+  const uint32_t unreferenced = base + 4;
+  const FaceAdjacency adjacency = buildFaceAdjacency(m);
+  Geometry g = computeFaceGeometry(m, adjacency);
+  EXPECT_TRUE(g.vertex_normals.empty());
+  const Geometry faces_only = g;
+  computeVertexNormals(m, g);
+  EXPECT_EQ(g.face_normals, faces_only.face_normals);  // the face arrays as they were
+  std::vector<glm::vec3> sum(m.vertexCount(), glm::vec3(0.0f));
+  for (uint32_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* t = &m.indices[3 * size_t{f}];
+    const glm::vec3 c =
+        glm::cross(m.position(t[1]) - m.position(t[0]), m.position(t[2]) - m.position(t[0]));
+    if (glm::length(c) == 0.0f) continue;
+    for (int k = 0; k < 3; ++k) sum[t[k]] += c;
+  }
+  for (uint32_t v = base; v <= unreferenced; ++v) ASSERT_EQ(sum[v], glm::vec3(0.0f)) << v;
+  for (uint32_t v = 0; v < m.vertexCount(); ++v) {
+    SCOPED_TRACE(v);
+    if (glm::length(sum[v]) > 0.0f) {
+      EXPECT_EQ(g.vertexNormal(v), sum[v] / glm::length(sum[v]));
+      continue;
+    }
+    glm::vec3 expected(0.0f, 0.0f, 1.0f);  // no face: +z
+    for (uint32_t f = m.faceCount(); f-- > 0;)
+      for (int k = 0; k < 3; ++k)
+        if (m.indices[3 * size_t{f} + k] == v) expected = g.faceNormal(f);  // its first face's
+    EXPECT_EQ(g.vertexNormal(v), expected);
+  }
+  EXPECT_EQ(g.vertexNormal(base), g.faceNormal(m.faceCount() - 5));
+  EXPECT_EQ(g.vertexNormal(unreferenced), glm::vec3(0.0f, 0.0f, 1.0f));
+  EXPECT_EQ(computeGeometry(m, adjacency).vertex_normals, g.vertex_normals);
+  Geometry other = computeFaceGeometry(test::cube(), buildFaceAdjacency(test::cube()));
+  EXPECT_THROW(computeVertexNormals(m, other), std::invalid_argument);
+}
+
 TEST(MeshGeometry, BoundingSphereContainsEveryVertex) {
   for (const auto& [name, mesh] : test::allKinds()) {
     const BoundingSphere s = boundingSphere(mesh);

@@ -78,6 +78,12 @@ struct Geometry {
 // degenerate faces resolve), or +z when no valid face is reachable. Vertices with no valid incident
 // face get the normal of any incident face, or +z.
 Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency);
+// computeGeometry in two steps: the face arrays, vertex_normals left empty; then the vertex
+// normals from the mesh and those face arrays (face_normals and degenerate, as the first made
+// them), the same floats. A caller that needs the faces' arrays first (the bake's hierarchy) makes
+// the vertex normals (12 bytes a vertex) once those are done.
+Geometry computeFaceGeometry(const Mesh& mesh, const FaceAdjacency& adjacency);
+void computeVertexNormals(const Mesh& mesh, Geometry& geometry);
 
 struct BoundingBox {
   glm::vec3 min{0.0f}, max{0.0f};

@@ -1049,7 +1049,7 @@ std::vector<float> smoothVertexNormals(const Mesh& mesh, const std::vector<float
 
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
                         const ProgressCallback& progress, const FieldConsumer& consume,
-                        size_t pieces_from_mesh_above) {
+                        size_t pieces_from_mesh_above, std::vector<uint32_t> vertex_base) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t face_count = mesh.faceCount();
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
@@ -1057,13 +1057,13 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     throw std::invalid_argument("levelNormalFields: the geometry does not belong to the mesh");
   if (levels == 0 || face_count == 0) return;
 
-  // Each vertex's base patch, of its lowest-numbered face (kInvalid where unreferenced).
-  std::vector<uint32_t> vertex_base(vertex_count, kInvalid);
-  {
-    const std::vector<uint32_t>& face_patch = hierarchy.levels[0].face_patch;
-    for (uint32_t f = face_count; f-- > 0;)
-      for (int k = 0; k < 3; ++k) vertex_base[mesh.indices[3 * size_t{f} + k]] = face_patch[f];
-  }
+  if (vertex_base.empty()) vertex_base = vertexBasePatches(mesh, hierarchy.levels[0]);
+  if (vertex_base.size() != vertex_count)
+    throw std::invalid_argument(
+        "levelNormalFields: the vertex base patches do not belong to the mesh");
+  std::vector<uint32_t> unreferenced;  // vertices no face uses: they keep their own normal
+  for (uint32_t v = 0; v < vertex_count; ++v)
+    if (vertex_base[v] == kInvalid) unreferenced.push_back(v);
   const float bound_radius = boundingSphere(mesh).radius;
   double total_area = 0.0;
   for (const float a : hierarchy.levels[0].patch_area) total_area += a;
@@ -1089,6 +1089,22 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     uint32_t sample_level = h > 0 ? h - 1 : 0;
     while (sample_level > 0 && level_radius[sample_level] > 0.6 * sigmas[h]) --sample_level;
     sample_levels[h] = sample_level;
+  }
+  // Vertices are gathered for in groups (below): by the sample level's patches, or where those
+  // hold only a few vertices each, by the walked level's. A group's gather (the search and the
+  // copy) is shared by its vertices, a sum is each vertex's own; the larger group gathers more
+  // samples out of its vertices' reach (1.3-1.7x), which the point sums of the finest field and
+  // the sums of the second, over patches of some 7 vertices, cost less than the gathers saved
+  // (161k terrain: those fields 16-18% faster), and the third field's, over patches of 28, more.
+  std::vector<uint32_t> grouping_levels(levels);
+  bool grouping_rises = true;  // then the base patches are read by the first grouping only
+  for (uint32_t h = 0; levels > 1 && h < levels; ++h) {
+    const uint32_t s = sample_levels[h];
+    const bool walk_groups =
+        double(vertex_count) <
+        kMinGroupVertices * double(std::max(hierarchy.levels[s].patchCount(), 1u));
+    grouping_levels[h] = walk_groups ? s + 1 : s;
+    if (h > 0 && grouping_levels[h] < grouping_levels[h - 1]) grouping_rises = false;
   }
   // A field whose sigma was capped as the one before it was (a closed surface's top levels) is
   // that field again: the same sigma, the same samples, the same sums. It is passed on as a copy
@@ -1130,11 +1146,10 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
           pack(smoothVertexNormals(mesh, geometry.vertex_normals, smoothingPasses(mesh, sigma))));
       continue;
     }
-    // The finest field is made: its points go, and level 0's pieces are made in their place.
-    // Made before that field, the pieces lay beside its points and arrays, its peak.
-    if (h == 1) pieces->dropFacePoints();
-    std::vector<int16_t> field_normals(3 * size_t{vertex_count});
-    int16_t* field = field_normals.data();
+    // Each field frees arrays of the one before (its samples, the shading's scratch) and allocates
+    // its own: the freed heap pages go back first, or the peak is what the fields once held (at
+    // 10M faces 50-90 MB above what they hold).
+    releaseFreedMemory();
     const uint32_t sample_level = sample_levels[h];
     if (!pieces) pieces.emplace(mesh, hierarchy, face_count > pieces_from_mesh_above);
     const Level& below = hierarchy.levels[sample_level];
@@ -1160,21 +1175,15 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       pieces->freeFacePoints();  // no field after this one cuts every base patch
     }
     const Samples& finer = h == 0 ? pieces->faces() : cut;
+    releaseFreedMemory();  // the cut's blocks
 
     // What the breadth-first search below reads, by rank and slot (SearchOrder): the walked
     // level's patches with their neighbours, and its children, the sample level's patches, with
     // their samples.
     const uint32_t walked = walk.patchCount();
     const uint32_t children_count = below.patchCount();
-    // Vertices are gathered for in groups (below): by the sample level's patches, or where those
-    // hold only a few vertices each, by the walked level's. A group's gather (the search and the
-    // copy) is shared by its vertices, a sum is each vertex's own; the larger group gathers more
-    // samples out of its vertices' reach (1.3-1.7x), which the point sums of the finest field and
-    // the sums of the second, over patches of some 7 vertices, cost less than the gathers saved
-    // (161k terrain: those fields 16-18% faster), and the third field's, over patches of 28, more.
-    const bool walk_groups =
-        double(vertex_count) < kMinGroupVertices * double(std::max(children_count, 1u));
-    const uint32_t grouping_level = walk_groups ? sample_level + 1 : sample_level;
+    const uint32_t grouping_level = grouping_levels[h];
+    const bool walk_groups = grouping_level != sample_level;
     const Level& grouping = hierarchy.levels[grouping_level];
     const uint32_t groups = grouping.patchCount();
     struct Walked {
@@ -1219,15 +1228,43 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // few that lie out of every vertex's reach. Each group's in ascending order, on every thread
     // (stableBucketSort).
     if (grouping_level != grouped_level) {
-      grouped_level = grouping_level;
-      // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
-      const std::vector<uint32_t> ancestor = hierarchy.baseAncestors(grouping_level);
+      // Each vertex's group: its base patch's ancestor, or once the base patches are freed (below),
+      // its group before, mapped up (the grouping level only rises).
+      std::vector<uint32_t> ancestor;
+      std::vector<uint32_t> group_of;  // vertices: where vertex_base is freed
+      if (!vertex_base.empty()) {
+        // The level may have dropped its faces (Hierarchy::dropUpperLevelFaces): through the base.
+        ancestor = hierarchy.baseAncestors(grouping_level);
+      } else {
+        if (grouping_level < grouped_level)
+          throw std::logic_error("forEachNormalField: the grouping level fell");
+        ancestor.resize(hierarchy.levels[grouped_level].patchCount());
+        for (uint32_t q = 0; q < ancestor.size(); ++q) {
+          uint32_t a = q;
+          for (uint32_t k = grouped_level; k < grouping_level; ++k)
+            a = hierarchy.levels[k].patch_parent[a];
+          ancestor[q] = a;
+        }
+        group_of.assign(vertex_count, kInvalid);
+        for (uint32_t q = 0; q + 1 < group_offsets.size(); ++q)
+          for (uint32_t i = group_offsets[q]; i < group_offsets[q + 1]; ++i)
+            group_of[grouped[i]] = ancestor[q];
+      }
+      const bool from_base = !vertex_base.empty();
       stableBucketSort(
           vertex_count, groups, parallel,
           [&](uint32_t v, const auto& put) {
-            if (vertex_base[v] != kInvalid) put(ancestor[vertex_base[v]], v);  // else unreferenced
+            const uint32_t b = from_base ? vertex_base[v] : group_of[v];
+            if (b != kInvalid) put(from_base ? ancestor[b] : b, v);  // else unreferenced
           },
           group_offsets, grouped);
+      grouped_level = grouping_level;
+      // The base patches are read for no more than this (at 10M faces 20 MB beside the finest
+      // field's points, its peak): the next grouping maps these groups up.
+      if (from_base && grouping_rises) {
+        vertex_base = std::vector<uint32_t>();
+        releaseFreedMemory();
+      }
       vertex_reach.assign(groups, 0.0f);
       // In chunks of a few groups: the coarse fields group by a few hundred patches of thousands
       // of vertices each, which chunks of 256 left to one thread.
@@ -1252,6 +1289,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     const bool on_grid = grid_side > 0.0 && double(bound_radius) < 1e6 * grid_side &&
                          grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
     const float corner_reach = on_grid ? float(std::sqrt(3.0) * grid_side) : 0.0f;
+    // Made once the samples are (at 10M faces 30 MB less at the second field's cut).
+    std::vector<int16_t> field_normals(3 * size_t{vertex_count});
+    int16_t* field = field_normals.data();
 #pragma omp parallel if (parallel)
     {
       Gathered gathered;
@@ -1328,16 +1368,29 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       }
     }
     // Unreferenced vertices keep their own normal.
-    for (uint32_t v = 0; v < vertex_count; ++v)
-      if (vertex_base[v] == kInvalid)
-        for (int k = 0; k < 3; ++k)
-          field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
+    for (const uint32_t v : unreferenced)
+      for (int k = 0; k < 3; ++k)
+        field[3 * size_t{v} + k] = packComponent(geometry.vertex_normals[3 * size_t{v} + k]);
+    // The finest field is made: its points go, and level 0's pieces are made in their place, before
+    // the field is shaded (whose arrays lay beside the points, at 10M faces the bake's peak). Made
+    // before that field, the pieces lay beside its points and arrays.
+    if (h == 0) pieces->dropFacePoints();
     if (h + 1 < levels && repeats(h + 1)) {
       repeated = field_normals;
       repeated_on_grid = on_grid;
     }
     consume(h + 1, float(sigma), on_grid, std::move(field_normals));
   }
+}
+
+std::vector<uint32_t> vertexBasePatches(const Mesh& mesh, const Level& base) {
+  const uint32_t face_count = mesh.faceCount();
+  if (base.face_patch.size() != face_count)
+    throw std::invalid_argument("vertexBasePatches: the base level has no faces of the mesh");
+  std::vector<uint32_t> vertex_base(mesh.vertexCount(), kInvalid);
+  for (uint32_t f = face_count; f-- > 0;)
+    for (int k = 0; k < 3; ++k) vertex_base[mesh.indices[3 * size_t{f} + k]] = base.face_patch[f];
+  return vertex_base;
 }
 
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
@@ -1588,9 +1641,13 @@ std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFiel
   return out;
 }
 
+// Above this many vertices each level's tilts are an array of its own (bakeAdaptive).
+constexpr uint32_t kOwnTiltsVertices = uint32_t{1} << 21;
+
 std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometry,
                                        const Hierarchy& hierarchy, const BakeParams& params,
-                                       const ProgressCallback& progress) {
+                                       const ProgressCallback& progress,
+                                       std::vector<uint32_t> vertex_base) {
   const uint32_t vertex_count = mesh.vertexCount();
   const uint32_t levels = static_cast<uint32_t>(hierarchy.levels.size());
   std::vector<LevelShading> out(levels);
@@ -1610,8 +1667,12 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
     for (uint32_t k = 1; k < j; ++k)
       if (last_use[k] <= l) kept[k] = std::vector<int16_t>();
     if (last_use[j] > l) kept[j] = std::move(normals);
+    // A large mesh's tilts (20 MB at 10M faces) would lie beside the next field's samples, its
+    // peak: made again for each level instead (a page fault a 2 MB page).
+    if (vertex_count > kOwnTiltsVertices) tilt = std::vector<float>();
   };
-  forEachNormalField(mesh, geometry, hierarchy, progress, consume);
+  forEachNormalField(mesh, geometry, hierarchy, progress, consume, kPiecesFromMeshFaces,
+                     std::move(vertex_base));
   return out;
 }
 

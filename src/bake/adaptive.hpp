@@ -30,16 +30,27 @@ inline constexpr size_t kPiecesFromMeshFaces = size_t{1} << 20;
 // have dropped their faces (Hierarchy::dropUpperLevelFaces). Of the geometry only vertex_normals
 // is read (the faces' vector areas come from the mesh), so a caller may have freed the rest.
 // pieces_from_mesh_above: kPiecesFromMeshFaces but for the test that both ways agree.
+// vertex_base: empty, or vertexBasePatches(mesh, hierarchy.levels[0]), made before the caller
+// freed level 0's face_patch. Of level 0 the fields read only patch_offsets, patch_faces,
+// patch_size, patch_centroid, patch_area and patch_parent (and face_patch where vertex_base is
+// empty): a caller may free the rest.
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
                         const ProgressCallback& progress, const FieldConsumer& consume,
-                        size_t pieces_from_mesh_above = kPiecesFromMeshFaces);
+                        size_t pieces_from_mesh_above = kPiecesFromMeshFaces,
+                        std::vector<uint32_t> vertex_base = {});
+
+// Each vertex's base patch, that of its lowest-numbered face (kInvalid where no face uses it):
+// vertex_count entries. The base level must hold its face_patch.
+std::vector<uint32_t> vertexBasePatches(const Mesh& mesh, const Level& base);
 
 // bakeAdaptiveShading(mesh, levelNormalFields(...), params), the same values, holding a field
 // only until the last level that needs it is shaded (as int16). Reads geometry.vertex_normals
 // only.
+// vertex_base: as forEachNormalField's.
 std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometry,
                                        const Hierarchy& hierarchy, const BakeParams& params,
-                                       const ProgressCallback& progress);
+                                       const ProgressCallback& progress,
+                                       std::vector<uint32_t> vertex_base = {});
 
 // SPEC §8.3 for one level in its steps, for a bake that sets the gains otherwise (the grid bake of
 // SPEC §10: from a histogram over a map's tiles). reference: the level's field (snorm16, 3 per

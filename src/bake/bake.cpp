@@ -236,7 +236,9 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   FaceAdjacency adjacency = buildFaceAdjacency(mesh);
   t.adjacency = clock.lap();
   report("geometry", kBefore[1]);
-  Geometry geometry = computeGeometry(mesh, adjacency);
+  // The vertex normals are made once the hierarchy is (below): while it grows, its face arrays,
+  // the adjacency and the mesh are the bake's peak (60 MB of vertex normals at 10M faces).
+  Geometry geometry = computeFaceGeometry(mesh, adjacency);
   t.geometry = clock.lap();
   report("hierarchy", kBefore[2]);
   // Memory (issue 15: a 10M-face bake within 1 GB): the levels above the base need not hold
@@ -258,9 +260,14 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
   Hierarchy hierarchy = buildHierarchy(mesh, geometry, std::move(adjacency), hierarchy_params);
   releaseFreedMemory();
   t.hierarchy = clock.lap();
+  computeVertexNormals(mesh, geometry);
+  t.geometry += clock.lap();
   report("lights", kBefore[3]);
-  const Lights lights = computeLights(mesh, hierarchy, params);
+  Lights lights = computeLights(mesh, hierarchy, params);
   t.lights = clock.lap();
+  // The adaptive style reads the bounding sphere only: the patches' lights (18 MB at 10M faces)
+  // go before its fields.
+  if (params.style == Style::kAdaptive) lights.levels = std::vector<LevelLights>();
 
   Bake bake;
   // Before the shading, after which the adaptive style has freed the geometry's face arrays.
@@ -280,8 +287,24 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
     const auto field_report = [&](const std::string& stage, float done) {
       report("shading: " + stage, kBefore[4] + done * (kBefore[5] - kBefore[4]));
     };
+    // Unless the caller keeps the hierarchy, what the fields do not read of level 0 goes too
+    // (forEachNormalField): its face_patch, once each vertex's base patch is taken from it, its
+    // normals, seeds and adjacency (at 10M faces 70 MB, and the fields' peak). Nothing after the
+    // fields reads them.
+    std::vector<uint32_t> vertex_base;
+    if (hierarchy_out == nullptr && !hierarchy.levels.empty()) {
+      Level& base = hierarchy.levels[0];
+      vertex_base = vertexBasePatches(mesh, base);
+      base.face_patch = std::vector<uint32_t>();
+      base.patch_sn = std::vector<float>();
+      base.patch_pn = std::vector<float>();
+      base.patch_seed = std::vector<uint32_t>();
+      base.adj_offsets = std::vector<uint32_t>();
+      base.adj_data = std::vector<uint32_t>();
+    }
     bake.shading = bakeAdaptive(mesh, geometry, hierarchy, params,
-                                progress ? ProgressCallback(field_report) : ProgressCallback());
+                                progress ? ProgressCallback(field_report) : ProgressCallback(),
+                                std::move(vertex_base));
   } else {
     bake.shading =
         paperShading(mesh, geometry, hierarchy, lights, params, report, kBefore[4], kBefore[5]);

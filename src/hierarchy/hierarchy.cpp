@@ -744,7 +744,10 @@ struct WeightedGraph {
 
 // The weighted adjacency of a base level, from face adjacency: its rows are the level's adjacency
 // (each patch's neighbours, ascending), with the number of face pairs across each shared border.
-WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency) {
+// release: the adjacency, where the caller frees it once read (before the rows are made: at 10M
+// faces 160 MB beside them), or nullptr.
+WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacency,
+                                FaceAdjacency* release) {
   const uint32_t patch_count = level.patchCount();
   const uint32_t face_count = adjacency.faceCount();
   const uint32_t* face_patch = level.face_patch.data();
@@ -764,6 +767,7 @@ WeightedGraph weightedFromFaces(const Level& level, const FaceAdjacency& adjacen
           if (face_patch[h] != p) put(p, face_patch[h]);
       },
       offsets, pairs);
+  if (release != nullptr) *release = FaceAdjacency();  // `adjacency` is not read after this
   // Each row sorted (ascending by neighbour id, as Level::adj_data) and its distinct neighbours
   // counted, then written where the counts say: each row on its own.
   std::vector<uint32_t> distinct(size_t{patch_count} + 1, 0);
@@ -967,12 +971,14 @@ void buildSpanningLevels(Hierarchy& hierarchy, WeightedGraph graph, const Geomet
     for (uint32_t p = 0; p < n; ++p) label[p] = p;
     size = prev.patch_size;
     normal = sums.normal;
-    WeightedGraph current = graph;
+    // The clusters' graph: prev's until the first round has merged some (no copy of it).
+    WeightedGraph coarse;
+    const WeightedGraph* current = &graph;
     uint32_t count = n;
     SplitMix64 rng = orderStream(params.seed, static_cast<uint32_t>(hierarchy.levels.size()));
     while (count > target) {
       const uint32_t merged =
-          matchRound(current, size, normal, count - target, rng, round_label, s);
+          matchRound(*current, size, normal, count - target, rng, round_label, s);
       if (merged == count) break;  // nothing pairs any more (no adjacent clusters)
       std::vector<uint32_t> next_size(merged, 0);
       std::vector<double> next_normal(3 * size_t{merged}, 0.0);
@@ -981,7 +987,8 @@ void buildSpanningLevels(Hierarchy& hierarchy, WeightedGraph graph, const Geomet
         next_size[d] += size[c];
         for (int k = 0; k < 3; ++k) next_normal[3 * size_t{d} + k] += normal[3 * size_t{c} + k];
       }
-      current = coarsenGraph(current, round_label, merged, s);
+      coarse = coarsenGraph(*current, round_label, merged, s);
+      current = &coarse;
       for (uint32_t& l : label) l = round_label[l];
       size = std::move(next_size);
       normal = std::move(next_normal);
@@ -1035,16 +1042,18 @@ Hierarchy buildLevels(const Mesh& mesh, const Geometry& geometry, const FaceAdja
     growBasePatches(geometry, adjacency, params, max_faces, base, s);  // SPEC §2.1 (§8.1)
     s = Scratch();  // its per-face arrays (160 MB at 10M faces); the rest is per patch
     buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
-    faceSums(mesh, geometry, base, sums);
-    patchGeometry(base, sums, geometry);
-    // One pass over the faces' neighbours for the adjacency and (the span rule's) graph.
-    base_graph = weightedFromFaces(base, adjacency);
+    // One pass over the faces' neighbours for the adjacency and (the span rule's) graph, before
+    // the sums: the span rule reads the face adjacency no further, and freed as soon as the pass
+    // has read it, it does not lie beside the graph and the sums (at 10M faces it is 160 MB, and
+    // was the bake's peak).
+    base_graph = weightedFromFaces(base, adjacency, span ? owned : nullptr);
     base.adj_offsets = base_graph.offsets;
     base.adj_data = base_graph.nbr;
     if (!span) base_graph = WeightedGraph();
-    if (span && owned != nullptr) *owned = FaceAdjacency();  // nothing below reads it
-    computeRepresentativeNormals(base);                      // SPEC §2.2
-    computeDominantScale(base, params.dominant_fraction);    // SPEC §2.3
+    faceSums(mesh, geometry, base, sums);
+    patchGeometry(base, sums, geometry);
+    computeRepresentativeNormals(base);                    // SPEC §2.2
+    computeDominantScale(base, params.dominant_fraction);  // SPEC §2.3
     base.patch_parent.assign(base.patchCount(), kInvalid);
     hierarchy.component_count = countComponents(base, s);
     hierarchy.levels.push_back(std::move(base));

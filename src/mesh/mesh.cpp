@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "aer/adjacency.hpp"
@@ -84,53 +85,44 @@ void Appearance::validate(uint32_t face_count) const {
                   std::to_string(t.height) + " with " + std::to_string(t.rgba.size()) + " bytes");
 }
 
-Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
+namespace {
+
+// A face's edge cross product, twice its area times its unit normal: the same floats wherever it
+// is made (no contraction on the baseline ISA), so the vertex normals may be summed from the mesh
+// after the face arrays hold unit normals.
+inline glm::vec3 faceCross(const Mesh& mesh, uint32_t f) {
+  const uint32_t* t = &mesh.indices[3 * size_t{f}];
+  const glm::vec3 p0 = mesh.position(t[0]), p1 = mesh.position(t[1]), p2 = mesh.position(t[2]);
+  return glm::cross(p1 - p0, p2 - p0);
+}
+
+}  // namespace
+
+Geometry computeFaceGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
   const uint32_t face_count = mesh.faceCount();
-  const uint32_t vertex_count = mesh.vertexCount();
   const bool parallel = face_count > kParallelGeometryFaces;
   Geometry g;
   g.face_normals.resize(3 * static_cast<size_t>(face_count));
   g.face_areas.resize(face_count);
   g.degenerate.assign(face_count, 0);
 
-  // The faces' cross products, on every thread, held in face_normals until the vertices have
-  // summed them (each face's own, so the same floats on any number of threads).
+  // On every thread: each face's own, so the same floats on any number of threads.
 #pragma omp parallel for schedule(static) if (parallel)
   for (uint32_t f = 0; f < face_count; ++f) {
-    const uint32_t* t = &mesh.indices[3 * size_t{f}];
-    const glm::vec3 p0 = mesh.position(t[0]), p1 = mesh.position(t[1]), p2 = mesh.position(t[2]);
-    const glm::vec3 c = glm::cross(p1 - p0, p2 - p0);
+    const glm::vec3 c = faceCross(mesh, f);
     const float len = glm::length(c);
     const bool valid = len > 0.0f && std::isfinite(len);
     g.face_areas[f] = valid ? 0.5f * len : 0.0f;
     g.degenerate[f] = valid ? 0 : 1;
-    for (int k = 0; k < 3; ++k) g.face_normals[3 * size_t{f} + k] = c[k];
-  }
-  // Area-weighted vertex normals: the unnormalised cross product is twice the area times the
-  // unit normal, so summing it weights by area at no cost. In face order on one thread, so that
-  // each vertex's sum is the same floats however many threads there are.
-  std::vector<glm::vec3> vertex_sum(vertex_count, glm::vec3(0.0f));
-  for (uint32_t f = 0; f < face_count; ++f) {
-    if (g.degenerate[f]) {
-      ++g.degenerate_count;
-      continue;
-    }
-    const uint32_t* t = &mesh.indices[3 * size_t{f}];
-    const glm::vec3 c(g.face_normals[3 * size_t{f}], g.face_normals[3 * size_t{f} + 1],
-                      g.face_normals[3 * size_t{f} + 2]);
-    for (int k = 0; k < 3; ++k) vertex_sum[t[k]] += c;
-  }
-#pragma omp parallel for schedule(static) if (parallel)
-  for (uint32_t f = 0; f < face_count; ++f) {
     float* n = &g.face_normals[3 * size_t{f}];
-    if (g.degenerate[f]) {
+    if (!valid) {
       n[0] = 0.0f, n[1] = 0.0f, n[2] = 1.0f;
       continue;
     }
-    const glm::vec3 c(n[0], n[1], n[2]);
-    const glm::vec3 unit = c / glm::length(c);
+    const glm::vec3 unit = c / len;
     n[0] = unit.x, n[1] = unit.y, n[2] = unit.z;
   }
+  for (uint32_t f = 0; f < face_count; ++f) g.degenerate_count += g.degenerate[f];
 
   // SPEC §1: a degenerate face takes the normal of an adjacent valid face. Breadth first from
   // the valid faces, so a chain of degenerate faces takes the nearest valid normal.
@@ -153,7 +145,26 @@ Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
     }
     // Unreached degenerate faces keep +z, set above.
   }
+  return g;
+}
 
+void computeVertexNormals(const Mesh& mesh, Geometry& g) {
+  const uint32_t face_count = mesh.faceCount();
+  const uint32_t vertex_count = mesh.vertexCount();
+  if (g.face_normals.size() != 3 * size_t{face_count} || g.degenerate.size() != face_count)
+    throw std::invalid_argument(
+        "computeVertexNormals: the face geometry does not belong to the mesh");
+  const bool parallel = face_count > kParallelGeometryFaces;
+  // Area-weighted vertex normals: the unnormalised cross product is twice the area times the
+  // unit normal, so summing it weights by area at no cost. In face order on one thread, so that
+  // each vertex's sum is the same floats however many threads there are.
+  std::vector<glm::vec3> vertex_sum(vertex_count, glm::vec3(0.0f));
+  for (uint32_t f = 0; f < face_count; ++f) {
+    if (g.degenerate[f]) continue;
+    const glm::vec3 c = faceCross(mesh, f);
+    const uint32_t* t = &mesh.indices[3 * size_t{f}];
+    for (int k = 0; k < 3; ++k) vertex_sum[t[k]] += c;
+  }
   g.vertex_normals.resize(3 * static_cast<size_t>(vertex_count));
   std::vector<uint8_t> vertex_set(vertex_count, 0);
   uint32_t unset = 0;
@@ -170,7 +181,7 @@ Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
       ++unset;
     }
   }
-  if (unset == 0) return g;
+  if (unset == 0) return;
   // Vertices touched only by degenerate faces (or whose normals cancel) borrow an incident
   // face's normal, else +z.
   for (uint32_t f = 0; f < face_count; ++f)
@@ -186,6 +197,11 @@ Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
       g.vertex_normals[3 * v + 1] = 0.0f;
       g.vertex_normals[3 * v + 2] = 1.0f;
     }
+}
+
+Geometry computeGeometry(const Mesh& mesh, const FaceAdjacency& adjacency) {
+  Geometry g = computeFaceGeometry(mesh, adjacency);
+  computeVertexNormals(mesh, g);
   return g;
 }
 
