@@ -1393,6 +1393,19 @@ std::vector<uint32_t> vertexBasePatches(const Mesh& mesh, const Level& base) {
   return vertex_base;
 }
 
+std::vector<uint32_t> releaseBaseForFields(const Mesh& mesh, Level& base) {
+  std::vector<uint32_t> vertex_base = vertexBasePatches(mesh, base);
+  // Of the base level the fields read patch_offsets, patch_faces, patch_size, patch_centroid,
+  // patch_area and patch_parent; the walked levels (1 and up) alone are searched by adjacency.
+  base.face_patch = std::vector<uint32_t>();
+  base.patch_sn = std::vector<float>();
+  base.patch_pn = std::vector<float>();
+  base.patch_seed = std::vector<uint32_t>();
+  base.adj_offsets = std::vector<uint32_t>();
+  base.adj_data = std::vector<uint32_t>();
+  return vertex_base;
+}
+
 NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
                                const FaceAdjacency& adjacency, const Hierarchy& hierarchy,
                                const ProgressCallback& progress) {

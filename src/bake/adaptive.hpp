@@ -30,10 +30,7 @@ inline constexpr size_t kPiecesFromMeshFaces = size_t{1} << 20;
 // have dropped their faces (Hierarchy::dropUpperLevelFaces). Of the geometry only vertex_normals
 // is read (the faces' vector areas come from the mesh), so a caller may have freed the rest.
 // pieces_from_mesh_above: kPiecesFromMeshFaces but for the test that both ways agree.
-// vertex_base: empty, or vertexBasePatches(mesh, hierarchy.levels[0]), made before the caller
-// freed level 0's face_patch. Of level 0 the fields read only patch_offsets, patch_faces,
-// patch_size, patch_centroid, patch_area and patch_parent (and face_patch where vertex_base is
-// empty): a caller may free the rest.
+// vertex_base: empty (made from level 0's face_patch), or what releaseBaseForFields returned.
 void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierarchy& hierarchy,
                         const ProgressCallback& progress, const FieldConsumer& consume,
                         size_t pieces_from_mesh_above = kPiecesFromMeshFaces,
@@ -42,6 +39,12 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
 // Each vertex's base patch, that of its lowest-numbered face (kInvalid where no face uses it):
 // vertex_count entries. The base level must hold its face_patch.
 std::vector<uint32_t> vertexBasePatches(const Mesh& mesh, const Level& base);
+
+// For a caller that keeps no hierarchy after the fields: vertexBasePatches(mesh, base), then
+// frees what forEachNormalField does not read of the base level (face_patch, patch_sn, patch_pn,
+// patch_seed and the patch adjacency: at 10M faces 70 MB, and the fields' peak). The level then
+// holds only what the fields and the level summaries read.
+std::vector<uint32_t> releaseBaseForFields(const Mesh& mesh, Level& base);
 
 // bakeAdaptiveShading(mesh, levelNormalFields(...), params), the same values, holding a field
 // only until the last level that needs it is shaded (as int16). Reads geometry.vertex_normals

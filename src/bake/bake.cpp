@@ -288,20 +288,10 @@ Bake bakeWithoutMesh(const Mesh& mesh, const BakeParams& params, BakeTimings* ti
       report("shading: " + stage, kBefore[4] + done * (kBefore[5] - kBefore[4]));
     };
     // Unless the caller keeps the hierarchy, what the fields do not read of level 0 goes too
-    // (forEachNormalField): its face_patch, once each vertex's base patch is taken from it, its
-    // normals, seeds and adjacency (at 10M faces 70 MB, and the fields' peak). Nothing after the
-    // fields reads them.
+    // (summarise, after them, reads its sizes only).
     std::vector<uint32_t> vertex_base;
-    if (hierarchy_out == nullptr && !hierarchy.levels.empty()) {
-      Level& base = hierarchy.levels[0];
-      vertex_base = vertexBasePatches(mesh, base);
-      base.face_patch = std::vector<uint32_t>();
-      base.patch_sn = std::vector<float>();
-      base.patch_pn = std::vector<float>();
-      base.patch_seed = std::vector<uint32_t>();
-      base.adj_offsets = std::vector<uint32_t>();
-      base.adj_data = std::vector<uint32_t>();
-    }
+    if (hierarchy_out == nullptr && !hierarchy.levels.empty())
+      vertex_base = releaseBaseForFields(mesh, hierarchy.levels[0]);
     bake.shading = bakeAdaptive(mesh, geometry, hierarchy, params,
                                 progress ? ProgressCallback(field_report) : ProgressCallback(),
                                 std::move(vertex_base));
