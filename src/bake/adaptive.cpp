@@ -847,8 +847,10 @@ struct Gathered {
 #define AER_KERNEL_CLONES
 #endif
 
+#define AER_INLINE inline __attribute__((always_inline))
+
 // sum over the gathered point samples of K(|c - p|) va (the field's definition, for faces).
-AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+AER_INLINE glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
   const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
               *z = g.component(kPosition + 2);
@@ -873,7 +875,7 @@ AER_KERNEL_CLONES glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float
 // i.e. (t^3 + (t d^T C' d / S^2 - t^2 3 tr(C) / a) / S^2) va + (t^2 / S^2) (-6 M) d with the
 // moments as stored (SampleSlot). Every term has a factor t, so clamping t at 0 drops the samples
 // out of reach.
-AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+AER_INLINE glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
   const size_t n = g.size();
   const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
               *z = g.component(kPosition + 2);
@@ -909,6 +911,17 @@ AER_KERNEL_CLONES glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_
   return {sx, sy, sz};
 }
 
+// The sums at points[0, n), into out: one call for a vertex group's or a lattice's points, the
+// loop over them inside the clone (a call per point cost as much again as the sums at 10M faces).
+AER_KERNEL_CLONES void kernelSums(const Gathered& g, const glm::vec3* points, size_t n,
+                                  float inv_s2, glm::vec3* out) {
+  if (g.points) {
+    for (size_t i = 0; i < n; ++i) out[i] = pointKernelSum(g, points[i], inv_s2);
+  } else {
+    for (size_t i = 0; i < n; ++i) out[i] = kernelSum(g, points[i], inv_s2);
+  }
+}
+
 // A coarse field's sums at the corners of a grid of side `side` round one group's vertices,
 // interpolated trilinearly: the interpolant is continuous across cells, and with a side of a
 // quarter sigma it stays within a few hundredths of a degree of the sums at the vertices
@@ -937,16 +950,21 @@ class Lattice {
       const size_t base = index(cell(p.x), cell(p.y), cell(p.z));
       for (int k = 0; k < 8; ++k) needed_[base + offset(k)] = 1;
     }
+    corners_.clear();
+    corner_index_.clear();
     for (int64_t z = 0; z < dims_[2]; ++z)
       for (int64_t y = 0; y < dims_[1]; ++y)
         for (int64_t x = 0; x < dims_[0]; ++x) {
           const size_t i = size_t((z * dims_[1] + y) * dims_[0] + x);
           if (!needed_[i]) continue;
-          const glm::vec3 corner(float(double(lo_[0] + x) * side_),
-                                 float(double(lo_[1] + y) * side_),
-                                 float(double(lo_[2] + z) * side_));
-          sums_[i] = g.points ? pointKernelSum(g, corner, inv_s2) : kernelSum(g, corner, inv_s2);
+          corners_.emplace_back(float(double(lo_[0] + x) * side_),
+                                float(double(lo_[1] + y) * side_),
+                                float(double(lo_[2] + z) * side_));
+          corner_index_.push_back(i);
         }
+    corner_sums_.resize(corners_.size());
+    kernelSums(g, corners_.data(), corners_.size(), inv_s2, corner_sums_.data());
+    for (size_t k = 0; k < corners_.size(); ++k) sums_[corner_index_[k]] = corner_sums_[k];
   }
 
   // The interpolated sum at p, a position of one of the members.
@@ -979,6 +997,8 @@ class Lattice {
   int64_t lo_[3] = {}, hi_[3] = {}, dims_[3] = {};
   std::vector<uint8_t> needed_;
   std::vector<glm::vec3> sums_;
+  std::vector<glm::vec3> corners_, corner_sums_;  // the needed corners, in index order
+  std::vector<size_t> corner_index_;
 };
 
 // Fields are made at 16 bits a component, snorm (SPEC §8.2's fields need no more: 0.002 degrees):
@@ -1297,6 +1317,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       Gathered gathered;
       Lattice lattice(grid_side);
       std::vector<uint32_t> queue, mark(walked, kInvalid);
+      std::vector<glm::vec3> positions, sums;  // a group's vertices and their sums
 #pragma omp for schedule(dynamic, 64)
       for (int64_t gi = 0; gi < int64_t(groups); ++gi) {
         const uint32_t group = group_order[size_t(gi)];
@@ -1353,13 +1374,17 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         gathered.fill(finer);
         const uint32_t* members = grouped.data() + group_offsets[group];
         const uint32_t member_count = group_offsets[group + 1] - group_offsets[group];
-        if (on_grid) lattice.evaluate(gathered, mesh, members, member_count, inv_s2);
+        if (on_grid) {
+          lattice.evaluate(gathered, mesh, members, member_count, inv_s2);
+        } else {
+          positions.resize(member_count);
+          sums.resize(member_count);
+          for (uint32_t i = 0; i < member_count; ++i) positions[i] = mesh.position(members[i]);
+          kernelSums(gathered, positions.data(), member_count, inv_s2, sums.data());
+        }
         for (uint32_t i = 0; i < member_count; ++i) {
           const uint32_t v = members[i];
-          const glm::vec3 sum = on_grid ? lattice.at(mesh.position(v))
-                                : gathered.points
-                                    ? pointKernelSum(gathered, mesh.position(v), inv_s2)
-                                    : kernelSum(gathered, mesh.position(v), inv_s2);
+          const glm::vec3 sum = on_grid ? lattice.at(mesh.position(v)) : sums[i];
           const float len = glm::length(sum);
           const glm::vec3 n =
               len > 1e-20f && std::isfinite(len) ? sum / len : geometry.vertexNormal(v);
