@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <glm/geometric.hpp>
 #include <numbers>
+#include <numeric>
+#include <random>
 #include <set>
 #include <string>
 
@@ -304,8 +306,8 @@ bool sameLevels(const Hierarchy& a, const Hierarchy& b) {
     const Level &x = a.levels[l], &y = b.levels[l];
     if (x.face_patch != y.face_patch || x.patch_parent != y.patch_parent ||
         x.patch_pn != y.patch_pn || x.patch_sn != y.patch_sn || x.adj_data != y.adj_data ||
-        x.patch_centroid != y.patch_centroid || x.dominant_min != y.dominant_min ||
-        x.dominant_max != y.dominant_max)
+        x.patch_centroid != y.patch_centroid || x.patch_area != y.patch_area ||
+        x.dominant_min != y.dominant_min || x.dominant_max != y.dominant_max)
       return false;
   }
   return a.smooth.face_region == b.smooth.face_region;
@@ -367,6 +369,36 @@ TEST(HierarchyDeterminism, TheSameLevelsOnOneThreadOrTwo) {
     EXPECT_EQ(one.hierarchy.levels[l].patch_size, two.hierarchy.levels[l].patch_size);
   }
   EXPECT_NO_THROW(two.hierarchy.validate(two.mesh, two.adjacency));
+}
+
+TEST(HierarchyDeterminism, TheSameSumsOnAnyThreadsWhenFacesAreShuffled) {
+  // The base patches' sums run on every thread by ranges of faces, each patch's terms added in
+  // face order (faceSums). In a mesh's own order few patches straddle a range; with the faces
+  // shuffled nearly every one does, and with three threads their terms come from three ranges.
+  HierarchyParams span;
+  span.rule = LevelRule::kSpan;
+  span.levels = 3;
+  Mesh mesh = generateTerrain({.faces = 200000});
+  std::vector<uint32_t> order(mesh.faceCount());
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937(7));
+  std::vector<uint32_t> shuffled(mesh.indices.size());
+  for (size_t f = 0; f < order.size(); ++f)
+    for (int k = 0; k < 3; ++k) shuffled[3 * f + k] = mesh.indices[3 * size_t{order[f]} + k];
+  mesh.indices = std::move(shuffled);
+  if (!mesh.face_feature.empty()) {
+    std::vector<uint8_t> features(mesh.face_feature.size());
+    for (size_t f = 0; f < order.size(); ++f) features[f] = mesh.face_feature[order[f]];
+    mesh.face_feature = std::move(features);
+  }
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Built one = build(mesh, span);
+  omp_set_num_threads(3);
+  const Built three = build(mesh, span);
+  omp_set_num_threads(threads);
+  ASSERT_GT(one.hierarchy.levels[0].patchCount(), 8192u);
+  EXPECT_TRUE(sameLevels(one.hierarchy, three.hierarchy));
 }
 
 TEST(HierarchyDegenerate, DegenerateFacesJoinAPatchAndAreNeverSeeds) {

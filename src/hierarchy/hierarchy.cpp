@@ -128,10 +128,16 @@ void buildPatchFaces(Level& level, uint32_t patch_count, Scratch& s) {
     level.patch_size[p] = level.patch_offsets[p + 1] - level.patch_offsets[p];
 }
 
+// The sums in face order, each patch's terms in ascending face order (the same doubles however
+// many threads). Above kParallelPatches patches each thread takes a range of faces and adds those
+// whose patch begins in its range (no other thread writes that patch's sums); a face whose patch
+// began in an earlier range is added afterwards, the ranges in turn, so that its terms still come
+// after the earlier ones. A patch is a compact set of faces, so few straddle a range's start.
 void faceSums(const Mesh& mesh, const Geometry& geometry, const Level& level, PatchSums& sums) {
-  sums.resize(level.patchCount());
+  const uint32_t patch_count = level.patchCount();
+  sums.resize(patch_count);
   const uint32_t face_count = mesh.faceCount();
-  for (uint32_t f = 0; f < face_count; ++f) {
+  const auto add = [&](uint32_t f) {
     const uint32_t p = level.face_patch[f];
     const float* n = &geometry.face_normals[3 * size_t{f}];
     const double a = geometry.face_areas[f];
@@ -145,7 +151,31 @@ void faceSums(const Mesh& mesh, const Geometry& geometry, const Level& level, Pa
       sums.area_pos[3 * size_t{p} + k] += a * c;
       sums.pos[3 * size_t{p} + k] += c;
     }
+  };
+  const int threads = patch_count > kParallelPatches ? omp_get_max_threads() : 1;
+  if (threads <= 1 || level.patch_faces.size() != face_count) {
+    for (uint32_t f = 0; f < face_count; ++f) add(f);
+    return;
   }
+  std::vector<uint32_t> first(patch_count);  // each patch's lowest face
+  for (uint32_t p = 0; p < patch_count; ++p) first[p] = level.patch_faces[level.patch_offsets[p]];
+  std::vector<std::vector<uint32_t>> later(static_cast<size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<size_t>(omp_get_thread_num());
+    const auto n = static_cast<size_t>(omp_get_num_threads());
+    const auto begin = static_cast<uint32_t>(face_count * t / n);
+    const auto end = static_cast<uint32_t>(face_count * (t + 1) / n);
+    for (uint32_t f = begin; f < end; ++f) {
+      if (first[level.face_patch[f]] >= begin) {
+        add(f);
+      } else {
+        later[t].push_back(f);
+      }
+    }
+  }
+  for (const std::vector<uint32_t>& faces : later)
+    for (const uint32_t f : faces) add(f);
 }
 
 // patch_sn (eq. 1's sn: the plain mean of the face normals, normalised), patch_area,
@@ -232,11 +262,33 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
   SplitMix64 rng = orderStream(params.seed, 0);
   shuffledIds(face_count, rng, s.order);
   s.queue.resize(face_count);
+  const uint32_t* adj_offsets = adjacency.offsets.data();
+  const uint32_t* adj_data = adjacency.data.data();
   for (uint32_t i = 0; i < face_count; ++i) {
     // Seeds come in random order, and most are taken already: the test of each is a cache miss
-    // unless it is asked for ahead (at 2M faces, most of this loop's time).
-    if (i + kSeedLookahead < face_count)
-      __builtin_prefetch(face_patch.data() + s.order[i + kSeedLookahead]);
+    // unless it is asked for ahead (at 2M faces, most of this loop's time). A face still free
+    // some seeds ahead is likely the next seed: its neighbour list and normal, then its
+    // neighbours', are asked for too.
+    if (i + 3 * kSeedLookahead < face_count)
+      __builtin_prefetch(face_patch.data() + s.order[i + 3 * kSeedLookahead]);
+    if (i + 2 * kSeedLookahead < face_count) {
+      const uint32_t c = s.order[i + 2 * kSeedLookahead];
+      if (face_patch[c] == kInvalid) {
+        __builtin_prefetch(adj_offsets + c);
+        __builtin_prefetch(normals + 3 * size_t{c});
+      }
+    }
+    if (i + kSeedLookahead < face_count) {
+      const uint32_t c = s.order[i + kSeedLookahead];
+      if (face_patch[c] == kInvalid) {
+        for (uint32_t k = adj_offsets[c]; k < adj_offsets[c + 1]; ++k) {
+          const uint32_t g = adj_data[k];
+          __builtin_prefetch(face_patch.data() + g);
+          __builtin_prefetch(normals + 3 * size_t{g});
+          __builtin_prefetch(adj_offsets + g);
+        }
+      }
+    }
     const uint32_t seed = s.order[i];
     if (face_patch[seed] != kInvalid || geometry.degenerate[seed]) continue;
     const uint32_t p = static_cast<uint32_t>(level.patch_seed.size());
@@ -247,6 +299,16 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
     s.queue[tail++] = seed;
     while (head < tail && tail < max_faces) {
       const uint32_t f = s.queue[head++];
+      // The faces queued next: their neighbours' lists, normals and patches.
+      if (head < tail) {
+        const uint32_t q = s.queue[head];
+        for (uint32_t k = adj_offsets[q]; k < adj_offsets[q + 1]; ++k) {
+          const uint32_t g = adj_data[k];
+          __builtin_prefetch(face_patch.data() + g);
+          __builtin_prefetch(normals + 3 * size_t{g});
+          __builtin_prefetch(adj_offsets + g);
+        }
+      }
       for (const uint32_t g : adjacency.neighbours(f))
         if (face_patch[g] == kInvalid && dot3(normals + 3 * size_t{g}, ns) >= cos_base) {
           face_patch[g] = p;
