@@ -269,14 +269,18 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
     // unless it is asked for ahead (at 2M faces, most of this loop's time). A face still free
     // some seeds ahead is likely the next seed: its neighbour list and normal, then its
     // neighbours', are asked for too.
-    if (i + 3 * kSeedLookahead < face_count)
-      __builtin_prefetch(face_patch.data() + s.order[i + 3 * kSeedLookahead]);
-    if (i + 2 * kSeedLookahead < face_count) {
-      const uint32_t c = s.order[i + 2 * kSeedLookahead];
+    if (i + 4 * kSeedLookahead < face_count)
+      __builtin_prefetch(face_patch.data() + s.order[i + 4 * kSeedLookahead]);
+    if (i + 3 * kSeedLookahead < face_count) {
+      const uint32_t c = s.order[i + 3 * kSeedLookahead];
       if (face_patch[c] == kInvalid) {
         __builtin_prefetch(adj_offsets + c);
         __builtin_prefetch(normals + 3 * size_t{c});
       }
+    }
+    if (i + 2 * kSeedLookahead < face_count) {
+      const uint32_t c = s.order[i + 2 * kSeedLookahead];
+      if (face_patch[c] == kInvalid) __builtin_prefetch(adj_data + adj_offsets[c]);
     }
     if (i + kSeedLookahead < face_count) {
       const uint32_t c = s.order[i + kSeedLookahead];
@@ -969,7 +973,30 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
   std::stable_sort(s.order.begin(), s.order.end(),
                    [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
   uint32_t pairs = 0;
-  for (const uint32_t p : s.order) {
+  // The visits are in random order, each a cache miss for its row and its neighbours' partners
+  // and normals unless they are asked for ahead: the row's place three lookaheads on, the row
+  // two, the neighbours one.
+  const uint32_t* order = s.order.data();
+  for (uint32_t i = 0; i < n; ++i) {
+    if (i + 3 * kSeedLookahead < n) {
+      const uint32_t c = order[i + 3 * kSeedLookahead];
+      __builtin_prefetch(g.offsets.data() + c);
+      __builtin_prefetch(partner.data() + c);
+    }
+    if (i + 2 * kSeedLookahead < n) {
+      const uint32_t c = order[i + 2 * kSeedLookahead];
+      __builtin_prefetch(g.nbr.data() + g.offsets[c]);
+      __builtin_prefetch(g.weight.data() + g.offsets[c]);
+    }
+    if (i + kSeedLookahead < n) {
+      const uint32_t c = order[i + kSeedLookahead];
+      if (partner[c] == kInvalid)
+        for (uint32_t e = g.offsets[c]; e < g.offsets[c + 1]; ++e) {
+          __builtin_prefetch(partner.data() + g.nbr[e]);
+          __builtin_prefetch(unit.data() + 3 * size_t{g.nbr[e]});
+        }
+    }
+    const uint32_t p = order[i];
     if (partner[p] != kInvalid) continue;
     if (pairs == max_pairs) {  // the count has reached the level's target
       partner[p] = p;
