@@ -930,12 +930,11 @@ class Lattice {
  public:
   explicit Lattice(double side) : side_(side) {}
 
-  // The sums at the corners of the cells of members' vertices.
-  void evaluate(const Gathered& g, const Mesh& mesh, const uint32_t* members, uint32_t count,
-                float inv_s2) {
+  // The sums at the corners of the cells of positions[0, count), a group's vertices.
+  void evaluate(const Gathered& g, const glm::vec3* positions, uint32_t count, float inv_s2) {
     for (int k = 0; k < 3; ++k) lo_[k] = INT64_MAX, hi_[k] = INT64_MIN;
     for (uint32_t i = 0; i < count; ++i) {
-      const glm::vec3 p = mesh.position(members[i]);
+      const glm::vec3 p = positions[i];
       for (int k = 0; k < 3; ++k) {
         const int64_t c = cell(p[k]);
         lo_[k] = std::min(lo_[k], c), hi_[k] = std::max(hi_[k], c + 1);
@@ -946,7 +945,7 @@ class Lattice {
     needed_.assign(corners, 0);
     sums_.resize(corners);
     for (uint32_t i = 0; i < count; ++i) {
-      const glm::vec3 p = mesh.position(members[i]);
+      const glm::vec3 p = positions[i];
       const size_t base = index(cell(p.x), cell(p.y), cell(p.z));
       for (int k = 0; k < 8; ++k) needed_[base + offset(k)] = 1;
     }
@@ -967,7 +966,7 @@ class Lattice {
     for (size_t k = 0; k < corners_.size(); ++k) sums_[corner_index_[k]] = corner_sums_[k];
   }
 
-  // The interpolated sum at p, a position of one of the members.
+  // The interpolated sum at p, one of the positions evaluated.
   glm::vec3 at(glm::vec3 p) const {
     const double u[3] = {double(p.x) / side_, double(p.y) / side_, double(p.z) / side_};
     const int64_t c[3] = {int64_t(std::floor(u[0])), int64_t(std::floor(u[1])),
@@ -1374,17 +1373,19 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
         gathered.fill(finer);
         const uint32_t* members = grouped.data() + group_offsets[group];
         const uint32_t member_count = group_offsets[group + 1] - group_offsets[group];
+        // The members' positions, read once (scattered over the mesh's vertices) for the sums
+        // or the lattice's cells, its corners and its interpolation.
+        positions.resize(member_count);
+        for (uint32_t i = 0; i < member_count; ++i) positions[i] = mesh.position(members[i]);
         if (on_grid) {
-          lattice.evaluate(gathered, mesh, members, member_count, inv_s2);
+          lattice.evaluate(gathered, positions.data(), member_count, inv_s2);
         } else {
-          positions.resize(member_count);
           sums.resize(member_count);
-          for (uint32_t i = 0; i < member_count; ++i) positions[i] = mesh.position(members[i]);
           kernelSums(gathered, positions.data(), member_count, inv_s2, sums.data());
         }
         for (uint32_t i = 0; i < member_count; ++i) {
           const uint32_t v = members[i];
-          const glm::vec3 sum = on_grid ? lattice.at(mesh.position(v)) : sums[i];
+          const glm::vec3 sum = on_grid ? lattice.at(positions[i]) : sums[i];
           const float len = glm::length(sum);
           const glm::vec3 n =
               len > 1e-20f && std::isfinite(len) ? sum / len : geometry.vertexNormal(v);
