@@ -114,6 +114,12 @@ struct PatchSums {
   }
 };
 
+// Patch adjacency with the number of mesh edges (face pairs) each pair of patches shares.
+struct WeightedGraph {
+  std::vector<uint32_t> offsets, nbr, weight;
+  uint32_t nodeCount() const { return static_cast<uint32_t>(offsets.size() - 1); }
+};
+
 // patch_offsets, patch_faces (ascending per patch) and patch_size from face_patch.
 void buildPatchFaces(Level& level, uint32_t patch_count, Scratch& s) {
   const uint32_t face_count = static_cast<uint32_t>(level.face_patch.size());
@@ -705,11 +711,13 @@ uint32_t clusterLevel(Level& level, const HierarchyParams& params, uint32_t stre
 // Level l + 1 from level l and its patch_parent: faces, sums, geometry, adjacency, eq. 1, §2.3.
 // Without params.keep_upper_level_faces (kSpan only) the new level gets no face_patch and
 // patch_faces: its sizes and offsets come from its children's, its patches' lowest faces from
-// the base's, through base_to_prev (each base patch's patch in prev).
+// the base's, through base_to_prev (each base patch's patch in prev). graph: the new level's
+// weighted adjacency where the caller has it (the span rule's coarsened graph, whose rows are
+// the level's adjacency), or null to make the adjacency from prev's.
 Level buildNextLevel(const Level& prev, const Level& base,
                      const std::vector<uint32_t>& base_to_prev, uint32_t cluster_count,
                      const Geometry& geometry, const HierarchyParams& params, PatchSums& sums,
-                     Scratch& s) {
+                     const WeightedGraph* graph, Scratch& s) {
   Level next;
   const bool keep_faces = params.keep_upper_level_faces || params.rule != LevelRule::kSpan;
   std::vector<uint32_t> first_face;  // without faces: each patch's lowest face
@@ -733,14 +741,15 @@ Level buildNextLevel(const Level& prev, const Level& base,
     }
   }
 
-  // cluster -> children CSR
   const uint32_t prev_count = prev.patchCount();
-  s.child_offsets.assign(size_t{cluster_count} + 1, 0);
-  for (uint32_t p = 0; p < prev_count; ++p) ++s.child_offsets[prev.patch_parent[p] + 1];
-  for (uint32_t c = 0; c < cluster_count; ++c) s.child_offsets[c + 1] += s.child_offsets[c];
-  s.cursor.assign(s.child_offsets.begin(), s.child_offsets.end() - 1);
-  s.child_data.resize(prev_count);
-  for (uint32_t p = 0; p < prev_count; ++p) s.child_data[s.cursor[prev.patch_parent[p]]++] = p;
+  if (graph == nullptr) {  // cluster -> children CSR, for adjacencyFromChildren
+    s.child_offsets.assign(size_t{cluster_count} + 1, 0);
+    for (uint32_t p = 0; p < prev_count; ++p) ++s.child_offsets[prev.patch_parent[p] + 1];
+    for (uint32_t c = 0; c < cluster_count; ++c) s.child_offsets[c + 1] += s.child_offsets[c];
+    s.cursor.assign(s.child_offsets.begin(), s.child_offsets.end() - 1);
+    s.child_data.resize(prev_count);
+    for (uint32_t p = 0; p < prev_count; ++p) s.child_data[s.cursor[prev.patch_parent[p]]++] = p;
+  }
 
   PatchSums next_sums;
   next_sums.resize(cluster_count);
@@ -755,7 +764,16 @@ Level buildNextLevel(const Level& prev, const Level& base,
   }
   sums = std::move(next_sums);
   patchGeometry(next, sums, geometry, first_face.empty() ? nullptr : first_face.data());
-  adjacencyFromChildren(next, prev, s);
+  if (graph != nullptr) {
+    // The same rows as adjacencyFromChildren's: each cluster's distinct neighbours but itself,
+    // ascending (coarsenGraph); made on every thread, where those were made on one.
+    if (graph->nodeCount() != cluster_count)
+      throw std::logic_error("buildNextLevel: the graph is not the new level's");
+    next.adj_offsets = graph->offsets;
+    next.adj_data = graph->nbr;
+  } else {
+    adjacencyFromChildren(next, prev, s);
+  }
   computeRepresentativeNormals(next);  // SPEC §2.4 step 5
   computeDominantScale(next, params.dominant_fraction);
   next.patch_parent.assign(cluster_count, kInvalid);
@@ -801,12 +819,6 @@ uint32_t countComponents(const Level& level, Scratch& s) {
 // keep the merged patches compact (round, not strips), dividing by the faces keeps their sizes
 // balanced, and the similarity keeps creases between patches where it can. Rounds repeat until
 // the count has fallen by the growth factor; each round at most halves it.
-
-// Patch adjacency with the number of mesh edges (face pairs) each pair of patches shares.
-struct WeightedGraph {
-  std::vector<uint32_t> offsets, nbr, weight;
-  uint32_t nodeCount() const { return static_cast<uint32_t>(offsets.size() - 1); }
-};
 
 // The weighted adjacency of a base level, from face adjacency: its rows are the level's adjacency
 // (each patch's neighbours, ascending), with the number of face pairs across each shared border.
@@ -1093,8 +1105,8 @@ void buildSpanningLevels(Hierarchy& hierarchy, WeightedGraph graph, const Geomet
       prev.patch_parent[p] = c;
     }
     graph = coarsenGraph(graph, prev.patch_parent, count, s);
-    Level next =
-        buildNextLevel(prev, hierarchy.levels[0], base_to_prev, count, geometry, params, sums, s);
+    Level next = buildNextLevel(prev, hierarchy.levels[0], base_to_prev, count, geometry, params,
+                                sums, &graph, s);
     for (uint32_t& a : base_to_prev) a = prev.patch_parent[a];
     hierarchy.levels.push_back(std::move(next));
   }
@@ -1164,8 +1176,8 @@ Hierarchy buildLevels(const Mesh& mesh, const Geometry& geometry, const FaceAdja
     }
     HierarchyParams paper = params;
     paper.keep_upper_level_faces = true;  // the paper's rule keeps every level's faces
-    Level next =
-        buildNextLevel(prev, hierarchy.levels[0], {}, cluster_count, geometry, paper, sums, s);
+    Level next = buildNextLevel(prev, hierarchy.levels[0], {}, cluster_count, geometry, paper, sums,
+                                nullptr, s);
     hierarchy.levels.push_back(std::move(next));
   }
   hierarchy.smooth = buildSmoothRegions(geometry, adjacency, params.smooth_angle_deg);  // §2.5
