@@ -982,8 +982,21 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
   // neighbours all pair before its turn stays single, round after round, up to the top level
   // (on the 161k-face terrain 7 of the top 12 patches were single faces, 41% of level 1's under
   // 4 faces); visited first, it pairs while its neighbours are free.
-  std::stable_sort(s.order.begin(), s.order.end(),
-                   [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
+  // Sizes are counts of faces, mostly small: a stable counting sort by size gives the order that
+  // std::stable_sort gives, in two passes instead of n log n scattered compares.
+  uint32_t largest = 0;
+  for (uint32_t p = 0; p < n; ++p) largest = std::max(largest, size[p]);
+  if (largest <= 4 * uint64_t{n}) {
+    std::vector<uint32_t> start(size_t{largest} + 2, 0);
+    for (uint32_t p = 0; p < n; ++p) ++start[size[p] + 1];
+    for (uint32_t k = 0; k <= largest; ++k) start[k + 1] += start[k];
+    std::vector<uint32_t> sorted(n);
+    for (const uint32_t p : s.order) sorted[start[size[p]]++] = p;
+    s.order = std::move(sorted);
+  } else {
+    std::stable_sort(s.order.begin(), s.order.end(),
+                     [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
+  }
   uint32_t pairs = 0;
   // The visits are in random order, each a cache miss for its row and its neighbours' partners
   // and normals unless they are asked for ahead: the row's place three lookaheads on, the row
