@@ -121,14 +121,13 @@ struct WeightedGraph {
 };
 
 // patch_offsets, patch_faces (ascending per patch) and patch_size from face_patch.
-void buildPatchFaces(Level& level, uint32_t patch_count, Scratch& s) {
+// On every thread above kParallelPatches patches (a stable bucket sort: the same lists).
+void buildPatchFaces(Level& level, uint32_t patch_count) {
   const uint32_t face_count = static_cast<uint32_t>(level.face_patch.size());
-  level.patch_offsets.assign(size_t{patch_count} + 1, 0);
-  for (uint32_t f = 0; f < face_count; ++f) ++level.patch_offsets[level.face_patch[f] + 1];
-  for (uint32_t p = 0; p < patch_count; ++p) level.patch_offsets[p + 1] += level.patch_offsets[p];
-  s.cursor.assign(level.patch_offsets.begin(), level.patch_offsets.end() - 1);
-  level.patch_faces.resize(face_count);
-  for (uint32_t f = 0; f < face_count; ++f) level.patch_faces[s.cursor[level.face_patch[f]]++] = f;
+  stableBucketSort(
+      face_count, patch_count, patch_count > kParallelPatches,
+      [&](uint32_t f, const auto& put) { put(level.face_patch[f], f); }, level.patch_offsets,
+      level.patch_faces);
   level.patch_size.resize(patch_count);
   for (uint32_t p = 0; p < patch_count; ++p)
     level.patch_size[p] = level.patch_offsets[p + 1] - level.patch_offsets[p];
@@ -726,7 +725,7 @@ Level buildNextLevel(const Level& prev, const Level& base,
     next.face_patch.resize(face_count);
     for (uint32_t f = 0; f < face_count; ++f)
       next.face_patch[f] = prev.patch_parent[prev.face_patch[f]];
-    buildPatchFaces(next, cluster_count, s);
+    buildPatchFaces(next, cluster_count);
   } else {
     next.patch_size.assign(cluster_count, 0);
     for (uint32_t p = 0; p < prev.patchCount(); ++p)
@@ -1155,7 +1154,7 @@ Hierarchy buildLevels(const Mesh& mesh, const Geometry& geometry, const FaceAdja
     const uint32_t max_faces = span ? std::max<uint32_t>(params.span_base_faces, 1) : UINT32_MAX;
     growBasePatches(geometry, adjacency, params, max_faces, base, s);  // SPEC §2.1 (§8.1)
     s = Scratch();  // its per-face arrays (160 MB at 10M faces); the rest is per patch
-    buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()), s);
+    buildPatchFaces(base, static_cast<uint32_t>(base.patch_seed.size()));
     // One pass over the faces' neighbours for the adjacency and (the span rule's) graph, before
     // the sums: the span rule reads the face adjacency no further, and freed as soon as the pass
     // has read it, it does not lie beside the graph and the sums (at 10M faces it is 160 MB, and
@@ -1233,14 +1232,13 @@ void Hierarchy::restoreUpperLevelFaces() {
   if (levels.empty()) return;
   const std::vector<uint32_t>& base = levels[0].face_patch;
   std::vector<uint32_t> ancestor = baseAncestors(0);
-  Scratch s;
   for (size_t l = 1; l < levels.size(); ++l) {
     for (uint32_t& a : ancestor) a = levels[l - 1].patch_parent[a];
     Level& level = levels[l];
     if (level.hasFaces()) continue;
     level.face_patch.resize(base.size());
     for (size_t f = 0; f < base.size(); ++f) level.face_patch[f] = ancestor[base[f]];
-    buildPatchFaces(level, level.patchCount(), s);
+    buildPatchFaces(level, level.patchCount());
   }
 }
 
