@@ -1218,29 +1218,37 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     };
     std::vector<Walked> walked_nodes(walked);
     std::vector<Child> child_nodes(children_count);
-    std::vector<uint32_t> neighbour_ranks;
     const bool parallel = vertex_count > kParallelVertices;
-    for (uint32_t slot = 0; slot < children_count; ++slot)
+#pragma omp parallel for schedule(static, 4096) if (parallel)
+    for (int64_t si = 0; si < int64_t(children_count); ++si) {
+      const auto slot = static_cast<uint32_t>(si);
       child_nodes[slot] = {below.centroid(order.children[slot]), finer.patch_extent[slot],
                            finer.patch_offsets[slot], finer.patch_offsets[slot + 1]};
+    }
+    // The nodes' neighbour lists by rank, CSR: their places first (one pass on one thread), then
+    // the nodes on every thread, each its own, with their reaches (a pass over every sample).
+    uint32_t neighbours_total = 0;
     for (uint32_t r = 0; r < walked; ++r) {
+      walked_nodes[r].neighbour_begin = neighbours_total;
+      neighbours_total += static_cast<uint32_t>(walk.neighbours(order.walk_order[r]).size());
+      walked_nodes[r].neighbour_end = neighbours_total;
+    }
+    std::vector<uint32_t> neighbour_ranks(neighbours_total);
+#pragma omp parallel for schedule(dynamic, 64) if (parallel)
+    for (int64_t ri = 0; ri < int64_t(walked); ++ri) {
+      const auto r = static_cast<uint32_t>(ri);
       const uint32_t q = order.walk_order[r];
       Walked& node = walked_nodes[r];
       node.centroid = walk.centroid(q);
-      node.reach = 0.0f;
       node.child_begin = order.child_offsets[r], node.child_end = order.child_offsets[r + 1];
       node.first = finer.patch_offsets[node.child_begin];
       node.last = finer.patch_offsets[node.child_end];
-      node.neighbour_begin = static_cast<uint32_t>(neighbour_ranks.size());
-      for (const uint32_t n : walk.neighbours(q)) neighbour_ranks.push_back(order.rank[n]);
-      node.neighbour_end = static_cast<uint32_t>(neighbour_ranks.size());
-    }
-    // The reaches, a pass over every sample, on every thread (each node's value is its own).
-#pragma omp parallel for schedule(dynamic, 64) if (parallel)
-    for (int64_t ri = 0; ri < int64_t(walked); ++ri) {
-      Walked& node = walked_nodes[size_t(ri)];
+      uint32_t at = node.neighbour_begin;
+      for (const uint32_t n : walk.neighbours(q)) neighbour_ranks[at++] = order.rank[n];
+      float reach = 0.0f;
       for (uint32_t k = node.first; k < node.last; ++k)
-        node.reach = std::max(node.reach, glm::length(finer.position(k) - node.centroid));
+        reach = std::max(reach, glm::length(finer.position(k) - node.centroid));
+      node.reach = reach;
     }
     // Vertices in groups by the grouping level's patch of their first face, CSR: a group gathers
     // the samples once for all its vertices, and being no larger than a walked patch, it gathers
