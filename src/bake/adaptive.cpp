@@ -847,10 +847,9 @@ struct Gathered {
 #define AER_KERNEL_CLONES
 #endif
 
-#define AER_INLINE inline __attribute__((always_inline))
-
 // sum over the gathered point samples of K(|c - p|) va (the field's definition, for faces).
-AER_INLINE glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+inline __attribute__((always_inline)) glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p,
+                                                               float inv_s2) {
   const size_t n = g.size();
   const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
               *z = g.component(kPosition + 2);
@@ -875,7 +874,8 @@ AER_INLINE glm::vec3 pointKernelSum(const Gathered& g, glm::vec3 p, float inv_s2
 // i.e. (t^3 + (t d^T C' d / S^2 - t^2 3 tr(C) / a) / S^2) va + (t^2 / S^2) (-6 M) d with the
 // moments as stored (SampleSlot). Every term has a factor t, so clamping t at 0 drops the samples
 // out of reach.
-AER_INLINE glm::vec3 kernelSum(const Gathered& g, glm::vec3 p, float inv_s2) {
+inline __attribute__((always_inline)) glm::vec3 kernelSum(const Gathered& g, glm::vec3 p,
+                                                          float inv_s2) {
   const size_t n = g.size();
   const float *x = g.component(kPosition), *y = g.component(kPosition + 1),
               *z = g.component(kPosition + 2);

@@ -269,6 +269,14 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
   s.queue.resize(face_count);
   const uint32_t* adj_offsets = adjacency.offsets.data();
   const uint32_t* adj_data = adjacency.data.data();
+  // What testing face c's neighbours reads: their patches, normals and neighbour lists' places.
+  const auto prefetchNeighbours = [&](uint32_t c) {
+    for (const uint32_t g : adjacency.neighbours(c)) {
+      __builtin_prefetch(face_patch.data() + g);
+      __builtin_prefetch(normals + 3 * size_t{g});
+      __builtin_prefetch(adj_offsets + g);
+    }
+  };
   for (uint32_t i = 0; i < face_count; ++i) {
     // Seeds come in random order, and most are taken already: the test of each is a cache miss
     // unless it is asked for ahead (at 2M faces, most of this loop's time). A face still free
@@ -289,14 +297,7 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
     }
     if (i + kSeedLookahead < face_count) {
       const uint32_t c = s.order[i + kSeedLookahead];
-      if (face_patch[c] == kInvalid) {
-        for (uint32_t k = adj_offsets[c]; k < adj_offsets[c + 1]; ++k) {
-          const uint32_t g = adj_data[k];
-          __builtin_prefetch(face_patch.data() + g);
-          __builtin_prefetch(normals + 3 * size_t{g});
-          __builtin_prefetch(adj_offsets + g);
-        }
-      }
+      if (face_patch[c] == kInvalid) prefetchNeighbours(c);
     }
     const uint32_t seed = s.order[i];
     if (face_patch[seed] != kInvalid || geometry.degenerate[seed]) continue;
@@ -308,16 +309,7 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
     s.queue[tail++] = seed;
     while (head < tail && tail < max_faces) {
       const uint32_t f = s.queue[head++];
-      // The faces queued next: their neighbours' lists, normals and patches.
-      if (head < tail) {
-        const uint32_t q = s.queue[head];
-        for (uint32_t k = adj_offsets[q]; k < adj_offsets[q + 1]; ++k) {
-          const uint32_t g = adj_data[k];
-          __builtin_prefetch(face_patch.data() + g);
-          __builtin_prefetch(normals + 3 * size_t{g});
-          __builtin_prefetch(adj_offsets + g);
-        }
-      }
+      if (head < tail) prefetchNeighbours(s.queue[head]);  // the face queued next
       for (const uint32_t g : adjacency.neighbours(f))
         if (face_patch[g] == kInvalid && dot3(normals + 3 * size_t{g}, ns) >= cos_base) {
           face_patch[g] = p;
@@ -981,16 +973,16 @@ uint32_t matchRound(const WeightedGraph& g, const std::vector<uint32_t>& size,
   // neighbours all pair before its turn stays single, round after round, up to the top level
   // (on the 161k-face terrain 7 of the top 12 patches were single faces, 41% of level 1's under
   // 4 faces); visited first, it pairs while its neighbours are free.
-  // Sizes are counts of faces, mostly small: a stable counting sort by size gives the order that
+  // Sizes are counts of faces, mostly small: a stable bucket sort by size gives the order that
   // std::stable_sort gives, in two passes instead of n log n scattered compares.
   uint32_t largest = 0;
   for (uint32_t p = 0; p < n; ++p) largest = std::max(largest, size[p]);
   if (largest <= 4 * uint64_t{n}) {
-    std::vector<uint32_t> start(size_t{largest} + 2, 0);
-    for (uint32_t p = 0; p < n; ++p) ++start[size[p] + 1];
-    for (uint32_t k = 0; k <= largest; ++k) start[k + 1] += start[k];
-    std::vector<uint32_t> sorted(n);
-    for (const uint32_t p : s.order) sorted[start[size[p]]++] = p;
+    std::vector<uint32_t> size_offsets, sorted;
+    stableBucketSort(
+        n, largest + 1, false,
+        [&](uint32_t i, const auto& put) { put(size[s.order[i]], s.order[i]); }, size_offsets,
+        sorted);
     s.order = std::move(sorted);
   } else {
     std::stable_sort(s.order.begin(), s.order.end(),
