@@ -41,6 +41,15 @@ Built build(Mesh mesh, const HierarchyParams& params = {}) {
   return b;
 }
 
+// build() on `threads` OpenMP threads, the thread count restored after.
+Built buildOnThreads(int threads, const Mesh& mesh, const HierarchyParams& params) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Built b = build(mesh, params);
+  omp_set_num_threads(before);
+  return b;
+}
+
 float cosDeg(float deg) {
   return static_cast<float>(std::cos(static_cast<double>(deg) * std::numbers::pi / 180.0));
 }
@@ -356,12 +365,8 @@ TEST(HierarchyDeterminism, TheSameLevelsOnOneThreadOrTwo) {
   span.rule = LevelRule::kSpan;
   span.levels = kMaxLevels;
   const Mesh mesh = generateTerrain({.faces = 400000});
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const Built one = build(mesh, span);
-  omp_set_num_threads(2);
-  const Built two = build(mesh, span);
-  omp_set_num_threads(threads);
+  const Built one = buildOnThreads(1, mesh, span);
+  const Built two = buildOnThreads(2, mesh, span);
   ASSERT_GT(one.hierarchy.levels[0].patchCount(), 2u * 8192u);
   EXPECT_TRUE(sameLevels(one.hierarchy, two.hierarchy));
   for (size_t l = 0; l < one.hierarchy.levels.size(); ++l) {
@@ -391,12 +396,8 @@ TEST(HierarchyDeterminism, TheSameSumsOnAnyThreadsWhenFacesAreShuffled) {
     for (size_t f = 0; f < order.size(); ++f) features[f] = mesh.face_feature[order[f]];
     mesh.face_feature = std::move(features);
   }
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const Built one = build(mesh, span);
-  omp_set_num_threads(3);
-  const Built three = build(mesh, span);
-  omp_set_num_threads(threads);
+  const Built one = buildOnThreads(1, mesh, span);
+  const Built three = buildOnThreads(3, mesh, span);
   ASSERT_GT(one.hierarchy.levels[0].patchCount(), 8192u);
   EXPECT_TRUE(sameLevels(one.hierarchy, three.hierarchy));
 }
