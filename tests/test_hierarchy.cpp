@@ -402,6 +402,41 @@ TEST(HierarchyDeterminism, TheSameSumsOnAnyThreadsWhenFacesAreShuffled) {
   EXPECT_TRUE(sameLevels(one.hierarchy, three.hierarchy));
 }
 
+TEST(HierarchyDeterminism, SeedsGrownSideBySideGiveThePatchesOfOneAtATime) {
+  // Above 2^17 faces on several threads the base patches' seeds grow side by side, a batch at a
+  // time, and each patch one at a time would have grown otherwise grows again (growInBatches in
+  // src/hierarchy/hierarchy.cpp). A flat grid under the paper's rule is one patch, which every
+  // seed of the first batch starts to grow; a sphere's patches meet wherever they grow, and the
+  // span rule's cap stops them part way.
+  HierarchyParams paper;
+  paper.levels = 1;
+  HierarchyParams span = paper;
+  span.rule = LevelRule::kSpan;
+  span.span_base_faces = 6;
+  struct Case {
+    const char* name;
+    Mesh mesh;
+    HierarchyParams params;
+    uint32_t min_patches, max_patches;
+  };
+  const Case cases[] = {{"flat grid", test::grid(260, 260), paper, 1, 1},
+                        {"sphere", test::uvSphere(260, 300), paper, 100, 100000},
+                        {"sphere, capped", test::uvSphere(260, 300), span, 10000, 100000}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    ASSERT_GT(c.mesh.faceCount(), 1u << 17);
+    const Built one = buildOnThreads(1, c.mesh, c.params);
+    const Level& base = one.hierarchy.levels[0];
+    EXPECT_GE(base.patchCount(), c.min_patches);
+    EXPECT_LE(base.patchCount(), c.max_patches);
+    for (const int threads : {2, 4}) {
+      const Built many = buildOnThreads(threads, c.mesh, c.params);
+      EXPECT_EQ(many.hierarchy.levels[0].face_patch, base.face_patch) << threads << " threads";
+      EXPECT_EQ(many.hierarchy.levels[0].patch_seed, base.patch_seed) << threads << " threads";
+    }
+  }
+}
+
 TEST(HierarchyDegenerate, DegenerateFacesJoinAPatchAndAreNeverSeeds) {
   const Built b = build(test::withDegenerate());
   checkInvariants(b, {});

@@ -19,6 +19,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -252,21 +253,242 @@ void adjacencyFromChildren(Level& next, const Level& prev, Scratch& s) {
 // any assigned face (a component made only of degenerate faces) becomes a patch of its own
 // (its recorded seed is its lowest face id, though it was never drawn as a seed).
 // max_faces (LevelRule::kSpan, SPEC §8.1) stops a patch's growth once it has that many faces;
-// the paper's rule has no such limit (UINT32_MAX).
+// the paper's rule has no such limit (UINT32_MAX). On several threads the seeds grow side by
+// side (growInBatches), to the same patches.
 constexpr uint32_t kSeedLookahead = 16;
 
-void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
-                     const HierarchyParams& params, uint32_t max_faces, Level& level, Scratch& s) {
+// Above this many faces, on more than one thread, growInBatches grows the seeds.
+constexpr uint32_t kParallelGrowthFaces = 1u << 17;
+// Entries of the seed order per batch. At 10M faces on two threads some 40 of the 577k patches
+// grow a second time.
+constexpr uint32_t kGrowthBatch = 16384;
+// A face claimed by the batch's patch i while the batch grows holds kClaimed | i (never
+// kInvalid, whose high bit is set too: i < kGrowthBatch).
+constexpr uint32_t kClaimed = 0x80000000u;
+
+inline bool isClaim(uint32_t v) {
+  return (v & kClaimed) != 0 && v != kInvalid;
+}
+
+// SPEC §2.1's growth on every thread, the patches of growOneAtATime. The seed order is taken
+// kGrowthBatch entries at a time. The batch's seeds (its faces still unassigned) all grow at
+// once on what the earlier batches left, each claiming the free faces it would take, and noting
+// what it met of the others:
+//   - lost: a face it would take was claimed by a later patch of the batch, which one at a time
+//     would still have been free; or its seed was claimed; or its claim of a face was
+//     overwritten (two threads claimed it at once: found after the growth);
+//   - leaned on: a face it would take was claimed by an earlier patch, so free after all unless
+//     that patch keeps it (each such face is noted).
+// Then, in seed order, on one thread, each patch is kept as grown unless one at a time would
+// have grown it otherwise: its seed was taken meanwhile (skipped, as the serial loop skips it);
+// it lost; an earlier patch grown again took one of its faces (moved); or a face it leaned on is
+// free on the true state (a face is taken when it has a patch id or the claim of a kept patch).
+// Those grow again there, one at a time. Patch ids follow the seed order, so the levels are
+// growOneAtATime's on any number of threads.
+void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, float cos_base,
+                   uint32_t max_faces, Level& level, Scratch& s) {
   const uint32_t face_count = adjacency.faceCount();
-  const float cos_base = cosDeg(params.base_angle_deg);
+  const float* normals = geometry.face_normals.data();
+  uint32_t* face_patch = level.face_patch.data();
+  const int threads = omp_get_max_threads();
+  struct alignas(64) ThreadLists {
+    std::vector<uint32_t> faces;  // [0, used): each patch's claims, breadth first, in turn
+    size_t used = 0;
+    std::vector<uint32_t> leaned;  // the faces each patch found claimed by an earlier one
+    std::vector<uint32_t> seeds;   // the batch's seeds from this thread's part of the order
+  };
+  std::vector<ThreadLists> lists(static_cast<size_t>(threads));
+  enum : uint8_t { kLost = 1, kLeans = 2 };
+  enum : uint8_t { kPending, kKept, kRegrown, kSkipped };
+  std::vector<uint32_t> seeds, begin(kGrowthBatch), end(kGrowthBatch), owner(kGrowthBatch),
+      patch_id(kGrowthBatch), lean_begin(kGrowthBatch), lean_end(kGrowthBatch);
+  std::vector<uint8_t> flags(kGrowthBatch), moved(kGrowthBatch), status(kGrowthBatch);
+  seeds.reserve(kGrowthBatch);
+  const auto claim = [&](uint32_t f) { return std::atomic_ref<uint32_t>(face_patch[f]); };
+  const uint32_t* adj_offsets = adjacency.offsets.data();
+  const uint32_t* adj_data = adjacency.data.data();
+  const auto prefetchNeighbours = [&](uint32_t c) {
+    for (const uint32_t g : adjacency.neighbours(c)) {
+      __builtin_prefetch(face_patch + g);
+      __builtin_prefetch(normals + 3 * size_t{g});
+      __builtin_prefetch(adj_offsets + g);
+    }
+  };
+  // Taken on the true state of seed i's turn in the commit.
+  const auto taken = [&](uint32_t v) {
+    return v != kInvalid && (!isClaim(v) || status[v & ~kClaimed] == kKept);
+  };
+
+  for (uint32_t first = 0; first < face_count; first += kGrowthBatch) {
+    const uint32_t last = std::min(face_count, first + kGrowthBatch);
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      ThreadLists& mine = lists[size_t(t)];
+      mine.used = 0;
+      mine.leaned.clear();
+      mine.seeds.clear();
+      // The batch's seeds, each thread a part of the order, joined in order.
+      const uint32_t n = last - first;
+      const uint32_t a = first + uint32_t(uint64_t{n} * uint32_t(t) / uint32_t(threads));
+      const uint32_t b = first + uint32_t(uint64_t{n} * uint32_t(t + 1) / uint32_t(threads));
+      for (uint32_t k = a; k < b; ++k) {
+        if (k + 2 * kSeedLookahead < b)
+          __builtin_prefetch(face_patch + s.order[k + 2 * kSeedLookahead]);
+        const uint32_t c = s.order[k];
+        if (face_patch[c] == kInvalid && !geometry.degenerate[c]) mine.seeds.push_back(c);
+      }
+#pragma omp barrier
+#pragma omp single
+      {
+        seeds.clear();
+        for (const ThreadLists& l : lists)
+          seeds.insert(seeds.end(), l.seeds.begin(), l.seeds.end());
+      }
+      const int64_t count = int64_t(seeds.size());
+#pragma omp for schedule(dynamic, 16)
+      for (int64_t si = 0; si < count; ++si) {
+        const uint32_t i = uint32_t(si);
+        const uint32_t seed = seeds[i];
+        // The seed list's next entries, in stages as growOneAtATime asks for them.
+        if (si + 12 < count) {
+          const uint32_t c = seeds[i + 12];
+          __builtin_prefetch(face_patch + c);
+          __builtin_prefetch(adj_offsets + c);
+          __builtin_prefetch(normals + 3 * size_t{c});
+        }
+        if (si + 8 < count) __builtin_prefetch(adj_data + adj_offsets[seeds[i + 8]]);
+        if (si + 4 < count) prefetchNeighbours(seeds[i + 4]);
+        const uint32_t tag = kClaimed | i;
+        owner[i] = uint32_t(t);
+        begin[i] = uint32_t(mine.used);
+        lean_begin[i] = uint32_t(mine.leaned.size());
+        if (claim(seed).load(std::memory_order_relaxed) != kInvalid) {
+          flags[i] = kLost;
+          end[i] = begin[i];
+          continue;
+        }
+        claim(seed).store(tag, std::memory_order_relaxed);
+        // Locals, not the vectors' members: each store to face_patch (uint32_t) would otherwise
+        // make the compiler reload them.
+        size_t tail = mine.used;
+        const size_t first_face = tail, limit = first_face + max_faces;
+        if (tail == mine.faces.size()) mine.faces.resize(2 * tail + 4096);
+        uint32_t* q = mine.faces.data();
+        q[tail++] = seed;
+        const float* ns = normals + 3 * size_t{seed};
+        uint8_t f = 0;
+        for (size_t head = first_face; head < tail && tail < limit && !(f & kLost);) {
+          const uint32_t h = q[head++];
+          if (head < tail) prefetchNeighbours(q[head]);
+          for (const uint32_t g : adjacency.neighbours(h)) {
+            const uint32_t v = claim(g).load(std::memory_order_relaxed);
+            if (v == tag || (v != kInvalid && !isClaim(v))) continue;
+            if (dot3(normals + 3 * size_t{g}, ns) < cos_base) continue;
+            if (v == kInvalid) {
+              claim(g).store(tag, std::memory_order_relaxed);
+              if (tail == mine.faces.size()) {
+                mine.faces.resize(2 * tail);
+                q = mine.faces.data();
+              }
+              q[tail++] = g;
+              if (tail == limit) break;
+              continue;
+            }
+            // Claimed by another patch of the batch.
+            if ((v & ~kClaimed) > i) {
+              f |= kLost;
+              break;
+            }
+            f |= kLeans;
+            mine.leaned.push_back(g);
+          }
+        }
+        mine.used = tail;
+        flags[i] = f;
+        end[i] = uint32_t(tail);
+        lean_end[i] = uint32_t(mine.leaned.size());
+      }
+      // Two patches may have claimed a face at once: the one whose claim was overwritten lost.
+#pragma omp for schedule(dynamic, 64)
+      for (int64_t si = 0; si < count; ++si) {
+        const uint32_t i = uint32_t(si);
+        const uint32_t* claimed = lists[owner[i]].faces.data();
+        for (uint32_t k = begin[i]; k < end[i]; ++k)
+          if (face_patch[claimed[k]] != (kClaimed | i)) {
+            flags[i] |= kLost;
+            break;
+          }
+      }
+    }
+
+    // The commit, in seed order, on this thread.
+    const uint32_t count = uint32_t(seeds.size());
+    std::fill_n(status.begin(), count, uint8_t{kPending});
+    std::fill_n(moved.begin(), count, uint8_t{0});
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t seed = seeds[i];
+      if (taken(face_patch[seed])) {
+        status[i] = kSkipped;
+        continue;
+      }
+      const uint32_t p = static_cast<uint32_t>(level.patch_seed.size());
+      level.patch_seed.push_back(seed);
+      const float* ns = normals + 3 * size_t{seed};
+      bool again = (flags[i] & kLost) || moved[i];
+      if (!again && (flags[i] & kLeans)) {
+        const uint32_t* leaned = lists[owner[i]].leaned.data();
+        for (uint32_t k = lean_begin[i]; k < lean_end[i] && !again; ++k)
+          again = !taken(face_patch[leaned[k]]);
+      }
+      if (!again) {
+        status[i] = kKept;
+        patch_id[i] = p;
+        continue;
+      }
+      status[i] = kRegrown;
+      // One at a time, as growOneAtATime grows it; a later patch's claim it takes moves that
+      // patch.
+      const auto take = [&](uint32_t g) {
+        const uint32_t v = face_patch[g];
+        if (isClaim(v) && (v & ~kClaimed) > i) moved[v & ~kClaimed] = 1;
+        face_patch[g] = p;
+      };
+      take(seed);
+      uint32_t head = 0, tail = 0;
+      s.queue[tail++] = seed;
+      while (head < tail && tail < max_faces) {
+        const uint32_t h = s.queue[head++];
+        for (const uint32_t g : adjacency.neighbours(h))
+          if (!taken(face_patch[g]) && dot3(normals + 3 * size_t{g}, ns) >= cos_base) {
+            take(g);
+            s.queue[tail++] = g;
+            if (tail == max_faces) break;
+          }
+      }
+    }
+
+    // The kept claims become their patch ids; the others' claims are dropped.
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 64)
+    for (int64_t si = 0; si < int64_t(count); ++si) {
+      const uint32_t i = uint32_t(si);
+      const uint32_t* mine = lists[owner[i]].faces.data();
+      if (status[i] == kKept) {
+        for (uint32_t k = begin[i]; k < end[i]; ++k) face_patch[mine[k]] = patch_id[i];
+      } else {
+        for (uint32_t k = begin[i]; k < end[i]; ++k)
+          if (face_patch[mine[k]] == (kClaimed | i)) face_patch[mine[k]] = kInvalid;
+      }
+    }
+  }
+}
+
+// SPEC §2.1's growth, one seed at a time in s.order.
+void growOneAtATime(const Geometry& geometry, const FaceAdjacency& adjacency, float cos_base,
+                    uint32_t max_faces, Level& level, Scratch& s) {
+  const uint32_t face_count = adjacency.faceCount();
   const float* normals = geometry.face_normals.data();
   std::vector<uint32_t>& face_patch = level.face_patch;
-  face_patch.assign(face_count, kInvalid);
-  level.patch_seed.clear();
-
-  SplitMix64 rng = orderStream(params.seed, 0);
-  shuffledIds(face_count, rng, s.order);
-  s.queue.resize(face_count);
   const uint32_t* adj_offsets = adjacency.offsets.data();
   const uint32_t* adj_data = adjacency.data.data();
   // What testing face c's neighbours reads: their patches, normals and neighbour lists' places.
@@ -318,6 +540,24 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
         }
     }
   }
+}
+
+void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
+                     const HierarchyParams& params, uint32_t max_faces, Level& level, Scratch& s) {
+  const uint32_t face_count = adjacency.faceCount();
+  const float cos_base = cosDeg(params.base_angle_deg);
+  const float* normals = geometry.face_normals.data();
+  std::vector<uint32_t>& face_patch = level.face_patch;
+  face_patch.assign(face_count, kInvalid);
+  level.patch_seed.clear();
+
+  SplitMix64 rng = orderStream(params.seed, 0);
+  shuffledIds(face_count, rng, s.order);
+  s.queue.resize(face_count);
+  if (face_count > kParallelGrowthFaces && omp_get_max_threads() > 1)
+    growInBatches(geometry, adjacency, cos_base, max_faces, level, s);
+  else
+    growOneAtATime(geometry, adjacency, cos_base, max_faces, level, s);
 
   // Degenerate leftovers, wave by wave. Choices of a wave see only earlier waves.
   std::vector<uint32_t>& wave = s.next;
