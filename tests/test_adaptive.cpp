@@ -304,11 +304,11 @@ TEST(NormalFields, TheSameWhenLevelZeroComesFromTheMesh) {
   // third field too.
   for (const Mesh& mesh : {generateTerrain({.faces = 60000}), test::uvSphere(60, 80)}) {
     const Built b = build(mesh);
-    std::vector<std::vector<int16_t>> fields[2];
+    std::vector<FieldNormals> fields[2];
     for (int from_mesh = 0; from_mesh < 2; ++from_mesh)
       forEachNormalField(
           b.mesh, b.geometry, b.hierarchy, {},
-          [&](uint32_t, float, bool, std::vector<int16_t> normals) {
+          [&](uint32_t, float, bool, FieldNormals normals) {
             fields[from_mesh].push_back(std::move(normals));
           },
           from_mesh ? 0 : kPiecesFromMeshFaces);

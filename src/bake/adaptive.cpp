@@ -1005,8 +1005,8 @@ class Lattice {
 constexpr float kFieldScale = kFieldComponentScale;
 constexpr auto packComponent = packFieldComponent;
 
-std::vector<int16_t> pack(const std::vector<float>& normals) {
-  std::vector<int16_t> out(normals.size());
+FieldNormals pack(const std::vector<float>& normals) {
+  FieldNormals out(normals.size());
   for (size_t i = 0; i < normals.size(); ++i) out[i] = packComponent(normals[i]);
   return out;
 }
@@ -1135,7 +1135,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     return h > release_field + 1 && sigmas[h] == sigmas[h - 1] &&
            sample_levels[h] == sample_levels[h - 1];
   };
-  std::vector<int16_t> repeated;  // the field before, while the next one repeats it
+  FieldNormals repeated;  // the field before, while the next one repeats it
   bool repeated_on_grid = false;
   std::optional<LevelPieces> pieces;  // not for one level
   // The vertices by the patches of level grouped_level (CSR) and each group's reach, kept from
@@ -1149,8 +1149,7 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
       progress("normal field " + std::to_string(h + 1) + " of " + std::to_string(levels),
                float(h) / float(levels));
     if (repeats(h)) {
-      std::vector<int16_t> field =
-          h + 1 < levels && repeats(h + 1) ? repeated : std::move(repeated);
+      FieldNormals field = h + 1 < levels && repeats(h + 1) ? repeated : std::move(repeated);
       consume(h + 1, float(sigmas[h]), repeated_on_grid, std::move(field));
       continue;
     }
@@ -1316,8 +1315,9 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     const bool on_grid = grid_side > 0.0 && double(bound_radius) < 1e6 * grid_side &&
                          grid_side * grid_side >= kGridVerticesPerCell * vertex_area;
     const float corner_reach = on_grid ? float(std::sqrt(3.0) * grid_side) : 0.0f;
-    // Made once the samples are (at 10M faces 30 MB less at the second field's cut).
-    std::vector<int16_t> field_normals(3 * size_t{vertex_count});
+    // Made once the samples are (at 10M faces 30 MB less at the second field's cut). Unwritten
+    // (FilledVector): every vertex is written below, in its group or as unreferenced.
+    FieldNormals field_normals(3 * size_t{vertex_count});
     int16_t* field = field_normals.data();
 #pragma omp parallel if (parallel)
     {
@@ -1455,7 +1455,7 @@ NormalFields levelNormalFields(const Mesh& mesh, const Geometry& geometry,
   out.interpolated.assign(out.field_count, 0);
   std::copy(geometry.vertex_normals.begin(), geometry.vertex_normals.end(), out.normals.begin());
   forEachNormalField(mesh, geometry, hierarchy, progress,
-                     [&](uint32_t j, float sigma, bool interpolated, std::vector<int16_t> field) {
+                     [&](uint32_t j, float sigma, bool interpolated, FieldNormals field) {
                        out.sigma[j] = sigma;
                        out.interpolated[j] = interpolated ? 1 : 0;
                        float* to = out.normals.data() + size_t{j} * field.size();
@@ -1583,7 +1583,7 @@ AER_TILT_CLONES uint64_t tiltRange(const int16_t* reference, const float* detail
 // tilt gets vertex_count floats. Returns how many vertices face away from the light.
 template <typename Reference, typename Detail>
 uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normals,
-                 uint32_t vertex_count, const BakeParams& params, std::vector<float>& tilt) {
+                 uint32_t vertex_count, const BakeParams& params, Tilts& tilt) {
   const double zenith = double(params.zenith_deg) * (kPi / 180.0);
   const dvec3 key = glm::normalize(dvec3(params.key_light));
   const TiltFrame frame{key.x, key.y, key.z, std::cos(zenith), std::sin(zenith)};
@@ -1605,8 +1605,7 @@ uint64_t tiltsOf(const Reference* reference_normals, const Detail* detail_normal
 template <typename Reference, typename Detail>
 LevelShading shadeLevel(uint32_t l, uint32_t levels, const Reference* reference_normals,
                         const Detail* detail_normals, uint32_t vertex_count,
-                        const BakeParams& params, std::vector<float>& tilt,
-                        std::vector<float>& magnitude) {
+                        const BakeParams& params, Tilts& tilt, std::vector<float>& magnitude) {
   const uint64_t shadowed = tiltsOf(reference_normals, detail_normals, vertex_count, params, tilt);
   // Exposure: the level's 90th percentile of |tilt| maps to its contrast in logit units.
   const size_t k90 = (9 * size_t{vertex_count}) / 10;
@@ -1632,12 +1631,12 @@ std::vector<uint32_t> fieldLastUse(uint32_t levels, const AdaptiveParams& a) {
 }
 
 uint64_t levelTilts(const int16_t* reference, const int16_t* detail, uint32_t vertex_count,
-                    const BakeParams& params, std::vector<float>& tilt) {
+                    const BakeParams& params, Tilts& tilt) {
   return tiltsOf(reference, detail, vertex_count, params, tilt);
 }
 
 uint64_t levelTilts(const int16_t* reference, const float* detail, uint32_t vertex_count,
-                    const BakeParams& params, std::vector<float>& tilt) {
+                    const BakeParams& params, Tilts& tilt) {
   return tiltsOf(reference, detail, vertex_count, params, tilt);
 }
 
@@ -1648,8 +1647,7 @@ double levelGain(uint32_t l, uint32_t levels, double p90, const AdaptiveParams& 
   return std::min(double(a.gain_max), contrast / std::max(p90, 1e-9));
 }
 
-LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
-                       const BakeParams& params) {
+LevelShading toneLevel(uint32_t l, double gain, const Tilts& tilt, const BakeParams& params) {
   const AdaptiveParams& a = params.adaptive;
   const double floor = a.floor;
   const double mid_tone = (double(a.mid) - floor) / (1.0 - floor);
@@ -1679,7 +1677,8 @@ std::vector<LevelShading> bakeAdaptiveShading(const Mesh& mesh, const NormalFiel
     throw std::invalid_argument("bakeAdaptiveShading: the normal fields do not belong to the mesh");
   const uint32_t levels = fields.field_count - 1;
   std::vector<LevelShading> out(levels);
-  std::vector<float> tilt, magnitude;
+  Tilts tilt;
+  std::vector<float> magnitude;
   const size_t stride = 3 * size_t{vertex_count};
   for (uint32_t l = 0; l < levels; ++l)
     out[l] = shadeLevel(l, levels, fields.normals.data() + (l + 1) * stride,
@@ -1702,9 +1701,10 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
   // Level l needs fields l + 1 and detailField(l) <= l + 1: each field is kept only until the last
   // level that uses it is shaded (detail_lag fields at a time, not all K + 1).
   const std::vector<uint32_t> last_use = fieldLastUse(levels, params.adaptive);
-  std::vector<std::vector<int16_t>> kept(levels + 1);  // the fields still to be used as detail
-  std::vector<float> tilt, magnitude;
-  const auto consume = [&](uint32_t j, float, bool, std::vector<int16_t> normals) {
+  std::vector<FieldNormals> kept(levels + 1);  // the fields still to be used as detail
+  Tilts tilt;
+  std::vector<float> magnitude;
+  const auto consume = [&](uint32_t j, float, bool, FieldNormals normals) {
     const uint32_t l = j - 1;  // the level this field completes
     const uint32_t d = detailField(l, params.adaptive);
     out[l] = d == 0 ? shadeLevel(l, levels, normals.data(), geometry.vertex_normals.data(),
@@ -1712,11 +1712,11 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
                     : shadeLevel(l, levels, normals.data(), kept[d].data(), vertex_count, params,
                                  tilt, magnitude);
     for (uint32_t k = 1; k < j; ++k)
-      if (last_use[k] <= l) kept[k] = std::vector<int16_t>();
+      if (last_use[k] <= l) kept[k] = FieldNormals();
     if (last_use[j] > l) kept[j] = std::move(normals);
     // A large mesh's tilts (20 MB at 10M faces) would lie beside the next field's samples, its
     // peak: made again for each level instead (a page fault a 2 MB page).
-    if (vertex_count > kOwnTiltsVertices) tilt = std::vector<float>();
+    if (vertex_count > kOwnTiltsVertices) tilt = Tilts();
   };
   forEachNormalField(mesh, geometry, hierarchy, progress, consume, kPiecesFromMeshFaces,
                      std::move(vertex_base));

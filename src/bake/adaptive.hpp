@@ -12,14 +12,19 @@
 #include "aer/hierarchy.hpp"
 #include "aer/mesh.hpp"
 #include "aer/progress.hpp"
+#include "common/default_init.hpp"
 
 namespace aer {
 
+// A field's 3 * vertex_count unit normals as snorm16 (component value / 32767).
+using FieldNormals = FilledVector<int16_t>;
+// A level's tilts, vertex_count floats.
+using Tilts = FilledVector<float>;
+
 // Gets field j (1..K), its sigma (model units), whether it was interpolated from the grid
-// (NormalFields::interpolated) and its 3 * vertex_count unit normals as snorm16 (component
-// value / 32767), to keep or drop.
+// (NormalFields::interpolated) and its normals, to keep or drop.
 using FieldConsumer =
-    std::function<void(uint32_t j, float sigma, bool interpolated, std::vector<int16_t> normals)>;
+    std::function<void(uint32_t j, float sigma, bool interpolated, FieldNormals normals)>;
 
 // Above this many faces the finest field's points (24 MB and more) are freed once it is made and
 // level 0's pieces come from the mesh: the same values either way.
@@ -62,12 +67,11 @@ std::vector<LevelShading> bakeAdaptive(const Mesh& mesh, const Geometry& geometr
 // G_l = min(gain_max, c_l / p90); toneLevel tones the tilts with it (value and exposure set,
 // shadow_fraction 0).
 uint64_t levelTilts(const int16_t* reference, const int16_t* detail, uint32_t vertex_count,
-                    const BakeParams& params, std::vector<float>& tilt);
+                    const BakeParams& params, Tilts& tilt);
 uint64_t levelTilts(const int16_t* reference, const float* detail, uint32_t vertex_count,
-                    const BakeParams& params, std::vector<float>& tilt);
+                    const BakeParams& params, Tilts& tilt);
 double levelGain(uint32_t l, uint32_t levels, double p90, const AdaptiveParams& a);
-LevelShading toneLevel(uint32_t l, double gain, const std::vector<float>& tilt,
-                       const BakeParams& params);
+LevelShading toneLevel(uint32_t l, double gain, const Tilts& tilt, const BakeParams& params);
 // The field level l (0-based) takes its detail normal from: l + 1 - detail_lag, or 0 (the vertex
 // normals).
 uint32_t detailField(uint32_t l, const AdaptiveParams& a);

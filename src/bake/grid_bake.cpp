@@ -429,7 +429,8 @@ GridProducts gridLevels(const Mesh& mesh, const std::vector<uint32_t>& cell_of,
   out.tilt_counts.assign(size_t(levels) * kGridTiltBins, 0);
   const std::vector<uint32_t> last_use = fieldLastUse(levels, params.adaptive);
   std::vector<std::vector<int16_t>> kept(levels + 1);
-  std::vector<float> scratch, tilt;
+  std::vector<float> scratch;
+  Tilts tilt;
   std::vector<double> acc;
   for (uint32_t l = 0; l < levels; ++l) {
     if (progress)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -22,8 +23,7 @@ namespace aer {
 // more, and its first pages cost a 161k-face bake 3-6 ms (these machines fault a page in some
 // 15 us). Fewer values are copied whole: the mesh fuzzer's small bakes ran a quarter slower with
 // the histogram.
-inline float orderStatisticOfAbs(const std::vector<float>& xs, size_t k,
-                                 std::vector<float>& scratch) {
+inline float orderStatisticOfAbs(std::span<const float> xs, size_t k, std::vector<float>& scratch) {
   constexpr size_t kBucketShift = 20, kBuckets = size_t{1} << (32 - kBucketShift);
   constexpr size_t kHistogramValues = 65536;
   const size_t n = xs.size();
