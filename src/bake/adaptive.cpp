@@ -1319,13 +1319,18 @@ void forEachNormalField(const Mesh& mesh, const Geometry& geometry, const Hierar
     // (FilledVector): every vertex is written below, in its group or as unreferenced.
     FieldNormals field_normals(3 * size_t{vertex_count});
     int16_t* field = field_normals.data();
+    // Chunks of up to 64 groups, and at least 8 chunks a thread: the coarsest fields have a few
+    // hundred groups or fewer (at 10M faces the top field's 120 of 40k vertices each, whose two
+    // chunks of 64 kept one thread busy 0.2 s and the other 0.11 s).
+    const int chunk = int(
+        std::clamp<uint32_t>(groups / (8 * uint32_t(std::max(omp_get_max_threads(), 1))), 1u, 64u));
 #pragma omp parallel if (parallel)
     {
       Gathered gathered;
       Lattice lattice(grid_side);
       std::vector<uint32_t> queue, mark(walked, kInvalid);
       std::vector<glm::vec3> positions, sums;  // a group's vertices and their sums
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(dynamic, chunk)
       for (int64_t gi = 0; gi < int64_t(groups); ++gi) {
         const uint32_t group = group_order[size_t(gi)];
         if (group_offsets[group] == group_offsets[group + 1]) continue;
