@@ -396,7 +396,8 @@ TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
   // Each level's exposure reads the 90th percentile of its |tilt| (src/common/order_statistic.hpp)
   // against a sort of the absolute values: one value, ties, zeros of both signs (these copied
   // whole), and above 65536 values (the histogram, on every thread): 100 000 values in one bucket
-  // of the histogram (the same top 16 bits) and 200 000 spread ones, on one thread and on two.
+  // of the histogram (the same top 16 bits) and 200 000 spread ones, on one, two and three
+  // threads.
   std::mt19937 random(7);
   std::normal_distribution<float> normal(0.0f, 0.3f);
   std::vector<std::vector<float>> cases = {{-3.5f}, {0.0f, -0.0f, 0.0f, 1.0f, -1.0f, 1.0f, -2.0f}};
@@ -416,7 +417,7 @@ TEST(OrderStatistic, TheKthSmallestAbsoluteValueAsNthElementGivesIt) {
     std::sort(sorted.begin(), sorted.end());
     const size_t n = xs.size();
     for (const size_t k : {size_t{0}, n / 2, (9 * n) / 10, n - 1}) {
-      for (int t : {1, 2}) {
+      for (int t : {1, 2, 3}) {
         omp_set_num_threads(t);
         const float got = orderStatisticOfAbs(xs, k, scratch);
         EXPECT_EQ(std::bit_cast<uint32_t>(got), std::bit_cast<uint32_t>(sorted[k]))
