@@ -554,7 +554,8 @@ void growBasePatches(const Geometry& geometry, const FaceAdjacency& adjacency,
   SplitMix64 rng = orderStream(params.seed, 0);
   shuffledIds(face_count, rng, s.order);
   s.queue.resize(face_count);
-  if (face_count > kParallelGrowthFaces && omp_get_max_threads() > 1)
+  // (Patch ids below kClaimed: at most 2^31 faces.)
+  if (face_count > kParallelGrowthFaces && face_count < kClaimed && omp_get_max_threads() > 1)
     growInBatches(geometry, adjacency, cos_base, max_faces, level, s);
   else
     growOneAtATime(geometry, adjacency, cos_base, max_faces, level, s);
