@@ -257,6 +257,16 @@ void adjacencyFromChildren(Level& next, const Level& prev, Scratch& s) {
 // side (growInBatches), to the same patches.
 constexpr uint32_t kSeedLookahead = 16;
 
+// What testing face c's neighbours reads: their patches, normals and neighbour lists' places.
+inline void prefetchNeighbours(const FaceAdjacency& adjacency, const uint32_t* face_patch,
+                               const float* normals, uint32_t c) {
+  for (const uint32_t g : adjacency.neighbours(c)) {
+    __builtin_prefetch(face_patch + g);
+    __builtin_prefetch(normals + 3 * size_t{g});
+    __builtin_prefetch(adjacency.offsets.data() + g);
+  }
+}
+
 // Above this many faces, on more than one thread, growInBatches grows the seeds.
 constexpr uint32_t kParallelGrowthFaces = 1u << 17;
 // Entries of the seed order per batch. At 10M faces on two threads some 40 of the 577k patches
@@ -299,24 +309,19 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
   };
   std::vector<ThreadLists> lists(static_cast<size_t>(threads));
   enum : uint8_t { kLost = 1, kLeans = 2 };
-  enum : uint8_t { kPending, kKept, kRegrown, kSkipped };
   std::vector<uint32_t> seeds, begin(kGrowthBatch), end(kGrowthBatch), owner(kGrowthBatch),
       patch_id(kGrowthBatch), lean_begin(kGrowthBatch), lean_end(kGrowthBatch);
-  std::vector<uint8_t> flags(kGrowthBatch), moved(kGrowthBatch), status(kGrowthBatch);
+  // kept: patch i is kept as grown (its claims are its faces); otherwise it was skipped or grown
+  // again, and its claims are stale.
+  std::vector<uint8_t> flags(kGrowthBatch), moved(kGrowthBatch), kept(kGrowthBatch);
   seeds.reserve(kGrowthBatch);
   const auto claim = [&](uint32_t f) { return std::atomic_ref<uint32_t>(face_patch[f]); };
   const uint32_t* adj_offsets = adjacency.offsets.data();
   const uint32_t* adj_data = adjacency.data.data();
-  const auto prefetchNeighbours = [&](uint32_t c) {
-    for (const uint32_t g : adjacency.neighbours(c)) {
-      __builtin_prefetch(face_patch + g);
-      __builtin_prefetch(normals + 3 * size_t{g});
-      __builtin_prefetch(adj_offsets + g);
-    }
-  };
+  const auto prefetch = [&](uint32_t c) { prefetchNeighbours(adjacency, face_patch, normals, c); };
   // Taken on the true state of seed i's turn in the commit.
   const auto taken = [&](uint32_t v) {
-    return v != kInvalid && (!isClaim(v) || status[v & ~kClaimed] == kKept);
+    return v != kInvalid && (!isClaim(v) || kept[v & ~kClaimed]);
   };
 
   for (uint32_t first = 0; first < face_count; first += kGrowthBatch) {
@@ -358,7 +363,7 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
           __builtin_prefetch(normals + 3 * size_t{c});
         }
         if (si + 8 < count) __builtin_prefetch(adj_data + adj_offsets[seeds[i + 8]]);
-        if (si + 4 < count) prefetchNeighbours(seeds[i + 4]);
+        if (si + 4 < count) prefetch(seeds[i + 4]);
         const uint32_t tag = kClaimed | i;
         owner[i] = uint32_t(t);
         begin[i] = uint32_t(mine.used);
@@ -380,7 +385,7 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
         uint8_t f = 0;
         for (size_t head = first_face; head < tail && tail < limit && !(f & kLost);) {
           const uint32_t h = q[head++];
-          if (head < tail) prefetchNeighbours(q[head]);
+          if (head < tail) prefetch(q[head]);
           for (const uint32_t g : adjacency.neighbours(h)) {
             const uint32_t v = claim(g).load(std::memory_order_relaxed);
             if (v == tag || (v != kInvalid && !isClaim(v))) continue;
@@ -424,14 +429,11 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
 
     // The commit, in seed order, on this thread.
     const uint32_t count = uint32_t(seeds.size());
-    std::fill_n(status.begin(), count, uint8_t{kPending});
+    std::fill_n(kept.begin(), count, uint8_t{0});
     std::fill_n(moved.begin(), count, uint8_t{0});
     for (uint32_t i = 0; i < count; ++i) {
       const uint32_t seed = seeds[i];
-      if (taken(face_patch[seed])) {
-        status[i] = kSkipped;
-        continue;
-      }
+      if (taken(face_patch[seed])) continue;  // skipped, as growOneAtATime skips it
       const uint32_t p = static_cast<uint32_t>(level.patch_seed.size());
       level.patch_seed.push_back(seed);
       const float* ns = normals + 3 * size_t{seed};
@@ -442,11 +444,10 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
           again = !taken(face_patch[leaned[k]]);
       }
       if (!again) {
-        status[i] = kKept;
+        kept[i] = 1;
         patch_id[i] = p;
         continue;
       }
-      status[i] = kRegrown;
       // One at a time, as growOneAtATime grows it; a later patch's claim it takes moves that
       // patch.
       const auto take = [&](uint32_t g) {
@@ -473,7 +474,7 @@ void growInBatches(const Geometry& geometry, const FaceAdjacency& adjacency, flo
     for (int64_t si = 0; si < int64_t(count); ++si) {
       const uint32_t i = uint32_t(si);
       const uint32_t* mine = lists[owner[i]].faces.data();
-      if (status[i] == kKept) {
+      if (kept[i]) {
         for (uint32_t k = begin[i]; k < end[i]; ++k) face_patch[mine[k]] = patch_id[i];
       } else {
         for (uint32_t k = begin[i]; k < end[i]; ++k)
@@ -491,13 +492,8 @@ void growOneAtATime(const Geometry& geometry, const FaceAdjacency& adjacency, fl
   std::vector<uint32_t>& face_patch = level.face_patch;
   const uint32_t* adj_offsets = adjacency.offsets.data();
   const uint32_t* adj_data = adjacency.data.data();
-  // What testing face c's neighbours reads: their patches, normals and neighbour lists' places.
-  const auto prefetchNeighbours = [&](uint32_t c) {
-    for (const uint32_t g : adjacency.neighbours(c)) {
-      __builtin_prefetch(face_patch.data() + g);
-      __builtin_prefetch(normals + 3 * size_t{g});
-      __builtin_prefetch(adj_offsets + g);
-    }
+  const auto prefetch = [&](uint32_t c) {
+    prefetchNeighbours(adjacency, face_patch.data(), normals, c);
   };
   for (uint32_t i = 0; i < face_count; ++i) {
     // Seeds come in random order, and most are taken already: the test of each is a cache miss
@@ -519,7 +515,7 @@ void growOneAtATime(const Geometry& geometry, const FaceAdjacency& adjacency, fl
     }
     if (i + kSeedLookahead < face_count) {
       const uint32_t c = s.order[i + kSeedLookahead];
-      if (face_patch[c] == kInvalid) prefetchNeighbours(c);
+      if (face_patch[c] == kInvalid) prefetch(c);
     }
     const uint32_t seed = s.order[i];
     if (face_patch[seed] != kInvalid || geometry.degenerate[seed]) continue;
@@ -531,7 +527,7 @@ void growOneAtATime(const Geometry& geometry, const FaceAdjacency& adjacency, fl
     s.queue[tail++] = seed;
     while (head < tail && tail < max_faces) {
       const uint32_t f = s.queue[head++];
-      if (head < tail) prefetchNeighbours(s.queue[head]);  // the face queued next
+      if (head < tail) prefetch(s.queue[head]);  // the face queued next
       for (const uint32_t g : adjacency.neighbours(f))
         if (face_patch[g] == kInvalid && dot3(normals + 3 * size_t{g}, ns) >= cos_base) {
           face_patch[g] = p;
@@ -974,14 +970,11 @@ Level buildNextLevel(const Level& prev, const Level& base,
   }
 
   const uint32_t prev_count = prev.patchCount();
-  if (graph == nullptr) {  // cluster -> children CSR, for adjacencyFromChildren
-    s.child_offsets.assign(size_t{cluster_count} + 1, 0);
-    for (uint32_t p = 0; p < prev_count; ++p) ++s.child_offsets[prev.patch_parent[p] + 1];
-    for (uint32_t c = 0; c < cluster_count; ++c) s.child_offsets[c + 1] += s.child_offsets[c];
-    s.cursor.assign(s.child_offsets.begin(), s.child_offsets.end() - 1);
-    s.child_data.resize(prev_count);
-    for (uint32_t p = 0; p < prev_count; ++p) s.child_data[s.cursor[prev.patch_parent[p]]++] = p;
-  }
+  if (graph == nullptr)  // cluster -> children CSR (ascending), for adjacencyFromChildren
+    stableBucketSort(
+        prev_count, cluster_count, false,
+        [&](uint32_t p, const auto& put) { put(prev.patch_parent[p], p); }, s.child_offsets,
+        s.child_data);
 
   PatchSums next_sums;
   next_sums.resize(cluster_count);
